@@ -1,0 +1,124 @@
+//! The handout's `help <function>`: each block, model, tire model, steer mode
+//! and integrator documents its call, equations, parameters and units.
+
+use crate::vehicle_model::VehicleModel;
+
+/// What a help topic describes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TopicKind {
+    /// A block of the step loop.
+    Block,
+    /// A vehicle model (`simulation.vmodel`).
+    VehicleModel,
+    /// A tire model (`simulation.tmodel`).
+    TireModel,
+    /// A steer mode (`driver.steer_mode`).
+    SteerMode,
+    /// An integrator (`simulation.integrator`).
+    Integrator,
+}
+
+impl TopicKind {
+    /// Heading for lists of this kind.
+    pub fn heading(self) -> &'static str {
+        match self {
+            TopicKind::Block => "blocks (in loop order)",
+            TopicKind::VehicleModel => "vehicle models (simulation.vmodel)",
+            TopicKind::TireModel => "tire models (simulation.tmodel)",
+            TopicKind::SteerMode => "steer modes (driver.steer_mode)",
+            TopicKind::Integrator => "integrators (simulation.integrator)",
+        }
+    }
+}
+
+/// One help topic.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Topic {
+    /// Its name, as `vdsim explain <name>` takes it.
+    pub name: &'static str,
+    /// What it describes.
+    pub kind: TopicKind,
+    /// Full text: call, equations, parameters, units.
+    pub text: String,
+}
+
+impl Topic {
+    /// The first line of the text: the call or a one-line description.
+    pub fn summary(&self) -> &str {
+        self.text.lines().next().unwrap_or("")
+    }
+}
+
+const STATIC: [(&str, TopicKind, &str); 15] = [
+    ("steering", TopicKind::Block, include_str!("help/steering.md")),
+    ("torques", TopicKind::Block, include_str!("help/torques.md")),
+    ("slips", TopicKind::Block, include_str!("help/slips.md")),
+    ("loads", TopicKind::Block, include_str!("help/loads.md")),
+    ("tireforces", TopicKind::Block, include_str!("help/tireforces.md")),
+    ("derivs", TopicKind::Block, include_str!("help/derivs.md")),
+    ("integrate", TopicKind::Block, include_str!("help/integrate.md")),
+    ("bike", TopicKind::VehicleModel, include_str!("help/bike.md")),
+    ("linear", TopicKind::TireModel, include_str!("help/linear.md")),
+    ("fiala", TopicKind::TireModel, include_str!("help/fiala.md")),
+    ("step", TopicKind::SteerMode, include_str!("help/step.md")),
+    ("ramp", TopicKind::SteerMode, include_str!("help/ramp.md")),
+    ("sine", TopicKind::SteerMode, include_str!("help/sine.md")),
+    ("data", TopicKind::SteerMode, include_str!("help/data.md")),
+    ("euler", TopicKind::Integrator, include_str!("help/integrate.md")),
+];
+
+/// Every topic, blocks first in loop order. A vehicle model's text ends with
+/// the table of its history columns (name, unit, meaning), taken from the model.
+pub fn topics() -> Vec<Topic> {
+    STATIC
+        .iter()
+        .map(|&(name, kind, text)| {
+            let mut text = text.to_string();
+            if kind == TopicKind::VehicleModel {
+                if let Some(model) = VehicleModel::from_name(name) {
+                    text.push_str(&columns_table(model));
+                }
+            }
+            Topic { name, kind, text }
+        })
+        .collect()
+}
+
+/// The topic called `name` (case-insensitive; tire and model aliases such as
+/// `fialalat` included).
+pub fn topic(name: &str) -> Option<Topic> {
+    let lower = name.to_ascii_lowercase();
+    let canonical = crate::tire::TireModel::from_name(&lower).map_or(lower.as_str(), |m| m.name());
+    topics().into_iter().find(|t| t.name == canonical)
+}
+
+fn columns_table(model: VehicleModel) -> String {
+    let mut out = String::from("\nhistory.csv columns:\n");
+    let states = model.states();
+    let signals = model.signal_columns();
+    let all = std::iter::once(crate::Quantity::new("t", "s", "time"))
+        .chain(states)
+        .chain(signals.into_iter().map(|(q, _)| q));
+    for q in all {
+        out.push_str(&format!("  {:<10} [{}]  {}\n", q.name, q.unit, q.description));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_topic_has_text_and_blocks_show_their_call() {
+        for t in topics() {
+            assert!(t.text.len() > 40, "{} too short", t.name);
+            if t.kind == TopicKind::Block && t.name != "integrate" {
+                assert!(t.summary().contains(&format!("{}(", t.name)), "{}", t.summary());
+            }
+        }
+        assert!(topic("fialalat").unwrap().text.contains("alpha_sl"));
+        assert!(topic("bike").unwrap().text.contains("alpha_lf"));
+        assert!(topic("nonsense").is_none());
+    }
+}

@@ -1,0 +1,92 @@
+//! The [`Model`] trait: what an integrator drives and a recorder records.
+//!
+//! A model is one evaluation `(t, x) -> (dx/dt, signals)`: it runs the blocks
+//! on the state `x` at time `t`, writes the derivatives and returns every
+//! intermediate value. Integrators call it; the recorder keeps the signals of
+//! the points it is handed.
+
+use crate::quantity::Quantity;
+use crate::wheel::Wheel;
+use std::fmt;
+
+/// A system of ODEs dx/dt = f(t, x) with named states and recorded signals.
+pub trait Model {
+    /// Every intermediate value of one evaluation, typed.
+    type Signals: Copy;
+
+    /// Names and units of the states, in state-vector order.
+    fn states(&self) -> &[Quantity];
+
+    /// Names and units of the recorded signals, in column order.
+    fn signals(&self) -> &[Quantity];
+
+    /// Writes the initial state x(0) into `x` (length `states().len()`).
+    fn initial_state(&self, x: &mut [f64]);
+
+    /// Evaluates the model at time `t` (s) and state `x`: writes dx/dt into
+    /// `dxdt` and returns the signals, or the first non-finite value, in the
+    /// order the blocks run.
+    fn eval(&self, t: f64, x: &[f64], dxdt: &mut [f64]) -> Result<Self::Signals, Fault>;
+
+    /// Writes the recorded signals of `signals` into `out`, in the order of
+    /// [`Model::signals`].
+    fn signal_values(&self, signals: &Self::Signals, out: &mut [f64]);
+}
+
+/// A block of the step loop, in the order it runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Block {
+    /// The integrator, which produced the state.
+    Integrate,
+    /// `steering`: steer angle per wheel.
+    Steering,
+    /// `torques`: wheel torque per wheel.
+    Torques,
+    /// `slips`: slip angle per wheel.
+    Slips,
+    /// `loads`: normal load per wheel.
+    Loads,
+    /// `tireforces`: tire force per wheel.
+    Tireforces,
+    /// `derivs`: state derivatives and accelerations.
+    Derivs,
+}
+
+impl Block {
+    /// The block's name, as `vdsim explain` knows it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Block::Integrate => "integrate",
+            Block::Steering => "steering",
+            Block::Torques => "torques",
+            Block::Slips => "slips",
+            Block::Loads => "loads",
+            Block::Tireforces => "tireforces",
+            Block::Derivs => "derivs",
+        }
+    }
+}
+
+/// The first non-finite value of an evaluation: which block produced it, for
+/// which quantity and wheel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fault {
+    /// The block whose output was first non-finite, given finite inputs.
+    pub block: Block,
+    /// The quantity's column name (`alpha_lf`, `Uy`, ...).
+    pub quantity: String,
+    /// The wheel, for per-wheel quantities.
+    pub wheel: Option<Wheel>,
+    /// The value (NaN or +-inf).
+    pub value: f64,
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} = {}, first produced by block `{}`", self.quantity, self.value, self.block.name())?;
+        if let Some(w) = self.wheel {
+            write!(f, " (wheel {})", w.name())?;
+        }
+        Ok(())
+    }
+}

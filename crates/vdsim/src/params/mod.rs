@@ -1,0 +1,101 @@
+//! The handout's three parameter structures, `vehicle`, `simulation` and
+//! `driver`, plus the initial state, and their validation.
+//!
+//! Field names follow the handout (`m`, `Ca`, `Izz`, ...) in snake case; the
+//! configuration keys keep the handout's spelling exactly. Validation errors
+//! name the configuration key (`vehicle.m`), the value and what is allowed.
+
+mod driver;
+mod simulation;
+mod vehicle;
+
+pub use driver::{Driver, Initial};
+pub use simulation::{Simulation, Speed};
+pub use vehicle::Vehicle;
+
+use crate::table::TableError;
+use thiserror::Error;
+
+/// A parameter value that the models cannot use.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ParamError {
+    /// A number outside its allowed range.
+    #[error("`{key}` = {value}: must be {requirement}")]
+    OutOfRange {
+        /// Dotted configuration key, with the wheel for per-wheel values (`vehicle.Ca[lr]`).
+        key: String,
+        /// The offending value.
+        value: f64,
+        /// What is allowed, with the unit.
+        requirement: &'static str,
+    },
+    /// `a + b` does not match `L`.
+    #[error(
+        "`vehicle.a` + `vehicle.b` = {a} + {b} = {sum} m, but `vehicle.L` = {l} m; they must agree to within 1e-6 relative"
+    )]
+    Wheelbase {
+        /// CG to front axle, m.
+        a: f64,
+        /// CG to rear axle, m.
+        b: f64,
+        /// a + b, m.
+        sum: f64,
+        /// Wheelbase, m.
+        l: f64,
+    },
+    /// Sliding friction above peak friction.
+    #[error(
+        "`vehicle.mu_slide` = {mu_slide} exceeds `vehicle.mu_peak` = {mu_peak} on wheel {wheel}; mu_slide must be <= mu_peak"
+    )]
+    Friction {
+        /// Wheel name (`lf` ...).
+        wheel: &'static str,
+        /// Peak friction coefficient there.
+        mu_peak: f64,
+        /// Sliding friction coefficient there.
+        mu_slide: f64,
+    },
+    /// Run shorter than one step.
+    #[error("`simulation.t_end` = {t_end} s is less than `simulation.dt` = {dt} s; the run must be at least one step long")]
+    Duration {
+        /// End time, s.
+        t_end: f64,
+        /// Step, s.
+        dt: f64,
+    },
+    /// A tabulated input is malformed.
+    #[error("`{key}`: {source}")]
+    Table {
+        /// Dotted configuration key of the table.
+        key: String,
+        /// What is wrong with it.
+        #[source]
+        source: TableError,
+    },
+}
+
+/// Requires `value` finite and strictly positive.
+pub(crate) fn positive(key: &str, value: f64, unit_hint: &'static str) -> Result<(), ParamError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ParamError::OutOfRange {
+            key: key.to_string(),
+            value,
+            requirement: unit_hint,
+        })
+    }
+}
+
+/// Requires `value` finite.
+pub(crate) fn finite(key: &str, value: f64, unit_hint: &'static str) -> Result<(), ParamError> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(ParamError::OutOfRange {
+            key: key.to_string(),
+            value,
+            requirement: unit_hint,
+        })
+    }
+}

@@ -1,0 +1,115 @@
+use super::{ParamError, positive};
+use crate::integrate::IntegratorKind;
+use crate::table::Table1D;
+use crate::tire::TireModel;
+use crate::vehicle_model::VehicleModel;
+
+/// Forward speed Ux (m/s) of a model that takes it as a known input.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Speed {
+    /// The same speed throughout, m/s.
+    Constant(f64),
+    /// Ux(t) in m/s from a table (a recorded test drive), linearly interpolated,
+    /// end values held outside its range.
+    Table(Table1D),
+}
+
+impl Speed {
+    /// Ux at time `t` (s), m/s.
+    #[inline]
+    pub fn at(&self, t: f64) -> f64 {
+        match self {
+            Speed::Constant(ux) => *ux,
+            Speed::Table(table) => table.at(t),
+        }
+    }
+
+    /// Speed at the start of the run (t = 0), m/s.
+    pub fn initial(&self) -> f64 {
+        self.at(0.0)
+    }
+
+    /// Largest speed over the run, m/s.
+    pub fn max(&self) -> f64 {
+        match self {
+            Speed::Constant(ux) => *ux,
+            Speed::Table(table) => table.value_range().1,
+        }
+    }
+}
+
+/// The handout's `simulation` structure: which models run, the constants and the
+/// time grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Simulation {
+    /// `vmodel`: the vehicle model. Default: `bike`.
+    pub vmodel: VehicleModel,
+    /// `tmodel`: the tire model. Default: `linear`.
+    pub tmodel: TireModel,
+    /// `speed`: forward speed Ux, m/s, constant or tabulated. Default: 20 m/s.
+    pub speed: Speed,
+    /// `g`: gravitational acceleration, m/s^2. Default: 9.81.
+    pub g: f64,
+    /// `dt`: time step of the output grid t_k = k dt, s. Default: 0.001.
+    pub dt: f64,
+    /// `t_end`: end time, s; the run has N = round(t_end / dt) steps. Default: 3.
+    pub t_end: f64,
+    /// `integrator`: the integration method. Default: `euler`.
+    pub integrator: IntegratorKind,
+    /// `small_angle`: if true, slip angles are `(Uy + a r)/Ux - delta` (no atan)
+    /// and the front force is not projected by `cos(delta)`. Default: false.
+    pub small_angle: bool,
+}
+
+impl Default for Simulation {
+    /// The handout's Simulation #1: bike, linear tires, 20 m/s, g = 9.81 m/s^2,
+    /// dt = 0.001 s, 3 s, Euler, full trigonometry.
+    fn default() -> Self {
+        Simulation {
+            vmodel: VehicleModel::Bike,
+            tmodel: TireModel::Linear,
+            speed: Speed::Constant(20.0),
+            g: 9.81,
+            dt: 0.001,
+            t_end: 3.0,
+            integrator: IntegratorKind::Euler,
+            small_angle: false,
+        }
+    }
+}
+
+impl Simulation {
+    /// Number of steps N = round(t_end / dt); the grid has N + 1 points t_k = k dt.
+    pub fn steps(&self) -> usize {
+        (self.t_end / self.dt).round() as usize
+    }
+
+    /// Time of grid point `k`, s: t_k = k dt.
+    #[inline]
+    pub fn time(&self, k: usize) -> f64 {
+        k as f64 * self.dt
+    }
+
+    /// Checks g, dt, t_end and speed: finite and positive, t_end >= dt, and every
+    /// tabulated speed positive.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive("simulation.g", self.g, "finite and > 0 (m/s^2)")?;
+        positive("simulation.dt", self.dt, "finite and > 0 (s)")?;
+        positive("simulation.t_end", self.t_end, "finite and > 0 (s)")?;
+        if self.t_end < self.dt {
+            return Err(ParamError::Duration {
+                t_end: self.t_end,
+                dt: self.dt,
+            });
+        }
+        match &self.speed {
+            Speed::Constant(ux) => positive("simulation.speed", *ux, "finite and > 0 (m/s)")?,
+            Speed::Table(table) => {
+                for &ux in table.values() {
+                    positive("simulation.speed.Ux", ux, "finite and > 0 at every sample (m/s)")?;
+                }
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,87 @@
+use super::{ParamError, finite, positive};
+use crate::wheel::{PerWheel, Wheel};
+
+/// The handout's `vehicle` structure: mass, inertia, geometry and tire
+/// parameters. Per-wheel values are `[lf, rf, lr, rr]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Vehicle {
+    /// `m`: vehicle mass, kg.
+    pub m: f64,
+    /// `Ca`: cornering stiffness of each wheel, N/rad (the tire's `-dFy/dalpha` at zero slip).
+    pub ca: PerWheel<f64>,
+    /// `Cx`: longitudinal slip stiffness of each wheel, N per unit slip ratio.
+    pub cx: PerWheel<f64>,
+    /// `Izz`: yaw moment of inertia about the CG, kg m^2.
+    pub izz: f64,
+    /// `L`: wheelbase, m; must equal `a + b`.
+    pub l: f64,
+    /// `a`: CG to front axle, m.
+    pub a: f64,
+    /// `b`: CG to rear axle, m.
+    pub b: f64,
+    /// `mu_peak`: peak tire-road friction coefficient of each wheel, dimensionless.
+    pub mu_peak: PerWheel<f64>,
+    /// `mu_slide`: sliding friction coefficient of each wheel, dimensionless, `<= mu_peak`.
+    pub mu_slide: PerWheel<f64>,
+}
+
+impl Vehicle {
+    /// The handout's summary parameter set (its Simulation #1 vehicle):
+    /// m = 1737 kg, Ca = [180000, 180000, 216000, 216000] N/rad,
+    /// Cx = 40000 N per unit slip, Izz = 3600 kg m^2, L = 2.709 m, a = 1.168 m,
+    /// b = 1.541 m, mu_peak = 1.2, mu_slide = 0.8.
+    pub fn handout() -> Self {
+        Vehicle {
+            m: 1737.0,
+            ca: PerWheel([180000.0, 180000.0, 216000.0, 216000.0]),
+            cx: PerWheel::splat(40000.0),
+            izz: 3600.0,
+            l: 2.709,
+            a: 1.168,
+            b: 1.541,
+            mu_peak: PerWheel::splat(1.2),
+            mu_slide: PerWheel::splat(0.8),
+        }
+    }
+
+    /// Checks every value: m, Izz, L, a, b, Ca, Cx, mu_peak, mu_slide finite and
+    /// positive; `|a + b - L| <= 1e-6 L`; `mu_slide <= mu_peak` on every wheel.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        positive("vehicle.m", self.m, "finite and > 0 (kg)")?;
+        positive("vehicle.Izz", self.izz, "finite and > 0 (kg m^2)")?;
+        positive("vehicle.L", self.l, "finite and > 0 (m)")?;
+        positive("vehicle.a", self.a, "finite and > 0 (m)")?;
+        positive("vehicle.b", self.b, "finite and > 0 (m)")?;
+        for w in Wheel::ALL {
+            let key = |k: &str| format!("vehicle.{k}[{}]", w.name());
+            positive(&key("Ca"), self.ca[w], "finite and > 0 (N/rad)")?;
+            positive(&key("Cx"), self.cx[w], "finite and > 0 (N per unit slip)")?;
+            positive(&key("mu_peak"), self.mu_peak[w], "finite and > 0")?;
+            finite(&key("mu_slide"), self.mu_slide[w], "finite and >= 0")?;
+            if self.mu_slide[w] < 0.0 {
+                return Err(ParamError::OutOfRange {
+                    key: key("mu_slide"),
+                    value: self.mu_slide[w],
+                    requirement: "finite and >= 0",
+                });
+            }
+            if self.mu_slide[w] > self.mu_peak[w] {
+                return Err(ParamError::Friction {
+                    wheel: w.name(),
+                    mu_peak: self.mu_peak[w],
+                    mu_slide: self.mu_slide[w],
+                });
+            }
+        }
+        let sum = self.a + self.b;
+        if (sum - self.l).abs() > 1e-6 * self.l {
+            return Err(ParamError::Wheelbase {
+                a: self.a,
+                b: self.b,
+                sum,
+                l: self.l,
+            });
+        }
+        Ok(())
+    }
+}

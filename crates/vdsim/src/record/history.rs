@@ -1,0 +1,109 @@
+use super::{ColumnStats, Sink};
+use crate::quantity::Quantity;
+
+/// Every recorded point of a run, stored by column: `t`, then the states, then
+/// the signals. [`Sink::begin`] allocates each column for the whole run, so
+/// recording never allocates.
+#[derive(Clone, Debug, Default)]
+pub struct History {
+    columns: Vec<Quantity>,
+    data: Vec<Vec<f64>>,
+}
+
+impl History {
+    /// An empty history; columns are set by [`Sink::begin`].
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Column descriptions: `t` (s), the states, the signals.
+    pub fn columns(&self) -> &[Quantity] {
+        &self.columns
+    }
+
+    /// Number of recorded points (rows).
+    pub fn len(&self) -> usize {
+        self.data.first().map_or(0, Vec::len)
+    }
+
+    /// True if no point has been recorded.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The values of column `name`, if there is such a column.
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        self.columns
+            .iter()
+            .position(|q| q.name == name)
+            .map(|i| self.data[i].as_slice())
+    }
+
+    /// The values of column number `i` (0 is `t`).
+    pub fn column_at(&self, i: usize) -> &[f64] {
+        &self.data[i]
+    }
+
+    /// Row `k`: the values of every column at point k.
+    pub fn row(&self, k: usize) -> impl Iterator<Item = f64> + '_ {
+        self.data.iter().map(move |c| c[k])
+    }
+
+    /// Min, max, final value and the times of min and max of every column but
+    /// `t`, in column order; `None` for an empty history.
+    pub fn stats(&self) -> Option<Vec<(&Quantity, ColumnStats)>> {
+        let t = self.data.first()?;
+        if t.is_empty() {
+            return None;
+        }
+        Some(
+            self.columns
+                .iter()
+                .zip(&self.data)
+                .skip(1)
+                .map(|(q, values)| (q, ColumnStats::of(t, values)))
+                .collect(),
+        )
+    }
+}
+
+impl Sink for History {
+    fn begin(&mut self, states: &[Quantity], signals: &[Quantity], points: usize) {
+        self.columns = std::iter::once(Quantity::new("t", "s", "time"))
+            .chain(states.iter().cloned())
+            .chain(signals.iter().cloned())
+            .collect();
+        self.data = self.columns.iter().map(|_| Vec::with_capacity(points)).collect();
+    }
+
+    #[inline]
+    fn record(&mut self, t: f64, x: &[f64], signals: &[f64]) {
+        let values = std::iter::once(t).chain(x.iter().copied()).chain(signals.iter().copied());
+        for (column, v) in self.data.iter_mut().zip(values) {
+            column.push(v);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn records_by_column_without_reallocating() {
+        let mut h = History::new();
+        let states = [Quantity::new("x", "m", "position")];
+        let signals = [Quantity::new("v", "m/s", "velocity")];
+        h.begin(&states, &signals, 3);
+        let caps: Vec<_> = h.data.iter().map(|c| c.capacity()).collect();
+        for k in 0..3 {
+            h.record(k as f64, &[2.0 * k as f64], &[-(k as f64)]);
+        }
+        assert_eq!(caps, h.data.iter().map(|c| c.capacity()).collect::<Vec<_>>());
+        assert_eq!(h.column("x"), Some(&[0.0, 2.0, 4.0][..]));
+        assert_eq!(h.row(1).collect::<Vec<_>>(), vec![1.0, 2.0, -1.0]);
+        let stats = h.stats().unwrap();
+        assert_eq!(stats[1].1.min, -2.0);
+        assert_eq!(stats[1].1.t_min, 2.0);
+    }
+}

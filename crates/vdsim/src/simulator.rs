@@ -1,0 +1,226 @@
+//! [`Simulator`]: the handout's step loop as one model evaluation.
+//!
+//! [`Simulator::eval`](Model::eval) is the one place where a step reads top to
+//! bottom like the handout's loop: steering, torques, slips, loads,
+//! tireforces, derivs. The integrator and the recorder are outside it.
+
+use crate::integrate::{Euler, IntegratorKind};
+use crate::model::{Block, Fault, Model};
+use crate::params::{Driver, Initial, ParamError, Simulation, Vehicle};
+use crate::quantity::Quantity;
+use crate::record::Sink;
+use crate::run::{RunStats, SimError, TimeGrid, simulate};
+use crate::vehicle_model::{Derivatives, State};
+use crate::wheel::{PerWheel, Wheel};
+use crate::{derivs, loads, slips, steering, tireforces, torques};
+
+/// Every intermediate value of one evaluation of the loop, at one instant.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Signals {
+    /// The state the blocks read (Ux, Uy in m/s; r in rad/s).
+    pub state: State,
+    /// Steer angle per wheel, rad.
+    pub delta: PerWheel<f64>,
+    /// Wheel torque per wheel, N m.
+    pub torque: PerWheel<f64>,
+    /// Slip angle per wheel, rad.
+    pub alpha: PerWheel<f64>,
+    /// Normal load per wheel, N.
+    pub fz: PerWheel<f64>,
+    /// Lateral tire force per wheel (wheel frame), N.
+    pub fy: PerWheel<f64>,
+    /// State derivatives (dUy/dt in m/s^2, dr/dt in rad/s^2).
+    pub derivs: Derivatives,
+    /// Lateral acceleration ay = dUy/dt + r Ux, m/s^2.
+    pub ay: f64,
+    /// Sideslip at the CG beta = atan(Uy/Ux), rad.
+    pub beta: f64,
+}
+
+/// How a recorded column reads its value from [`Signals`].
+#[derive(Clone, Copy, Debug)]
+pub enum Accessor {
+    /// A scalar signal.
+    Scalar(fn(&Signals) -> f64),
+    /// One wheel of a per-wheel signal.
+    Wheel(fn(&Signals) -> &PerWheel<f64>, Wheel),
+}
+
+impl Accessor {
+    /// The column's value in `s`.
+    #[inline]
+    pub fn get(&self, s: &Signals) -> f64 {
+        match *self {
+            Accessor::Scalar(f) => f(s),
+            Accessor::Wheel(f, w) => f(s)[w],
+        }
+    }
+}
+
+/// A vehicle simulation: the three parameter structures, the initial state,
+/// and the column lists of the chosen model.
+#[derive(Clone, Debug)]
+pub struct Simulator {
+    vehicle: Vehicle,
+    simulation: Simulation,
+    driver: Driver,
+    initial: Initial,
+    states: Vec<Quantity>,
+    signals: Vec<Quantity>,
+    accessors: Vec<Accessor>,
+}
+
+impl Simulator {
+    /// Validates the parameters and sets up the model's states and signals.
+    pub fn new(vehicle: Vehicle, simulation: Simulation, driver: Driver, initial: Initial) -> Result<Self, ParamError> {
+        vehicle.validate()?;
+        simulation.validate()?;
+        driver.validate()?;
+        initial.validate()?;
+        let states = simulation.vmodel.states();
+        let (signals, accessors) = simulation.vmodel.signal_columns().into_iter().unzip();
+        Ok(Simulator {
+            vehicle,
+            simulation,
+            driver,
+            initial,
+            states,
+            signals,
+            accessors,
+        })
+    }
+
+    /// The `vehicle` structure.
+    pub fn vehicle(&self) -> &Vehicle {
+        &self.vehicle
+    }
+
+    /// The `simulation` structure.
+    pub fn simulation(&self) -> &Simulation {
+        &self.simulation
+    }
+
+    /// The `driver` structure.
+    pub fn driver(&self) -> &Driver {
+        &self.driver
+    }
+
+    /// The initial state.
+    pub fn initial(&self) -> &Initial {
+        &self.initial
+    }
+
+    /// The output grid t_k = k dt, k = 0..=N, N = round(t_end/dt).
+    pub fn grid(&self) -> TimeGrid {
+        TimeGrid {
+            dt: self.simulation.dt,
+            steps: self.simulation.steps(),
+        }
+    }
+
+    /// Runs the whole simulation with `simulation.integrator`, handing every
+    /// grid point to `sink`.
+    pub fn run<S: Sink>(&self, sink: &mut S) -> Result<RunStats, SimError> {
+        let grid = self.grid();
+        match self.simulation.integrator {
+            IntegratorKind::Euler => simulate(self, &mut Euler, &grid, sink),
+        }
+    }
+}
+
+/// The first non-finite per-wheel value of a block's output.
+#[inline]
+fn check_wheels(block: Block, base: &str, values: &PerWheel<f64>) -> Result<(), Fault> {
+    match values.first_non_finite() {
+        None => Ok(()),
+        Some(w) => Err(Fault {
+            block,
+            quantity: format!("{base}_{}", w.name()),
+            wheel: Some(w),
+            value: values[w],
+        }),
+    }
+}
+
+#[inline]
+fn check_scalar(block: Block, name: &str, value: f64) -> Result<(), Fault> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(Fault {
+            block,
+            quantity: name.to_string(),
+            wheel: None,
+            value,
+        })
+    }
+}
+
+impl Signals {
+    /// The first non-finite value, checked in the order the blocks run, so the
+    /// fault names the block that produced it from finite inputs.
+    fn check(&self) -> Result<(), Fault> {
+        check_scalar(Block::Integrate, "Ux", self.state.ux)?;
+        check_scalar(Block::Integrate, "Uy", self.state.uy)?;
+        check_scalar(Block::Integrate, "r", self.state.r)?;
+        check_wheels(Block::Steering, "delta", &self.delta)?;
+        check_wheels(Block::Torques, "T", &self.torque)?;
+        check_wheels(Block::Slips, "alpha", &self.alpha)?;
+        check_wheels(Block::Loads, "Fz", &self.fz)?;
+        check_wheels(Block::Tireforces, "Fy", &self.fy)?;
+        check_scalar(Block::Derivs, "dUy_dt", self.derivs.duy)?;
+        check_scalar(Block::Derivs, "dr_dt", self.derivs.dr)?;
+        check_scalar(Block::Derivs, "ay", self.ay)?;
+        check_scalar(Block::Derivs, "beta", self.beta)
+    }
+}
+
+impl Model for Simulator {
+    type Signals = Signals;
+
+    fn states(&self) -> &[Quantity] {
+        &self.states
+    }
+
+    fn signals(&self) -> &[Quantity] {
+        &self.signals
+    }
+
+    fn initial_state(&self, x: &mut [f64]) {
+        self.simulation.vmodel.initial_state(&self.initial, x);
+    }
+
+    /// One pass of the handout's loop at time `t` (s) and state `x`.
+    #[inline]
+    fn eval(&self, t: f64, x: &[f64], dxdt: &mut [f64]) -> Result<Signals, Fault> {
+        let (sim, veh, drv) = (&self.simulation, &self.vehicle, &self.driver);
+        let state = sim.vmodel.state(x, sim.speed.at(t));
+        let delta = steering(sim, drv, &state, t);
+        let torque = torques(sim, drv, &state, t);
+        let alpha = slips(sim, veh, &state, &delta);
+        let fz = loads(sim, veh);
+        let fy = tireforces(sim, veh, &alpha, &fz);
+        let d = derivs(sim, veh, &state, &fy, &delta);
+        sim.vmodel.write_derivatives(&d, dxdt);
+        let signals = Signals {
+            state,
+            delta,
+            torque,
+            alpha,
+            fz,
+            fy,
+            derivs: d,
+            ay: d.duy + state.r * state.ux,
+            beta: (state.uy / state.ux).atan(),
+        };
+        signals.check()?;
+        Ok(signals)
+    }
+
+    #[inline]
+    fn signal_values(&self, signals: &Signals, out: &mut [f64]) {
+        for (slot, accessor) in out.iter_mut().zip(&self.accessors) {
+            *slot = accessor.get(signals);
+        }
+    }
+}

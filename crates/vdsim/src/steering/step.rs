@@ -1,0 +1,26 @@
+use crate::params::{ParamError, finite};
+
+/// `steer_mode = "step"`: delta = `delta0` for t < `steertime`, `deltaf` from then on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepSteer {
+    /// Steer angle before the step, rad. Default 0.
+    pub delta0: f64,
+    /// Steer angle from `steertime` on, rad.
+    pub deltaf: f64,
+    /// Time of the step, s. Default 0.
+    pub steertime: f64,
+}
+
+impl StepSteer {
+    /// Steer angle at `t` (s), rad.
+    #[inline]
+    pub fn angle(&self, t: f64) -> f64 {
+        if t < self.steertime { self.delta0 } else { self.deltaf }
+    }
+
+    pub(crate) fn validate(&self) -> Result<(), ParamError> {
+        finite("driver.delta0", self.delta0, "finite (rad)")?;
+        finite("driver.deltaf", self.deltaf, "finite (rad)")?;
+        finite("driver.steertime", self.steertime, "finite (s)")
+    }
+}

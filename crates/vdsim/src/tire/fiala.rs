@@ -1,0 +1,134 @@
+//! `tmodel = "fiala"`: the lateral Fiala brush model in Hindiyeh and Gerdes'
+//! form, with peak friction `mu_peak` and sliding friction `mu_slide`.
+
+/// Lateral force of the Fiala tire, N.
+///
+/// With z = tan(alpha) and the sliding slip angle alpha_sl = atan(3 mu_peak Fz / Ca):
+///
+/// - for |alpha| < alpha_sl:
+///   Fy = -Ca z + Ca^2/(3 mu_peak Fz) (2 - mu_slide/mu_peak) |z| z
+///        - Ca^3/(9 mu_peak^2 Fz^2) (1 - 2 mu_slide/(3 mu_peak)) z^3;
+/// - otherwise (full sliding): Fy = -mu_slide Fz sign(alpha).
+///
+/// Units: `ca` N/rad, `alpha` rad, `fz` N, friction coefficients dimensionless.
+/// The two branches meet at alpha_sl (Fy = -mu_slide Fz there), and the slope at
+/// alpha = 0 is -Ca, so small slips give the linear tire. When mu_slide < mu_peak
+/// the force peaks before alpha_sl at a magnitude between mu_slide Fz and
+/// mu_peak Fz (below mu_peak Fz), then falls to mu_slide Fz; with
+/// mu_slide = mu_peak it rises monotonically to mu_peak Fz.
+///
+/// |alpha| < alpha_sl is tested as |tan(alpha)| < 3 mu_peak Fz / Ca (the same
+/// for |alpha| < pi/2, and cheaper); |alpha| >= pi/2 slides. A wheel with no load
+/// (Fz <= 0) gives no force.
+#[inline]
+pub fn lateral_force(ca: f64, mu_peak: f64, mu_slide: f64, alpha: f64, fz: f64) -> f64 {
+    if fz <= 0.0 {
+        return 0.0;
+    }
+    let z = alpha.tan();
+    let mu_fz = mu_peak * fz;
+    let z_sl = 3.0 * mu_fz / ca;
+    if alpha.abs() < std::f64::consts::FRAC_PI_2 && z.abs() < z_sl {
+        let c2 = ca * ca / (3.0 * mu_fz) * (2.0 - mu_slide / mu_peak);
+        let c3 = ca * ca * ca / (9.0 * mu_fz * mu_fz) * (1.0 - 2.0 * mu_slide / (3.0 * mu_peak));
+        -ca * z + c2 * z.abs() * z - c3 * z * z * z
+    } else {
+        -mu_slide * fz * alpha.signum()
+    }
+}
+
+/// The sliding slip angle alpha_sl = atan(3 mu_peak Fz / Ca), rad: beyond it the
+/// whole contact patch slides.
+pub fn sliding_slip_angle(ca: f64, mu_peak: f64, fz: f64) -> f64 {
+    (3.0 * mu_peak * fz / ca).atan()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tire::linear;
+    use proptest::prelude::*;
+
+    const CA: f64 = 180000.0;
+    const FZ: f64 = 4846.0;
+
+    #[test]
+    fn equals_linear_at_small_slip() {
+        // The quadratic term is Ca^2 z^2/(3 mu Fz)(2 - ms/mp): relative to Ca z it is
+        // of order Ca z / (mu Fz) ~ 2.5e-5 at alpha = 1e-6 rad.
+        for &alpha in &[1e-9, -1e-9, 1e-7, -1e-7, 1e-6] {
+            let fiala = lateral_force(CA, 1.2, 0.8, alpha, FZ);
+            let lin = linear::lateral_force(CA, alpha);
+            let rel = ((fiala - lin) / lin).abs();
+            let bound = 2.0 * CA * alpha.abs() / (1.2 * FZ);
+            assert!(rel <= bound, "alpha {alpha}: rel {rel} > {bound}");
+        }
+        assert_eq!(lateral_force(CA, 1.2, 0.8, 0.0, FZ), 0.0);
+    }
+
+    #[test]
+    fn continuous_at_sliding_slip_angle() {
+        let a_sl = sliding_slip_angle(CA, 1.2, FZ);
+        let below = lateral_force(CA, 1.2, 0.8, a_sl * (1.0 - 1e-12), FZ);
+        let above = lateral_force(CA, 1.2, 0.8, a_sl * (1.0 + 1e-12), FZ);
+        assert!((above - (-0.8 * FZ)).abs() < 1e-9 * FZ);
+        assert!((below - above).abs() < 1e-6 * FZ, "{below} vs {above}");
+    }
+
+    #[test]
+    fn peak_is_below_mu_peak_fz_when_sliding_friction_is_lower() {
+        let a_sl = sliding_slip_angle(CA, 1.2, FZ);
+        let peak = (0..=10000)
+            .map(|i| -lateral_force(CA, 1.2, 0.8, a_sl * i as f64 / 10000.0, FZ))
+            .fold(0.0, f64::max);
+        assert!(peak < 1.2 * FZ && peak > 0.8 * FZ, "peak {peak}");
+        // Equal frictions: the force saturates at mu Fz exactly.
+        let sat = -lateral_force(CA, 1.0, 1.0, a_sl, FZ);
+        assert!((sat - FZ).abs() < 1e-9 * FZ);
+    }
+
+    #[test]
+    fn no_load_no_force() {
+        assert_eq!(lateral_force(CA, 1.2, 0.8, 0.1, 0.0), 0.0);
+    }
+
+    proptest! {
+        #[test]
+        fn odd_and_bounded(
+            alpha in -1.5f64..1.5,
+            ca in 1e4f64..5e5,
+            fz in 100.0f64..2e4,
+            mu_peak in 0.1f64..2.0,
+            ratio in 0.0f64..=1.0,
+        ) {
+            let mu_slide = mu_peak * ratio;
+            let f = lateral_force(ca, mu_peak, mu_slide, alpha, fz);
+            let g = lateral_force(ca, mu_peak, mu_slide, -alpha, fz);
+            prop_assert_eq!(f, -g);
+            // Opposes the slip, never above peak friction.
+            prop_assert!(f * alpha <= 0.0);
+            prop_assert!(f.abs() <= mu_peak * fz * (1.0 + 1e-12));
+            // Never below sliding friction once sliding.
+            if alpha.abs() >= sliding_slip_angle(ca, mu_peak, fz) {
+                prop_assert!((f.abs() - mu_slide * fz).abs() <= 1e-9 * fz);
+            }
+        }
+
+        #[test]
+        fn continuous_everywhere(
+            alpha in -1.4f64..1.4,
+            ca in 1e4f64..5e5,
+            fz in 100.0f64..2e4,
+            mu_peak in 0.1f64..2.0,
+            ratio in 0.0f64..=1.0,
+        ) {
+            // |dFy/dalpha| <= Ca (1 + tan^2) bounds the jump over a tiny interval.
+            let mu_slide = mu_peak * ratio;
+            let h = 1e-9;
+            let f0 = lateral_force(ca, mu_peak, mu_slide, alpha, fz);
+            let f1 = lateral_force(ca, mu_peak, mu_slide, alpha + h, fz);
+            let slope_bound = ca * (1.0 + alpha.abs().tan().powi(2)) * 2.0;
+            prop_assert!((f1 - f0).abs() <= slope_bound * h + 1e-9 * fz);
+        }
+    }
+}

@@ -1,0 +1,64 @@
+//! Tire models (`simulation.tmodel`): the lateral force of one wheel from its
+//! slip angle and normal load. One file per model.
+//!
+//! Sign convention of the handout: a positive slip angle gives a negative
+//! lateral force, `Fy = -Ca alpha` at small slip.
+
+pub mod fiala;
+pub mod linear;
+
+/// `simulation.tmodel`: the tire model.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TireModel {
+    /// `"linear"`: Fy = -Ca alpha.
+    Linear,
+    /// `"fiala"` (also `"fialalat"`, `"fiala_lat"`): the lateral Fiala brush
+    /// model with peak and sliding friction.
+    Fiala,
+}
+
+impl TireModel {
+    /// Accepted names for `simulation.tmodel` (the handout's spellings
+    /// included), with the model each selects.
+    pub const CHOICES: [(&'static str, TireModel); 4] = [
+        ("linear", TireModel::Linear),
+        ("fiala", TireModel::Fiala),
+        ("fialalat", TireModel::Fiala),
+        ("fiala_lat", TireModel::Fiala),
+    ];
+
+    /// The model named `name` (case-insensitive), if there is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        let lower = name.to_ascii_lowercase();
+        Self::CHOICES.iter().find(|(n, _)| *n == lower).map(|&(_, m)| m)
+    }
+
+    /// The model's canonical name.
+    pub fn name(self) -> &'static str {
+        match self {
+            TireModel::Linear => "linear",
+            TireModel::Fiala => "fiala",
+        }
+    }
+
+    /// Lateral force of one wheel, N, from its parameters and slip angle `alpha`
+    /// (rad) and normal load `fz` (N).
+    #[inline]
+    pub fn lateral_force(self, p: &TireParams, alpha: f64, fz: f64) -> f64 {
+        match self {
+            TireModel::Linear => linear::lateral_force(p.ca, alpha),
+            TireModel::Fiala => fiala::lateral_force(p.ca, p.mu_peak, p.mu_slide, alpha, fz),
+        }
+    }
+}
+
+/// One wheel's tire parameters, taken from the `vehicle` structure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TireParams {
+    /// Cornering stiffness, N/rad.
+    pub ca: f64,
+    /// Peak friction coefficient, dimensionless.
+    pub mu_peak: f64,
+    /// Sliding friction coefficient, dimensionless.
+    pub mu_slide: f64,
+}
