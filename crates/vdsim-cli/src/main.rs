@@ -1,1 +1,56 @@
-fn main(){}
+//! The `vdsim` binary: parse arguments, run one command, print errors with
+//! their causes, return an exit code (0 ok, 1 the run failed, 2 bad input).
+
+mod args;
+mod commands;
+
+use clap::Parser;
+use std::process::ExitCode;
+
+/// An error and the exit code it deserves.
+pub struct Failure {
+    /// The error, with its context chain.
+    pub error: anyhow::Error,
+    /// 1: the simulation or the output failed; 2: bad input.
+    pub code: u8,
+}
+
+impl Failure {
+    /// Bad input (config, names, files): exit code 2.
+    pub fn input(error: impl Into<anyhow::Error>) -> Self {
+        Failure { error: error.into(), code: 2 }
+    }
+
+    /// A run or output failure: exit code 1.
+    pub fn run(error: impl Into<anyhow::Error>) -> Self {
+        Failure { error: error.into(), code: 1 }
+    }
+}
+
+/// The error and its causes on one line, skipping causes already quoted by
+/// the message before them.
+fn chain(error: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
+}
+
+fn main() -> ExitCode {
+    let args = args::Args::parse();
+    match commands::dispatch(args.command) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => {
+            eprintln!("error: {}", chain(&failure.error));
+            ExitCode::from(failure.code)
+        }
+    }
+}

@@ -1,1 +1,17 @@
+//! vdsim's file formats: the TOML configuration (the handout's `vehicle`,
+//! `simulation` and `driver` structures), CSV input tables, and the run's
+//! outputs `history.csv` and `summary.json`.
 
+#![warn(missing_docs)]
+
+pub mod atomic_file;
+pub mod config;
+pub mod history_csv;
+pub mod summary;
+pub mod table_csv;
+
+pub use atomic_file::{WriteError, write_atomic};
+pub use config::{Config, ConfigError};
+pub use history_csv::{write_history, write_history_to};
+pub use summary::{summary_json, write_json};
+pub use table_csv::{CsvError, read_columns};

@@ -1,0 +1,109 @@
+use crate::table_csv::CsvError;
+use std::path::PathBuf;
+use thiserror::Error;
+use vdsim::{ParamError, TableError};
+
+/// A configuration that cannot be used. Every variant names the key.
+#[derive(Debug, Error)]
+pub enum ConfigError {
+    /// The config file could not be read.
+    #[error("cannot read config file {}: {source}", path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Not valid TOML.
+    #[error("{origin} is not valid TOML: {message}")]
+    Syntax {
+        /// The file name, or `the built-in config`.
+        origin: String,
+        /// The parser's message, with line and column.
+        message: String,
+    },
+    /// A key or section nobody knows.
+    #[error("unknown key `{key}`{hint}")]
+    UnknownKey {
+        /// Dotted key.
+        key: String,
+        /// `; did you mean ...?` and the keys that are allowed there.
+        hint: String,
+    },
+    /// A key that belongs to another mode than the one chosen.
+    #[error("`{key}` is not used by {mode}; it belongs to {owner}")]
+    WrongMode {
+        /// Dotted key.
+        key: String,
+        /// The chosen mode, e.g. `driver.steer_mode = "step"`.
+        mode: String,
+        /// The modes that use the key.
+        owner: String,
+    },
+    /// A model or mode name nobody knows.
+    #[error("`{key}` = \"{value}\" is not a known {what}; valid: {allowed}")]
+    UnknownName {
+        /// Dotted key.
+        key: String,
+        /// The given name.
+        value: String,
+        /// What kind of name (`tire model`).
+        what: &'static str,
+        /// The valid names, comma separated.
+        allowed: String,
+    },
+    /// A required key is absent.
+    #[error("missing key `{key}`: {why}")]
+    Missing {
+        /// Dotted key.
+        key: String,
+        /// Who needs it and what it is.
+        why: String,
+    },
+    /// A value of the wrong type.
+    #[error("`{key}` must be {expected}, found {found}")]
+    Type {
+        /// Dotted key.
+        key: String,
+        /// What is allowed.
+        expected: &'static str,
+        /// What was given.
+        found: String,
+    },
+    /// An angle given both in radians and in degrees.
+    #[error("`{key}` and `{key}_deg` are both given; give the angle once, in radians (`{key}`) or degrees (`{key}_deg`)")]
+    BothAngleUnits {
+        /// Dotted key without the suffix.
+        key: String,
+    },
+    /// A per-wheel vector of the wrong length.
+    #[error("`{key}` must be a number or 4 numbers [lf, rf, lr, rr], found {len} values")]
+    PerWheelLength {
+        /// Dotted key.
+        key: String,
+        /// How many values were given.
+        len: usize,
+    },
+    /// A table (inline or from CSV) that is malformed.
+    #[error("`{key}`: {source}")]
+    Table {
+        /// Dotted key.
+        key: String,
+        /// What is wrong.
+        #[source]
+        source: TableError,
+    },
+    /// A CSV input file that cannot be used.
+    #[error("`{key}`: {source}")]
+    Csv {
+        /// Dotted key that names the file.
+        key: String,
+        /// What is wrong with the file.
+        #[source]
+        source: CsvError,
+    },
+    /// A value the models cannot use.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+}

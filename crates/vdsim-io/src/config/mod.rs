@@ -1,0 +1,327 @@
+//! The TOML configuration: the handout's structures under the handout's names.
+//!
+//! ```toml
+//! [vehicle]      # m, Ca, Cx, Izz, L, a, b, mu_peak, mu_slide
+//! [simulation]   # vmodel, tmodel, speed, g, dt, t_end, integrator, small_angle
+//! [initial]      # Uy, r (optional, zeros)
+//! [driver]       # steer_mode and its parameters
+//! ```
+//!
+//! Every key is checked: unknown keys (with the closest known one suggested),
+//! unknown names, missing keys, wrong types, and values the models cannot use
+//! are [`ConfigError`]s that name the key. Angles are radians; any angle key may
+//! be given in degrees with a `_deg` suffix instead.
+
+mod error;
+mod reader;
+
+pub use error::ConfigError;
+
+use crate::table_csv::read_columns;
+use reader::{Section, unknown_hint};
+use std::path::{Path, PathBuf};
+use toml::{Table, Value};
+use vdsim::{
+    DataSteer, Driver, Initial, IntegratorKind, RampSteer, Simulation, Simulator, SineSteer, Speed, SteerInput,
+    StepSteer, Table1D, TireModel, Vehicle, VehicleModel,
+};
+
+/// The built-in configuration: the handout's Simulation #1.
+pub const BUILTIN_TOML: &str = include_str!("default.toml");
+
+const SECTIONS: [&str; 4] = ["vehicle", "simulation", "initial", "driver"];
+const VEHICLE_KEYS: [&str; 9] = ["m", "Ca", "Cx", "Izz", "L", "a", "b", "mu_peak", "mu_slide"];
+const SIMULATION_KEYS: [&str; 8] = ["vmodel", "tmodel", "speed", "g", "dt", "t_end", "integrator", "small_angle"];
+const INITIAL_KEYS: [&str; 3] = ["Uy", "r", "r_deg"];
+
+/// Keys of each steer mode (besides `steer_mode`), `_deg` forms included.
+const STEER_KEYS: [(&str, &[&str]); 4] = [
+    ("step", &["delta0", "delta0_deg", "deltaf", "deltaf_deg", "steertime"]),
+    ("ramp", &["delta0", "delta0_deg", "deltaramp", "deltaramp_deg", "steertime"]),
+    (
+        "sine",
+        &["delta0", "delta0_deg", "amplitude", "amplitude_deg", "frequency", "steertime"],
+    ),
+    (
+        "data",
+        &["t_exp", "delta_exp", "delta_exp_deg", "file", "t_column", "delta_column"],
+    ),
+];
+
+/// A checked configuration, ready to run.
+#[derive(Clone, Debug)]
+pub struct Config {
+    /// The validated simulation.
+    pub simulator: Simulator,
+    /// The configuration as resolved: every key with its value, defaults filled
+    /// in, angles in radians, per-wheel values as 4-vectors.
+    pub resolved: Table,
+    /// Short name of the configuration: the file stem, or `default` for the
+    /// built-in one. Names the default output folder.
+    pub name: String,
+    /// The file it was read from, if any.
+    pub source: Option<PathBuf>,
+}
+
+impl Config {
+    /// The built-in configuration, the handout's Simulation #1.
+    pub fn builtin() -> Result<Config, ConfigError> {
+        Config::parse(BUILTIN_TOML, "the built-in config", Path::new("."), "default")
+    }
+
+    /// Reads and checks the config file at `path`. Files it names (steer data,
+    /// speed logs) are relative to its folder.
+    pub fn load(path: &Path) -> Result<Config, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let name = path.file_stem().map_or("config".into(), |s| s.to_string_lossy().into_owned());
+        let mut config = Config::parse(&text, &path.display().to_string(), base, &name)?;
+        config.source = Some(path.to_path_buf());
+        Ok(config)
+    }
+
+    /// Checks the configuration `text`. `origin` names it in messages; files it
+    /// names are relative to `base_dir`; `name` becomes [`Config::name`].
+    pub fn parse(text: &str, origin: &str, base_dir: &Path, name: &str) -> Result<Config, ConfigError> {
+        let root: Table = text.parse().map_err(|e: toml::de::Error| ConfigError::Syntax {
+            origin: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        Config::from_table(&root, base_dir, name)
+    }
+
+    /// Checks an already parsed TOML table (see [`Config::parse`]).
+    pub fn from_table(root: &Table, base_dir: &Path, name: &str) -> Result<Config, ConfigError> {
+        for (key, value) in root {
+            if !SECTIONS.contains(&key.as_str()) {
+                return Err(ConfigError::UnknownKey {
+                    key: key.clone(),
+                    hint: unknown_hint("", key, &SECTIONS),
+                });
+            }
+            if !value.is_table() {
+                return Err(ConfigError::Type {
+                    key: key.clone(),
+                    expected: "a table ([section])",
+                    found: format!("a {}", value.type_str()),
+                });
+            }
+        }
+        let empty = Table::new();
+        let section = |name: &str| root.get(name).and_then(Value::as_table);
+        let vehicle_table = section("vehicle").ok_or_else(|| ConfigError::Missing {
+            key: "vehicle".into(),
+            why: format!("the [vehicle] section with {} is required", VEHICLE_KEYS.join(", ")),
+        })?;
+        let driver_table = section("driver").ok_or_else(|| ConfigError::Missing {
+            key: "driver".into(),
+            why: "the [driver] section with steer_mode and its parameters is required".into(),
+        })?;
+        let (vehicle, vehicle_res) = read_vehicle(vehicle_table)?;
+        let (simulation, simulation_res) = read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
+        let (initial, initial_res) = read_initial(section("initial").unwrap_or(&empty))?;
+        let (driver, driver_res) = read_driver(driver_table, base_dir)?;
+        let simulator = Simulator::new(vehicle, simulation, driver, initial)?;
+        let mut resolved = Table::new();
+        resolved.insert("vehicle".into(), Value::Table(vehicle_res));
+        resolved.insert("simulation".into(), Value::Table(simulation_res));
+        resolved.insert("initial".into(), Value::Table(initial_res));
+        resolved.insert("driver".into(), Value::Table(driver_res));
+        Ok(Config {
+            simulator,
+            resolved,
+            name: name.to_string(),
+            source: None,
+        })
+    }
+
+    /// The resolved configuration as TOML text.
+    pub fn resolved_toml(&self) -> String {
+        toml::to_string(&self.resolved).unwrap_or_default()
+    }
+}
+
+fn read_vehicle(table: &Table) -> Result<(Vehicle, Table), ConfigError> {
+    let mut s = Section::new("vehicle", table);
+    let vehicle = Vehicle {
+        m: s.f64("m", "vehicle mass, kg")?,
+        ca: s.per_wheel("Ca", "cornering stiffness per wheel [lf, rf, lr, rr], N/rad")?,
+        cx: s.per_wheel("Cx", "longitudinal stiffness per wheel [lf, rf, lr, rr], N per unit slip")?,
+        izz: s.f64("Izz", "yaw moment of inertia, kg m^2")?,
+        l: s.f64("L", "wheelbase, m")?,
+        a: s.f64("a", "CG to front axle, m")?,
+        b: s.f64("b", "CG to rear axle, m")?,
+        mu_peak: s.per_wheel("mu_peak", "peak friction coefficient, a number or per wheel")?,
+        mu_slide: s.per_wheel("mu_slide", "sliding friction coefficient, a number or per wheel")?,
+    };
+    Ok((vehicle, s.finish(&VEHICLE_KEYS, &[], "")?))
+}
+
+fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table), ConfigError> {
+    let d = Simulation::default();
+    let mut s = Section::new("simulation", table);
+    let vmodel = s.choice("vmodel", "vehicle model", &VehicleModel::CHOICES, Some("bike"), VehicleModel::name)?;
+    let tmodel = s.choice("tmodel", "tire model", &TireModel::CHOICES, Some("linear"), TireModel::name)?;
+    let speed = read_speed(&mut s, base_dir)?;
+    let simulation = Simulation {
+        vmodel,
+        tmodel,
+        speed,
+        g: s.f64_or("g", d.g)?,
+        dt: s.f64_or("dt", d.dt)?,
+        t_end: s.f64_or("t_end", d.t_end)?,
+        integrator: s.choice(
+            "integrator",
+            "integrator",
+            &IntegratorKind::CHOICES,
+            Some("euler"),
+            IntegratorKind::name,
+        )?,
+        small_angle: s.bool_or("small_angle", d.small_angle)?,
+    };
+    Ok((simulation, s.finish(&SIMULATION_KEYS, &[], "")?))
+}
+
+fn read_speed(s: &mut Section, base_dir: &Path) -> Result<Speed, ConfigError> {
+    let key = s.key("speed");
+    match s.raw("speed") {
+        None => {
+            s.resolve("speed", Value::Float(20.0));
+            Ok(Speed::Constant(20.0))
+        }
+        Some(&Value::Float(ux)) => {
+            s.resolve("speed", Value::Float(ux));
+            Ok(Speed::Constant(ux))
+        }
+        Some(&Value::Integer(ux)) => {
+            s.resolve("speed", Value::Float(ux as f64));
+            Ok(Speed::Constant(ux as f64))
+        }
+        Some(Value::Table(t)) => {
+            let mut sub = Section::new(key.clone(), t);
+            let (times, values) = read_table(&mut sub, base_dir, ("t", "Ux"), ("t_column", "column"), false)?;
+            let table = Table1D::new(times, values).map_err(|source| ConfigError::Table { key, source })?;
+            let resolved = if sub.has("file") {
+                sub.finish(&["file", "t_column", "column"], &[("t", "an inline table"), ("Ux", "an inline table")], "a table read from `file`")?
+            } else {
+                sub.finish(&["t", "Ux", "file"], &[("t_column", "a table read from `file`"), ("column", "a table read from `file`")], "an inline table")?
+            };
+            s.resolve("speed", Value::Table(resolved));
+            Ok(Speed::Table(table))
+        }
+        Some(other) => Err(ConfigError::Type {
+            key,
+            expected: "a number (m/s), or a table { t = [...], Ux = [...] } or { file = \"log.csv\", t_column = \"t\", column = \"Ux\" }",
+            found: format!("a {}", other.type_str()),
+        }),
+    }
+}
+
+/// Reads a table y(t) from `sub`: inline arrays under `inline = (t, y)` keys, or
+/// a CSV `file` with the column names under `columns = (t_column, y_column)`
+/// keys (defaults: the inline key names, e.g. `t`, `Ux`). `angles`: the y
+/// values are angles (`y_deg` allowed inline).
+fn read_table(
+    sub: &mut Section,
+    base_dir: &Path,
+    inline: (&str, &str),
+    columns: (&str, &str),
+    angles: bool,
+) -> Result<(Vec<f64>, Vec<f64>), ConfigError> {
+    if let Some(file) = sub.opt_string("file")? {
+        let t_col = sub.string_or(columns.0, inline.0)?;
+        let y_col = sub.string_or(columns.1, if angles { "delta" } else { inline.1 })?;
+        let path = base_dir.join(&file);
+        let mut cols = read_columns(&path, &[&t_col, &y_col]).map_err(|source| ConfigError::Csv {
+            key: sub.key("file"),
+            source,
+        })?;
+        let y = cols.pop().unwrap_or_default();
+        let t = cols.pop().unwrap_or_default();
+        return Ok((t, y));
+    }
+    let why = format!(
+        "a table needs `{}` and `{}` (inline arrays of the same length), or `file` (a CSV)",
+        inline.0, inline.1
+    );
+    let t = sub.opt_numbers(inline.0)?.ok_or_else(|| sub.missing(inline.0, &why))?;
+    let y = if angles { sub.opt_angles(inline.1)? } else { sub.opt_numbers(inline.1)? };
+    let y = y.ok_or_else(|| sub.missing(inline.1, &why))?;
+    Ok((t, y))
+}
+
+fn read_initial(table: &Table) -> Result<(Initial, Table), ConfigError> {
+    let mut s = Section::new("initial", table);
+    let initial = Initial {
+        uy: s.f64_or("Uy", 0.0)?,
+        r: s.angle_or("r", 0.0)?,
+    };
+    Ok((initial, s.finish(&INITIAL_KEYS, &[], "")?))
+}
+
+fn read_driver(table: &Table, base_dir: &Path) -> Result<(Driver, Table), ConfigError> {
+    let mut s = Section::new("driver", table);
+    let names = SteerInput::NAMES;
+    let choices: Vec<(&'static str, &'static str)> = names.iter().map(|&n| (n, n)).collect();
+    let mode = s.choice("steer_mode", "steer mode", &choices, None, |n| n)?;
+    let needs = |what: &str| format!("steer_mode = \"{mode}\" needs {what}");
+    let steer = match mode {
+        "step" => SteerInput::Step(StepSteer {
+            delta0: s.angle_or("delta0", 0.0)?,
+            deltaf: s.angle("deltaf", &needs("the steer angle after the step (rad; or deltaf_deg in degrees)"))?,
+            steertime: s.f64_or("steertime", 0.0)?,
+        }),
+        "ramp" => SteerInput::Ramp(RampSteer {
+            delta0: s.angle_or("delta0", 0.0)?,
+            deltaramp: s.angle("deltaramp", &needs("the steer rate (rad/s; or deltaramp_deg in deg/s)"))?,
+            steertime: s.f64_or("steertime", 0.0)?,
+        }),
+        "sine" => SteerInput::Sine(SineSteer {
+            amplitude: s.angle("amplitude", &needs("the amplitude (rad; or amplitude_deg in degrees)"))?,
+            frequency: s.f64("frequency", &needs("the frequency (Hz)"))?,
+            steertime: s.f64_or("steertime", 0.0)?,
+            delta0: s.angle_or("delta0", 0.0)?,
+        }),
+        _ => {
+            let (t, delta) = read_table(&mut s, base_dir, ("t_exp", "delta_exp"), ("t_column", "delta_column"), true)?;
+            let table = Table1D::new(t, delta).map_err(|source| ConfigError::Table {
+                key: s.key(if s.has("file") { "file" } else { "t_exp" }),
+                source,
+            })?;
+            SteerInput::Data(DataSteer { table })
+        }
+    };
+    let mut known = vec!["steer_mode"];
+    let mut others = Vec::new();
+    for (m, keys) in STEER_KEYS {
+        if m == mode {
+            known.extend_from_slice(keys);
+        }
+    }
+    let owner_text: Vec<(&str, String)> = STEER_KEYS
+        .iter()
+        .flat_map(|(m, keys)| keys.iter().map(move |k| (*k, *m)))
+        .filter(|(k, _)| !known.contains(k))
+        .fold(Vec::<(&str, String)>::new(), |mut acc, (k, m)| {
+            match acc.iter_mut().find(|(kk, _)| *kk == k) {
+                Some((_, owners)) => owners.push_str(&format!(", steer_mode = \"{m}\"")),
+                None => acc.push((k, format!("steer_mode = \"{m}\""))),
+            }
+            acc
+        });
+    for (k, owners) in &owner_text {
+        others.push((*k, owners.as_str()));
+    }
+    // Inline tables and files are alternatives: keep the one given.
+    if mode == "data" && s.has("file") {
+        known.retain(|k| !["t_exp", "delta_exp", "delta_exp_deg"].contains(k));
+        for k in ["t_exp", "delta_exp", "delta_exp_deg"] {
+            others.push((k, "an inline table (give either `file` or `t_exp` and `delta_exp`)"));
+        }
+    }
+    let resolved = s.finish(&known, &others, &format!("driver.steer_mode = \"{mode}\""))?;
+    Ok((Driver { steer }, resolved))
+}

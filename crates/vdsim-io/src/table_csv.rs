@@ -1,0 +1,139 @@
+//! Reading named numeric columns from a CSV file (steer data, speed logs).
+
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// A CSV input file that cannot be used.
+#[derive(Debug, Error)]
+pub enum CsvError {
+    /// The file cannot be opened or read.
+    #[error("cannot read {}: {source}", path.display())]
+    Open {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Not well-formed CSV (ragged rows, bad encoding, no header).
+    #[error("{} line {line}: malformed CSV: {message}", path.display())]
+    Malformed {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: u64,
+        /// What the CSV reader said.
+        message: String,
+    },
+    /// A requested column is not in the header.
+    #[error("{} has no column `{column}`; its columns are: {available}", path.display())]
+    MissingColumn {
+        /// The file.
+        path: PathBuf,
+        /// The column asked for.
+        column: String,
+        /// The header's columns, comma separated.
+        available: String,
+    },
+    /// A cell that is not a number.
+    #[error("{} line {line}, column `{column}`: `{value}` is not a number", path.display())]
+    NotNumber {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: u64,
+        /// The column.
+        column: String,
+        /// The cell's text.
+        value: String,
+    },
+}
+
+/// Reads the columns named `names` from the CSV file at `path` (first line a
+/// header; `#` starts a comment line; cells trimmed), each as numbers, in the
+/// order of `names`.
+pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvError> {
+    let file = std::fs::File::open(path).map_err(|source| CsvError::Open {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(std::io::BufReader::new(file));
+    let malformed = |e: csv::Error| {
+        let line = e.position().map_or(1, |p| p.line());
+        let message = match e.kind() {
+            csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+                format!("{len} fields where the header has {expected_len}")
+            }
+            csv::ErrorKind::Io(io) => return CsvError::Open { path: path.to_path_buf(), source: std::io::Error::new(io.kind(), io.to_string()) },
+            _ => e.to_string(),
+        };
+        CsvError::Malformed {
+            path: path.to_path_buf(),
+            line,
+            message,
+        }
+    };
+    let headers = reader.headers().map_err(malformed)?.clone();
+    let indices = names
+        .iter()
+        .map(|name| {
+            headers.iter().position(|h| h == *name).ok_or_else(|| CsvError::MissingColumn {
+                path: path.to_path_buf(),
+                column: name.to_string(),
+                available: headers.iter().collect::<Vec<_>>().join(", "),
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut columns = vec![Vec::new(); names.len()];
+    for record in reader.records() {
+        let record = record.map_err(malformed)?;
+        let line = record.position().map_or(0, |p| p.line());
+        for ((&i, name), column) in indices.iter().zip(names).zip(&mut columns) {
+            let cell = record.get(i).unwrap_or("");
+            let value = cell.parse::<f64>().map_err(|_| CsvError::NotNumber {
+                path: path.to_path_buf(),
+                line,
+                column: name.to_string(),
+                value: cell.to_string(),
+            })?;
+            column.push(value);
+        }
+    }
+    Ok(columns)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    fn file(text: &str) -> tempfile::NamedTempFile {
+        let mut f = tempfile::NamedTempFile::new().unwrap();
+        f.write_all(text.as_bytes()).unwrap();
+        f
+    }
+
+    #[test]
+    fn reads_named_columns_in_order() {
+        let f = file("# a comment\ntime, delta ,x\n0, 0.1, 9\n1, 0.2, 9\n");
+        let cols = read_columns(f.path(), &["delta", "time"]).unwrap();
+        assert_eq!(cols, vec![vec![0.1, 0.2], vec![0.0, 1.0]]);
+    }
+
+    #[test]
+    fn names_missing_columns_and_bad_lines() {
+        let f = file("t,delta\n0,0\n1,abc\n");
+        let e = read_columns(f.path(), &["t", "delta"]).unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains("`abc` is not a number"), "{e}");
+        let e = read_columns(f.path(), &["t", "steer"]).unwrap_err().to_string();
+        assert!(e.contains("no column `steer`") && e.contains("t, delta"), "{e}");
+        let f = file("t,delta\n0,0\n1,2,3\n");
+        let e = read_columns(f.path(), &["t", "delta"]).unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains("malformed"), "{e}");
+        let e = read_columns(Path::new("/nonexistent/x.csv"), &["t"]).unwrap_err().to_string();
+        assert!(e.contains("cannot read /nonexistent/x.csv"), "{e}");
+    }
+}
