@@ -77,6 +77,16 @@ pub enum ConfigError {
         /// Dotted key without the suffix.
         key: String,
     },
+    /// Two keys that exclude each other.
+    #[error("`{first}` and `{second}` are both given; {rule}")]
+    Conflict {
+        /// The first dotted key.
+        first: String,
+        /// The second dotted key.
+        second: String,
+        /// Which to give.
+        rule: String,
+    },
     /// A per-wheel vector of the wrong length.
     #[error("`{key}` must be a number or 4 numbers [lf, rf, lr, rr], found {len} values")]
     PerWheelLength {

@@ -202,12 +202,13 @@ fn read_speed(s: &mut Section, base_dir: &Path) -> Result<Speed, ConfigError> {
         }
         Some(Value::Table(t)) => {
             let mut sub = Section::new(key.clone(), t);
-            let (times, values) = read_table(&mut sub, base_dir, ("t", "Ux"), ("t_column", "column"), false)?;
+            let (times, values) = read_table(&mut sub, base_dir, ("t", "Ux"), ("t_column", "column"), ("t", "Ux"), false)?;
             let table = Table1D::new(times, values).map_err(|source| ConfigError::Table { key, source })?;
             let resolved = if sub.has("file") {
-                sub.finish(&["file", "t_column", "column"], &[("t", "an inline table"), ("Ux", "an inline table")], "a table read from `file`")?
+                sub.finish(&["file", "t_column", "column"], &[], "")?
             } else {
-                sub.finish(&["t", "Ux", "file"], &[("t_column", "a table read from `file`"), ("column", "a table read from `file`")], "an inline table")?
+                let file_only = [("t_column", "a table read from `file`"), ("column", "a table read from `file`")];
+                sub.finish(&["t", "Ux", "file"], &file_only, "an inline table")?
             };
             s.resolve("speed", Value::Table(resolved));
             Ok(Speed::Table(table))
@@ -221,19 +222,33 @@ fn read_speed(s: &mut Section, base_dir: &Path) -> Result<Speed, ConfigError> {
 }
 
 /// Reads a table y(t) from `sub`: inline arrays under `inline = (t, y)` keys, or
-/// a CSV `file` with the column names under `columns = (t_column, y_column)`
-/// keys (defaults: the inline key names, e.g. `t`, `Ux`). `angles`: the y
-/// values are angles (`y_deg` allowed inline).
+/// a CSV `file` with the column names under the keys `columns = (t_key, y_key)`,
+/// by default `defaults`. `angles`: the y values are angles (`y_deg` allowed
+/// inline).
 fn read_table(
     sub: &mut Section,
     base_dir: &Path,
     inline: (&str, &str),
     columns: (&str, &str),
+    defaults: (&str, &str),
     angles: bool,
 ) -> Result<(Vec<f64>, Vec<f64>), ConfigError> {
+    let y_deg = format!("{}_deg", inline.1);
+    if sub.has("file") {
+        if let Some(other) = [inline.0, inline.1, y_deg.as_str()].into_iter().find(|k| sub.has(k)) {
+            return Err(ConfigError::Conflict {
+                first: sub.key("file"),
+                second: sub.key(other),
+                rule: format!(
+                    "a table comes either from `file` (a CSV) or from the inline arrays `{}` and `{}`",
+                    inline.0, inline.1
+                ),
+            });
+        }
+    }
     if let Some(file) = sub.opt_string("file")? {
-        let t_col = sub.string_or(columns.0, inline.0)?;
-        let y_col = sub.string_or(columns.1, if angles { "delta" } else { inline.1 })?;
+        let t_col = sub.string_or(columns.0, defaults.0)?;
+        let y_col = sub.string_or(columns.1, defaults.1)?;
         let path = base_dir.join(&file);
         let mut cols = read_columns(&path, &[&t_col, &y_col]).map_err(|source| ConfigError::Csv {
             key: sub.key("file"),
@@ -286,7 +301,14 @@ fn read_driver(table: &Table, base_dir: &Path) -> Result<(Driver, Table), Config
             delta0: s.angle_or("delta0", 0.0)?,
         }),
         _ => {
-            let (t, delta) = read_table(&mut s, base_dir, ("t_exp", "delta_exp"), ("t_column", "delta_column"), true)?;
+            let (t, delta) = read_table(
+                &mut s,
+                base_dir,
+                ("t_exp", "delta_exp"),
+                ("t_column", "delta_column"),
+                ("t", "delta"),
+                true,
+            )?;
             let table = Table1D::new(t, delta).map_err(|source| ConfigError::Table {
                 key: s.key(if s.has("file") { "file" } else { "t_exp" }),
                 source,
@@ -314,13 +336,6 @@ fn read_driver(table: &Table, base_dir: &Path) -> Result<(Driver, Table), Config
         });
     for (k, owners) in &owner_text {
         others.push((*k, owners.as_str()));
-    }
-    // Inline tables and files are alternatives: keep the one given.
-    if mode == "data" && s.has("file") {
-        known.retain(|k| !["t_exp", "delta_exp", "delta_exp_deg"].contains(k));
-        for k in ["t_exp", "delta_exp", "delta_exp_deg"] {
-            others.push((k, "an inline table (give either `file` or `t_exp` and `delta_exp`)"));
-        }
     }
     let resolved = s.finish(&known, &others, &format!("driver.steer_mode = \"{mode}\""))?;
     Ok((Driver { steer }, resolved))

@@ -31,7 +31,8 @@ pub enum ParamError {
     },
     /// `a + b` does not match `L`.
     #[error(
-        "`vehicle.a` + `vehicle.b` = {a} + {b} = {sum} m, but `vehicle.L` = {l} m; they must agree to within 1e-6 relative"
+        "`vehicle.a` + `vehicle.b` = {a} + {b} = {} m, but `vehicle.L` = {l} m; they must agree to within 1e-6 relative",
+        short(*.sum)
     )]
     Wheelbase {
         /// CG to front axle, m.
@@ -72,6 +73,17 @@ pub enum ParamError {
         #[source]
         source: TableError,
     },
+}
+
+/// `x` with at most 10 significant digits, trailing zeros dropped (for messages:
+/// `2.709`, not `2.7089999999999996`).
+fn short(x: f64) -> String {
+    let s = format!("{:.*}", (9 - x.abs().log10().floor().max(-9.0).min(9.0) as i32).max(0) as usize, x);
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
 }
 
 /// Requires `value` finite and strictly positive.
