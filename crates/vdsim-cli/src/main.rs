@@ -18,22 +18,32 @@ pub struct Failure {
 impl Failure {
     /// Bad input (config, names, files): exit code 2.
     pub fn input(error: impl Into<anyhow::Error>) -> Self {
-        Failure { error: error.into(), code: 2 }
+        Failure {
+            error: error.into(),
+            code: 2,
+        }
     }
 
     /// A run or output failure: exit code 1.
     pub fn run(error: impl Into<anyhow::Error>) -> Self {
-        Failure { error: error.into(), code: 1 }
+        Failure {
+            error: error.into(),
+            code: 1,
+        }
     }
 }
 
 /// The error and its causes on one line, skipping causes already quoted by
-/// the message before them.
+/// the message before them (and context that a cause repeats).
 fn chain(error: &anyhow::Error) -> String {
     let mut out = String::new();
     for cause in error.chain() {
         let text = cause.to_string();
         if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() && text.contains(&out) {
+            out = text;
             continue;
         }
         if !out.is_empty() {

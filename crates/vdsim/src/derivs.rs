@@ -6,7 +6,13 @@ use crate::wheel::PerWheel;
 
 #[doc = include_str!("help/derivs.md")]
 #[inline]
-pub fn derivs(simulation: &Simulation, vehicle: &Vehicle, state: &State, fy: &PerWheel<f64>, delta: &PerWheel<f64>) -> Derivatives {
+pub fn derivs(
+    simulation: &Simulation,
+    vehicle: &Vehicle,
+    state: &State,
+    fy: &PerWheel<f64>,
+    delta: &PerWheel<f64>,
+) -> Derivatives {
     match simulation.vmodel {
         VehicleModel::Bike => bike::derivatives(simulation, vehicle, state, fy, delta),
     }

@@ -72,7 +72,12 @@ pub struct Simulator {
 
 impl Simulator {
     /// Validates the parameters and sets up the model's states and signals.
-    pub fn new(vehicle: Vehicle, simulation: Simulation, driver: Driver, initial: Initial) -> Result<Self, ParamError> {
+    pub fn new(
+        vehicle: Vehicle,
+        simulation: Simulation,
+        driver: Driver,
+        initial: Initial,
+    ) -> Result<Self, ParamError> {
         vehicle.validate()?;
         simulation.validate()?;
         driver.validate()?;

@@ -31,7 +31,9 @@ pub enum TableError {
         y: f64,
     },
     /// Times do not strictly increase.
-    #[error("times must strictly increase, but sample {index} (0-based) has t = {t} after t = {t_prev}")]
+    #[error(
+        "times must strictly increase, but sample {index} (0-based) has t = {t} after t = {t_prev}"
+    )]
     NotIncreasing {
         /// 0-based index of the offending sample.
         index: usize,
@@ -69,7 +71,11 @@ impl Table1D {
         }
         for (index, (&ti, &yi)) in t.iter().zip(&y).enumerate() {
             if !ti.is_finite() || !yi.is_finite() {
-                return Err(TableError::NonFinite { index, t: ti, y: yi });
+                return Err(TableError::NonFinite {
+                    index,
+                    t: ti,
+                    y: yi,
+                });
             }
             if index > 0 && ti <= t[index - 1] {
                 return Err(TableError::NotIncreasing {
@@ -121,7 +127,9 @@ impl Table1D {
     pub fn value_range(&self) -> (f64, f64) {
         self.y
             .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
     }
 }
 

@@ -2,8 +2,8 @@
 //! symmetry.
 
 use vdsim::{
-    Driver, History, Initial, SineSteer, Simulation, Simulator, SteerInput, StepSteer, TireModel, Vehicle,
-    Wheel,
+    Driver, History, Initial, Simulation, Simulator, SineSteer, SteerInput, StepSteer, TireModel,
+    Vehicle, Wheel,
 };
 
 const DELTA: f64 = 2.0 * std::f64::consts::PI / 180.0; // rad, the handout's 2 deg
@@ -51,12 +51,25 @@ fn euler_reaches_the_closed_form_steady_state_yaw_rate() {
     };
     let h = run(v.clone(), sim.clone(), step(DELTA));
     let r = last(&h, "r");
-    assert!(((r - expected) / expected).abs() < 1e-3, "r = {r}, closed form {expected}");
+    assert!(
+        ((r - expected) / expected).abs() < 1e-3,
+        "r = {r}, closed form {expected}"
+    );
     // The small-angle model is exactly the linear system: its Euler fixed point
     // is the closed form itself.
-    let h = run(v, Simulation { small_angle: true, ..sim }, step(DELTA));
+    let h = run(
+        v,
+        Simulation {
+            small_angle: true,
+            ..sim
+        },
+        step(DELTA),
+    );
     let r = last(&h, "r");
-    assert!(((r - expected) / expected).abs() < 1e-9, "r = {r}, closed form {expected}");
+    assert!(
+        ((r - expected) / expected).abs() < 1e-9,
+        "r = {r}, closed form {expected}"
+    );
 }
 
 #[test]
@@ -70,7 +83,11 @@ fn lateral_acceleration_is_r_times_ux_in_steady_state() {
         step(DELTA),
     );
     let (ay, r) = (last(&h, "ay"), last(&h, "r"));
-    assert!((ay - r * 20.0).abs() < 1e-6 * ay.abs(), "ay {ay}, r Ux {}", r * 20.0);
+    assert!(
+        (ay - r * 20.0).abs() < 1e-6 * ay.abs(),
+        "ay {ay}, r Ux {}",
+        r * 20.0
+    );
     assert!(last(&h, "dr_dt").abs() < 1e-6);
 }
 
@@ -109,7 +126,10 @@ fn euler_is_first_order() {
         let e = err(dt);
         for (name, a, b) in [("Uy", prev.0, e.0), ("r", prev.1, e.1)] {
             let ratio = a / b;
-            assert!((1.8..2.2).contains(&ratio), "{name}: error ratio {ratio} at dt {dt}");
+            assert!(
+                (1.8..2.2).contains(&ratio),
+                "{name}: error ratio {ratio} at dt {dt}"
+            );
         }
         prev = e;
     }
@@ -131,7 +151,9 @@ fn mirrored_steer_gives_a_mirrored_response() {
                 steer: driver.steer.mirrored(),
             },
         );
-        for name in ["Uy", "r", "ay", "beta", "delta_lf", "alpha_lf", "alpha_lr", "Fy_lf", "Fy_rr"] {
+        for name in [
+            "Uy", "r", "ay", "beta", "delta_lf", "alpha_lf", "alpha_lr", "Fy_lf", "Fy_rr",
+        ] {
             let (a, b) = (left.column(name).unwrap(), right.column(name).unwrap());
             for (k, (x, y)) in a.iter().zip(b).enumerate() {
                 assert_eq!(*x, -*y, "{name} row {k} with {tmodel:?}");
@@ -159,8 +181,15 @@ fn fiala_saturates_where_linear_does_not() {
     let mu_g = 1.2 * 9.81;
     let ay_lin = last(&lin, "ay");
     assert!(ay_lin > mu_g, "linear ay {ay_lin} should exceed mu g");
-    let peak_fia = fia.column("ay").unwrap().iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    assert!(peak_fia <= mu_g * 1.0001, "Fiala ay {peak_fia} exceeds mu_peak g");
+    let peak_fia = fia
+        .column("ay")
+        .unwrap()
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(
+        peak_fia <= mu_g * 1.0001,
+        "Fiala ay {peak_fia} exceeds mu_peak g"
+    );
 }
 
 #[test]
@@ -176,12 +205,27 @@ fn rows_hold_the_state_and_the_values_computed_from_it() {
     let (uy, duy) = (h.column("Uy").unwrap(), h.column("dUy_dt").unwrap());
     let (r, dr) = (h.column("r").unwrap(), h.column("dr_dt").unwrap());
     for k in 0..h.len() - 1 {
-        assert_eq!(uy[k + 1], uy[k] + 1e-3 * duy[k], "Euler update of Uy at row {k}");
-        assert_eq!(r[k + 1], r[k] + 1e-3 * dr[k], "Euler update of r at row {k}");
+        assert_eq!(
+            uy[k + 1],
+            uy[k] + 1e-3 * duy[k],
+            "Euler update of Uy at row {k}"
+        );
+        assert_eq!(
+            r[k + 1],
+            r[k] + 1e-3 * dr[k],
+            "Euler update of r at row {k}"
+        );
     }
     // The step happens at t = 0.1 s: row 100 is the first with deltaf.
     let delta = h.column("delta_lf").unwrap();
     assert_eq!((delta[99], delta[100]), (0.0, DELTA));
-    assert_eq!(h.column("delta_lr").unwrap().iter().copied().fold(0.0, f64::max), 0.0);
+    assert_eq!(
+        h.column("delta_lr")
+            .unwrap()
+            .iter()
+            .copied()
+            .fold(0.0, f64::max),
+        0.0
+    );
     assert_eq!(*h.column("t").unwrap().last().unwrap(), 3.0);
 }

@@ -25,6 +25,8 @@ pub fn load_config(path: Option<&Path>) -> Result<Config, Failure> {
         Some(p) => Config::load(p)
             .with_context(|| format!("{}", p.display()))
             .map_err(Failure::input),
-        None => Config::builtin().context("the built-in config").map_err(Failure::input),
+        None => Config::builtin()
+            .context("the built-in config")
+            .map_err(Failure::input),
     }
 }

@@ -72,7 +72,9 @@ pub enum ConfigError {
         found: String,
     },
     /// An angle given both in radians and in degrees.
-    #[error("`{key}` and `{key}_deg` are both given; give the angle once, in radians (`{key}`) or degrees (`{key}_deg`)")]
+    #[error(
+        "`{key}` and `{key}_deg` are both given; give the angle once, in radians (`{key}`) or degrees (`{key}_deg`)"
+    )]
     BothAngleUnits {
         /// Dotted key without the suffix.
         key: String,

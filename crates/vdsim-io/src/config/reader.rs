@@ -41,12 +41,20 @@ pub(crate) fn closest<'k>(key: &str, known: impl IntoIterator<Item = &'k str>) -
 
 /// The hint of an unknown-key error: a suggestion and the allowed keys.
 pub(crate) fn unknown_hint(path: &str, key: &str, known: &[&str]) -> String {
-    let prefix = if path.is_empty() { String::new() } else { format!("{path}.") };
+    let prefix = if path.is_empty() {
+        String::new()
+    } else {
+        format!("{path}.")
+    };
     let mut hint = String::new();
     if let Some(best) = closest(key, known.iter().copied()) {
         hint.push_str(&format!("; did you mean `{prefix}{best}`?"));
     }
-    let where_ = if path.is_empty() { "at the top level".to_string() } else { format!("in [{path}]") };
+    let where_ = if path.is_empty() {
+        "at the top level".to_string()
+    } else {
+        format!("in [{path}]")
+    };
     hint.push_str(&format!(" (known keys {where_}: {})", known.join(", ")));
     hint
 }
@@ -113,7 +121,9 @@ impl<'a> Section<'a> {
 
     /// An optional number.
     pub(crate) fn opt_f64(&mut self, key: &str) -> Result<Option<f64>, ConfigError> {
-        let Some(v) = self.take(key) else { return Ok(None) };
+        let Some(v) = self.take(key) else {
+            return Ok(None);
+        };
         let x = number(&self.key(key), v)?;
         self.resolved.insert(key.to_string(), Value::Float(x));
         Ok(Some(x))
@@ -156,9 +166,14 @@ impl<'a> Section<'a> {
 
     /// An optional array of numbers.
     pub(crate) fn opt_numbers(&mut self, key: &str) -> Result<Option<Vec<f64>>, ConfigError> {
-        let Some(v) = self.take(key) else { return Ok(None) };
+        let Some(v) = self.take(key) else {
+            return Ok(None);
+        };
         let xs = numbers(&self.key(key), v)?;
-        self.resolved.insert(key.to_string(), Value::Array(xs.iter().map(|&x| Value::Float(x)).collect()));
+        self.resolved.insert(
+            key.to_string(),
+            Value::Array(xs.iter().map(|&x| Value::Float(x)).collect()),
+        );
         Ok(Some(xs))
     }
 
@@ -169,8 +184,14 @@ impl<'a> Section<'a> {
             (true, true) => Err(ConfigError::BothAngleUnits { key: self.key(key) }),
             (false, true) => {
                 let v = self.take(&deg_key).expect("present");
-                let rad: Vec<f64> = numbers(&self.key(&deg_key), v)?.iter().map(|d| d.to_radians()).collect();
-                self.resolved.insert(key.to_string(), Value::Array(rad.iter().map(|&x| Value::Float(x)).collect()));
+                let rad: Vec<f64> = numbers(&self.key(&deg_key), v)?
+                    .iter()
+                    .map(|d| d.to_radians())
+                    .collect();
+                self.resolved.insert(
+                    key.to_string(),
+                    Value::Array(rad.iter().map(|&x| Value::Float(x)).collect()),
+                );
                 Ok(Some(rad))
             }
             _ => self.opt_numbers(key),
@@ -180,15 +201,20 @@ impl<'a> Section<'a> {
     /// A required per-wheel value: one number for all wheels, or 4 numbers
     /// `[lf, rf, lr, rr]`.
     pub(crate) fn per_wheel(&mut self, key: &str, why: &str) -> Result<PerWheel<f64>, ConfigError> {
-        let Some(v) = self.take(key) else { return Err(self.missing(key, why)) };
+        let Some(v) = self.take(key) else {
+            return Err(self.missing(key, why));
+        };
         let dotted = self.key(key);
         let values = match v {
             Value::Array(_) => {
                 let xs = numbers(&dotted, v)?;
-                let arr: [f64; 4] = xs
-                    .as_slice()
-                    .try_into()
-                    .map_err(|_| ConfigError::PerWheelLength { key: dotted, len: xs.len() })?;
+                let arr: [f64; 4] =
+                    xs.as_slice()
+                        .try_into()
+                        .map_err(|_| ConfigError::PerWheelLength {
+                            key: dotted,
+                            len: xs.len(),
+                        })?;
                 PerWheel(arr)
             }
             Value::Float(_) | Value::Integer(_) => PerWheel::splat(number(&dotted, v)?),
@@ -200,7 +226,10 @@ impl<'a> Section<'a> {
                 });
             }
         };
-        self.resolved.insert(key.to_string(), Value::Array(values.0.iter().map(|&x| Value::Float(x)).collect()));
+        self.resolved.insert(
+            key.to_string(),
+            Value::Array(values.0.iter().map(|&x| Value::Float(x)).collect()),
+        );
         Ok(values)
     }
 
@@ -226,7 +255,8 @@ impl<'a> Section<'a> {
         match self.take(key) {
             None => Ok(None),
             Some(Value::String(s)) => {
-                self.resolved.insert(key.to_string(), Value::String(s.clone()));
+                self.resolved
+                    .insert(key.to_string(), Value::String(s.clone()));
                 Ok(Some(s.clone()))
             }
             Some(other) => Err(ConfigError::Type {
@@ -240,7 +270,8 @@ impl<'a> Section<'a> {
     /// A string with a default.
     pub(crate) fn string_or(&mut self, key: &str, default: &str) -> Result<String, ConfigError> {
         let s = self.opt_string(key)?.unwrap_or_else(|| default.to_string());
-        self.resolved.insert(key.to_string(), Value::String(s.clone()));
+        self.resolved
+            .insert(key.to_string(), Value::String(s.clone()));
         Ok(s)
     }
 
@@ -265,7 +296,8 @@ impl<'a> Section<'a> {
         let lower = given.to_ascii_lowercase();
         match choices.iter().find(|(n, _)| *n == lower) {
             Some(&(_, value)) => {
-                self.resolved.insert(key.to_string(), Value::String(canonical(value).to_string()));
+                self.resolved
+                    .insert(key.to_string(), Value::String(canonical(value).to_string()));
                 Ok(value)
             }
             None => Err(ConfigError::UnknownName {
@@ -287,8 +319,21 @@ impl<'a> Section<'a> {
         self.resolved.insert(key.to_string(), value);
     }
 
-    /// The error for a required key that is absent.
+    /// The error for a required key that is absent; if an unread key looks like
+    /// a typo of it, that key is reported as unknown, with the suggestion.
     pub(crate) fn missing(&self, key: &str, why: &str) -> ConfigError {
+        let unread = self.table.keys().filter(|k| !self.used.contains(k));
+        for typo in unread {
+            if closest(typo, [key]).is_some() {
+                return ConfigError::UnknownKey {
+                    key: self.key(typo),
+                    hint: format!(
+                        "; did you mean `{}`? (it is required: {why})",
+                        self.key(key)
+                    ),
+                };
+            }
+        }
         ConfigError::Missing {
             key: self.key(key),
             why: why.to_string(),
@@ -298,12 +343,21 @@ impl<'a> Section<'a> {
     /// Fails on the first key that was not read. `known` lists every key this
     /// section accepts in the chosen mode; `other_modes` maps keys of other modes
     /// to the modes that use them, and `mode` names the chosen one.
-    pub(crate) fn finish(self, known: &[&str], other_modes: &[(&str, &str)], mode: &str) -> Result<Table, ConfigError> {
+    pub(crate) fn finish(
+        self,
+        known: &[&str],
+        other_modes: &[(&str, &str)],
+        mode: &str,
+    ) -> Result<Table, ConfigError> {
         for key in self.table.keys() {
             if self.used.iter().any(|u| u == key) {
                 continue;
             }
-            let owners: Vec<&str> = other_modes.iter().filter(|(k, _)| *k == key).map(|(_, m)| *m).collect();
+            let owners: Vec<&str> = other_modes
+                .iter()
+                .filter(|(k, _)| *k == key)
+                .map(|(_, m)| *m)
+                .collect();
             if !owners.is_empty() {
                 return Err(ConfigError::WrongMode {
                     key: self.key(key),

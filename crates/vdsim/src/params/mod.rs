@@ -57,7 +57,9 @@ pub enum ParamError {
         mu_slide: f64,
     },
     /// Run shorter than one step.
-    #[error("`simulation.t_end` = {t_end} s is less than `simulation.dt` = {dt} s; the run must be at least one step long")]
+    #[error(
+        "`simulation.t_end` = {t_end} s is less than `simulation.dt` = {dt} s; the run must be at least one step long"
+    )]
     Duration {
         /// End time, s.
         t_end: f64,
@@ -78,7 +80,11 @@ pub enum ParamError {
 /// `x` with at most 10 significant digits, trailing zeros dropped (for messages:
 /// `2.709`, not `2.7089999999999996`).
 fn short(x: f64) -> String {
-    let s = format!("{:.*}", (9 - x.abs().log10().floor().max(-9.0).min(9.0) as i32).max(0) as usize, x);
+    let s = format!(
+        "{:.*}",
+        (9 - x.abs().log10().floor().max(-9.0).min(9.0) as i32).max(0) as usize,
+        x
+    );
     if s.contains('.') {
         s.trim_end_matches('0').trim_end_matches('.').to_string()
     } else {

@@ -106,7 +106,11 @@ impl Simulation {
             Speed::Constant(ux) => positive("simulation.speed", *ux, "finite and > 0 (m/s)")?,
             Speed::Table(table) => {
                 for &ux in table.values() {
-                    positive("simulation.speed.Ux", ux, "finite and > 0 at every sample (m/s)")?;
+                    positive(
+                        "simulation.speed.Ux",
+                        ux,
+                        "finite and > 0 at every sample (m/s)",
+                    )?;
                 }
             }
         }

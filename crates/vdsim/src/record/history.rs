@@ -73,12 +73,18 @@ impl Sink for History {
             .chain(states.iter().cloned())
             .chain(signals.iter().cloned())
             .collect();
-        self.data = self.columns.iter().map(|_| Vec::with_capacity(points)).collect();
+        self.data = self
+            .columns
+            .iter()
+            .map(|_| Vec::with_capacity(points))
+            .collect();
     }
 
     #[inline]
     fn record(&mut self, t: f64, x: &[f64], signals: &[f64]) {
-        let values = std::iter::once(t).chain(x.iter().copied()).chain(signals.iter().copied());
+        let values = std::iter::once(t)
+            .chain(x.iter().copied())
+            .chain(signals.iter().copied());
         for (column, v) in self.data.iter_mut().zip(values) {
             column.push(v);
         }
@@ -99,7 +105,10 @@ mod tests {
         for k in 0..3 {
             h.record(k as f64, &[2.0 * k as f64], &[-(k as f64)]);
         }
-        assert_eq!(caps, h.data.iter().map(|c| c.capacity()).collect::<Vec<_>>());
+        assert_eq!(
+            caps,
+            h.data.iter().map(|c| c.capacity()).collect::<Vec<_>>()
+        );
         assert_eq!(h.column("x"), Some(&[0.0, 2.0, 4.0][..]));
         assert_eq!(h.row(1).collect::<Vec<_>>(), vec![1.0, 2.0, -1.0]);
         let stats = h.stats().unwrap();

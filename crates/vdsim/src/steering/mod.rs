@@ -89,7 +89,12 @@ impl SteerInput {
 
 #[doc = include_str!("../help/steering.md")]
 #[inline]
-pub fn steering(_simulation: &Simulation, driver: &Driver, _state: &State, t: f64) -> PerWheel<f64> {
+pub fn steering(
+    _simulation: &Simulation,
+    driver: &Driver,
+    _state: &State,
+    t: f64,
+) -> PerWheel<f64> {
     let delta_f = driver.steer.angle(t);
     PerWheel([delta_f, delta_f, 0.0, 0.0])
 }

@@ -14,8 +14,16 @@ pub const NUM_STATES: usize = 2;
 /// The states [Uy, r] with units.
 pub fn states() -> Vec<Quantity> {
     vec![
-        Quantity::new("Uy", "m/s", "lateral velocity in the body frame, positive left"),
-        Quantity::new("r", "rad/s", "yaw rate, positive counter-clockwise from above"),
+        Quantity::new(
+            "Uy",
+            "m/s",
+            "lateral velocity in the body frame, positive left",
+        ),
+        Quantity::new(
+            "r",
+            "rad/s",
+            "yaw rate, positive counter-clockwise from above",
+        ),
     ]
 }
 
@@ -24,20 +32,32 @@ pub fn states() -> Vec<Quantity> {
 pub fn signal_columns() -> Vec<(Quantity, Accessor)> {
     let mut cols = Vec::new();
     let mut per_wheel = |base: &str, unit, what: &str, get: fn(&Signals) -> &PerWheel<f64>| {
-        for (q, w) in Quantity::per_wheel(base, unit, what).into_iter().zip(Wheel::ALL) {
+        for (q, w) in Quantity::per_wheel(base, unit, what)
+            .into_iter()
+            .zip(Wheel::ALL)
+        {
             cols.push((q, Accessor::Wheel(get, w)));
         }
     };
     per_wheel("delta", "rad", "road-wheel steer angle", |s| &s.delta);
     per_wheel("alpha", "rad", "tire slip angle", |s| &s.alpha);
     per_wheel("Fz", "N", "normal load", |s| &s.fz);
-    per_wheel("Fy", "N", "lateral tire force in the wheel frame", |s| &s.fy);
+    per_wheel("Fy", "N", "lateral tire force in the wheel frame", |s| {
+        &s.fy
+    });
     let scalars: [(&str, &'static str, &str, fn(&Signals) -> f64); 5] = [
         ("dUy_dt", "m/s^2", "time derivative of Uy", |s| s.derivs.duy),
         ("dr_dt", "rad/s^2", "time derivative of r", |s| s.derivs.dr),
         ("Ux", "m/s", "forward velocity (input)", |s| s.state.ux),
-        ("ay", "m/s^2", "lateral acceleration, dUy/dt + r Ux", |s| s.ay),
-        ("beta", "rad", "sideslip angle at the CG, atan(Uy/Ux)", |s| s.beta),
+        ("ay", "m/s^2", "lateral acceleration, dUy/dt + r Ux", |s| {
+            s.ay
+        }),
+        (
+            "beta",
+            "rad",
+            "sideslip angle at the CG, atan(Uy/Ux)",
+            |s| s.beta,
+        ),
     ];
     for (name, unit, what, get) in scalars {
         cols.push((Quantity::new(name, unit, what), Accessor::Scalar(get)));
@@ -54,7 +74,11 @@ pub fn initial_state(initial: &Initial) -> [f64; NUM_STATES] {
 /// speed `ux` (m/s).
 #[inline]
 pub fn state(x: &[f64], ux: f64) -> State {
-    State { ux, uy: x[0], r: x[1] }
+    State {
+        ux,
+        uy: x[0],
+        r: x[1],
+    }
 }
 
 /// Writes dx/dt = [dUy/dt, dr/dt] into `dxdt`.

@@ -42,7 +42,10 @@ impl VehicleModel {
     /// The model named `name` (case-insensitive), if there is one.
     pub fn from_name(name: &str) -> Option<Self> {
         let lower = name.to_ascii_lowercase();
-        Self::CHOICES.iter().find(|(n, _)| *n == lower).map(|&(_, m)| m)
+        Self::CHOICES
+            .iter()
+            .find(|(n, _)| *n == lower)
+            .map(|&(_, m)| m)
     }
 
     /// The model's canonical name.

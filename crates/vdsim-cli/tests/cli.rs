@@ -1,0 +1,322 @@
+//! The `vdsim` command as a user runs it.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+fn vdsim() -> Command {
+    Command::cargo_bin("vdsim").unwrap()
+}
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+const HEADER: &str = "t,Uy,r,delta_lf,delta_rf,delta_lr,delta_rr,alpha_lf,alpha_rf,alpha_lr,alpha_rr,\
+Fz_lf,Fz_rf,Fz_lr,Fz_rr,Fy_lf,Fy_rf,Fy_lr,Fy_rr,dUy_dt,dr_dt,Ux,ay,beta";
+
+fn read_summary(dir: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+fn files_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn run_without_a_config_runs_the_builtin_default() {
+    let cwd = tempfile::tempdir().unwrap();
+    vdsim()
+        .arg("run")
+        .current_dir(cwd.path())
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("r [rad/s]"))
+        .stdout(predicate::str::contains("ay [m/s^2]"))
+        .stdout(predicate::str::contains("Uy [m/s]"));
+    let out = cwd.path().join("vdsim-out/default");
+    assert_eq!(files_in(&out), ["history.csv", "summary.json"]);
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some(HEADER));
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 3001);
+    assert_eq!(rows[3000][0], 3.0);
+    let summary = read_summary(&out);
+    assert_eq!(summary["status"], "ok");
+    assert_eq!(summary["steps"], 3000);
+    assert_eq!(summary["config"]["vehicle"]["m"], 1737.0);
+    assert_eq!(summary["config"]["driver"]["deltaf"], 2f64.to_radians());
+    assert!(summary["integration_seconds"].as_f64().unwrap() > 0.0);
+    // The CSV reads back bit for bit: its last r is the summary's final r.
+    let r_final = summary["signals"]["r"]["final"].as_f64().unwrap();
+    assert_eq!(rows[3000][2].to_bits(), r_final.to_bits());
+    for name in HEADER.split(',').skip(1) {
+        let s = &summary["signals"][name];
+        for field in ["min", "max", "final", "t_min", "t_max", "unit"] {
+            assert!(!s[field].is_null(), "summary lacks signals.{name}.{field}");
+        }
+    }
+}
+
+#[test]
+fn run_an_example_into_a_chosen_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out/fiala");
+    vdsim()
+        .args([
+            "run",
+            examples().join("hw1-fiala.toml").to_str().unwrap(),
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("fiala tires"));
+    let summary = read_summary(&out);
+    assert_eq!(summary["config"]["simulation"]["tmodel"], "fiala");
+}
+
+#[test]
+fn the_default_folder_is_named_after_the_config() {
+    let cwd = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        examples().join("hw1-linear.toml"),
+        cwd.path().join("my-car.toml"),
+    )
+    .unwrap();
+    vdsim()
+        .args(["run", "my-car.toml"])
+        .current_dir(cwd.path())
+        .assert()
+        .success();
+    assert!(cwd.path().join("vdsim-out/my-car/history.csv").exists());
+}
+
+#[test]
+fn every_example_checks_and_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut n = 0;
+    for entry in std::fs::read_dir(examples()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "toml") {
+            continue;
+        }
+        n += 1;
+        vdsim()
+            .arg("check")
+            .arg(&path)
+            .assert()
+            .success()
+            .stdout(predicate::str::contains("# ok:"));
+        vdsim()
+            .arg("run")
+            .arg(&path)
+            .arg("--out")
+            .arg(tmp.path().join(path.file_stem().unwrap()))
+            .assert()
+            .success();
+    }
+    assert!(n >= 5, "only {n} examples");
+}
+
+#[test]
+fn check_prints_the_resolved_config_as_toml() {
+    let out = vdsim()
+        .args([
+            "check",
+            examples().join("data-steer.toml").to_str().unwrap(),
+        ])
+        .assert()
+        .success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let parsed: toml_like::Table = toml_like::parse(&text);
+    assert_eq!(
+        parsed.get("steer_mode").map(String::as_str),
+        Some("\"data\"")
+    );
+    assert_eq!(
+        parsed.get("integrator").map(String::as_str),
+        Some("\"euler\"")
+    );
+    assert_eq!(parsed.get("g").map(String::as_str), Some("9.81"));
+}
+
+/// A minimal `key = value` reader, enough to see what `check` printed.
+mod toml_like {
+    pub type Table = std::collections::HashMap<String, String>;
+    pub fn parse(text: &str) -> Table {
+        text.lines()
+            .filter_map(|l| l.split_once(" = "))
+            .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+            .collect()
+    }
+}
+
+#[test]
+fn explain_shows_a_blocks_call_and_equations() {
+    vdsim()
+        .args(["explain", "tireforces"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(
+            "Fy = tireforces(simulation, vehicle, alpha, Fz)",
+        ))
+        .stdout(predicate::str::contains(
+            "alpha_sl = atan(3 mu_peak Fz / Ca)",
+        ))
+        .stdout(predicate::str::contains("(N)"));
+    vdsim()
+        .args(["explain", "bike"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("alpha_lf   [rad]"));
+}
+
+#[test]
+fn explain_without_a_name_lists_everything() {
+    let out = vdsim().arg("explain").assert().success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    for name in [
+        "steering",
+        "torques",
+        "slips",
+        "loads",
+        "tireforces",
+        "derivs",
+        "bike",
+        "linear",
+        "fiala",
+        "step",
+        "ramp",
+        "sine",
+        "data",
+        "euler",
+    ] {
+        assert!(text.contains(&format!("  {name} ")), "list lacks {name}");
+    }
+    vdsim()
+        .args(["explain", "pacejka"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("nothing called `pacejka`"));
+}
+
+fn write_config(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
+    let text = std::fs::read_to_string(examples().join("hw1-linear.toml")).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, edit(text)).unwrap();
+    path
+}
+
+#[test]
+fn bad_input_exits_2_and_leaves_no_output() {
+    let cases: [(&str, fn(String) -> String, &str); 5] = [
+        (
+            "model.toml",
+            |t| t.replace("\"bike\"", "\"car\""),
+            "is not a known vehicle model; valid: bike",
+        ),
+        (
+            "typo.toml",
+            |t| t.replace("Izz =", "Izzz ="),
+            "did you mean `vehicle.Izz`?",
+        ),
+        (
+            "mass.toml",
+            |t| t.replace("m = 1737.0", "m = -1737.0"),
+            "`vehicle.m` = -1737",
+        ),
+        (
+            "syntax.toml",
+            |t| t.replace("[driver]", "[driver"),
+            "is not valid TOML",
+        ),
+        (
+            "data.toml",
+            |t| {
+                t.replace("steer_mode = \"step\"", "steer_mode = \"data\"")
+                    .replace("deltaf = 0.0349066", "")
+            },
+            "missing key `driver.t_exp`",
+        ),
+    ];
+    for (name, edit, message) in cases {
+        let dir = tempfile::tempdir().unwrap();
+        let path = write_config(dir.path(), name, edit);
+        for cmd in ["run", "check"] {
+            vdsim()
+                .arg(cmd)
+                .arg(&path)
+                .current_dir(dir.path())
+                .assert()
+                .code(2)
+                .stderr(predicate::str::starts_with("error: "))
+                .stderr(predicate::str::contains(message))
+                .stderr(predicate::str::contains("panicked").not());
+        }
+        assert!(
+            !dir.path().join("vdsim-out").exists(),
+            "{name}: an output folder was left"
+        );
+    }
+    vdsim()
+        .args(["run", "/nonexistent/car.toml"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains(
+            "cannot read config file /nonexistent/car.toml",
+        ));
+}
+
+#[test]
+fn an_output_path_that_is_a_file_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("taken");
+    std::fs::write(&file, "x").unwrap();
+    vdsim()
+        .arg("run")
+        .arg("--out")
+        .arg(&file)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("is not a folder"));
+}
+
+#[test]
+fn a_run_that_goes_non_finite_names_the_time_block_and_wheel_and_keeps_the_history() {
+    let dir = tempfile::tempdir().unwrap();
+    // Forward Euler far outside its stability region on the exactly linear model.
+    let path = write_config(dir.path(), "unstable.toml", |t| {
+        t.replace("speed = 20.0", "speed = 1.0")
+            .replace("dt = 0.001", "dt = 0.01")
+            .replace("t_end = 3.0", "t_end = 20.0\nsmall_angle = true")
+    });
+    let out = dir.path().join("out");
+    vdsim()
+        .arg("run")
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("went non-finite at t = "))
+        .stderr(predicate::str::contains(
+            "first produced by block `tireforces` (wheel ",
+        ));
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let rows = csv.lines().count() - 1;
+    assert!(rows > 10 && rows < 2001, "{rows} rows");
+    let summary = read_summary(&out);
+    assert_eq!(summary["status"], "failed");
+    assert!(summary["error"].as_str().unwrap().contains("tireforces"));
+    assert_eq!(summary["points"], rows);
+}
