@@ -219,7 +219,8 @@ fn write_config(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> Path
 
 #[test]
 fn bad_input_exits_2_and_leaves_no_output() {
-    let cases: [(&str, fn(String) -> String, &str); 5] = [
+    type Case = (&'static str, fn(String) -> String, &'static str);
+    let cases: [Case; 5] = [
         (
             "model.toml",
             |t| t.replace("\"bike\"", "\"car\""),

@@ -82,7 +82,7 @@ pub enum ParamError {
 fn short(x: f64) -> String {
     let s = format!(
         "{:.*}",
-        (9 - x.abs().log10().floor().max(-9.0).min(9.0) as i32).max(0) as usize,
+        (9 - x.abs().log10().floor().clamp(-9.0, 9.0) as i32).max(0) as usize,
         x
     );
     if s.contains('.') {

@@ -5,10 +5,11 @@
 ///
 /// With z = tan(alpha) and the sliding slip angle alpha_sl = atan(3 mu_peak Fz / Ca):
 ///
-/// - for |alpha| < alpha_sl:
-///   Fy = -Ca z + Ca^2/(3 mu_peak Fz) (2 - mu_slide/mu_peak) |z| z
-///        - Ca^3/(9 mu_peak^2 Fz^2) (1 - 2 mu_slide/(3 mu_peak)) z^3;
-/// - otherwise (full sliding): Fy = -mu_slide Fz sign(alpha).
+/// ```text
+/// |alpha| < alpha_sl:  Fy = -Ca z + Ca^2/(3 mu_peak Fz) (2 - mu_slide/mu_peak) |z| z
+///                           - Ca^3/(9 mu_peak^2 Fz^2) (1 - 2 mu_slide/(3 mu_peak)) z^3
+/// otherwise (sliding): Fy = -mu_slide Fz sign(alpha)
+/// ```
 ///
 /// Units: `ca` N/rad, `alpha` rad, `fz` N, friction coefficients dimensionless.
 /// The two branches meet at alpha_sl (Fy = -mu_slide Fz there), and the slope at

@@ -45,7 +45,13 @@ pub fn signal_columns() -> Vec<(Quantity, Accessor)> {
     per_wheel("Fy", "N", "lateral tire force in the wheel frame", |s| {
         &s.fy
     });
-    let scalars: [(&str, &'static str, &str, fn(&Signals) -> f64); 5] = [
+    type Scalar = (
+        &'static str,
+        &'static str,
+        &'static str,
+        fn(&Signals) -> f64,
+    );
+    let scalars: [Scalar; 5] = [
         ("dUy_dt", "m/s^2", "time derivative of Uy", |s| s.derivs.duy),
         ("dr_dt", "rad/s^2", "time derivative of r", |s| s.derivs.dr),
         ("Ux", "m/s", "forward velocity (input)", |s| s.state.ux),
