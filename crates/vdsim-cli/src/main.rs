@@ -18,18 +18,12 @@ pub struct Failure {
 impl Failure {
     /// Bad input (config, names, files): exit code 2.
     pub fn input(error: impl Into<anyhow::Error>) -> Self {
-        Failure {
-            error: error.into(),
-            code: 2,
-        }
+        Failure { error: error.into(), code: 2 }
     }
 
     /// A run or output failure: exit code 1.
     pub fn run(error: impl Into<anyhow::Error>) -> Self {
-        Failure {
-            error: error.into(),
-            code: 1,
-        }
+        Failure { error: error.into(), code: 1 }
     }
 }
 

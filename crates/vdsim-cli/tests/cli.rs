@@ -21,10 +21,8 @@ fn read_summary(dir: &Path) -> Value {
 }
 
 fn files_in(dir: &Path) -> Vec<String> {
-    let mut names: Vec<_> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
+    let mut names: Vec<_> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     names.sort();
     names
 }
@@ -45,9 +43,7 @@ fn run_without_a_config_runs_the_builtin_default() {
     let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some(HEADER));
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap()).collect()).collect();
     assert_eq!(rows.len(), 3001);
     assert_eq!(rows[3000][0], 3.0);
     let summary = read_summary(&out);
@@ -72,11 +68,7 @@ fn run_an_example_into_a_chosen_folder() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out/fiala");
     vdsim()
-        .args([
-            "run",
-            examples().join("hw1-fiala.toml").to_str().unwrap(),
-            "--out",
-        ])
+        .args(["run", examples().join("hw1-fiala.toml").to_str().unwrap(), "--out"])
         .arg(&out)
         .assert()
         .success()
@@ -88,16 +80,8 @@ fn run_an_example_into_a_chosen_folder() {
 #[test]
 fn the_default_folder_is_named_after_the_config() {
     let cwd = tempfile::tempdir().unwrap();
-    std::fs::copy(
-        examples().join("hw1-linear.toml"),
-        cwd.path().join("my-car.toml"),
-    )
-    .unwrap();
-    vdsim()
-        .args(["run", "my-car.toml"])
-        .current_dir(cwd.path())
-        .assert()
-        .success();
+    std::fs::copy(examples().join("hw1-linear.toml"), cwd.path().join("my-car.toml")).unwrap();
+    vdsim().args(["run", "my-car.toml"]).current_dir(cwd.path()).assert().success();
     assert!(cwd.path().join("vdsim-out/my-car/history.csv").exists());
 }
 
@@ -111,42 +95,19 @@ fn every_example_checks_and_runs() {
             continue;
         }
         n += 1;
-        vdsim()
-            .arg("check")
-            .arg(&path)
-            .assert()
-            .success()
-            .stdout(predicate::str::contains("# ok:"));
-        vdsim()
-            .arg("run")
-            .arg(&path)
-            .arg("--out")
-            .arg(tmp.path().join(path.file_stem().unwrap()))
-            .assert()
-            .success();
+        vdsim().arg("check").arg(&path).assert().success().stdout(predicate::str::contains("# ok:"));
+        vdsim().arg("run").arg(&path).arg("--out").arg(tmp.path().join(path.file_stem().unwrap())).assert().success();
     }
     assert!(n >= 5, "only {n} examples");
 }
 
 #[test]
 fn check_prints_the_resolved_config_as_toml() {
-    let out = vdsim()
-        .args([
-            "check",
-            examples().join("data-steer.toml").to_str().unwrap(),
-        ])
-        .assert()
-        .success();
+    let out = vdsim().args(["check", examples().join("data-steer.toml").to_str().unwrap()]).assert().success();
     let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     let parsed: toml_like::Table = toml_like::parse(&text);
-    assert_eq!(
-        parsed.get("steer_mode").map(String::as_str),
-        Some("\"data\"")
-    );
-    assert_eq!(
-        parsed.get("integrator").map(String::as_str),
-        Some("\"euler\"")
-    );
+    assert_eq!(parsed.get("steer_mode").map(String::as_str), Some("\"data\""));
+    assert_eq!(parsed.get("integrator").map(String::as_str), Some("\"euler\""));
     assert_eq!(parsed.get("g").map(String::as_str), Some("9.81"));
 }
 
@@ -167,18 +128,10 @@ fn explain_shows_a_blocks_call_and_equations() {
         .args(["explain", "tireforces"])
         .assert()
         .success()
-        .stdout(predicate::str::contains(
-            "Fy = tireforces(simulation, vehicle, alpha, Fz)",
-        ))
-        .stdout(predicate::str::contains(
-            "alpha_sl = atan(3 mu_peak Fz / Ca)",
-        ))
+        .stdout(predicate::str::contains("Fy = tireforces(simulation, vehicle, alpha, Fz)"))
+        .stdout(predicate::str::contains("alpha_sl = atan(3 mu_peak Fz / Ca)"))
         .stdout(predicate::str::contains("(N)"));
-    vdsim()
-        .args(["explain", "bike"])
-        .assert()
-        .success()
-        .stdout(predicate::str::contains("alpha_lf   [rad]"));
+    vdsim().args(["explain", "bike"]).assert().success().stdout(predicate::str::contains("alpha_lf   [rad]"));
 }
 
 #[test]
@@ -203,11 +156,7 @@ fn explain_without_a_name_lists_everything() {
     ] {
         assert!(text.contains(&format!("  {name} ")), "list lacks {name}");
     }
-    vdsim()
-        .args(["explain", "pacejka"])
-        .assert()
-        .code(2)
-        .stderr(predicate::str::contains("nothing called `pacejka`"));
+    vdsim().args(["explain", "pacejka"]).assert().code(2).stderr(predicate::str::contains("nothing called `pacejka`"));
 }
 
 fn write_config(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
@@ -221,32 +170,13 @@ fn write_config(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> Path
 fn bad_input_exits_2_and_leaves_no_output() {
     type Case = (&'static str, fn(String) -> String, &'static str);
     let cases: [Case; 5] = [
-        (
-            "model.toml",
-            |t| t.replace("\"bike\"", "\"car\""),
-            "is not a known vehicle model; valid: bike",
-        ),
-        (
-            "typo.toml",
-            |t| t.replace("Izz =", "Izzz ="),
-            "did you mean `vehicle.Izz`?",
-        ),
-        (
-            "mass.toml",
-            |t| t.replace("m = 1737.0", "m = -1737.0"),
-            "`vehicle.m` = -1737",
-        ),
-        (
-            "syntax.toml",
-            |t| t.replace("[driver]", "[driver"),
-            "is not valid TOML",
-        ),
+        ("model.toml", |t| t.replace("\"bike\"", "\"car\""), "is not a known vehicle model; valid: bike"),
+        ("typo.toml", |t| t.replace("Izz =", "Izzz ="), "did you mean `vehicle.Izz`?"),
+        ("mass.toml", |t| t.replace("m = 1737.0", "m = -1737.0"), "`vehicle.m` = -1737"),
+        ("syntax.toml", |t| t.replace("[driver]", "[driver"), "is not valid TOML"),
         (
             "data.toml",
-            |t| {
-                t.replace("steer_mode = \"step\"", "steer_mode = \"data\"")
-                    .replace("deltaf = 0.0349066", "")
-            },
+            |t| t.replace("steer_mode = \"step\"", "steer_mode = \"data\"").replace("deltaf = 0.0349066", ""),
             "missing key `driver.t_exp`",
         ),
     ];
@@ -264,18 +194,13 @@ fn bad_input_exits_2_and_leaves_no_output() {
                 .stderr(predicate::str::contains(message))
                 .stderr(predicate::str::contains("panicked").not());
         }
-        assert!(
-            !dir.path().join("vdsim-out").exists(),
-            "{name}: an output folder was left"
-        );
+        assert!(!dir.path().join("vdsim-out").exists(), "{name}: an output folder was left");
     }
     vdsim()
         .args(["run", "/nonexistent/car.toml"])
         .assert()
         .code(2)
-        .stderr(predicate::str::contains(
-            "cannot read config file /nonexistent/car.toml",
-        ));
+        .stderr(predicate::str::contains("cannot read config file /nonexistent/car.toml"));
 }
 
 #[test]
@@ -283,13 +208,7 @@ fn an_output_path_that_is_a_file_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("taken");
     std::fs::write(&file, "x").unwrap();
-    vdsim()
-        .arg("run")
-        .arg("--out")
-        .arg(&file)
-        .assert()
-        .code(2)
-        .stderr(predicate::str::contains("is not a folder"));
+    vdsim().arg("run").arg("--out").arg(&file).assert().code(2).stderr(predicate::str::contains("is not a folder"));
 }
 
 #[test]
@@ -310,9 +229,7 @@ fn a_run_that_goes_non_finite_names_the_time_block_and_wheel_and_keeps_the_histo
         .assert()
         .code(1)
         .stderr(predicate::str::contains("went non-finite at t = "))
-        .stderr(predicate::str::contains(
-            "first produced by block `tireforces` (wheel ",
-        ));
+        .stderr(predicate::str::contains("first produced by block `tireforces` (wheel "));
     let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let rows = csv.lines().count() - 1;
     assert!(rows > 10 && rows < 2001, "{rows} rows");

@@ -18,10 +18,7 @@ pub struct WriteError {
 
 /// Writes `path` by calling `fill` on a buffered writer to `<path>.tmp`, then
 /// renaming it into place. On any error the temporary file is removed.
-pub fn write_atomic(
-    path: &Path,
-    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<(), WriteError> {
+pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), WriteError> {
     let mut tmp_name = path.as_os_str().to_owned();
     tmp_name.push(format!(".tmp{}", std::process::id()));
     let tmp = PathBuf::from(tmp_name);
@@ -33,9 +30,6 @@ pub fn write_atomic(
     })();
     result.map_err(|source| {
         let _ = std::fs::remove_file(&tmp);
-        WriteError {
-            path: path.to_path_buf(),
-            source,
-        }
+        WriteError { path: path.to_path_buf(), source }
     })
 }

@@ -66,9 +66,6 @@ mod tests {
         h.record(0.001, &[1e-300], &[]);
         let mut out = Vec::new();
         write_history_to(&h, &mut out).unwrap();
-        assert_eq!(
-            String::from_utf8(out).unwrap(),
-            "t,x\n0,0.1\n0.001,1e-300\n"
-        );
+        assert_eq!(String::from_utf8(out).unwrap(), "t,x\n0,0.1\n0.001,1e-300\n");
     }
 }

@@ -11,12 +11,7 @@ use vdsim::{History, RunStats};
 ///    "config" (resolved), "steps", "points", "evaluations",
 ///    "integration_seconds", "signals": { name: { "unit", "min", "t_min",
 ///    "max", "t_max", "final" } } }`.
-pub fn summary_json(
-    config: &toml::Table,
-    history: &History,
-    stats: &RunStats,
-    error: Option<&str>,
-) -> Value {
+pub fn summary_json(config: &toml::Table, history: &History, stats: &RunStats, error: Option<&str>) -> Value {
     let mut signals = Map::new();
     for (q, s) in history.stats().unwrap_or_default() {
         signals.insert(
@@ -33,17 +28,11 @@ pub fn summary_json(
     }
     let mut out = Map::new();
     out.insert("vdsim_version".into(), json!(env!("CARGO_PKG_VERSION")));
-    out.insert(
-        "status".into(),
-        json!(if error.is_some() { "failed" } else { "ok" }),
-    );
+    out.insert("status".into(), json!(if error.is_some() { "failed" } else { "ok" }));
     if let Some(e) = error {
         out.insert("error".into(), json!(e));
     }
-    out.insert(
-        "config".into(),
-        serde_json::to_value(config).unwrap_or(Value::Null),
-    );
+    out.insert("config".into(), serde_json::to_value(config).unwrap_or(Value::Null));
     out.insert("steps".into(), json!(stats.steps));
     out.insert("points".into(), json!(stats.points));
     out.insert("evaluations".into(), json!(stats.evaluations));

@@ -53,20 +53,13 @@ pub enum CsvError {
 /// header; `#` starts a comment line; cells trimmed), each as numbers, in the
 /// order of `names`.
 pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvError> {
-    let file = std::fs::File::open(path).map_err(|source| CsvError::Open {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(std::io::BufReader::new(file));
+    let file = std::fs::File::open(path).map_err(|source| CsvError::Open { path: path.to_path_buf(), source })?;
+    let mut reader =
+        csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(std::io::BufReader::new(file));
     let malformed = |e: csv::Error| {
         let line = e.position().map_or(1, |p| p.line());
         let message = match e.kind() {
-            csv::ErrorKind::UnequalLengths {
-                expected_len, len, ..
-            } => {
+            csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
                 format!("{len} fields where the header has {expected_len}")
             }
             csv::ErrorKind::Io(io) => {
@@ -77,24 +70,17 @@ pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvErr
             }
             _ => e.to_string(),
         };
-        CsvError::Malformed {
-            path: path.to_path_buf(),
-            line,
-            message,
-        }
+        CsvError::Malformed { path: path.to_path_buf(), line, message }
     };
     let headers = reader.headers().map_err(malformed)?.clone();
     let indices = names
         .iter()
         .map(|name| {
-            headers
-                .iter()
-                .position(|h| h == *name)
-                .ok_or_else(|| CsvError::MissingColumn {
-                    path: path.to_path_buf(),
-                    column: name.to_string(),
-                    available: headers.iter().collect::<Vec<_>>().join(", "),
-                })
+            headers.iter().position(|h| h == *name).ok_or_else(|| CsvError::MissingColumn {
+                path: path.to_path_buf(),
+                column: name.to_string(),
+                available: headers.iter().collect::<Vec<_>>().join(", "),
+            })
         })
         .collect::<Result<Vec<_>, _>>()?;
     let mut columns = vec![Vec::new(); names.len()];
@@ -136,28 +122,14 @@ mod tests {
     #[test]
     fn names_missing_columns_and_bad_lines() {
         let f = file("t,delta\n0,0\n1,abc\n");
-        let e = read_columns(f.path(), &["t", "delta"])
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("line 3") && e.contains("`abc` is not a number"),
-            "{e}"
-        );
-        let e = read_columns(f.path(), &["t", "steer"])
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("no column `steer`") && e.contains("t, delta"),
-            "{e}"
-        );
+        let e = read_columns(f.path(), &["t", "delta"]).unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains("`abc` is not a number"), "{e}");
+        let e = read_columns(f.path(), &["t", "steer"]).unwrap_err().to_string();
+        assert!(e.contains("no column `steer`") && e.contains("t, delta"), "{e}");
         let f = file("t,delta\n0,0\n1,2,3\n");
-        let e = read_columns(f.path(), &["t", "delta"])
-            .unwrap_err()
-            .to_string();
+        let e = read_columns(f.path(), &["t", "delta"]).unwrap_err().to_string();
         assert!(e.contains("line 3") && e.contains("malformed"), "{e}");
-        let e = read_columns(Path::new("/nonexistent/x.csv"), &["t"])
-            .unwrap_err()
-            .to_string();
+        let e = read_columns(Path::new("/nonexistent/x.csv"), &["t"]).unwrap_err().to_string();
         assert!(e.contains("cannot read /nonexistent/x.csv"), "{e}");
     }
 }

@@ -25,10 +25,7 @@ fn with_base(edits: &[(&str, Option<&str>)], base: &Path) -> Result<Config, Conf
         if key.is_empty() {
             match value {
                 Some(v) => {
-                    root.insert(
-                        section.into(),
-                        format!("x = {v}").parse::<Table>().unwrap()["x"].clone(),
-                    );
+                    root.insert(section.into(), format!("x = {v}").parse::<Table>().unwrap()["x"].clone());
                 }
                 None => {
                     root.remove(section);
@@ -36,11 +33,8 @@ fn with_base(edits: &[(&str, Option<&str>)], base: &Path) -> Result<Config, Conf
             }
             continue;
         }
-        let table = root
-            .entry(section.to_string())
-            .or_insert_with(|| Value::Table(Table::new()))
-            .as_table_mut()
-            .unwrap();
+        let table =
+            root.entry(section.to_string()).or_insert_with(|| Value::Table(Table::new())).as_table_mut().unwrap();
         match value {
             Some(v) => {
                 let parsed: Table = format!("x = {v}").parse().unwrap();
@@ -73,9 +67,7 @@ fn the_builtin_is_the_handouts_simulation_one() {
     let sim = c.simulator.simulation();
     assert_eq!((sim.dt, sim.t_end, sim.steps()), (0.001, 3.0, 3000));
     assert_eq!(sim.speed, Speed::Constant(20.0));
-    let SteerInput::Step(step) = c.simulator.driver().steer else {
-        panic!("step")
-    };
+    let SteerInput::Step(step) = c.simulator.driver().steer else { panic!("step") };
     assert_eq!(step.deltaf, 2f64.to_radians());
     assert_eq!(step.steertime, 0.1);
     assert_eq!(c.simulator.vehicle().ca[Wheel::Lr], 216000.0);
@@ -84,23 +76,9 @@ fn the_builtin_is_the_handouts_simulation_one() {
 
 #[test]
 fn defaults_are_filled_in_the_resolved_config() {
-    let c = with(&[
-        ("simulation", None),
-        ("driver.delta0", None),
-        ("driver.steertime", None),
-    ])
-    .unwrap();
+    let c = with(&[("simulation", None), ("driver.delta0", None), ("driver.steertime", None)]).unwrap();
     let sim = c.resolved["simulation"].as_table().unwrap();
-    for key in [
-        "vmodel",
-        "tmodel",
-        "speed",
-        "g",
-        "dt",
-        "t_end",
-        "integrator",
-        "small_angle",
-    ] {
+    for key in ["vmodel", "tmodel", "speed", "g", "dt", "t_end", "integrator", "small_angle"] {
         assert!(sim.contains_key(key), "resolved simulation lacks {key}");
     }
     assert_eq!(sim["g"].as_float(), Some(9.81));
@@ -125,26 +103,15 @@ fn names_are_case_insensitive_and_the_handouts_spellings_work() {
 fn unknown_names_list_the_valid_ones() {
     assert_contains(
         &err(&[("simulation.vmodel", Some("\"car\""))]),
-        &[
-            "`simulation.vmodel` = \"car\" is not a known vehicle model",
-            "valid: bike",
-        ],
+        &["`simulation.vmodel` = \"car\" is not a known vehicle model", "valid: bike"],
     );
     assert_contains(
         &err(&[("simulation.tmodel", Some("\"pacejka\""))]),
-        &[
-            "`simulation.tmodel` = \"pacejka\"",
-            "tire model",
-            "linear, fiala, fialalat, fiala_lat",
-        ],
+        &["`simulation.tmodel` = \"pacejka\"", "tire model", "linear, fiala, fialalat, fiala_lat"],
     );
     assert_contains(
         &err(&[("driver.steer_mode", Some("\"random\""))]),
-        &[
-            "`driver.steer_mode` = \"random\"",
-            "steer mode",
-            "step, ramp, sine, data",
-        ],
+        &["`driver.steer_mode` = \"random\"", "steer mode", "step, ramp, sine, data"],
     );
     assert_contains(
         &err(&[("simulation.integrator", Some("\"ode45\""))]),
@@ -156,46 +123,24 @@ fn unknown_names_list_the_valid_ones() {
 fn unknown_keys_suggest_the_closest_known_one() {
     assert_contains(
         &err(&[("vehicle.Izzz", Some("1.0"))]),
-        &[
-            "unknown key `vehicle.Izzz`",
-            "did you mean `vehicle.Izz`?",
-            "m, Ca, Cx",
-        ],
+        &["unknown key `vehicle.Izzz`", "did you mean `vehicle.Izz`?", "m, Ca, Cx"],
     );
     assert_contains(
         &err(&[("simulation.t_ned", Some("1.0"))]),
-        &[
-            "unknown key `simulation.t_ned`",
-            "did you mean `simulation.t_end`?",
-        ],
+        &["unknown key `simulation.t_ned`", "did you mean `simulation.t_end`?"],
     );
-    assert_contains(
-        &err(&[("vehicel", Some("{ m = 1 }"))]),
-        &["unknown key `vehicel`", "did you mean `vehicle`?"],
-    );
+    assert_contains(&err(&[("vehicel", Some("{ m = 1 }"))]), &["unknown key `vehicel`", "did you mean `vehicle`?"]);
     assert_contains(
         &err(&[("driver.deltaramp", Some("0.1"))]),
-        &[
-            "`driver.deltaramp` is not used by driver.steer_mode = \"step\"",
-            "steer_mode = \"ramp\"",
-        ],
+        &["`driver.deltaramp` is not used by driver.steer_mode = \"step\"", "steer_mode = \"ramp\""],
     );
 }
 
 #[test]
 fn missing_keys_say_who_needs_them() {
-    assert_contains(
-        &err(&[("driver.steer_mode", Some("\"data\""))]),
-        &["missing key `driver.t_exp`", "`file`"],
-    );
-    assert_contains(
-        &err(&[("vehicle.m", None)]),
-        &["missing key `vehicle.m`", "kg"],
-    );
-    assert_contains(
-        &err(&[("driver.deltaf_deg", None)]),
-        &["missing key `driver.deltaf`", "step"],
-    );
+    assert_contains(&err(&[("driver.steer_mode", Some("\"data\""))]), &["missing key `driver.t_exp`", "`file`"]);
+    assert_contains(&err(&[("vehicle.m", None)]), &["missing key `vehicle.m`", "kg"]);
+    assert_contains(&err(&[("driver.deltaf_deg", None)]), &["missing key `driver.deltaf`", "step"]);
     assert_contains(&err(&[("vehicle", None)]), &["missing key `vehicle`"]);
     assert_contains(&err(&[("driver", None)]), &["missing key `driver`"]);
 }
@@ -210,63 +155,29 @@ fn wrong_types_name_the_key_and_the_value() {
         &err(&[("simulation.small_angle", Some("1"))]),
         &["`simulation.small_angle` must be true or false"],
     );
-    assert_contains(
-        &err(&[("vehicle.Ca", Some("[1.0, \"x\", 1.0, 1.0]"))]),
-        &["`vehicle.Ca[1]` must be a number"],
-    );
-    assert_contains(
-        &err(&[("simulation.speed", Some("\"fast\""))]),
-        &["`simulation.speed` must be a number (m/s)"],
-    );
+    assert_contains(&err(&[("vehicle.Ca", Some("[1.0, \"x\", 1.0, 1.0]"))]), &["`vehicle.Ca[1]` must be a number"]);
+    assert_contains(&err(&[("simulation.speed", Some("\"fast\""))]), &["`simulation.speed` must be a number (m/s)"]);
 }
 
 #[test]
 fn values_the_models_cannot_use() {
     let cases: [(&str, &str, &[&str]); 12] = [
-        (
-            "vehicle.m",
-            "-1.0",
-            &["`vehicle.m` = -1: must be finite and > 0 (kg)"],
-        ),
+        ("vehicle.m", "-1.0", &["`vehicle.m` = -1: must be finite and > 0 (kg)"]),
         ("vehicle.m", "nan", &["`vehicle.m` = NaN"]),
         ("vehicle.Izz", "0", &["`vehicle.Izz` = 0"]),
-        (
-            "vehicle.Ca",
-            "[1.0, 1.0, 0.0, 1.0]",
-            &["`vehicle.Ca[lr]` = 0", "N/rad"],
-        ),
+        ("vehicle.Ca", "[1.0, 1.0, 0.0, 1.0]", &["`vehicle.Ca[lr]` = 0", "N/rad"]),
         ("vehicle.L", "inf", &["`vehicle.L` = inf"]),
-        (
-            "simulation.speed",
-            "0.0",
-            &["`simulation.speed` = 0", "m/s"],
-        ),
+        ("simulation.speed", "0.0", &["`simulation.speed` = 0", "m/s"]),
         ("simulation.dt", "-0.001", &["`simulation.dt` = -0.001"]),
-        (
-            "simulation.t_end",
-            "0.0001",
-            &["`simulation.t_end` = 0.0001 s is less than `simulation.dt` = 0.001 s"],
-        ),
-        (
-            "vehicle.L",
-            "2.8",
-            &["`vehicle.a` + `vehicle.b`", "2.709", "`vehicle.L` = 2.8"],
-        ),
-        (
-            "vehicle.mu_slide",
-            "1.3",
-            &["`vehicle.mu_slide` = 1.3 exceeds `vehicle.mu_peak` = 1.2 on wheel lf"],
-        ),
+        ("simulation.t_end", "0.0001", &["`simulation.t_end` = 0.0001 s is less than `simulation.dt` = 0.001 s"]),
+        ("vehicle.L", "2.8", &["`vehicle.a` + `vehicle.b`", "2.709", "`vehicle.L` = 2.8"]),
+        ("vehicle.mu_slide", "1.3", &["`vehicle.mu_slide` = 1.3 exceeds `vehicle.mu_peak` = 1.2 on wheel lf"]),
         (
             "vehicle.Ca",
             "[1.0, 2.0, 3.0]",
             &["`vehicle.Ca` must be a number or 4 numbers [lf, rf, lr, rr], found 3 values"],
         ),
-        (
-            "simulation.speed",
-            "{ t = [0.0, 1.0], Ux = [20.0, -1.0] }",
-            &["`simulation.speed.Ux` = -1"],
-        ),
+        ("simulation.speed", "{ t = [0.0, 1.0], Ux = [20.0, -1.0] }", &["`simulation.speed.Ux` = -1"]),
     ];
     for (key, value, parts) in cases {
         assert_contains(&err(&[(key, Some(value))]), parts);
@@ -280,12 +191,8 @@ fn a_small_wheelbase_mismatch_within_1e_6_is_accepted() {
 
 #[test]
 fn angles_in_degrees() {
-    let c = with(&[
-        ("driver.deltaf_deg", None),
-        ("driver.deltaf_deg", Some("4")),
-        ("initial.r_deg", Some("10.0")),
-    ])
-    .unwrap();
+    let c = with(&[("driver.deltaf_deg", None), ("driver.deltaf_deg", Some("4")), ("initial.r_deg", Some("10.0"))])
+        .unwrap();
     assert_eq!(c.simulator.driver().steer.angle(1.0), 4f64.to_radians());
     assert_eq!(c.simulator.initial().r, 10f64.to_radians());
     assert_contains(
@@ -294,9 +201,7 @@ fn angles_in_degrees() {
     );
 }
 
-fn data_driver(
-    extra: &[(&'static str, Option<&'static str>)],
-) -> Vec<(&'static str, Option<&'static str>)> {
+fn data_driver(extra: &[(&'static str, Option<&'static str>)]) -> Vec<(&'static str, Option<&'static str>)> {
     let mut e = vec![
         ("driver.steer_mode", Some("\"data\"")),
         ("driver.delta0", None),
@@ -329,37 +234,21 @@ fn data_mode_interpolates_and_holds_the_end_values() {
         };
         assert!((di - expected).abs() < 1e-15, "t {ti}: {di} vs {expected}");
     }
-    assert_eq!(
-        h.column("delta_lr")
-            .unwrap()
-            .iter()
-            .copied()
-            .fold(0.0, f64::max),
-        0.0
-    );
+    assert_eq!(h.column("delta_lr").unwrap().iter().copied().fold(0.0, f64::max), 0.0);
 }
 
 #[test]
 fn bad_data_tables() {
     assert_contains(
-        &err(&data_driver(&[
-            ("driver.t_exp", Some("[0.0, 1.0, 1.0]")),
-            ("driver.delta_exp", Some("[0.0, 1.0, 2.0]")),
-        ])),
+        &err(&data_driver(&[("driver.t_exp", Some("[0.0, 1.0, 1.0]")), ("driver.delta_exp", Some("[0.0, 1.0, 2.0]"))])),
         &["`driver.t_exp`", "strictly increase", "sample 2"],
     );
     assert_contains(
-        &err(&data_driver(&[
-            ("driver.t_exp", Some("[0.0, 1.0, 2.0]")),
-            ("driver.delta_exp", Some("[0.0, 1.0]")),
-        ])),
+        &err(&data_driver(&[("driver.t_exp", Some("[0.0, 1.0, 2.0]")), ("driver.delta_exp", Some("[0.0, 1.0]"))])),
         &["`driver.t_exp`", "3 values", "2"],
     );
     assert_contains(
-        &err(&data_driver(&[
-            ("driver.t_exp", Some("[0.0]")),
-            ("driver.delta_exp", Some("[0.0]")),
-        ])),
+        &err(&data_driver(&[("driver.t_exp", Some("[0.0]")), ("driver.delta_exp", Some("[0.0]"))])),
         &["at least 2 samples"],
     );
 }
@@ -378,53 +267,25 @@ fn data_mode_from_a_csv_file() {
     )
     .unwrap();
     assert_eq!(ok.simulator.driver().steer.angle(0.5), 0.01);
-    let e = with_base(
-        &data_driver(&[("driver.file", Some("\"steer.csv\""))]),
-        dir.path(),
-    )
-    .unwrap_err()
-    .to_string();
+    let e = with_base(&data_driver(&[("driver.file", Some("\"steer.csv\""))]), dir.path()).unwrap_err().to_string();
     assert_contains(&e, &["`driver.file`", "no column `t`", "time, angle"]);
-    let e = with_base(
-        &data_driver(&[("driver.file", Some("\"nope.csv\""))]),
-        dir.path(),
-    )
-    .unwrap_err()
-    .to_string();
+    let e = with_base(&data_driver(&[("driver.file", Some("\"nope.csv\""))]), dir.path()).unwrap_err().to_string();
     assert_contains(&e, &["`driver.file`", "cannot read", "nope.csv"]);
     std::fs::write(dir.path().join("bad.csv"), "t,delta\n0,0\n1\n").unwrap();
-    let e = with_base(
-        &data_driver(&[("driver.file", Some("\"bad.csv\""))]),
-        dir.path(),
-    )
-    .unwrap_err()
-    .to_string();
+    let e = with_base(&data_driver(&[("driver.file", Some("\"bad.csv\""))]), dir.path()).unwrap_err().to_string();
     assert_contains(&e, &["bad.csv line 3", "malformed CSV"]);
     let e = with_base(
-        &data_driver(&[
-            ("driver.file", Some("\"steer.csv\"")),
-            ("driver.t_exp", Some("[0.0, 1.0]")),
-        ]),
+        &data_driver(&[("driver.file", Some("\"steer.csv\"")), ("driver.t_exp", Some("[0.0, 1.0]"))]),
         dir.path(),
     )
     .unwrap_err()
     .to_string();
-    assert_contains(
-        &e,
-        &[
-            "`driver.file` and `driver.t_exp` are both given",
-            "either from `file`",
-        ],
-    );
+    assert_contains(&e, &["`driver.file` and `driver.t_exp` are both given", "either from `file`"]);
 }
 
 #[test]
 fn speed_table_inline_and_from_csv() {
-    let c = with(&[(
-        "simulation.speed",
-        Some("{ t = [0.0, 2.0], Ux = [10.0, 30.0] }"),
-    )])
-    .unwrap();
+    let c = with(&[("simulation.speed", Some("{ t = [0.0, 2.0], Ux = [10.0, 30.0] }"))]).unwrap();
     let mut h = History::new();
     c.simulator.run(&mut h).unwrap();
     let (t, ux) = (h.column("t").unwrap(), h.column("Ux").unwrap());
@@ -435,25 +296,17 @@ fn speed_table_inline_and_from_csv() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("log.csv"), "time_s,Speed_mps\n0,15\n3,25\n").unwrap();
     let c = with_base(
-        &[(
-            "simulation.speed",
-            Some("{ file = \"log.csv\", t_column = \"time_s\", column = \"Speed_mps\" }"),
-        )],
+        &[("simulation.speed", Some("{ file = \"log.csv\", t_column = \"time_s\", column = \"Speed_mps\" }"))],
         dir.path(),
     )
     .unwrap();
     assert_eq!(c.simulator.simulation().speed.at(1.5), 20.0);
-    assert_contains(
-        &err(&[("simulation.speed", Some("{ t = [0.0, 1.0] }"))]),
-        &["missing key `simulation.speed.Ux`"],
-    );
+    assert_contains(&err(&[("simulation.speed", Some("{ t = [0.0, 1.0] }"))]), &["missing key `simulation.speed.Ux`"]);
 }
 
 #[test]
 fn invalid_toml_is_reported_with_its_position() {
-    let e = Config::parse("[vehicle\nm = 1", "my.toml", Path::new("."), "my")
-        .unwrap_err()
-        .to_string();
+    let e = Config::parse("[vehicle\nm = 1", "my.toml", Path::new("."), "my").unwrap_err().to_string();
     assert_contains(&e, &["my.toml is not valid TOML", "line 1"]);
 }
 

@@ -50,45 +50,21 @@ impl Topic {
 }
 
 const STATIC: [(&str, TopicKind, &str); 15] = [
-    (
-        "steering",
-        TopicKind::Block,
-        include_str!("help/steering.md"),
-    ),
+    ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
     ("slips", TopicKind::Block, include_str!("help/slips.md")),
     ("loads", TopicKind::Block, include_str!("help/loads.md")),
-    (
-        "tireforces",
-        TopicKind::Block,
-        include_str!("help/tireforces.md"),
-    ),
+    ("tireforces", TopicKind::Block, include_str!("help/tireforces.md")),
     ("derivs", TopicKind::Block, include_str!("help/derivs.md")),
-    (
-        "integrate",
-        TopicKind::Block,
-        include_str!("help/integrate.md"),
-    ),
-    (
-        "bike",
-        TopicKind::VehicleModel,
-        include_str!("help/bike.md"),
-    ),
-    (
-        "linear",
-        TopicKind::TireModel,
-        include_str!("help/linear.md"),
-    ),
+    ("integrate", TopicKind::Block, include_str!("help/integrate.md")),
+    ("bike", TopicKind::VehicleModel, include_str!("help/bike.md")),
+    ("linear", TopicKind::TireModel, include_str!("help/linear.md")),
     ("fiala", TopicKind::TireModel, include_str!("help/fiala.md")),
     ("step", TopicKind::SteerMode, include_str!("help/step.md")),
     ("ramp", TopicKind::SteerMode, include_str!("help/ramp.md")),
     ("sine", TopicKind::SteerMode, include_str!("help/sine.md")),
     ("data", TopicKind::SteerMode, include_str!("help/data.md")),
-    (
-        "euler",
-        TopicKind::Integrator,
-        include_str!("help/integrate.md"),
-    ),
+    ("euler", TopicKind::Integrator, include_str!("help/integrate.md")),
 ];
 
 /// Every topic, blocks first in loop order. A vehicle model's text ends with
@@ -124,10 +100,7 @@ fn columns_table(model: VehicleModel) -> String {
         .chain(states)
         .chain(signals.into_iter().map(|(q, _)| q));
     for q in all {
-        out.push_str(&format!(
-            "  {:<10} [{}]  {}\n",
-            q.name, q.unit, q.description
-        ));
+        out.push_str(&format!("  {:<10} [{}]  {}\n", q.name, q.unit, q.description));
     }
     out
 }
@@ -141,11 +114,7 @@ mod tests {
         for t in topics() {
             assert!(t.text.len() > 40, "{} too short", t.name);
             if t.kind == TopicKind::Block && t.name != "integrate" {
-                assert!(
-                    t.summary().contains(&format!("{}(", t.name)),
-                    "{}",
-                    t.summary()
-                );
+                assert!(t.summary().contains(&format!("{}(", t.name)), "{}", t.summary());
             }
         }
         assert!(topic("fialalat").unwrap().text.contains("alpha_sl"));

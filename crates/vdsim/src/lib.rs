@@ -60,7 +60,7 @@ pub use params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
 pub use quantity::Quantity;
 pub use record::{ColumnStats, History, Sink};
 pub use run::{RunStats, SimError, TimeGrid, simulate};
-pub use simulator::{Accessor, Signals, Simulator};
+pub use simulator::{SignalField, Signals, Simulator};
 pub use slips::slips;
 pub use steering::{DataSteer, RampSteer, SineSteer, SteerInput, StepSteer, steering};
 pub use table::{Table1D, TableError};

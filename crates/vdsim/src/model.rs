@@ -83,13 +83,7 @@ pub struct Fault {
 
 impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{} = {}, first produced by block `{}`",
-            self.quantity,
-            self.value,
-            self.block.name()
-        )?;
+        write!(f, "{} = {}, first produced by block `{}`", self.quantity, self.value, self.block.name())?;
         if let Some(w) = self.wheel {
             write!(f, " (wheel {})", w.name())?;
         }

@@ -20,11 +20,7 @@ pub struct Quantity {
 impl Quantity {
     /// A scalar quantity.
     pub fn new(name: &str, unit: &'static str, description: &str) -> Self {
-        Quantity {
-            name: name.to_string(),
-            unit,
-            description: description.to_string(),
-        }
+        Quantity { name: name.to_string(), unit, description: description.to_string() }
     }
 
     /// The four per-wheel quantities `<base>_lf ... <base>_rr`, in wheel order.

@@ -67,12 +67,7 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
     let mut row = vec![0.0; model.signals().len()];
     model.initial_state(&mut x);
     sink.begin(model.states(), model.signals(), grid.steps + 1);
-    let mut stats = RunStats {
-        steps: 0,
-        points: 0,
-        evaluations: 0,
-        loop_seconds: 0.0,
-    };
+    let mut stats = RunStats { steps: 0, points: 0, evaluations: 0, loop_seconds: 0.0 };
     let start = Instant::now();
     let fail = |t, fault, mut stats: RunStats| {
         stats.loop_seconds = start.elapsed().as_secs_f64();

@@ -37,23 +37,102 @@ pub struct Signals {
     pub beta: f64,
 }
 
-/// How a recorded column reads its value from [`Signals`].
-#[derive(Clone, Copy, Debug)]
-pub enum Accessor {
-    /// A scalar signal.
-    Scalar(fn(&Signals) -> f64),
-    /// One wheel of a per-wheel signal.
-    Wheel(fn(&Signals) -> &PerWheel<f64>, Wheel),
+/// One recordable value of [`Signals`]: what a history column shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SignalField {
+    /// Forward velocity Ux, m/s.
+    Ux,
+    /// Lateral velocity Uy, m/s.
+    Uy,
+    /// Yaw rate r, rad/s.
+    R,
+    /// Steer angle of a wheel, rad.
+    Delta(Wheel),
+    /// Torque of a wheel, N m.
+    Torque(Wheel),
+    /// Slip angle of a wheel, rad.
+    Alpha(Wheel),
+    /// Normal load of a wheel, N.
+    Fz(Wheel),
+    /// Lateral force of a wheel, N.
+    Fy(Wheel),
+    /// dUy/dt, m/s^2.
+    DUy,
+    /// dr/dt, rad/s^2.
+    Dr,
+    /// Lateral acceleration, m/s^2.
+    Ay,
+    /// Sideslip angle, rad.
+    Beta,
 }
 
-impl Accessor {
-    /// The column's value in `s`.
-    #[inline]
-    pub fn get(&self, s: &Signals) -> f64 {
-        match *self {
-            Accessor::Scalar(f) => f(s),
-            Accessor::Wheel(f, w) => f(s)[w],
+impl SignalField {
+    /// Index of this field in [`Signals::slots`].
+    pub fn slot(self) -> usize {
+        match self {
+            SignalField::Ux => 0,
+            SignalField::Uy => 1,
+            SignalField::R => 2,
+            SignalField::Delta(w) => 3 + w.index(),
+            SignalField::Torque(w) => 7 + w.index(),
+            SignalField::Alpha(w) => 11 + w.index(),
+            SignalField::Fz(w) => 15 + w.index(),
+            SignalField::Fy(w) => 19 + w.index(),
+            SignalField::DUy => 23,
+            SignalField::Dr => 24,
+            SignalField::Ay => 25,
+            SignalField::Beta => 26,
         }
+    }
+}
+
+impl Signals {
+    /// Number of values in [`Signals::slots`].
+    pub const SLOTS: usize = 27;
+
+    /// Every value as a flat array, in the order of [`SignalField::slot`]:
+    /// Ux, Uy, r, delta[4], T[4], alpha[4], Fz[4], Fy[4], dUy/dt, dr/dt, ay, beta.
+    #[inline]
+    pub fn slots(&self) -> [f64; Self::SLOTS] {
+        let [d0, d1, d2, d3] = self.delta.0;
+        let [t0, t1, t2, t3] = self.torque.0;
+        let [a0, a1, a2, a3] = self.alpha.0;
+        let [z0, z1, z2, z3] = self.fz.0;
+        let [y0, y1, y2, y3] = self.fy.0;
+        [
+            self.state.ux,
+            self.state.uy,
+            self.state.r,
+            d0,
+            d1,
+            d2,
+            d3,
+            t0,
+            t1,
+            t2,
+            t3,
+            a0,
+            a1,
+            a2,
+            a3,
+            z0,
+            z1,
+            z2,
+            z3,
+            y0,
+            y1,
+            y2,
+            y3,
+            self.derivs.duy,
+            self.derivs.dr,
+            self.ay,
+            self.beta,
+        ]
+    }
+
+    /// The value of `field`.
+    pub fn get(&self, field: SignalField) -> f64 {
+        self.slots()[field.slot()]
     }
 }
 
@@ -67,32 +146,20 @@ pub struct Simulator {
     initial: Initial,
     states: Vec<Quantity>,
     signals: Vec<Quantity>,
-    accessors: Vec<Accessor>,
+    slots: Vec<usize>,
 }
 
 impl Simulator {
     /// Validates the parameters and sets up the model's states and signals.
-    pub fn new(
-        vehicle: Vehicle,
-        simulation: Simulation,
-        driver: Driver,
-        initial: Initial,
-    ) -> Result<Self, ParamError> {
+    pub fn new(vehicle: Vehicle, simulation: Simulation, driver: Driver, initial: Initial) -> Result<Self, ParamError> {
         vehicle.validate()?;
         simulation.validate()?;
         driver.validate()?;
         initial.validate()?;
         let states = simulation.vmodel.states();
-        let (signals, accessors) = simulation.vmodel.signal_columns().into_iter().unzip();
-        Ok(Simulator {
-            vehicle,
-            simulation,
-            driver,
-            initial,
-            states,
-            signals,
-            accessors,
-        })
+        let (signals, fields): (Vec<_>, Vec<SignalField>) = simulation.vmodel.signal_columns().into_iter().unzip();
+        let slots = fields.into_iter().map(SignalField::slot).collect();
+        Ok(Simulator { vehicle, simulation, driver, initial, states, signals, slots })
     }
 
     /// The `vehicle` structure.
@@ -117,10 +184,7 @@ impl Simulator {
 
     /// The output grid t_k = k dt, k = 0..=N, N = round(t_end/dt).
     pub fn grid(&self) -> TimeGrid {
-        TimeGrid {
-            dt: self.simulation.dt,
-            steps: self.simulation.steps(),
-        }
+        TimeGrid { dt: self.simulation.dt, steps: self.simulation.steps() }
     }
 
     /// Runs the whole simulation with `simulation.integrator`, handing every
@@ -138,33 +202,38 @@ impl Simulator {
 fn check_wheels(block: Block, base: &str, values: &PerWheel<f64>) -> Result<(), Fault> {
     match values.first_non_finite() {
         None => Ok(()),
-        Some(w) => Err(Fault {
-            block,
-            quantity: format!("{base}_{}", w.name()),
-            wheel: Some(w),
-            value: values[w],
-        }),
+        Some(w) => Err(Fault { block, quantity: format!("{base}_{}", w.name()), wheel: Some(w), value: values[w] }),
     }
 }
 
 #[inline]
 fn check_scalar(block: Block, name: &str, value: f64) -> Result<(), Fault> {
-    if value.is_finite() {
-        Ok(())
-    } else {
-        Err(Fault {
-            block,
-            quantity: name.to_string(),
-            wheel: None,
-            value,
-        })
-    }
+    if value.is_finite() { Ok(()) } else { Err(Fault { block, quantity: name.to_string(), wheel: None, value }) }
 }
 
 impl Signals {
     /// The first non-finite value, checked in the order the blocks run, so the
     /// fault names the block that produced it from finite inputs.
+    #[inline]
     fn check(&self) -> Result<(), Fault> {
+        // Fast path: x * 0 is 0 for finite x and NaN for NaN or +-inf, so the sum
+        // of those products is finite exactly when every value is. Four lanes
+        // keep the additions independent.
+        let slots = self.slots();
+        let mut lanes = [0.0f64; 4];
+        for chunk in slots.chunks(4) {
+            for (lane, &x) in lanes.iter_mut().zip(chunk) {
+                *lane += x * 0.0;
+            }
+        }
+        if (lanes[0] + lanes[1] + lanes[2] + lanes[3]).is_finite() {
+            return Ok(());
+        }
+        self.check_each()
+    }
+
+    #[cold]
+    fn check_each(&self) -> Result<(), Fault> {
         check_scalar(Block::Integrate, "Ux", self.state.ux)?;
         check_scalar(Block::Integrate, "Uy", self.state.uy)?;
         check_scalar(Block::Integrate, "r", self.state.r)?;
@@ -224,8 +293,9 @@ impl Model for Simulator {
 
     #[inline]
     fn signal_values(&self, signals: &Signals, out: &mut [f64]) {
-        for (slot, accessor) in out.iter_mut().zip(&self.accessors) {
-            *slot = accessor.get(signals);
+        let all = signals.slots();
+        for (value, &slot) in out.iter_mut().zip(&self.slots) {
+            *value = all[slot];
         }
     }
 }

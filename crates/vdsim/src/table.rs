@@ -31,9 +31,7 @@ pub enum TableError {
         y: f64,
     },
     /// Times do not strictly increase.
-    #[error(
-        "times must strictly increase, but sample {index} (0-based) has t = {t} after t = {t_prev}"
-    )]
+    #[error("times must strictly increase, but sample {index} (0-based) has t = {t} after t = {t_prev}")]
     NotIncreasing {
         /// 0-based index of the offending sample.
         index: usize,
@@ -61,28 +59,17 @@ impl Table1D {
     /// times strictly increasing.
     pub fn new(t: Vec<f64>, y: Vec<f64>) -> Result<Self, TableError> {
         if t.len() != y.len() {
-            return Err(TableError::LengthMismatch {
-                t_len: t.len(),
-                y_len: y.len(),
-            });
+            return Err(TableError::LengthMismatch { t_len: t.len(), y_len: y.len() });
         }
         if t.len() < 2 {
             return Err(TableError::TooShort { len: t.len() });
         }
         for (index, (&ti, &yi)) in t.iter().zip(&y).enumerate() {
             if !ti.is_finite() || !yi.is_finite() {
-                return Err(TableError::NonFinite {
-                    index,
-                    t: ti,
-                    y: yi,
-                });
+                return Err(TableError::NonFinite { index, t: ti, y: yi });
             }
             if index > 0 && ti <= t[index - 1] {
-                return Err(TableError::NotIncreasing {
-                    index,
-                    t_prev: t[index - 1],
-                    t: ti,
-                });
+                return Err(TableError::NotIncreasing { index, t_prev: t[index - 1], t: ti });
             }
         }
         Ok(Table1D { t, y })
@@ -117,19 +104,12 @@ impl Table1D {
     /// The same table with every value negated, y -> -y (still valid: negation
     /// keeps values finite).
     pub fn negated(&self) -> Table1D {
-        Table1D {
-            t: self.t.clone(),
-            y: self.y.iter().map(|v| -v).collect(),
-        }
+        Table1D { t: self.t.clone(), y: self.y.iter().map(|v| -v).collect() }
     }
 
     /// Smallest and largest value, in the signal's unit.
     pub fn value_range(&self) -> (f64, f64) {
-        self.y
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                (lo.min(v), hi.max(v))
-            })
+        self.y.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)))
     }
 }
 
@@ -151,14 +131,8 @@ mod tests {
 
     #[test]
     fn rejects_bad_samples() {
-        assert_eq!(
-            Table1D::new(vec![0.0], vec![1.0]),
-            Err(TableError::TooShort { len: 1 })
-        );
-        assert_eq!(
-            Table1D::new(vec![0.0, 1.0], vec![1.0]),
-            Err(TableError::LengthMismatch { t_len: 2, y_len: 1 })
-        );
+        assert_eq!(Table1D::new(vec![0.0], vec![1.0]), Err(TableError::TooShort { len: 1 }));
+        assert_eq!(Table1D::new(vec![0.0, 1.0], vec![1.0]), Err(TableError::LengthMismatch { t_len: 2, y_len: 1 }));
         assert!(matches!(
             Table1D::new(vec![0.0, 1.0, 1.0], vec![1.0, 2.0, 3.0]),
             Err(TableError::NotIncreasing { index: 2, .. })

@@ -2,7 +2,7 @@
 
 use crate::params::{Simulation, Vehicle};
 use crate::tire::TireParams;
-use crate::wheel::{PerWheel, Wheel};
+use crate::wheel::PerWheel;
 
 #[doc = include_str!("help/tireforces.md")]
 #[inline]
@@ -12,16 +12,12 @@ pub fn tireforces(
     alpha: &PerWheel<f64>,
     fz: &PerWheel<f64>,
 ) -> PerWheel<f64> {
-    let mut fy = PerWheel::splat(0.0);
-    for wheel in Wheel::ALL {
-        let tire = TireParams {
-            ca: vehicle.ca[wheel],
-            mu_peak: vehicle.mu_peak[wheel],
-            mu_slide: vehicle.mu_slide[wheel],
-        };
-        fy[wheel] = simulation
-            .tmodel
-            .lateral_force(&tire, alpha[wheel], fz[wheel]);
-    }
-    fy
+    // Each wheel's tire inputs; an axle whose two wheels see the same inputs
+    // (always, in the bicycle model) is evaluated once.
+    let inputs = PerWheel::from_fn(|wheel| {
+        let tire =
+            TireParams { ca: vehicle.ca[wheel], mu_peak: vehicle.mu_peak[wheel], mu_slide: vehicle.mu_slide[wheel] };
+        (tire, alpha[wheel], fz[wheel])
+    });
+    inputs.map_per_axle(|_, (tire, alpha, fz)| simulation.tmodel.lateral_force(&tire, alpha, fz))
 }

@@ -6,11 +6,6 @@ use crate::wheel::PerWheel;
 
 #[doc = include_str!("help/torques.md")]
 #[inline]
-pub fn torques(
-    _simulation: &Simulation,
-    _driver: &Driver,
-    _state: &State,
-    _t: f64,
-) -> PerWheel<f64> {
+pub fn torques(_simulation: &Simulation, _driver: &Driver, _state: &State, _t: f64) -> PerWheel<f64> {
     PerWheel::splat(0.0)
 }

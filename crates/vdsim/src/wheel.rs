@@ -119,6 +119,25 @@ impl<T: Copy> PerWheel<T> {
         PerWheel::from_fn(|w| f(w, self[w]))
     }
 
+    /// Applies `f` to each wheel's value, computing it once per axle when the
+    /// left and right values are equal (as the two wheels of a bicycle-model axle
+    /// always are). The result is the same as [`PerWheel::map`] for any pure `f`.
+    #[inline]
+    pub fn map_per_axle<U: Copy>(self, mut f: impl FnMut(Wheel, T) -> U) -> PerWheel<U>
+    where
+        T: PartialEq,
+    {
+        let mut out = [f(Wheel::Lf, self[Wheel::Lf]); 4];
+        for axle in [Axle::Front, Axle::Rear] {
+            let [l, r] = axle.wheels();
+            if axle == Axle::Rear {
+                out[l as usize] = f(l, self[l]);
+            }
+            out[r as usize] = if self[r] == self[l] { out[l as usize] } else { f(r, self[r]) };
+        }
+        PerWheel(out)
+    }
+
     /// Pairs of (wheel, value) in order lf, rf, lr, rr.
     pub fn iter(&self) -> impl Iterator<Item = (Wheel, T)> + '_ {
         Wheel::ALL.into_iter().map(move |w| (w, self[w]))
@@ -181,6 +200,21 @@ mod tests {
         assert_eq!(v.axle_sum(Axle::Front), 3.0);
         assert_eq!(v.axle_sum(Axle::Rear), 7.0);
         assert_eq!(v.mirrored(), PerWheel([2.0, 1.0, 4.0, 3.0]));
+    }
+
+    #[test]
+    fn map_per_axle_equals_map() {
+        let calls = std::cell::Cell::new(0);
+        let f = |w: Wheel, x: f64| {
+            calls.set(calls.get() + 1);
+            x * 10.0 + w.number() as f64 * 0.0
+        };
+        for v in [PerWheel([1.0, 1.0, 2.0, 2.0]), PerWheel([1.0, 3.0, 2.0, 4.0])] {
+            assert_eq!(v.map_per_axle(f), v.map(f));
+        }
+        calls.set(0);
+        let _ = PerWheel([1.0, 1.0, 2.0, 2.0]).map_per_axle(f);
+        assert_eq!(calls.get(), 2);
     }
 
     #[test]

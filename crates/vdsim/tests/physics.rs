@@ -2,20 +2,13 @@
 //! symmetry.
 
 use vdsim::{
-    Driver, History, Initial, Simulation, Simulator, SineSteer, SteerInput, StepSteer, TireModel,
-    Vehicle, Wheel,
+    Driver, History, Initial, Simulation, Simulator, SineSteer, SteerInput, StepSteer, TireModel, Vehicle, Wheel,
 };
 
 const DELTA: f64 = 2.0 * std::f64::consts::PI / 180.0; // rad, the handout's 2 deg
 
 fn step(deltaf: f64) -> Driver {
-    Driver {
-        steer: SteerInput::Step(StepSteer {
-            delta0: 0.0,
-            deltaf,
-            steertime: 0.1,
-        }),
-    }
+    Driver { steer: SteerInput::Step(StepSteer { delta0: 0.0, deltaf, steertime: 0.1 }) }
 }
 
 fn run(vehicle: Vehicle, simulation: Simulation, driver: Driver) -> History {
@@ -44,72 +37,32 @@ fn euler_reaches_the_closed_form_steady_state_yaw_rate() {
     let v = Vehicle::handout();
     let expected = closed_form_r_ss(&v, 20.0, 9.81, DELTA);
     // The full model (atan slips, cos(delta) projection), Euler at dt = 1e-4.
-    let sim = Simulation {
-        dt: 1e-4,
-        t_end: 5.0,
-        ..Simulation::default()
-    };
+    let sim = Simulation { dt: 1e-4, t_end: 5.0, ..Simulation::default() };
     let h = run(v.clone(), sim.clone(), step(DELTA));
     let r = last(&h, "r");
-    assert!(
-        ((r - expected) / expected).abs() < 1e-3,
-        "r = {r}, closed form {expected}"
-    );
+    assert!(((r - expected) / expected).abs() < 1e-3, "r = {r}, closed form {expected}");
     // The small-angle model is exactly the linear system: its Euler fixed point
     // is the closed form itself.
-    let h = run(
-        v,
-        Simulation {
-            small_angle: true,
-            ..sim
-        },
-        step(DELTA),
-    );
+    let h = run(v, Simulation { small_angle: true, ..sim }, step(DELTA));
     let r = last(&h, "r");
-    assert!(
-        ((r - expected) / expected).abs() < 1e-9,
-        "r = {r}, closed form {expected}"
-    );
+    assert!(((r - expected) / expected).abs() < 1e-9, "r = {r}, closed form {expected}");
 }
 
 #[test]
 fn lateral_acceleration_is_r_times_ux_in_steady_state() {
-    let h = run(
-        Vehicle::handout(),
-        Simulation {
-            t_end: 5.0,
-            ..Simulation::default()
-        },
-        step(DELTA),
-    );
+    let h = run(Vehicle::handout(), Simulation { t_end: 5.0, ..Simulation::default() }, step(DELTA));
     let (ay, r) = (last(&h, "ay"), last(&h, "r"));
-    assert!(
-        (ay - r * 20.0).abs() < 1e-6 * ay.abs(),
-        "ay {ay}, r Ux {}",
-        r * 20.0
-    );
+    assert!((ay - r * 20.0).abs() < 1e-6 * ay.abs(), "ay {ay}, r Ux {}", r * 20.0);
     assert!(last(&h, "dr_dt").abs() < 1e-6);
 }
 
 fn sine() -> Driver {
-    Driver {
-        steer: SteerInput::Sine(SineSteer {
-            delta0: 0.0,
-            amplitude: 0.05,
-            frequency: 1.0,
-            steertime: 0.0,
-        }),
-    }
+    Driver { steer: SteerInput::Sine(SineSteer { delta0: 0.0, amplitude: 0.05, frequency: 1.0, steertime: 0.0 }) }
 }
 
 /// Uy and r at t = 1 s with Euler at step `dt`, Fiala tires and a sine steer.
 fn at_one_second(dt: f64) -> (f64, f64) {
-    let sim = Simulation {
-        tmodel: TireModel::Fiala,
-        dt,
-        t_end: 1.0,
-        ..Simulation::default()
-    };
+    let sim = Simulation { tmodel: TireModel::Fiala, dt, t_end: 1.0, ..Simulation::default() };
     let h = run(Vehicle::handout(), sim, sine());
     (last(&h, "Uy"), last(&h, "r"))
 }
@@ -126,10 +79,7 @@ fn euler_is_first_order() {
         let e = err(dt);
         for (name, a, b) in [("Uy", prev.0, e.0), ("r", prev.1, e.1)] {
             let ratio = a / b;
-            assert!(
-                (1.8..2.2).contains(&ratio),
-                "{name}: error ratio {ratio} at dt {dt}"
-            );
+            assert!((1.8..2.2).contains(&ratio), "{name}: error ratio {ratio} at dt {dt}");
         }
         prev = e;
     }
@@ -138,22 +88,11 @@ fn euler_is_first_order() {
 #[test]
 fn mirrored_steer_gives_a_mirrored_response() {
     for tmodel in [TireModel::Linear, TireModel::Fiala] {
-        let sim = Simulation {
-            tmodel,
-            ..Simulation::default()
-        };
+        let sim = Simulation { tmodel, ..Simulation::default() };
         let left = run(Vehicle::handout(), sim.clone(), step(4.0 * DELTA));
         let driver = step(4.0 * DELTA);
-        let right = run(
-            Vehicle::handout(),
-            sim,
-            Driver {
-                steer: driver.steer.mirrored(),
-            },
-        );
-        for name in [
-            "Uy", "r", "ay", "beta", "delta_lf", "alpha_lf", "alpha_lr", "Fy_lf", "Fy_rr",
-        ] {
+        let right = run(Vehicle::handout(), sim, Driver { steer: driver.steer.mirrored() });
+        for name in ["Uy", "r", "ay", "beta", "delta_lf", "alpha_lf", "alpha_lr", "Fy_lf", "Fy_rr"] {
             let (a, b) = (left.column(name).unwrap(), right.column(name).unwrap());
             for (k, (x, y)) in a.iter().zip(b).enumerate() {
                 assert_eq!(*x, -*y, "{name} row {k} with {tmodel:?}");
@@ -170,26 +109,12 @@ fn fiala_saturates_where_linear_does_not() {
     // A 6 deg step at 20 m/s asks for more than the friction can give.
     let big = step(3.0 * DELTA);
     let lin = run(Vehicle::handout(), Simulation::default(), big.clone());
-    let fia = run(
-        Vehicle::handout(),
-        Simulation {
-            tmodel: TireModel::Fiala,
-            ..Simulation::default()
-        },
-        big,
-    );
+    let fia = run(Vehicle::handout(), Simulation { tmodel: TireModel::Fiala, ..Simulation::default() }, big);
     let mu_g = 1.2 * 9.81;
     let ay_lin = last(&lin, "ay");
     assert!(ay_lin > mu_g, "linear ay {ay_lin} should exceed mu g");
-    let peak_fia = fia
-        .column("ay")
-        .unwrap()
-        .iter()
-        .fold(0.0f64, |m, v| m.max(v.abs()));
-    assert!(
-        peak_fia <= mu_g * 1.0001,
-        "Fiala ay {peak_fia} exceeds mu_peak g"
-    );
+    let peak_fia = fia.column("ay").unwrap().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(peak_fia <= mu_g * 1.0001, "Fiala ay {peak_fia} exceeds mu_peak g");
 }
 
 #[test]
@@ -205,27 +130,12 @@ fn rows_hold_the_state_and_the_values_computed_from_it() {
     let (uy, duy) = (h.column("Uy").unwrap(), h.column("dUy_dt").unwrap());
     let (r, dr) = (h.column("r").unwrap(), h.column("dr_dt").unwrap());
     for k in 0..h.len() - 1 {
-        assert_eq!(
-            uy[k + 1],
-            uy[k] + 1e-3 * duy[k],
-            "Euler update of Uy at row {k}"
-        );
-        assert_eq!(
-            r[k + 1],
-            r[k] + 1e-3 * dr[k],
-            "Euler update of r at row {k}"
-        );
+        assert_eq!(uy[k + 1], uy[k] + 1e-3 * duy[k], "Euler update of Uy at row {k}");
+        assert_eq!(r[k + 1], r[k] + 1e-3 * dr[k], "Euler update of r at row {k}");
     }
     // The step happens at t = 0.1 s: row 100 is the first with deltaf.
     let delta = h.column("delta_lf").unwrap();
     assert_eq!((delta[99], delta[100]), (0.0, DELTA));
-    assert_eq!(
-        h.column("delta_lr")
-            .unwrap()
-            .iter()
-            .copied()
-            .fold(0.0, f64::max),
-        0.0
-    );
+    assert_eq!(h.column("delta_lr").unwrap().iter().copied().fold(0.0, f64::max), 0.0);
     assert_eq!(*h.column("t").unwrap().last().unwrap(), 3.0);
 }

@@ -10,12 +10,7 @@ pub fn check(config: Option<&Path>) -> Result<(), Failure> {
     print!("{}", config.resolved_toml());
     println!(
         "# ok: {} is valid: {} model, {} tires, {} steer, {} steps of {} s to {} s with {}",
-        config
-            .source
-            .as_ref()
-            .map_or("the built-in config".to_string(), |p| p
-                .display()
-                .to_string()),
+        config.source.as_ref().map_or("the built-in config".to_string(), |p| p.display().to_string()),
         sim.vmodel.name(),
         sim.tmodel.name(),
         config.simulator.driver().steer.name(),

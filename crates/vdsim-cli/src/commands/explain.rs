@@ -30,10 +30,7 @@ pub fn explain(name: Option<&str>) -> Result<(), Failure> {
         }
         None => {
             let names: Vec<&str> = all.iter().map(|t| t.name).collect();
-            Err(Failure::input(anyhow::anyhow!(
-                "nothing called `{name}` to explain; known: {}",
-                names.join(", ")
-            )))
+            Err(Failure::input(anyhow::anyhow!("nothing called `{name}` to explain; known: {}", names.join(", "))))
         }
     }
 }

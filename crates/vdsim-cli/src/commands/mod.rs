@@ -22,11 +22,7 @@ pub fn dispatch(command: Command) -> Result<(), Failure> {
 /// The config at `path`, or the built-in one; errors are bad input.
 pub fn load_config(path: Option<&Path>) -> Result<Config, Failure> {
     match path {
-        Some(p) => Config::load(p)
-            .with_context(|| format!("{}", p.display()))
-            .map_err(Failure::input),
-        None => Config::builtin()
-            .context("the built-in config")
-            .map_err(Failure::input),
+        Some(p) => Config::load(p).with_context(|| format!("{}", p.display())).map_err(Failure::input),
+        None => Config::builtin().context("the built-in config").map_err(Failure::input),
     }
 }

@@ -9,15 +9,9 @@ use vdsim_io::{Config, summary_json, write_history, write_json};
 
 pub fn run(config_path: Option<&Path>, out: Option<&Path>) -> Result<(), Failure> {
     let config = load_config(config_path)?;
-    let out_dir = out.map_or_else(
-        || PathBuf::from("vdsim-out").join(&config.name),
-        Path::to_path_buf,
-    );
+    let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out").join(&config.name), Path::to_path_buf);
     if out_dir.exists() && !out_dir.is_dir() {
-        return Err(Failure::input(anyhow!(
-            "output folder {} exists and is not a folder",
-            out_dir.display()
-        )));
+        return Err(Failure::input(anyhow!("output folder {} exists and is not a folder", out_dir.display())));
     }
     let mut history = History::new();
     let result = config.simulator.run(&mut history);
@@ -33,10 +27,9 @@ pub fn run(config_path: Option<&Path>, out: Option<&Path>) -> Result<(), Failure
             print_summary(&config, &history, &stats, &out_dir);
             Ok(())
         }
-        Some(e) => Err(Failure::run(anyhow!(
-            "{e}; the history up to there is in {}",
-            out_dir.join("history.csv").display()
-        ))),
+        Some(e) => {
+            Err(Failure::run(anyhow!("{e}; the history up to there is in {}", out_dir.join("history.csv").display())))
+        }
     }
 }
 
@@ -44,8 +37,7 @@ pub fn run(config_path: Option<&Path>, out: Option<&Path>) -> Result<(), Failure
 /// files written so far are removed, and the folder too if this call made it.
 fn write_outputs(dir: &Path, history: &History, summary: &serde_json::Value) -> anyhow::Result<()> {
     let created = !dir.exists();
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create output folder {}", dir.display()))?;
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create output folder {}", dir.display()))?;
     let history_path = dir.join("history.csv");
     let summary_path = dir.join("summary.json");
     let result = write_history(history, &history_path)
@@ -72,17 +64,9 @@ fn print_summary(config: &Config, history: &History, stats: &RunStats, out_dir: 
         stats.loop_seconds * 1e3,
     );
     let Some(all) = history.stats() else { return };
-    let mut shown: Vec<&str> = config
-        .simulator
-        .states()
-        .iter()
-        .map(|q| q.name.as_str())
-        .collect();
+    let mut shown: Vec<&str> = config.simulator.states().iter().map(|q| q.name.as_str()).collect();
     shown.push("ay");
-    println!(
-        "  {:<14} {:>13} {:>13} {:>9}",
-        "", "final", "peak", "at t [s]"
-    );
+    println!("  {:<14} {:>13} {:>13} {:>9}", "", "final", "peak", "at t [s]");
     for (q, s) in all.iter().filter(|(q, _)| shown.contains(&q.name.as_str())) {
         println!(
             "  {:<14} {:>13.6} {:>13.6} {:>9.3}",

@@ -22,8 +22,8 @@ use reader::{Section, unknown_hint};
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 use vdsim::{
-    DataSteer, Driver, Initial, IntegratorKind, RampSteer, Simulation, Simulator, SineSteer, Speed,
-    SteerInput, StepSteer, Table1D, TireModel, Vehicle, VehicleModel,
+    DataSteer, Driver, Initial, IntegratorKind, RampSteer, Simulation, Simulator, SineSteer, Speed, SteerInput,
+    StepSteer, Table1D, TireModel, Vehicle, VehicleModel,
 };
 
 /// The built-in configuration: the handout's Simulation #1.
@@ -31,56 +31,15 @@ pub const BUILTIN_TOML: &str = include_str!("default.toml");
 
 const SECTIONS: [&str; 4] = ["vehicle", "simulation", "initial", "driver"];
 const VEHICLE_KEYS: [&str; 9] = ["m", "Ca", "Cx", "Izz", "L", "a", "b", "mu_peak", "mu_slide"];
-const SIMULATION_KEYS: [&str; 8] = [
-    "vmodel",
-    "tmodel",
-    "speed",
-    "g",
-    "dt",
-    "t_end",
-    "integrator",
-    "small_angle",
-];
+const SIMULATION_KEYS: [&str; 8] = ["vmodel", "tmodel", "speed", "g", "dt", "t_end", "integrator", "small_angle"];
 const INITIAL_KEYS: [&str; 3] = ["Uy", "r", "r_deg"];
 
 /// Keys of each steer mode (besides `steer_mode`), `_deg` forms included.
 const STEER_KEYS: [(&str, &[&str]); 4] = [
-    (
-        "step",
-        &["delta0", "delta0_deg", "deltaf", "deltaf_deg", "steertime"],
-    ),
-    (
-        "ramp",
-        &[
-            "delta0",
-            "delta0_deg",
-            "deltaramp",
-            "deltaramp_deg",
-            "steertime",
-        ],
-    ),
-    (
-        "sine",
-        &[
-            "delta0",
-            "delta0_deg",
-            "amplitude",
-            "amplitude_deg",
-            "frequency",
-            "steertime",
-        ],
-    ),
-    (
-        "data",
-        &[
-            "t_exp",
-            "delta_exp",
-            "delta_exp_deg",
-            "file",
-            "t_column",
-            "delta_column",
-        ],
-    ),
+    ("step", &["delta0", "delta0_deg", "deltaf", "deltaf_deg", "steertime"]),
+    ("ramp", &["delta0", "delta0_deg", "deltaramp", "deltaramp_deg", "steertime"]),
+    ("sine", &["delta0", "delta0_deg", "amplitude", "amplitude_deg", "frequency", "steertime"]),
+    ("data", &["t_exp", "delta_exp", "delta_exp_deg", "file", "t_column", "delta_column"]),
 ];
 
 /// A checked configuration, ready to run.
@@ -101,25 +60,16 @@ pub struct Config {
 impl Config {
     /// The built-in configuration, the handout's Simulation #1.
     pub fn builtin() -> Result<Config, ConfigError> {
-        Config::parse(
-            BUILTIN_TOML,
-            "the built-in config",
-            Path::new("."),
-            "default",
-        )
+        Config::parse(BUILTIN_TOML, "the built-in config", Path::new("."), "default")
     }
 
     /// Reads and checks the config file at `path`. Files it names (steer data,
     /// speed logs) are relative to its folder.
     pub fn load(path: &Path) -> Result<Config, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.to_path_buf(), source })?;
         let base = path.parent().unwrap_or(Path::new("."));
-        let name = path
-            .file_stem()
-            .map_or("config".into(), |s| s.to_string_lossy().into_owned());
+        let name = path.file_stem().map_or("config".into(), |s| s.to_string_lossy().into_owned());
         let mut config = Config::parse(&text, &path.display().to_string(), base, &name)?;
         config.source = Some(path.to_path_buf());
         Ok(config)
@@ -127,18 +77,11 @@ impl Config {
 
     /// Checks the configuration `text`. `origin` names it in messages; files it
     /// names are relative to `base_dir`; `name` becomes [`Config::name`].
-    pub fn parse(
-        text: &str,
-        origin: &str,
-        base_dir: &Path,
-        name: &str,
-    ) -> Result<Config, ConfigError> {
-        let root: Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| ConfigError::Syntax {
-                origin: origin.to_string(),
-                message: e.to_string().trim_end().to_string(),
-            })?;
+    pub fn parse(text: &str, origin: &str, base_dir: &Path, name: &str) -> Result<Config, ConfigError> {
+        let root: Table = text.parse().map_err(|e: toml::de::Error| ConfigError::Syntax {
+            origin: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
         Config::from_table(&root, base_dir, name)
     }
 
@@ -146,10 +89,7 @@ impl Config {
     pub fn from_table(root: &Table, base_dir: &Path, name: &str) -> Result<Config, ConfigError> {
         for (key, value) in root {
             if !SECTIONS.contains(&key.as_str()) {
-                return Err(ConfigError::UnknownKey {
-                    key: key.clone(),
-                    hint: unknown_hint("", key, &SECTIONS),
-                });
+                return Err(ConfigError::UnknownKey { key: key.clone(), hint: unknown_hint("", key, &SECTIONS) });
             }
             if !value.is_table() {
                 return Err(ConfigError::Type {
@@ -163,18 +103,14 @@ impl Config {
         let section = |name: &str| root.get(name).and_then(Value::as_table);
         let vehicle_table = section("vehicle").ok_or_else(|| ConfigError::Missing {
             key: "vehicle".into(),
-            why: format!(
-                "the [vehicle] section with {} is required",
-                VEHICLE_KEYS.join(", ")
-            ),
+            why: format!("the [vehicle] section with {} is required", VEHICLE_KEYS.join(", ")),
         })?;
         let driver_table = section("driver").ok_or_else(|| ConfigError::Missing {
             key: "driver".into(),
             why: "the [driver] section with steer_mode and its parameters is required".into(),
         })?;
         let (vehicle, vehicle_res) = read_vehicle(vehicle_table)?;
-        let (simulation, simulation_res) =
-            read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
+        let (simulation, simulation_res) = read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
         let (initial, initial_res) = read_initial(section("initial").unwrap_or(&empty))?;
         let (driver, driver_res) = read_driver(driver_table, base_dir)?;
         let simulator = Simulator::new(vehicle, simulation, driver, initial)?;
@@ -183,12 +119,7 @@ impl Config {
         resolved.insert("simulation".into(), Value::Table(simulation_res));
         resolved.insert("initial".into(), Value::Table(initial_res));
         resolved.insert("driver".into(), Value::Table(driver_res));
-        Ok(Config {
-            simulator,
-            resolved,
-            name: name.to_string(),
-            source: None,
-        })
+        Ok(Config { simulator, resolved, name: name.to_string(), source: None })
     }
 
     /// The resolved configuration as TOML text.
@@ -201,26 +132,14 @@ fn read_vehicle(table: &Table) -> Result<(Vehicle, Table), ConfigError> {
     let mut s = Section::new("vehicle", table);
     let vehicle = Vehicle {
         m: s.f64("m", "vehicle mass, kg")?,
-        ca: s.per_wheel(
-            "Ca",
-            "cornering stiffness per wheel [lf, rf, lr, rr], N/rad",
-        )?,
-        cx: s.per_wheel(
-            "Cx",
-            "longitudinal stiffness per wheel [lf, rf, lr, rr], N per unit slip",
-        )?,
+        ca: s.per_wheel("Ca", "cornering stiffness per wheel [lf, rf, lr, rr], N/rad")?,
+        cx: s.per_wheel("Cx", "longitudinal stiffness per wheel [lf, rf, lr, rr], N per unit slip")?,
         izz: s.f64("Izz", "yaw moment of inertia, kg m^2")?,
         l: s.f64("L", "wheelbase, m")?,
         a: s.f64("a", "CG to front axle, m")?,
         b: s.f64("b", "CG to rear axle, m")?,
-        mu_peak: s.per_wheel(
-            "mu_peak",
-            "peak friction coefficient, a number or per wheel",
-        )?,
-        mu_slide: s.per_wheel(
-            "mu_slide",
-            "sliding friction coefficient, a number or per wheel",
-        )?,
+        mu_peak: s.per_wheel("mu_peak", "peak friction coefficient, a number or per wheel")?,
+        mu_slide: s.per_wheel("mu_slide", "sliding friction coefficient, a number or per wheel")?,
     };
     Ok((vehicle, s.finish(&VEHICLE_KEYS, &[], "")?))
 }
@@ -228,20 +147,8 @@ fn read_vehicle(table: &Table) -> Result<(Vehicle, Table), ConfigError> {
 fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table), ConfigError> {
     let d = Simulation::default();
     let mut s = Section::new("simulation", table);
-    let vmodel = s.choice(
-        "vmodel",
-        "vehicle model",
-        &VehicleModel::CHOICES,
-        Some("bike"),
-        VehicleModel::name,
-    )?;
-    let tmodel = s.choice(
-        "tmodel",
-        "tire model",
-        &TireModel::CHOICES,
-        Some("linear"),
-        TireModel::name,
-    )?;
+    let vmodel = s.choice("vmodel", "vehicle model", &VehicleModel::CHOICES, Some("bike"), VehicleModel::name)?;
+    let tmodel = s.choice("tmodel", "tire model", &TireModel::CHOICES, Some("linear"), TireModel::name)?;
     let speed = read_speed(&mut s, base_dir)?;
     let simulation = Simulation {
         vmodel,
@@ -279,23 +186,13 @@ fn read_speed(s: &mut Section, base_dir: &Path) -> Result<Speed, ConfigError> {
         }
         Some(Value::Table(t)) => {
             let mut sub = Section::new(key.clone(), t);
-            let (times, values) = read_table(
-                &mut sub,
-                base_dir,
-                ("t", "Ux"),
-                ("t_column", "column"),
-                ("t", "Ux"),
-                false,
-            )?;
-            let table =
-                Table1D::new(times, values).map_err(|source| ConfigError::Table { key, source })?;
+            let (times, values) =
+                read_table(&mut sub, base_dir, ("t", "Ux"), ("t_column", "column"), ("t", "Ux"), false)?;
+            let table = Table1D::new(times, values).map_err(|source| ConfigError::Table { key, source })?;
             let resolved = if sub.has("file") {
                 sub.finish(&["file", "t_column", "column"], &[], "")?
             } else {
-                let file_only = [
-                    ("t_column", "a table read from `file`"),
-                    ("column", "a table read from `file`"),
-                ];
+                let file_only = [("t_column", "a table read from `file`"), ("column", "a table read from `file`")];
                 sub.finish(&["t", "Ux", "file"], &file_only, "an inline table")?
             };
             s.resolve("speed", Value::Table(resolved));
@@ -323,10 +220,7 @@ fn read_table(
 ) -> Result<(Vec<f64>, Vec<f64>), ConfigError> {
     let y_deg = format!("{}_deg", inline.1);
     if sub.has("file") {
-        if let Some(other) = [inline.0, inline.1, y_deg.as_str()]
-            .into_iter()
-            .find(|k| sub.has(k))
-        {
+        if let Some(other) = [inline.0, inline.1, y_deg.as_str()].into_iter().find(|k| sub.has(k)) {
             return Err(ConfigError::Conflict {
                 first: sub.key("file"),
                 second: sub.key(other),
@@ -341,11 +235,8 @@ fn read_table(
         let t_col = sub.string_or(columns.0, defaults.0)?;
         let y_col = sub.string_or(columns.1, defaults.1)?;
         let path = base_dir.join(&file);
-        let mut cols =
-            read_columns(&path, &[&t_col, &y_col]).map_err(|source| ConfigError::Csv {
-                key: sub.key("file"),
-                source,
-            })?;
+        let mut cols = read_columns(&path, &[&t_col, &y_col])
+            .map_err(|source| ConfigError::Csv { key: sub.key("file"), source })?;
         let y = cols.pop().unwrap_or_default();
         let t = cols.pop().unwrap_or_default();
         return Ok((t, y));
@@ -354,24 +245,15 @@ fn read_table(
         "a table needs `{}` and `{}` (inline arrays of the same length), or `file` (a CSV)",
         inline.0, inline.1
     );
-    let t = sub
-        .opt_numbers(inline.0)?
-        .ok_or_else(|| sub.missing(inline.0, &why))?;
-    let y = if angles {
-        sub.opt_angles(inline.1)?
-    } else {
-        sub.opt_numbers(inline.1)?
-    };
+    let t = sub.opt_numbers(inline.0)?.ok_or_else(|| sub.missing(inline.0, &why))?;
+    let y = if angles { sub.opt_angles(inline.1)? } else { sub.opt_numbers(inline.1)? };
     let y = y.ok_or_else(|| sub.missing(inline.1, &why))?;
     Ok((t, y))
 }
 
 fn read_initial(table: &Table) -> Result<(Initial, Table), ConfigError> {
     let mut s = Section::new("initial", table);
-    let initial = Initial {
-        uy: s.f64_or("Uy", 0.0)?,
-        r: s.angle_or("r", 0.0)?,
-    };
+    let initial = Initial { uy: s.f64_or("Uy", 0.0)?, r: s.angle_or("r", 0.0)? };
     Ok((initial, s.finish(&INITIAL_KEYS, &[], "")?))
 }
 
@@ -384,25 +266,16 @@ fn read_driver(table: &Table, base_dir: &Path) -> Result<(Driver, Table), Config
     let steer = match mode {
         "step" => SteerInput::Step(StepSteer {
             delta0: s.angle_or("delta0", 0.0)?,
-            deltaf: s.angle(
-                "deltaf",
-                &needs("the steer angle after the step (rad; or deltaf_deg in degrees)"),
-            )?,
+            deltaf: s.angle("deltaf", &needs("the steer angle after the step (rad; or deltaf_deg in degrees)"))?,
             steertime: s.f64_or("steertime", 0.0)?,
         }),
         "ramp" => SteerInput::Ramp(RampSteer {
             delta0: s.angle_or("delta0", 0.0)?,
-            deltaramp: s.angle(
-                "deltaramp",
-                &needs("the steer rate (rad/s; or deltaramp_deg in deg/s)"),
-            )?,
+            deltaramp: s.angle("deltaramp", &needs("the steer rate (rad/s; or deltaramp_deg in deg/s)"))?,
             steertime: s.f64_or("steertime", 0.0)?,
         }),
         "sine" => SteerInput::Sine(SineSteer {
-            amplitude: s.angle(
-                "amplitude",
-                &needs("the amplitude (rad; or amplitude_deg in degrees)"),
-            )?,
+            amplitude: s.angle("amplitude", &needs("the amplitude (rad; or amplitude_deg in degrees)"))?,
             frequency: s.f64("frequency", &needs("the frequency (Hz)"))?,
             steertime: s.f64_or("steertime", 0.0)?,
             delta0: s.angle_or("delta0", 0.0)?,

@@ -41,20 +41,12 @@ pub(crate) fn closest<'k>(key: &str, known: impl IntoIterator<Item = &'k str>) -
 
 /// The hint of an unknown-key error: a suggestion and the allowed keys.
 pub(crate) fn unknown_hint(path: &str, key: &str, known: &[&str]) -> String {
-    let prefix = if path.is_empty() {
-        String::new()
-    } else {
-        format!("{path}.")
-    };
+    let prefix = if path.is_empty() { String::new() } else { format!("{path}.") };
     let mut hint = String::new();
     if let Some(best) = closest(key, known.iter().copied()) {
         hint.push_str(&format!("; did you mean `{prefix}{best}`?"));
     }
-    let where_ = if path.is_empty() {
-        "at the top level".to_string()
-    } else {
-        format!("in [{path}]")
-    };
+    let where_ = if path.is_empty() { "at the top level".to_string() } else { format!("in [{path}]") };
     hint.push_str(&format!(" (known keys {where_}: {})", known.join(", ")));
     hint
 }
@@ -63,37 +55,22 @@ fn number(key: &str, v: &Value) -> Result<f64, ConfigError> {
     match v {
         Value::Float(f) => Ok(*f),
         Value::Integer(i) => Ok(*i as f64),
-        other => Err(ConfigError::Type {
-            key: key.to_string(),
-            expected: "a number",
-            found: describe(other),
-        }),
+        other => Err(ConfigError::Type { key: key.to_string(), expected: "a number", found: describe(other) }),
     }
 }
 
 fn numbers(key: &str, v: &Value) -> Result<Vec<f64>, ConfigError> {
     match v {
-        Value::Array(items) => items
-            .iter()
-            .enumerate()
-            .map(|(i, item)| number(&format!("{key}[{i}]"), item))
-            .collect(),
-        other => Err(ConfigError::Type {
-            key: key.to_string(),
-            expected: "an array of numbers",
-            found: describe(other),
-        }),
+        Value::Array(items) => items.iter().enumerate().map(|(i, item)| number(&format!("{key}[{i}]"), item)).collect(),
+        other => {
+            Err(ConfigError::Type { key: key.to_string(), expected: "an array of numbers", found: describe(other) })
+        }
     }
 }
 
 impl<'a> Section<'a> {
     pub(crate) fn new(path: impl Into<String>, table: &'a Table) -> Self {
-        Section {
-            path: path.into(),
-            table,
-            used: Vec::new(),
-            resolved: Table::new(),
-        }
+        Section { path: path.into(), table, used: Vec::new(), resolved: Table::new() }
     }
 
     /// The dotted key of `key` in this section.
@@ -170,10 +147,7 @@ impl<'a> Section<'a> {
             return Ok(None);
         };
         let xs = numbers(&self.key(key), v)?;
-        self.resolved.insert(
-            key.to_string(),
-            Value::Array(xs.iter().map(|&x| Value::Float(x)).collect()),
-        );
+        self.resolved.insert(key.to_string(), Value::Array(xs.iter().map(|&x| Value::Float(x)).collect()));
         Ok(Some(xs))
     }
 
@@ -184,14 +158,8 @@ impl<'a> Section<'a> {
             (true, true) => Err(ConfigError::BothAngleUnits { key: self.key(key) }),
             (false, true) => {
                 let v = self.take(&deg_key).expect("present");
-                let rad: Vec<f64> = numbers(&self.key(&deg_key), v)?
-                    .iter()
-                    .map(|d| d.to_radians())
-                    .collect();
-                self.resolved.insert(
-                    key.to_string(),
-                    Value::Array(rad.iter().map(|&x| Value::Float(x)).collect()),
-                );
+                let rad: Vec<f64> = numbers(&self.key(&deg_key), v)?.iter().map(|d| d.to_radians()).collect();
+                self.resolved.insert(key.to_string(), Value::Array(rad.iter().map(|&x| Value::Float(x)).collect()));
                 Ok(Some(rad))
             }
             _ => self.opt_numbers(key),
@@ -209,12 +177,7 @@ impl<'a> Section<'a> {
             Value::Array(_) => {
                 let xs = numbers(&dotted, v)?;
                 let arr: [f64; 4] =
-                    xs.as_slice()
-                        .try_into()
-                        .map_err(|_| ConfigError::PerWheelLength {
-                            key: dotted,
-                            len: xs.len(),
-                        })?;
+                    xs.as_slice().try_into().map_err(|_| ConfigError::PerWheelLength { key: dotted, len: xs.len() })?;
                 PerWheel(arr)
             }
             Value::Float(_) | Value::Integer(_) => PerWheel::splat(number(&dotted, v)?),
@@ -226,10 +189,7 @@ impl<'a> Section<'a> {
                 });
             }
         };
-        self.resolved.insert(
-            key.to_string(),
-            Value::Array(values.0.iter().map(|&x| Value::Float(x)).collect()),
-        );
+        self.resolved.insert(key.to_string(), Value::Array(values.0.iter().map(|&x| Value::Float(x)).collect()));
         Ok(values)
     }
 
@@ -255,23 +215,17 @@ impl<'a> Section<'a> {
         match self.take(key) {
             None => Ok(None),
             Some(Value::String(s)) => {
-                self.resolved
-                    .insert(key.to_string(), Value::String(s.clone()));
+                self.resolved.insert(key.to_string(), Value::String(s.clone()));
                 Ok(Some(s.clone()))
             }
-            Some(other) => Err(ConfigError::Type {
-                key: self.key(key),
-                expected: "a string",
-                found: describe(other),
-            }),
+            Some(other) => Err(ConfigError::Type { key: self.key(key), expected: "a string", found: describe(other) }),
         }
     }
 
     /// A string with a default.
     pub(crate) fn string_or(&mut self, key: &str, default: &str) -> Result<String, ConfigError> {
         let s = self.opt_string(key)?.unwrap_or_else(|| default.to_string());
-        self.resolved
-            .insert(key.to_string(), Value::String(s.clone()));
+        self.resolved.insert(key.to_string(), Value::String(s.clone()));
         Ok(s)
     }
 
@@ -296,8 +250,7 @@ impl<'a> Section<'a> {
         let lower = given.to_ascii_lowercase();
         match choices.iter().find(|(n, _)| *n == lower) {
             Some(&(_, value)) => {
-                self.resolved
-                    .insert(key.to_string(), Value::String(canonical(value).to_string()));
+                self.resolved.insert(key.to_string(), Value::String(canonical(value).to_string()));
                 Ok(value)
             }
             None => Err(ConfigError::UnknownName {
@@ -327,37 +280,22 @@ impl<'a> Section<'a> {
             if closest(typo, [key]).is_some() {
                 return ConfigError::UnknownKey {
                     key: self.key(typo),
-                    hint: format!(
-                        "; did you mean `{}`? (it is required: {why})",
-                        self.key(key)
-                    ),
+                    hint: format!("; did you mean `{}`? (it is required: {why})", self.key(key)),
                 };
             }
         }
-        ConfigError::Missing {
-            key: self.key(key),
-            why: why.to_string(),
-        }
+        ConfigError::Missing { key: self.key(key), why: why.to_string() }
     }
 
     /// Fails on the first key that was not read. `known` lists every key this
     /// section accepts in the chosen mode; `other_modes` maps keys of other modes
     /// to the modes that use them, and `mode` names the chosen one.
-    pub(crate) fn finish(
-        self,
-        known: &[&str],
-        other_modes: &[(&str, &str)],
-        mode: &str,
-    ) -> Result<Table, ConfigError> {
+    pub(crate) fn finish(self, known: &[&str], other_modes: &[(&str, &str)], mode: &str) -> Result<Table, ConfigError> {
         for key in self.table.keys() {
             if self.used.iter().any(|u| u == key) {
                 continue;
             }
-            let owners: Vec<&str> = other_modes
-                .iter()
-                .filter(|(k, _)| *k == key)
-                .map(|(_, m)| *m)
-                .collect();
+            let owners: Vec<&str> = other_modes.iter().filter(|(k, _)| *k == key).map(|(_, m)| *m).collect();
             if !owners.is_empty() {
                 return Err(ConfigError::WrongMode {
                     key: self.key(key),
@@ -365,10 +303,7 @@ impl<'a> Section<'a> {
                     owner: owners.join(", "),
                 });
             }
-            return Err(ConfigError::UnknownKey {
-                key: self.key(key),
-                hint: unknown_hint(&self.path, key, known),
-            });
+            return Err(ConfigError::UnknownKey { key: self.key(key), hint: unknown_hint(&self.path, key, known) });
         }
         Ok(self.resolved)
     }

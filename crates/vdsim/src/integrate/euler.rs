@@ -8,14 +8,7 @@ pub struct Euler;
 
 impl Integrator for Euler {
     #[inline]
-    fn step<M: Model>(
-        &mut self,
-        _model: &M,
-        _t: f64,
-        h: f64,
-        x: &mut [f64],
-        dxdt: &[f64],
-    ) -> Result<(), Fault> {
+    fn step<M: Model>(&mut self, _model: &M, _t: f64, h: f64, x: &mut [f64], dxdt: &[f64]) -> Result<(), Fault> {
         for (xi, di) in x.iter_mut().zip(dxdt) {
             *xi += h * di;
         }

@@ -21,10 +21,7 @@ impl IntegratorKind {
     /// The method named `name` (case-insensitive), if there is one.
     pub fn from_name(name: &str) -> Option<Self> {
         let lower = name.to_ascii_lowercase();
-        Self::CHOICES
-            .iter()
-            .find(|(n, _)| *n == lower)
-            .map(|&(_, m)| m)
+        Self::CHOICES.iter().find(|(n, _)| *n == lower).map(|&(_, m)| m)
     }
 
     /// The method's canonical name.
@@ -41,12 +38,5 @@ pub trait Integrator {
     /// f(t, x), already evaluated when the point at `t` was recorded; methods
     /// with more stages evaluate `model` again. Returns the fault of a stage
     /// evaluation that went non-finite.
-    fn step<M: Model>(
-        &mut self,
-        model: &M,
-        t: f64,
-        h: f64,
-        x: &mut [f64],
-        dxdt: &[f64],
-    ) -> Result<(), Fault>;
+    fn step<M: Model>(&mut self, model: &M, t: f64, h: f64, x: &mut [f64], dxdt: &[f64]) -> Result<(), Fault>;
 }

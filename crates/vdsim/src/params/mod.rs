@@ -80,16 +80,8 @@ pub enum ParamError {
 /// `x` with at most 10 significant digits, trailing zeros dropped (for messages:
 /// `2.709`, not `2.7089999999999996`).
 fn short(x: f64) -> String {
-    let s = format!(
-        "{:.*}",
-        (9 - x.abs().log10().floor().clamp(-9.0, 9.0) as i32).max(0) as usize,
-        x
-    );
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
+    let s = format!("{:.*}", (9 - x.abs().log10().floor().clamp(-9.0, 9.0) as i32).max(0) as usize, x);
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
 }
 
 /// Requires `value` finite and strictly positive.
@@ -97,11 +89,7 @@ pub(crate) fn positive(key: &str, value: f64, unit_hint: &'static str) -> Result
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
-        Err(ParamError::OutOfRange {
-            key: key.to_string(),
-            value,
-            requirement: unit_hint,
-        })
+        Err(ParamError::OutOfRange { key: key.to_string(), value, requirement: unit_hint })
     }
 }
 
@@ -110,10 +98,6 @@ pub(crate) fn finite(key: &str, value: f64, unit_hint: &'static str) -> Result<(
     if value.is_finite() {
         Ok(())
     } else {
-        Err(ParamError::OutOfRange {
-            key: key.to_string(),
-            value,
-            requirement: unit_hint,
-        })
+        Err(ParamError::OutOfRange { key: key.to_string(), value, requirement: unit_hint })
     }
 }

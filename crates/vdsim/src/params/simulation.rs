@@ -97,20 +97,13 @@ impl Simulation {
         positive("simulation.dt", self.dt, "finite and > 0 (s)")?;
         positive("simulation.t_end", self.t_end, "finite and > 0 (s)")?;
         if self.t_end < self.dt {
-            return Err(ParamError::Duration {
-                t_end: self.t_end,
-                dt: self.dt,
-            });
+            return Err(ParamError::Duration { t_end: self.t_end, dt: self.dt });
         }
         match &self.speed {
             Speed::Constant(ux) => positive("simulation.speed", *ux, "finite and > 0 (m/s)")?,
             Speed::Table(table) => {
                 for &ux in table.values() {
-                    positive(
-                        "simulation.speed.Ux",
-                        ux,
-                        "finite and > 0 at every sample (m/s)",
-                    )?;
+                    positive("simulation.speed.Ux", ux, "finite and > 0 at every sample (m/s)")?;
                 }
             }
         }

@@ -75,12 +75,7 @@ impl Vehicle {
         }
         let sum = self.a + self.b;
         if (sum - self.l).abs() > 1e-6 * self.l {
-            return Err(ParamError::Wheelbase {
-                a: self.a,
-                b: self.b,
-                sum,
-                l: self.l,
-            });
+            return Err(ParamError::Wheelbase { a: self.a, b: self.b, sum, l: self.l });
         }
         Ok(())
     }

@@ -33,10 +33,7 @@ impl History {
 
     /// The values of column `name`, if there is such a column.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.columns
-            .iter()
-            .position(|q| q.name == name)
-            .map(|i| self.data[i].as_slice())
+        self.columns.iter().position(|q| q.name == name).map(|i| self.data[i].as_slice())
     }
 
     /// The values of column number `i` (0 is `t`).
@@ -56,14 +53,7 @@ impl History {
         if t.is_empty() {
             return None;
         }
-        Some(
-            self.columns
-                .iter()
-                .zip(&self.data)
-                .skip(1)
-                .map(|(q, values)| (q, ColumnStats::of(t, values)))
-                .collect(),
-        )
+        Some(self.columns.iter().zip(&self.data).skip(1).map(|(q, values)| (q, ColumnStats::of(t, values))).collect())
     }
 }
 
@@ -73,19 +63,18 @@ impl Sink for History {
             .chain(states.iter().cloned())
             .chain(signals.iter().cloned())
             .collect();
-        self.data = self
-            .columns
-            .iter()
-            .map(|_| Vec::with_capacity(points))
-            .collect();
+        self.data = self.columns.iter().map(|_| Vec::with_capacity(points)).collect();
     }
 
     #[inline]
     fn record(&mut self, t: f64, x: &[f64], signals: &[f64]) {
-        let values = std::iter::once(t)
-            .chain(x.iter().copied())
-            .chain(signals.iter().copied());
-        for (column, v) in self.data.iter_mut().zip(values) {
+        let (time, rest) = self.data.split_at_mut(1);
+        let (states, sigs) = rest.split_at_mut(x.len().min(rest.len()));
+        time[0].push(t);
+        for (column, &v) in states.iter_mut().zip(x) {
+            column.push(v);
+        }
+        for (column, &v) in sigs.iter_mut().zip(signals) {
             column.push(v);
         }
     }
@@ -105,10 +94,7 @@ mod tests {
         for k in 0..3 {
             h.record(k as f64, &[2.0 * k as f64], &[-(k as f64)]);
         }
-        assert_eq!(
-            caps,
-            h.data.iter().map(|c| c.capacity()).collect::<Vec<_>>()
-        );
+        assert_eq!(caps, h.data.iter().map(|c| c.capacity()).collect::<Vec<_>>());
         assert_eq!(h.column("x"), Some(&[0.0, 2.0, 4.0][..]));
         assert_eq!(h.row(1).collect::<Vec<_>>(), vec![1.0, 2.0, -1.0]);
         let stats = h.stats().unwrap();

@@ -38,19 +38,11 @@ impl ColumnStats {
 
     /// The value of largest magnitude (min or max), e.g. the peak yaw rate.
     pub fn peak(&self) -> f64 {
-        if self.max.abs() >= self.min.abs() {
-            self.max
-        } else {
-            self.min
-        }
+        if self.max.abs() >= self.min.abs() { self.max } else { self.min }
     }
 
     /// The time of [`ColumnStats::peak`], s.
     pub fn t_peak(&self) -> f64 {
-        if self.max.abs() >= self.min.abs() {
-            self.t_max
-        } else {
-            self.t_min
-        }
+        if self.max.abs() >= self.min.abs() { self.t_max } else { self.t_min }
     }
 }

@@ -17,8 +17,6 @@ impl DataSteer {
     }
 
     pub(crate) fn mirrored(&self) -> Self {
-        DataSteer {
-            table: self.table.negated(),
-        }
+        DataSteer { table: self.table.negated() }
     }
 }

@@ -57,21 +57,13 @@ impl SteerInput {
     /// The same manoeuvre steering the other way: delta(t) -> -delta(t).
     pub fn mirrored(&self) -> Self {
         match self {
-            SteerInput::Step(s) => SteerInput::Step(StepSteer {
-                delta0: -s.delta0,
-                deltaf: -s.deltaf,
-                steertime: s.steertime,
-            }),
-            SteerInput::Ramp(s) => SteerInput::Ramp(RampSteer {
-                delta0: -s.delta0,
-                deltaramp: -s.deltaramp,
-                steertime: s.steertime,
-            }),
-            SteerInput::Sine(s) => SteerInput::Sine(SineSteer {
-                delta0: -s.delta0,
-                amplitude: -s.amplitude,
-                ..*s
-            }),
+            SteerInput::Step(s) => {
+                SteerInput::Step(StepSteer { delta0: -s.delta0, deltaf: -s.deltaf, steertime: s.steertime })
+            }
+            SteerInput::Ramp(s) => {
+                SteerInput::Ramp(RampSteer { delta0: -s.delta0, deltaramp: -s.deltaramp, steertime: s.steertime })
+            }
+            SteerInput::Sine(s) => SteerInput::Sine(SineSteer { delta0: -s.delta0, amplitude: -s.amplitude, ..*s }),
             SteerInput::Data(s) => SteerInput::Data(s.mirrored()),
         }
     }
@@ -89,12 +81,7 @@ impl SteerInput {
 
 #[doc = include_str!("../help/steering.md")]
 #[inline]
-pub fn steering(
-    _simulation: &Simulation,
-    driver: &Driver,
-    _state: &State,
-    t: f64,
-) -> PerWheel<f64> {
+pub fn steering(_simulation: &Simulation, driver: &Driver, _state: &State, t: f64) -> PerWheel<f64> {
     let delta_f = driver.steer.angle(t);
     PerWheel([delta_f, delta_f, 0.0, 0.0])
 }

@@ -16,11 +16,7 @@ impl RampSteer {
     /// Steer angle at `t` (s), rad.
     #[inline]
     pub fn angle(&self, t: f64) -> f64 {
-        if t < self.steertime {
-            self.delta0
-        } else {
-            self.delta0 + self.deltaramp * (t - self.steertime)
-        }
+        if t < self.steertime { self.delta0 } else { self.delta0 + self.deltaramp * (t - self.steertime) }
     }
 
     pub(crate) fn validate(&self) -> Result<(), ParamError> {

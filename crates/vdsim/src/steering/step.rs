@@ -15,11 +15,7 @@ impl StepSteer {
     /// Steer angle at `t` (s), rad.
     #[inline]
     pub fn angle(&self, t: f64) -> f64 {
-        if t < self.steertime {
-            self.delta0
-        } else {
-            self.deltaf
-        }
+        if t < self.steertime { self.delta0 } else { self.deltaf }
     }
 
     pub(crate) fn validate(&self) -> Result<(), ParamError> {

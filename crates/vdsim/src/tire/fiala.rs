@@ -79,9 +79,7 @@ mod tests {
     #[test]
     fn peak_is_below_mu_peak_fz_when_sliding_friction_is_lower() {
         let a_sl = sliding_slip_angle(CA, 1.2, FZ);
-        let peak = (0..=10000)
-            .map(|i| -lateral_force(CA, 1.2, 0.8, a_sl * i as f64 / 10000.0, FZ))
-            .fold(0.0, f64::max);
+        let peak = (0..=10000).map(|i| -lateral_force(CA, 1.2, 0.8, a_sl * i as f64 / 10000.0, FZ)).fold(0.0, f64::max);
         assert!(peak < 1.2 * FZ && peak > 0.8 * FZ, "peak {peak}");
         // Equal frictions: the force saturates at mu Fz exactly.
         let sat = -lateral_force(CA, 1.0, 1.0, a_sl, FZ);

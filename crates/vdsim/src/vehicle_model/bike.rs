@@ -4,7 +4,7 @@
 
 use crate::params::{Initial, Simulation, Vehicle};
 use crate::quantity::Quantity;
-use crate::simulator::{Accessor, Signals};
+use crate::simulator::SignalField;
 use crate::vehicle_model::{Derivatives, State};
 use crate::wheel::{Axle, PerWheel, Wheel};
 
@@ -14,59 +14,35 @@ pub const NUM_STATES: usize = 2;
 /// The states [Uy, r] with units.
 pub fn states() -> Vec<Quantity> {
     vec![
-        Quantity::new(
-            "Uy",
-            "m/s",
-            "lateral velocity in the body frame, positive left",
-        ),
-        Quantity::new(
-            "r",
-            "rad/s",
-            "yaw rate, positive counter-clockwise from above",
-        ),
+        Quantity::new("Uy", "m/s", "lateral velocity in the body frame, positive left"),
+        Quantity::new("r", "rad/s", "yaw rate, positive counter-clockwise from above"),
     ]
 }
 
 /// The recorded signals, in history column order:
 /// delta, alpha, Fz, Fy per wheel, dUy_dt, dr_dt, Ux, ay, beta.
-pub fn signal_columns() -> Vec<(Quantity, Accessor)> {
+pub fn signal_columns() -> Vec<(Quantity, SignalField)> {
     let mut cols = Vec::new();
-    let mut per_wheel = |base: &str, unit, what: &str, get: fn(&Signals) -> &PerWheel<f64>| {
-        for (q, w) in Quantity::per_wheel(base, unit, what)
-            .into_iter()
-            .zip(Wheel::ALL)
-        {
-            cols.push((q, Accessor::Wheel(get, w)));
-        }
-    };
-    per_wheel("delta", "rad", "road-wheel steer angle", |s| &s.delta);
-    per_wheel("alpha", "rad", "tire slip angle", |s| &s.alpha);
-    per_wheel("Fz", "N", "normal load", |s| &s.fz);
-    per_wheel("Fy", "N", "lateral tire force in the wheel frame", |s| {
-        &s.fy
-    });
-    type Scalar = (
-        &'static str,
-        &'static str,
-        &'static str,
-        fn(&Signals) -> f64,
-    );
-    let scalars: [Scalar; 5] = [
-        ("dUy_dt", "m/s^2", "time derivative of Uy", |s| s.derivs.duy),
-        ("dr_dt", "rad/s^2", "time derivative of r", |s| s.derivs.dr),
-        ("Ux", "m/s", "forward velocity (input)", |s| s.state.ux),
-        ("ay", "m/s^2", "lateral acceleration, dUy/dt + r Ux", |s| {
-            s.ay
-        }),
-        (
-            "beta",
-            "rad",
-            "sideslip angle at the CG, atan(Uy/Ux)",
-            |s| s.beta,
-        ),
+    let per_wheel: [(&str, &'static str, &str, fn(Wheel) -> SignalField); 4] = [
+        ("delta", "rad", "road-wheel steer angle", SignalField::Delta),
+        ("alpha", "rad", "tire slip angle", SignalField::Alpha),
+        ("Fz", "N", "normal load", SignalField::Fz),
+        ("Fy", "N", "lateral tire force in the wheel frame", SignalField::Fy),
     ];
-    for (name, unit, what, get) in scalars {
-        cols.push((Quantity::new(name, unit, what), Accessor::Scalar(get)));
+    for (base, unit, what, field) in per_wheel {
+        for (q, w) in Quantity::per_wheel(base, unit, what).into_iter().zip(Wheel::ALL) {
+            cols.push((q, field(w)));
+        }
+    }
+    let scalars = [
+        ("dUy_dt", "m/s^2", "time derivative of Uy", SignalField::DUy),
+        ("dr_dt", "rad/s^2", "time derivative of r", SignalField::Dr),
+        ("Ux", "m/s", "forward velocity (input)", SignalField::Ux),
+        ("ay", "m/s^2", "lateral acceleration, dUy/dt + r Ux", SignalField::Ay),
+        ("beta", "rad", "sideslip angle at the CG, atan(Uy/Ux)", SignalField::Beta),
+    ];
+    for (name, unit, what, field) in scalars {
+        cols.push((Quantity::new(name, unit, what), field));
     }
     cols
 }
@@ -80,11 +56,7 @@ pub fn initial_state(initial: &Initial) -> [f64; NUM_STATES] {
 /// speed `ux` (m/s).
 #[inline]
 pub fn state(x: &[f64], ux: f64) -> State {
-    State {
-        ux,
-        uy: x[0],
-        r: x[1],
-    }
+    State { ux, uy: x[0], r: x[1] }
 }
 
 /// Writes dx/dt = [dUy/dt, dr/dt] into `dxdt`.
@@ -99,20 +71,11 @@ pub fn write_derivatives(d: &Derivatives, dxdt: &mut [f64]) {
 /// alpha_lr,rr = atan((Uy - b r)/Ux) - delta_lr,rr;
 /// with `small_angle`, the atan is dropped: (Uy + a r)/Ux - delta.
 #[inline]
-pub fn slip_angles(
-    simulation: &Simulation,
-    vehicle: &Vehicle,
-    state: &State,
-    delta: &PerWheel<f64>,
-) -> PerWheel<f64> {
+pub fn slip_angles(simulation: &Simulation, vehicle: &Vehicle, state: &State, delta: &PerWheel<f64>) -> PerWheel<f64> {
     let State { ux, uy, r } = *state;
     let front = (uy + vehicle.a * r) / ux;
     let rear = (uy - vehicle.b * r) / ux;
-    let (front, rear) = if simulation.small_angle {
-        (front, rear)
-    } else {
-        (front.atan(), rear.atan())
-    };
+    let (front, rear) = if simulation.small_angle { (front, rear) } else { (front.atan(), rear.atan()) };
     PerWheel::from_fn(|w| match w.axle() {
         Axle::Front => front - delta[w],
         Axle::Rear => rear - delta[w],
@@ -135,7 +98,8 @@ pub fn derivatives(
     let projected = if simulation.small_angle {
         *fy
     } else {
-        PerWheel::from_fn(|w| fy[w] * delta[w].cos())
+        let cos = delta.map_per_axle(|_, d| d.cos());
+        PerWheel::from_fn(|w| fy[w] * cos[w])
     };
     let fyf = projected.axle_sum(Axle::Front);
     let fyr = projected.axle_sum(Axle::Rear);

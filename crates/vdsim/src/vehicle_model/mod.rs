@@ -5,7 +5,7 @@
 pub mod bike;
 
 use crate::quantity::Quantity;
-use crate::simulator::Accessor;
+use crate::simulator::SignalField;
 
 /// The body velocities that the blocks read: the vehicle state at one instant.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -42,10 +42,7 @@ impl VehicleModel {
     /// The model named `name` (case-insensitive), if there is one.
     pub fn from_name(name: &str) -> Option<Self> {
         let lower = name.to_ascii_lowercase();
-        Self::CHOICES
-            .iter()
-            .find(|(n, _)| *n == lower)
-            .map(|&(_, m)| m)
+        Self::CHOICES.iter().find(|(n, _)| *n == lower).map(|&(_, m)| m)
     }
 
     /// The model's canonical name.
@@ -64,7 +61,7 @@ impl VehicleModel {
 
     /// The signals this model records, in column order, with how to read each
     /// from [`Signals`](crate::Signals).
-    pub fn signal_columns(self) -> Vec<(Quantity, Accessor)> {
+    pub fn signal_columns(self) -> Vec<(Quantity, SignalField)> {
         match self {
             VehicleModel::Bike => bike::signal_columns(),
         }
