@@ -23,7 +23,8 @@ pub fn states() -> Vec<Quantity> {
 /// delta, alpha, Fz, Fy per wheel, dUy_dt, dr_dt, Ux, ay, beta.
 pub fn signal_columns() -> Vec<(Quantity, SignalField)> {
     let mut cols = Vec::new();
-    let per_wheel: [(&str, &'static str, &str, fn(Wheel) -> SignalField); 4] = [
+    type PerWheelColumn = (&'static str, &'static str, &'static str, fn(Wheel) -> SignalField);
+    let per_wheel: [PerWheelColumn; 4] = [
         ("delta", "rad", "road-wheel steer angle", SignalField::Delta),
         ("alpha", "rad", "tire slip angle", SignalField::Alpha),
         ("Fz", "N", "normal load", SignalField::Fz),
