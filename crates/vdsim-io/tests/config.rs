@@ -161,7 +161,8 @@ fn wrong_types_name_the_key_and_the_value() {
 
 #[test]
 fn values_the_models_cannot_use() {
-    let cases: [(&str, &str, &[&str]); 12] = [
+    let cases: [(&str, &str, &[&str]); 13] = [
+        ("simulation.dt", "1e-9", &["= 3000000000 steps; at most 20000000 steps"]),
         ("vehicle.m", "-1.0", &["`vehicle.m` = -1: must be finite and > 0 (kg)"]),
         ("vehicle.m", "nan", &["`vehicle.m` = NaN"]),
         ("vehicle.Izz", "0", &["`vehicle.Izz` = 0"]),

@@ -32,3 +32,9 @@ impl Quantity {
         })
     }
 }
+
+/// The value named `name` in `choices`, compared case-insensitively (the
+/// handout lower-cases model names before its `switch`).
+pub(crate) fn by_name<T: Copy>(choices: &[(&'static str, T)], name: &str) -> Option<T> {
+    choices.iter().find(|(n, _)| n.eq_ignore_ascii_case(name)).map(|&(_, value)| value)
+}

@@ -20,8 +20,7 @@ impl IntegratorKind {
 
     /// The method named `name` (case-insensitive), if there is one.
     pub fn from_name(name: &str) -> Option<Self> {
-        let lower = name.to_ascii_lowercase();
-        Self::CHOICES.iter().find(|(n, _)| *n == lower).map(|&(_, m)| m)
+        crate::quantity::by_name(&Self::CHOICES, name)
     }
 
     /// The method's canonical name.

@@ -66,6 +66,20 @@ pub enum ParamError {
         /// Step, s.
         dt: f64,
     },
+    /// More steps than can be recorded.
+    #[error(
+        "`simulation.t_end` / `simulation.dt` = {t_end} s / {dt} s = {steps} steps; at most {max} steps can be recorded (choose a larger dt or a shorter run)"
+    )]
+    TooManySteps {
+        /// round(t_end / dt).
+        steps: f64,
+        /// End time, s.
+        t_end: f64,
+        /// Step, s.
+        dt: f64,
+        /// The limit.
+        max: f64,
+    },
     /// A tabulated input is malformed.
     #[error("`{key}`: {source}")]
     Table {

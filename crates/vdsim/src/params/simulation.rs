@@ -79,6 +79,10 @@ impl Default for Simulation {
 }
 
 impl Simulation {
+    /// The most steps a run may have: 20 million, so that the full history of
+    /// the widest model stays within a few GB of memory.
+    pub const MAX_STEPS: f64 = 2e7;
+
     /// Number of steps N = round(t_end / dt); the grid has N + 1 points t_k = k dt.
     pub fn steps(&self) -> usize {
         (self.t_end / self.dt).round() as usize
@@ -98,6 +102,10 @@ impl Simulation {
         positive("simulation.t_end", self.t_end, "finite and > 0 (s)")?;
         if self.t_end < self.dt {
             return Err(ParamError::Duration { t_end: self.t_end, dt: self.dt });
+        }
+        let steps = (self.t_end / self.dt).round();
+        if steps > Self::MAX_STEPS {
+            return Err(ParamError::TooManySteps { steps, t_end: self.t_end, dt: self.dt, max: Self::MAX_STEPS });
         }
         match &self.speed {
             Speed::Constant(ux) => positive("simulation.speed", *ux, "finite and > 0 (m/s)")?,

@@ -41,8 +41,7 @@ impl VehicleModel {
 
     /// The model named `name` (case-insensitive), if there is one.
     pub fn from_name(name: &str) -> Option<Self> {
-        let lower = name.to_ascii_lowercase();
-        Self::CHOICES.iter().find(|(n, _)| *n == lower).map(|&(_, m)| m)
+        crate::quantity::by_name(&Self::CHOICES, name)
     }
 
     /// The model's canonical name.
