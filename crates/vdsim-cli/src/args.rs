@@ -6,7 +6,12 @@ use std::path::PathBuf;
 /// vdsim: a vehicle-dynamics simulator (bicycle model; linear and Fiala tires;
 /// step, ramp, sine and tabulated steering; every signal of every step kept).
 #[derive(Debug, Parser)]
-#[command(name = "vdsim", version, about, long_about = None)]
+#[command(
+    name = "vdsim",
+    version,
+    about = "vdsim: a vehicle-dynamics simulator (the course handout's loop: steering, torques, slips, tireforces, derivs, integrate)",
+    after_help = "Examples:\n  vdsim run                                  the built-in default (handout Simulation #1)\n  vdsim run examples/hw1-fiala.toml --out out/fiala\n  vdsim check my.toml\n  vdsim explain tireforces"
+)]
 pub struct Args {
     /// What to do.
     #[command(subcommand)]

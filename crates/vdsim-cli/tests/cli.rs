@@ -131,7 +131,11 @@ fn explain_shows_a_blocks_call_and_equations() {
         .stdout(predicate::str::contains("Fy = tireforces(simulation, vehicle, alpha, Fz)"))
         .stdout(predicate::str::contains("alpha_sl = atan(3 mu_peak Fz / Ca)"))
         .stdout(predicate::str::contains("(N)"));
-    vdsim().args(["explain", "bike"]).assert().success().stdout(predicate::str::contains("alpha_lf   [rad]"));
+    vdsim()
+        .args(["explain", "bike"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("alpha_lf   [rad]     tire slip angle, lf wheel"));
 }
 
 #[test]

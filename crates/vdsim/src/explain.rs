@@ -100,7 +100,7 @@ fn columns_table(model: VehicleModel) -> String {
         .chain(states)
         .chain(signals.into_iter().map(|(q, _)| q));
     for q in all {
-        out.push_str(&format!("  {:<10} [{}]  {}\n", q.name, q.unit, q.description));
+        out.push_str(&format!("  {:<10} {:<9} {}\n", q.name, format!("[{}]", q.unit), q.description));
     }
     out
 }
