@@ -1,16 +1,16 @@
 //! Command-line arguments (clap).
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
+use vdsim_plot::Size;
 
-/// vdsim: a vehicle-dynamics simulator (bicycle model; linear and Fiala tires;
-/// step, ramp, sine and tabulated steering; every signal of every step kept).
+/// The command line.
 #[derive(Debug, Parser)]
 #[command(
     name = "vdsim",
     version,
     about = "vdsim: a vehicle-dynamics simulator (the course handout's loop: steering, torques, slips, tireforces, derivs, integrate)",
-    after_help = "Examples:\n  vdsim run                                  the built-in default (handout Simulation #1)\n  vdsim run examples/hw1-fiala.toml --out out/fiala\n  vdsim check my.toml\n  vdsim explain tireforces"
+    after_help = "Examples:\n  vdsim run                                  the built-in default (handout Simulation #1)\n  vdsim run examples/hw1-fiala.toml --out out/fiala\n  vdsim run cfg.toml --set simulation.tmodel=fiala --set driver.deltaf_deg=4\n  vdsim compare examples/hw1-linear.toml examples/hw1-fiala.toml --out out/cmp\n  vdsim compare cfg.toml --vary simulation.tmodel=linear,fiala\n  vdsim plot vdsim-out/default/history.csv --y r,ay --out r_ay.png\n  vdsim check my.toml\n  vdsim explain tireforces"
 )]
 pub struct Args {
     /// What to do.
@@ -18,10 +18,42 @@ pub struct Args {
     pub command: Command,
 }
 
+/// Figure format of `run` and `compare`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum PlotFormat {
+    /// PNG bitmaps.
+    Png,
+    /// SVG vector files.
+    Svg,
+    /// No figures.
+    None,
+}
+
+/// How figures look.
+#[derive(Debug, Clone, clap::Args)]
+pub struct FigureArgs {
+    /// Figure size in pixels, WIDTHxHEIGHT.
+    #[arg(long, value_parser = parse_size, default_value = "1200x800")]
+    pub size: Size,
+    /// Show angles (and angular rates) in degrees; the axes say so.
+    #[arg(long)]
+    pub deg: bool,
+}
+
+/// `--set` overrides.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SetArgs {
+    /// Override a config key, e.g. `--set simulation.tmodel=fiala` or
+    /// `--set driver.deltaf_deg=4` (TOML value syntax; bare words are strings).
+    /// Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+}
+
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Run a simulation: writes history.csv and summary.json, prints a summary.
+    /// Run a simulation: writes history.csv, summary.json and plots/, prints a summary.
     Run {
         /// Config file (TOML); without it, the built-in default (the handout's
         /// Simulation #1).
@@ -30,12 +62,57 @@ pub enum Command {
         /// vdsim-out/default for the built-in config].
         #[arg(long, short)]
         out: Option<PathBuf>,
+        /// Figures to write into <out>/plots.
+        #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+        plot: PlotFormat,
+        #[command(flatten)]
+        figures: FigureArgs,
+        #[command(flatten)]
+        set: SetArgs,
+    },
+    /// Run several configs (or one config with --vary) and overlay their figures.
+    Compare {
+        /// Config files (TOML); none means the built-in default.
+        configs: Vec<PathBuf>,
+        /// Run each config once per value: `--vary simulation.tmodel=linear,fiala`.
+        /// Several --vary give every combination.
+        #[arg(long, value_name = "KEY=V1,V2,...")]
+        vary: Vec<String>,
+        /// Output folder [default: vdsim-out/compare].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Figures to write into <out>/plots.
+        #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+        plot: PlotFormat,
+        #[command(flatten)]
+        figures: FigureArgs,
+        #[command(flatten)]
+        set: SetArgs,
+    },
+    /// Plot chosen columns of one or more history.csv files (several overlay).
+    Plot {
+        /// history.csv files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Columns to plot, comma separated (columns with the same unit share a panel).
+        #[arg(long, required = true, value_delimiter = ',')]
+        y: Vec<String>,
+        /// Column for the x axis.
+        #[arg(long, default_value = "t")]
+        x: String,
+        /// Output file; .png or .svg chooses the format.
+        #[arg(long, short, required = true)]
+        out: PathBuf,
+        #[command(flatten)]
+        figures: FigureArgs,
     },
     /// Validate a config and print it resolved (defaults filled in, angles in
     /// rad); runs nothing.
     Check {
         /// Config file (TOML); without it, the built-in default.
         config: Option<PathBuf>,
+        #[command(flatten)]
+        set: SetArgs,
     },
     /// Explain a block, model, tire model, steer mode or integrator: its call,
     /// equations, parameters and units. Without a name, list them all.
@@ -43,4 +120,15 @@ pub enum Command {
         /// e.g. tireforces, slips, bike, fiala, step.
         topic: Option<String>,
     },
+}
+
+/// Parses `WIDTHxHEIGHT`, each 100..=10000 pixels.
+fn parse_size(text: &str) -> Result<Size, String> {
+    let bad = || format!("`{text}` is not a size; use WIDTHxHEIGHT in pixels, e.g. 1200x800");
+    let (w, h) = text.split_once(['x', 'X']).ok_or_else(bad)?;
+    let (width, height): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
+    if !(100..=10000).contains(&width) || !(100..=10000).contains(&height) {
+        return Err(format!("`{text}`: width and height must be between 100 and 10000 pixels"));
+    }
+    Ok(Size { width, height })
 }

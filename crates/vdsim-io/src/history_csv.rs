@@ -4,7 +4,9 @@
 use crate::atomic_file::{WriteError, write_atomic};
 use std::io::Write;
 use std::path::Path;
-use vdsim::History;
+use crate::table_csv::{CsvError, read_columns};
+use vdsim::vehicle_model::known_quantity;
+use vdsim::{History, Quantity};
 
 /// Writes `history` as CSV to `w`: a header of column names, then one row per
 /// point. Numbers are shortest round-trip decimals (`0.1`, `1e-7`); NaN and
@@ -38,6 +40,35 @@ fn format_number(buf: &mut ryu::Buffer, x: f64) -> &str {
     }
 }
 
+/// Reads a `history.csv` (or any CSV of numeric columns with a header) back
+/// into a [`History`]. Units come from the models' column lists where the name
+/// is known, and are empty otherwise.
+pub fn read_history(path: &Path) -> Result<History, CsvError> {
+    let names = header(path)?;
+    let refs: Vec<&str> = names.iter().map(String::as_str).collect();
+    let data = read_columns(path, &refs)?;
+    let columns = names
+        .iter()
+        .map(|n| known_quantity(n).unwrap_or_else(|| Quantity::new(n, "", "")))
+        .collect();
+    History::from_columns(columns, data).ok_or_else(|| CsvError::Malformed {
+        path: path.to_path_buf(),
+        line: 1,
+        message: "columns of different lengths".into(),
+    })
+}
+
+fn header(path: &Path) -> Result<Vec<String>, CsvError> {
+    let file = std::fs::File::open(path).map_err(|source| CsvError::Open { path: path.to_path_buf(), source })?;
+    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(file);
+    let headers = reader.headers().map_err(|e| CsvError::Malformed {
+        path: path.to_path_buf(),
+        line: e.position().map_or(1, |p| p.line()),
+        message: e.to_string(),
+    })?;
+    Ok(headers.iter().map(str::to_string).collect())
+}
+
 /// Writes `history` to the file `path`, atomically.
 pub fn write_history(history: &History, path: &Path) -> Result<(), WriteError> {
     write_atomic(path, |w| write_history_to(history, w))
@@ -47,7 +78,7 @@ pub fn write_history(history: &History, path: &Path) -> Result<(), WriteError> {
 mod tests {
     use super::*;
     use proptest::prelude::*;
-    use vdsim::{Quantity, Sink};
+    use vdsim::Sink;
 
     proptest! {
         #[test]
@@ -66,6 +97,12 @@ mod tests {
         h.record(0.001, &[1e-300], &[]);
         let mut out = Vec::new();
         write_history_to(&h, &mut out).unwrap();
-        assert_eq!(String::from_utf8(out).unwrap(), "t,x\n0,0.1\n0.001,1e-300\n");
+        assert_eq!(String::from_utf8(out.clone()).unwrap(), "t,x\n0,0.1\n0.001,1e-300\n");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("h.csv");
+        std::fs::write(&path, out).unwrap();
+        let back = read_history(&path).unwrap();
+        assert_eq!(back.column("x"), h.column("x"));
+        assert_eq!(back.columns()[0].unit, "s");
     }
 }

@@ -11,7 +11,7 @@ pub mod summary;
 pub mod table_csv;
 
 pub use atomic_file::{WriteError, write_atomic};
-pub use config::{Config, ConfigError};
-pub use history_csv::{write_history, write_history_to};
+pub use config::{Config, ConfigError, Override};
+pub use history_csv::{read_history, write_history, write_history_to};
 pub use summary::{summary_json, write_json};
 pub use table_csv::{CsvError, read_columns};

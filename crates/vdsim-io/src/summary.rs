@@ -8,10 +8,16 @@ use vdsim::{History, RunStats};
 
 /// The summary of a run as JSON:
 /// `{ "vdsim_version", "status" ("ok" or "failed"), "error" (if failed),
-///    "config" (resolved), "steps", "points", "evaluations",
+///    "overrides" (the `--set` given), "config" (resolved), "steps", "points", "evaluations",
 ///    "integration_seconds", "signals": { name: { "unit", "min", "t_min",
 ///    "max", "t_max", "final" } } }`.
-pub fn summary_json(config: &toml::Table, history: &History, stats: &RunStats, error: Option<&str>) -> Value {
+pub fn summary_json(
+    config: &toml::Table,
+    overrides: &[String],
+    history: &History,
+    stats: &RunStats,
+    error: Option<&str>,
+) -> Value {
     let mut signals = Map::new();
     for (q, s) in history.stats().unwrap_or_default() {
         signals.insert(
@@ -32,6 +38,7 @@ pub fn summary_json(config: &toml::Table, history: &History, stats: &RunStats, e
     if let Some(e) = error {
         out.insert("error".into(), json!(e));
     }
+    out.insert("overrides".into(), json!(overrides));
     out.insert("config".into(), serde_json::to_value(config).unwrap_or(Value::Null));
     out.insert("steps".into(), json!(stats.steps));
     out.insert("points".into(), json!(stats.points));

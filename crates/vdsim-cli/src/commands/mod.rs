@@ -1,28 +1,122 @@
-//! One module per subcommand.
+//! One module per subcommand, and what they share: loading configs, running,
+//! writing a run's folder and figures.
 
 mod check;
+mod compare;
 mod explain;
+mod plot;
 mod run;
 
 use crate::Failure;
-use crate::args::Command;
-use anyhow::Context;
-use std::path::Path;
-use vdsim_io::Config;
+use crate::args::{Command, PlotFormat};
+use anyhow::{Context, anyhow};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use vdsim::{History, RunStats, SimError};
+use vdsim_io::{Config, Override, summary_json, write_atomic, write_history, write_json};
+use vdsim_plot::{Format, NamedFigure, Size};
 
 /// Runs `command`.
 pub fn dispatch(command: Command) -> Result<(), Failure> {
     match command {
-        Command::Run { config, out } => run::run(config.as_deref(), out.as_deref()),
-        Command::Check { config } => check::check(config.as_deref()),
+        Command::Run { config, out, plot, figures, set } => run::run(config.as_deref(), out.as_deref(), plot, &figures, &set.set),
+        Command::Compare { configs, vary, out, plot, figures, set } => {
+            compare::compare(&configs, &vary, out.as_deref(), plot, &figures, &set.set)
+        }
+        Command::Plot { files, y, x, out, figures } => plot::plot(&files, &y, &x, &out, &figures),
+        Command::Check { config, set } => check::check(config.as_deref(), &set.set),
         Command::Explain { topic } => explain::explain(topic.as_deref()),
     }
 }
 
-/// The config at `path`, or the built-in one; errors are bad input.
-pub fn load_config(path: Option<&Path>) -> Result<Config, Failure> {
-    match path {
-        Some(p) => Config::load(p).with_context(|| format!("{}", p.display())).map_err(Failure::input),
-        None => Config::builtin().context("the built-in config").map_err(Failure::input),
+/// Parses `--set` texts; errors are bad input.
+pub fn parse_overrides(set: &[String]) -> Result<Vec<Override>, Failure> {
+    set.iter().map(|s| Override::parse(s).map_err(Failure::input)).collect()
+}
+
+/// The config at `path` (or the built-in one) with `overrides`; errors are bad input.
+pub fn load_config(path: Option<&Path>, overrides: &[Override]) -> Result<Config, Failure> {
+    let what = path.map_or_else(|| "the built-in config".to_string(), |p| p.display().to_string());
+    Config::load_with(path, overrides).with_context(|| what).map_err(Failure::input)
+}
+
+/// Creates the output folder `dir` (bad input if it cannot be made). Returns
+/// whether this call created it.
+pub fn make_output_folder(dir: &Path) -> Result<bool, Failure> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Failure::input(anyhow!("output folder {} exists and is not a folder", dir.display())));
+    }
+    let created = !dir.exists();
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create output folder {}", dir.display()))
+        .map_err(Failure::input)?;
+    Ok(created)
+}
+
+/// A finished (or failed) run.
+pub struct Outcome {
+    /// Every recorded point.
+    pub history: History,
+    /// What the run did.
+    pub stats: RunStats,
+    /// Why it stopped early, if it did.
+    pub error: Option<SimError>,
+}
+
+/// Runs `config` to the end or to its first non-finite value.
+pub fn simulate(config: &Config) -> Outcome {
+    let mut history = History::new();
+    match config.simulator.run(&mut history) {
+        Ok(stats) => Outcome { history, stats, error: None },
+        Err(e) => {
+            let SimError::NonFinite { stats, .. } = &e;
+            Outcome { history, stats: *stats, error: Some(e) }
+        }
+    }
+}
+
+/// Writes `history.csv` and `summary.json` of a run into `dir` (which exists).
+pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow::Result<()> {
+    write_history(&outcome.history, &dir.join("history.csv"))?;
+    let message = outcome.error.as_ref().map(ToString::to_string);
+    let summary =
+        summary_json(&config.resolved, &config.overrides, &outcome.history, &outcome.stats, message.as_deref());
+    write_json(&summary, &dir.join("summary.json"))?;
+    Ok(())
+}
+
+/// The figure format for `--plot`, or None for no figures.
+pub fn figure_format(plot: PlotFormat) -> Option<Format> {
+    match plot {
+        PlotFormat::Png => Some(Format::Png),
+        PlotFormat::Svg => Some(Format::Svg),
+        PlotFormat::None => None,
+    }
+}
+
+/// Renders and writes `figures` into `dir` (created if needed), each file
+/// atomically. Returns the files written and the seconds it took.
+pub fn write_figures(
+    dir: &Path,
+    figures: &[NamedFigure],
+    format: Format,
+    size: Size,
+) -> anyhow::Result<(Vec<PathBuf>, f64)> {
+    let start = Instant::now();
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let mut written = Vec::new();
+    for f in figures {
+        let bytes = f.figure.render(format, size).with_context(|| format!("figure {}", f.name))?;
+        let path = dir.join(format!("{}.{}", f.name, format.extension()));
+        write_atomic(&path, |w| w.write_all(&bytes))?;
+        written.push(path);
+    }
+    Ok((written, start.elapsed().as_secs_f64()))
+}
+
+/// Removes `dir` and everything in it if `created`, after a failed write.
+pub fn discard_if_created(dir: &Path, created: bool) {
+    if created {
+        let _ = std::fs::remove_dir_all(dir);
     }
 }

@@ -115,6 +115,14 @@ pub enum ConfigError {
         #[source]
         source: CsvError,
     },
+    /// A `--set` or `--vary` that cannot be applied.
+    #[error("cannot apply `{text}`: {why}")]
+    Override {
+        /// The override as given.
+        text: String,
+        /// What is wrong.
+        why: String,
+    },
     /// A value the models cannot use.
     #[error(transparent)]
     Param(#[from] ParamError),

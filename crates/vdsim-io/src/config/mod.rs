@@ -13,9 +13,11 @@
 //! be given in degrees with a `_deg` suffix instead.
 
 mod error;
+mod overrides;
 mod reader;
 
 pub use error::ConfigError;
+pub use overrides::Override;
 
 use crate::table_csv::read_columns;
 use reader::{Section, unknown_hint};
@@ -55,6 +57,8 @@ pub struct Config {
     pub name: String,
     /// The file it was read from, if any.
     pub source: Option<PathBuf>,
+    /// The overrides applied (`KEY=VALUE`, in order).
+    pub overrides: Vec<String>,
 }
 
 impl Config {
@@ -66,23 +70,34 @@ impl Config {
     /// Reads and checks the config file at `path`. Files it names (steer data,
     /// speed logs) are relative to its folder.
     pub fn load(path: &Path) -> Result<Config, ConfigError> {
-        let text =
-            std::fs::read_to_string(path).map_err(|source| ConfigError::Read { path: path.to_path_buf(), source })?;
-        let base = path.parent().unwrap_or(Path::new("."));
-        let name = path.file_stem().map_or("config".into(), |s| s.to_string_lossy().into_owned());
-        let mut config = Config::parse(&text, &path.display().to_string(), base, &name)?;
-        config.source = Some(path.to_path_buf());
+        Config::load_with(Some(path), &[])
+    }
+
+    /// The config file at `path` (or the built-in one for `None`) with
+    /// `overrides` applied before it is checked.
+    pub fn load_with(path: Option<&Path>, overrides: &[Override]) -> Result<Config, ConfigError> {
+        let (text, origin, base, name) = match path {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|source| ConfigError::Read { path: path.to_path_buf(), source })?;
+                let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+                let name = path.file_stem().map_or("config".into(), |s| s.to_string_lossy().into_owned());
+                (text, path.display().to_string(), base, name)
+            }
+            None => (BUILTIN_TOML.to_string(), "the built-in config".into(), PathBuf::from("."), "default".into()),
+        };
+        let mut root = parse_toml(&text, &origin)?;
+        overrides::apply(&mut root, overrides)?;
+        let mut config = Config::from_table(&root, &base, &name)?;
+        config.source = path.map(Path::to_path_buf);
+        config.overrides = overrides.iter().map(|o| o.text.clone()).collect();
         Ok(config)
     }
 
     /// Checks the configuration `text`. `origin` names it in messages; files it
     /// names are relative to `base_dir`; `name` becomes [`Config::name`].
     pub fn parse(text: &str, origin: &str, base_dir: &Path, name: &str) -> Result<Config, ConfigError> {
-        let root: Table = text.parse().map_err(|e: toml::de::Error| ConfigError::Syntax {
-            origin: origin.to_string(),
-            message: e.to_string().trim_end().to_string(),
-        })?;
-        Config::from_table(&root, base_dir, name)
+        Config::from_table(&parse_toml(text, origin)?, base_dir, name)
     }
 
     /// Checks an already parsed TOML table (see [`Config::parse`]).
@@ -119,13 +134,20 @@ impl Config {
         resolved.insert("simulation".into(), Value::Table(simulation_res));
         resolved.insert("initial".into(), Value::Table(initial_res));
         resolved.insert("driver".into(), Value::Table(driver_res));
-        Ok(Config { simulator, resolved, name: name.to_string(), source: None })
+        Ok(Config { simulator, resolved, name: name.to_string(), source: None, overrides: Vec::new() })
     }
 
     /// The resolved configuration as TOML text.
     pub fn resolved_toml(&self) -> String {
         toml::to_string(&self.resolved).unwrap_or_default()
     }
+}
+
+fn parse_toml(text: &str, origin: &str) -> Result<Table, ConfigError> {
+    text.parse().map_err(|e: toml::de::Error| ConfigError::Syntax {
+        origin: origin.to_string(),
+        message: e.to_string().trim_end().to_string(),
+    })
 }
 
 fn read_vehicle(table: &Table) -> Result<(Vehicle, Table), ConfigError> {

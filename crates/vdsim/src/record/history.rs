@@ -16,6 +16,26 @@ impl History {
         Self::default()
     }
 
+    /// A history from whole columns (e.g. read back from `history.csv`). The
+    /// first column should be `t`. Returns `None` if the lengths differ.
+    pub fn from_columns(columns: Vec<Quantity>, data: Vec<Vec<f64>>) -> Option<Self> {
+        let n = data.first().map_or(0, Vec::len);
+        (columns.len() == data.len() && data.iter().all(|c| c.len() == n)).then_some(History { columns, data })
+    }
+
+    /// A history of only the columns named in `names` (in this history's order;
+    /// unknown names are ignored).
+    pub fn select(&self, names: &[&str]) -> History {
+        let (columns, data) = self
+            .columns
+            .iter()
+            .zip(&self.data)
+            .filter(|(q, _)| names.contains(&q.name.as_str()))
+            .map(|(q, d)| (q.clone(), d.clone()))
+            .unzip();
+        History { columns, data }
+    }
+
     /// Column descriptions: `t` (s), the states, the signals.
     pub fn columns(&self) -> &[Quantity] {
         &self.columns

@@ -67,6 +67,17 @@ impl VehicleModel {
     }
 }
 
+/// The description (unit, meaning) of a history column named `name`, from
+/// any vehicle model's states and signals, or `t`.
+pub fn known_quantity(name: &str) -> Option<Quantity> {
+    if name == "t" {
+        return Some(Quantity::new("t", "s", "time"));
+    }
+    VehicleModel::CHOICES.iter().find_map(|&(_, model)| {
+        model.states().into_iter().chain(model.signal_columns().into_iter().map(|(q, _)| q)).find(|q| q.name == name)
+    })
+}
+
 impl VehicleModel {
     /// Number of integrated states.
     pub fn num_states(self) -> usize {

@@ -1,0 +1,214 @@
+//! `vdsim compare`: several configs, or one config with `--vary`, run side by
+//! side; each run's files in its own subfolder, overlay figures, a table.
+
+use super::{
+    Outcome, discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, simulate,
+    write_figures, write_run_files,
+};
+use crate::Failure;
+use crate::args::{FigureArgs, PlotFormat};
+use anyhow::{Context, anyhow};
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use vdsim_io::{Config, Override, write_atomic};
+use vdsim_plot::{FigureOptions, Run, overlay_figures};
+
+/// One run of the comparison.
+struct Member {
+    label: String,
+    folder: String,
+    config: Config,
+}
+
+/// Every combination of one value from each `--vary` list.
+fn combinations(lists: &[Vec<Override>]) -> Vec<Vec<Override>> {
+    lists.iter().fold(vec![Vec::new()], |acc, list| {
+        acc.iter()
+            .flat_map(|prefix| {
+                list.iter().map(move |o| {
+                    let mut v = prefix.clone();
+                    v.push(o.clone());
+                    v
+                })
+            })
+            .collect()
+    })
+}
+
+/// Short distinct names of the config files: their stems, or parent/stem where
+/// stems repeat.
+fn file_labels(paths: &[PathBuf]) -> Vec<String> {
+    let stem = |p: &Path| p.file_stem().map_or_else(|| p.display().to_string(), |s| s.to_string_lossy().into_owned());
+    let stems: Vec<String> = paths.iter().map(|p| stem(p)).collect();
+    paths
+        .iter()
+        .zip(&stems)
+        .map(|(p, s)| {
+            if stems.iter().filter(|t| *t == s).count() > 1 {
+                let parent = p.parent().and_then(|d| d.file_name()).map_or(String::new(), |d| d.to_string_lossy().into_owned());
+                format!("{parent}/{s}")
+            } else {
+                s.clone()
+            }
+        })
+        .collect()
+}
+
+/// A folder name from a label: letters, digits and `._=-` kept, the rest `_`.
+fn folder_name(label: &str) -> String {
+    label
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() || "._=-".contains(c) { c } else { '_' })
+        .collect()
+}
+
+pub fn compare(
+    configs: &[PathBuf],
+    vary: &[String],
+    out: Option<&Path>,
+    plot: PlotFormat,
+    figures: &FigureArgs,
+    set: &[String],
+) -> Result<(), Failure> {
+    let base = parse_overrides(set)?;
+    let lists: Vec<Vec<Override>> =
+        vary.iter().map(|v| Override::parse_list(v).map_err(Failure::input)).collect::<Result<_, _>>()?;
+    let leaves: Vec<&str> = lists.iter().filter_map(|l| l.first()).map(Override::leaf).collect();
+    let ambiguous = |leaf: &str| leaves.iter().filter(|l| **l == leaf).count() > 1;
+    let combos = combinations(&lists);
+    let paths: Vec<Option<&Path>> =
+        if configs.is_empty() { vec![None] } else { configs.iter().map(|p| Some(p.as_path())).collect() };
+    let names = if configs.is_empty() { vec!["default".to_string()] } else { file_labels(configs) };
+    if paths.len() * combos.len() < 2 {
+        return Err(Failure::input(anyhow!(
+            "compare needs at least two runs: give two or more config files, or --vary KEY=V1,V2,..."
+        )));
+    }
+    // Check every run before running any.
+    let mut members: Vec<Member> = Vec::new();
+    for (path, name) in paths.iter().zip(&names) {
+        for combo in &combos {
+            let mut overrides = base.clone();
+            overrides.extend(combo.iter().cloned());
+            let config = load_config(*path, &overrides)?;
+            let mut parts = Vec::new();
+            if paths.len() > 1 {
+                parts.push(name.clone());
+            }
+            for o in combo {
+                let key = if ambiguous(o.leaf()) { o.key.as_str() } else { o.leaf() };
+                parts.push(format!("{key}={}", o.value_text()));
+            }
+            let label = parts.join(", ");
+            let mut folder = folder_name(&label);
+            if members.iter().any(|m| m.folder == folder) {
+                folder = format!("{}-{folder}", members.len() + 1);
+            }
+            members.push(Member { label, folder, config });
+        }
+    }
+    let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out/compare"), Path::to_path_buf);
+    let created = make_output_folder(&out_dir)?;
+    let outcomes: Vec<Outcome> = members.iter().map(|m| simulate(&m.config)).collect();
+    let result = write_all(&out_dir, &members, &outcomes, plot, figures);
+    let plots = match result {
+        Ok(p) => p,
+        Err(e) => {
+            discard_if_created(&out_dir, created);
+            return Err(Failure::run(e));
+        }
+    };
+    print_table(&members, &outcomes);
+    println!("wrote {}/{{{}}}", out_dir.display(), members.iter().map(|m| m.folder.as_str()).collect::<Vec<_>>().join(", "));
+    if let Some((files, seconds)) = plots {
+        println!("plots: {} overlay figures in {:.0} ms -> {}", files.len(), seconds * 1e3, out_dir.join("plots").display());
+    }
+    let failed: Vec<String> = members
+        .iter()
+        .zip(&outcomes)
+        .filter_map(|(m, o)| o.error.as_ref().map(|e| format!("{}: {e}", m.label)))
+        .collect();
+    if failed.is_empty() { Ok(()) } else { Err(Failure::run(anyhow!("{} run(s) failed: {}", failed.len(), failed.join("; ")))) }
+}
+
+type Plots = Option<(Vec<PathBuf>, f64)>;
+
+fn write_all(
+    out_dir: &Path,
+    members: &[Member],
+    outcomes: &[Outcome],
+    plot: PlotFormat,
+    figures: &FigureArgs,
+) -> anyhow::Result<Plots> {
+    for (m, o) in members.iter().zip(outcomes) {
+        let dir = out_dir.join(&m.folder);
+        std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        write_run_files(&dir, &m.config, o)?;
+    }
+    write_table(&out_dir.join("compare.csv"), members, outcomes)?;
+    let Some(format) = figure_format(plot) else { return Ok(None) };
+    // Overlay only the columns every run has, and say which were left out.
+    let column_sets: Vec<BTreeSet<&str>> =
+        outcomes.iter().map(|o| o.history.columns().iter().map(|q| q.name.as_str()).collect()).collect();
+    let shared: BTreeSet<&str> =
+        column_sets.iter().skip(1).fold(column_sets[0].clone(), |acc, s| acc.intersection(s).copied().collect());
+    let all: BTreeSet<&str> = column_sets.iter().flatten().copied().collect();
+    let left_out: Vec<&str> = all.difference(&shared).copied().collect();
+    if !left_out.is_empty() {
+        eprintln!("note: columns not in every run, left out of the overlays: {}", left_out.join(", "));
+    }
+    let shared: Vec<&str> = shared.into_iter().collect();
+    let histories: Vec<_> = outcomes.iter().map(|o| o.history.select(&shared)).collect();
+    let runs: Vec<Run> = members
+        .iter()
+        .zip(&histories)
+        .map(|(m, h)| Run { label: &m.label, history: h, simulator: &m.config.simulator })
+        .collect();
+    let figs = overlay_figures(&runs, FigureOptions { degrees: figures.deg });
+    write_figures(&out_dir.join("plots"), &figs, format, figures.size).map(Some)
+}
+
+/// The key figures of a run: steady r (its final value), peak r, peak ay,
+/// final Uy; None where the run lacks the column.
+fn key_figures(o: &Outcome) -> [Option<f64>; 4] {
+    let stats = o.history.stats().unwrap_or_default();
+    let get = |name: &str| stats.iter().find(|(q, _)| q.name == name).map(|(_, s)| *s);
+    [get("r").map(|s| s.final_value), get("r").map(|s| s.peak()), get("ay").map(|s| s.peak()), get("Uy").map(|s| s.final_value)]
+}
+
+const HEADINGS: [&str; 4] = ["steady r [rad/s]", "peak r [rad/s]", "peak ay [m/s^2]", "final Uy [m/s]"];
+
+fn print_table(members: &[Member], outcomes: &[Outcome]) {
+    let width = members.iter().map(|m| m.label.len()).max().unwrap_or(3).max(3);
+    print!("{:<width$}", "run");
+    for h in HEADINGS {
+        print!("  {h:>16}");
+    }
+    println!();
+    for (m, o) in members.iter().zip(outcomes) {
+        print!("{:<width$}", m.label);
+        for v in key_figures(o) {
+            match v {
+                Some(v) => print!("  {v:>16.6}"),
+                None => print!("  {:>16}", "-"),
+            }
+        }
+        if o.error.is_some() {
+            print!("  (failed)");
+        }
+        println!();
+    }
+}
+
+fn write_table(path: &Path, members: &[Member], outcomes: &[Outcome]) -> anyhow::Result<()> {
+    write_atomic(path, |w| {
+        writeln!(w, "run,status,steady_r,peak_r,peak_ay,final_Uy")?;
+        for (m, o) in members.iter().zip(outcomes) {
+            let cells: Vec<String> = key_figures(o).iter().map(|v| v.map_or(String::new(), |x| x.to_string())).collect();
+            let status = if o.error.is_some() { "failed" } else { "ok" };
+            writeln!(w, "\"{}\",{status},{}", m.label.replace('"', "\"\""), cells.join(","))?;
+        }
+        Ok(())
+    })?;
+    Ok(())
+}

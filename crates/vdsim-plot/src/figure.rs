@@ -1,0 +1,379 @@
+//! [`Figure`]: stacked panels of line and point series sharing one x axis,
+//! rendered to PNG or SVG with plotters and the embedded font.
+
+use crate::font::{FONT, ensure_font};
+use crate::{Format, PlotError, Size};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// How a series is drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stroke {
+    /// A solid line.
+    Solid,
+    /// A dashed line (so that a line drawn over an identical one stays visible).
+    Dashed,
+    /// Unconnected points.
+    Points,
+}
+
+/// One line of a panel: points (x, y) in the panel's units, a colour and a
+/// legend label.
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// x values (same unit for the whole figure).
+    pub x: Vec<f64>,
+    /// y values (the panel's unit).
+    pub y: Vec<f64>,
+    /// Colour, RGB.
+    pub color: (u8, u8, u8),
+    /// Line or points.
+    pub stroke: Stroke,
+}
+
+/// One chart: several series against the figure's x axis, with a y label that
+/// carries the unit (`r [rad/s]`).
+#[derive(Clone, Debug, Default)]
+pub struct Panel {
+    /// y axis label with unit.
+    pub y_label: String,
+    /// x axis label with unit; the figure's if empty.
+    pub x_label: String,
+    /// The series, drawn in order.
+    pub series: Vec<Series>,
+    /// Equal scales on both axes (a path N against E).
+    pub equal_axes: bool,
+}
+
+/// A figure: a title and one or more panels stacked top to bottom.
+#[derive(Clone, Debug, Default)]
+pub struct Figure {
+    /// Title at the top.
+    pub title: String,
+    /// x axis label with unit, for every panel that does not set its own.
+    pub x_label: String,
+    /// Panels, top to bottom.
+    pub panels: Vec<Panel>,
+}
+
+/// Finite min and max of `values`, or None.
+fn range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
+    values.filter(|v| v.is_finite()).fold(None, |acc, v| match acc {
+        None => Some((v, v)),
+        Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+    })
+}
+
+/// Pads a data range for display: 5% each side, and a sensible span for
+/// constant data.
+fn padded((lo, hi): (f64, f64), top_extra: f64) -> (f64, f64) {
+    let span = hi - lo;
+    let span = if span > 1e-12 * lo.abs().max(hi.abs()) && span > 0.0 {
+        span
+    } else {
+        lo.abs().max(1.0) * 0.2
+    };
+    let (lo, hi) = if hi - lo <= 0.0 { (lo - span / 2.0, hi + span / 2.0) } else { (lo, hi) };
+    (lo - 0.05 * span, hi + (0.05 + top_extra) * span)
+}
+
+/// Reduces a long series to at most about `2 * buckets` points, keeping each
+/// bucket's first, min and max (so peaks survive).
+pub(crate) fn decimate(x: &[f64], y: &[f64], buckets: usize) -> Vec<(f64, f64)> {
+    let n = x.len().min(y.len());
+    if n <= 4 * buckets {
+        return x.iter().zip(y).map(|(&a, &b)| (a, b)).collect();
+    }
+    let per = n.div_ceil(buckets);
+    let mut out = Vec::with_capacity(3 * buckets + 1);
+    for start in (0..n).step_by(per) {
+        let end = (start + per).min(n);
+        let (mut imin, mut imax) = (start, start);
+        for i in start..end {
+            if y[i] < y[imin] {
+                imin = i;
+            }
+            if y[i] > y[imax] {
+                imax = i;
+            }
+        }
+        let mut idx = [start, imin, imax];
+        idx.sort_unstable();
+        for i in idx {
+            if out.last() != Some(&(x[i], y[i])) {
+                out.push((x[i], y[i]));
+            }
+        }
+    }
+    out.push((x[n - 1], y[n - 1]));
+    out
+}
+
+/// A legend corner that covers no data point of the panel, given the legend's
+/// size as fractions `(fw, fh)` of the plot's width and height; None if every
+/// corner covers some.
+fn free_corner(series: &[Series], xr: (f64, f64), yr: (f64, f64), (fw, fh): (f64, f64)) -> Option<SeriesLabelPosition> {
+    let w = fw * (xr.1 - xr.0);
+    let h = fh * (yr.1 - yr.0);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, xr.1 - w, xr.1, yr.1 - h, yr.1),
+        (SeriesLabelPosition::UpperLeft, xr.0, xr.0 + w, yr.1 - h, yr.1),
+        (SeriesLabelPosition::LowerRight, xr.1 - w, xr.1, yr.0, yr.0 + h),
+        (SeriesLabelPosition::LowerLeft, xr.0, xr.0 + w, yr.0, yr.0 + h),
+    ];
+    corners.into_iter().find_map(|(pos, x0, x1, y0, y1)| {
+        let covered = series.iter().any(|s| {
+            s.x.iter().zip(&s.y).any(|(&x, &y)| x >= x0 && x <= x1 && y >= y0 && y <= y1)
+        });
+        (!covered).then_some(pos)
+    })
+}
+
+/// A tick label: as few decimals as the axis span needs, no `-0`, no
+/// trailing zeros; exponent form for very large or small values.
+pub(crate) fn tick(v: f64, span: f64) -> String {
+    let v = if v.abs() < 1e-9 * span.abs() { 0.0 } else { v };
+    let mag = v.abs().max(span.abs());
+    if mag != 0.0 && !(1e-3..1e6).contains(&mag) {
+        return format!("{v:.2e}");
+    }
+    let decimals = if span > 0.0 { (2.0 - span.log10().floor()).clamp(0.0, 9.0) as usize } else { 2 };
+    let text = format!("{v:.decimals$}");
+    let text = if text.contains('.') { text.trim_end_matches('0').trim_end_matches('.').to_string() } else { text };
+    if text == "-0" { "0".into() } else { text }
+}
+
+fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> PlotError {
+    PlotError::Draw(e.to_string())
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    figure_x_label: &str,
+    scale: f64,
+    segments: bool,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let xr = range(panel.series.iter().flat_map(|s| s.x.iter().copied())).unwrap_or((0.0, 1.0));
+    let yr = range(panel.series.iter().flat_map(|s| s.y.iter().copied())).unwrap_or((0.0, 1.0));
+    let labelled = panel.series.len() > 1;
+    let mut xr = padded(xr, 0.0);
+    let mut yr = padded(yr, 0.0);
+    if panel.equal_axes {
+        let (w, h) = area.dim_in_pixel();
+        let per_px = ((xr.1 - xr.0) / w as f64).max((yr.1 - yr.0) / h as f64);
+        let (cx, cy) = ((xr.0 + xr.1) / 2.0, (yr.0 + yr.1) / 2.0);
+        xr = (cx - per_px * w as f64 / 2.0, cx + per_px * w as f64 / 2.0);
+        yr = (cy - per_px * h as f64 / 2.0, cy + per_px * h as f64 / 2.0);
+    }
+    if panel.series.is_empty() {
+        xr = (0.0, 1.0);
+        yr = (0.0, 1.0);
+    }
+    // The legend goes in a corner free of data; if there is none, the y range
+    // grows at the top to make room for it.
+    let (area_w, area_h) = area.dim_in_pixel();
+    let longest = panel.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0);
+    let legend_px = (
+        (longest as f64 * 9.5 + 60.0) * scale,
+        (panel.series.len() as f64 * 21.0 + 24.0) * scale,
+    );
+    let plot_px = ((area_w as f64 - 110.0 * scale).max(1.0), (area_h as f64 - 70.0 * scale).max(1.0));
+    let fractions = ((legend_px.0 / plot_px.0).min(0.9), (legend_px.1 / plot_px.1).min(0.9));
+    let corner = if !labelled {
+        SeriesLabelPosition::UpperRight
+    } else if let Some(corner) = free_corner(&panel.series, xr, yr, fractions) {
+        corner
+    } else if !panel.equal_axes {
+        yr.1 += fractions.1 / (1.0 - fractions.1) * (yr.1 - yr.0);
+        SeriesLabelPosition::UpperRight
+    } else {
+        SeriesLabelPosition::UpperRight
+    };
+    let px = |v: f64| (v * scale).round() as u32;
+    let x_label = if panel.x_label.is_empty() { figure_x_label } else { &panel.x_label };
+    let mut chart = ChartBuilder::on(area)
+        .margin(px(12.0))
+        .x_label_area_size(px(48.0))
+        .y_label_area_size(px(90.0))
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(panel.y_label.as_str())
+        .label_style((FONT, px(16.0)))
+        .axis_desc_style((FONT, px(19.0)))
+        .light_line_style(RGBColor(235, 235, 235))
+        .bold_line_style(RGBColor(205, 205, 205))
+        .x_labels(10)
+        .y_labels(8)
+        .x_label_formatter(&|v| tick(*v, xr.1 - xr.0))
+        .y_label_formatter(&|v| tick(*v, yr.1 - yr.0))
+        .draw()
+        .map_err(draw_err)?;
+    let width = area.dim_in_pixel().0 as usize;
+    let stroke = px(2.0).max(1);
+    for s in &panel.series {
+        let color = RGBColor(s.color.0, s.color.1, s.color.2);
+        let style = color.stroke_width(stroke);
+        let points: Vec<(f64, f64)> = match s.stroke {
+            Stroke::Points => s.x.iter().zip(&s.y).map(|(&a, &b)| (a, b)).collect(),
+            _ => decimate(&s.x, &s.y, width),
+        };
+        // Drop points that land on the pixel of the point before them: they add
+        // nothing, and zero-length segments upset thick-line drawing.
+        let mut last_px = None;
+        let points: Vec<(f64, f64)> = points
+            .into_iter()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .filter(|p| {
+                let px = chart.backend_coord(p);
+                let keep = last_px != Some(px);
+                last_px = Some(px);
+                keep
+            })
+            .collect();
+        let drawn = match s.stroke {
+            // A bitmap polyline is filled as one mitred polygon, whose joins spike
+            // far out at sharp corners (a step); separate segments have no joins.
+            Stroke::Solid if segments => chart
+                .draw_series(points.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style)))
+                .map_err(draw_err)?,
+            Stroke::Solid => chart.draw_series(LineSeries::new(points, style)).map_err(draw_err)?,
+            Stroke::Dashed => chart
+                .draw_series(DashedLineSeries::new(points, px(10.0), px(7.0), style))
+                .map_err(draw_err)?,
+            Stroke::Points => chart
+                .draw_series(points.into_iter().map(|p| Circle::new(p, px(3.0), color.filled())))
+                .map_err(draw_err)?,
+        };
+        if labelled {
+            let l = px(24.0) as i32;
+            // One element type for every kind: two line segments and a dot, the
+            // parts a kind does not use drawn transparent.
+            let clear = ShapeStyle::from(&TRANSPARENT);
+            let (seg, gap, dot) = match s.stroke {
+                Stroke::Solid => (style, 0, clear),
+                Stroke::Dashed => (style, l / 3, clear),
+                Stroke::Points => (clear, 0, color.filled()),
+            };
+            drawn.label(s.label.clone()).legend(move |(x, y)| {
+                EmptyElement::at((x, y))
+                    + PathElement::new(vec![(0, 0), ((l - gap) / 2, 0)], seg)
+                    + PathElement::new(vec![((l + gap) / 2, 0), (l, 0)], seg)
+                    + Circle::new((l / 2, 0), px(4.0), dot)
+            });
+        }
+    }
+    if labelled {
+        chart
+            .configure_series_labels()
+            .position(corner)
+            .background_style(WHITE.mix(0.85))
+            .border_style(RGBColor(160, 160, 160))
+            .label_font((FONT, px(16.0)))
+            .margin(px(10.0))
+            .draw()
+            .map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+/// Draws `figure` on `root`.
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    figure: &Figure,
+    scale: f64,
+    segments: bool,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE).map_err(draw_err)?;
+    let body = root
+        .titled(&figure.title, (FONT, (26.0 * scale).round() as u32))
+        .map_err(draw_err)?;
+    let n = figure.panels.len().max(1);
+    for (area, panel) in body.split_evenly((n, 1)).iter().zip(&figure.panels) {
+        draw_panel(area, panel, &figure.x_label, scale, segments)?;
+    }
+    root.present().map_err(draw_err)?;
+    Ok(())
+}
+
+impl Figure {
+    /// Renders the figure to the bytes of a PNG or SVG file of `size` pixels.
+    /// Text and line widths scale with the figure (relative to 1200x800).
+    pub fn render(&self, format: Format, size: Size) -> Result<Vec<u8>, PlotError> {
+        ensure_font()?;
+        let scale = (size.width as f64 / 1200.0).min(size.height as f64 / 800.0).max(0.25);
+        let dims = (size.width, size.height);
+        match format {
+            Format::Svg => {
+                let mut text = String::new();
+                draw(SVGBackend::with_string(&mut text, dims).into_drawing_area(), self, scale, false)?;
+                Ok(text.into_bytes())
+            }
+            Format::Png => {
+                let mut rgb = vec![0u8; size.width as usize * size.height as usize * 3];
+                draw(BitMapBackend::with_buffer(&mut rgb, dims).into_drawing_area(), self, scale, true)?;
+                encode_png(&rgb, size)
+            }
+        }
+    }
+}
+
+fn encode_png(rgb: &[u8], size: Size) -> Result<Vec<u8>, PlotError> {
+    let mut out = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut out, size.width, size.height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::Fast);
+        let mut writer = encoder.write_header().map_err(|e| PlotError::Encode(e.to_string()))?;
+        writer.write_image_data(rgb).map_err(|e| PlotError::Encode(e.to_string()))?;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimation_keeps_extremes_and_ends() {
+        let x: Vec<f64> = (0..100_000).map(|i| i as f64).collect();
+        let mut y = vec![0.0; 100_000];
+        y[51_234] = 5.0;
+        y[77_777] = -3.0;
+        let d = decimate(&x, &y, 500);
+        assert!(d.len() < 2000);
+        assert!(d.contains(&(51_234.0, 5.0)) && d.contains(&(77_777.0, -3.0)));
+        assert_eq!(d.first(), Some(&(0.0, 0.0)));
+        assert_eq!(d.last(), Some(&(99_999.0, 0.0)));
+    }
+
+    #[test]
+    fn tick_labels_are_short() {
+        assert_eq!(tick(4000.0, 8000.0), "4000");
+        assert_eq!(tick(-0.0000000001, 0.3), "0");
+        assert_eq!(tick(0.15, 0.3), "0.15");
+        assert_eq!(tick(0.05, 0.2), "0.05");
+        assert_eq!(tick(2.5, 3.0), "2.5");
+        assert_eq!(tick(1.5e7, 2e7), "1.50e7");
+    }
+
+    #[test]
+    fn constant_data_gets_a_visible_range() {
+        let (lo, hi) = padded((4846.5, 4846.5), 0.0);
+        assert!(lo < 4846.5 && hi > 4846.5);
+        let (lo, hi) = padded((0.0, 0.0), 0.0);
+        assert!(lo < 0.0 && hi > 0.0);
+    }
+}

@@ -1,0 +1,206 @@
+//! The standard figures of a run, and the same set overlaid for several runs.
+//!
+//! `states` (each state against t), `steering` (delta per wheel), `slips`
+//! (alpha per wheel), `tireforces` (Fy and Fz per wheel), `accel` (ay and
+//! beta), `tire_curves` (each axle's tire curve with the visited operating
+//! points). Columns a history lacks are left out.
+
+use crate::figure::{Figure, Panel, Series, Stroke};
+use crate::style::{axis_label, display_unit, palette, wheel_color};
+use crate::tire_curves::tire_curves;
+use vdsim::{History, Simulator, Wheel};
+
+/// Figure options. Default: angles in radians.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FigureOptions {
+    /// Show angles (and angular rates) in degrees.
+    pub degrees: bool,
+}
+
+/// A figure and the file stem it is saved under (`states` -> `states.png`).
+#[derive(Clone, Debug)]
+pub struct NamedFigure {
+    /// File stem.
+    pub name: &'static str,
+    /// The figure.
+    pub figure: Figure,
+}
+
+/// One run as the figures see it: its history, its simulator (for the tire
+/// curves) and its legend label.
+#[derive(Clone, Copy, Debug)]
+pub struct Run<'a> {
+    /// Legend label (`tmodel=fiala`, a file name).
+    pub label: &'a str,
+    /// The recorded history.
+    pub history: &'a History,
+    /// The simulator that produced it.
+    pub simulator: &'a Simulator,
+}
+
+/// What one panel of a standard figure shows.
+enum Content {
+    /// One scalar column.
+    Column(&'static str),
+    /// A per-wheel signal, `base_lf` ... `base_rr`.
+    PerWheel(&'static str),
+}
+
+/// Column values of `history` scaled for display, and the display unit.
+fn column(history: &History, name: &str, opts: FigureOptions) -> Option<(Vec<f64>, String)> {
+    let q = history.columns().iter().find(|q| q.name == name)?;
+    let (factor, unit) = display_unit(q.unit, opts.degrees);
+    let values = history.column(name)?.iter().map(|v| v * factor).collect();
+    Some((values, unit))
+}
+
+fn time(history: &History) -> Vec<f64> {
+    history.column("t").map(<[f64]>::to_vec).unwrap_or_default()
+}
+
+/// A panel of one run: a column, or the four wheels of a per-wheel signal in
+/// their fixed colours (right wheels dashed, so identical left and right
+/// lines both show).
+fn single_panel(history: &History, content: &Content, opts: FigureOptions) -> Option<Panel> {
+    let t = time(history);
+    match content {
+        Content::Column(name) => {
+            let (y, unit) = column(history, name, opts)?;
+            Some(Panel {
+                y_label: axis_label(name, &unit),
+                series: vec![Series { label: name.to_string(), x: t, y, color: palette(0), stroke: Stroke::Solid }],
+                ..Panel::default()
+            })
+        }
+        Content::PerWheel(base) => {
+            let mut unit = String::new();
+            let mut series = Vec::new();
+            for w in Wheel::ALL {
+                let Some((y, u)) = column(history, &format!("{base}_{}", w.name()), opts) else { continue };
+                unit = u;
+                let stroke = if matches!(w, Wheel::Rf | Wheel::Rr) { Stroke::Dashed } else { Stroke::Solid };
+                series.push(Series { label: w.name().to_string(), x: t.clone(), y, color: wheel_color(w), stroke });
+            }
+            (!series.is_empty()).then(|| Panel { y_label: axis_label(base, &unit), series, ..Panel::default() })
+        }
+    }
+}
+
+/// Whether any run's right wheel of `base` differs from its left partner.
+fn sides_differ(runs: &[Run], base: &str, axle_left: Wheel) -> bool {
+    runs.iter().any(|r| {
+        let l = r.history.column(&format!("{base}_{}", axle_left.name()));
+        let rr = r.history.column(&format!("{base}_{}", axle_left.mirror().name()));
+        l.is_some() && rr.is_some() && l != rr
+    })
+}
+
+/// Panels of several runs for one content: one line per run. A per-wheel
+/// signal gets a panel per wheel shown (lf and lr, and rf, rr where they differ
+/// from the left wheel in some run).
+fn overlay_panels(runs: &[Run], content: &Content, opts: FigureOptions) -> Vec<Panel> {
+    let names: Vec<(String, String)> = match content {
+        Content::Column(name) => vec![(name.to_string(), name.to_string())],
+        Content::PerWheel(base) => {
+            let mut wheels = vec![Wheel::Lf];
+            if sides_differ(runs, base, Wheel::Lf) {
+                wheels.push(Wheel::Rf);
+            }
+            wheels.push(Wheel::Lr);
+            if sides_differ(runs, base, Wheel::Lr) {
+                wheels.push(Wheel::Rr);
+            }
+            wheels.into_iter().map(|w| (format!("{base}_{}", w.name()), format!("{base}_{}", w.name()))).collect()
+        }
+    };
+    names
+        .into_iter()
+        .filter_map(|(col, label)| {
+            let mut unit = String::new();
+            let series: Vec<Series> = runs
+                .iter()
+                .enumerate()
+                .filter_map(|(i, r)| {
+                    let (y, u) = column(r.history, &col, opts)?;
+                    unit = u;
+                    Some(Series {
+                        label: r.label.to_string(),
+                        x: time(r.history),
+                        y,
+                        color: palette(i),
+                        stroke: Stroke::Solid,
+                    })
+                })
+                .collect();
+            (!series.is_empty()).then(|| Panel { y_label: axis_label(&label, &unit), series, ..Panel::default() })
+        })
+        .collect()
+}
+
+/// The standard figure set: (file stem, title, panels).
+fn specs(runs: &[Run]) -> Vec<(&'static str, &'static str, Vec<Content>)> {
+    let states: Vec<Content> = runs
+        .first()
+        .map(|r| {
+            use vdsim::Model;
+            r.simulator
+                .states()
+                .iter()
+                .filter_map(|q| match q.name.as_str() {
+                    "Uy" => Some(Content::Column("Uy")),
+                    "r" => Some(Content::Column("r")),
+                    _ => None,
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    vec![
+        ("states", "States: lateral velocity Uy and yaw rate r", states),
+        ("steering", "Steering: road-wheel steer angle per wheel", vec![Content::PerWheel("delta")]),
+        ("slips", "Slip angles per wheel", vec![Content::PerWheel("alpha")]),
+        (
+            "tireforces",
+            "Tire forces: lateral force Fy and normal load Fz per wheel",
+            vec![Content::PerWheel("Fy"), Content::PerWheel("Fz")],
+        ),
+        (
+            "accel",
+            "Lateral acceleration ay and sideslip beta",
+            vec![Content::Column("ay"), Content::Column("beta")],
+        ),
+    ]
+}
+
+/// The standard figures of one run.
+pub fn run_figures(history: &History, simulator: &Simulator, opts: FigureOptions) -> Vec<NamedFigure> {
+    let run = Run { label: "", history, simulator };
+    let mut out: Vec<NamedFigure> = specs(&[run])
+        .into_iter()
+        .filter_map(|(name, title, contents)| {
+            let panels: Vec<Panel> = contents.iter().filter_map(|c| single_panel(history, c, opts)).collect();
+            (!panels.is_empty()).then(|| NamedFigure {
+                name,
+                figure: Figure { title: title.to_string(), x_label: "t [s]".into(), panels },
+            })
+        })
+        .collect();
+    out.push(NamedFigure { name: "tire_curves", figure: tire_curves(&[run], opts) });
+    out
+}
+
+/// The standard figures with several runs overlaid, one line per run, each
+/// labelled by its run's label.
+pub fn overlay_figures(runs: &[Run], opts: FigureOptions) -> Vec<NamedFigure> {
+    let mut out: Vec<NamedFigure> = specs(runs)
+        .into_iter()
+        .filter_map(|(name, title, contents)| {
+            let panels: Vec<Panel> = contents.iter().flat_map(|c| overlay_panels(runs, c, opts)).collect();
+            (!panels.is_empty()).then(|| NamedFigure {
+                name,
+                figure: Figure { title: title.to_string(), x_label: "t [s]".into(), panels },
+            })
+        })
+        .collect();
+    out.push(NamedFigure { name: "tire_curves", figure: tire_curves(runs, opts) });
+    out
+}
