@@ -48,7 +48,19 @@ fn chain(error: &anyhow::Error) -> String {
     out
 }
 
+/// Restores the default SIGPIPE action, so `vdsim ... | head` ends quietly
+/// when the reader goes away instead of failing on the next print.
+fn reset_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's disposition to SIG_DFL at start-up, before any
+    // other thread exists, has no memory-safety preconditions.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    reset_sigpipe();
     let args = args::Args::parse();
     match commands::dispatch(args.command) {
         Ok(()) => ExitCode::SUCCESS,

@@ -39,7 +39,7 @@ fn run_without_a_config_runs_the_builtin_default() {
         .stdout(predicate::str::contains("ay [m/s^2]"))
         .stdout(predicate::str::contains("Uy [m/s]"));
     let out = cwd.path().join("vdsim-out/default");
-    assert_eq!(files_in(&out), ["history.csv", "summary.json"]);
+    assert_eq!(files_in(&out), ["history.csv", "plots", "summary.json"]);
     let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some(HEADER));

@@ -2,9 +2,9 @@
 //! value in shortest round-trip form so it reads back bit for bit.
 
 use crate::atomic_file::{WriteError, write_atomic};
+use crate::table_csv::{CsvError, read_columns};
 use std::io::Write;
 use std::path::Path;
-use crate::table_csv::{CsvError, read_columns};
 use vdsim::vehicle_model::known_quantity;
 use vdsim::{History, Quantity};
 
@@ -47,10 +47,7 @@ pub fn read_history(path: &Path) -> Result<History, CsvError> {
     let names = header(path)?;
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
     let data = read_columns(path, &refs)?;
-    let columns = names
-        .iter()
-        .map(|n| known_quantity(n).unwrap_or_else(|| Quantity::new(n, "", "")))
-        .collect();
+    let columns = names.iter().map(|n| known_quantity(n).unwrap_or_else(|| Quantity::new(n, "", ""))).collect();
     History::from_columns(columns, data).ok_or_else(|| CsvError::Malformed {
         path: path.to_path_buf(),
         line: 1,

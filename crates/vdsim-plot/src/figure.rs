@@ -70,11 +70,7 @@ fn range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 /// constant data.
 fn padded((lo, hi): (f64, f64), top_extra: f64) -> (f64, f64) {
     let span = hi - lo;
-    let span = if span > 1e-12 * lo.abs().max(hi.abs()) && span > 0.0 {
-        span
-    } else {
-        lo.abs().max(1.0) * 0.2
-    };
+    let span = if span > 1e-12 * lo.abs().max(hi.abs()) && span > 0.0 { span } else { lo.abs().max(1.0) * 0.2 };
     let (lo, hi) = if hi - lo <= 0.0 { (lo - span / 2.0, hi + span / 2.0) } else { (lo, hi) };
     (lo - 0.05 * span, hi + (0.05 + top_extra) * span)
 }
@@ -124,9 +120,8 @@ fn free_corner(series: &[Series], xr: (f64, f64), yr: (f64, f64), (fw, fh): (f64
         (SeriesLabelPosition::LowerLeft, xr.0, xr.0 + w, yr.0, yr.0 + h),
     ];
     corners.into_iter().find_map(|(pos, x0, x1, y0, y1)| {
-        let covered = series.iter().any(|s| {
-            s.x.iter().zip(&s.y).any(|(&x, &y)| x >= x0 && x <= x1 && y >= y0 && y <= y1)
-        });
+        let covered =
+            series.iter().any(|s| s.x.iter().zip(&s.y).any(|(&x, &y)| x >= x0 && x <= x1 && y >= y0 && y <= y1));
         (!covered).then_some(pos)
     })
 }
@@ -179,10 +174,7 @@ where
     // grows at the top to make room for it.
     let (area_w, area_h) = area.dim_in_pixel();
     let longest = panel.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0);
-    let legend_px = (
-        (longest as f64 * 9.5 + 60.0) * scale,
-        (panel.series.len() as f64 * 21.0 + 24.0) * scale,
-    );
+    let legend_px = ((longest as f64 * 9.5 + 60.0) * scale, (panel.series.len() as f64 * 21.0 + 24.0) * scale);
     let plot_px = ((area_w as f64 - 110.0 * scale).max(1.0), (area_h as f64 - 70.0 * scale).max(1.0));
     let fractions = ((legend_px.0 / plot_px.0).min(0.9), (legend_px.1 / plot_px.1).min(0.9));
     let corner = if !labelled {
@@ -246,9 +238,9 @@ where
                 .draw_series(points.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style)))
                 .map_err(draw_err)?,
             Stroke::Solid => chart.draw_series(LineSeries::new(points, style)).map_err(draw_err)?,
-            Stroke::Dashed => chart
-                .draw_series(DashedLineSeries::new(points, px(10.0), px(7.0), style))
-                .map_err(draw_err)?,
+            Stroke::Dashed => {
+                chart.draw_series(DashedLineSeries::new(points, px(10.0), px(7.0), style)).map_err(draw_err)?
+            }
             Stroke::Points => chart
                 .draw_series(points.into_iter().map(|p| Circle::new(p, px(3.0), color.filled())))
                 .map_err(draw_err)?,
@@ -296,9 +288,7 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE).map_err(draw_err)?;
-    let body = root
-        .titled(&figure.title, (FONT, (26.0 * scale).round() as u32))
-        .map_err(draw_err)?;
+    let body = root.titled(&figure.title, (FONT, (26.0 * scale).round() as u32)).map_err(draw_err)?;
     let n = figure.panels.len().max(1);
     for (area, panel) in body.split_evenly((n, 1)).iter().zip(&figure.panels) {
         draw_panel(area, panel, &figure.x_label, scale, segments)?;
@@ -375,5 +365,72 @@ mod tests {
         assert!(lo < 4846.5 && hi > 4846.5);
         let (lo, hi) = padded((0.0, 0.0), 0.0);
         assert!(lo < 0.0 && hi > 0.0);
+    }
+}
+
+#[cfg(test)]
+mod render_tests {
+    use super::*;
+
+    fn figure() -> Figure {
+        let x: Vec<f64> = (0..500).map(|i| i as f64 * 0.01).collect();
+        let y: Vec<f64> = x.iter().map(|t| t.sin()).collect();
+        Figure {
+            title: "A title".into(),
+            x_label: "t [s]".into(),
+            panels: vec![Panel {
+                y_label: "r [rad/s]".into(),
+                series: vec![
+                    Series {
+                        label: "one".into(),
+                        x: x.clone(),
+                        y: y.clone(),
+                        color: (0, 0, 255),
+                        stroke: Stroke::Solid,
+                    },
+                    Series { label: "two".into(), x, y, color: (255, 0, 0), stroke: Stroke::Dashed },
+                ],
+                ..Panel::default()
+            }],
+        }
+    }
+
+    #[test]
+    fn png_has_the_requested_size() {
+        let bytes = figure().render(Format::Png, Size { width: 640, height: 480 }).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        assert_eq!(&bytes[12..16], b"IHDR");
+        let w = u32::from_be_bytes(bytes[16..20].try_into().unwrap());
+        let h = u32::from_be_bytes(bytes[20..24].try_into().unwrap());
+        assert_eq!((w, h), (640, 480));
+    }
+
+    #[test]
+    fn svg_keeps_title_labels_and_legend_as_text() {
+        let svg = String::from_utf8(figure().render(Format::Svg, Size::default()).unwrap()).unwrap();
+        assert!(svg.contains("width=\"1200\"") && svg.contains("height=\"800\""));
+        // plotters writes each text element's content on a line of its own.
+        for text in ["A title", "t [s]", "r [rad/s]", "one", "two"] {
+            assert!(svg.lines().any(|l| l.trim() == text), "SVG lacks the text {text}");
+        }
+    }
+
+    #[test]
+    fn the_legend_avoids_the_data() {
+        // A sine fills the middle; some corner is free.
+        let f = figure();
+        let p = &f.panels[0];
+        let corner = free_corner(&p.series, (0.0, 5.0), (-1.1, 1.1), (0.2, 0.15));
+        assert!(corner.is_some());
+        // A line across the whole top leaves only the bottom corners.
+        let flat = vec![Series {
+            label: "flat".into(),
+            x: vec![0.0, 5.0],
+            y: vec![1.0, 1.0],
+            color: (0, 0, 0),
+            stroke: Stroke::Solid,
+        }];
+        let corner = free_corner(&flat, (0.0, 5.0), (-1.1, 1.1), (0.2, 0.15));
+        assert!(matches!(corner, Some(SeriesLabelPosition::LowerRight)));
     }
 }

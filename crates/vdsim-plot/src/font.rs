@@ -13,8 +13,7 @@ static REGISTERED: OnceLock<bool> = OnceLock::new();
 
 /// Registers the embedded font with plotters (once per process).
 pub fn ensure_font() -> Result<(), PlotError> {
-    let ok = *REGISTERED.get_or_init(|| {
-        plotters::style::register_font(FONT, plotters::style::FontStyle::Normal, DEJAVU_SANS).is_ok()
-    });
+    let ok = *REGISTERED
+        .get_or_init(|| plotters::style::register_font(FONT, plotters::style::FontStyle::Normal, DEJAVU_SANS).is_ok());
     if ok { Ok(()) } else { Err(PlotError::Font) }
 }

@@ -163,11 +163,7 @@ fn specs(runs: &[Run]) -> Vec<(&'static str, &'static str, Vec<Content>)> {
             "Tire forces: lateral force Fy and normal load Fz per wheel",
             vec![Content::PerWheel("Fy"), Content::PerWheel("Fz")],
         ),
-        (
-            "accel",
-            "Lateral acceleration ay and sideslip beta",
-            vec![Content::Column("ay"), Content::Column("beta")],
-        ),
+        ("accel", "Lateral acceleration ay and sideslip beta", vec![Content::Column("ay"), Content::Column("beta")]),
     ]
 }
 

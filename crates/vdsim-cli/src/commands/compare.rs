@@ -45,7 +45,8 @@ fn file_labels(paths: &[PathBuf]) -> Vec<String> {
         .zip(&stems)
         .map(|(p, s)| {
             if stems.iter().filter(|t| *t == s).count() > 1 {
-                let parent = p.parent().and_then(|d| d.file_name()).map_or(String::new(), |d| d.to_string_lossy().into_owned());
+                let parent =
+                    p.parent().and_then(|d| d.file_name()).map_or(String::new(), |d| d.to_string_lossy().into_owned());
                 format!("{parent}/{s}")
             } else {
                 s.clone()
@@ -56,10 +57,7 @@ fn file_labels(paths: &[PathBuf]) -> Vec<String> {
 
 /// A folder name from a label: letters, digits and `._=-` kept, the rest `_`.
 fn folder_name(label: &str) -> String {
-    label
-        .chars()
-        .map(|c| if c.is_ascii_alphanumeric() || "._=-".contains(c) { c } else { '_' })
-        .collect()
+    label.chars().map(|c| if c.is_ascii_alphanumeric() || "._=-".contains(c) { c } else { '_' }).collect()
 }
 
 pub fn compare(
@@ -79,11 +77,6 @@ pub fn compare(
     let paths: Vec<Option<&Path>> =
         if configs.is_empty() { vec![None] } else { configs.iter().map(|p| Some(p.as_path())).collect() };
     let names = if configs.is_empty() { vec!["default".to_string()] } else { file_labels(configs) };
-    if paths.len() * combos.len() < 2 {
-        return Err(Failure::input(anyhow!(
-            "compare needs at least two runs: give two or more config files, or --vary KEY=V1,V2,..."
-        )));
-    }
     // Check every run before running any.
     let mut members: Vec<Member> = Vec::new();
     for (path, name) in paths.iter().zip(&names) {
@@ -107,6 +100,11 @@ pub fn compare(
             members.push(Member { label, folder, config });
         }
     }
+    if paths.len() * combos.len() < 2 {
+        return Err(Failure::input(anyhow!(
+            "compare needs at least two runs: give two or more config files, or --vary KEY=V1,V2,..."
+        )));
+    }
     let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out/compare"), Path::to_path_buf);
     let created = make_output_folder(&out_dir)?;
     let outcomes: Vec<Outcome> = members.iter().map(|m| simulate(&m.config)).collect();
@@ -119,16 +117,29 @@ pub fn compare(
         }
     };
     print_table(&members, &outcomes);
-    println!("wrote {}/{{{}}}", out_dir.display(), members.iter().map(|m| m.folder.as_str()).collect::<Vec<_>>().join(", "));
+    println!(
+        "wrote {}/{{{}}}",
+        out_dir.display(),
+        members.iter().map(|m| m.folder.as_str()).collect::<Vec<_>>().join(", ")
+    );
     if let Some((files, seconds)) = plots {
-        println!("plots: {} overlay figures in {:.0} ms -> {}", files.len(), seconds * 1e3, out_dir.join("plots").display());
+        println!(
+            "plots: {} overlay figures in {:.0} ms -> {}",
+            files.len(),
+            seconds * 1e3,
+            out_dir.join("plots").display()
+        );
     }
     let failed: Vec<String> = members
         .iter()
         .zip(&outcomes)
         .filter_map(|(m, o)| o.error.as_ref().map(|e| format!("{}: {e}", m.label)))
         .collect();
-    if failed.is_empty() { Ok(()) } else { Err(Failure::run(anyhow!("{} run(s) failed: {}", failed.len(), failed.join("; ")))) }
+    if failed.is_empty() {
+        Ok(())
+    } else {
+        Err(Failure::run(anyhow!("{} run(s) failed: {}", failed.len(), failed.join("; "))))
+    }
 }
 
 type Plots = Option<(Vec<PathBuf>, f64)>;
@@ -148,16 +159,11 @@ fn write_all(
     write_table(&out_dir.join("compare.csv"), members, outcomes)?;
     let Some(format) = figure_format(plot) else { return Ok(None) };
     // Overlay only the columns every run has, and say which were left out.
-    let column_sets: Vec<BTreeSet<&str>> =
-        outcomes.iter().map(|o| o.history.columns().iter().map(|q| q.name.as_str()).collect()).collect();
-    let shared: BTreeSet<&str> =
-        column_sets.iter().skip(1).fold(column_sets[0].clone(), |acc, s| acc.intersection(s).copied().collect());
-    let all: BTreeSet<&str> = column_sets.iter().flatten().copied().collect();
-    let left_out: Vec<&str> = all.difference(&shared).copied().collect();
+    let (shared, left_out) = shared_columns(outcomes.iter().map(|o| &o.history));
     if !left_out.is_empty() {
         eprintln!("note: columns not in every run, left out of the overlays: {}", left_out.join(", "));
     }
-    let shared: Vec<&str> = shared.into_iter().collect();
+    let shared: Vec<&str> = shared.iter().map(String::as_str).collect();
     let histories: Vec<_> = outcomes.iter().map(|o| o.history.select(&shared)).collect();
     let runs: Vec<Run> = members
         .iter()
@@ -168,12 +174,29 @@ fn write_all(
     write_figures(&out_dir.join("plots"), &figs, format, figures.size).map(Some)
 }
 
+/// The columns every history has (in the first history's order), and the
+/// others, sorted.
+fn shared_columns<'a>(histories: impl IntoIterator<Item = &'a vdsim::History>) -> (Vec<String>, Vec<String>) {
+    let sets: Vec<Vec<String>> =
+        histories.into_iter().map(|h| h.columns().iter().map(|q| q.name.clone()).collect()).collect();
+    let Some(first) = sets.first() else { return (Vec::new(), Vec::new()) };
+    let shared: Vec<String> = first.iter().filter(|c| sets.iter().all(|s| s.contains(c))).cloned().collect();
+    let all: BTreeSet<&String> = sets.iter().flatten().collect();
+    let left_out = all.into_iter().filter(|c| !shared.contains(c)).cloned().collect();
+    (shared, left_out)
+}
+
 /// The key figures of a run: steady r (its final value), peak r, peak ay,
 /// final Uy; None where the run lacks the column.
 fn key_figures(o: &Outcome) -> [Option<f64>; 4] {
     let stats = o.history.stats().unwrap_or_default();
     let get = |name: &str| stats.iter().find(|(q, _)| q.name == name).map(|(_, s)| *s);
-    [get("r").map(|s| s.final_value), get("r").map(|s| s.peak()), get("ay").map(|s| s.peak()), get("Uy").map(|s| s.final_value)]
+    [
+        get("r").map(|s| s.final_value),
+        get("r").map(|s| s.peak()),
+        get("ay").map(|s| s.peak()),
+        get("Uy").map(|s| s.final_value),
+    ]
 }
 
 const HEADINGS: [&str; 4] = ["steady r [rad/s]", "peak r [rad/s]", "peak ay [m/s^2]", "final Uy [m/s]"];
@@ -204,11 +227,53 @@ fn write_table(path: &Path, members: &[Member], outcomes: &[Outcome]) -> anyhow:
     write_atomic(path, |w| {
         writeln!(w, "run,status,steady_r,peak_r,peak_ay,final_Uy")?;
         for (m, o) in members.iter().zip(outcomes) {
-            let cells: Vec<String> = key_figures(o).iter().map(|v| v.map_or(String::new(), |x| x.to_string())).collect();
+            let cells: Vec<String> =
+                key_figures(o).iter().map(|v| v.map_or(String::new(), |x| x.to_string())).collect();
             let status = if o.error.is_some() { "failed" } else { "ok" };
             writeln!(w, "\"{}\",{status},{}", m.label.replace('"', "\"\""), cells.join(","))?;
         }
         Ok(())
     })?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vdsim::{History, Quantity, Sink};
+
+    fn history(names: &[&str]) -> History {
+        let mut h = History::new();
+        let qs: Vec<Quantity> = names.iter().map(|n| Quantity::new(n, "1", n)).collect();
+        h.begin(&qs, &[], 1);
+        h
+    }
+
+    #[test]
+    fn overlays_keep_the_shared_columns_and_name_the_rest() {
+        let (a, b) = (history(&["Uy", "r", "Ux"]), history(&["Uy", "r", "omega_lf"]));
+        let (shared, left_out) = shared_columns([&a, &b]);
+        assert_eq!(shared, ["t", "Uy", "r"]);
+        assert_eq!(left_out, ["Ux", "omega_lf"]);
+    }
+
+    #[test]
+    fn every_combination_of_the_varied_values() {
+        let lists = vec![
+            Override::parse_list("simulation.tmodel=linear,fiala").unwrap(),
+            Override::parse_list("driver.deltaf_deg=1,2,4").unwrap(),
+        ];
+        let combos = combinations(&lists);
+        assert_eq!(combos.len(), 6);
+        assert_eq!(
+            combos[5].iter().map(|o| o.text.as_str()).collect::<Vec<_>>(),
+            ["simulation.tmodel=fiala", "driver.deltaf_deg=4"]
+        );
+    }
+
+    #[test]
+    fn folder_names_are_safe() {
+        assert_eq!(folder_name("hw1, tmodel=fiala"), "hw1__tmodel=fiala");
+        assert_eq!(folder_name("a/b"), "a_b");
+    }
 }

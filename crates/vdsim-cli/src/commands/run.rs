@@ -40,14 +40,18 @@ pub fn run(
         None => {
             print_summary(&config, &outcome, &out_dir);
             if let Some((files, seconds)) = plots {
-                println!("plots: {} figures in {:.0} ms -> {}", files.len(), seconds * 1e3, out_dir.join("plots").display());
+                println!(
+                    "plots: {} figures in {:.0} ms -> {}",
+                    files.len(),
+                    seconds * 1e3,
+                    out_dir.join("plots").display()
+                );
             }
             Ok(())
         }
-        Some(e) => Err(Failure::run(anyhow!(
-            "{e}; the history up to there is in {}",
-            out_dir.join("history.csv").display()
-        ))),
+        Some(e) => {
+            Err(Failure::run(anyhow!("{e}; the history up to there is in {}", out_dir.join("history.csv").display())))
+        }
     }
 }
 

@@ -22,7 +22,8 @@ impl Override {
     /// `simulation.tmodel=fiala` works.
     pub fn parse(text: &str) -> Result<Override, ConfigError> {
         let bad = |why: &str| ConfigError::Override { text: text.to_string(), why: why.to_string() };
-        let (key, value) = text.split_once('=').ok_or_else(|| bad("expected KEY=VALUE, e.g. simulation.tmodel=fiala"))?;
+        let (key, value) =
+            text.split_once('=').ok_or_else(|| bad("expected KEY=VALUE, e.g. simulation.tmodel=fiala"))?;
         let key = key.trim();
         if key.split('.').count() < 2 || key.split('.').any(str::is_empty) {
             return Err(bad("the key must be a dotted path section.key, e.g. driver.deltaf_deg"));
