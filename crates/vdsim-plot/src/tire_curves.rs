@@ -82,7 +82,9 @@ pub fn tire_curves(runs: &[Run], opts: FigureOptions) -> Figure {
                 let a: Vec<f64> = a.iter().map(|v| v * factor).collect();
                 let pts = decimate(&a, f, MAX_POINTS / 4);
                 let (x, y) = pts.into_iter().unzip();
-                series.push(Series { label: format!("{who}: visited"), x, y, color, stroke: Stroke::Points });
+                // Visited points a shade darker than their curve, so both show.
+                let dark = (color.0 / 5 * 3, color.1 / 5 * 3, color.2 / 5 * 3);
+                series.push(Series { label: format!("{who}: visited"), x, y, color: dark, stroke: Stroke::Points });
             }
         }
         let name = match axle {
