@@ -216,7 +216,7 @@ fn an_output_path_that_is_a_file_is_an_error() {
 }
 
 #[test]
-fn a_run_that_goes_non_finite_names_the_time_block_and_wheel_and_keeps_the_history() {
+fn a_run_that_leaves_the_sane_envelope_stops_and_keeps_its_last_steps() {
     let dir = tempfile::tempdir().unwrap();
     // Forward Euler far outside its stability region on the exactly linear model.
     let path = write_config(dir.path(), "unstable.toml", |t| {
@@ -232,13 +232,41 @@ fn a_run_that_goes_non_finite_names_the_time_block_and_wheel_and_keeps_the_histo
         .arg(&out)
         .assert()
         .code(1)
-        .stderr(predicate::str::contains("went non-finite at t = "))
-        .stderr(predicate::str::contains("first produced by block `tireforces` (wheel "));
+        .stderr(predicate::str::contains("went wayward at t = "))
+        .stderr(predicate::str::contains("more than the vehicle could physically reach"))
+        .stderr(predicate::str::contains("failure.csv"));
     let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let rows = csv.lines().count() - 1;
-    assert!(rows > 10 && rows < 2001, "{rows} rows");
+    assert!(rows > 5 && rows < 2001, "{rows} rows");
+    let failure = std::fs::read_to_string(out.join("failure.csv")).unwrap();
+    assert_eq!(failure.lines().next(), csv.lines().next(), "failure.csv has every column");
+    assert_eq!(failure.lines().count() - 1, rows.min(50));
+    assert_eq!(failure.lines().last(), csv.lines().last());
     let summary = read_summary(&out);
     assert_eq!(summary["status"], "failed");
-    assert!(summary["error"].as_str().unwrap().contains("tireforces"));
     assert_eq!(summary["points"], rows);
+}
+
+#[test]
+fn a_run_that_goes_non_finite_names_the_time_block_and_wheel_and_keeps_the_history() {
+    let dir = tempfile::tempdir().unwrap();
+    // A vanishing forward speed: the slip angle (Uy + a r)/Ux overflows.
+    let path = write_config(dir.path(), "tiny.toml", |t| {
+        t.replace("speed = 20.0", "speed = 1e-300").replace("t_end = 3.0", "t_end = 3.0\nsmall_angle = true")
+    });
+    let out = dir.path().join("out");
+    vdsim()
+        .arg("run")
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("went non-finite at t = 0.102 s: alpha_lf = -inf"))
+        .stderr(predicate::str::contains("first produced by block `slips` (wheel lf)"));
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    assert_eq!(csv.lines().count() - 1, 102, "rows up to t = 0.101 s");
+    let summary = read_summary(&out);
+    assert_eq!(summary["status"], "failed");
+    assert!(summary["error"].as_str().unwrap().contains("slips"));
 }

@@ -31,6 +31,13 @@ pub trait Model {
     /// Writes the recorded signals of `signals` into `out`, in the order of
     /// [`Model::signals`].
     fn signal_values(&self, signals: &Self::Signals, out: &mut [f64]);
+
+    /// Times (s), sorted, where an input jumps or kinks (a step's time, a
+    /// table's knots): integrators end a step exactly there rather than step
+    /// across. Default: none.
+    fn breakpoints(&self) -> Vec<f64> {
+        Vec::new()
+    }
 }
 
 /// A block of the step loop, in the order it runs.
@@ -67,8 +74,8 @@ impl Block {
     }
 }
 
-/// The first non-finite value of an evaluation: which block produced it, for
-/// which quantity and wheel.
+/// Where an evaluation went wayward: the first non-finite value, or a state
+/// outside the sane envelope, with the block, quantity and wheel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Fault {
     /// The block whose output was first non-finite, given finite inputs.
@@ -77,13 +84,25 @@ pub struct Fault {
     pub quantity: String,
     /// The wheel, for per-wheel quantities.
     pub wheel: Option<Wheel>,
-    /// The value (NaN or +-inf).
+    /// The value (NaN or +-inf, or the value beyond the envelope).
     pub value: f64,
+    /// None for a non-finite value; `Some(limit)` when `|value| > limit`, the
+    /// most the vehicle could physically reach.
+    pub limit: Option<f64>,
 }
 
 impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{} = {}, first produced by block `{}`", self.quantity, self.value, self.block.name())?;
+        match self.limit {
+            None => write!(f, "{} = {}, first produced by block `{}`", self.quantity, self.value, self.block.name())?,
+            Some(limit) => write!(
+                f,
+                "|{}| = {} is beyond {limit}, more than the vehicle could physically reach; produced by block `{}`",
+                self.quantity,
+                self.value.abs(),
+                self.block.name()
+            )?,
+        }
         if let Some(w) = self.wheel {
             write!(f, " (wheel {})", w.name())?;
         }

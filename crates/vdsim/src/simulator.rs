@@ -4,12 +4,12 @@
 //! bottom like the handout's loop: steering, torques, slips, loads,
 //! tireforces, derivs. The integrator and the recorder are outside it.
 
-use crate::integrate::{Euler, IntegratorKind};
+use crate::integrate::{Dopri5, Euler, Heun, IntegratorKind, Rk4};
 use crate::model::{Block, Fault, Model};
 use crate::params::{Driver, Initial, ParamError, Simulation, Vehicle};
 use crate::quantity::Quantity;
 use crate::record::Sink;
-use crate::run::{RunStats, SimError, TimeGrid, simulate};
+use crate::run::{RunStats, SimError, TimeGrid, simulate, simulate_adaptive};
 use crate::vehicle_model::{Derivatives, State};
 use crate::wheel::{PerWheel, Wheel};
 use crate::{derivs, loads, slips, steering, tireforces, torques};
@@ -147,6 +147,23 @@ pub struct Simulator {
     states: Vec<Quantity>,
     signals: Vec<Quantity>,
     slots: Vec<usize>,
+    envelope: Envelope,
+}
+
+/// The sane envelope of the state: beyond it the simulation has gone wayward
+/// (a step far too large, a model pushed past its assumptions), whatever the
+/// numbers still say.
+///
+/// |Uy| <= 3 max(Ux) + 5 m/s: sliding sideways at three times the forward
+/// speed is no car's motion. |r| <= 10 + 5 max(mu_peak) g / min(Ux) rad/s:
+/// five times the yaw rate at which the friction-limited lateral acceleration
+/// mu g would turn the car at its lowest speed, plus a spin's 10 rad/s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Envelope {
+    /// Largest sane |Uy|, m/s.
+    pub uy_max: f64,
+    /// Largest sane |r|, rad/s.
+    pub r_max: f64,
 }
 
 impl Simulator {
@@ -159,7 +176,12 @@ impl Simulator {
         let states = simulation.vmodel.states();
         let (signals, fields): (Vec<_>, Vec<SignalField>) = simulation.vmodel.signal_columns().into_iter().unzip();
         let slots = fields.into_iter().map(SignalField::slot).collect();
-        Ok(Simulator { vehicle, simulation, driver, initial, states, signals, slots })
+        let mu = vehicle.mu_peak.0.iter().fold(0.0f64, |m, &v| m.max(v));
+        let envelope = Envelope {
+            uy_max: 3.0 * simulation.speed.max() + 5.0,
+            r_max: 10.0 + 5.0 * mu * simulation.g / simulation.speed.min(),
+        };
+        Ok(Simulator { vehicle, simulation, driver, initial, states, signals, slots, envelope })
     }
 
     /// The `vehicle` structure.
@@ -182,6 +204,29 @@ impl Simulator {
         &self.initial
     }
 
+    /// The sane envelope of the state (see [`Envelope`]).
+    pub fn envelope(&self) -> Envelope {
+        self.envelope
+    }
+
+    /// Fails if the state is outside the sane envelope.
+    #[inline]
+    fn check_envelope(&self, state: &State) -> Result<(), Fault> {
+        let e = &self.envelope;
+        for (name, value, limit) in [("Uy", state.uy, e.uy_max), ("r", state.r, e.r_max)] {
+            if value.abs() > limit {
+                return Err(Fault {
+                    block: Block::Integrate,
+                    quantity: name.into(),
+                    wheel: None,
+                    value,
+                    limit: Some(limit),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// The output grid t_k = k dt, k = 0..=N, N = round(t_end/dt).
     pub fn grid(&self) -> TimeGrid {
         TimeGrid { dt: self.simulation.dt, steps: self.simulation.steps() }
@@ -191,8 +236,14 @@ impl Simulator {
     /// grid point to `sink`.
     pub fn run<S: Sink>(&self, sink: &mut S) -> Result<RunStats, SimError> {
         let grid = self.grid();
+        let (n, mode) = (self.states.len(), self.simulation.output);
         match self.simulation.integrator {
-            IntegratorKind::Euler => simulate(self, &mut Euler, &grid, sink),
+            IntegratorKind::Euler => simulate(self, &mut Euler, &grid, mode, sink),
+            IntegratorKind::Heun => simulate(self, &mut Heun::new(n), &grid, mode, sink),
+            IntegratorKind::Rk4 => simulate(self, &mut Rk4::new(n), &grid, mode, sink),
+            IntegratorKind::Dopri5 => {
+                simulate_adaptive(self, &mut Dopri5::new(n, self.simulation.tolerances), &grid, mode, sink)
+            }
         }
     }
 }
@@ -202,13 +253,23 @@ impl Simulator {
 fn check_wheels(block: Block, base: &str, values: &PerWheel<f64>) -> Result<(), Fault> {
     match values.first_non_finite() {
         None => Ok(()),
-        Some(w) => Err(Fault { block, quantity: format!("{base}_{}", w.name()), wheel: Some(w), value: values[w] }),
+        Some(w) => Err(Fault {
+            block,
+            quantity: format!("{base}_{}", w.name()),
+            wheel: Some(w),
+            value: values[w],
+            limit: None,
+        }),
     }
 }
 
 #[inline]
 fn check_scalar(block: Block, name: &str, value: f64) -> Result<(), Fault> {
-    if value.is_finite() { Ok(()) } else { Err(Fault { block, quantity: name.to_string(), wheel: None, value }) }
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(Fault { block, quantity: name.to_string(), wheel: None, value, limit: None })
+    }
 }
 
 impl Signals {
@@ -288,7 +349,17 @@ impl Model for Simulator {
             beta: (state.uy / state.ux).atan(),
         };
         signals.check()?;
+        self.check_envelope(&state)?;
         Ok(signals)
+    }
+
+    fn breakpoints(&self) -> Vec<f64> {
+        let mut b = self.driver.steer.breakpoints();
+        b.extend(self.simulation.speed.breakpoints());
+        b.retain(|t| t.is_finite());
+        b.sort_by(f64::total_cmp);
+        b.dedup();
+        b
     }
 
     #[inline]

@@ -70,16 +70,24 @@ pub fn simulate(config: &Config) -> Outcome {
     let mut history = History::new();
     match config.simulator.run(&mut history) {
         Ok(stats) => Outcome { history, stats, error: None },
-        Err(e) => {
-            let SimError::NonFinite { stats, .. } = &e;
-            Outcome { history, stats: *stats, error: Some(e) }
-        }
+        Err(e) => Outcome { history, stats: *e.stats(), error: Some(e) },
     }
 }
 
-/// Writes `history.csv` and `summary.json` of a run into `dir` (which exists).
+/// Points of a failed run kept in `failure.csv`.
+pub const FAILURE_POINTS: usize = 50;
+
+/// Writes `history.csv` and `summary.json` of a run into `dir` (which exists),
+/// and for a run that went wayward `failure.csv`, its last 50 points.
 pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow::Result<()> {
     write_history(&outcome.history, &dir.join("history.csv"))?;
+    let failure = dir.join("failure.csv");
+    if outcome.error.is_some() {
+        write_history(&outcome.history.tail(FAILURE_POINTS), &failure)?;
+    } else if failure.exists() {
+        // A failure.csv from an earlier run in this folder no longer applies.
+        std::fs::remove_file(&failure)?;
+    }
     let message = outcome.error.as_ref().map(ToString::to_string);
     let summary =
         summary_json(&config.resolved, &config.overrides, &outcome.history, &outcome.stats, message.as_deref());

@@ -49,9 +49,12 @@ pub fn run(
             }
             Ok(())
         }
-        Some(e) => {
-            Err(Failure::run(anyhow!("{e}; the history up to there is in {}", out_dir.join("history.csv").display())))
-        }
+        Some(e) => Err(Failure::run(anyhow!(
+            "{e}; the history up to there is in {}, its last {} points in {}",
+            out_dir.join("history.csv").display(),
+            super::FAILURE_POINTS,
+            out_dir.join("failure.csv").display()
+        ))),
     }
 }
 

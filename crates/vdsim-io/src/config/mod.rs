@@ -24,8 +24,8 @@ use reader::{Section, unknown_hint};
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 use vdsim::{
-    DataSteer, Driver, Initial, IntegratorKind, RampSteer, Simulation, Simulator, SineSteer, Speed, SteerInput,
-    StepSteer, Table1D, TireModel, Vehicle, VehicleModel,
+    DataSteer, Driver, Initial, IntegratorKind, OutputMode, RampSteer, Simulation, Simulator, SineSteer, Speed,
+    SteerInput, StepSteer, Table1D, TireModel, Tolerances, Vehicle, VehicleModel,
 };
 
 /// The built-in configuration: the handout's Simulation #1.
@@ -33,7 +33,10 @@ pub const BUILTIN_TOML: &str = include_str!("default.toml");
 
 const SECTIONS: [&str; 4] = ["vehicle", "simulation", "initial", "driver"];
 const VEHICLE_KEYS: [&str; 9] = ["m", "Ca", "Cx", "Izz", "L", "a", "b", "mu_peak", "mu_slide"];
-const SIMULATION_KEYS: [&str; 8] = ["vmodel", "tmodel", "speed", "g", "dt", "t_end", "integrator", "small_angle"];
+const SIMULATION_KEYS: [&str; 9] =
+    ["vmodel", "tmodel", "speed", "g", "dt", "t_end", "integrator", "small_angle", "output"];
+/// Keys only the adaptive integrator uses.
+const ADAPTIVE_KEYS: [&str; 4] = ["rtol", "atol", "h_max", "h_init"];
 const INITIAL_KEYS: [&str; 3] = ["Uy", "r", "r_deg"];
 
 /// Keys of each steer mode (besides `steer_mode`), `_deg` forms included.
@@ -172,23 +175,34 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table)
     let vmodel = s.choice("vmodel", "vehicle model", &VehicleModel::CHOICES, Some("bike"), VehicleModel::name)?;
     let tmodel = s.choice("tmodel", "tire model", &TireModel::CHOICES, Some("linear"), TireModel::name)?;
     let speed = read_speed(&mut s, base_dir)?;
-    let simulation = Simulation {
-        vmodel,
-        tmodel,
-        speed,
-        g: s.f64_or("g", d.g)?,
-        dt: s.f64_or("dt", d.dt)?,
-        t_end: s.f64_or("t_end", d.t_end)?,
-        integrator: s.choice(
-            "integrator",
-            "integrator",
-            &IntegratorKind::CHOICES,
-            Some("euler"),
-            IntegratorKind::name,
-        )?,
-        small_angle: s.bool_or("small_angle", d.small_angle)?,
-    };
-    Ok((simulation, s.finish(&SIMULATION_KEYS, &[], "")?))
+    let g = s.f64_or("g", d.g)?;
+    let dt = s.f64_or("dt", d.dt)?;
+    let t_end = s.f64_or("t_end", d.t_end)?;
+    let integrator =
+        s.choice("integrator", "integrator", &IntegratorKind::CHOICES, Some("euler"), IntegratorKind::name)?;
+    let small_angle = s.bool_or("small_angle", d.small_angle)?;
+    let outputs = [("grid", OutputMode::Grid), ("steps", OutputMode::Steps)];
+    let output = s.choice("output", "output mode", &outputs, Some("grid"), |m| match m {
+        OutputMode::Grid => "grid",
+        OutputMode::Steps => "steps",
+    })?;
+    let mut tolerances = Tolerances::default();
+    if integrator == IntegratorKind::Dopri5 {
+        tolerances.rtol = s.f64_or("rtol", tolerances.rtol)?;
+        tolerances.atol = s.f64_or("atol", tolerances.atol)?;
+        tolerances.h_max = s.opt_f64("h_max")?;
+        tolerances.h_init = s.opt_f64("h_init")?;
+    }
+    let simulation = Simulation { vmodel, tmodel, speed, g, dt, t_end, integrator, small_angle, tolerances, output };
+    let adaptive_only: Vec<(&str, &str)> =
+        ADAPTIVE_KEYS.iter().map(|&k| (k, "simulation.integrator = \"dopri5\"")).collect();
+    let mut known = SIMULATION_KEYS.to_vec();
+    if integrator == IntegratorKind::Dopri5 {
+        known.extend(ADAPTIVE_KEYS);
+    }
+    let mode = format!("simulation.integrator = \"{}\"", integrator.name());
+    let others = if integrator == IntegratorKind::Dopri5 { Vec::new() } else { adaptive_only };
+    Ok((simulation, s.finish(&known, &others, &mode)?))
 }
 
 fn read_speed(s: &mut Section, base_dir: &Path) -> Result<Speed, ConfigError> {

@@ -1,22 +1,47 @@
-//! Integrators: advance the state of a [`Model`] by one step. One file per
-//! method.
+//! Integrators: advance the state of a [`Model`]. One file per method.
+//!
+//! Fixed-step methods ([`Euler`], [`Heun`], [`Rk4`]) implement [`Integrator`]
+//! and are driven over the output grid by [`crate::run::simulate`];
+//! [`Dopri5`] chooses its own steps and is driven by
+//! [`crate::run::simulate_adaptive`]. Every method ends a step exactly on each
+//! breakpoint of the inputs ([`Model::breakpoints`]), and evaluates stages at
+//! the end of a step just before it (the left limit), so a step steer is
+//! resolved the same whatever the step.
 
+mod dopri5;
 mod euler;
+mod heun;
+mod rk4;
 
+pub use dopri5::{Dopri5, Tolerances};
 pub use euler::Euler;
+pub use heun::Heun;
+pub use rk4::Rk4;
 
 use crate::model::{Fault, Model};
 
 /// `simulation.integrator`: the integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum IntegratorKind {
-    /// `"euler"`: forward Euler, x(k+1) = x(k) + dt dx/dt(k). The default.
+    /// `"euler"`: forward Euler, first order. The default.
     Euler,
+    /// `"heun"`: Heun's method (explicit trapezoid), second order.
+    Heun,
+    /// `"rk4"`: the classical Runge-Kutta method, fourth order.
+    Rk4,
+    /// `"dopri5"`: adaptive Dormand-Prince 5(4) with PI step control and dense
+    /// output, as MATLAB's ode45.
+    Dopri5,
 }
 
 impl IntegratorKind {
     /// Accepted names for `simulation.integrator`, with the method each selects.
-    pub const CHOICES: [(&'static str, IntegratorKind); 1] = [("euler", IntegratorKind::Euler)];
+    pub const CHOICES: [(&'static str, IntegratorKind); 4] = [
+        ("euler", IntegratorKind::Euler),
+        ("heun", IntegratorKind::Heun),
+        ("rk4", IntegratorKind::Rk4),
+        ("dopri5", IntegratorKind::Dopri5),
+    ];
 
     /// The method named `name` (case-insensitive), if there is one.
     pub fn from_name(name: &str) -> Option<Self> {
@@ -27,15 +52,125 @@ impl IntegratorKind {
     pub fn name(self) -> &'static str {
         match self {
             IntegratorKind::Euler => "euler",
+            IntegratorKind::Heun => "heun",
+            IntegratorKind::Rk4 => "rk4",
+            IntegratorKind::Dopri5 => "dopri5",
+        }
+    }
+
+    /// The method's order of accuracy (global error ~ h^order).
+    pub fn order(self) -> u32 {
+        match self {
+            IntegratorKind::Euler => 1,
+            IntegratorKind::Heun => 2,
+            IntegratorKind::Rk4 => 4,
+            IntegratorKind::Dopri5 => 5,
+        }
+    }
+
+    /// The stability function R(z) of a fixed-step method: one step of
+    /// x' = lambda x multiplies x by R(h lambda); the step is stable where
+    /// |R| <= 1. None for the adaptive method, whose error control keeps it
+    /// stable.
+    pub fn stability_function(self) -> Option<fn(Complex) -> Complex> {
+        match self {
+            IntegratorKind::Euler => Some(|z| Complex::ONE.add(z)),
+            IntegratorKind::Heun => Some(|z| Complex::ONE.add(z).add(z.mul(z).scale(0.5))),
+            IntegratorKind::Rk4 => Some(|z| {
+                let z2 = z.mul(z);
+                let z3 = z2.mul(z);
+                let z4 = z3.mul(z);
+                Complex::ONE.add(z).add(z2.scale(0.5)).add(z3.scale(1.0 / 6.0)).add(z4.scale(1.0 / 24.0))
+            }),
+            IntegratorKind::Dopri5 => None,
         }
     }
 }
 
-/// A one-step method for dx/dt = f(t, x).
+/// A complex number, for eigenvalues and stability functions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Complex {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+}
+
+impl Complex {
+    /// 1 + 0i.
+    pub const ONE: Complex = Complex { re: 1.0, im: 0.0 };
+
+    /// a + b i.
+    pub fn new(re: f64, im: f64) -> Self {
+        Complex { re, im }
+    }
+
+    /// Sum.
+    pub fn add(self, o: Complex) -> Complex {
+        Complex::new(self.re + o.re, self.im + o.im)
+    }
+
+    /// Product.
+    pub fn mul(self, o: Complex) -> Complex {
+        Complex::new(self.re * o.re - self.im * o.im, self.re * o.im + self.im * o.re)
+    }
+
+    /// Times a real number.
+    pub fn scale(self, k: f64) -> Complex {
+        Complex::new(self.re * k, self.im * k)
+    }
+
+    /// Modulus |z|.
+    pub fn abs(self) -> f64 {
+        self.re.hypot(self.im)
+    }
+}
+
+/// Counts of what an integration did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StepCounts {
+    /// Accepted steps (for fixed-step methods, every step, breakpoint substeps
+    /// included).
+    pub accepted: usize,
+    /// Rejected step attempts (adaptive method only).
+    pub rejected: usize,
+    /// Model evaluations by the method (stages).
+    pub evaluations: usize,
+}
+
+/// A fixed-step one-step method for dx/dt = f(t, x).
 pub trait Integrator {
     /// Advances `x` in place from `t` to `t + h` (s). On entry `dxdt` holds
-    /// f(t, x), already evaluated when the point at `t` was recorded; methods
-    /// with more stages evaluate `model` again. Returns the fault of a stage
-    /// evaluation that went non-finite.
-    fn step<M: Model>(&mut self, model: &M, t: f64, h: f64, x: &mut [f64], dxdt: &[f64]) -> Result<(), Fault>;
+    /// f(t, x), already evaluated when the point at `t` was; methods with more
+    /// stages evaluate `model` again (stages at `t + h` just before it, the left
+    /// limit) and count them in `counts`.
+    fn step<M: Model>(
+        &mut self,
+        model: &M,
+        t: f64,
+        h: f64,
+        x: &mut [f64],
+        dxdt: &[f64],
+        counts: &mut StepCounts,
+    ) -> Result<(), Fault>;
+}
+
+/// The time of a stage at the end of a step `[t, t + h]`: just before `t + h`,
+/// so that an input that jumps at `t + h` is seen with its value before the
+/// jump (the next step starts after it).
+#[inline]
+pub(crate) fn end_of_step(t: f64, h: f64) -> f64 {
+    (t + h).next_down()
+}
+
+/// `out = x + h * sum(c_i k_i)` over the given stages.
+#[inline]
+pub(crate) fn combine(out: &mut [f64], x: &[f64], h: f64, terms: &[(f64, &[f64])]) {
+    for (i, o) in out.iter_mut().enumerate() {
+        let mut acc = 0.0;
+        for (c, k) in terms {
+            acc += c * k[i];
+        }
+        *o = x[i] + h * acc;
+    }
 }

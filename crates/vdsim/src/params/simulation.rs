@@ -1,5 +1,6 @@
 use super::{ParamError, positive};
-use crate::integrate::IntegratorKind;
+use crate::integrate::{IntegratorKind, Tolerances};
+use crate::run::OutputMode;
 use crate::table::Table1D;
 use crate::tire::TireModel;
 use crate::vehicle_model::VehicleModel;
@@ -27,6 +28,22 @@ impl Speed {
     /// Speed at the start of the run (t = 0), m/s.
     pub fn initial(&self) -> f64 {
         self.at(0.0)
+    }
+
+    /// Times (s) where the speed input kinks: a table's knots.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        match self {
+            Speed::Constant(_) => Vec::new(),
+            Speed::Table(table) => table.times().to_vec(),
+        }
+    }
+
+    /// Smallest speed over the run, m/s.
+    pub fn min(&self) -> f64 {
+        match self {
+            Speed::Constant(ux) => *ux,
+            Speed::Table(table) => table.value_range().0,
+        }
     }
 
     /// Largest speed over the run, m/s.
@@ -59,6 +76,11 @@ pub struct Simulation {
     /// `small_angle`: if true, slip angles are `(Uy + a r)/Ux - delta` (no atan)
     /// and the front force is not projected by `cos(delta)`. Default: false.
     pub small_angle: bool,
+    /// `rtol`, `atol`, `h_max`, `h_init`: the adaptive method's tolerances and
+    /// step limits (see [`Tolerances`] for the defaults).
+    pub tolerances: Tolerances,
+    /// `output`: record the grid t_k = k dt (default) or the accepted steps.
+    pub output: OutputMode,
 }
 
 impl Default for Simulation {
@@ -74,6 +96,8 @@ impl Default for Simulation {
             t_end: 3.0,
             integrator: IntegratorKind::Euler,
             small_angle: false,
+            tolerances: Tolerances::default(),
+            output: OutputMode::Grid,
         }
     }
 }
@@ -102,6 +126,15 @@ impl Simulation {
         positive("simulation.t_end", self.t_end, "finite and > 0 (s)")?;
         if self.t_end < self.dt {
             return Err(ParamError::Duration { t_end: self.t_end, dt: self.dt });
+        }
+        let tol = &self.tolerances;
+        positive("simulation.rtol", tol.rtol, "finite and > 0")?;
+        positive("simulation.atol", tol.atol, "finite and > 0 (in the states' units)")?;
+        if let Some(h) = tol.h_max {
+            positive("simulation.h_max", h, "finite and > 0 (s)")?;
+        }
+        if let Some(h) = tol.h_init {
+            positive("simulation.h_init", h, "finite and > 0 (s)")?;
         }
         let steps = (self.t_end / self.dt).round();
         if steps > Self::MAX_STEPS {

@@ -36,6 +36,12 @@ impl History {
         History { columns, data }
     }
 
+    /// The last `n` points (all of them if there are fewer).
+    pub fn tail(&self, n: usize) -> History {
+        let start = self.len().saturating_sub(n);
+        History { columns: self.columns.clone(), data: self.data.iter().map(|c| c[start..].to_vec()).collect() }
+    }
+
     /// Column descriptions: `t` (s), the states, the signals.
     pub fn columns(&self) -> &[Quantity] {
         &self.columns

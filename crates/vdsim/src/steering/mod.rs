@@ -68,6 +68,17 @@ impl SteerInput {
         }
     }
 
+    /// Times (s) where delta(t) jumps or kinks: the step's or ramp's or sine's
+    /// start, every knot of a table.
+    pub fn breakpoints(&self) -> Vec<f64> {
+        match self {
+            SteerInput::Step(s) => vec![s.steertime],
+            SteerInput::Ramp(s) => vec![s.steertime],
+            SteerInput::Sine(s) => vec![s.steertime],
+            SteerInput::Data(s) => s.table.times().to_vec(),
+        }
+    }
+
     /// Checks that the mode's parameters are usable (finite; frequency >= 0).
     pub fn validate(&self) -> Result<(), ParamError> {
         match self {
