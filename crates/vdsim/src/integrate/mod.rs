@@ -8,6 +8,12 @@
 //! the end of a step just before it (the left limit), so a step steer is
 //! resolved the same whatever the step.
 
+// The stage formulas index several state-sized arrays at once; index loops
+// read like the equations.
+#![allow(clippy::needless_range_loop)]
+
+use std::ops::{Add, Mul};
+
 mod dopri5;
 mod euler;
 mod heun;
@@ -74,13 +80,11 @@ impl IntegratorKind {
     /// stable.
     pub fn stability_function(self) -> Option<fn(Complex) -> Complex> {
         match self {
-            IntegratorKind::Euler => Some(|z| Complex::ONE.add(z)),
-            IntegratorKind::Heun => Some(|z| Complex::ONE.add(z).add(z.mul(z).scale(0.5))),
+            IntegratorKind::Euler => Some(|z| Complex::ONE + z),
+            IntegratorKind::Heun => Some(|z| Complex::ONE + z + (z * z).scale(0.5)),
             IntegratorKind::Rk4 => Some(|z| {
-                let z2 = z.mul(z);
-                let z3 = z2.mul(z);
-                let z4 = z3.mul(z);
-                Complex::ONE.add(z).add(z2.scale(0.5)).add(z3.scale(1.0 / 6.0)).add(z4.scale(1.0 / 24.0))
+                let (z2, z3) = (z * z, z * z * z);
+                Complex::ONE + z + z2.scale(0.5) + z3.scale(1.0 / 6.0) + (z3 * z).scale(1.0 / 24.0)
             }),
             IntegratorKind::Dopri5 => None,
         }
@@ -105,16 +109,6 @@ impl Complex {
         Complex { re, im }
     }
 
-    /// Sum.
-    pub fn add(self, o: Complex) -> Complex {
-        Complex::new(self.re + o.re, self.im + o.im)
-    }
-
-    /// Product.
-    pub fn mul(self, o: Complex) -> Complex {
-        Complex::new(self.re * o.re - self.im * o.im, self.re * o.im + self.im * o.re)
-    }
-
     /// Times a real number.
     pub fn scale(self, k: f64) -> Complex {
         Complex::new(self.re * k, self.im * k)
@@ -123,6 +117,20 @@ impl Complex {
     /// Modulus |z|.
     pub fn abs(self) -> f64 {
         self.re.hypot(self.im)
+    }
+}
+
+impl Add for Complex {
+    type Output = Complex;
+    fn add(self, o: Complex) -> Complex {
+        Complex::new(self.re + o.re, self.im + o.im)
+    }
+}
+
+impl Mul for Complex {
+    type Output = Complex;
+    fn mul(self, o: Complex) -> Complex {
+        Complex::new(self.re * o.re - self.im * o.im, self.re * o.im + self.im * o.re)
     }
 }
 
