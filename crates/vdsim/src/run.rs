@@ -266,18 +266,24 @@ pub fn simulate_adaptive<M: Model, S: Sink>(
         if lands {
             h_try = t_stop - t;
         }
-        let err = method.attempt(model, t, h_try, &x, &mut counts).map_err(|f| rec.fail(t + h_try, f, &counts))?;
-        let h_next = method.next_step(h_try, err);
+        // A stage that goes wayward inside a trial step means the step is too
+        // long, not that the run failed: reject it, unless the step is already
+        // as short as it can be.
+        let (err, stage_fault) = match method.attempt(model, t, h_try, &x, &mut counts) {
+            Ok(err) => (err, None),
+            Err(fault) => (f64::INFINITY, Some(fault)),
+        };
+        let h_next = if stage_fault.is_some() { h_try * 0.2 } else { method.next_step(h_try, err) };
         if err > 1.0 {
             counts.rejected += 1;
             if h_next < h_min {
-                let fault = Fault {
+                let fault = stage_fault.unwrap_or(Fault {
                     block: crate::model::Block::Integrate,
                     quantity: "h".into(),
                     wheel: None,
                     value: h_next,
                     limit: Some(h_min),
-                };
+                });
                 return Err(rec.fail(t, fault, &counts));
             }
             h = h_next;
@@ -316,6 +322,12 @@ pub fn simulate_adaptive<M: Model, S: Sink>(
             }
         }
         h = h_next;
+        if at_breakpoint {
+            // Past a jump the old step size means nothing: start afresh.
+            h = method
+                .initial_step(model, t, &x, h_max.min(stop(next_bp) - t), &mut counts)
+                .map_err(|f| rec.fail(t, f, &counts))?;
+        }
     }
     rec.finish(&counts);
     Ok(rec.stats)
