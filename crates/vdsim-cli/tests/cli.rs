@@ -270,3 +270,57 @@ fn a_run_that_goes_non_finite_names_the_time_block_and_wheel_and_keeps_the_histo
     assert_eq!(summary["status"], "failed");
     assert!(summary["error"].as_str().unwrap().contains("slips"));
 }
+
+#[test]
+fn a_step_outside_the_stability_region_gets_a_warning_and_a_summary_entry() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    // 5 m/s: eigenvalues -105.9 and -69.6 1/s; Euler needs dt <= 2/105.9 = 0.0189 s.
+    vdsim()
+        .arg("run")
+        .args(["--plot", "none", "--set", "simulation.speed=5", "--set", "simulation.dt=0.025", "--out"])
+        .arg(&out)
+        .assert()
+        .stderr(predicate::str::contains(
+            "warning: simulation.dt = 0.025 s is outside euler's stability region at t = 0 s",
+        ))
+        .stderr(predicate::str::contains("the largest stable dt is 0.018893 s"))
+        .stderr(predicate::str::contains("integrator = \"dopri5\""));
+    let summary = read_summary(&out);
+    let first = &summary["stability"][0];
+    assert_eq!(first["stable"], false);
+    assert_eq!(first["eigenvalues"].as_array().unwrap().len(), 2);
+    assert!(first["max_stable_dt"].as_f64().unwrap() < 0.025);
+    // The default run is well inside: no warning, a stable entry.
+    let ok = dir.path().join("ok");
+    vdsim()
+        .args(["run", "--plot", "none", "--out"])
+        .arg(&ok)
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("warning").not());
+    let summary = read_summary(&ok);
+    assert_eq!(summary["stability"][0]["stable"], true);
+    assert_eq!(summary["integrator"]["method"], "euler");
+    assert_eq!(summary["integrator"]["accepted_steps"], 3000);
+}
+
+#[test]
+fn dopri5_from_the_command_line_records_its_steps() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    vdsim()
+        .arg("run")
+        .arg(examples().join("hw1-fiala.toml"))
+        .args(["--plot", "none", "--set", "simulation.integrator=dopri5", "--set", "simulation.output=steps", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let summary = read_summary(&out);
+    assert_eq!(summary["integrator"]["method"], "dopri5");
+    let steps = summary["integrator"]["accepted_steps"].as_u64().unwrap();
+    assert!(steps > 10 && steps < 1000, "{steps}");
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().ends_with(",h"));
+    assert_eq!(csv.lines().count() as u64, steps + 2, "header, t = 0, one row per accepted step");
+}

@@ -17,6 +17,7 @@ pub fn summary_json(
     history: &History,
     stats: &RunStats,
     error: Option<&str>,
+    extras: Vec<(&str, Value)>,
 ) -> Value {
     let mut signals = Map::new();
     for (q, s) in history.stats().unwrap_or_default() {
@@ -43,7 +44,11 @@ pub fn summary_json(
     out.insert("steps".into(), json!(stats.steps));
     out.insert("points".into(), json!(stats.points));
     out.insert("evaluations".into(), json!(stats.evaluations));
+    out.insert("rejected_steps".into(), json!(stats.rejected));
     out.insert("integration_seconds".into(), json!(stats.loop_seconds));
+    for (key, value) in extras {
+        out.insert(key.to_string(), value);
+    }
     out.insert("signals".into(), Value::Object(signals));
     Value::Object(out)
 }

@@ -340,3 +340,31 @@ proptest! {
         prop_assert_eq!(c.simulator.vehicle().mu_peak.0, [mu; 4]);
     }
 }
+
+#[test]
+fn integrator_options() {
+    let c = with(&[
+        ("simulation.integrator", Some("\"dopri5\"")),
+        ("simulation.rtol", Some("1e-8")),
+        ("simulation.h_max", Some("0.01")),
+        ("simulation.output", Some("\"steps\"")),
+    ])
+    .unwrap();
+    let s = c.simulator.simulation();
+    assert_eq!((s.tolerances.rtol, s.tolerances.atol, s.tolerances.h_max), (1e-8, 1e-9, Some(0.01)));
+    assert_eq!(s.output, vdsim::OutputMode::Steps);
+    let sim = c.resolved["simulation"].as_table().unwrap();
+    assert_eq!(sim["atol"].as_float(), Some(1e-9), "the default tolerance is in the resolved config");
+    assert_contains(
+        &err(&[("simulation.rtol", Some("1e-8"))]),
+        &["`simulation.rtol` is not used by simulation.integrator = \"euler\"", "simulation.integrator = \"dopri5\""],
+    );
+    assert_contains(
+        &err(&[("simulation.integrator", Some("\"dopri5\"")), ("simulation.rtol", Some("-1.0"))]),
+        &["`simulation.rtol` = -1: must be finite and > 0"],
+    );
+    assert_contains(&err(&[("simulation.output", Some("\"all\""))]), &["output mode", "valid: grid, steps"]);
+    for name in ["euler", "heun", "rk4", "dopri5"] {
+        assert!(with(&[("simulation.integrator", Some(&format!("\"{name}\"")))]).is_ok(), "{name}");
+    }
+}

@@ -44,6 +44,7 @@ pub mod record;
 pub mod run;
 mod simulator;
 mod slips;
+pub mod stability;
 pub mod steering;
 mod table;
 pub mod tire;

@@ -236,3 +236,45 @@ fn dopri5_takes_few_steps_and_reports_them() {
     let last = *h.column("t").unwrap().last().unwrap();
     assert_eq!(last, 3.0);
 }
+
+#[test]
+fn the_linearisation_has_the_linear_bicycles_eigenvalues_and_predicts_euler_instability() {
+    use vdsim::stability::{StabilityCheck, linearize};
+    let ux = 5.0;
+    let sim = Simulation { small_angle: true, speed: vdsim::Speed::Constant(ux), ..Simulation::default() };
+    let s = Simulator::new(Vehicle::handout(), sim.clone(), step_driver(), Initial::default()).unwrap();
+    let lin = linearize(&s, 0.0, &[0.0, 0.0]).unwrap();
+    let (a, _) = linear_system(ux);
+    for i in 0..2 {
+        for j in 0..2 {
+            assert!((lin.jacobian[i][j] - a[i][j]).abs() < 1e-6 * a[i][j].abs().max(1.0), "J[{i}][{j}]");
+        }
+    }
+    let sigma = (a[0][0] + a[1][1]) / 2.0;
+    let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    let disc = sigma * sigma - det;
+    assert!(disc > 0.0, "two real modes at 5 m/s");
+    let expected = [sigma - disc.sqrt(), sigma + disc.sqrt()];
+    for (e, x) in lin.eigenvalues.iter().zip(expected) {
+        assert!((e.re - x).abs() < 1e-6 * x.abs() && e.im.abs() < 1e-9, "{e:?} vs {x}");
+    }
+    // Euler: stable for dt <= 2/|lambda_max|; the run confirms it either side.
+    let check = StabilityCheck::new(lin, IntegratorKind::Euler, 1e-3);
+    let limit = check.max_stable_dt.unwrap();
+    assert!((limit - 2.0 / expected[0].abs()).abs() < 1e-9);
+    let grows = |dt: f64| {
+        let sim = Simulation { dt, t_end: 400.0 * dt, ..sim.clone() };
+        let s = Simulator::new(Vehicle::handout(), sim, step_driver(), Initial::default()).unwrap();
+        let mut h = History::new();
+        match s.run(&mut h) {
+            Err(_) => true,
+            Ok(_) => {
+                let r = h.column("r").unwrap();
+                let late = r[r.len() - 20..].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                late > 10.0 * r[r.len() / 2].abs().max(1e-3)
+            }
+        }
+    };
+    assert!(!grows(0.95 * limit), "Euler at 0.95 of the limit should stay bounded");
+    assert!(grows(1.05 * limit), "Euler at 1.05 of the limit should grow");
+}

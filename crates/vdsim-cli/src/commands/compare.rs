@@ -107,7 +107,7 @@ pub fn compare(
     }
     let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out/compare"), Path::to_path_buf);
     let created = make_output_folder(&out_dir)?;
-    let outcomes: Vec<Outcome> = members.iter().map(|m| simulate(&m.config)).collect();
+    let outcomes: Vec<Outcome> = members.iter().map(|m| simulate(&m.config, &m.label)).collect();
     let result = write_all(&out_dir, &members, &outcomes, plot, figures);
     let plots = match result {
         Ok(p) => p,

@@ -6,6 +6,7 @@ mod compare;
 mod explain;
 mod plot;
 mod run;
+mod stability;
 
 use crate::Failure;
 use crate::args::{Command, PlotFormat};
@@ -63,15 +64,32 @@ pub struct Outcome {
     pub stats: RunStats,
     /// Why it stopped early, if it did.
     pub error: Option<SimError>,
+    /// Linear stability checks along the run (fixed-step methods).
+    pub stability: Vec<vdsim::stability::StabilityCheck>,
 }
 
-/// Runs `config` to the end or to its first non-finite value.
-pub fn simulate(config: &Config) -> Outcome {
-    let mut history = History::new();
-    match config.simulator.run(&mut history) {
-        Ok(stats) => Outcome { history, stats, error: None },
-        Err(e) => Outcome { history, stats: *e.stats(), error: Some(e) },
+/// Runs `config` to the end or to its first wayward value. Before the run,
+/// a step outside the method's stability region at the initial state gets a
+/// warning on stderr; after it, so does one at a later point where the state
+/// has moved far. `label` prefixes the warnings (for comparisons).
+pub fn simulate(config: &Config, label: &str) -> Outcome {
+    let warn = |w: String| {
+        if label.is_empty() { eprintln!("{w}") } else { eprintln!("{label}: {w}") }
+    };
+    let initial = stability::initial_check(&config.simulator);
+    if let Some(w) = initial.as_ref().and_then(stability::warning) {
+        warn(w);
     }
+    let mut history = History::new();
+    let (stats, error) = match config.simulator.run(&mut history) {
+        Ok(stats) => (stats, None),
+        Err(e) => (*e.stats(), Some(e)),
+    };
+    let checks = stability::checks(&config.simulator, &history);
+    for w in checks.iter().skip(1).filter_map(stability::warning) {
+        warn(w);
+    }
+    Outcome { history, stats, error, stability: checks }
 }
 
 /// Points of a failed run kept in `failure.csv`.
@@ -89,8 +107,17 @@ pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow
         std::fs::remove_file(&failure)?;
     }
     let message = outcome.error.as_ref().map(ToString::to_string);
+    let sim = config.simulator.simulation();
+    let output = match sim.output {
+        vdsim::OutputMode::Grid => "grid",
+        vdsim::OutputMode::Steps => "steps",
+    };
+    let extras = vec![
+        ("integrator", stability::integrator_json(sim.integrator, &outcome.stats, output)),
+        ("stability", stability::to_json(&outcome.stability)),
+    ];
     let summary =
-        summary_json(&config.resolved, &config.overrides, &outcome.history, &outcome.stats, message.as_deref());
+        summary_json(&config.resolved, &config.overrides, &outcome.history, &outcome.stats, message.as_deref(), extras);
     write_json(&summary, &dir.join("summary.json"))?;
     Ok(())
 }

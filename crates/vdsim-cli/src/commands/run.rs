@@ -23,7 +23,7 @@ pub fn run(
     let config = load_config(config_path, &parse_overrides(set)?)?;
     let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out").join(&config.name), Path::to_path_buf);
     let created = make_output_folder(&out_dir)?;
-    let outcome = simulate(&config);
+    let outcome = simulate(&config, "");
     let written = write_run_files(&out_dir, &config, &outcome).and_then(|()| {
         let Some(format) = figure_format(plot) else { return Ok(None) };
         let figs = run_figures(&outcome.history, &config.simulator, FigureOptions { degrees: figures.deg });

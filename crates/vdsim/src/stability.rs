@@ -1,0 +1,198 @@
+//! Linear stability of a run: the model linearised about a state (a
+//! finite-difference Jacobian), its eigenvalues, and the largest step a
+//! fixed-step method can take on them.
+//!
+//! One step of a method on x' = lambda x multiplies x by R(h lambda), the
+//! method's stability function ([`IntegratorKind::stability_function`]); the
+//! step h is stable for every decaying mode (Re lambda < 0) where
+//! |R(h lambda)| <= 1. Modes with Re lambda >= 0 grow (or oscillate) in the
+//! model itself: no step size is at fault there, so they do not limit h.
+
+use crate::integrate::{Complex, IntegratorKind};
+use crate::model::{Fault, Model};
+
+/// The model linearised at one point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Linearization {
+    /// Time, s.
+    pub t: f64,
+    /// The state linearised about.
+    pub x: Vec<f64>,
+    /// J[i][j] = d(dx_i/dt)/dx_j by central differences.
+    pub jacobian: Vec<Vec<f64>>,
+    /// Eigenvalues of J, 1/s, sorted by real part (most negative first).
+    pub eigenvalues: Vec<Complex>,
+}
+
+/// Linearises `model` at (`t`, `x`): J by central differences with steps
+/// 1e-6 max(|x_j|, 1), then its eigenvalues.
+pub fn linearize<M: Model>(model: &M, t: f64, x: &[f64]) -> Result<Linearization, Fault> {
+    let n = x.len();
+    let mut jacobian = vec![vec![0.0; n]; n];
+    let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
+    let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+    for j in 0..n {
+        let h = 1e-6 * x[j].abs().max(1.0);
+        xp[j] = x[j] + h;
+        xm[j] = x[j] - h;
+        model.eval(t, &xp, &mut fp)?;
+        model.eval(t, &xm, &mut fm)?;
+        for i in 0..n {
+            jacobian[i][j] = (fp[i] - fm[i]) / (2.0 * h);
+        }
+        xp[j] = x[j];
+        xm[j] = x[j];
+    }
+    let matrix = nalgebra::DMatrix::from_fn(n, n, |i, j| jacobian[i][j]);
+    let mut eigenvalues: Vec<Complex> = matrix.complex_eigenvalues().iter().map(|c| Complex::new(c.re, c.im)).collect();
+    eigenvalues.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+    Ok(Linearization { t, x: x.to_vec(), jacobian, eigenvalues })
+}
+
+/// The largest step (s) for which `method` is stable on the decaying mode
+/// `lambda` (Re < 0): the first h along the ray h lambda where |R| exceeds 1,
+/// found by a scan and refined by bisection. None for modes that do not decay
+/// and for the adaptive method.
+pub fn max_stable_step(method: IntegratorKind, lambda: Complex) -> Option<f64> {
+    let r = method.stability_function()?;
+    let modulus = lambda.abs();
+    if modulus == 0.0 || lambda.re >= -1e-9 * modulus {
+        return None;
+    }
+    let unstable = |h: f64| r(lambda.scale(h)).abs() > 1.0 + 1e-12;
+    // Every method here is unstable beyond |h lambda| = 4 on a decaying ray.
+    let (mut lo, steps) = (0.0, 4000);
+    let mut hi = None;
+    for i in 1..=steps {
+        let h = 4.0 / modulus * i as f64 / steps as f64;
+        if unstable(h) {
+            hi = Some(h);
+            break;
+        }
+        lo = h;
+    }
+    let mut hi = hi?;
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if unstable(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(lo)
+}
+
+/// A step size checked against the eigenvalues at one point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StabilityCheck {
+    /// Where the model was linearised.
+    pub linearization: Linearization,
+    /// The method.
+    pub method: IntegratorKind,
+    /// The step used, s.
+    pub dt: f64,
+    /// The largest stable step over the decaying modes, s (None if no mode
+    /// limits it).
+    pub max_stable_dt: Option<f64>,
+    /// The eigenvalue that sets `max_stable_dt`.
+    pub limiting: Option<Complex>,
+}
+
+impl StabilityCheck {
+    /// Checks `dt` for `method` at `linearization`.
+    pub fn new(linearization: Linearization, method: IntegratorKind, dt: f64) -> Self {
+        let (mut max_stable_dt, mut limiting) = (None, None);
+        for &lambda in &linearization.eigenvalues {
+            if let Some(h) = max_stable_step(method, lambda) {
+                if max_stable_dt.is_none_or(|m| h < m) {
+                    max_stable_dt = Some(h);
+                    limiting = Some(lambda);
+                }
+            }
+        }
+        StabilityCheck { linearization, method, dt, max_stable_dt, limiting }
+    }
+
+    /// Whether `dt` is within the stability region for every decaying mode.
+    pub fn is_stable(&self) -> bool {
+        self.max_stable_dt.is_none_or(|h| self.dt <= h)
+    }
+
+    /// Eigenvalues with a positive real part: modes the model itself amplifies.
+    pub fn growing_modes(&self) -> Vec<Complex> {
+        self.linearization.eigenvalues.iter().copied().filter(|l| l.re > 1e-9 * l.abs()).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stability_limits_of_the_classical_methods_on_the_real_axis() {
+        let lambda = Complex::new(-10.0, 0.0);
+        let euler = max_stable_step(IntegratorKind::Euler, lambda).unwrap();
+        let heun = max_stable_step(IntegratorKind::Heun, lambda).unwrap();
+        let rk4 = max_stable_step(IntegratorKind::Rk4, lambda).unwrap();
+        assert!((euler - 0.2).abs() < 1e-9, "{euler}"); // |1 + z| <= 1: z >= -2
+        assert!((heun - 0.2).abs() < 1e-9, "{heun}"); // 1 + z + z^2/2: z >= -2
+        assert!((rk4 - 0.2785293563).abs() < 1e-6, "{rk4}"); // z >= -2.7853
+        assert_eq!(max_stable_step(IntegratorKind::Dopri5, lambda), None);
+        assert_eq!(max_stable_step(IntegratorKind::Euler, Complex::new(1.0, 0.0)), None);
+    }
+
+    #[test]
+    fn oscillatory_modes_shrink_the_euler_limit() {
+        // |1 + h(-a + i w)|^2 <= 1  <=>  h <= 2a / (a^2 + w^2).
+        let (a, w) = (2.0, 5.0);
+        let h = max_stable_step(IntegratorKind::Euler, Complex::new(-a, w)).unwrap();
+        assert!((h - 2.0 * a / (a * a + w * w)).abs() < 1e-9, "{h}");
+    }
+}
+
+/// Stability checks along a finished run: at the initial state, then at a
+/// quarter, half, three quarters and the end of `history` wherever the state
+/// has moved far (any state by more than 20% of its range over the run) from
+/// the last point checked. Points where linearising fails are skipped.
+pub fn checks_along_run<M: Model>(
+    model: &M,
+    history: &crate::History,
+    method: IntegratorKind,
+    dt: f64,
+) -> Vec<StabilityCheck> {
+    let names: Vec<&str> = model.states().iter().map(|q| q.name.as_str()).collect();
+    let (Some(t), Some(columns)) =
+        (history.column("t"), names.iter().map(|n| history.column(n)).collect::<Option<Vec<_>>>())
+    else {
+        return Vec::new();
+    };
+    if t.is_empty() {
+        return Vec::new();
+    }
+    let state_at = |k: usize| columns.iter().map(|c| c[k]).collect::<Vec<f64>>();
+    let range: Vec<f64> = columns
+        .iter()
+        .map(|c| {
+            let (lo, hi) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
+            (hi - lo).max(1e-12)
+        })
+        .collect();
+    let mut checks = Vec::new();
+    let mut last = state_at(0);
+    if let Ok(lin) = linearize(model, t[0], &last) {
+        checks.push(StabilityCheck::new(lin, method, dt));
+    }
+    let n = t.len();
+    for k in [n / 4, n / 2, 3 * n / 4, n - 1] {
+        let x = state_at(k);
+        let far = x.iter().zip(&last).zip(&range).any(|((a, b), r)| (a - b).abs() > 0.2 * r);
+        if far && k > 0 {
+            if let Ok(lin) = linearize(model, t[k], &x) {
+                checks.push(StabilityCheck::new(lin, method, dt));
+            }
+            last = x;
+        }
+    }
+    checks
+}
