@@ -125,32 +125,6 @@ impl StabilityCheck {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn stability_limits_of_the_classical_methods_on_the_real_axis() {
-        let lambda = Complex::new(-10.0, 0.0);
-        let euler = max_stable_step(IntegratorKind::Euler, lambda).unwrap();
-        let heun = max_stable_step(IntegratorKind::Heun, lambda).unwrap();
-        let rk4 = max_stable_step(IntegratorKind::Rk4, lambda).unwrap();
-        assert!((euler - 0.2).abs() < 1e-9, "{euler}"); // |1 + z| <= 1: z >= -2
-        assert!((heun - 0.2).abs() < 1e-9, "{heun}"); // 1 + z + z^2/2: z >= -2
-        assert!((rk4 - 0.2785293563).abs() < 1e-6, "{rk4}"); // z >= -2.7853
-        assert_eq!(max_stable_step(IntegratorKind::Dopri5, lambda), None);
-        assert_eq!(max_stable_step(IntegratorKind::Euler, Complex::new(1.0, 0.0)), None);
-    }
-
-    #[test]
-    fn oscillatory_modes_shrink_the_euler_limit() {
-        // |1 + h(-a + i w)|^2 <= 1  <=>  h <= 2a / (a^2 + w^2).
-        let (a, w) = (2.0, 5.0);
-        let h = max_stable_step(IntegratorKind::Euler, Complex::new(-a, w)).unwrap();
-        assert!((h - 2.0 * a / (a * a + w * w)).abs() < 1e-9, "{h}");
-    }
-}
-
 /// Stability checks along a finished run: at the initial state, then at a
 /// quarter, half, three quarters and the end of `history` wherever the state
 /// has moved far (any state by more than 20% of its range over the run) from
@@ -195,4 +169,30 @@ pub fn checks_along_run<M: Model>(
         }
     }
     checks
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stability_limits_of_the_classical_methods_on_the_real_axis() {
+        let lambda = Complex::new(-10.0, 0.0);
+        let euler = max_stable_step(IntegratorKind::Euler, lambda).unwrap();
+        let heun = max_stable_step(IntegratorKind::Heun, lambda).unwrap();
+        let rk4 = max_stable_step(IntegratorKind::Rk4, lambda).unwrap();
+        assert!((euler - 0.2).abs() < 1e-9, "{euler}"); // |1 + z| <= 1: z >= -2
+        assert!((heun - 0.2).abs() < 1e-9, "{heun}"); // 1 + z + z^2/2: z >= -2
+        assert!((rk4 - 0.2785293563).abs() < 1e-6, "{rk4}"); // z >= -2.7853
+        assert_eq!(max_stable_step(IntegratorKind::Dopri5, lambda), None);
+        assert_eq!(max_stable_step(IntegratorKind::Euler, Complex::new(1.0, 0.0)), None);
+    }
+
+    #[test]
+    fn oscillatory_modes_shrink_the_euler_limit() {
+        // |1 + h(-a + i w)|^2 <= 1  <=>  h <= 2a / (a^2 + w^2).
+        let (a, w) = (2.0, 5.0);
+        let h = max_stable_step(IntegratorKind::Euler, Complex::new(-a, w)).unwrap();
+        assert!((h - 2.0 * a / (a * a + w * w)).abs() < 1e-9, "{h}");
+    }
 }
