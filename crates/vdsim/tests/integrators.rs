@@ -1,4 +1,7 @@
 //! Integrators against the closed form of the linear bicycle, against each
+
+// Matrix and state formulas index several arrays at once.
+#![allow(clippy::needless_range_loop)]
 //! other, and their observed orders of convergence.
 
 use vdsim::{
