@@ -1,8 +1,8 @@
 //! Integrators against the closed form of the linear bicycle, against each
+//! other, and their observed orders of convergence.
 
 // Matrix and state formulas index several arrays at once.
 #![allow(clippy::needless_range_loop)]
-//! other, and their observed orders of convergence.
 
 use vdsim::{
     Driver, History, Initial, IntegratorKind, OutputMode, Simulation, Simulator, SineSteer, SteerInput, StepSteer,
