@@ -65,6 +65,10 @@ pub enum Command {
         /// Figures to write into <out>/plots.
         #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
         plot: PlotFormat,
+        /// Print every block's inputs and outputs, in the loop's order, for each
+        /// recorded point with T0 <= t <= T1 (s).
+        #[arg(long, value_name = "T0:T1", value_parser = parse_window)]
+        trace: Option<(f64, f64)>,
         #[command(flatten)]
         figures: FigureArgs,
         #[command(flatten)]
@@ -120,6 +124,17 @@ pub enum Command {
         /// e.g. tireforces, slips, bike, fiala, step.
         topic: Option<String>,
     },
+}
+
+/// Parses `T0:T1`, two times in s with T0 <= T1.
+fn parse_window(text: &str) -> Result<(f64, f64), String> {
+    let bad = || format!("`{text}` is not a time window; use T0:T1 in seconds, e.g. 0.09:0.12");
+    let (a, b) = text.split_once(':').ok_or_else(bad)?;
+    let (t0, t1): (f64, f64) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+    if !(t0.is_finite() && t1.is_finite() && t0 <= t1) {
+        return Err(format!("`{text}`: T0 and T1 must be finite with T0 <= T1"));
+    }
+    Ok((t0, t1))
 }
 
 /// Parses `WIDTHxHEIGHT`, each 100..=10000 pixels.

@@ -324,3 +324,22 @@ fn dopri5_from_the_command_line_records_its_steps() {
     assert!(csv.lines().next().unwrap().ends_with(",h"));
     assert_eq!(csv.lines().count() as u64, steps + 2, "header, t = 0, one row per accepted step");
 }
+
+#[test]
+fn trace_prints_every_block_in_loop_order_for_the_window() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = vdsim()
+        .args(["run", "--plot", "none", "--trace", "0.0995:0.1005", "--out"])
+        .arg(dir.path().join("t"))
+        .assert()
+        .success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert_eq!(text.matches("t = 0.1 s\n").count(), 1, "{text}");
+    assert!(!text.contains("t = 0.099 s"), "outside the window");
+    let order = ["state", "steering", "torques", "slips", "loads", "tireforces", "derivs", "integrate"];
+    let positions: Vec<usize> = order.iter().map(|b| text.find(&format!("  {b} ")).unwrap()).collect();
+    assert!(positions.windows(2).all(|w| w[0] < w[1]), "blocks out of loop order: {text}");
+    assert!(text.contains("delta [rad]: lf 3.490659e-2"), "{text}");
+    assert!(text.contains("(euler, h = 0.001 s) -> Uy = 7.230118e-3"), "{text}");
+    vdsim().args(["run", "--trace", "1:0"]).assert().code(2).stderr(predicate::str::contains("T0 <= T1"));
+}

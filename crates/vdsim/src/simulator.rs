@@ -130,6 +130,28 @@ impl Signals {
         ]
     }
 
+    /// The step's blocks in loop order, each with its inputs and outputs and
+    /// their units, one line each (the `--trace` view of one evaluation).
+    pub fn trace(&self) -> String {
+        let wheels = |v: &PerWheel<f64>| {
+            Wheel::ALL.iter().map(|&w| format!("{} {:.6e}", w.name(), v[w])).collect::<Vec<_>>().join(", ")
+        };
+        let s = &self.state;
+        [
+            format!("  state       Ux = {:.6e} m/s, Uy = {:.6e} m/s, r = {:.6e} rad/s", s.ux, s.uy, s.r),
+            format!("  steering    (t) -> delta [rad]: {}", wheels(&self.delta)),
+            format!("  torques     (t) -> T [N m]: {}", wheels(&self.torque)),
+            format!("  slips       (state, delta) -> alpha [rad]: {}", wheels(&self.alpha)),
+            format!("  loads       () -> Fz [N]: {}", wheels(&self.fz)),
+            format!("  tireforces  (alpha, Fz) -> Fy [N]: {}", wheels(&self.fy)),
+            format!(
+                "  derivs      (state, Fy, delta) -> dUy/dt = {:.6e} m/s^2, dr/dt = {:.6e} rad/s^2; ay = {:.6e} m/s^2, beta = {:.6e} rad",
+                self.derivs.duy, self.derivs.dr, self.ay, self.beta
+            ),
+        ]
+        .join("\n")
+    }
+
     /// The value of `field`.
     pub fn get(&self, field: SignalField) -> f64 {
         self.slots()[field.slot()]

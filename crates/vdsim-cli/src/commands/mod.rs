@@ -20,8 +20,8 @@ use vdsim_plot::{Format, NamedFigure, Size};
 /// Runs `command`.
 pub fn dispatch(command: Command) -> Result<(), Failure> {
     match command {
-        Command::Run { config, out, plot, figures, set } => {
-            run::run(config.as_deref(), out.as_deref(), plot, &figures, &set.set)
+        Command::Run { config, out, plot, trace, figures, set } => {
+            run::run(config.as_deref(), out.as_deref(), plot, trace, &figures, &set.set)
         }
         Command::Compare { configs, vary, out, plot, figures, set } => {
             compare::compare(&configs, &vary, out.as_deref(), plot, &figures, &set.set)

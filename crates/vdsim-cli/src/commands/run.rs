@@ -17,6 +17,7 @@ pub fn run(
     config_path: Option<&Path>,
     out: Option<&Path>,
     plot: PlotFormat,
+    trace: Option<(f64, f64)>,
     figures: &FigureArgs,
     set: &[String],
 ) -> Result<(), Failure> {
@@ -24,6 +25,9 @@ pub fn run(
     let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out").join(&config.name), Path::to_path_buf);
     let created = make_output_folder(&out_dir)?;
     let outcome = simulate(&config, "");
+    if let Some(window) = trace {
+        print_trace(&config, &outcome.history, window);
+    }
     let written = write_run_files(&out_dir, &config, &outcome).and_then(|()| {
         let Some(format) = figure_format(plot) else { return Ok(None) };
         let figs = run_figures(&outcome.history, &config.simulator, FigureOptions { degrees: figures.deg });
@@ -86,4 +90,49 @@ fn print_summary(config: &Config, outcome: &Outcome, out_dir: &Path) {
         );
     }
     println!("wrote {}/{{history.csv, summary.json}}", out_dir.display());
+}
+
+/// Every recorded point with t in `window`: the blocks' inputs and outputs in
+/// the loop's order, then the step to the next point.
+fn print_trace(config: &Config, history: &vdsim::History, (t0, t1): (f64, f64)) {
+    let sim = &config.simulator;
+    let names: Vec<&str> = sim.states().iter().map(|q| q.name.as_str()).collect();
+    let (Some(t), Some(columns)) =
+        (history.column("t"), names.iter().map(|n| history.column(n)).collect::<Option<Vec<_>>>())
+    else {
+        return;
+    };
+    let mut dxdt = vec![0.0; names.len()];
+    let mut shown = 0;
+    for k in 0..t.len() {
+        if t[k] < t0 - 1e-12 || t[k] > t1 + 1e-12 {
+            continue;
+        }
+        let x: Vec<f64> = columns.iter().map(|c| c[k]).collect();
+        println!("t = {} s", t[k]);
+        match sim.eval(t[k], &x, &mut dxdt) {
+            Ok(signals) => println!("{}", signals.trace()),
+            Err(fault) => println!("  {fault}"),
+        }
+        if k + 1 < t.len() {
+            let next: Vec<String> =
+                names.iter().zip(&columns).map(|(n, c)| format!("{n} = {:.6e}", c[k + 1])).collect();
+            println!(
+                "  integrate   ({}, h = {} s) -> {} at t = {} s",
+                sim.simulation().integrator.name(),
+                trim(format!("{:.9}", t[k + 1] - t[k])),
+                next.join(", "),
+                t[k + 1]
+            );
+        }
+        shown += 1;
+    }
+    if shown == 0 {
+        println!("trace: no recorded point with {t0} <= t <= {t1} s");
+    }
+}
+
+/// `0.001000000` -> `0.001`.
+fn trim(s: String) -> String {
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
 }
