@@ -66,14 +66,19 @@ fn print_summary(config: &Config, outcome: &Outcome, out_dir: &Path) {
     let sim = config.simulator.simulation();
     let stats = &outcome.stats;
     println!(
-        "vdsim: {} model, {} tires, {} steer, {}: {} steps of {} s to t = {} s, {:.2} ms in the step loop",
+        "vdsim: {} model, {} tires, {} steer, {}: {}, {} evaluations, {} points to t = {} s, {:.2} ms in the step loop",
         sim.vmodel.name(),
         sim.tmodel.name(),
         config.simulator.driver().steer.name(),
         sim.integrator.name(),
-        stats.steps,
-        sim.dt,
-        sim.time(stats.steps),
+        if sim.integrator.stability_function().is_some() {
+            format!("{} steps of {} s", stats.steps, sim.dt)
+        } else {
+            format!("{} steps ({} rejected)", stats.steps, stats.rejected)
+        },
+        stats.evaluations,
+        stats.points,
+        outcome.history.column("t").and_then(|t| t.last()).copied().unwrap_or(0.0),
         stats.loop_seconds * 1e3,
     );
     let Some(all) = outcome.history.stats() else { return };
