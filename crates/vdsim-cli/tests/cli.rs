@@ -14,7 +14,7 @@ fn examples() -> PathBuf {
 }
 
 const HEADER: &str = "t,Uy,r,delta_lf,delta_rf,delta_lr,delta_rr,alpha_lf,alpha_rf,alpha_lr,alpha_rr,\
-Fz_lf,Fz_rf,Fz_lr,Fz_rr,Fy_lf,Fy_rf,Fy_lr,Fy_rr,dUy_dt,dr_dt,Ux,ay,beta";
+Fz_lf,Fz_rf,Fz_lr,Fz_rr,Fy_lf,Fy_rf,Fy_lr,Fy_rr,dUy_dt,dr_dt,Ux,ay,beta,E,N,psi";
 
 fn read_summary(dir: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
@@ -128,7 +128,7 @@ fn explain_shows_a_blocks_call_and_equations() {
         .args(["explain", "tireforces"])
         .assert()
         .success()
-        .stdout(predicate::str::contains("Fy = tireforces(simulation, vehicle, alpha, Fz)"))
+        .stdout(predicate::str::contains("F = tireforces(simulation, vehicle, slip, Fz)"))
         .stdout(predicate::str::contains("alpha_sl = atan(3 mu_peak Fz / Ca)"))
         .stdout(predicate::str::contains("(N)"));
     vdsim()
@@ -289,7 +289,7 @@ fn a_step_outside_the_stability_region_gets_a_warning_and_a_summary_entry() {
     let summary = read_summary(&out);
     let first = &summary["stability"][0];
     assert_eq!(first["stable"], false);
-    assert_eq!(first["eigenvalues"].as_array().unwrap().len(), 2);
+    assert_eq!(first["eigenvalues"].as_array().unwrap().len(), 5, "Uy, r and the world frame E, N, psi");
     assert!(first["max_stable_dt"].as_f64().unwrap() < 0.025);
     // The default run is well inside: no warning, a stable entry.
     let ok = dir.path().join("ok");

@@ -89,9 +89,9 @@ mod tests {
     #[test]
     fn writes_header_and_rows() {
         let mut h = History::new();
-        h.begin(&[Quantity::new("x", "m", "x")], &[], 2);
-        h.record(0.0, &[0.1], &[]);
-        h.record(0.001, &[1e-300], &[]);
+        h.begin(&[Quantity::new("t", "s", "time"), Quantity::new("x", "m", "x")], 2);
+        h.record(&[0.0, 0.1]);
+        h.record(&[0.001, 1e-300]);
         let mut out = Vec::new();
         write_history_to(&h, &mut out).unwrap();
         assert_eq!(String::from_utf8(out.clone()).unwrap(), "t,x\n0,0.1\n0.001,1e-300\n");

@@ -15,7 +15,7 @@ const MAX_POINTS: usize = 400;
 
 fn params(run: &Run, w: Wheel) -> TireParams {
     let v = run.simulator.vehicle();
-    TireParams { ca: v.ca[w], mu_peak: v.mu_peak[w], mu_slide: v.mu_slide[w] }
+    TireParams { ca: v.ca[w], cx: v.cx[w], mu_peak: v.mu_peak[w], mu_slide: v.mu_slide[w] }
 }
 
 /// Half-width of the slip-angle range, rad: 1.25 times the largest slip the
@@ -24,7 +24,7 @@ fn params(run: &Run, w: Wheel) -> TireParams {
 fn alpha_range(runs: &[Run], axle: Axle) -> f64 {
     let mut a: f64 = 1e-3;
     for run in runs {
-        let fz = loads(run.simulator.simulation(), run.simulator.vehicle());
+        let fz = loads(run.simulator.simulation(), run.simulator.vehicle(), [0.0, 0.0]);
         for w in axle.wheels() {
             if let Some(alpha) = run.history.column(&format!("alpha_{}", w.name())) {
                 a = a.max(1.25 * alpha.iter().fold(0.0f64, |m, x| m.max(x.abs())));
@@ -48,7 +48,7 @@ pub fn tire_curves(runs: &[Run], opts: FigureOptions) -> Figure {
         let half = alpha_range(runs, axle);
         let mut series = Vec::new();
         for (i, run) in runs.iter().enumerate() {
-            let fz = loads(run.simulator.simulation(), run.simulator.vehicle());
+            let fz = loads(run.simulator.simulation(), run.simulator.vehicle(), [0.0, 0.0]);
             let tmodel = run.simulator.simulation().tmodel;
             let [left, right] = axle.wheels();
             let same = params(run, left) == params(run, right)

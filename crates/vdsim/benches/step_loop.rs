@@ -1,6 +1,7 @@
 //! The step loop (bike, Fiala tires, Euler, full history, 100,000 steps)
 //! against a straight-line loop of the same equations written here without
-//! the framework, storing the same 24 columns.
+//! the framework, storing the same 27 columns (the world frame E, N, psi
+//! included).
 //!
 //! `cargo bench -p vdsim --bench step_loop`; the ratio framework/straight_line
 //! is the figure of merit (goal: within 1.5x).
@@ -15,7 +16,7 @@ const STEERTIME: f64 = 0.1; // s
 
 fn simulator() -> Simulator {
     let simulation = Simulation { tmodel: TireModel::Fiala, dt: DT, t_end: STEPS as f64 * DT, ..Simulation::default() };
-    let driver = Driver { steer: SteerInput::Step(StepSteer { delta0: 0.0, deltaf: DELTAF, steertime: STEERTIME }) };
+    let driver = Driver::steering(SteerInput::Step(StepSteer { delta0: 0.0, deltaf: DELTAF, steertime: STEERTIME }));
     Simulator::new(Vehicle::handout(), simulation, driver, Initial::default()).expect("valid parameters")
 }
 
@@ -41,8 +42,9 @@ fn straight_line_run() -> Vec<Vec<f64>> {
             -mu_s * fz * alpha.signum()
         }
     };
-    let mut cols: Vec<Vec<f64>> = (0..24).map(|_| Vec::with_capacity(STEPS + 1)).collect();
+    let mut cols: Vec<Vec<f64>> = (0..27).map(|_| Vec::with_capacity(STEPS + 1)).collect();
     let (mut uy, mut r) = (0.0f64, 0.0f64);
+    let (mut e, mut n, mut psi) = (0.0f64, 0.0f64, 0.0f64);
     for k in 0..=STEPS {
         let t = k as f64 * DT;
         let delta = if t < STEERTIME { 0.0 } else { DELTAF };
@@ -54,37 +56,21 @@ fn straight_line_run() -> Vec<Vec<f64>> {
         let fyr = 2.0 * fyr_w;
         let duy = (fyf + fyr) / m - r * ux;
         let dr = (a * fyf - b * fyr) / izz;
+        #[rustfmt::skip]
         let row = [
-            t,
-            uy,
-            r,
-            delta,
-            delta,
-            0.0,
-            0.0,
-            alpha_f,
-            alpha_f,
-            alpha_r,
-            alpha_r,
-            fzf,
-            fzf,
-            fzr,
-            fzr,
-            fyf_w,
-            fyf_w,
-            fyr_w,
-            fyr_w,
-            duy,
-            dr,
-            ux,
-            duy + r * ux,
-            (uy / ux).atan(),
+            t, uy, r, delta, delta, 0.0, 0.0, alpha_f, alpha_f, alpha_r, alpha_r, fzf, fzf, fzr, fzr,
+            fyf_w, fyf_w, fyr_w, fyr_w, duy, dr, ux, duy + r * ux, (uy / ux).atan(), e, n, psi,
         ];
         for (c, x) in cols.iter_mut().zip(row) {
             c.push(x);
         }
+        let (sp, cp) = psi.sin_cos();
+        let (de, dn, dpsi) = (ux * cp - uy * sp, ux * sp + uy * cp, r);
         uy += DT * duy;
         r += DT * dr;
+        e += DT * de;
+        n += DT * dn;
+        psi += DT * dpsi;
     }
     cols
 }

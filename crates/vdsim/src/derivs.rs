@@ -1,7 +1,7 @@
 //! The `derivs` block.
 
 use crate::params::{Simulation, Vehicle};
-use crate::vehicle_model::{Derivatives, State, VehicleModel, bike};
+use crate::vehicle_model::{Derivatives, State, TireForces};
 use crate::wheel::PerWheel;
 
 #[doc = include_str!("help/derivs.md")]
@@ -10,10 +10,9 @@ pub fn derivs(
     simulation: &Simulation,
     vehicle: &Vehicle,
     state: &State,
-    fy: &PerWheel<f64>,
+    forces: &TireForces,
     delta: &PerWheel<f64>,
+    torque: &PerWheel<f64>,
 ) -> Derivatives {
-    match simulation.vmodel {
-        VehicleModel::Bike => bike::derivatives(simulation, vehicle, state, fy, delta),
-    }
+    simulation.vmodel.derivatives(simulation, vehicle, state, forces, delta, torque)
 }

@@ -92,15 +92,19 @@ pub fn topic(name: &str) -> Option<Topic> {
     topics().into_iter().find(|t| t.name == canonical)
 }
 
-fn columns_table(model: VehicleModel) -> String {
+fn columns_table(_model: VehicleModel) -> String {
+    use crate::vehicle_model::layout::columns;
+    let lateral = columns(&crate::Simulation::default());
+    let longitudinal = columns(&crate::Simulation { longitudinal: true, ..crate::Simulation::default() });
+    let line = |q: &crate::Quantity| format!("  {:<10} {:<9} {}\n", q.name, format!("[{}]", q.unit), q.description);
     let mut out = String::from("\nhistory.csv columns:\n");
-    let states = model.states();
-    let signals = model.signal_columns();
-    let all = std::iter::once(crate::Quantity::new("t", "s", "time"))
-        .chain(states)
-        .chain(signals.into_iter().map(|(q, _)| q));
-    for q in all {
-        out.push_str(&format!("  {:<10} {:<9} {}\n", q.name, format!("[{}]", q.unit), q.description));
+    out.push_str(&line(&crate::Quantity::new("t", "s", "time")));
+    for (q, _) in &lateral {
+        out.push_str(&line(q));
+    }
+    out.push_str("with simulation.longitudinal = true, also:\n");
+    for (q, _) in longitudinal.iter().skip(lateral.len()) {
+        out.push_str(&line(q));
     }
     out
 }

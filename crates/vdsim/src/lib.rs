@@ -19,7 +19,7 @@
 //!
 //! ```
 //! use vdsim::{Driver, History, Initial, Simulation, Simulator, SteerInput, StepSteer, Vehicle};
-//! let driver = Driver { steer: SteerInput::Step(StepSteer { delta0: 0.0, deltaf: 0.0349066, steertime: 0.1 }) };
+//! let driver = Driver::steering(SteerInput::Step(StepSteer { delta0: 0.0, deltaf: 0.0349066, steertime: 0.1 }));
 //! let sim = Simulator::new(Vehicle::handout(), Simulation::default(), driver, Initial::default()).unwrap();
 //! let mut history = History::new();
 //! sim.run(&mut history).unwrap();
@@ -36,12 +36,13 @@
 mod derivs;
 pub mod explain;
 pub mod integrate;
-mod loads;
+pub mod loads;
 pub mod model;
 pub mod params;
 mod quantity;
 pub mod record;
 pub mod run;
+mod signals;
 mod simulator;
 mod slips;
 pub mod stability;
@@ -49,24 +50,25 @@ pub mod steering;
 mod table;
 pub mod tire;
 mod tireforces;
-mod torques;
+pub mod torques;
 pub mod vehicle_model;
 mod wheel;
 
 pub use derivs::derivs;
 pub use integrate::{Complex, Dopri5, Euler, Heun, Integrator, IntegratorKind, Rk4, StepCounts, Tolerances};
-pub use loads::loads;
+pub use loads::{LoadModel, loads};
 pub use model::{Block, Fault, Model};
 pub use params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
 pub use quantity::Quantity;
 pub use record::{ColumnStats, History, Sink};
-pub use run::{OutputMode, RunStats, SimError, TimeGrid, output_signals, simulate, simulate_adaptive};
-pub use simulator::{Envelope, SignalField, Signals, Simulator};
+pub use run::{OutputMode, RunStats, SimError, TimeGrid, output_columns, simulate, simulate_adaptive};
+pub use signals::{SignalField, Signals};
+pub use simulator::{Envelope, Simulator};
 pub use slips::slips;
 pub use steering::{DataSteer, RampSteer, SineSteer, SteerInput, StepSteer, steering};
 pub use table::{Table1D, TableError};
 pub use tire::TireModel;
 pub use tireforces::tireforces;
-pub use torques::torques;
-pub use vehicle_model::{Derivatives, State, VehicleModel};
+pub use torques::{TorqueInput, torques};
+pub use vehicle_model::{Derivatives, Slip, State, TireForces, VehicleModel};
 pub use wheel::{Axle, PerWheel, Wheel};

@@ -17,8 +17,9 @@ pub trait Model {
     /// Names and units of the states, in state-vector order.
     fn states(&self) -> &[Quantity];
 
-    /// Names and units of the recorded signals, in column order.
-    fn signals(&self) -> &[Quantity];
+    /// Names and units of the recorded columns after `t`, in order (states and
+    /// signals alike: every column is read from the evaluation's signals).
+    fn columns(&self) -> &[Quantity];
 
     /// Writes the initial state x(0) into `x` (length `states().len()`).
     fn initial_state(&self, x: &mut [f64]);
@@ -28,8 +29,7 @@ pub trait Model {
     /// order the blocks run.
     fn eval(&self, t: f64, x: &[f64], dxdt: &mut [f64]) -> Result<Self::Signals, Fault>;
 
-    /// Writes the recorded signals of `signals` into `out`, in the order of
-    /// [`Model::signals`].
+    /// Writes the values of [`Model::columns`] for one evaluation into `out`.
     fn signal_values(&self, signals: &Self::Signals, out: &mut [f64]);
 
     /// Times (s), sorted, where an input jumps or kinks (a step's time, a
@@ -38,6 +38,15 @@ pub trait Model {
     fn breakpoints(&self) -> Vec<f64> {
         Vec::new()
     }
+
+    /// Keeps a state admissible after a step (e.g. wheel spins >= 0).
+    /// Default: nothing.
+    fn project(&self, _x: &mut [f64]) {}
+
+    /// Told the signals of each point the run goes on from (the start of each
+    /// step), for models with memory of the last step, such as load transfer
+    /// from its accelerations. Default: nothing.
+    fn accept(&self, _signals: &Self::Signals) {}
 }
 
 /// A block of the step loop, in the order it runs.

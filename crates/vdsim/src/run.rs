@@ -102,9 +102,10 @@ impl SimError {
     }
 }
 
-/// The signal columns a sink gets: the model's, and `h` for steps output.
-pub fn output_signals<M: Model>(model: &M, mode: OutputMode) -> Vec<Quantity> {
-    let mut s = model.signals().to_vec();
+/// The columns a sink gets: `t`, the model's, and `h` for steps output.
+pub fn output_columns<M: Model>(model: &M, mode: OutputMode) -> Vec<Quantity> {
+    let mut s = vec![Quantity::new("t", "s", "time")];
+    s.extend(model.columns().iter().cloned());
     if mode == OutputMode::Steps {
         s.push(Quantity::new("h", "s", "the step that ended at this point"));
     }
@@ -122,13 +123,15 @@ struct Recorder<'a, M: Model, S: Sink> {
 }
 
 impl<M: Model, S: Sink> Recorder<'_, M, S> {
-    fn record(&mut self, t: f64, x: &[f64], signals: &M::Signals, h: f64) {
-        let n = self.model.signals().len();
-        self.model.signal_values(signals, &mut self.row[..n]);
+    #[inline(always)]
+    fn record(&mut self, t: f64, signals: &M::Signals, h: f64) {
+        let n = self.model.columns().len();
+        self.row[0] = t;
+        self.model.signal_values(signals, &mut self.row[1..=n]);
         if self.mode == OutputMode::Steps {
-            self.row[n] = h;
+            self.row[n + 1] = h;
         }
-        self.sink.record(t, x, &self.row);
+        self.sink.record(&self.row);
         self.stats.points += 1;
     }
 
@@ -168,13 +171,13 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
     model.initial_state(&mut x);
     let breakpoints: Vec<f64> =
         model.breakpoints().into_iter().filter(|&b| b > 0.0 && b < grid.end() && !grid.near_point(b)).collect();
-    let signals = output_signals(model, mode);
+    let columns = output_columns(model, mode);
     let points = grid.steps + 1 + if mode == OutputMode::Steps { breakpoints.len() } else { 0 };
-    sink.begin(model.states(), &signals, points);
+    sink.begin(&columns, points);
     let mut rec = Recorder {
         model,
         sink,
-        row: vec![0.0; signals.len()],
+        row: vec![0.0; columns.len()],
         mode,
         stats: RunStats::default(),
         start: Instant::now(),
@@ -183,7 +186,8 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
     let mut t = 0.0;
     rec.stats.evaluations += 1;
     let s = model.eval(t, &x, &mut dxdt).map_err(|f| rec.fail(t, f, &counts))?;
-    rec.record(t, &x, &s, 0.0);
+    model.accept(&s);
+    rec.record(t, &s, 0.0);
     let mut next_bp = 0;
     let mut k = 1;
     while k <= grid.steps {
@@ -195,17 +199,19 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
         let whole = t == grid.time(k - 1) && !on_bp;
         let h = if whole { grid.dt } else { t_end - t };
         integrator.step(model, t, h, &mut x, &dxdt, &mut counts).map_err(|f| rec.fail(t_end, f, &counts))?;
+        model.project(&mut x);
         counts.accepted += 1;
         t = t_end;
         rec.stats.evaluations += 1;
         let s = model.eval(t, &x, &mut dxdt).map_err(|f| rec.fail(t, f, &counts))?;
+        model.accept(&s);
         if on_bp {
             next_bp += 1;
             if mode == OutputMode::Steps {
-                rec.record(t, &x, &s, h);
+                rec.record(t, &s, h);
             }
         } else {
-            rec.record(t, &x, &s, h);
+            rec.record(t, &s, h);
             k += 1;
         }
     }
@@ -235,13 +241,13 @@ pub fn simulate_adaptive<M: Model, S: Sink>(
     let mut scratch = vec![0.0; n];
     model.initial_state(&mut x);
     let breakpoints: Vec<f64> = model.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_final).collect();
-    let signals = output_signals(model, mode);
+    let columns = output_columns(model, mode);
     let points = if mode == OutputMode::Grid { grid.steps + 1 } else { (grid.steps + 1).min(1 << 16) };
-    sink.begin(model.states(), &signals, points);
+    sink.begin(&columns, points);
     let mut rec = Recorder {
         model,
         sink,
-        row: vec![0.0; signals.len()],
+        row: vec![0.0; columns.len()],
         mode,
         stats: RunStats::default(),
         start: Instant::now(),
@@ -250,7 +256,8 @@ pub fn simulate_adaptive<M: Model, S: Sink>(
     let mut t = 0.0;
     rec.stats.evaluations += 1;
     let s = model.eval(t, &x, method.k1_mut()).map_err(|f| rec.fail(t, f, &counts))?;
-    rec.record(t, &x, &s, 0.0);
+    model.accept(&s);
+    rec.record(t, &s, 0.0);
     let h_max = method.tol.h_max.unwrap_or(t_final).min(t_final);
     let mut next_bp = 0;
     let stop = |next_bp: usize| if next_bp < breakpoints.len() { breakpoints[next_bp] } else { t_final };
@@ -269,9 +276,9 @@ pub fn simulate_adaptive<M: Model, S: Sink>(
         // A stage that goes wayward inside a trial step means the step is too
         // long, not that the run failed: reject it, unless the step is already
         // as short as it can be.
-        let (err, stage_fault) = match method.attempt(model, t, h_try, &x, &mut counts) {
-            Ok(err) => (err, None),
-            Err(fault) => (f64::INFINITY, Some(fault)),
+        let (err, last, stage_fault) = match method.attempt(model, t, h_try, &x, &mut counts) {
+            Ok((err, last)) => (err, Some(last), None),
+            Err(fault) => (f64::INFINITY, None, Some(fault)),
         };
         let h_next = if stage_fault.is_some() { h_try * 0.2 } else { method.next_step(h_try, err) };
         if err > 1.0 {
@@ -292,6 +299,10 @@ pub fn simulate_adaptive<M: Model, S: Sink>(
         counts.accepted += 1;
         let t_old = t;
         method.accept(h_try, &mut x);
+        model.project(&mut x);
+        if let Some(last) = &last {
+            model.accept(last);
+        }
         t = if lands { t_stop } else { t + h_try };
         // Grid points inside (t_old, t]: states from the dense output.
         if mode == OutputMode::Grid {
@@ -301,10 +312,11 @@ pub fn simulate_adaptive<M: Model, S: Sink>(
                     xg.copy_from_slice(&x);
                 } else {
                     method.interpolate((tg - t_old) / h_try, &mut xg);
+                    model.project(&mut xg);
                 }
                 rec.stats.evaluations += 1;
                 let s = model.eval(tg, &xg, &mut scratch).map_err(|f| rec.fail(tg, f, &counts))?;
-                rec.record(tg, &xg, &s, 0.0);
+                rec.record(tg, &s, 0.0);
                 k += 1;
             }
         }
@@ -317,8 +329,9 @@ pub fn simulate_adaptive<M: Model, S: Sink>(
             // also the evaluation recorded for this point.
             rec.stats.evaluations += 1;
             let s = model.eval(t, &x, method.k1_mut()).map_err(|f| rec.fail(t, f, &counts))?;
+            model.accept(&s);
             if mode == OutputMode::Steps {
-                rec.record(t, &x, &s, h_try);
+                rec.record(t, &s, h_try);
             }
         }
         h = h_next;

@@ -119,9 +119,11 @@ impl StabilityCheck {
         self.max_stable_dt.is_none_or(|h| self.dt <= h)
     }
 
-    /// Eigenvalues with a positive real part: modes the model itself amplifies.
+    /// Eigenvalues with a positive real part (beyond round-off, 1e-9 of the
+    /// largest eigenvalue): modes the model itself amplifies.
     pub fn growing_modes(&self) -> Vec<Complex> {
-        self.linearization.eigenvalues.iter().copied().filter(|l| l.re > 1e-9 * l.abs()).collect()
+        let scale = self.linearization.eigenvalues.iter().fold(0.0f64, |m, l| m.max(l.abs()));
+        self.linearization.eigenvalues.iter().copied().filter(|l| l.re > 1e-9 * scale).collect()
     }
 }
 

@@ -12,11 +12,11 @@ use vdsim::{
 const DELTA: f64 = 0.0349066; // rad, 2 deg
 
 fn step_driver() -> Driver {
-    Driver { steer: SteerInput::Step(StepSteer { delta0: 0.0, deltaf: DELTA, steertime: 0.1 }) }
+    Driver::steering(SteerInput::Step(StepSteer { delta0: 0.0, deltaf: DELTA, steertime: 0.1 }))
 }
 
 fn sine_driver() -> Driver {
-    Driver { steer: SteerInput::Sine(SineSteer { delta0: 0.0, amplitude: 0.05, frequency: 1.0, steertime: 0.0 }) }
+    Driver::steering(SteerInput::Sine(SineSteer { delta0: 0.0, amplitude: 0.05, frequency: 1.0, steertime: 0.0 }))
 }
 
 fn run(simulation: Simulation, driver: Driver) -> History {
@@ -246,8 +246,16 @@ fn the_linearisation_has_the_linear_bicycles_eigenvalues_and_predicts_euler_inst
     let ux = 5.0;
     let sim = Simulation { small_angle: true, speed: vdsim::Speed::Constant(ux), ..Simulation::default() };
     let s = Simulator::new(Vehicle::handout(), sim.clone(), step_driver(), Initial::default()).unwrap();
-    let lin = linearize(&s, 0.0, &[0.0, 0.0]).unwrap();
+    use vdsim::Model;
+    let mut x0 = vec![0.0; s.states().len()];
+    s.initial_state(&mut x0);
+    let lin = linearize(&s, 0.0, &x0).unwrap();
     let (a, _) = linear_system(ux);
+    // The world-frame states E, N, psi do not feed back: three zero eigenvalues.
+    assert_eq!(lin.eigenvalues.len(), 5);
+    for e in &lin.eigenvalues[2..] {
+        assert!(e.abs() < 1e-6, "{e:?}");
+    }
     for i in 0..2 {
         for j in 0..2 {
             assert!((lin.jacobian[i][j] - a[i][j]).abs() < 1e-6 * a[i][j].abs().max(1.0), "J[{i}][{j}]");

@@ -8,7 +8,7 @@ use vdsim::{
 const DELTA: f64 = 2.0 * std::f64::consts::PI / 180.0; // rad, the handout's 2 deg
 
 fn step(deltaf: f64) -> Driver {
-    Driver { steer: SteerInput::Step(StepSteer { delta0: 0.0, deltaf, steertime: 0.1 }) }
+    Driver::steering(SteerInput::Step(StepSteer { delta0: 0.0, deltaf, steertime: 0.1 }))
 }
 
 fn run(vehicle: Vehicle, simulation: Simulation, driver: Driver) -> History {
@@ -57,7 +57,7 @@ fn lateral_acceleration_is_r_times_ux_in_steady_state() {
 }
 
 fn sine() -> Driver {
-    Driver { steer: SteerInput::Sine(SineSteer { delta0: 0.0, amplitude: 0.05, frequency: 1.0, steertime: 0.0 }) }
+    Driver::steering(SteerInput::Sine(SineSteer { delta0: 0.0, amplitude: 0.05, frequency: 1.0, steertime: 0.0 }))
 }
 
 /// Uy and r at t = 1 s with Euler at step `dt`, Fiala tires and a sine steer.
@@ -91,7 +91,7 @@ fn mirrored_steer_gives_a_mirrored_response() {
         let sim = Simulation { tmodel, ..Simulation::default() };
         let left = run(Vehicle::handout(), sim.clone(), step(4.0 * DELTA));
         let driver = step(4.0 * DELTA);
-        let right = run(Vehicle::handout(), sim, Driver { steer: driver.steer.mirrored() });
+        let right = run(Vehicle::handout(), sim, Driver::steering(driver.steer.mirrored()));
         for name in ["Uy", "r", "ay", "beta", "delta_lf", "alpha_lf", "alpha_lr", "Fy_lf", "Fy_rr"] {
             let (a, b) = (left.column(name).unwrap(), right.column(name).unwrap());
             for (k, (x, y)) in a.iter().zip(b).enumerate() {
@@ -125,7 +125,7 @@ fn rows_hold_the_state_and_the_values_computed_from_it() {
     assert_eq!(
         names.join(","),
         "t,Uy,r,delta_lf,delta_rf,delta_lr,delta_rr,alpha_lf,alpha_rf,alpha_lr,alpha_rr,\
-         Fz_lf,Fz_rf,Fz_lr,Fz_rr,Fy_lf,Fy_rf,Fy_lr,Fy_rr,dUy_dt,dr_dt,Ux,ay,beta"
+         Fz_lf,Fz_rf,Fz_lr,Fz_rr,Fy_lf,Fy_rf,Fy_lr,Fy_rr,dUy_dt,dr_dt,Ux,ay,beta,E,N,psi"
     );
     let (uy, duy) = (h.column("Uy").unwrap(), h.column("dUy_dt").unwrap());
     let (r, dr) = (h.column("r").unwrap(), h.column("dr_dt").unwrap());

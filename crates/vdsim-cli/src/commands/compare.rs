@@ -244,8 +244,10 @@ mod tests {
 
     fn history(names: &[&str]) -> History {
         let mut h = History::new();
-        let qs: Vec<Quantity> = names.iter().map(|n| Quantity::new(n, "1", n)).collect();
-        h.begin(&qs, &[], 1);
+        let qs: Vec<Quantity> = std::iter::once(Quantity::new("t", "s", "time"))
+            .chain(names.iter().map(|n| Quantity::new(n, "1", n)))
+            .collect();
+        h.begin(&qs, 1);
         h
     }
 

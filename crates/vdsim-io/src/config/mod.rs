@@ -24,20 +24,45 @@ use reader::{Section, unknown_hint};
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 use vdsim::{
-    DataSteer, Driver, Initial, IntegratorKind, OutputMode, RampSteer, Simulation, Simulator, SineSteer, Speed,
-    SteerInput, StepSteer, Table1D, TireModel, Tolerances, Vehicle, VehicleModel,
+    DataSteer, Driver, Initial, IntegratorKind, LoadModel, OutputMode, RampSteer, Simulation, Simulator, SineSteer,
+    Speed, SteerInput, StepSteer, Table1D, TireModel, Tolerances, TorqueInput, Vehicle, VehicleModel,
 };
 
 /// The built-in configuration: the handout's Simulation #1.
 pub const BUILTIN_TOML: &str = include_str!("default.toml");
 
 const SECTIONS: [&str; 4] = ["vehicle", "simulation", "initial", "driver"];
-const VEHICLE_KEYS: [&str; 9] = ["m", "Ca", "Cx", "Izz", "L", "a", "b", "mu_peak", "mu_slide"];
-const SIMULATION_KEYS: [&str; 9] =
-    ["vmodel", "tmodel", "speed", "g", "dt", "t_end", "integrator", "small_angle", "output"];
+const VEHICLE_KEYS: [&str; 16] = [
+    "m",
+    "Ca",
+    "Cx",
+    "Izz",
+    "L",
+    "a",
+    "b",
+    "mu_peak",
+    "mu_slide",
+    "d",
+    "Re",
+    "Jw",
+    "drag",
+    "rolling",
+    "h",
+    "roll_share_front",
+];
+const SIMULATION_KEYS: [&str; 11] =
+    ["vmodel", "tmodel", "speed", "g", "dt", "t_end", "integrator", "small_angle", "output", "longitudinal", "loads"];
 /// Keys only the adaptive integrator uses.
 const ADAPTIVE_KEYS: [&str; 4] = ["rtol", "atol", "h_max", "h_init"];
-const INITIAL_KEYS: [&str; 3] = ["Uy", "r", "r_deg"];
+const INITIAL_KEYS: [&str; 9] = ["Uy", "r", "r_deg", "Ux", "omega", "E", "N", "psi", "psi_deg"];
+
+/// Keys of each torque mode, besides `torque_mode`.
+const TORQUE_KEYS: [(&str, &[&str]); 4] = [
+    ("none", &[]),
+    ("constant", &["T", "T_total", "front_share"]),
+    ("step", &["T0", "Tf", "T0_total", "Tf_total", "front_share", "torquetime"]),
+    ("data", &["torque_t", "torque_T", "torque_file", "torque_t_column", "torque_columns"]),
+];
 
 /// Keys of each steer mode (besides `steer_mode`), `_deg` forms included.
 const STEER_KEYS: [(&str, &[&str]); 4] = [
@@ -165,6 +190,13 @@ fn read_vehicle(table: &Table) -> Result<(Vehicle, Table), ConfigError> {
         b: s.f64("b", "CG to rear axle, m")?,
         mu_peak: s.per_wheel("mu_peak", "peak friction coefficient, a number or per wheel")?,
         mu_slide: s.per_wheel("mu_slide", "sliding friction coefficient, a number or per wheel")?,
+        d: s.opt_pair("d")?,
+        re: s.opt_f64("Re")?,
+        jw: s.opt_per_wheel("Jw")?,
+        drag: s.f64_or("drag", 0.0)?,
+        rolling: s.f64_or("rolling", 0.0)?,
+        h: s.opt_f64("h")?,
+        roll_share_front: s.f64_or("roll_share_front", 0.5)?,
     };
     Ok((vehicle, s.finish(&VEHICLE_KEYS, &[], "")?))
 }
@@ -193,7 +225,22 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table)
         tolerances.h_max = s.opt_f64("h_max")?;
         tolerances.h_init = s.opt_f64("h_init")?;
     }
-    let simulation = Simulation { vmodel, tmodel, speed, g, dt, t_end, integrator, small_angle, tolerances, output };
+    let longitudinal = s.bool_or("longitudinal", false)?;
+    let loads = s.choice("loads", "load model", &LoadModel::CHOICES, Some("static"), LoadModel::name)?;
+    let simulation = Simulation {
+        vmodel,
+        tmodel,
+        speed,
+        g,
+        dt,
+        t_end,
+        integrator,
+        small_angle,
+        tolerances,
+        output,
+        longitudinal,
+        loads,
+    };
     let adaptive_only: Vec<(&str, &str)> =
         ADAPTIVE_KEYS.iter().map(|&k| (k, "simulation.integrator = \"dopri5\"")).collect();
     let mut known = SIMULATION_KEYS.to_vec();
@@ -287,9 +334,100 @@ fn read_table(
     Ok((t, y))
 }
 
+fn read_torque(s: &mut Section, base_dir: &Path) -> Result<TorqueInput, ConfigError> {
+    let names: Vec<(&'static str, &'static str)> = TorqueInput::NAMES.iter().map(|&n| (n, n)).collect();
+    let mode = s.choice("torque_mode", "torque mode", &names, Some("none"), |n| n)?;
+    let needs = |what: &str| format!("torque_mode = \"{mode}\" needs {what}");
+    // A per-wheel torque `key`, or `total_key` spread by `front_share`.
+    let torques = |s: &mut Section, key: &str, total_key: &str, default: Option<f64>| -> Result<_, ConfigError> {
+        if s.has(key) && s.has(total_key) {
+            return Err(ConfigError::Conflict {
+                first: s.key(key),
+                second: s.key(total_key),
+                rule: format!("give the torque per wheel (`{key}`) or as a total with `front_share` (`{total_key}`)"),
+            });
+        }
+        if s.has(total_key) || (!s.has(key) && default.is_none() && s.has("front_share")) {
+            let total = s.f64(total_key, &needs(&format!("`{total_key}` (N m)")))?;
+            let share = s.f64("front_share", &needs("`front_share` (0..1) with a total torque"))?;
+            if !(0.0..=1.0).contains(&share) {
+                return Err(ConfigError::Param(vdsim::ParamError::OutOfRange {
+                    key: s.key("front_share"),
+                    value: share,
+                    requirement: "between 0 and 1",
+                }));
+            }
+            return Ok(TorqueInput::split(total, share));
+        }
+        match (s.opt_per_wheel(key)?, default) {
+            (Some(t), _) => Ok(t),
+            (None, Some(d)) => {
+                s.resolve(key, Value::Array(vec![Value::Float(d); 4]));
+                Ok(vdsim::PerWheel::splat(d))
+            }
+            (None, None) => Err(s.missing(
+                key,
+                &needs(&format!("`{key}` (N m per wheel [lf, rf, lr, rr]) or `{total_key}` with `front_share`")),
+            )),
+        }
+    };
+    Ok(match mode {
+        "none" => TorqueInput::None,
+        "constant" => TorqueInput::Constant(torques(s, "T", "T_total", None)?),
+        "step" => TorqueInput::Step {
+            t0: torques(s, "T0", "T0_total", Some(0.0))?,
+            tf: torques(s, "Tf", "Tf_total", None)?,
+            torquetime: s.f64_or("torquetime", 0.0)?,
+        },
+        _ => {
+            let (t, cols) = if let Some(file) = s.opt_string("torque_file")? {
+                let t_col = s.string_or("torque_t_column", "t")?;
+                let names: Vec<String> = match s.raw("torque_columns") {
+                    None => ["T_lf", "T_rf", "T_lr", "T_rr"].map(String::from).to_vec(),
+                    Some(Value::Array(a)) if a.len() == 4 && a.iter().all(Value::is_str) => {
+                        a.iter().filter_map(|v| v.as_str().map(String::from)).collect()
+                    }
+                    Some(other) => {
+                        return Err(ConfigError::Type {
+                            key: s.key("torque_columns"),
+                            expected: "4 column names [lf, rf, lr, rr]",
+                            found: format!("a {}", other.type_str()),
+                        });
+                    }
+                };
+                s.resolve("torque_columns", Value::Array(names.iter().cloned().map(Value::String).collect()));
+                let mut wanted: Vec<&str> = vec![t_col.as_str()];
+                wanted.extend(names.iter().map(String::as_str));
+                let mut read = read_columns(&base_dir.join(&file), &wanted)
+                    .map_err(|source| ConfigError::Csv { key: s.key("torque_file"), source })?;
+                let t = read.remove(0);
+                let cols: [Vec<f64>; 4] = [read.remove(0), read.remove(0), read.remove(0), read.remove(0)];
+                (t, cols)
+            } else {
+                let why = needs("`torque_t` (s) and `torque_T` ([lf, rf, lr, rr] rows), or `torque_file` (a CSV)");
+                let t = s.opt_numbers("torque_t")?.ok_or_else(|| s.missing("torque_t", &why))?;
+                let cols = s.opt_rows4("torque_T")?.ok_or_else(|| s.missing("torque_T", &why))?;
+                (t, cols)
+            };
+            let key = s.key(if s.has("torque_file") { "torque_file" } else { "torque_t" });
+            TorqueInput::Data(
+                vdsim::PerWheel::torque_tables(&t, cols).map_err(|source| ConfigError::Table { key, source })?,
+            )
+        }
+    })
+}
+
 fn read_initial(table: &Table) -> Result<(Initial, Table), ConfigError> {
     let mut s = Section::new("initial", table);
-    let initial = Initial { uy: s.f64_or("Uy", 0.0)?, r: s.angle_or("r", 0.0)? };
+    let initial = Initial {
+        uy: s.f64_or("Uy", 0.0)?,
+        r: s.angle_or("r", 0.0)?,
+        ux: s.opt_f64("Ux")?,
+        omega: s.opt_per_wheel("omega")?,
+        e: s.f64_or("E", 0.0)?,
+        n: s.f64_or("N", 0.0)?,
+        psi: s.angle_or("psi", 0.0)?,
+    };
     Ok((initial, s.finish(&INITIAL_KEYS, &[], "")?))
 }
 
@@ -332,27 +470,29 @@ fn read_driver(table: &Table, base_dir: &Path) -> Result<(Driver, Table), Config
             SteerInput::Data(DataSteer { table })
         }
     };
-    let mut known = vec!["steer_mode"];
-    let mut others = Vec::new();
-    for (m, keys) in STEER_KEYS {
-        if m == mode {
-            known.extend_from_slice(keys);
+    let torque = read_torque(&mut s, base_dir)?;
+    let torque_mode = torque.name();
+    let mut known = vec!["steer_mode", "torque_mode"];
+    let mut owner_text: Vec<(&str, String)> = Vec::new();
+    for (selector, table, chosen) in
+        [("steer_mode", &STEER_KEYS[..], mode), ("torque_mode", &TORQUE_KEYS[..], torque_mode)]
+    {
+        for (m, keys) in table {
+            if *m == chosen {
+                known.extend_from_slice(keys);
+            }
+        }
+        for (m, keys) in table {
+            for k in keys.iter().filter(|k| !known.contains(k)) {
+                match owner_text.iter_mut().find(|(kk, _)| kk == k) {
+                    Some((_, owners)) => owners.push_str(&format!(", {selector} = \"{m}\"")),
+                    None => owner_text.push((k, format!("{selector} = \"{m}\""))),
+                }
+            }
         }
     }
-    let owner_text: Vec<(&str, String)> = STEER_KEYS
-        .iter()
-        .flat_map(|(m, keys)| keys.iter().map(move |k| (*k, *m)))
-        .filter(|(k, _)| !known.contains(k))
-        .fold(Vec::<(&str, String)>::new(), |mut acc, (k, m)| {
-            match acc.iter_mut().find(|(kk, _)| *kk == k) {
-                Some((_, owners)) => owners.push_str(&format!(", steer_mode = \"{m}\"")),
-                None => acc.push((k, format!("steer_mode = \"{m}\""))),
-            }
-            acc
-        });
-    for (k, owners) in &owner_text {
-        others.push((*k, owners.as_str()));
-    }
-    let resolved = s.finish(&known, &others, &format!("driver.steer_mode = \"{mode}\""))?;
-    Ok((Driver { steer }, resolved))
+    let others: Vec<(&str, &str)> = owner_text.iter().map(|(k, o)| (*k, o.as_str())).collect();
+    let modes = format!("driver.steer_mode = \"{mode}\" and driver.torque_mode = \"{torque_mode}\"");
+    let resolved = s.finish(&known, &others, &modes)?;
+    Ok((Driver { steer, torque }, resolved))
 }

@@ -169,8 +169,13 @@ impl<'a> Section<'a> {
     /// A required per-wheel value: one number for all wheels, or 4 numbers
     /// `[lf, rf, lr, rr]`.
     pub(crate) fn per_wheel(&mut self, key: &str, why: &str) -> Result<PerWheel<f64>, ConfigError> {
+        self.opt_per_wheel(key)?.ok_or_else(|| self.missing(key, why))
+    }
+
+    /// An optional per-wheel value (see [`Section::per_wheel`]).
+    pub(crate) fn opt_per_wheel(&mut self, key: &str) -> Result<Option<PerWheel<f64>>, ConfigError> {
         let Some(v) = self.take(key) else {
-            return Err(self.missing(key, why));
+            return Ok(None);
         };
         let dotted = self.key(key);
         let values = match v {
@@ -190,7 +195,53 @@ impl<'a> Section<'a> {
             }
         };
         self.resolved.insert(key.to_string(), Value::Array(values.0.iter().map(|&x| Value::Float(x)).collect()));
-        Ok(values)
+        Ok(Some(values))
+    }
+
+    /// An optional front/rear pair: one number for both, or `[front, rear]`.
+    pub(crate) fn opt_pair(&mut self, key: &str) -> Result<Option<[f64; 2]>, ConfigError> {
+        let Some(v) = self.take(key) else { return Ok(None) };
+        let dotted = self.key(key);
+        let pair = match v {
+            Value::Array(_) => {
+                let xs = numbers(&dotted, v)?;
+                <[f64; 2]>::try_from(xs.as_slice()).map_err(|_| ConfigError::Type {
+                    key: dotted.clone(),
+                    expected: "a number or 2 numbers [front, rear]",
+                    found: format!("{} values", xs.len()),
+                })?
+            }
+            _ => [number(&dotted, v)?; 2],
+        };
+        self.resolved.insert(key.to_string(), Value::Array(pair.iter().map(|&x| Value::Float(x)).collect()));
+        Ok(Some(pair))
+    }
+
+    /// An optional list of rows of 4 numbers `[[lf, rf, lr, rr], ...]`, as 4
+    /// columns.
+    pub(crate) fn opt_rows4(&mut self, key: &str) -> Result<Option<[Vec<f64>; 4]>, ConfigError> {
+        let Some(v) = self.take(key) else { return Ok(None) };
+        let dotted = self.key(key);
+        let Value::Array(rows) = v else {
+            return Err(ConfigError::Type {
+                key: dotted,
+                expected: "a list of [lf, rf, lr, rr] rows",
+                found: describe(v),
+            });
+        };
+        let mut cols: [Vec<f64>; 4] = Default::default();
+        for (i, row) in rows.iter().enumerate() {
+            let key_i = format!("{dotted}[{i}]");
+            let xs = numbers(&key_i, row)?;
+            if xs.len() != 4 {
+                return Err(ConfigError::PerWheelLength { key: key_i, len: xs.len() });
+            }
+            for (c, x) in cols.iter_mut().zip(xs) {
+                c.push(x);
+            }
+        }
+        self.resolved.insert(key.to_string(), v.clone());
+        Ok(Some(cols))
     }
 
     /// A boolean with a default.

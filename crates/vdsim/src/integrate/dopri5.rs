@@ -151,8 +151,9 @@ impl Dopri5 {
     }
 
     /// Attempts the step `[t, t + h]` from `x` (k1 already set). Returns the
-    /// scaled error norm (accept when <= 1); the new state is [`Dopri5::x_new`]
-    /// and k7 = f(t + h, x_new).
+    /// scaled error norm (accept when <= 1) and the signals of the last stage,
+    /// the evaluation at the new state; the new state is [`Dopri5::x_new`] and
+    /// k7 = f(t + h, x_new).
     pub fn attempt<M: Model>(
         &mut self,
         model: &M,
@@ -160,7 +161,7 @@ impl Dopri5 {
         h: f64,
         x: &[f64],
         counts: &mut StepCounts,
-    ) -> Result<f64, Fault> {
+    ) -> Result<(f64, M::Signals), Fault> {
         let n = x.len();
         let stage = |s: &mut Self, coeffs: &[f64], c: f64, into: usize| -> Result<(), Fault> {
             for i in 0..n {
@@ -183,11 +184,11 @@ impl Dopri5 {
             let k = &self.k;
             self.x_new[i] = x[i] + h * (A71 * k[0][i] + A73 * k[2][i] + A74 * k[3][i] + A75 * k[4][i] + A76 * k[5][i]);
         }
-        {
+        let last = {
             let (head, tail) = self.k.split_at_mut(6);
             let _ = head;
-            model.eval(end_of_step(t, h), &self.x_new, &mut tail[0])?;
-        }
+            model.eval(end_of_step(t, h), &self.x_new, &mut tail[0])?
+        };
         counts.evaluations += 6;
         let mut sum = 0.0;
         for i in 0..n {
@@ -195,7 +196,7 @@ impl Dopri5 {
             let e = h * (E1 * k[0][i] + E3 * k[2][i] + E4 * k[3][i] + E5 * k[4][i] + E6 * k[5][i] + E7 * k[6][i]);
             sum += (e / self.scale(x[i], self.x_new[i])).powi(2);
         }
-        Ok((sum / n.max(1) as f64).sqrt())
+        Ok(((sum / n.max(1) as f64).sqrt(), last))
     }
 
     /// The PI controller's next step after an attempt of size `h` with error

@@ -80,6 +80,16 @@ pub enum ParamError {
         /// The limit.
         max: f64,
     },
+    /// A parameter the chosen model needs is absent.
+    #[error("`{key}` is needed by {needed_by}: {what}")]
+    Missing {
+        /// Dotted configuration key.
+        key: &'static str,
+        /// The model or option that needs it.
+        needed_by: String,
+        /// What it is, with its unit.
+        what: &'static str,
+    },
     /// A tabulated input is malformed.
     #[error("`{key}`: {source}")]
     Table {

@@ -81,6 +81,12 @@ pub struct Simulation {
     pub tolerances: Tolerances,
     /// `output`: record the grid t_k = k dt (default) or the accepted steps.
     pub output: OutputMode,
+    /// `longitudinal`: Ux and each wheel's spin omega become states, driven by
+    /// the `torques` block and the tires' Fx. Default: false (Ux is the input
+    /// `speed`).
+    pub longitudinal: bool,
+    /// `loads`: static normal loads (default) or load transfer.
+    pub loads: crate::loads::LoadModel,
 }
 
 impl Default for Simulation {
@@ -98,6 +104,8 @@ impl Default for Simulation {
             small_angle: false,
             tolerances: Tolerances::default(),
             output: OutputMode::Grid,
+            longitudinal: false,
+            loads: crate::loads::LoadModel::Static,
         }
     }
 }

@@ -23,6 +23,23 @@ pub struct Vehicle {
     pub mu_peak: PerWheel<f64>,
     /// `mu_slide`: sliding friction coefficient of each wheel, dimensionless, `<= mu_peak`.
     pub mu_slide: PerWheel<f64>,
+    /// `d`: track widths `[front, rear]`, m. Needed by `fourwheel` and by load
+    /// transfer.
+    pub d: Option<[f64; 2]>,
+    /// `Re`: effective rolling radius, m. Needed by `longitudinal`.
+    pub re: Option<f64>,
+    /// `Jw`: spin inertia of each wheel, kg m^2. Needed by `longitudinal`.
+    pub jw: Option<PerWheel<f64>>,
+    /// `drag`: aerodynamic drag coefficient Cd A rho / 2, kg/m: F = drag Ux |Ux|.
+    /// Default 0.
+    pub drag: f64,
+    /// `rolling`: rolling-resistance coefficient, dimensionless: F = rolling m g.
+    /// Default 0.
+    pub rolling: f64,
+    /// `h`: CG height, m. Needed by load transfer.
+    pub h: Option<f64>,
+    /// `roll_share_front`: front share of the roll stiffness, 0..1. Default 0.5.
+    pub roll_share_front: f64,
 }
 
 impl Vehicle {
@@ -41,6 +58,27 @@ impl Vehicle {
             b: 1.541,
             mu_peak: PerWheel::splat(1.2),
             mu_slide: PerWheel::splat(0.8),
+            d: None,
+            re: None,
+            jw: None,
+            drag: 0.0,
+            rolling: 0.0,
+            h: None,
+            roll_share_front: 0.5,
+        }
+    }
+
+    /// The handout's vehicle with the parameters of the four-wheel,
+    /// longitudinal and load-transfer models filled in with typical mid-size
+    /// sedan values: d = 1.5 m front and rear, Re = 0.31 m, Jw = 1.2 kg m^2,
+    /// h = 0.55 m, no drag or rolling resistance.
+    pub fn handout_full() -> Self {
+        Vehicle {
+            d: Some([1.5, 1.5]),
+            re: Some(0.31),
+            jw: Some(PerWheel::splat(1.2)),
+            h: Some(0.55),
+            ..Vehicle::handout()
         }
     }
 
@@ -72,6 +110,33 @@ impl Vehicle {
                     mu_slide: self.mu_slide[w],
                 });
             }
+        }
+        if let Some([df, dr]) = self.d {
+            positive("vehicle.d[front]", df, "finite and > 0 (m)")?;
+            positive("vehicle.d[rear]", dr, "finite and > 0 (m)")?;
+        }
+        if let Some(re) = self.re {
+            positive("vehicle.Re", re, "finite and > 0 (m)")?;
+        }
+        if let Some(jw) = self.jw {
+            for w in Wheel::ALL {
+                positive(&format!("vehicle.Jw[{}]", w.name()), jw[w], "finite and > 0 (kg m^2)")?;
+            }
+        }
+        if let Some(h) = self.h {
+            positive("vehicle.h", h, "finite and > 0 (m)")?;
+        }
+        for (key, v) in [("vehicle.drag", self.drag), ("vehicle.rolling", self.rolling)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ParamError::OutOfRange { key: key.into(), value: v, requirement: "finite and >= 0" });
+            }
+        }
+        if !(0.0..=1.0).contains(&self.roll_share_front) {
+            return Err(ParamError::OutOfRange {
+                key: "vehicle.roll_share_front".into(),
+                value: self.roll_share_front,
+                requirement: "between 0 and 1",
+            });
         }
         let sum = self.a + self.b;
         if (sum - self.l).abs() > 1e-6 * self.l {

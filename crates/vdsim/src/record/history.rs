@@ -84,23 +84,14 @@ impl History {
 }
 
 impl Sink for History {
-    fn begin(&mut self, states: &[Quantity], signals: &[Quantity], points: usize) {
-        self.columns = std::iter::once(Quantity::new("t", "s", "time"))
-            .chain(states.iter().cloned())
-            .chain(signals.iter().cloned())
-            .collect();
+    fn begin(&mut self, columns: &[Quantity], points: usize) {
+        self.columns = columns.to_vec();
         self.data = self.columns.iter().map(|_| Vec::with_capacity(points)).collect();
     }
 
     #[inline]
-    fn record(&mut self, t: f64, x: &[f64], signals: &[f64]) {
-        let (time, rest) = self.data.split_at_mut(1);
-        let (states, sigs) = rest.split_at_mut(x.len().min(rest.len()));
-        time[0].push(t);
-        for (column, &v) in states.iter_mut().zip(x) {
-            column.push(v);
-        }
-        for (column, &v) in sigs.iter_mut().zip(signals) {
+    fn record(&mut self, row: &[f64]) {
+        for (column, &v) in self.data.iter_mut().zip(row) {
             column.push(v);
         }
     }
@@ -113,12 +104,15 @@ mod tests {
     #[test]
     fn records_by_column_without_reallocating() {
         let mut h = History::new();
-        let states = [Quantity::new("x", "m", "position")];
-        let signals = [Quantity::new("v", "m/s", "velocity")];
-        h.begin(&states, &signals, 3);
+        let columns = [
+            Quantity::new("t", "s", "time"),
+            Quantity::new("x", "m", "position"),
+            Quantity::new("v", "m/s", "velocity"),
+        ];
+        h.begin(&columns, 3);
         let caps: Vec<_> = h.data.iter().map(|c| c.capacity()).collect();
         for k in 0..3 {
-            h.record(k as f64, &[2.0 * k as f64], &[-(k as f64)]);
+            h.record(&[k as f64, 2.0 * k as f64, -(k as f64)]);
         }
         assert_eq!(caps, h.data.iter().map(|c| c.capacity()).collect::<Vec<_>>());
         assert_eq!(h.column("x"), Some(&[0.0, 2.0, 4.0][..]));

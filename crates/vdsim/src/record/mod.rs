@@ -11,11 +11,10 @@ use crate::quantity::Quantity;
 
 /// Receives the points of a run, in time order.
 pub trait Sink {
-    /// Called once before the first point: the state and signal columns, and how
-    /// many points will come (so storage can be allocated once).
-    fn begin(&mut self, states: &[Quantity], signals: &[Quantity], points: usize);
+    /// Called once before the first point: the columns (`t` first), and about
+    /// how many points will come (so storage can be allocated once).
+    fn begin(&mut self, columns: &[Quantity], points: usize);
 
-    /// One point: time `t` (s), state `x` and signal values, in the orders given
-    /// to [`Sink::begin`].
-    fn record(&mut self, t: f64, x: &[f64], signals: &[f64]);
+    /// One point: a value per column, in the order given to [`Sink::begin`].
+    fn record(&mut self, row: &[f64]);
 }

@@ -38,6 +38,44 @@ pub fn lateral_force(ca: f64, mu_peak: f64, mu_slide: f64, alpha: f64, fz: f64) 
     }
 }
 
+/// Combined-slip Fiala (brush form), `(Fx, Fy)` in N:
+/// sigma_x = kappa/(1 + kappa), sigma_y = tan(alpha)/(1 + kappa),
+/// f = sqrt(Cx^2 sigma_x^2 + Ca^2 sigma_y^2);
+/// F = f - (2 - mu_slide/mu_peak) f^2/(3 mu_peak Fz) + (1 - 2 mu_slide/(3 mu_peak)) f^3/(9 mu_peak^2 Fz^2)
+/// for f <= 3 mu_peak Fz, else mu_slide Fz; Fx = Cx sigma_x F/f,
+/// Fy = -Ca sigma_y F/f, both 0 when f = 0.
+///
+/// At kappa = 0 this is [`lateral_force`] exactly (it is computed by it). A
+/// locked wheel (kappa = -1) slides: 1 + kappa = 0 gives F = mu_slide Fz along
+/// the slip direction. |(Fx, Fy)| never exceeds mu_peak Fz.
+#[inline]
+pub fn combined(p: &super::TireParams, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
+    if kappa == 0.0 {
+        return (0.0, lateral_force(p.ca, p.mu_peak, p.mu_slide, alpha, fz));
+    }
+    if fz <= 0.0 {
+        return (0.0, 0.0);
+    }
+    let (mp, ms) = (p.mu_peak, p.mu_slide);
+    let one_k = 1.0 + kappa;
+    // Slip components over (1 + kappa); at lock (1 + kappa -> 0) only the
+    // direction matters, taken from kappa and tan(alpha).
+    let (sx, sy) =
+        if one_k.abs() > 1e-9 { (kappa / one_k, alpha.tan() / one_k) } else { (kappa * 1e9, alpha.tan() * 1e9) };
+    let (gx, gy) = (p.cx * sx, p.ca * sy);
+    let f = gx.hypot(gy);
+    if f == 0.0 {
+        return (0.0, 0.0);
+    }
+    let mu_fz = mp * fz;
+    let force = if f <= 3.0 * mu_fz {
+        f - (2.0 - ms / mp) * f * f / (3.0 * mu_fz) + (1.0 - 2.0 * ms / (3.0 * mp)) * f * f * f / (9.0 * mu_fz * mu_fz)
+    } else {
+        ms * fz
+    };
+    (gx * force / f, -gy * force / f)
+}
+
 /// The sliding slip angle alpha_sl = atan(3 mu_peak Fz / Ca), rad: beyond it the
 /// whole contact patch slides.
 pub fn sliding_slip_angle(ca: f64, mu_peak: f64, fz: f64) -> f64 {
@@ -91,7 +129,29 @@ mod tests {
         assert_eq!(lateral_force(CA, 1.2, 0.8, 0.1, 0.0), 0.0);
     }
 
+    fn params(ca: f64, mu_peak: f64, mu_slide: f64) -> crate::tire::TireParams {
+        crate::tire::TireParams { ca, cx: 40000.0, mu_peak, mu_slide }
+    }
+
     proptest! {
+        #[test]
+        fn combined_equals_lateral_at_zero_slip_ratio_and_stays_in_the_friction_circle(
+            alpha in -1.5f64..1.5,
+            kappa in -1.0f64..2.0,
+            fz in 100.0f64..2e4,
+            mu_peak in 0.1f64..2.0,
+            ratio in 0.0f64..=1.0,
+        ) {
+            let p = params(180000.0, mu_peak, mu_peak * ratio);
+            let (fx0, fy0) = combined(&p, alpha, 0.0, fz);
+            prop_assert_eq!(fx0, 0.0);
+            prop_assert_eq!(fy0, lateral_force(p.ca, p.mu_peak, p.mu_slide, alpha, fz));
+            let (fx, fy) = combined(&p, alpha, kappa, fz);
+            prop_assert!(fx.hypot(fy) <= mu_peak * fz * (1.0 + 1e-9), "|F| {} > {}", fx.hypot(fy), mu_peak * fz);
+            // Forces oppose the slip: drive slip pushes forward, slip angle pushes back.
+            prop_assert!(fx * kappa >= 0.0 && fy * alpha <= 0.0);
+        }
+
         #[test]
         fn odd_and_bounded(
             alpha in -1.5f64..1.5,

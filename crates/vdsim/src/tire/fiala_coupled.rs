@@ -1,0 +1,42 @@
+//! `tmodel = "fiala_coupled"`: the lateral Fiala tire derated by the friction
+//! circle for the longitudinal force the wheel's slip demands.
+
+use super::TireParams;
+use super::fiala::lateral_force;
+
+/// `(Fx, Fy)` in N. The demanded longitudinal force is the linear one,
+/// Cx kappa, limited to +-mu_peak Fz. The friction left for the lateral force
+/// shrinks by zeta = sqrt((mu_peak Fz)^2 - Fx^2)/(mu_peak Fz): Fy is the
+/// lateral Fiala with mu_peak and mu_slide both scaled by zeta (0 when
+/// zeta = 0). At kappa = 0, zeta = 1 and Fy is exactly the lateral Fiala.
+#[inline]
+pub fn forces(p: &TireParams, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
+    if fz <= 0.0 {
+        return (0.0, 0.0);
+    }
+    if kappa == 0.0 {
+        return (0.0, lateral_force(p.ca, p.mu_peak, p.mu_slide, alpha, fz));
+    }
+    let mu_fz = p.mu_peak * fz;
+    let fx = (p.cx * kappa).clamp(-mu_fz, mu_fz);
+    let zeta = (mu_fz * mu_fz - fx * fx).max(0.0).sqrt() / mu_fz;
+    let fy = if zeta > 0.0 { lateral_force(p.ca, p.mu_peak * zeta, p.mu_slide * zeta, alpha, fz) } else { 0.0 };
+    (fx, fy)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn within_the_friction_circle(alpha in -1.5f64..1.5, kappa in -1.0f64..1.0, fz in 100.0f64..2e4) {
+            let p = TireParams { ca: 180000.0, cx: 40000.0, mu_peak: 1.2, mu_slide: 0.8 };
+            let (fx, fy) = forces(&p, alpha, kappa, fz);
+            prop_assert!(fx.hypot(fy) <= 1.2 * fz * (1.0 + 1e-9));
+            let (fx0, fy0) = forces(&p, alpha, 0.0, fz);
+            prop_assert_eq!((fx0, fy0), (0.0, lateral_force(p.ca, 1.2, 0.8, alpha, fz)));
+        }
+    }
+}
