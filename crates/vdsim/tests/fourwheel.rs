@@ -1,0 +1,203 @@
+//! The four-wheel model, longitudinal dynamics with wheel spin, torques and
+//! load transfer.
+
+use proptest::prelude::*;
+use vdsim::{
+    Driver, History, Initial, IntegratorKind, LoadModel, PerWheel, Simulation, Simulator, SteerInput, StepSteer,
+    TireModel, TorqueInput, Vehicle, VehicleModel, Wheel,
+};
+
+fn step(deltaf: f64) -> SteerInput {
+    SteerInput::Step(StepSteer { delta0: 0.0, deltaf, steertime: 0.1 })
+}
+
+fn straight() -> SteerInput {
+    step(0.0)
+}
+
+fn run(vehicle: Vehicle, simulation: Simulation, driver: Driver) -> History {
+    let sim = Simulator::new(vehicle, simulation, driver, Initial::default()).unwrap();
+    let mut h = History::new();
+    sim.run(&mut h).unwrap();
+    h
+}
+
+fn col<'a>(h: &'a History, name: &str) -> &'a [f64] {
+    h.column(name).unwrap_or_else(|| panic!("no column {name}"))
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+#[test]
+fn fourwheel_with_a_vanishing_track_is_the_bicycle() {
+    for tmodel in [TireModel::Linear, TireModel::Fiala] {
+        let sim = Simulation { tmodel, ..Simulation::default() };
+        let bike = run(Vehicle::handout(), sim.clone(), Driver::steering(step(0.05)));
+        let narrow = Vehicle { d: Some([1e-9, 1e-9]), ..Vehicle::handout() };
+        let four = run(narrow, Simulation { vmodel: VehicleModel::FourWheel, ..sim }, Driver::steering(step(0.05)));
+        for name in ["Uy", "r", "ay", "alpha_lf", "alpha_rr", "Fy_lf", "E", "N", "psi"] {
+            let (a, b) = (col(&bike, name), col(&four, name));
+            let scale = max_abs(a).max(1e-12);
+            let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+            assert!(worst <= 1e-8 * scale, "{tmodel:?} {name}: differs by {worst:e} of {scale:e}");
+        }
+    }
+}
+
+fn longitudinal(vmodel: VehicleModel, tmodel: TireModel, dt: f64, t_end: f64) -> Simulation {
+    Simulation { vmodel, tmodel, longitudinal: true, dt, t_end, ..Simulation::default() }
+}
+
+#[test]
+fn a_free_rolling_car_on_a_straight_keeps_its_speed_and_no_slip() {
+    for vmodel in [VehicleModel::Bike, VehicleModel::FourWheel] {
+        let h = run(
+            Vehicle::handout_full(),
+            longitudinal(vmodel, TireModel::Fiala, 1e-3, 3.0),
+            Driver::steering(straight()),
+        );
+        for w in Wheel::ALL {
+            assert!(max_abs(col(&h, &format!("kappa_{}", w.name()))) < 1e-12, "{vmodel:?} kappa_{}", w.name());
+        }
+        let ux = col(&h, "Ux");
+        assert!(ux.iter().all(|u| (u - 20.0).abs() < 1e-9), "{vmodel:?}: Ux drifts to {}", ux[ux.len() - 1]);
+        assert!((col(&h, "E")[ux.len() - 1] - 60.0).abs() < 1e-6, "3 s at 20 m/s heading east");
+        assert_eq!(max_abs(col(&h, "N")), 0.0);
+    }
+}
+
+#[test]
+fn equal_torques_on_a_straight_make_no_yaw() {
+    let driver = Driver { steer: straight(), torque: TorqueInput::Constant(PerWheel::splat(150.0)) };
+    let h = run(Vehicle::handout_full(), longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-4, 2.0), driver);
+    assert_eq!(max_abs(col(&h, "r")), 0.0);
+    assert_eq!(max_abs(col(&h, "Uy")), 0.0);
+    let ux = col(&h, "Ux");
+    assert!(ux[ux.len() - 1] > 20.5, "600 N m of drive accelerates: Ux = {}", ux[ux.len() - 1]);
+    // Unequal torques do yaw the four-wheel car: more on the right turns it left.
+    let driver = Driver { steer: straight(), torque: TorqueInput::Constant(PerWheel([0.0, 300.0, 0.0, 300.0])) };
+    let h = run(Vehicle::handout_full(), longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-4, 2.0), driver);
+    assert!(col(&h, "r")[h.len() - 1] > 0.0);
+}
+
+fn braking(torque: f64) -> History {
+    let driver = Driver {
+        steer: straight(),
+        torque: TorqueInput::Step { t0: PerWheel::splat(0.0), tf: PerWheel::splat(-torque), torquetime: 0.2 },
+    };
+    run(Vehicle::handout_full(), longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-4, 1.5), driver)
+}
+
+#[test]
+fn braking_decelerates_within_friction_and_hard_braking_locks_the_wheels() {
+    let mu_g = 1.2 * 9.81;
+    for torque in [300.0, 3000.0] {
+        let h = braking(torque);
+        let ax = col(&h, "ax");
+        let hardest = ax.iter().fold(0.0f64, |m, &a| m.min(a));
+        assert!(hardest >= -mu_g * (1.0 + 1e-9), "decelerates at {hardest} m/s^2, more than mu_peak g");
+        assert!(hardest < -0.5, "{torque} N m brakes: {hardest}");
+        let locked = Wheel::ALL.iter().any(|w| col(&h, &format!("omega_{}", w.name())).iter().any(|&o| o == 0.0));
+        assert_eq!(locked, torque > 1000.0, "{torque} N m per wheel: locked = {locked}");
+        assert!(col(&h, "omega_lf").iter().all(|&o| o >= 0.0), "a braked wheel never turns backwards");
+    }
+    // Locked wheels slide: the deceleration settles at mu_slide g.
+    let h = braking(3000.0);
+    let ax = col(&h, "ax");
+    assert!((ax[ax.len() - 1] + 0.8 * 9.81).abs() < 0.05 * 9.81, "sliding deceleration {}", ax[ax.len() - 1]);
+}
+
+#[test]
+fn mirrored_inputs_give_mirrored_runs() {
+    let vehicle = Vehicle::handout_full();
+    let torque = PerWheel([100.0, 200.0, 300.0, 400.0]);
+    let sim =
+        Simulation { loads: LoadModel::Transfer, ..longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-3, 2.0) };
+    let left = run(vehicle.clone(), sim.clone(), Driver { steer: step(0.05), torque: TorqueInput::Constant(torque) });
+    let right =
+        run(vehicle, sim, Driver { steer: step(0.05).mirrored(), torque: TorqueInput::Constant(torque).mirrored() });
+    let close = |a: &[f64], b: &[f64], sign: f64, what: &str| {
+        let scale = max_abs(a).max(1e-9);
+        let worst = a.iter().zip(b).map(|(x, y)| (x - sign * y).abs()).fold(0.0, f64::max);
+        assert!(worst <= 1e-9 * scale, "{what}: differs by {worst:e} of {scale:e}");
+    };
+    for name in ["Uy", "r", "ay", "beta", "N", "psi"] {
+        close(col(&left, name), col(&right, name), -1.0, name);
+    }
+    for name in ["Ux", "ax", "E"] {
+        close(col(&left, name), col(&right, name), 1.0, name);
+    }
+    for (base, sign) in [("Fz", 1.0), ("Fx", 1.0), ("omega", 1.0), ("kappa", 1.0), ("Fy", -1.0), ("alpha", -1.0)] {
+        for w in Wheel::ALL {
+            let (a, b) = (format!("{base}_{}", w.name()), format!("{base}_{}", w.mirror().name()));
+            close(col(&left, &a), col(&right, &b), sign, &a);
+        }
+    }
+}
+
+#[test]
+fn load_transfer_moves_load_to_the_outside_and_rear_and_lifts_wheels() {
+    let sim =
+        Simulation { loads: LoadModel::Transfer, ..longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-3, 3.0) };
+    let driver = Driver {
+        steer: step(0.06),
+        torque: TorqueInput::Step { t0: PerWheel::splat(0.0), tf: TorqueInput::split(2000.0, 0.0), torquetime: 1.0 },
+    };
+    let h = run(Vehicle::handout_full(), sim, driver);
+    let k = h.len() - 1;
+    // Turning left: the right wheels carry more.
+    assert!(col(&h, "Fz_rf")[k] > col(&h, "Fz_lf")[k]);
+    assert!(col(&h, "Fz_rr")[k] > col(&h, "Fz_lr")[k]);
+    let total: Vec<f64> =
+        (0..h.len()).map(|i| Wheel::ALL.iter().map(|w| col(&h, &format!("Fz_{}", w.name()))[i]).sum()).collect();
+    let mg = 1737.0 * 9.81;
+    assert!(total.iter().all(|t| (t - mg).abs() < 1e-9 * mg), "the loads sum to m g");
+}
+
+proptest! {
+    #[test]
+    fn normal_loads_sum_to_the_weight_under_any_transfer(ax in -30.0f64..30.0, ay in -30.0f64..30.0, share in 0.0f64..=1.0) {
+        let vehicle = Vehicle { roll_share_front: share, ..Vehicle::handout_full() };
+        let sim = Simulation { loads: LoadModel::Transfer, ..Simulation::default() };
+        let fz = vdsim::loads(&sim, &vehicle, [ax, ay]);
+        let mg = vehicle.m * sim.g;
+        prop_assert!((fz.0.iter().sum::<f64>() - mg).abs() <= 1e-9 * mg);
+        prop_assert!(fz.0.iter().all(|&f| f >= 0.0));
+    }
+}
+
+#[test]
+fn a_wheel_that_would_lift_gets_no_load_and_no_force() {
+    let vehicle = Vehicle::handout_full();
+    let sim = Simulation { loads: LoadModel::Transfer, ..Simulation::default() };
+    let fz = vdsim::loads(&sim, &vehicle, [0.0, 25.0]);
+    assert_eq!((fz[Wheel::Lf], fz[Wheel::Lr]), (0.0, 0.0));
+    let p = vdsim::tire::TireParams { ca: 1e5, cx: 4e4, mu_peak: 1.2, mu_slide: 0.8 };
+    assert_eq!(TireModel::Fiala.forces(&p, 0.05, 0.1, 0.0), (0.0, 0.0));
+    assert_eq!(TireModel::FialaCoupled.forces(&p, 0.05, 0.1, 0.0), (0.0, 0.0));
+}
+
+#[test]
+fn dopri5_handles_the_stiff_wheel_spin() {
+    let driver = Driver {
+        steer: straight(),
+        torque: TorqueInput::Step { t0: PerWheel::splat(0.0), tf: PerWheel::splat(-3000.0), torquetime: 0.2 },
+    };
+    let sim = Simulation {
+        integrator: IntegratorKind::Dopri5,
+        ..longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-3, 1.5)
+    };
+    let adaptive = run(Vehicle::handout_full(), sim, driver);
+    let fine = braking(3000.0);
+    let (a, f) = (col(&adaptive, "Ux"), col(&fine, "Ux"));
+    for (k, &v) in a.iter().enumerate() {
+        assert!(
+            (v - f[10 * k]).abs() < 2e-3 * 20.0,
+            "t = {}: dopri5 Ux {v} vs Euler at 1e-4 {}",
+            k as f64 * 1e-3,
+            f[10 * k]
+        );
+    }
+}
