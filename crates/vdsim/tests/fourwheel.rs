@@ -99,7 +99,7 @@ fn braking_decelerates_within_friction_and_hard_braking_locks_the_wheels() {
         let hardest = ax.iter().fold(0.0f64, |m, &a| m.min(a));
         assert!(hardest >= -mu_g * (1.0 + 1e-9), "decelerates at {hardest} m/s^2, more than mu_peak g");
         assert!(hardest < -0.5, "{torque} N m brakes: {hardest}");
-        let locked = Wheel::ALL.iter().any(|w| col(&h, &format!("omega_{}", w.name())).iter().any(|&o| o == 0.0));
+        let locked = Wheel::ALL.iter().any(|w| col(&h, &format!("omega_{}", w.name())).contains(&0.0));
         assert_eq!(locked, torque > 1000.0, "{torque} N m per wheel: locked = {locked}");
         assert!(col(&h, "omega_lf").iter().all(|&o| o >= 0.0), "a braked wheel never turns backwards");
     }
