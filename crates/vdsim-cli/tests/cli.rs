@@ -284,7 +284,7 @@ fn a_step_outside_the_stability_region_gets_a_warning_and_a_summary_entry() {
         .stderr(predicate::str::contains(
             "warning: simulation.dt = 0.025 s is outside euler's stability region at t = 0 s",
         ))
-        .stderr(predicate::str::contains("the largest stable dt is 0.018893 s"))
+        .stderr(predicate::str::contains("the largest stable dt is 1.8893e-2 s"))
         .stderr(predicate::str::contains("integrator = \"dopri5\""));
     let summary = read_summary(&out);
     let first = &summary["stability"][0];

@@ -43,10 +43,24 @@ pub trait Model {
     /// Default: nothing.
     fn project(&self, _x: &mut [f64]) {}
 
+    /// Indices of states held at a bound of [`Model::project`] at `x` (a
+    /// locked wheel): constraints, not dynamics, so a linearisation leaves
+    /// them out. Default: none.
+    fn held_states(&self, _x: &[f64]) -> Vec<usize> {
+        Vec::new()
+    }
+
     /// Told the signals of each point the run goes on from (the start of each
     /// step), for models with memory of the last step, such as load transfer
     /// from its accelerations. Default: nothing.
     fn accept(&self, _signals: &Self::Signals) {}
+
+    /// Whether [`Model::accept`] changes later evaluations (so an evaluation
+    /// made before it, such as a first-same-as-last stage, must be redone).
+    /// Default: false.
+    fn has_memory(&self) -> bool {
+        false
+    }
 }
 
 /// A block of the step loop, in the order it runs.

@@ -324,9 +324,10 @@ pub fn simulate_adaptive<M: Model, S: Sink>(
         if at_breakpoint {
             next_bp += 1;
         }
-        if mode == OutputMode::Steps || at_breakpoint {
-            // The first stage of the next step, on this side of any jump; it is
-            // also the evaluation recorded for this point.
+        if mode == OutputMode::Steps || at_breakpoint || model.has_memory() {
+            // The first stage of the next step, on this side of any jump (and
+            // with the model's memory updated); it is also the evaluation
+            // recorded for this point.
             rec.stats.evaluations += 1;
             let s = model.eval(t, &x, method.k1_mut()).map_err(|f| rec.fail(t, f, &counts))?;
             model.accept(&s);

@@ -235,8 +235,16 @@ impl Model for Simulator {
         self.layout.project(x);
     }
 
+    fn held_states(&self, x: &[f64]) -> Vec<usize> {
+        if self.simulation.longitudinal { (3..7).filter(|&i| x[i] <= 0.0).collect() } else { Vec::new() }
+    }
+
     #[inline]
     fn accept(&self, signals: &Signals) {
         self.last_accel.set([signals.ax, signals.ay]);
+    }
+
+    fn has_memory(&self) -> bool {
+        self.simulation.loads == LoadModel::Transfer
     }
 }

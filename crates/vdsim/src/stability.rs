@@ -25,7 +25,8 @@ pub struct Linearization {
 }
 
 /// Linearises `model` at (`t`, `x`): J by central differences with steps
-/// 1e-6 max(|x_j|, 1), then its eigenvalues.
+/// 1e-6 max(|x_j|, 1) (states the model holds at a bound, such as locked
+/// wheels, left out), then its eigenvalues.
 pub fn linearize<M: Model>(model: &M, t: f64, x: &[f64]) -> Result<Linearization, Fault> {
     let n = x.len();
     let mut jacobian = vec![vec![0.0; n]; n];
@@ -42,6 +43,14 @@ pub fn linearize<M: Model>(model: &M, t: f64, x: &[f64]) -> Result<Linearization
         }
         xp[j] = x[j];
         xm[j] = x[j];
+    }
+    // A state held at a bound (a locked wheel) is a constraint: its row and
+    // column drop out (the derivative across the bound is a jump, not a rate).
+    for j in model.held_states(x) {
+        for i in 0..n {
+            jacobian[i][j] = 0.0;
+            jacobian[j][i] = 0.0;
+        }
     }
     let matrix = nalgebra::DMatrix::from_fn(n, n, |i, j| jacobian[i][j]);
     let mut eigenvalues: Vec<Complex> = matrix.complex_eigenvalues().iter().map(|c| Complex::new(c.re, c.im)).collect();

@@ -35,7 +35,7 @@ pub fn warning(check: &StabilityCheck) -> Option<String> {
     let eig: Vec<String> = check.linearization.eigenvalues.iter().map(|c| complex_text(*c)).collect();
     let max = check.max_stable_dt.unwrap_or(f64::NAN);
     Some(format!(
-        "warning: simulation.dt = {} s is outside {}'s stability region at t = {} s: the linearised model's eigenvalues are [{}] 1/s, and the largest stable dt is {:.6} s (set by {}). Use dt <= {:.6} s, or integrator = \"dopri5\".",
+        "warning: simulation.dt = {} s is outside {}'s stability region at t = {} s: the linearised model's eigenvalues are [{}] 1/s, and the largest stable dt is {:.4e} s (set by {}). Use dt <= {:.4e} s, or integrator = \"dopri5\".",
         check.dt,
         check.method.name(),
         check.linearization.t,
