@@ -47,10 +47,10 @@ pub fn linearize<M: Model>(model: &M, t: f64, x: &[f64]) -> Result<Linearization
     // A state held at a bound (a locked wheel) is a constraint: its row and
     // column drop out (the derivative across the bound is a jump, not a rate).
     for j in model.held_states(x) {
-        for i in 0..n {
-            jacobian[i][j] = 0.0;
-            jacobian[j][i] = 0.0;
+        for row in jacobian.iter_mut() {
+            row[j] = 0.0;
         }
+        jacobian[j].fill(0.0);
     }
     let matrix = nalgebra::DMatrix::from_fn(n, n, |i, j| jacobian[i][j]);
     let mut eigenvalues: Vec<Complex> = matrix.complex_eigenvalues().iter().map(|c| Complex::new(c.re, c.im)).collect();
