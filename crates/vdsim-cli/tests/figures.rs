@@ -13,7 +13,7 @@ fn example(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples").join(name)
 }
 
-const FIGURES: [&str; 6] = ["accel", "slips", "states", "steering", "tire_curves", "tireforces"];
+const FIGURES: [&str; 7] = ["accel", "path", "slips", "states", "steering", "tire_curves", "tireforces"];
 
 /// Width and height from a PNG's IHDR chunk.
 fn png_size(path: &Path) -> (u32, u32) {
@@ -45,7 +45,7 @@ fn files(dir: &Path) -> Vec<String> {
 fn run_writes_the_six_figures_as_png_by_default() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
-    vdsim().args(["run", "--out"]).arg(&out).assert().success().stdout(predicate::str::contains("plots: 6 figures"));
+    vdsim().args(["run", "--out"]).arg(&out).assert().success().stdout(predicate::str::contains("plots: 7 figures"));
     let expected: Vec<String> = FIGURES.iter().map(|f| format!("{f}.png")).collect();
     assert_eq!(files(&out.join("plots")), expected);
     for f in FIGURES {
@@ -64,7 +64,8 @@ fn svg_figures_carry_titles_and_axis_labels_with_units() {
         .arg(&out)
         .assert()
         .success();
-    let expect: [(&str, &[&str]); 6] = [
+    let expect: [(&str, &[&str]); 7] = [
+        ("path", &["Path of the CG in the world frame", "E [m]", "N [m]"]),
         ("states", &["States: lateral velocity Uy and yaw rate r", "Uy [m/s]", "r [rad/s]", "t [s]"]),
         ("steering", &["delta [rad]", "lf", "rf", "lr", "rr"]),
         ("slips", &["alpha [rad]", "lf"]),
@@ -292,4 +293,23 @@ fn an_output_path_that_cannot_be_written_is_a_clear_error() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("between 100 and 10000 pixels"));
+}
+
+#[test]
+fn longitudinal_runs_add_the_wheels_figure() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("brake");
+    vdsim()
+        .arg("run")
+        .arg(example("braking-lock.toml"))
+        .args(["--plot", "svg", "--set", "simulation.dt=0.001", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let texts = svg_texts(&out.join("plots/wheels.svg"));
+    for t in ["T [N m]", "omega [rad/s]", "kappa", "Fx [N]"] {
+        assert!(texts.iter().any(|x| x == t), "wheels.svg lacks {t:?}");
+    }
+    assert!(svg_texts(&out.join("plots/states.svg")).iter().any(|x| x == "Ux [m/s]"));
+    assert!(svg_texts(&out.join("plots/accel.svg")).iter().any(|x| x == "ax [m/s^2]"));
 }

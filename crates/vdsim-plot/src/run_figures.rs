@@ -3,7 +3,9 @@
 //! `states` (each state against t), `steering` (delta per wheel), `slips`
 //! (alpha per wheel), `tireforces` (Fy and Fz per wheel), `accel` (ay and
 //! beta), `tire_curves` (each axle's tire curve with the visited operating
-//! points). Columns a history lacks are left out.
+//! points), `path` (N against E, equal axes); for longitudinal runs also Ux
+//! among the states, ax among the accelerations, and `wheels` (T, omega, kappa
+//! and Fx per wheel). Columns a history lacks are left out.
 
 use crate::figure::{Figure, Panel, Series, Stroke};
 use crate::style::{axis_label, display_unit, palette, wheel_color};
@@ -139,22 +141,12 @@ fn overlay_panels(runs: &[Run], content: &Content, opts: FigureOptions) -> Vec<P
 
 /// The standard figure set: (file stem, title, panels).
 fn specs(runs: &[Run]) -> Vec<(&'static str, &'static str, Vec<Content>)> {
-    let states: Vec<Content> = runs
-        .first()
-        .map(|r| {
-            use vdsim::Model;
-            r.simulator
-                .states()
-                .iter()
-                .filter_map(|q| match q.name.as_str() {
-                    "Uy" => Some(Content::Column("Uy")),
-                    "r" => Some(Content::Column("r")),
-                    _ => None,
-                })
-                .collect()
-        })
-        .unwrap_or_default();
-    vec![
+    let longitudinal = runs.iter().any(|r| r.history.column("kappa_lf").is_some());
+    let mut states = vec![Content::Column("Uy"), Content::Column("r")];
+    if longitudinal {
+        states.push(Content::Column("Ux"));
+    }
+    let mut list = vec![
         ("states", "States: lateral velocity Uy and yaw rate r", states),
         ("steering", "Steering: road-wheel steer angle per wheel", vec![Content::PerWheel("delta")]),
         ("slips", "Slip angles per wheel", vec![Content::PerWheel("alpha")]),
@@ -164,7 +156,56 @@ fn specs(runs: &[Run]) -> Vec<(&'static str, &'static str, Vec<Content>)> {
             vec![Content::PerWheel("Fy"), Content::PerWheel("Fz")],
         ),
         ("accel", "Lateral acceleration ay and sideslip beta", vec![Content::Column("ay"), Content::Column("beta")]),
-    ]
+    ];
+    if longitudinal {
+        list[0].1 = "States: lateral velocity Uy, yaw rate r and forward velocity Ux";
+        list.push((
+            "wheels",
+            "Wheels: torque T, spin omega, slip ratio kappa and longitudinal force Fx",
+            vec![
+                Content::PerWheel("T"),
+                Content::PerWheel("omega"),
+                Content::PerWheel("kappa"),
+                Content::PerWheel("Fx"),
+            ],
+        ));
+        list[4].2.insert(0, Content::Column("ax"));
+        list[4].1 = "Accelerations ax, ay and sideslip beta";
+    }
+    list
+}
+
+/// The path N(E) of each run, equal scales on both axes, with a mark at the
+/// start.
+fn path_figure(runs: &[Run]) -> Option<NamedFigure> {
+    let mut series = Vec::new();
+    for (i, r) in runs.iter().enumerate() {
+        let (Some(e), Some(n)) = (r.history.column("E"), r.history.column("N")) else { continue };
+        let color = if runs.len() == 1 { palette(0) } else { palette(i) };
+        let label = if r.label.is_empty() { "path".to_string() } else { r.label.to_string() };
+        series.push(Series { label, x: e.to_vec(), y: n.to_vec(), color, stroke: Stroke::Solid });
+    }
+    if series.is_empty() {
+        return None;
+    }
+    if let Some(first) = series.first() {
+        let start = Series {
+            label: "start".into(),
+            x: vec![first.x[0]],
+            y: vec![first.y[0]],
+            color: (0, 0, 0),
+            stroke: Stroke::Points,
+        };
+        series.push(start);
+    }
+    Some(NamedFigure {
+        name: "path",
+        figure: Figure {
+            title: "Path of the CG in the world frame".into(),
+            x_label: String::new(),
+            panels: vec![Panel { y_label: "N [m]".into(), x_label: "E [m]".into(), series, equal_axes: true }],
+        },
+    })
 }
 
 /// The standard figures of one run.
@@ -181,6 +222,7 @@ pub fn run_figures(history: &History, simulator: &Simulator, opts: FigureOptions
         })
         .collect();
     out.push(NamedFigure { name: "tire_curves", figure: tire_curves(&[run], opts) });
+    out.extend(path_figure(&[run]));
     out
 }
 
@@ -198,5 +240,6 @@ pub fn overlay_figures(runs: &[Run], opts: FigureOptions) -> Vec<NamedFigure> {
         })
         .collect();
     out.push(NamedFigure { name: "tire_curves", figure: tire_curves(runs, opts) });
+    out.extend(path_figure(runs));
     out
 }

@@ -49,7 +49,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 15] = [
+const STATIC: [(&str, TopicKind, &str); 17] = [
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
     ("slips", TopicKind::Block, include_str!("help/slips.md")),
@@ -58,8 +58,10 @@ const STATIC: [(&str, TopicKind, &str); 15] = [
     ("derivs", TopicKind::Block, include_str!("help/derivs.md")),
     ("integrate", TopicKind::Block, include_str!("help/integrate.md")),
     ("bike", TopicKind::VehicleModel, include_str!("help/bike.md")),
+    ("fourwheel", TopicKind::VehicleModel, include_str!("help/fourwheel.md")),
     ("linear", TopicKind::TireModel, include_str!("help/linear.md")),
     ("fiala", TopicKind::TireModel, include_str!("help/fiala.md")),
+    ("fiala_coupled", TopicKind::TireModel, include_str!("help/fiala_coupled.md")),
     ("step", TopicKind::SteerMode, include_str!("help/step.md")),
     ("ramp", TopicKind::SteerMode, include_str!("help/ramp.md")),
     ("sine", TopicKind::SteerMode, include_str!("help/sine.md")),
