@@ -368,3 +368,137 @@ fn integrator_options() {
         assert!(with(&[("simulation.integrator", Some(&format!("\"{name}\"")))]).is_ok(), "{name}");
     }
 }
+
+const FULL: [(&str, Option<&str>); 4] = [
+    ("vehicle.d", Some("[1.5, 1.4]")),
+    ("vehicle.Re", Some("0.31")),
+    ("vehicle.Jw", Some("1.2")),
+    ("vehicle.h", Some("0.55")),
+];
+
+fn full(extra: &[(&'static str, Option<&'static str>)]) -> Vec<(&'static str, Option<&'static str>)> {
+    let mut e = FULL.to_vec();
+    e.extend_from_slice(extra);
+    e
+}
+
+#[test]
+fn models_name_the_parameters_they_need() {
+    assert_contains(
+        &err(&[("simulation.vmodel", Some("\"fourwheel\""))]),
+        &["`vehicle.d` is needed by vmodel = \"fourwheel\"", "track widths"],
+    );
+    assert_contains(
+        &err(&[("simulation.longitudinal", Some("true"))]),
+        &["`vehicle.Re` is needed by simulation.longitudinal = true"],
+    );
+    assert_contains(
+        &err(&[("simulation.loads", Some("\"transfer\"")), ("vehicle.d", Some("1.5"))]),
+        &["`vehicle.h` is needed by simulation.loads = \"transfer\""],
+    );
+    assert_contains(&err(&[("simulation.loads", Some("\"dynamic\""))]), &["load model", "valid: static, transfer"]);
+    let c = with(&full(&[("simulation.vmodel", Some("\"fourwheel\"")), ("simulation.longitudinal", Some("true"))]))
+        .unwrap();
+    let v = c.simulator.vehicle();
+    assert_eq!((v.d, v.re, v.jw.map(|j| j.0)), (Some([1.5, 1.4]), Some(0.31), Some([1.2; 4])));
+    assert_eq!(c.resolved["vehicle"]["d"].as_array().map(Vec::len), Some(2));
+}
+
+#[test]
+fn torque_modes() {
+    use vdsim::{PerWheel, TorqueInput};
+    let long = |extra: &[(&'static str, Option<&'static str>)]| {
+        let mut e = full(&[("simulation.longitudinal", Some("true"))]);
+        e.extend_from_slice(extra);
+        with(&e)
+    };
+    let c = long(&[("driver.torque_mode", Some("\"constant\"")), ("driver.T", Some("[10, 20, 30, 40]"))]).unwrap();
+    assert_eq!(c.simulator.driver().torque, TorqueInput::Constant(PerWheel([10.0, 20.0, 30.0, 40.0])));
+    let c = long(&[
+        ("driver.torque_mode", Some("\"step\"")),
+        ("driver.Tf_total", Some("1000")),
+        ("driver.front_share", Some("0.25")),
+        ("driver.torquetime", Some("1.5")),
+    ])
+    .unwrap();
+    assert_eq!(
+        c.simulator.driver().torque,
+        TorqueInput::Step { t0: PerWheel::splat(0.0), tf: PerWheel([125.0, 125.0, 375.0, 375.0]), torquetime: 1.5 }
+    );
+    let c = long(&[
+        ("driver.torque_mode", Some("\"data\"")),
+        ("driver.torque_t", Some("[0.0, 1.0]")),
+        ("driver.torque_T", Some("[[0, 0, 0, 0], [100, 100, 200, 200]]")),
+    ])
+    .unwrap();
+    assert_eq!(c.simulator.driver().torque.at(0.5), PerWheel([50.0, 50.0, 100.0, 100.0]));
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("tq.csv"), "t,T_lf,T_rf,T_lr,T_rr\n0,0,0,0,0\n2,-100,-100,-50,-50\n").unwrap();
+    let mut e = full(&[
+        ("simulation.longitudinal", Some("true")),
+        ("driver.torque_mode", Some("\"data\"")),
+        ("driver.torque_file", Some("\"tq.csv\"")),
+    ]);
+    e.push(("driver.torque_t_column", Some("\"t\"")));
+    let c = with_base(&e, dir.path()).unwrap();
+    assert_eq!(c.simulator.driver().torque.at(1.0), PerWheel([-50.0, -50.0, -25.0, -25.0]));
+    // Errors.
+    assert_contains(
+        &long(&[("driver.torque_mode", Some("\"constant\"")), ("driver.T", Some("1")), ("driver.T_total", Some("4"))])
+            .unwrap_err()
+            .to_string(),
+        &["`driver.T` and `driver.T_total` are both given"],
+    );
+    assert_contains(
+        &long(&[("driver.torque_mode", Some("\"step\""))]).unwrap_err().to_string(),
+        &["missing key `driver.Tf`", "torque_mode = \"step\""],
+    );
+    assert_contains(
+        &long(&[
+            ("driver.torque_mode", Some("\"constant\"")),
+            ("driver.T_total", Some("4")),
+            ("driver.front_share", Some("1.5")),
+        ])
+        .unwrap_err()
+        .to_string(),
+        &["`driver.front_share` = 1.5: must be between 0 and 1"],
+    );
+    assert_contains(
+        &long(&[("driver.torque_mode", Some("\"boost\""))]).unwrap_err().to_string(),
+        &["`driver.torque_mode` = \"boost\" is not a known torque mode; valid: none, constant, step, data"],
+    );
+    assert_contains(
+        &long(&[("driver.Tf", Some("100"))]).unwrap_err().to_string(),
+        &[
+            "`driver.Tf` is not used by driver.steer_mode = \"step\" and driver.torque_mode = \"none\"",
+            "torque_mode = \"step\"",
+        ],
+    );
+    assert_contains(
+        &long(&[
+            ("driver.torque_mode", Some("\"data\"")),
+            ("driver.torque_t", Some("[0.0, 1.0]")),
+            ("driver.torque_T", Some("[[1, 2, 3]]")),
+        ])
+        .unwrap_err()
+        .to_string(),
+        &["`driver.torque_T[0]` must be a number or 4 numbers [lf, rf, lr, rr], found 3 values"],
+    );
+}
+
+#[test]
+fn initial_longitudinal_state() {
+    let c = with(&full(&[
+        ("simulation.longitudinal", Some("true")),
+        ("initial.Ux", Some("12.0")),
+        ("initial.omega", Some("[40, 40, 38, 38]")),
+        ("initial.psi_deg", Some("90")),
+    ]))
+    .unwrap();
+    let i = c.simulator.initial();
+    assert_eq!((i.ux, i.omega.map(|o| o.0[2]), i.psi), (Some(12.0), Some(38.0), 90f64.to_radians()));
+    assert_contains(
+        &err(&full(&[("simulation.longitudinal", Some("true")), ("initial.omega", Some("-1"))])),
+        &["`initial.omega[lf]` = -1: must be finite and >= 0"],
+    );
+}
