@@ -224,10 +224,7 @@ impl Model for Simulator {
 
     #[inline(always)]
     fn signal_values(&self, signals: &Signals, out: &mut [f64]) {
-        let all = signals.slots();
-        for (value, &slot) in out.iter_mut().zip(&self.slots) {
-            *value = all[slot];
-        }
+        self.layout.write_row(signals, out);
     }
 
     #[inline]

@@ -1,13 +1,18 @@
 use super::{ColumnStats, Sink};
 use crate::quantity::Quantity;
 
-/// Every recorded point of a run, stored by column: `t`, then the states, then
-/// the signals. [`Sink::begin`] allocates each column for the whole run, so
-/// recording never allocates.
+/// Every recorded point of a run, stored by column: `t`, then the model's
+/// columns. [`Sink::begin`] allocates every column for the whole run in one
+/// block (column c occupies `[c * capacity, (c + 1) * capacity)`), so
+/// recording a point is one store per column and never allocates; a run that
+/// records more points than announced (an adaptive method's steps) doubles
+/// the block.
 #[derive(Clone, Debug, Default)]
 pub struct History {
     columns: Vec<Quantity>,
-    data: Vec<Vec<f64>>,
+    flat: Vec<f64>,
+    capacity: usize,
+    len: usize,
 }
 
 impl History {
@@ -20,80 +25,101 @@ impl History {
     /// first column should be `t`. Returns `None` if the lengths differ.
     pub fn from_columns(columns: Vec<Quantity>, data: Vec<Vec<f64>>) -> Option<Self> {
         let n = data.first().map_or(0, Vec::len);
-        (columns.len() == data.len() && data.iter().all(|c| c.len() == n)).then_some(History { columns, data })
+        if columns.len() != data.len() || data.iter().any(|c| c.len() != n) {
+            return None;
+        }
+        Some(History { columns, flat: data.concat(), capacity: n, len: n })
     }
 
     /// A history of only the columns named in `names` (in this history's order;
     /// unknown names are ignored).
     pub fn select(&self, names: &[&str]) -> History {
-        let (columns, data) = self
-            .columns
-            .iter()
-            .zip(&self.data)
-            .filter(|(q, _)| names.contains(&q.name.as_str()))
-            .map(|(q, d)| (q.clone(), d.clone()))
+        let (columns, data) = (0..self.columns.len())
+            .filter(|&i| names.contains(&self.columns[i].name.as_str()))
+            .map(|i| (self.columns[i].clone(), self.column_at(i).to_vec()))
             .unzip();
-        History { columns, data }
+        History::from_columns(columns, data).unwrap_or_default()
     }
 
     /// The last `n` points (all of them if there are fewer).
     pub fn tail(&self, n: usize) -> History {
-        let start = self.len().saturating_sub(n);
-        History { columns: self.columns.clone(), data: self.data.iter().map(|c| c[start..].to_vec()).collect() }
+        let start = self.len.saturating_sub(n);
+        let data = (0..self.columns.len()).map(|i| self.column_at(i)[start..].to_vec()).collect();
+        History::from_columns(self.columns.clone(), data).unwrap_or_default()
     }
 
-    /// Column descriptions: `t` (s), the states, the signals.
+    /// Column descriptions: `t` (s), then the model's columns.
     pub fn columns(&self) -> &[Quantity] {
         &self.columns
     }
 
     /// Number of recorded points (rows).
     pub fn len(&self) -> usize {
-        self.data.first().map_or(0, Vec::len)
+        self.len
     }
 
     /// True if no point has been recorded.
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        self.len == 0
     }
 
     /// The values of column `name`, if there is such a column.
     pub fn column(&self, name: &str) -> Option<&[f64]> {
-        self.columns.iter().position(|q| q.name == name).map(|i| self.data[i].as_slice())
+        self.columns.iter().position(|q| q.name == name).map(|i| self.column_at(i))
     }
 
     /// The values of column number `i` (0 is `t`).
     pub fn column_at(&self, i: usize) -> &[f64] {
-        &self.data[i]
+        &self.flat[i * self.capacity..i * self.capacity + self.len]
     }
 
     /// Row `k`: the values of every column at point k.
     pub fn row(&self, k: usize) -> impl Iterator<Item = f64> + '_ {
-        self.data.iter().map(move |c| c[k])
+        (0..self.columns.len()).map(move |i| self.flat[i * self.capacity + k])
     }
 
     /// Min, max, final value and the times of min and max of every column but
     /// `t`, in column order; `None` for an empty history.
     pub fn stats(&self) -> Option<Vec<(&Quantity, ColumnStats)>> {
-        let t = self.data.first()?;
-        if t.is_empty() {
+        if self.len == 0 || self.columns.is_empty() {
             return None;
         }
-        Some(self.columns.iter().zip(&self.data).skip(1).map(|(q, values)| (q, ColumnStats::of(t, values))).collect())
+        let t = self.column_at(0);
+        Some(self.columns.iter().enumerate().skip(1).map(|(i, q)| (q, ColumnStats::of(t, self.column_at(i)))).collect())
+    }
+
+    /// Doubles the room per column, keeping what was recorded.
+    #[cold]
+    fn grow(&mut self) {
+        let new_capacity = (2 * self.capacity).max(16);
+        let mut flat = vec![0.0; self.columns.len() * new_capacity];
+        for i in 0..self.columns.len() {
+            flat[i * new_capacity..i * new_capacity + self.len].copy_from_slice(self.column_at(i));
+        }
+        self.flat = flat;
+        self.capacity = new_capacity;
     }
 }
 
 impl Sink for History {
     fn begin(&mut self, columns: &[Quantity], points: usize) {
         self.columns = columns.to_vec();
-        self.data = self.columns.iter().map(|_| Vec::with_capacity(points)).collect();
+        self.capacity = points.max(1);
+        self.flat = vec![0.0; self.columns.len() * self.capacity];
+        self.len = 0;
     }
 
     #[inline]
     fn record(&mut self, row: &[f64]) {
-        for (column, &v) in self.data.iter_mut().zip(row) {
-            column.push(v);
+        if self.len == self.capacity {
+            self.grow();
         }
+        let (k, cap) = (self.len, self.capacity);
+        // Point k of column c lives at c * cap + k.
+        for (column, &v) in self.flat.chunks_exact_mut(cap).zip(row) {
+            column[k] = v;
+        }
+        self.len += 1;
     }
 }
 
@@ -102,7 +128,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn records_by_column_without_reallocating() {
+    fn records_by_column_and_grows_only_past_its_capacity() {
         let mut h = History::new();
         let columns = [
             Quantity::new("t", "s", "time"),
@@ -110,15 +136,19 @@ mod tests {
             Quantity::new("v", "m/s", "velocity"),
         ];
         h.begin(&columns, 3);
-        let caps: Vec<_> = h.data.iter().map(|c| c.capacity()).collect();
+        let block = h.flat.as_ptr();
         for k in 0..3 {
             h.record(&[k as f64, 2.0 * k as f64, -(k as f64)]);
         }
-        assert_eq!(caps, h.data.iter().map(|c| c.capacity()).collect::<Vec<_>>());
+        assert_eq!(block, h.flat.as_ptr(), "no reallocation within the announced points");
         assert_eq!(h.column("x"), Some(&[0.0, 2.0, 4.0][..]));
         assert_eq!(h.row(1).collect::<Vec<_>>(), vec![1.0, 2.0, -1.0]);
         let stats = h.stats().unwrap();
         assert_eq!(stats[1].1.min, -2.0);
         assert_eq!(stats[1].1.t_min, 2.0);
+        h.record(&[3.0, 6.0, -3.0]);
+        assert_eq!(h.column("v"), Some(&[0.0, -1.0, -2.0, -3.0][..]));
+        assert_eq!(h.tail(2).column("t"), Some(&[2.0, 3.0][..]));
+        assert_eq!(h.select(&["t", "v"]).columns().len(), 2);
     }
 }

@@ -109,6 +109,36 @@ impl Layout {
     }
 }
 
+impl Layout {
+    /// Writes the values of [`columns`] for `s` into `out`, in column order:
+    /// the same values as reading each column's [`SignalField`], written
+    /// straight from the fields (the step loop's recording path).
+    #[inline]
+    pub fn write_row(self, s: &crate::signals::Signals, out: &mut [f64]) {
+        let st = &s.state;
+        let d = &s.derivs;
+        let [d0, d1, d2, d3] = s.delta.0;
+        let [a0, a1, a2, a3] = s.alpha.0;
+        let [z0, z1, z2, z3] = s.fz.0;
+        let [y0, y1, y2, y3] = s.fy.0;
+        #[rustfmt::skip]
+        let common = [
+            st.uy, st.r, d0, d1, d2, d3, a0, a1, a2, a3, z0, z1, z2, z3, y0, y1, y2, y3,
+            d.duy, d.dr, st.ux, s.ay, s.beta, st.e, st.n, st.psi,
+        ];
+        out[..common.len()].copy_from_slice(&common);
+        if self.longitudinal {
+            let [o0, o1, o2, o3] = st.omega.0;
+            let [k0, k1, k2, k3] = s.kappa.0;
+            let [t0, t1, t2, t3] = s.torque.0;
+            let [x0, x1, x2, x3] = s.fx.0;
+            #[rustfmt::skip]
+            let extra = [o0, o1, o2, o3, k0, k1, k2, k3, t0, t1, t2, t3, x0, x1, x2, x3, d.dux, s.ax];
+            out[common.len()..common.len() + extra.len()].copy_from_slice(&extra);
+        }
+    }
+}
+
 fn world_quantities() -> [Quantity; 3] {
     [
         Quantity::new("E", "m", "east position of the CG in the world frame"),
@@ -170,4 +200,47 @@ pub fn columns(simulation: &Simulation) -> Vec<(Quantity, SignalField)> {
         cols.push((Quantity::new("ax", "m/s^2", "longitudinal acceleration, dUx/dt - r Uy"), SignalField::Ax));
     }
     cols
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::signals::Signals;
+
+    #[test]
+    fn the_fast_row_writer_agrees_with_the_column_list() {
+        // Distinct values in every slot, so any misplaced column shows.
+        let mut s = Signals::default();
+        let v = |i: usize| 1.0 + i as f64;
+        s.state = State {
+            ux: v(0),
+            uy: v(1),
+            r: v(2),
+            omega: PerWheel([v(3), v(4), v(5), v(6)]),
+            e: v(7),
+            n: v(8),
+            psi: v(9),
+        };
+        s.delta = PerWheel([v(10), v(11), v(12), v(13)]);
+        s.torque = PerWheel([v(14), v(15), v(16), v(17)]);
+        s.alpha = PerWheel([v(18), v(19), v(20), v(21)]);
+        s.kappa = PerWheel([v(22), v(23), v(24), v(25)]);
+        s.fz = PerWheel([v(26), v(27), v(28), v(29)]);
+        s.fx = PerWheel([v(30), v(31), v(32), v(33)]);
+        s.fy = PerWheel([v(34), v(35), v(36), v(37)]);
+        s.derivs.dux = v(38);
+        s.derivs.duy = v(39);
+        s.derivs.dr = v(40);
+        s.ay = v(41);
+        s.ax = v(42);
+        s.beta = v(43);
+        for longitudinal in [false, true] {
+            let sim = Simulation { longitudinal, ..Simulation::default() };
+            let cols = columns(&sim);
+            let mut fast = vec![0.0; cols.len()];
+            Layout::of(&sim).write_row(&s, &mut fast);
+            let slow: Vec<f64> = cols.iter().map(|(_, f)| s.get(*f)).collect();
+            assert_eq!(fast, slow, "longitudinal = {longitudinal}");
+        }
+    }
 }
