@@ -11,7 +11,7 @@ use crate::params::{Driver, Initial, ParamError, Simulation, Vehicle};
 use crate::quantity::Quantity;
 use crate::record::Sink;
 use crate::run::{RunStats, SimError, TimeGrid, simulate, simulate_adaptive};
-use crate::signals::{SignalField, Signals};
+use crate::signals::Signals;
 use crate::vehicle_model::layout::{self, Layout};
 use crate::vehicle_model::{State, VehicleModel};
 use crate::{derivs, loads, slips, steering, tireforces, torques};
@@ -46,7 +46,6 @@ pub struct Simulator {
     layout: Layout,
     states: Vec<Quantity>,
     columns: Vec<Quantity>,
-    slots: Vec<usize>,
     envelope: Envelope,
     /// ax, ay (m/s^2) of the last accepted point, for load transfer.
     last_accel: Cell<[f64; 2]>,
@@ -79,8 +78,7 @@ impl Simulator {
         }
         let layout = Layout::of(&simulation);
         let states = layout.states();
-        let (columns, fields): (Vec<_>, Vec<SignalField>) = layout::columns(&simulation).into_iter().unzip();
-        let slots = fields.into_iter().map(SignalField::slot).collect();
+        let columns: Vec<Quantity> = layout::columns(&simulation).into_iter().map(|(q, _)| q).collect();
         let mu = vehicle.mu_peak.0.iter().fold(0.0f64, |m, &v| m.max(v));
         let top_speed = simulation.speed.max().max(initial.ux.unwrap_or(0.0));
         // Ux as an input never goes below its smallest value; as a state it may
@@ -95,7 +93,6 @@ impl Simulator {
             layout,
             states,
             columns,
-            slots,
             envelope,
             last_accel: Cell::new([0.0, 0.0]),
         })
