@@ -343,3 +343,22 @@ fn trace_prints_every_block_in_loop_order_for_the_window() {
     assert!(text.contains("(euler, h = 0.001 s) -> Uy = 7.230118e-3"), "{text}");
     vdsim().args(["run", "--trace", "1:0"]).assert().code(2).stderr(predicate::str::contains("T0 <= T1"));
 }
+
+#[test]
+fn trace_replays_load_transfer_with_the_loads_the_run_used() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t");
+    let output = vdsim()
+        .arg("run")
+        .arg(examples().join("fourwheel-step.toml"))
+        .args(["--plot", "none", "--trace", "1:1", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = String::from_utf8(output.get_output().stdout.clone()).unwrap();
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<f64> = csv.lines().nth(1001).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    let fz_lf = row[header.iter().position(|h| *h == "Fz_lf").unwrap()];
+    assert!(text.contains(&format!("Fz [N]: lf {fz_lf:.6e}")), "trace Fz differs from the history's {fz_lf}: {text}");
+}

@@ -118,6 +118,13 @@ impl Simulator {
         &self.initial
     }
 
+    /// Sets the accelerations [ax, ay] (m/s^2) that load transfer uses for the
+    /// next evaluation, as [`Model::accept`] does during a run; for replaying
+    /// one point of a recorded run (`--trace`).
+    pub fn set_previous_accelerations(&self, accel: [f64; 2]) {
+        self.last_accel.set(accel);
+    }
+
     /// The sane envelope of the state (see [`Envelope`]).
     pub fn envelope(&self) -> Envelope {
         self.envelope

@@ -114,6 +114,14 @@ fn print_trace(config: &Config, history: &vdsim::History, (t0, t1): (f64, f64)) 
             continue;
         }
         let x: Vec<f64> = columns.iter().map(|c| c[k]).collect();
+        // Load transfer at row k used the accelerations of the point before.
+        if k > 0 {
+            let at = |name: &str| history.column(name).map(|c| c[k - 1]);
+            let ax = at("ax").unwrap_or_else(|| -at("r").unwrap_or(0.0) * at("Uy").unwrap_or(0.0));
+            sim.set_previous_accelerations([ax, at("ay").unwrap_or(0.0)]);
+        } else {
+            sim.set_previous_accelerations([0.0, 0.0]);
+        }
         println!("t = {} s", t[k]);
         match sim.eval(t[k], &x, &mut dxdt) {
             Ok(signals) => println!("{}", signals.trace()),
