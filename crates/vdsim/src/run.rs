@@ -122,7 +122,15 @@ struct Recorder<'a, M: Model, S: Sink> {
     start: Instant,
 }
 
-impl<M: Model, S: Sink> Recorder<'_, M, S> {
+impl<'a, M: Model, S: Sink> Recorder<'a, M, S> {
+    /// Announces the columns and about `points` points to `sink`; starts the
+    /// clock of the step loop.
+    fn begin(model: &'a M, sink: &'a mut S, mode: OutputMode, points: usize) -> Self {
+        let columns = output_columns(model, mode);
+        sink.begin(&columns, points);
+        Recorder { model, sink, row: vec![0.0; columns.len()], mode, stats: RunStats::default(), start: Instant::now() }
+    }
+
     #[inline(always)]
     fn record(&mut self, t: f64, signals: &M::Signals, h: f64) {
         let n = self.model.columns().len();
@@ -171,17 +179,8 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
     model.initial_state(&mut x);
     let breakpoints: Vec<f64> =
         model.breakpoints().into_iter().filter(|&b| b > 0.0 && b < grid.end() && !grid.near_point(b)).collect();
-    let columns = output_columns(model, mode);
     let points = grid.steps + 1 + if mode == OutputMode::Steps { breakpoints.len() } else { 0 };
-    sink.begin(&columns, points);
-    let mut rec = Recorder {
-        model,
-        sink,
-        row: vec![0.0; columns.len()],
-        mode,
-        stats: RunStats::default(),
-        start: Instant::now(),
-    };
+    let mut rec = Recorder::begin(model, sink, mode, points);
     let mut counts = StepCounts::default();
     let mut t = 0.0;
     rec.stats.evaluations += 1;
@@ -241,17 +240,8 @@ pub fn simulate_adaptive<M: Model, S: Sink>(
     let mut scratch = vec![0.0; n];
     model.initial_state(&mut x);
     let breakpoints: Vec<f64> = model.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_final).collect();
-    let columns = output_columns(model, mode);
     let points = if mode == OutputMode::Grid { grid.steps + 1 } else { (grid.steps + 1).min(1 << 16) };
-    sink.begin(&columns, points);
-    let mut rec = Recorder {
-        model,
-        sink,
-        row: vec![0.0; columns.len()],
-        mode,
-        stats: RunStats::default(),
-        start: Instant::now(),
-    };
+    let mut rec = Recorder::begin(model, sink, mode, points);
     let mut counts = StepCounts::default();
     let mut t = 0.0;
     rec.stats.evaluations += 1;
