@@ -313,3 +313,21 @@ fn longitudinal_runs_add_the_wheels_figure() {
     assert!(svg_texts(&out.join("plots/states.svg")).iter().any(|x| x == "Ux [m/s]"));
     assert!(svg_texts(&out.join("plots/accel.svg")).iter().any(|x| x == "ax [m/s^2]"));
 }
+
+#[test]
+fn compare_overlays_the_shared_columns_and_names_the_others() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("mixed");
+    vdsim()
+        .arg("compare")
+        .arg(example("hw1-linear.toml"))
+        .arg(example("braking-lock.toml"))
+        .args(["--set", "simulation.dt=0.001", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("columns not in every run, left out of the overlays: Fx_lf"))
+        .stderr(predicate::str::contains("omega_lf"));
+    assert!(out.join("plots/states.png").exists());
+    assert!(!out.join("plots/wheels.png").exists(), "the wheels figure needs columns one run lacks");
+}
