@@ -362,3 +362,24 @@ fn trace_replays_load_transfer_with_the_loads_the_run_used() {
     let fz_lf = row[header.iter().position(|h| *h == "Fz_lf").unwrap()];
     assert!(text.contains(&format!("Fz [N]: lf {fz_lf:.6e}")), "trace Fz differs from the history's {fz_lf}: {text}");
 }
+
+#[test]
+fn summary_has_step_response_metrics_for_a_step_steer_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("step");
+    vdsim().args(["run", "--plot", "none", "--out"]).arg(&out).assert().success();
+    let s = read_summary(&out);
+    let r = &s["step_response"]["r"];
+    assert!((r["steady_state"].as_f64().unwrap() - 0.22421).abs() < 1e-4);
+    assert!(r["rise_time"].as_f64().unwrap() > 0.0 && r["settling_time"].as_f64().unwrap() > 0.0);
+    assert!(s["step_response"]["ay"]["overshoot_percent"].as_f64().unwrap() > 50.0, "ay jumps at the step");
+    let sine = dir.path().join("sine");
+    vdsim()
+        .arg("run")
+        .arg(examples().join("sine-steer.toml"))
+        .args(["--plot", "none", "--out"])
+        .arg(&sine)
+        .assert()
+        .success();
+    assert!(read_summary(&sine).get("step_response").is_none(), "absent, not zero, without a step");
+}

@@ -33,6 +33,7 @@
 
 #![warn(missing_docs)]
 
+pub mod analysis;
 mod derivs;
 pub mod explain;
 pub mod integrate;

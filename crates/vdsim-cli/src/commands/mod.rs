@@ -112,10 +112,13 @@ pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow
         vdsim::OutputMode::Grid => "grid",
         vdsim::OutputMode::Steps => "steps",
     };
-    let extras = vec![
+    let mut extras = vec![
         ("integrator", stability::integrator_json(sim.integrator, &outcome.stats, output)),
         ("stability", stability::to_json(&outcome.stability)),
     ];
+    if let Some(step) = stability::step_response_json(&config.simulator, &outcome.history) {
+        extras.push(("step_response", step));
+    }
     let summary =
         summary_json(&config.resolved, &config.overrides, &outcome.history, &outcome.stats, message.as_deref(), extras);
     write_json(&summary, &dir.join("summary.json"))?;

@@ -77,3 +77,31 @@ pub fn integrator_json(method: IntegratorKind, stats: &vdsim::RunStats, output: 
         "evaluations": stats.evaluations,
     })
 }
+
+/// `summary.json`'s `step_response`: for a step steer, the metrics of r, Uy
+/// and ay; None (the key absent) for any other steering.
+pub fn step_response_json(sim: &Simulator, history: &History) -> Option<Value> {
+    let vdsim::SteerInput::Step(step) = sim.driver().steer else { return None };
+    if step.deltaf == step.delta0 {
+        return None;
+    }
+    let t = history.column("t")?;
+    let mut out = serde_json::Map::new();
+    for name in ["r", "Uy", "ay"] {
+        let Some(y) = history.column(name) else { continue };
+        let Some(m) = vdsim::analysis::step_response::step_metrics(t, y, step.steertime) else { continue };
+        out.insert(
+            name.to_string(),
+            json!({
+                "initial": m.initial,
+                "steady_state": m.steady_state,
+                "rise_time": m.rise_time,
+                "peak": m.peak,
+                "t_peak": m.t_peak,
+                "overshoot_percent": m.overshoot_percent,
+                "settling_time": m.settling_time,
+            }),
+        );
+    }
+    Some(Value::Object(out))
+}

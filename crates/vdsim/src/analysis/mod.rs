@@ -1,0 +1,3 @@
+//! Analyses built on the models' runs: step-response metrics.
+
+pub mod step_response;

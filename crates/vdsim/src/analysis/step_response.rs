@@ -1,0 +1,123 @@
+//! Step-response metrics of a recorded signal: steady-state value, rise time
+//! (10 to 90%), peak value and time, overshoot and settling time (2%).
+
+/// The metrics of one signal's response to a step at `t_step`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepMetrics {
+    /// The value before the step (at the last point before it), signal unit.
+    pub initial: f64,
+    /// The steady-state value, taken as the value at the end of the run.
+    pub steady_state: f64,
+    /// Time from 10% to 90% of the change, s (linear interpolation between
+    /// points); None if the response never reaches 90%.
+    pub rise_time: Option<f64>,
+    /// The extreme value in the direction of the change, signal unit.
+    pub peak: f64,
+    /// When it occurs, s.
+    pub t_peak: f64,
+    /// How far the peak goes past the steady state, % of the change (0 when
+    /// it does not).
+    pub overshoot_percent: f64,
+    /// Time after the step from which the signal stays within 2% of the
+    /// change around the steady state, s.
+    pub settling_time: f64,
+}
+
+/// The metrics of `y` (sampled at times `t`, s) for a step at `t_step` (s).
+/// None when there is no change to measure (steady state equal to the initial
+/// value), or no point after the step.
+pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64) -> Option<StepMetrics> {
+    let n = t.len().min(y.len());
+    let first = (0..n).find(|&k| t[k] >= t_step)?;
+    let initial = if first > 0 { y[first - 1] } else { y[0] };
+    let steady_state = y[n - 1];
+    let change = steady_state - initial;
+    let measurable = change.abs() > 1e-12 * steady_state.abs().max(initial.abs()).max(1e-300);
+    if !measurable {
+        return None;
+    }
+    // Fraction of the change reached at point k.
+    let frac = |k: usize| (y[k] - initial) / change;
+    let crossing = |level: f64| -> Option<f64> {
+        (first..n).find(|&k| frac(k) >= level).map(|k| {
+            if k == first {
+                t[k]
+            } else {
+                let (f0, f1) = (frac(k - 1), frac(k));
+                t[k - 1] + (level - f0) / (f1 - f0) * (t[k] - t[k - 1])
+            }
+        })
+    };
+    let rise_time = match (crossing(0.1), crossing(0.9)) {
+        (Some(a), Some(b)) => Some(b - a),
+        _ => None,
+    };
+    let k_peak = (first..n).max_by(|&a, &b| frac(a).total_cmp(&frac(b))).unwrap_or(first);
+    let overshoot_percent = ((frac(k_peak) - 1.0) * 100.0).max(0.0);
+    let outside = (first..n).rev().find(|&k| (frac(k) - 1.0).abs() > 0.02);
+    let settling_time = match outside {
+        None => 0.0,
+        Some(k) if k + 1 < n => t[k + 1] - t_step,
+        Some(_) => t[n - 1] - t_step,
+    };
+    Some(StepMetrics {
+        initial,
+        steady_state,
+        rise_time,
+        peak: y[k_peak],
+        t_peak: t[k_peak],
+        overshoot_percent,
+        settling_time,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sampled(f: impl Fn(f64) -> f64, t_step: f64) -> (Vec<f64>, Vec<f64>) {
+        let t: Vec<f64> = (0..=200_000).map(|k| k as f64 * 1e-4).collect();
+        let y = t.iter().map(|&ti| if ti < t_step { 0.0 } else { f(ti - t_step) }).collect();
+        (t, y)
+    }
+
+    #[test]
+    fn first_order_response() {
+        // y = 2 (1 - e^{-s/tau}): rise time tau ln 9, settling time tau ln 50, no overshoot.
+        let tau = 0.5;
+        let (t, y) = sampled(|s| 2.0 * (1.0 - (-s / tau).exp()), 1.0);
+        let m = step_metrics(&t, &y, 1.0).unwrap();
+        assert!((m.rise_time.unwrap() - tau * 9f64.ln()).abs() < 2e-4, "{m:?}");
+        assert!((m.settling_time - tau * 50f64.ln()).abs() < 2e-4, "{m:?}");
+        assert_eq!(m.overshoot_percent, 0.0);
+        assert!((m.steady_state - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn second_order_response() {
+        // Underdamped: overshoot exp(-pi zeta / sqrt(1 - zeta^2)), peak at pi / wd.
+        let (zeta, wn): (f64, f64) = (0.3, 6.0);
+        let wd = wn * (1.0 - zeta * zeta).sqrt();
+        let f = |s: f64| {
+            1.0 - (-zeta * wn * s).exp() * ((wd * s).cos() + zeta / (1.0 - zeta * zeta).sqrt() * (wd * s).sin())
+        };
+        let (t, y) = sampled(f, 0.5);
+        let m = step_metrics(&t, &y, 0.5).unwrap();
+        let expected = 100.0 * (-std::f64::consts::PI * zeta / (1.0 - zeta * zeta).sqrt()).exp();
+        assert!((m.overshoot_percent - expected).abs() < 1e-3, "{} vs {expected}", m.overshoot_percent);
+        assert!((m.t_peak - 0.5 - std::f64::consts::PI / wd).abs() < 2e-4, "{m:?}");
+        // Settling: the last time the envelope-bounded error exceeds 2%, found by brute force.
+        let last = (0..200_000).rev().map(|k| k as f64 * 1e-5).find(|&s| (f(s) - 1.0).abs() > 0.02).unwrap();
+        assert!((m.settling_time - last).abs() < 2e-4, "{} vs {last}", m.settling_time);
+        // Rise time by brute force too.
+        let cross = |level: f64| (0..200_000).map(|k| k as f64 * 1e-5).find(|&s| f(s) >= level).unwrap();
+        assert!((m.rise_time.unwrap() - (cross(0.9) - cross(0.1))).abs() < 2e-4);
+    }
+
+    #[test]
+    fn no_change_no_metrics() {
+        let (t, y) = sampled(|_| 0.0, 1.0);
+        assert_eq!(step_metrics(&t, &y, 1.0), None);
+        assert_eq!(step_metrics(&t, &y, 100.0), None);
+    }
+}
