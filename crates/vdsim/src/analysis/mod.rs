@@ -1,3 +1,5 @@
-//! Analyses built on the models' runs: step-response metrics.
+//! Analyses built on the models: step-response metrics of a run, and the
+//! linear bicycle's handling numbers.
 
+pub mod linear;
 pub mod step_response;

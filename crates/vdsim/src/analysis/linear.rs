@@ -1,0 +1,216 @@
+//! The linear bicycle's handling numbers: the understeer gradient, the
+//! characteristic (or critical) speed, steady-state gains, the eigenvalues of
+//! the [Uy, r] system and its frequency response.
+//!
+//! Small angles and linear tires with static loads: with the axle cornering
+//! stiffnesses Caf = Ca_lf + Ca_rf, Car = Ca_lr + Ca_rr,
+//!
+//! ```text
+//! d/dt [Uy]   [ -(Caf+Car)/(m Ux)          (b Car - a Caf)/(m Ux) - Ux ] [Uy]   [ Caf/m     ]
+//!      [r ] = [ (b Car - a Caf)/(Izz Ux)   -(a^2 Caf + b^2 Car)/(Izz Ux)] [r ] + [ a Caf/Izz ] delta
+//! ```
+//!
+//! K = Wf/Caf - Wr/Car (rad per g of lateral acceleration), Wf = m g b/L,
+//! Wr = m g a/L; r/delta = Ux/(L + K Ux^2/g) in steady state;
+//! characteristic speed sqrt(g L/K) for K > 0, critical speed sqrt(-g L/K)
+//! for K < 0.
+
+use crate::integrate::Complex;
+use crate::params::Vehicle;
+use crate::wheel::Wheel;
+
+/// The linear bicycle built from a vehicle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearBicycle {
+    /// Mass, kg.
+    pub m: f64,
+    /// Yaw inertia, kg m^2.
+    pub izz: f64,
+    /// CG to front axle, m.
+    pub a: f64,
+    /// CG to rear axle, m.
+    pub b: f64,
+    /// Front axle cornering stiffness, N/rad.
+    pub caf: f64,
+    /// Rear axle cornering stiffness, N/rad.
+    pub car: f64,
+    /// Gravity, m/s^2.
+    pub g: f64,
+}
+
+/// Steady-state responses per radian of steer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gains {
+    /// r/delta, 1/s.
+    pub yaw_rate: f64,
+    /// Uy/delta, m/s per rad.
+    pub lateral_velocity: f64,
+    /// beta/delta, rad/rad (beta = Uy/Ux).
+    pub sideslip: f64,
+    /// ay/delta, m/s^2 per rad.
+    pub lateral_acceleration: f64,
+}
+
+impl LinearBicycle {
+    /// From `vehicle` and gravity `g` (m/s^2).
+    pub fn new(vehicle: &Vehicle, g: f64) -> Self {
+        LinearBicycle {
+            m: vehicle.m,
+            izz: vehicle.izz,
+            a: vehicle.a,
+            b: vehicle.b,
+            caf: vehicle.ca[Wheel::Lf] + vehicle.ca[Wheel::Rf],
+            car: vehicle.ca[Wheel::Lr] + vehicle.ca[Wheel::Rr],
+            g,
+        }
+    }
+
+    /// Wheelbase a + b, m.
+    pub fn wheelbase(&self) -> f64 {
+        self.a + self.b
+    }
+
+    /// Understeer gradient K = Wf/Caf - Wr/Car, rad per g.
+    pub fn understeer_gradient(&self) -> f64 {
+        let l = self.wheelbase();
+        self.m * self.g * self.b / l / self.caf - self.m * self.g * self.a / l / self.car
+    }
+
+    /// Characteristic speed sqrt(g L / K), m/s, for an understeering car
+    /// (K > 0), where the yaw-rate gain peaks.
+    pub fn characteristic_speed(&self) -> Option<f64> {
+        let k = self.understeer_gradient();
+        (k > 0.0).then(|| (self.g * self.wheelbase() / k).sqrt())
+    }
+
+    /// Critical speed sqrt(-g L / K), m/s, for an oversteering car (K < 0),
+    /// above which it is unstable.
+    pub fn critical_speed(&self) -> Option<f64> {
+        let k = self.understeer_gradient();
+        (k < 0.0).then(|| (-self.g * self.wheelbase() / k).sqrt())
+    }
+
+    /// The system matrices (A, B) of x = [Uy, r] at forward speed `ux` (m/s).
+    pub fn matrices(&self, ux: f64) -> ([[f64; 2]; 2], [f64; 2]) {
+        let (m, izz, a, b, caf, car) = (self.m, self.izz, self.a, self.b, self.caf, self.car);
+        (
+            [
+                [-(caf + car) / (m * ux), (b * car - a * caf) / (m * ux) - ux],
+                [(b * car - a * caf) / (izz * ux), -(a * a * caf + b * b * car) / (izz * ux)],
+            ],
+            [caf / m, a * caf / izz],
+        )
+    }
+
+    /// The two eigenvalues of A at `ux` (1/s): sigma +- sqrt(sigma^2 - det A),
+    /// sigma = tr A / 2; the one with the smaller real (or imaginary) part first.
+    pub fn eigenvalues(&self, ux: f64) -> [Complex; 2] {
+        let (a, _) = self.matrices(ux);
+        let sigma = (a[0][0] + a[1][1]) / 2.0;
+        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        let disc = sigma * sigma - det;
+        if disc >= 0.0 {
+            let q = disc.sqrt();
+            [Complex::new(sigma - q, 0.0), Complex::new(sigma + q, 0.0)]
+        } else {
+            let w = (-disc).sqrt();
+            [Complex::new(sigma, -w), Complex::new(sigma, w)]
+        }
+    }
+
+    /// Undamped natural frequency sqrt(det A) (rad/s) and damping ratio
+    /// -tr A / (2 sqrt(det A)) at `ux`; None if det A <= 0 (unstable).
+    pub fn natural_frequency_and_damping(&self, ux: f64) -> Option<(f64, f64)> {
+        let (a, _) = self.matrices(ux);
+        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        (det > 0.0).then(|| {
+            let wn = det.sqrt();
+            (wn, -(a[0][0] + a[1][1]) / (2.0 * wn))
+        })
+    }
+
+    /// Steady-state gains at `ux`: x_ss = -A^-1 B per radian, ay = r Ux.
+    pub fn steady_gains(&self, ux: f64) -> Gains {
+        let (a, b) = self.matrices(ux);
+        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+        let uy = -(a[1][1] * b[0] - a[0][1] * b[1]) / det;
+        let r = -(-a[1][0] * b[0] + a[0][0] * b[1]) / det;
+        Gains { yaw_rate: r, lateral_velocity: uy, sideslip: uy / ux, lateral_acceleration: r * ux }
+    }
+
+    /// The frequency response at `ux` and `f` Hz: (r/delta, ay/delta) as
+    /// complex gains, from X = (j w I - A)^-1 B and ay = dUy/dt + Ux r.
+    pub fn frequency_response(&self, ux: f64, f: f64) -> (Complex, Complex) {
+        let (a, b) = self.matrices(ux);
+        let w = std::f64::consts::TAU * f;
+        // M = j w I - A; X = M^-1 B with complex arithmetic.
+        let m00 = Complex::new(-a[0][0], w);
+        let m11 = Complex::new(-a[1][1], w);
+        let m01 = Complex::new(-a[0][1], 0.0);
+        let m10 = Complex::new(-a[1][0], 0.0);
+        let det = m00 * m11 + (m01 * m10).scale(-1.0);
+        let inv = |c: Complex| {
+            let d = c.re * c.re + c.im * c.im;
+            Complex::new(c.re / d, -c.im / d)
+        };
+        let idet = inv(det);
+        let uy = (m11.scale(b[0]) + m01.scale(-b[1])) * idet;
+        let r = (m10.scale(-b[0]) + m00.scale(b[1])) * idet;
+        // ay = dUy/dt + Ux r = j w Uy + Ux r.
+        let ay = Complex::new(0.0, w) * uy + r.scale(ux);
+        (r, ay)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_handouts_car_understeers() {
+        let lin = LinearBicycle::new(&Vehicle::handout(), 9.81);
+        let k = lin.understeer_gradient();
+        let expected = 1737.0 * 9.81 * 1.541 / 2.709 / 360000.0 - 1737.0 * 9.81 * 1.168 / 2.709 / 432000.0;
+        assert!((k - expected).abs() < 1e-15);
+        let vch = lin.characteristic_speed().unwrap();
+        assert!((vch - (9.81 * 2.709 / expected).sqrt()).abs() < 1e-12);
+        assert_eq!(lin.critical_speed(), None);
+        // The yaw-rate gain peaks at the characteristic speed.
+        let gain = |u: f64| lin.steady_gains(u).yaw_rate;
+        assert!(gain(vch) > gain(0.9 * vch) && gain(vch) > gain(1.1 * vch));
+    }
+
+    #[test]
+    fn steady_gains_match_the_closed_form() {
+        let lin = LinearBicycle::new(&Vehicle::handout(), 9.81);
+        let k = lin.understeer_gradient();
+        for ux in [5.0, 20.0, 40.0] {
+            let g = lin.steady_gains(ux);
+            let expected = ux / (lin.wheelbase() + k * ux * ux / 9.81);
+            assert!((g.yaw_rate - expected).abs() < 1e-12 * expected, "{ux}: {} vs {expected}", g.yaw_rate);
+            assert!((g.lateral_acceleration - ux * expected).abs() < 1e-10 * ux * expected);
+            // At zero frequency the frequency response is the steady gain.
+            let (r0, ay0) = lin.frequency_response(ux, 1e-9);
+            assert!((r0.re - g.yaw_rate).abs() < 1e-9 * g.yaw_rate && r0.im.abs() < 1e-6);
+            assert!((ay0.re - g.lateral_acceleration).abs() < 1e-9 * g.lateral_acceleration);
+        }
+    }
+
+    #[test]
+    fn eigenvalues_solve_the_characteristic_polynomial() {
+        let lin = LinearBicycle::new(&Vehicle::handout(), 9.81);
+        for ux in [3.0, 20.0, 60.0] {
+            let (a, _) = lin.matrices(ux);
+            for l in lin.eigenvalues(ux) {
+                // det(l I - A) = 0
+                let p = Complex::new(l.re - a[0][0], l.im) * Complex::new(l.re - a[1][1], l.im)
+                    + Complex::new(-a[0][1] * a[1][0], 0.0);
+                assert!(p.abs() < 1e-9 * (a[0][0].abs() + a[1][1].abs()).powi(2), "{ux}: residual {}", p.abs());
+            }
+            let (wn, zeta) = lin.natural_frequency_and_damping(ux).unwrap();
+            let [l1, l2] = lin.eigenvalues(ux);
+            assert!(((l1 * l2).re - wn * wn).abs() < 1e-9 * wn * wn);
+            assert!((-(l1.re + l2.re) - 2.0 * zeta * wn).abs() < 1e-9 * wn);
+        }
+    }
+}
