@@ -110,6 +110,12 @@ pub enum Command {
         #[command(flatten)]
         figures: FigureArgs,
     },
+    /// Analyses of a config's vehicle.
+    Analyze {
+        /// Which analysis.
+        #[command(subcommand)]
+        analysis: Analysis,
+    },
     /// Validate a config and print it resolved (defaults filled in, angles in
     /// rad); runs nothing.
     Check {
@@ -124,6 +130,57 @@ pub enum Command {
         /// e.g. tireforces, slips, bike, fiala, step.
         topic: Option<String>,
     },
+}
+
+/// The analyses.
+#[derive(Debug, Subcommand)]
+pub enum Analysis {
+    /// The linear bicycle's handling numbers: understeer gradient,
+    /// characteristic or critical speed, steady-state gains, eigenvalues,
+    /// natural frequency and damping; root locus, yaw-rate gain against speed
+    /// and Bode figures.
+    Linear {
+        /// Config file (TOML); without it, the built-in default.
+        config: Option<PathBuf>,
+        /// Speed range of the root locus and the gain figure, m/s: `A:B`, or
+        /// `A:STEP:B` (both ends included).
+        #[arg(long, default_value = "1:40", value_parser = parse_speeds)]
+        speeds: SpeedRange,
+        /// Output folder [default: vdsim-out/<config stem>-linear].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Figures to write into the output folder.
+        #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+        plot: PlotFormat,
+        #[command(flatten)]
+        figures: FigureArgs,
+        #[command(flatten)]
+        set: SetArgs,
+    },
+}
+
+/// A range of speeds, m/s.
+#[derive(Debug, Clone)]
+pub struct SpeedRange(pub Vec<f64>);
+
+/// Parses `A:B` (200 speeds from A to B) or `A:STEP:B` (MATLAB's order, both
+/// ends included), speeds > 0.
+fn parse_speeds(text: &str) -> Result<SpeedRange, String> {
+    let bad = || format!("`{text}` is not a speed range; use A:B or A:STEP:B in m/s, e.g. 1:40 or 5:5:40");
+    let parts: Vec<f64> =
+        text.split(':').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| bad())?;
+    let speeds: Vec<f64> = match parts[..] {
+        [a, b] if a < b => (0..200).map(|i| a + (b - a) * i as f64 / 199.0).collect(),
+        [a, step, b] if step > 0.0 && a <= b => {
+            let n = ((b - a) / step + 1e-9).floor() as usize;
+            (0..=n).map(|i| a + step * i as f64).collect()
+        }
+        _ => return Err(bad()),
+    };
+    if speeds.iter().any(|u| !(u.is_finite() && *u > 0.0)) {
+        return Err(format!("`{text}`: speeds must be finite and > 0 m/s"));
+    }
+    Ok(SpeedRange(speeds))
 }
 
 /// Parses `T0:T1`, two times in s with T0 <= T1.

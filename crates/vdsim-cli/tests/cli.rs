@@ -383,3 +383,46 @@ fn summary_has_step_response_metrics_for_a_step_steer_only() {
         .success();
     assert!(read_summary(&sine).get("step_response").is_none(), "absent, not zero, without a step");
 }
+
+#[test]
+fn analyze_linear_writes_the_handling_numbers_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("lin");
+    vdsim()
+        .args(["analyze", "linear", "--speeds", "5:5:40", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("understeer gradient K = 0.009919 rad/g"))
+        .stdout(predicate::str::contains("characteristic speed 51.76"));
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(out.join("linear.json")).unwrap()).unwrap();
+    let k = 1737.0 * 9.81 * 1.541 / 2.709 / 360000.0 - 1737.0 * 9.81 * 1.168 / 2.709 / 432000.0;
+    assert!((j["understeer_gradient_rad_per_g"].as_f64().unwrap() - k).abs() < 1e-15);
+    assert!((j["understeer_gradient_deg_per_g"].as_f64().unwrap() - k.to_degrees()).abs() < 1e-12);
+    assert!((j["characteristic_speed"].as_f64().unwrap() - (9.81 * 2.709 / k).sqrt()).abs() < 1e-12);
+    assert!(j["critical_speed"].is_null());
+    let gain = 20.0 / (2.709 + k * 400.0 / 9.81);
+    assert!((j["yaw_rate_gain"].as_f64().unwrap() - gain).abs() < 1e-12 * gain);
+    assert_eq!(j["eigenvalues"].as_array().unwrap().len(), 2);
+    assert!(j["natural_frequency_hz"].as_f64().unwrap() > 0.0 && j["damping_ratio"].as_f64().unwrap() > 0.0);
+    assert_eq!(j["speeds"].as_array().unwrap().len(), 8, "5:5:40 is 5, 10, ..., 40");
+    for f in ["root_locus.png", "yaw_rate_gain.png", "bode.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+    // An oversteering car has a critical speed instead.
+    let over = dir.path().join("over");
+    vdsim()
+        .args(["analyze", "linear", "--plot", "none", "--set", "vehicle.Ca=[216000, 216000, 60000, 60000]"])
+        .args(["--set", "vehicle.a=1.8", "--set", "vehicle.b=0.909", "--out"])
+        .arg(&over)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("critical speed"));
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(over.join("linear.json")).unwrap()).unwrap();
+    assert!(j["characteristic_speed"].is_null() && j["critical_speed"].as_f64().unwrap() > 0.0);
+    vdsim()
+        .args(["analyze", "linear", "--speeds", "40:1"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("not a speed range"));
+}

@@ -16,6 +16,8 @@ pub enum TopicKind {
     SteerMode,
     /// An integrator (`simulation.integrator`).
     Integrator,
+    /// An analysis (`vdsim analyze`).
+    Analysis,
 }
 
 impl TopicKind {
@@ -27,6 +29,7 @@ impl TopicKind {
             TopicKind::TireModel => "tire models (simulation.tmodel)",
             TopicKind::SteerMode => "steer modes (driver.steer_mode)",
             TopicKind::Integrator => "integrators (simulation.integrator)",
+            TopicKind::Analysis => "analyses (vdsim analyze)",
         }
     }
 }
@@ -49,7 +52,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 17] = [
+const STATIC: [(&str, TopicKind, &str); 18] = [
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
     ("slips", TopicKind::Block, include_str!("help/slips.md")),
@@ -67,6 +70,7 @@ const STATIC: [(&str, TopicKind, &str); 17] = [
     ("sine", TopicKind::SteerMode, include_str!("help/sine.md")),
     ("data", TopicKind::SteerMode, include_str!("help/data.md")),
     ("euler", TopicKind::Integrator, include_str!("help/integrate.md")),
+    ("linear_bicycle", TopicKind::Analysis, include_str!("help/linear_bicycle.md")),
 ];
 
 /// Every topic, blocks first in loop order. A vehicle model's text ends with

@@ -12,6 +12,7 @@ pub fn explain(name: Option<&str>) -> Result<(), Failure> {
             TopicKind::TireModel,
             TopicKind::SteerMode,
             TopicKind::Integrator,
+            TopicKind::Analysis,
         ];
         for kind in kinds {
             println!("{}:", kind.heading());

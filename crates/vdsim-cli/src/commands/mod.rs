@@ -1,6 +1,7 @@
 //! One module per subcommand, and what they share: loading configs, running,
 //! writing a run's folder and figures.
 
+mod analyze;
 mod check;
 mod compare;
 mod explain;
@@ -27,6 +28,7 @@ pub fn dispatch(command: Command) -> Result<(), Failure> {
             compare::compare(&configs, &vary, out.as_deref(), plot, &figures, &set.set)
         }
         Command::Plot { files, y, x, out, figures } => plot::plot(&files, &y, &x, &out, &figures),
+        Command::Analyze { analysis } => analyze::analyze(analysis),
         Command::Check { config, set } => check::check(config.as_deref(), &set.set),
         Command::Explain { topic } => explain::explain(topic.as_deref()),
     }

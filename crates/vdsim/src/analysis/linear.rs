@@ -1,19 +1,4 @@
-//! The linear bicycle's handling numbers: the understeer gradient, the
-//! characteristic (or critical) speed, steady-state gains, the eigenvalues of
-//! the [Uy, r] system and its frequency response.
-//!
-//! Small angles and linear tires with static loads: with the axle cornering
-//! stiffnesses Caf = Ca_lf + Ca_rf, Car = Ca_lr + Ca_rr,
-//!
-//! ```text
-//! d/dt [Uy]   [ -(Caf+Car)/(m Ux)          (b Car - a Caf)/(m Ux) - Ux ] [Uy]   [ Caf/m     ]
-//!      [r ] = [ (b Car - a Caf)/(Izz Ux)   -(a^2 Caf + b^2 Car)/(Izz Ux)] [r ] + [ a Caf/Izz ] delta
-//! ```
-//!
-//! K = Wf/Caf - Wr/Car (rad per g of lateral acceleration), Wf = m g b/L,
-//! Wr = m g a/L; r/delta = Ux/(L + K Ux^2/g) in steady state;
-//! characteristic speed sqrt(g L/K) for K > 0, critical speed sqrt(-g L/K)
-//! for K < 0.
+#![doc = include_str!("../help/linear_bicycle.md")]
 
 use crate::integrate::Complex;
 use crate::params::Vehicle;

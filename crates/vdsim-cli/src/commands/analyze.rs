@@ -1,0 +1,212 @@
+//! `vdsim analyze`: analyses of a config's vehicle.
+
+use super::{discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, write_figures};
+use crate::Failure;
+use crate::args::{Analysis, FigureArgs, PlotFormat, SpeedRange};
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+use vdsim::analysis::linear::LinearBicycle;
+use vdsim_io::write_json;
+use vdsim_plot::{Figure, NamedFigure, Panel, Series, Stroke, style::palette};
+
+pub fn analyze(analysis: Analysis) -> Result<(), Failure> {
+    match analysis {
+        Analysis::Linear { config, speeds, out, plot, figures, set } => {
+            linear(config.as_deref(), &speeds, out.as_deref(), plot, &figures, &set.set)
+        }
+    }
+}
+
+/// Frequencies of the Bode figure: 0.01 to 10 Hz, logarithmically spaced.
+fn frequencies() -> Vec<f64> {
+    (0..=200).map(|i| 10f64.powf(-2.0 + 3.0 * i as f64 / 200.0)).collect()
+}
+
+fn db(c: vdsim::Complex) -> f64 {
+    20.0 * c.abs().log10()
+}
+
+fn phase_deg(c: vdsim::Complex) -> f64 {
+    c.im.atan2(c.re).to_degrees()
+}
+
+fn linear(
+    config_path: Option<&Path>,
+    speeds: &SpeedRange,
+    out: Option<&Path>,
+    plot: PlotFormat,
+    figures: &FigureArgs,
+    set: &[String],
+) -> Result<(), Failure> {
+    let config = load_config(config_path, &parse_overrides(set)?)?;
+    let sim = config.simulator.simulation();
+    let lin = LinearBicycle::new(config.simulator.vehicle(), sim.g);
+    let ux = sim.speed.initial();
+    let k = lin.understeer_gradient();
+    let gains = lin.steady_gains(ux);
+    let eig = lin.eigenvalues(ux);
+    let wn_zeta = lin.natural_frequency_and_damping(ux);
+    let freqs = frequencies();
+    let response: Vec<_> = freqs.iter().map(|&f| lin.frequency_response(ux, f)).collect();
+    let locus: Vec<[vdsim::Complex; 2]> = speeds.0.iter().map(|&u| lin.eigenvalues(u)).collect();
+    let gain_curve: Vec<f64> = speeds.0.iter().map(|&u| lin.steady_gains(u).yaw_rate).collect();
+    let summary = json!({
+        "speed": ux,
+        "understeer_gradient_rad_per_g": k,
+        "understeer_gradient_deg_per_g": k.to_degrees(),
+        "characteristic_speed": lin.characteristic_speed(),
+        "critical_speed": lin.critical_speed(),
+        "yaw_rate_gain": gains.yaw_rate,
+        "lateral_velocity_gain": gains.lateral_velocity,
+        "sideslip_gain": gains.sideslip,
+        "lateral_acceleration_gain": gains.lateral_acceleration,
+        "eigenvalues": eig.iter().map(|e| [e.re, e.im]).collect::<Vec<_>>(),
+        "natural_frequency_hz": wn_zeta.map(|(wn, _)| wn / std::f64::consts::TAU),
+        "damping_ratio": wn_zeta.map(|(_, z)| z),
+        "speeds": speeds.0,
+        "root_locus": locus.iter().map(|p| p.iter().map(|e| [e.re, e.im]).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "yaw_rate_gain_vs_speed": gain_curve,
+        "frequency_response": {
+            "f_hz": freqs,
+            "r_magnitude": response.iter().map(|(r, _)| r.abs()).collect::<Vec<_>>(),
+            "r_phase_deg": response.iter().map(|(r, _)| phase_deg(*r)).collect::<Vec<_>>(),
+            "ay_magnitude": response.iter().map(|(_, a)| a.abs()).collect::<Vec<_>>(),
+            "ay_phase_deg": response.iter().map(|(_, a)| phase_deg(*a)).collect::<Vec<_>>(),
+        },
+        "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
+        "overrides": config.overrides,
+    });
+    let out_dir =
+        out.map_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-linear", config.name)), Path::to_path_buf);
+    let created = make_output_folder(&out_dir)?;
+    let written = write_json(&summary, &out_dir.join("linear.json")).map_err(anyhow::Error::from).and_then(|()| {
+        let Some(format) = figure_format(plot) else { return Ok(None) };
+        let figs = linear_figures(&lin, ux, &speeds.0, &locus, &gain_curve, &freqs, &response);
+        write_figures(&out_dir, &figs, format, figures.size).map(Some)
+    });
+    if let Err(e) = written {
+        discard_if_created(&out_dir, created);
+        return Err(Failure::run(e.context("writing the linear analysis")));
+    }
+    let speed_line = match (lin.characteristic_speed(), lin.critical_speed()) {
+        (Some(v), _) => format!("characteristic speed {v:.3} m/s (understeer)"),
+        (_, Some(v)) => format!("critical speed {v:.3} m/s (oversteer)"),
+        _ => "neutral steer".to_string(),
+    };
+    println!("linear bicycle at Ux = {ux} m/s:");
+    println!("  understeer gradient K = {k:.6} rad/g = {:.4} deg/g; {speed_line}", k.to_degrees());
+    println!(
+        "  steady-state gains: r/delta = {:.4} 1/s, Uy/delta = {:.4} m/s/rad, beta/delta = {:.4}, ay/delta = {:.4} m/s^2/rad",
+        gains.yaw_rate, gains.lateral_velocity, gains.sideslip, gains.lateral_acceleration
+    );
+    let eig_text: Vec<String> = eig.iter().map(|e| format!("{:.4}{:+.4}i", e.re, e.im)).collect();
+    match wn_zeta {
+        Some((wn, z)) => println!(
+            "  eigenvalues [{}] 1/s; natural frequency {:.4} Hz, damping ratio {:.4}",
+            eig_text.join(", "),
+            wn / std::f64::consts::TAU,
+            z
+        ),
+        None => println!("  eigenvalues [{}] 1/s: unstable", eig_text.join(", ")),
+    }
+    println!("wrote {}", out_dir.join("linear.json").display());
+    Ok(())
+}
+
+fn linear_figures(
+    lin: &LinearBicycle,
+    ux: f64,
+    speeds: &[f64],
+    locus: &[[vdsim::Complex; 2]],
+    gain_curve: &[f64],
+    freqs: &[f64],
+    response: &[(vdsim::Complex, vdsim::Complex)],
+) -> Vec<NamedFigure> {
+    let branch = |i: usize, label: &str| Series {
+        label: label.into(),
+        x: locus.iter().map(|p| p[i].re).collect(),
+        y: locus.iter().map(|p| p[i].im).collect(),
+        color: palette(i),
+        stroke: Stroke::Points,
+    };
+    let here = lin.eigenvalues(ux);
+    let root_locus = Figure {
+        title: format!(
+            "Root locus of the linear bicycle, Ux = {:.1} to {:.1} m/s",
+            speeds[0],
+            speeds[speeds.len() - 1]
+        ),
+        x_label: "Re(lambda) [1/s]".into(),
+        panels: vec![Panel {
+            y_label: "Im(lambda) [1/s]".into(),
+            series: vec![
+                branch(0, "eigenvalue 1"),
+                branch(1, "eigenvalue 2"),
+                Series {
+                    label: format!("at Ux = {ux} m/s"),
+                    x: here.iter().map(|e| e.re).collect(),
+                    y: here.iter().map(|e| e.im).collect(),
+                    color: (0, 0, 0),
+                    stroke: Stroke::Points,
+                },
+            ],
+            ..Panel::default()
+        }],
+    };
+    let mut gain_series = vec![Series {
+        label: "r/delta".into(),
+        x: speeds.to_vec(),
+        y: gain_curve.to_vec(),
+        color: palette(0),
+        stroke: Stroke::Solid,
+    }];
+    if let Some(v) = lin.characteristic_speed() {
+        gain_series.push(Series {
+            label: format!("characteristic speed {v:.1} m/s"),
+            x: vec![v],
+            y: vec![lin.steady_gains(v).yaw_rate],
+            color: (0, 0, 0),
+            stroke: Stroke::Points,
+        });
+    }
+    let gain = Figure {
+        title: "Steady-state yaw-rate gain against speed".into(),
+        x_label: "Ux [m/s]".into(),
+        panels: vec![Panel { y_label: "r/delta [1/s]".into(), series: gain_series, ..Panel::default() }],
+    };
+    let logf: Vec<f64> = freqs.iter().map(|f| f.log10()).collect();
+    let line = |label: &str, y: Vec<f64>, i: usize| Series {
+        label: label.into(),
+        x: logf.clone(),
+        y,
+        color: palette(i),
+        stroke: Stroke::Solid,
+    };
+    let bode = Figure {
+        title: format!("Frequency response to steer at Ux = {ux} m/s"),
+        x_label: "log10(f / 1 Hz)".into(),
+        panels: vec![
+            Panel {
+                y_label: "magnitude [dB]".into(),
+                series: vec![
+                    line("r/delta (dB re 1 1/s)", response.iter().map(|(r, _)| db(*r)).collect(), 0),
+                    line("ay/delta (dB re 1 m/s^2/rad)", response.iter().map(|(_, a)| db(*a)).collect(), 1),
+                ],
+                ..Panel::default()
+            },
+            Panel {
+                y_label: "phase [deg]".into(),
+                series: vec![
+                    line("r/delta", response.iter().map(|(r, _)| phase_deg(*r)).collect(), 0),
+                    line("ay/delta", response.iter().map(|(_, a)| phase_deg(*a)).collect(), 1),
+                ],
+                ..Panel::default()
+            },
+        ],
+    };
+    vec![
+        NamedFigure { name: "root_locus", figure: root_locus },
+        NamedFigure { name: "yaw_rate_gain", figure: gain },
+        NamedFigure { name: "bode", figure: bode },
+    ]
+}
