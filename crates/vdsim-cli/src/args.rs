@@ -157,6 +157,31 @@ pub enum Analysis {
         #[command(flatten)]
         set: SetArgs,
     },
+    /// The handling diagram from a slow steer ramp at constant speed (any tire
+    /// model): steer angle against lateral acceleration beside the linear
+    /// model's L/R + K ay/g, the understeer gradient fitted on the linear part
+    /// and the peak lateral acceleration.
+    Handling(HandlingArgs),
+}
+
+/// The arguments of `analyze handling`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct HandlingArgs {
+    /// Config file (TOML); without it, the built-in default.
+    pub config: Option<PathBuf>,
+    /// Steer rate of the ramp, deg/s (slow enough to be quasi-steady).
+    #[arg(long, default_value_t = 1.0)]
+    pub steer_rate_deg: f64,
+    /// Output folder [default: vdsim-out/<config stem>-handling].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Figures to write into the output folder.
+    #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+    pub plot: PlotFormat,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+    #[command(flatten)]
+    pub set: SetArgs,
 }
 
 /// A range of speeds, m/s.

@@ -426,3 +426,28 @@ fn analyze_linear_writes_the_handling_numbers_and_figures() {
         .code(2)
         .stderr(predicate::str::contains("not a speed range"));
 }
+
+#[test]
+fn analyze_handling_fits_the_linear_understeer_gradient() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("hd");
+    vdsim().args(["analyze", "handling", "--out"]).arg(&out).assert().success();
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(out.join("handling.json")).unwrap()).unwrap();
+    let k = 1737.0 * 9.81 * 1.541 / 2.709 / 360000.0 - 1737.0 * 9.81 * 1.168 / 2.709 / 432000.0;
+    let fitted = j["understeer_gradient_rad_per_g"].as_f64().unwrap();
+    assert!(((fitted - k) / k).abs() < 0.01, "fitted K {fitted} vs closed form {k}");
+    assert!(out.join("handling.png").exists() && out.join("history.csv").exists());
+    // Fiala tires: the car reaches less than mu_peak g, and understeers more.
+    let fia = dir.path().join("fia");
+    vdsim()
+        .args(["analyze", "handling"])
+        .arg(examples().join("hw1-fiala.toml"))
+        .args(["--plot", "none", "--out"])
+        .arg(&fia)
+        .assert()
+        .success();
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(fia.join("handling.json")).unwrap()).unwrap();
+    let peak = j["peak_ay"].as_f64().unwrap();
+    assert!(peak < 1.2 * 9.81 && peak > 0.6 * 9.81, "peak ay {peak}");
+    assert!(j["understeer_gradient_rad_per_g"].as_f64().unwrap() > k);
+}

@@ -2,11 +2,13 @@
 
 use super::{discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, write_figures};
 use crate::Failure;
-use crate::args::{Analysis, FigureArgs, PlotFormat, SpeedRange};
+use crate::args::{Analysis, FigureArgs, HandlingArgs, PlotFormat, SpeedRange};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
+use vdsim::analysis::handling::fit_understeer;
 use vdsim::analysis::linear::LinearBicycle;
-use vdsim_io::write_json;
+use vdsim::{Driver, History, Initial, RampSteer, Simulation, Simulator, Speed, SteerInput};
+use vdsim_io::{write_history, write_json};
 use vdsim_plot::{Figure, NamedFigure, Panel, Series, Stroke, style::palette};
 
 pub fn analyze(analysis: Analysis) -> Result<(), Failure> {
@@ -14,6 +16,126 @@ pub fn analyze(analysis: Analysis) -> Result<(), Failure> {
         Analysis::Linear { config, speeds, out, plot, figures, set } => {
             linear(config.as_deref(), &speeds, out.as_deref(), plot, &figures, &set.set)
         }
+        Analysis::Handling(args) => handling(&args),
+    }
+}
+
+/// When the ramp starts, s.
+const RAMP_START: f64 = 0.5;
+
+fn handling(args: &HandlingArgs) -> Result<(), Failure> {
+    let config = load_config(args.config.as_deref(), &parse_overrides(&args.set.set)?)?;
+    if !(args.steer_rate_deg.is_finite() && args.steer_rate_deg > 0.0) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "`--steer-rate-deg` = {}: must be finite and > 0 (deg/s)",
+            args.steer_rate_deg
+        )));
+    }
+    let base = &config.simulator;
+    let vehicle = base.vehicle();
+    let g = base.simulation().g;
+    let lin = LinearBicycle::new(vehicle, g);
+    let ux = base.simulation().speed.initial();
+    let (l, k_lin) = (lin.wheelbase(), lin.understeer_gradient());
+    // Ramp to twice the linear model's steer at ay = mu_peak g.
+    let mu = vehicle.mu_peak.0.iter().fold(0.0f64, |m, &v| m.max(v));
+    let delta_limit = l * mu * g / (ux * ux) + k_lin * mu;
+    let rate = args.steer_rate_deg.to_radians();
+    let t_ramp = (2.0 * delta_limit.abs() / rate).max(5.0);
+    let simulation = Simulation {
+        longitudinal: false,
+        speed: Speed::Constant(ux),
+        t_end: RAMP_START + t_ramp,
+        output: vdsim::OutputMode::Grid,
+        ..base.simulation().clone()
+    };
+    let driver = Driver::steering(SteerInput::Ramp(RampSteer { delta0: 0.0, deltaramp: rate, steertime: RAMP_START }));
+    let sim = Simulator::new(vehicle.clone(), simulation, driver, Initial::default()).map_err(Failure::input)?;
+    let mut history = History::new();
+    let run_error = sim.run(&mut history).err();
+    let fit = fit_understeer(&history, l, g, RAMP_START + 1.0, 0.4);
+    let json = json!({
+        "understeer_gradient_rad_per_g": fit.map(|f| f.understeer_gradient),
+        "understeer_gradient_deg_per_g": fit.map(|f| f.understeer_gradient.to_degrees()),
+        "peak_ay": fit.map(|f| f.peak_ay),
+        "fit_points": fit.map(|f| f.points),
+        "linear_understeer_gradient_rad_per_g": k_lin,
+        "speed": ux,
+        "steer_rate": rate,
+        "ramp_end_time": RAMP_START + t_ramp,
+        "error": run_error.as_ref().map(ToString::to_string),
+        "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
+        "overrides": config.overrides,
+    });
+    let out_dir =
+        args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-handling", config.name)));
+    let created = make_output_folder(&out_dir)?;
+    let written = write_json(&json, &out_dir.join("handling.json"))
+        .map_err(anyhow::Error::from)
+        .and_then(|()| write_history(&history, &out_dir.join("history.csv")).map_err(anyhow::Error::from))
+        .and_then(|()| {
+            let Some(format) = figure_format(args.plot) else { return Ok(None) };
+            let fig = handling_figure(&history, ux, l, k_lin, g, args.figures.deg);
+            write_figures(&out_dir, &[fig], format, args.figures.size).map(Some)
+        });
+    if let Err(e) = written {
+        discard_if_created(&out_dir, created);
+        return Err(Failure::run(e.context("writing the handling analysis")));
+    }
+    println!(
+        "handling diagram at Ux = {ux} m/s ({} tires), steer ramp {} deg/s:",
+        base.simulation().tmodel.name(),
+        args.steer_rate_deg
+    );
+    match fit {
+        Some(f) => println!(
+            "  fitted understeer gradient K = {:.6} rad/g = {:.4} deg/g (linear model {:.6} rad/g); peak ay = {:.3} m/s^2 = {:.3} g",
+            f.understeer_gradient,
+            f.understeer_gradient.to_degrees(),
+            k_lin,
+            f.peak_ay,
+            f.peak_ay / g
+        ),
+        None => println!("  no point on the linear part to fit"),
+    }
+    println!("wrote {}", out_dir.join("handling.json").display());
+    match run_error {
+        None => Ok(()),
+        Some(e) => Err(Failure::run(anyhow::anyhow!("the ramp run stopped early: {e}"))),
+    }
+}
+
+fn handling_figure(history: &History, ux: f64, l: f64, k: f64, g: f64, degrees: bool) -> NamedFigure {
+    let (factor, unit) = vdsim_plot::style::display_unit("rad", degrees);
+    let ay = history.column("ay").unwrap_or(&[]).to_vec();
+    let delta: Vec<f64> = history.column("delta_lf").unwrap_or(&[]).iter().map(|d| d * factor).collect();
+    let linear: Vec<f64> = ay.iter().map(|a| (l * a / (ux * ux) + k * a / g) * factor).collect();
+    NamedFigure {
+        name: "handling",
+        figure: Figure {
+            title: format!("Handling diagram at Ux = {ux} m/s"),
+            x_label: "ay [m/s^2]".into(),
+            panels: vec![Panel {
+                y_label: vdsim_plot::style::axis_label("delta", &unit),
+                series: vec![
+                    Series {
+                        label: "steer ramp".into(),
+                        x: ay.clone(),
+                        y: delta,
+                        color: palette(0),
+                        stroke: Stroke::Solid,
+                    },
+                    Series {
+                        label: "linear model L/R + K ay/g".into(),
+                        x: ay,
+                        y: linear,
+                        color: palette(1),
+                        stroke: Stroke::Dashed,
+                    },
+                ],
+                ..Panel::default()
+            }],
+        },
     }
 }
 

@@ -1,5 +1,6 @@
 //! Analyses built on the models: step-response metrics of a run, and the
 //! linear bicycle's handling numbers.
 
+pub mod handling;
 pub mod linear;
 pub mod step_response;
