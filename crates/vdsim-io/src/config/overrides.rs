@@ -32,11 +32,19 @@ impl Override {
     }
 
     /// `KEY=V1,V2,...` as one override per value (commas inside brackets,
-    /// braces or quotes do not split).
+    /// braces or quotes do not split). A value `START:STEP:STOP` is a range in
+    /// MATLAB's order, both ends included: `10:5:40` is 10, 15, ..., 40.
     pub fn parse_list(text: &str) -> Result<Vec<Override>, ConfigError> {
         let bad = |why: &str| ConfigError::Override { text: text.to_string(), why: why.to_string() };
         let (key, values) = text.split_once('=').ok_or_else(|| bad("expected KEY=V1,V2,..."))?;
-        let parts = split_top_level(values);
+        let mut parts = Vec::new();
+        for part in split_top_level(values) {
+            match expand_range(part.trim()) {
+                Some(Ok(values)) => parts.extend(values),
+                Some(Err(why)) => return Err(bad(&why)),
+                None => parts.push(part),
+            }
+        }
         if parts.iter().all(|p| p.trim().is_empty()) {
             return Err(bad("give at least one value after `=`"));
         }
@@ -55,6 +63,29 @@ impl Override {
             other => other.to_string(),
         }
     }
+}
+
+/// `START:STEP:STOP` as its values (both ends included), None if `text` is not
+/// three numbers separated by colons.
+fn expand_range(text: &str) -> Option<Result<Vec<String>, String>> {
+    let nums: Vec<f64> = text.split(':').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().ok()?;
+    let [start, step, stop] = nums[..] else { return None };
+    if !(start.is_finite() && step.is_finite() && stop.is_finite()) || step == 0.0 || (stop - start) / step < 0.0 {
+        return Some(Err(format!("`{text}` is not a range START:STEP:STOP that reaches STOP")));
+    }
+    let n = ((stop - start) / step + 1e-9).floor() as usize;
+    if n > 100_000 {
+        return Some(Err(format!("`{text}` has {} values; at most 100001", n + 1)));
+    }
+    // Round to the step's decimals, so 0.1:0.1:0.3 gives 0.3, not 0.30000000000000004.
+    let values = (0..=n)
+        .map(|i| {
+            let v = start + step * i as f64;
+            let r = (v * 1e9).round() / 1e9;
+            format!("{r:?}")
+        })
+        .collect();
+    Some(Ok(values))
 }
 
 fn parse_value(text: &str) -> Value {
@@ -139,6 +170,17 @@ mod tests {
         let texts: Vec<String> = os.iter().map(Override::value_text).collect();
         assert_eq!(texts, ["[1, 2, 3, 4]", "5", "a,b"]);
         assert_eq!(os[0].leaf(), "Ca");
+    }
+
+    #[test]
+    fn ranges_in_matlab_order_include_both_ends() {
+        let os = Override::parse_list("simulation.speed=10:5:40").unwrap();
+        let texts: Vec<String> = os.iter().map(Override::value_text).collect();
+        assert_eq!(texts, ["10.0", "15.0", "20.0", "25.0", "30.0", "35.0", "40.0"]);
+        let os = Override::parse_list("driver.deltaf_deg=0.1:0.1:0.3,5").unwrap();
+        let texts: Vec<String> = os.iter().map(Override::value_text).collect();
+        assert_eq!(texts, ["0.1", "0.2", "0.3", "5"]);
+        assert!(Override::parse_list("simulation.speed=40:5:10").is_err());
     }
 
     #[test]

@@ -1,0 +1,218 @@
+//! Parameter sweeps: a configuration run once for every combination of the
+//! values of some of its keys, the runs spread over all cores (rayon), each
+//! reduced to its key figures and step-response metrics.
+
+#![warn(missing_docs)]
+
+use std::path::Path;
+use vdsim::analysis::step_response::{StepMetrics, step_metrics};
+use vdsim::{History, SteerInput};
+use vdsim_io::{Config, Override};
+
+/// Every combination of one value from each list, the last list varying
+/// fastest.
+pub fn combinations(lists: &[Vec<Override>]) -> Vec<Vec<Override>> {
+    lists.iter().fold(vec![Vec::new()], |acc, list| {
+        acc.iter()
+            .flat_map(|prefix| {
+                list.iter().map(move |o| {
+                    let mut v = prefix.clone();
+                    v.push(o.clone());
+                    v
+                })
+            })
+            .collect()
+    })
+}
+
+/// The key figures of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Metrics {
+    /// Final yaw rate, rad/s.
+    pub steady_r: Option<f64>,
+    /// Yaw rate of largest magnitude, rad/s.
+    pub peak_r: Option<f64>,
+    /// Lateral acceleration of largest magnitude, m/s^2.
+    pub peak_ay: Option<f64>,
+    /// Final lateral velocity, m/s.
+    pub final_uy: Option<f64>,
+    /// Step-response metrics of r, Uy and ay (step steers only).
+    pub step: Vec<(&'static str, StepMetrics)>,
+}
+
+impl Metrics {
+    /// The figures of `history` for the steering `steer`.
+    pub fn of(history: &History, steer: &SteerInput) -> Metrics {
+        let stats = history.stats().unwrap_or_default();
+        let get = |name: &str| stats.iter().find(|(q, _)| q.name == name).map(|(_, s)| *s);
+        let mut step = Vec::new();
+        if let (SteerInput::Step(s), Some(t)) = (steer, history.column("t")) {
+            if s.deltaf != s.delta0 {
+                for name in ["r", "Uy", "ay"] {
+                    if let Some(m) = history.column(name).and_then(|y| step_metrics(t, y, s.steertime)) {
+                        step.push((name, m));
+                    }
+                }
+            }
+        }
+        Metrics {
+            steady_r: get("r").map(|s| s.final_value),
+            peak_r: get("r").map(|s| s.peak()),
+            peak_ay: get("ay").map(|s| s.peak()),
+            final_uy: get("Uy").map(|s| s.final_value),
+            step,
+        }
+    }
+}
+
+/// One run of a sweep.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// The overrides of this run, in the order of the varied keys.
+    pub case: Vec<Override>,
+    /// The run's figures (up to the failure, for a run that stopped early).
+    pub metrics: Option<Metrics>,
+    /// Why the run failed (bad configuration, or it went wayward), if it did.
+    pub error: Option<String>,
+    /// The history, if asked for.
+    pub history: Option<History>,
+}
+
+/// Loads the config at `base` (None: the built-in) with `fixed` and then
+/// `case` overrides, runs it, and keeps its figures (and history if
+/// `keep_history`). Never panics on bad input: the error is in the result.
+pub fn run_case(base: Option<&Path>, fixed: &[Override], case: &[Override], keep_history: bool) -> RunResult {
+    let mut overrides = fixed.to_vec();
+    overrides.extend(case.iter().cloned());
+    let config = match Config::load_with(base, &overrides) {
+        Ok(c) => c,
+        Err(e) => return RunResult { case: case.to_vec(), metrics: None, error: Some(e.to_string()), history: None },
+    };
+    let mut history = History::new();
+    let error = config.simulator.run(&mut history).err().map(|e| e.to_string());
+    let metrics = Some(Metrics::of(&history, &config.simulator.driver().steer));
+    RunResult { case: case.to_vec(), metrics, error, history: keep_history.then_some(history) }
+}
+
+/// Runs every case, in parallel on `threads` threads (None: all cores),
+/// calling `done` after each run; results in the order of `cases`.
+pub fn sweep(
+    base: Option<&Path>,
+    fixed: &[Override],
+    cases: &[Vec<Override>],
+    keep_histories: bool,
+    threads: Option<usize>,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<RunResult>, rayon::ThreadPoolBuildError> {
+    use rayon::prelude::*;
+    let mut builder = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        builder = builder.num_threads(n);
+    }
+    let pool = builder.build()?;
+    Ok(pool.install(|| {
+        cases
+            .par_iter()
+            .map(|case| {
+                let r = run_case(base, fixed, case, keep_histories);
+                done();
+                r
+            })
+            .collect()
+    }))
+}
+
+const STEP_FIELDS: [&str; 6] = ["steady_state", "rise_time", "peak", "t_peak", "overshoot_percent", "settling_time"];
+
+/// `sweep.csv`: one row per run, the varied values under their keys, then
+/// `status`, `error`, `steady_r`, `peak_r`, `peak_ay`, `final_Uy` and for r,
+/// Uy and ay the step-response metrics (`r_rise_time`, ...). Figures a run
+/// does not have are empty, not zero.
+pub fn csv_text(keys: &[String], results: &[RunResult]) -> String {
+    let quote = |s: &str| {
+        if s.contains([',', '"', '\n']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
+    };
+    let num = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:?}"));
+    let mut header: Vec<String> = keys.to_vec();
+    header.extend(["status", "error", "steady_r", "peak_r", "peak_ay", "final_Uy"].map(String::from));
+    for signal in ["r", "Uy", "ay"] {
+        header.extend(STEP_FIELDS.iter().map(|f| format!("{signal}_{f}")));
+    }
+    let mut out = header.iter().map(|h| quote(h)).collect::<Vec<_>>().join(",");
+    out.push('\n');
+    for r in results {
+        let mut cells: Vec<String> = r.case.iter().map(|o| quote(&o.value_text())).collect();
+        cells.push(if r.error.is_some() { "failed" } else { "ok" }.into());
+        cells.push(quote(r.error.as_deref().unwrap_or("")));
+        let m = r.metrics.as_ref();
+        cells.extend([
+            num(m.and_then(|m| m.steady_r)),
+            num(m.and_then(|m| m.peak_r)),
+            num(m.and_then(|m| m.peak_ay)),
+            num(m.and_then(|m| m.final_uy)),
+        ]);
+        for signal in ["r", "Uy", "ay"] {
+            let s = m.and_then(|m| m.step.iter().find(|(n, _)| *n == signal).map(|(_, s)| *s));
+            let fields = s.map(|s| {
+                [
+                    Some(s.steady_state),
+                    s.rise_time,
+                    Some(s.peak),
+                    Some(s.t_peak),
+                    Some(s.overshoot_percent),
+                    Some(s.settling_time),
+                ]
+            });
+            for i in 0..STEP_FIELDS.len() {
+                cells.push(num(fields.and_then(|f| f[i])));
+            }
+        }
+        out.push_str(&cells.join(","));
+        out.push('\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn vary(text: &str) -> Vec<Override> {
+        Override::parse_list(text).unwrap()
+    }
+
+    #[test]
+    fn the_sweeps_rows_equal_the_same_runs_made_one_by_one() {
+        let cases = combinations(&[vary("simulation.speed=10:10:30"), vary("driver.deltaf_deg=1,3")]);
+        assert_eq!(cases.len(), 6);
+        let results = sweep(None, &[], &cases, true, Some(2), &|| {}).unwrap();
+        for (case, r) in cases.iter().zip(&results) {
+            let alone = run_case(None, &[], case, true);
+            assert_eq!(r.metrics, alone.metrics);
+            assert_eq!(r.history.as_ref().unwrap().column("r"), alone.history.as_ref().unwrap().column("r"));
+        }
+        let csv = csv_text(&["simulation.speed".into(), "driver.deltaf_deg".into()], &results);
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 7);
+        assert!(lines[0].starts_with(
+            "simulation.speed,driver.deltaf_deg,status,error,steady_r,peak_r,peak_ay,final_Uy,r_steady_state"
+        ));
+        assert!(lines[1].starts_with("10.0,1,ok,,"), "{}", lines[1]);
+    }
+
+    #[test]
+    fn a_failing_run_records_its_error_and_the_rest_go_on() {
+        let cases = combinations(&[vary("vehicle.m=1737,-5")]);
+        let results = sweep(None, &[], &cases, false, None, &|| {}).unwrap();
+        assert!(results[0].error.is_none());
+        assert!(results[1].error.as_deref().unwrap().contains("`vehicle.m` = -5"));
+        let csv = csv_text(&["vehicle.m".into()], &results);
+        assert!(csv.lines().nth(2).unwrap().starts_with("-5,failed,`vehicle.m` = -5"), "{csv}");
+    }
+
+    #[test]
+    fn no_step_no_step_metrics() {
+        let r = run_case(None, &[], &vary("driver.deltaf=0"), false);
+        assert!(r.metrics.unwrap().step.is_empty());
+    }
+}
