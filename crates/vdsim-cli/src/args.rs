@@ -93,6 +93,28 @@ pub enum Command {
         #[command(flatten)]
         set: SetArgs,
     },
+    /// Run a config for every combination of the --vary values, in parallel;
+    /// writes sweep.csv (one row per run: the values and the run's figures).
+    Sweep {
+        /// Config file (TOML); without it, the built-in default.
+        config: Option<PathBuf>,
+        /// A key and its values: `--vary simulation.speed=10:5:40` (START:STEP:STOP,
+        /// both ends included) or `--vary driver.deltaf_deg=1,2,4`. Repeatable:
+        /// every combination runs.
+        #[arg(long, value_name = "KEY=VALUES", required = true)]
+        vary: Vec<String>,
+        /// Output folder [default: vdsim-out/<config stem>-sweep].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Also write each run's history.csv, in runs/<number>/.
+        #[arg(long)]
+        keep_histories: bool,
+        /// Worker threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        #[command(flatten)]
+        set: SetArgs,
+    },
     /// Plot chosen columns of one or more history.csv files (several overlay).
     Plot {
         /// history.csv files.

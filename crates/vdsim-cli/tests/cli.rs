@@ -451,3 +451,44 @@ fn analyze_handling_fits_the_linear_understeer_gradient() {
     assert!(peak < 1.2 * 9.81 && peak > 0.6 * 9.81, "peak ay {peak}");
     assert!(j["understeer_gradient_rad_per_g"].as_f64().unwrap() > k);
 }
+
+#[test]
+fn sweep_runs_every_combination_and_keeps_going_past_failures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sw");
+    vdsim()
+        .args([
+            "sweep",
+            "--vary",
+            "simulation.speed=10:10:30",
+            "--vary",
+            "driver.deltaf_deg=1,2",
+            "--keep-histories",
+            "--out",
+        ])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("sweep: 6 runs"));
+    let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 6);
+    assert!(rows[5].starts_with("30.0,2,ok,"), "{}", rows[5]);
+    assert!(out.join("runs/0006/history.csv").exists());
+    // One bad value: its row records the error, the others run, the exit code says so.
+    let bad = dir.path().join("bad");
+    vdsim()
+        .args(["sweep", "--vary", "simulation.dt=0.001,-1", "--out"])
+        .arg(&bad)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("1 of 2 runs failed"));
+    let csv = std::fs::read_to_string(bad.join("sweep.csv")).unwrap();
+    assert!(csv.lines().nth(1).unwrap().starts_with("0.001,ok,"));
+    assert!(csv.lines().nth(2).unwrap().starts_with("-1,failed,"));
+    vdsim()
+        .args(["sweep", "--vary", "simulation.speed=40:5:10"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("not a range"));
+}

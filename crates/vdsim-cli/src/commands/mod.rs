@@ -8,6 +8,7 @@ mod explain;
 mod plot;
 mod run;
 mod stability;
+mod sweep;
 
 use crate::Failure;
 use crate::args::{Command, PlotFormat};
@@ -28,6 +29,9 @@ pub fn dispatch(command: Command) -> Result<(), Failure> {
             compare::compare(&configs, &vary, out.as_deref(), plot, &figures, &set.set)
         }
         Command::Plot { files, y, x, out, figures } => plot::plot(&files, &y, &x, &out, &figures),
+        Command::Sweep { config, vary, out, keep_histories, threads, set } => {
+            sweep::sweep(config.as_deref(), &vary, out.as_deref(), keep_histories, threads, &set.set)
+        }
         Command::Analyze { analysis } => analyze::analyze(analysis),
         Command::Check { config, set } => check::check(config.as_deref(), &set.set),
         Command::Explain { topic } => explain::explain(topic.as_deref()),

@@ -1,0 +1,82 @@
+//! `vdsim sweep`: every combination of the --vary values, in parallel.
+
+use super::{load_config, make_output_folder, parse_overrides};
+use crate::Failure;
+use anyhow::{Context, anyhow};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use vdsim_io::{Override, write_atomic, write_history};
+use vdsim_sweep::{combinations, csv_text, sweep as run_sweep};
+
+pub fn sweep(
+    config_path: Option<&Path>,
+    vary: &[String],
+    out: Option<&Path>,
+    keep_histories: bool,
+    threads: Option<usize>,
+    set: &[String],
+) -> Result<(), Failure> {
+    let fixed = parse_overrides(set)?;
+    let lists: Vec<Vec<Override>> =
+        vary.iter().map(|v| Override::parse_list(v).map_err(Failure::input)).collect::<Result<_, _>>()?;
+    // The base config must be valid before anything runs.
+    let config = load_config(config_path, &fixed)?;
+    if threads == Some(0) {
+        return Err(Failure::input(anyhow!("`--threads` must be at least 1")));
+    }
+    let keys: Vec<String> = lists.iter().filter_map(|l| l.first()).map(|o| o.key.clone()).collect();
+    let cases = combinations(&lists);
+    let out_dir =
+        out.map_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-sweep", config.name)), Path::to_path_buf);
+    make_output_folder(&out_dir)?;
+    let bar = ProgressBar::new(cases.len() as u64);
+    if std::io::stderr().is_terminal() {
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, about {eta} to go")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+    } else {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    let start = Instant::now();
+    let results = run_sweep(config_path, &fixed, &cases, keep_histories, threads, &|| bar.inc(1))
+        .context("cannot start the worker threads")
+        .map_err(Failure::run)?;
+    bar.finish_and_clear();
+    let seconds = start.elapsed().as_secs_f64();
+    let write = || -> anyhow::Result<()> {
+        let text = csv_text(&keys, &results);
+        write_atomic(&out_dir.join("sweep.csv"), |w| w.write_all(text.as_bytes()))?;
+        if keep_histories {
+            for (i, r) in results.iter().enumerate() {
+                if let Some(h) = &r.history {
+                    let dir = out_dir.join("runs").join(format!("{:04}", i + 1));
+                    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+                    write_history(h, &dir.join("history.csv"))?;
+                }
+            }
+        }
+        Ok(())
+    };
+    write().map_err(Failure::run)?;
+    let failed = results.iter().filter(|r| r.error.is_some()).count();
+    println!(
+        "sweep: {} runs ({}) in {:.2} s, {:.1} runs/s; {} failed",
+        results.len(),
+        keys.join(" x "),
+        seconds,
+        results.len() as f64 / seconds.max(1e-9),
+        failed
+    );
+    println!("wrote {}", out_dir.join("sweep.csv").display());
+    if failed > 0 {
+        let first = results.iter().find_map(|r| r.error.as_deref()).unwrap_or("");
+        return Err(Failure::run(anyhow!(
+            "{failed} of {} runs failed (see sweep.csv); the first: {first}",
+            results.len()
+        )));
+    }
+    Ok(())
+}
