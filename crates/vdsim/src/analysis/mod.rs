@@ -1,6 +1,7 @@
 //! Analyses built on the models: step-response metrics of a run, and the
 //! linear bicycle's handling numbers.
 
+pub mod equilibria;
 pub mod handling;
 pub mod linear;
 pub mod step_response;

@@ -1,0 +1,215 @@
+//! Equilibria of a two-state system x' = f(x), x = [Uy, r]: Newton's method
+//! with a finite-difference Jacobian from a grid of starting points,
+//! deduplicated, each classified by the eigenvalues of its Jacobian.
+
+use crate::integrate::Complex;
+
+/// The kind of an equilibrium, from the eigenvalues of its Jacobian.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EquilibriumType {
+    /// Two negative real eigenvalues.
+    StableNode,
+    /// A complex pair with negative real part.
+    StableFocus,
+    /// Two positive real eigenvalues.
+    UnstableNode,
+    /// A complex pair with positive real part.
+    UnstableFocus,
+    /// Real eigenvalues of opposite signs.
+    Saddle,
+    /// Eigenvalues on the imaginary axis (or a zero eigenvalue): linearisation
+    /// does not decide.
+    Degenerate,
+}
+
+impl EquilibriumType {
+    /// The name used in `equilibria.json` (`stable focus`, ...).
+    pub fn name(self) -> &'static str {
+        match self {
+            EquilibriumType::StableNode => "stable node",
+            EquilibriumType::StableFocus => "stable focus",
+            EquilibriumType::UnstableNode => "unstable node",
+            EquilibriumType::UnstableFocus => "unstable focus",
+            EquilibriumType::Saddle => "saddle",
+            EquilibriumType::Degenerate => "degenerate",
+        }
+    }
+
+    /// The type of an equilibrium whose Jacobian has eigenvalues `l`.
+    pub fn classify(l: [Complex; 2]) -> Self {
+        let scale = l[0].abs().max(l[1].abs()).max(1e-300);
+        let tiny = |x: f64| x.abs() <= 1e-9 * scale;
+        if l[0].im.abs() > 1e-12 * scale {
+            return if tiny(l[0].re) {
+                EquilibriumType::Degenerate
+            } else if l[0].re < 0.0 {
+                EquilibriumType::StableFocus
+            } else {
+                EquilibriumType::UnstableFocus
+            };
+        }
+        let (a, b) = (l[0].re, l[1].re);
+        if tiny(a) || tiny(b) {
+            EquilibriumType::Degenerate
+        } else if a < 0.0 && b < 0.0 {
+            EquilibriumType::StableNode
+        } else if a > 0.0 && b > 0.0 {
+            EquilibriumType::UnstableNode
+        } else {
+            EquilibriumType::Saddle
+        }
+    }
+}
+
+/// One equilibrium.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Equilibrium {
+    /// Lateral velocity there, m/s.
+    pub uy: f64,
+    /// Yaw rate there, rad/s.
+    pub r: f64,
+    /// |f| there (in the states' derivative units), after Newton.
+    pub residual: f64,
+    /// Eigenvalues of the Jacobian there, 1/s.
+    pub eigenvalues: [Complex; 2],
+    /// Its kind.
+    pub kind: EquilibriumType,
+}
+
+/// The 2x2 Jacobian of `f` at x by central differences.
+pub fn jacobian(f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>, x: [f64; 2]) -> Option<[[f64; 2]; 2]> {
+    let mut j = [[0.0; 2]; 2];
+    for c in 0..2 {
+        let h = 1e-6 * x[c].abs().max(1e-3);
+        let (mut xp, mut xm) = (x, x);
+        xp[c] += h;
+        xm[c] -= h;
+        let (fp, fm) = (f(xp)?, f(xm)?);
+        for row in 0..2 {
+            j[row][c] = (fp[row] - fm[row]) / (2.0 * h);
+        }
+    }
+    Some(j)
+}
+
+/// Eigenvalues of a 2x2 matrix.
+pub fn eigenvalues(j: [[f64; 2]; 2]) -> [Complex; 2] {
+    let sigma = (j[0][0] + j[1][1]) / 2.0;
+    let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+    let disc = sigma * sigma - det;
+    if disc >= 0.0 {
+        let q = disc.sqrt();
+        [Complex::new(sigma - q, 0.0), Complex::new(sigma + q, 0.0)]
+    } else {
+        let w = (-disc).sqrt();
+        [Complex::new(sigma, -w), Complex::new(sigma, w)]
+    }
+}
+
+fn norm(v: [f64; 2]) -> f64 {
+    v[0].hypot(v[1])
+}
+
+/// Newton's method from `x0` with a halving line search: the root, if |f|
+/// falls below `tol` within 60 iterations.
+pub fn newton(f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>, x0: [f64; 2], tol: f64) -> Option<[f64; 2]> {
+    let mut x = x0;
+    let mut fx = f(x)?;
+    for _ in 0..60 {
+        if norm(fx) < tol {
+            return Some(x);
+        }
+        let j = jacobian(f, x)?;
+        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let dx = [(j[1][1] * fx[0] - j[0][1] * fx[1]) / det, (-j[1][0] * fx[0] + j[0][0] * fx[1]) / det];
+        let mut step = 1.0;
+        loop {
+            let trial = [x[0] - step * dx[0], x[1] - step * dx[1]];
+            if let Some(ft) = f(trial) {
+                if norm(ft) < norm(fx) || step < 1e-4 {
+                    x = trial;
+                    fx = ft;
+                    break;
+                }
+            }
+            step /= 2.0;
+            if step < 1e-4 {
+                return None;
+            }
+        }
+    }
+    (norm(fx) < tol).then_some(x)
+}
+
+/// Every equilibrium Newton finds from an `n` x `n` grid of starting points
+/// over `uy_range` x `r_range`, deduplicated (closer than 1e-6 of the ranges),
+/// sorted by r, each with residual below `tol`.
+pub fn find_equilibria(
+    f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>,
+    uy_range: (f64, f64),
+    r_range: (f64, f64),
+    n: usize,
+    tol: f64,
+) -> Vec<Equilibrium> {
+    let mut found: Vec<Equilibrium> = Vec::new();
+    let span = [uy_range.1 - uy_range.0, r_range.1 - r_range.0];
+    for i in 0..n {
+        for k in 0..n {
+            let s = |lo: f64, hi: f64, i: usize| lo + (hi - lo) * i as f64 / (n.max(2) - 1) as f64;
+            let x0 = [s(uy_range.0, uy_range.1, i), s(r_range.0, r_range.1, k)];
+            let Some(x) = newton(f, x0, tol) else { continue };
+            let duplicate =
+                found.iter().any(|e| ((e.uy - x[0]) / span[0]).abs() < 1e-6 && ((e.r - x[1]) / span[1]).abs() < 1e-6);
+            if duplicate {
+                continue;
+            }
+            let (Some(fx), Some(j)) = (f(x), jacobian(f, x)) else { continue };
+            let eig = eigenvalues(j);
+            found.push(Equilibrium {
+                uy: x[0],
+                r: x[1],
+                residual: norm(fx),
+                eigenvalues: eig,
+                kind: EquilibriumType::classify(eig),
+            });
+        }
+    }
+    found.sort_by(|a, b| a.r.total_cmp(&b.r));
+    found
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn classification_follows_the_eigenvalue_signs() {
+        let c = Complex::new;
+        assert_eq!(EquilibriumType::classify([c(-2.0, 0.0), c(-1.0, 0.0)]), EquilibriumType::StableNode);
+        assert_eq!(EquilibriumType::classify([c(1.0, 0.0), c(2.0, 0.0)]), EquilibriumType::UnstableNode);
+        assert_eq!(EquilibriumType::classify([c(-1.0, 0.0), c(2.0, 0.0)]), EquilibriumType::Saddle);
+        assert_eq!(EquilibriumType::classify([c(-1.0, -3.0), c(-1.0, 3.0)]), EquilibriumType::StableFocus);
+        assert_eq!(EquilibriumType::classify([c(1.0, -3.0), c(1.0, 3.0)]), EquilibriumType::UnstableFocus);
+    }
+
+    #[test]
+    fn finds_every_root_of_a_known_system() {
+        // x' = y, y' = x - x^3 - y: a saddle at 0, stable foci at +-1.
+        let f = |x: [f64; 2]| Some([x[1], x[0] - x[0].powi(3) - x[1]]);
+        let eq = find_equilibria(&f, (-2.0, 2.0), (-2.0, 2.0), 9, 1e-12);
+        let mut xs: Vec<f64> = eq.iter().map(|e| e.uy).collect();
+        xs.sort_by(f64::total_cmp);
+        assert_eq!(xs.len(), 3, "{eq:?}");
+        for (x, want) in xs.iter().zip([-1.0, 0.0, 1.0]) {
+            assert!((x - want).abs() < 1e-9);
+        }
+        for e in &eq {
+            assert!(e.residual < 1e-12);
+            let want = if e.uy.abs() < 0.5 { EquilibriumType::Saddle } else { EquilibriumType::StableFocus };
+            assert_eq!(e.kind, want);
+        }
+    }
+}
