@@ -184,6 +184,30 @@ pub enum Analysis {
     /// model's L/R + K ay/g, the understeer gradient fitted on the linear part
     /// and the peak lateral acceleration.
     Handling(HandlingArgs),
+    /// Every equilibrium of the nonlinear [Uy, r] model for a fixed steer angle
+    /// and speed (Newton from a grid of starting points), classified by its
+    /// eigenvalues, and the phase portrait.
+    Equilibria(EquilibriaArgs),
+}
+
+/// The arguments of `analyze equilibria`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct EquilibriaArgs {
+    /// Config file (TOML); without it, the built-in default.
+    pub config: Option<PathBuf>,
+    /// The fixed front steer angle, deg.
+    #[arg(long, allow_hyphen_values = true, default_value_t = 0.0)]
+    pub delta_deg: f64,
+    /// Output folder [default: vdsim-out/<config stem>-equilibria].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Figures to write into the output folder.
+    #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+    pub plot: PlotFormat,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+    #[command(flatten)]
+    pub set: SetArgs,
 }
 
 /// The arguments of `analyze handling`.

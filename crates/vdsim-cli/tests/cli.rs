@@ -492,3 +492,48 @@ fn sweep_runs_every_combination_and_keeps_going_past_failures() {
         .code(2)
         .stderr(predicate::str::contains("not a range"));
 }
+
+#[test]
+fn analyze_equilibria_finds_true_zeros_and_classifies_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("eq");
+    vdsim()
+        .args(["analyze", "equilibria"])
+        .arg(examples().join("hw1-fiala.toml"))
+        .args(["--delta-deg", "0", "--set", "simulation.small_angle=true", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("stable focus"))
+        .stdout(predicate::str::contains("saddle"));
+    assert!(out.join("phase_portrait.png").exists());
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(out.join("equilibria.json")).unwrap()).unwrap();
+    let eq = j["equilibria"].as_array().unwrap();
+    assert!(eq.len() >= 3, "straight running and a pair of drift equilibria: {eq:?}");
+    let mut saw_origin = false;
+    for e in eq {
+        assert!(e["residual"].as_f64().unwrap() < 1e-9);
+        let l: Vec<(f64, f64)> = e["eigenvalues"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| (v[0].as_f64().unwrap(), v[1].as_f64().unwrap()))
+            .collect();
+        let kind = e["type"].as_str().unwrap();
+        let expected = if l[0].1.abs() > 1e-9 {
+            if l[0].0 < 0.0 { "stable focus" } else { "unstable focus" }
+        } else if l[0].0 < 0.0 && l[1].0 < 0.0 {
+            "stable node"
+        } else if l[0].0 > 0.0 && l[1].0 > 0.0 {
+            "unstable node"
+        } else {
+            "saddle"
+        };
+        assert_eq!(kind, expected, "{e}");
+        if e["Uy"].as_f64().unwrap().abs() < 1e-9 && e["r"].as_f64().unwrap().abs() < 1e-9 {
+            saw_origin = true;
+            assert_eq!(kind, "stable focus", "straight running at 20 m/s is stable");
+        }
+    }
+    assert!(saw_origin);
+}

@@ -156,7 +156,9 @@ where
 {
     let xr = range(panel.series.iter().flat_map(|s| s.x.iter().copied())).unwrap_or((0.0, 1.0));
     let yr = range(panel.series.iter().flat_map(|s| s.y.iter().copied())).unwrap_or((0.0, 1.0));
-    let labelled = panel.series.len() > 1;
+    // Series with an empty label stay out of the legend (arrows of a vector
+    // field); a legend appears when more than one series has a label.
+    let labelled = panel.series.iter().filter(|s| !s.label.is_empty()).count() > 1;
     let mut xr = padded(xr, 0.0);
     let mut yr = padded(yr, 0.0);
     if panel.equal_axes {
@@ -174,7 +176,8 @@ where
     // grows at the top to make room for it.
     let (area_w, area_h) = area.dim_in_pixel();
     let longest = panel.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0);
-    let legend_px = ((longest as f64 * 9.5 + 60.0) * scale, (panel.series.len() as f64 * 21.0 + 24.0) * scale);
+    let rows = panel.series.iter().filter(|s| !s.label.is_empty()).count();
+    let legend_px = ((longest as f64 * 9.5 + 60.0) * scale, (rows as f64 * 21.0 + 24.0) * scale);
     let plot_px = ((area_w as f64 - 110.0 * scale).max(1.0), (area_h as f64 - 70.0 * scale).max(1.0));
     let fractions = ((legend_px.0 / plot_px.0).min(0.9), (legend_px.1 / plot_px.1).min(0.9));
     let corner = if !labelled {
@@ -245,7 +248,7 @@ where
                 .draw_series(points.into_iter().map(|p| Circle::new(p, px(3.0), color.filled())))
                 .map_err(draw_err)?,
         };
-        if labelled {
+        if labelled && !s.label.is_empty() {
             let l = px(24.0) as i32;
             // One element type for every kind: two line segments and a dot, the
             // parts a kind does not use drawn transparent.

@@ -2,12 +2,16 @@
 
 use super::{discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, write_figures};
 use crate::Failure;
-use crate::args::{Analysis, FigureArgs, HandlingArgs, PlotFormat, SpeedRange};
+use crate::args::{Analysis, EquilibriaArgs, FigureArgs, HandlingArgs, PlotFormat, SpeedRange};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
+use vdsim::analysis::equilibria::{EquilibriumType, find_equilibria};
 use vdsim::analysis::handling::fit_understeer;
 use vdsim::analysis::linear::LinearBicycle;
-use vdsim::{Driver, History, Initial, RampSteer, Simulation, Simulator, Speed, SteerInput};
+use vdsim::{
+    Driver, History, Initial, IntegratorKind, LoadModel, Model, RampSteer, Simulation, Simulator, Speed, SteerInput,
+    StepSteer,
+};
 use vdsim_io::{write_history, write_json};
 use vdsim_plot::{Figure, NamedFigure, Panel, Series, Stroke, style::palette};
 
@@ -17,6 +21,7 @@ pub fn analyze(analysis: Analysis) -> Result<(), Failure> {
             linear(config.as_deref(), &speeds, out.as_deref(), plot, &figures, &set.set)
         }
         Analysis::Handling(args) => handling(&args),
+        Analysis::Equilibria(args) => equilibria(&args),
     }
 }
 
@@ -331,4 +336,176 @@ fn linear_figures(
         NamedFigure { name: "yaw_rate_gain", figure: gain },
         NamedFigure { name: "bode", figure: bode },
     ]
+}
+
+/// The lateral model at a fixed steer and speed, for equilibria and the
+/// phase portrait: static loads, Ux an input.
+fn fixed_steer_model(
+    config: &vdsim_io::Config,
+    delta: f64,
+    initial: Initial,
+    t_end: f64,
+) -> Result<Simulator, Failure> {
+    let base = &config.simulator;
+    let simulation = Simulation {
+        longitudinal: false,
+        loads: LoadModel::Static,
+        speed: Speed::Constant(base.simulation().speed.initial()),
+        integrator: IntegratorKind::Rk4,
+        dt: 0.002,
+        t_end,
+        output: vdsim::OutputMode::Grid,
+        ..base.simulation().clone()
+    };
+    let driver = Driver::steering(SteerInput::Step(StepSteer { delta0: delta, deltaf: delta, steertime: 0.0 }));
+    Simulator::new(base.vehicle().clone(), simulation, driver, initial).map_err(Failure::input)
+}
+
+fn equilibria(args: &EquilibriaArgs) -> Result<(), Failure> {
+    let config = load_config(args.config.as_deref(), &parse_overrides(&args.set.set)?)?;
+    if !args.delta_deg.is_finite() {
+        return Err(Failure::input(anyhow::anyhow!("`--delta-deg` must be finite")));
+    }
+    let delta = args.delta_deg.to_radians();
+    let sim = fixed_steer_model(&config, delta, Initial::default(), 1.0)?;
+    let ux = sim.simulation().speed.initial();
+    let n = sim.states().len();
+    let f = |x: [f64; 2]| -> Option<[f64; 2]> {
+        let mut state = vec![0.0; n];
+        state[0] = x[0];
+        state[1] = x[1];
+        let mut d = vec![0.0; n];
+        sim.eval(0.0, &state, &mut d).ok()?;
+        Some([d[0], d[1]])
+    };
+    let mu = sim.vehicle().mu_peak.0.iter().fold(0.0f64, |m, &v| m.max(v));
+    let uy_max = 0.6 * ux;
+    let r_max = (2.0 * mu * sim.simulation().g / ux).max(1.0);
+    let found = find_equilibria(&f, (-uy_max, uy_max), (-r_max, r_max), 21, 1e-10);
+    let json = json!({
+        "speed": ux,
+        "delta": delta,
+        "small_angle": sim.simulation().small_angle,
+        "tmodel": sim.simulation().tmodel.name(),
+        "equilibria": found.iter().map(|e| json!({
+            "Uy": e.uy,
+            "r": e.r,
+            "residual": e.residual,
+            "eigenvalues": e.eigenvalues.iter().map(|l| [l.re, l.im]).collect::<Vec<_>>(),
+            "type": e.kind.name(),
+        })).collect::<Vec<_>>(),
+        "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
+        "overrides": config.overrides,
+    });
+    let out_dir =
+        args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-equilibria", config.name)));
+    let created = make_output_folder(&out_dir)?;
+    let written = write_json(&json, &out_dir.join("equilibria.json")).map_err(anyhow::Error::from).and_then(|()| {
+        let Some(format) = figure_format(args.plot) else { return Ok(None) };
+        let fig = phase_portrait(&config, delta, &f, &found, (uy_max, r_max), args.figures.deg)?;
+        write_figures(&out_dir, &[fig], format, args.figures.size).map(Some)
+    });
+    if let Err(e) = written {
+        discard_if_created(&out_dir, created);
+        return Err(Failure::run(e.context("writing the equilibria")));
+    }
+    println!(
+        "equilibria at Ux = {ux} m/s, delta = {} deg ({} tires{}):",
+        args.delta_deg,
+        sim.simulation().tmodel.name(),
+        if sim.simulation().small_angle { ", small angles" } else { "" }
+    );
+    for e in &found {
+        let eig: Vec<String> = e.eigenvalues.iter().map(|l| format!("{:.4}{:+.4}i", l.re, l.im)).collect();
+        println!("  Uy = {:+.6} m/s, r = {:+.6} rad/s: {} (eigenvalues {})", e.uy, e.r, e.kind.name(), eig.join(", "));
+    }
+    if found.is_empty() {
+        println!("  none found in |Uy| <= {uy_max:.2} m/s, |r| <= {r_max:.2} rad/s");
+    }
+    println!("wrote {}", out_dir.join("equilibria.json").display());
+    Ok(())
+}
+
+fn phase_portrait(
+    config: &vdsim_io::Config,
+    delta: f64,
+    f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>,
+    found: &[vdsim::analysis::equilibria::Equilibrium],
+    (uy_max, r_max): (f64, f64),
+    degrees: bool,
+) -> anyhow::Result<NamedFigure> {
+    let (rf, r_unit) = vdsim_plot::style::display_unit("rad/s", degrees);
+    let mut series = Vec::new();
+    // The vector field: unit-length arrows on a grid, gray, out of the legend.
+    let cells = 17;
+    for i in 0..cells {
+        for k in 0..cells {
+            let uy = -uy_max + 2.0 * uy_max * i as f64 / (cells - 1) as f64;
+            let r = -r_max + 2.0 * r_max * k as f64 / (cells - 1) as f64;
+            let Some(d) = f([uy, r]) else { continue };
+            // Direction in axis units (scaled by the ranges), drawn 0.6 cell long.
+            let (du, dr) = (d[0] / uy_max, d[1] / r_max);
+            let len = du.hypot(dr);
+            if len == 0.0 || !len.is_finite() {
+                continue;
+            }
+            let cell = 0.6 * 2.0 / (cells - 1) as f64;
+            let (eu, er) = (du / len * cell * uy_max, dr / len * cell * r_max);
+            series.push(Series {
+                label: String::new(),
+                x: vec![uy, uy + eu],
+                y: vec![r * rf, (r + er) * rf],
+                color: (170, 170, 170),
+                stroke: Stroke::Solid,
+            });
+        }
+    }
+    // Trajectories from a ring of initial states, 3 s each.
+    let starts = 12;
+    for i in 0..starts {
+        let a = std::f64::consts::TAU * i as f64 / starts as f64;
+        let initial = Initial { uy: 0.9 * uy_max * a.cos(), r: 0.9 * r_max * a.sin(), ..Initial::default() };
+        let sim = fixed_steer_model(config, delta, initial, 3.0).map_err(|e| e.error)?;
+        let mut h = History::new();
+        let _ = sim.run(&mut h); // a trajectory that leaves the envelope is drawn up to there
+        let (Some(uy), Some(r)) = (h.column("Uy"), h.column("r")) else { continue };
+        // Drawn until the trajectory leaves the window of the portrait.
+        let inside = uy.iter().zip(r).take_while(|(u, v)| u.abs() <= uy_max && v.abs() <= r_max).count();
+        series.push(Series {
+            label: if i == 0 { "trajectories (3 s)".into() } else { String::new() },
+            x: uy[..inside].to_vec(),
+            y: r[..inside].iter().map(|v| v * rf).collect(),
+            color: palette(0),
+            stroke: Stroke::Solid,
+        });
+    }
+    let kinds = [
+        EquilibriumType::StableNode,
+        EquilibriumType::StableFocus,
+        EquilibriumType::UnstableNode,
+        EquilibriumType::UnstableFocus,
+        EquilibriumType::Saddle,
+        EquilibriumType::Degenerate,
+    ];
+    for (i, kind) in kinds.into_iter().enumerate() {
+        let of_kind: Vec<_> = found.iter().filter(|e| e.kind == kind).collect();
+        if of_kind.is_empty() {
+            continue;
+        }
+        series.push(Series {
+            label: kind.name().into(),
+            x: of_kind.iter().map(|e| e.uy).collect(),
+            y: of_kind.iter().map(|e| e.r * rf).collect(),
+            color: palette(i + 1),
+            stroke: Stroke::Points,
+        });
+    }
+    Ok(NamedFigure {
+        name: "phase_portrait",
+        figure: Figure {
+            title: format!("Phase portrait at delta = {:.2} deg", delta.to_degrees()),
+            x_label: "Uy [m/s]".into(),
+            panels: vec![Panel { y_label: vdsim_plot::style::axis_label("r", &r_unit), series, ..Panel::default() }],
+        },
+    })
 }
