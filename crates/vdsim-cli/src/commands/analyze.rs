@@ -436,8 +436,10 @@ fn phase_portrait(
 ) -> anyhow::Result<NamedFigure> {
     let (rf, r_unit) = vdsim_plot::style::display_unit("rad/s", degrees);
     let mut series = Vec::new();
-    // The vector field: unit-length arrows on a grid, gray, out of the legend.
+    // The vector field: unit-length arrows on a grid, gray, out of the legend;
+    // a dot marks each arrow's head.
     let cells = 17;
+    let (mut tips_x, mut tips_y) = (Vec::new(), Vec::new());
     for i in 0..cells {
         for k in 0..cells {
             let uy = -uy_max + 2.0 * uy_max * i as f64 / (cells - 1) as f64;
@@ -458,13 +460,16 @@ fn phase_portrait(
                 color: (170, 170, 170),
                 stroke: Stroke::Solid,
             });
+            tips_x.push(uy + eu);
+            tips_y.push((r + er) * rf);
         }
     }
-    // Trajectories from a ring of initial states, 3 s each.
-    let starts = 12;
-    for i in 0..starts {
-        let a = std::f64::consts::TAU * i as f64 / starts as f64;
-        let initial = Initial { uy: 0.9 * uy_max * a.cos(), r: 0.9 * r_max * a.sin(), ..Initial::default() };
+    series.push(Series { label: String::new(), x: tips_x, y: tips_y, color: (120, 120, 120), stroke: Stroke::Points });
+    // Trajectories from a 4 x 4 grid of initial states, 3 s each.
+    let fractions = [-0.9, -0.3, 0.3, 0.9];
+    let starts: Vec<(f64, f64)> = fractions.iter().flat_map(|&a| fractions.iter().map(move |&b| (a, b))).collect();
+    for (i, &(a, b)) in starts.iter().enumerate() {
+        let initial = Initial { uy: a * uy_max, r: b * r_max, ..Initial::default() };
         let sim = fixed_steer_model(config, delta, initial, 3.0).map_err(|e| e.error)?;
         let mut h = History::new();
         let _ = sim.run(&mut h); // a trajectory that leaves the envelope is drawn up to there
