@@ -52,7 +52,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 18] = [
+const STATIC: [(&str, TopicKind, &str); 21] = [
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
     ("slips", TopicKind::Block, include_str!("help/slips.md")),
@@ -69,7 +69,10 @@ const STATIC: [(&str, TopicKind, &str); 18] = [
     ("ramp", TopicKind::SteerMode, include_str!("help/ramp.md")),
     ("sine", TopicKind::SteerMode, include_str!("help/sine.md")),
     ("data", TopicKind::SteerMode, include_str!("help/data.md")),
-    ("euler", TopicKind::Integrator, include_str!("help/integrate.md")),
+    ("euler", TopicKind::Integrator, include_str!("help/euler.md")),
+    ("heun", TopicKind::Integrator, include_str!("help/heun.md")),
+    ("rk4", TopicKind::Integrator, include_str!("help/rk4.md")),
+    ("dopri5", TopicKind::Integrator, include_str!("help/dopri5.md")),
     ("linear_bicycle", TopicKind::Analysis, include_str!("help/linear_bicycle.md")),
 ];
 
