@@ -109,20 +109,20 @@ impl TorqueInput {
 }
 
 impl PerWheel<Table1D> {
+    /// Four tables built by `f`, wheel by wheel (tables are not `Copy`).
     fn from_fn_tables(mut f: impl FnMut(Wheel) -> Table1D) -> Self {
         PerWheel([f(Wheel::Lf), f(Wheel::Rf), f(Wheel::Lr), f(Wheel::Rr)])
     }
-}
 
-impl PerWheel<Table1D> {
     /// Four tables from one column of times (s) and four of torques (N m).
     pub fn torque_tables(t: &[f64], torques: [Vec<f64>; 4]) -> Result<Self, crate::TableError> {
-        let mut tables = Vec::with_capacity(4);
-        for column in torques {
-            tables.push(Table1D::new(t.to_vec(), column)?);
-        }
-        let mut it = tables.into_iter();
-        Ok(PerWheel::from_fn_tables(|_| it.next().expect("four tables")))
+        let [lf, rf, lr, rr] = torques;
+        Ok(PerWheel([
+            Table1D::new(t.to_vec(), lf)?,
+            Table1D::new(t.to_vec(), rf)?,
+            Table1D::new(t.to_vec(), lr)?,
+            Table1D::new(t.to_vec(), rr)?,
+        ]))
     }
 }
 
