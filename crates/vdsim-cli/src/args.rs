@@ -10,7 +10,7 @@ use vdsim_plot::Size;
     name = "vdsim",
     version,
     about = "vdsim: a vehicle-dynamics simulator (the course handout's loop: steering, torques, slips, tireforces, derivs, integrate)",
-    after_help = "Examples:\n  vdsim run                                  the built-in default (handout Simulation #1)\n  vdsim run examples/hw1-fiala.toml --out out/fiala\n  vdsim run cfg.toml --set simulation.tmodel=fiala --set driver.deltaf_deg=4\n  vdsim compare examples/hw1-linear.toml examples/hw1-fiala.toml --out out/cmp\n  vdsim compare cfg.toml --vary simulation.tmodel=linear,fiala\n  vdsim plot vdsim-out/default/history.csv --y r,ay --out r_ay.png\n  vdsim check my.toml\n  vdsim explain tireforces"
+    after_help = "Examples:\n  vdsim run                                  the built-in default (handout Simulation #1)\n  vdsim run examples/hw1-fiala.toml --out out/fiala\n  vdsim run cfg.toml --set simulation.tmodel=fiala --set driver.deltaf_deg=4\n  vdsim compare examples/hw1-linear.toml examples/hw1-fiala.toml --out out/cmp\n  vdsim compare cfg.toml --vary simulation.tmodel=linear,fiala\n  vdsim plot vdsim-out/default/history.csv --y r,ay --out r_ay.png\n  vdsim sweep cfg.toml --vary simulation.speed=10:5:40 --vary driver.deltaf_deg=1,2,4\n  vdsim analyze linear cfg.toml --speeds 1:40\n  vdsim analyze handling cfg.toml\n  vdsim analyze equilibria cfg.toml --delta-deg -10\n  vdsim check my.toml\n  vdsim explain tireforces"
 )]
 pub struct Args {
     /// What to do.
@@ -146,8 +146,8 @@ pub enum Command {
         #[command(flatten)]
         set: SetArgs,
     },
-    /// Explain a block, model, tire model, steer mode or integrator: its call,
-    /// equations, parameters and units. Without a name, list them all.
+    /// Explain a block, model, tire model, steer mode, integrator or analysis:
+    /// its call, equations, parameters and units. Without a name, list them all.
     Explain {
         /// e.g. tireforces, slips, bike, fiala, step.
         topic: Option<String>,
