@@ -18,7 +18,7 @@ pub struct Linearization {
     pub t: f64,
     /// The state linearised about.
     pub x: Vec<f64>,
-    /// J[i][j] = d(dx_i/dt)/dx_j by central differences.
+    /// `J[i][j]` = d(dx_i/dt)/dx_j by central differences.
     pub jacobian: Vec<Vec<f64>>,
     /// Eigenvalues of J, 1/s, sorted by real part (most negative first).
     pub eigenvalues: Vec<Complex>,
