@@ -68,11 +68,11 @@ fn range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
 
 /// Pads a data range for display: 5% each side, and a sensible span for
 /// constant data.
-fn padded((lo, hi): (f64, f64), top_extra: f64) -> (f64, f64) {
+fn padded((lo, hi): (f64, f64)) -> (f64, f64) {
     let span = hi - lo;
     let span = if span > 1e-12 * lo.abs().max(hi.abs()) && span > 0.0 { span } else { lo.abs().max(1.0) * 0.2 };
     let (lo, hi) = if hi - lo <= 0.0 { (lo - span / 2.0, hi + span / 2.0) } else { (lo, hi) };
-    (lo - 0.05 * span, hi + (0.05 + top_extra) * span)
+    (lo - 0.05 * span, hi + 0.05 * span)
 }
 
 /// Reduces a long series to at most about `2 * buckets` points, keeping each
@@ -159,8 +159,8 @@ where
     // Series with an empty label stay out of the legend (arrows of a vector
     // field); a legend appears when more than one series has a label.
     let labelled = panel.series.iter().filter(|s| !s.label.is_empty()).count() > 1;
-    let mut xr = padded(xr, 0.0);
-    let mut yr = padded(yr, 0.0);
+    let mut xr = padded(xr);
+    let mut yr = padded(yr);
     if panel.equal_axes {
         let (w, h) = area.dim_in_pixel();
         let per_px = ((xr.1 - xr.0) / w as f64).max((yr.1 - yr.0) / h as f64);
@@ -364,9 +364,9 @@ mod tests {
 
     #[test]
     fn constant_data_gets_a_visible_range() {
-        let (lo, hi) = padded((4846.5, 4846.5), 0.0);
+        let (lo, hi) = padded((4846.5, 4846.5));
         assert!(lo < 4846.5 && hi > 4846.5);
-        let (lo, hi) = padded((0.0, 0.0), 0.0);
+        let (lo, hi) = padded((0.0, 0.0));
         assert!(lo < 0.0 && hi > 0.0);
     }
 }

@@ -211,6 +211,17 @@ mod tests {
     }
 
     #[test]
+    fn every_combination_of_the_varied_values() {
+        let lists = vec![vary("simulation.tmodel=linear,fiala"), vary("driver.deltaf_deg=1,2,4")];
+        let combos = combinations(&lists);
+        assert_eq!(combos.len(), 6);
+        assert_eq!(
+            combos[5].iter().map(|o| o.text.as_str()).collect::<Vec<_>>(),
+            ["simulation.tmodel=fiala", "driver.deltaf_deg=4"]
+        );
+    }
+
+    #[test]
     fn no_step_no_step_metrics() {
         let r = run_case(None, &[], &vary("driver.deltaf=0"), false);
         assert!(r.metrics.unwrap().step.is_empty());

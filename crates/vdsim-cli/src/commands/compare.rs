@@ -12,27 +12,13 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use vdsim_io::{Config, Override, write_atomic};
 use vdsim_plot::{FigureOptions, Run, overlay_figures};
+use vdsim_sweep::{Metrics, combinations};
 
 /// One run of the comparison.
 struct Member {
     label: String,
     folder: String,
     config: Config,
-}
-
-/// Every combination of one value from each `--vary` list.
-fn combinations(lists: &[Vec<Override>]) -> Vec<Vec<Override>> {
-    lists.iter().fold(vec![Vec::new()], |acc, list| {
-        acc.iter()
-            .flat_map(|prefix| {
-                list.iter().map(move |o| {
-                    let mut v = prefix.clone();
-                    v.push(o.clone());
-                    v
-                })
-            })
-            .collect()
-    })
 }
 
 /// Short distinct names of the config files: their stems, or parent/stem where
@@ -186,17 +172,11 @@ fn shared_columns<'a>(histories: impl IntoIterator<Item = &'a vdsim::History>) -
     (shared, left_out)
 }
 
-/// The key figures of a run: steady r (its final value), peak r, peak ay,
-/// final Uy; None where the run lacks the column.
-fn key_figures(o: &Outcome) -> [Option<f64>; 4] {
-    let stats = o.history.stats().unwrap_or_default();
-    let get = |name: &str| stats.iter().find(|(q, _)| q.name == name).map(|(_, s)| *s);
-    [
-        get("r").map(|s| s.final_value),
-        get("r").map(|s| s.peak()),
-        get("ay").map(|s| s.peak()),
-        get("Uy").map(|s| s.final_value),
-    ]
+/// The key figures of a run (the sweep's): steady r (its final value), peak
+/// r, peak ay, final Uy; None where the run lacks the column.
+fn key_figures(m: &Member, o: &Outcome) -> [Option<f64>; 4] {
+    let k = Metrics::of(&o.history, &m.config.simulator.driver().steer);
+    [k.steady_r, k.peak_r, k.peak_ay, k.final_uy]
 }
 
 const HEADINGS: [&str; 4] = ["steady r [rad/s]", "peak r [rad/s]", "peak ay [m/s^2]", "final Uy [m/s]"];
@@ -210,7 +190,7 @@ fn print_table(members: &[Member], outcomes: &[Outcome]) {
     println!();
     for (m, o) in members.iter().zip(outcomes) {
         print!("{:<width$}", m.label);
-        for v in key_figures(o) {
+        for v in key_figures(m, o) {
             match v {
                 Some(v) => print!("  {v:>16.6}"),
                 None => print!("  {:>16}", "-"),
@@ -228,7 +208,7 @@ fn write_table(path: &Path, members: &[Member], outcomes: &[Outcome]) -> anyhow:
         writeln!(w, "run,status,steady_r,peak_r,peak_ay,final_Uy")?;
         for (m, o) in members.iter().zip(outcomes) {
             let cells: Vec<String> =
-                key_figures(o).iter().map(|v| v.map_or(String::new(), |x| x.to_string())).collect();
+                key_figures(m, o).iter().map(|v| v.map_or(String::new(), |x| x.to_string())).collect();
             let status = if o.error.is_some() { "failed" } else { "ok" };
             writeln!(w, "\"{}\",{status},{}", m.label.replace('"', "\"\""), cells.join(","))?;
         }
@@ -257,20 +237,6 @@ mod tests {
         let (shared, left_out) = shared_columns([&a, &b]);
         assert_eq!(shared, ["t", "Uy", "r"]);
         assert_eq!(left_out, ["Ux", "omega_lf"]);
-    }
-
-    #[test]
-    fn every_combination_of_the_varied_values() {
-        let lists = vec![
-            Override::parse_list("simulation.tmodel=linear,fiala").unwrap(),
-            Override::parse_list("driver.deltaf_deg=1,2,4").unwrap(),
-        ];
-        let combos = combinations(&lists);
-        assert_eq!(combos.len(), 6);
-        assert_eq!(
-            combos[5].iter().map(|o| o.text.as_str()).collect::<Vec<_>>(),
-            ["simulation.tmodel=fiala", "driver.deltaf_deg=4"]
-        );
     }
 
     #[test]

@@ -79,17 +79,14 @@ pub fn integrator_json(method: IntegratorKind, stats: &vdsim::RunStats, output: 
 }
 
 /// `summary.json`'s `step_response`: for a step steer, the metrics of r, Uy
-/// and ay; None (the key absent) for any other steering.
+/// and ay (as in a sweep's rows); None (the key absent) for any other steering.
 pub fn step_response_json(sim: &Simulator, history: &History) -> Option<Value> {
-    let vdsim::SteerInput::Step(step) = sim.driver().steer else { return None };
-    if step.deltaf == step.delta0 {
+    let metrics = vdsim_sweep::Metrics::of(history, &sim.driver().steer);
+    if metrics.step.is_empty() {
         return None;
     }
-    let t = history.column("t")?;
     let mut out = serde_json::Map::new();
-    for name in ["r", "Uy", "ay"] {
-        let Some(y) = history.column(name) else { continue };
-        let Some(m) = vdsim::analysis::step_response::step_metrics(t, y, step.steertime) else { continue };
+    for (name, m) in metrics.step {
         out.insert(
             name.to_string(),
             json!({

@@ -90,17 +90,7 @@ impl LinearBicycle {
     /// The two eigenvalues of A at `ux` (1/s): sigma +- sqrt(sigma^2 - det A),
     /// sigma = tr A / 2; the one with the smaller real (or imaginary) part first.
     pub fn eigenvalues(&self, ux: f64) -> [Complex; 2] {
-        let (a, _) = self.matrices(ux);
-        let sigma = (a[0][0] + a[1][1]) / 2.0;
-        let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
-        let disc = sigma * sigma - det;
-        if disc >= 0.0 {
-            let q = disc.sqrt();
-            [Complex::new(sigma - q, 0.0), Complex::new(sigma + q, 0.0)]
-        } else {
-            let w = (-disc).sqrt();
-            [Complex::new(sigma, -w), Complex::new(sigma, w)]
-        }
+        crate::analysis::equilibria::eigenvalues(self.matrices(ux).0)
     }
 
     /// Undamped natural frequency sqrt(det A) (rad/s) and damping ratio

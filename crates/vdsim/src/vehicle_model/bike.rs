@@ -2,7 +2,7 @@
 //! axle's centre line; each axle's force is the sum of its two wheels.
 
 use crate::params::{Simulation, Vehicle};
-use crate::vehicle_model::body::{body_forces, shared_derivatives, slip_angles, slip_ratios};
+use crate::vehicle_model::body::{body_forces, shared_derivatives, slips_at};
 use crate::vehicle_model::{Derivatives, Slip, State, TireForces};
 use crate::wheel::{Axle, PerWheel};
 
@@ -17,8 +17,7 @@ pub fn wheel_positions(vehicle: &Vehicle) -> PerWheel<(f64, f64)> {
 /// without the atan); slip ratios as in `slips`.
 #[inline]
 pub fn slips(sim: &Simulation, vehicle: &Vehicle, state: &State, delta: &PerWheel<f64>) -> Slip {
-    let pos = wheel_positions(vehicle);
-    Slip { alpha: slip_angles(sim, state, &pos, delta), kappa: slip_ratios(sim, vehicle, state, &pos, delta) }
+    slips_at(sim, vehicle, state, &wheel_positions(vehicle), delta)
 }
 
 /// Bicycle derivatives: with the body-frame wheel forces

@@ -3,7 +3,7 @@
 //! longitudinal, wheel-spin and world-frame derivatives.
 
 use crate::params::{Simulation, Vehicle};
-use crate::vehicle_model::{Derivatives, State, TireForces};
+use crate::vehicle_model::{Derivatives, Slip, State, TireForces};
 use crate::wheel::{PerWheel, Wheel};
 
 /// Below this wheel speed (m/s) the slip ratio's denominator is held at it:
@@ -63,6 +63,19 @@ pub(crate) fn slip_ratios(
         let vx = (state.ux - y * state.r) * c + (state.uy + x * state.r) * s;
         (re * state.omega[w] - vx) / vx.abs().max(V_LOW)
     })
+}
+
+/// Slip angles and slip ratios of wheels at positions `pos` (the `slips`
+/// block of every model).
+#[inline]
+pub(crate) fn slips_at(
+    sim: &Simulation,
+    vehicle: &Vehicle,
+    state: &State,
+    pos: &PerWheel<(f64, f64)>,
+    delta: &PerWheel<f64>,
+) -> Slip {
+    Slip { alpha: slip_angles(sim, state, pos, delta), kappa: slip_ratios(sim, vehicle, state, pos, delta) }
 }
 
 /// Tire forces turned from each wheel's frame into the body frame by its

@@ -2,7 +2,7 @@
 //! own slip angle, slip ratio and forces.
 
 use crate::params::{Simulation, Vehicle};
-use crate::vehicle_model::body::{body_forces, shared_derivatives, slip_angles, slip_ratios};
+use crate::vehicle_model::body::{body_forces, shared_derivatives, slips_at};
 use crate::vehicle_model::{Derivatives, Slip, State, TireForces};
 use crate::wheel::{PerWheel, Wheel};
 
@@ -21,8 +21,7 @@ pub fn wheel_positions(vehicle: &Vehicle) -> PerWheel<(f64, f64)> {
 /// as in `slips`.
 #[inline]
 pub fn slips(sim: &Simulation, vehicle: &Vehicle, state: &State, delta: &PerWheel<f64>) -> Slip {
-    let pos = wheel_positions(vehicle);
-    Slip { alpha: slip_angles(sim, state, &pos, delta), kappa: slip_ratios(sim, vehicle, state, &pos, delta) }
+    slips_at(sim, vehicle, state, &wheel_positions(vehicle), delta)
 }
 
 /// Four-wheel derivatives from each wheel's body-frame forces
