@@ -1,0 +1,111 @@
+//! Behaviour kept: every example, with every integrator that it accepts, gives
+//! the same history as when the reference was recorded, to 1e-9 relative,
+//! column for column.
+//!
+//! The references in `tests/examples_regression/` were written by the `vdsim`
+//! binary before the model's redesign (issue 9): `NAME-METHOD.csv` holds about
+//! 40 rows of `examples/NAME.toml` run with `simulation.integrator = METHOD`
+//! (every n-th row and the last, with the row's index first) and, on its last
+//! line, the history's row count. `builtin-euler` is the built-in config;
+//! `*-steps` record every accepted step of dopri5 (`output = "steps"`).
+//! Column names and order must match exactly.
+
+use std::path::{Path, PathBuf};
+use vdsim::History;
+use vdsim_io::{Config, Override};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The config and `--set` overrides of reference `name`.
+fn case(name: &str) -> (Option<PathBuf>, Vec<String>) {
+    let examples = root().join("examples");
+    match name {
+        "builtin-euler" => (None, Vec::new()),
+        "hw1-dopri5-steps" => (Some(examples.join("hw1-dopri5.toml")), vec!["simulation.output=steps".into()]),
+        "braking-lock-steps" => (
+            Some(examples.join("braking-lock.toml")),
+            vec!["simulation.integrator=dopri5".into(), "simulation.output=steps".into()],
+        ),
+        _ => {
+            let (stem, method) = name.rsplit_once('-').expect("NAME-METHOD");
+            (Some(examples.join(format!("{stem}.toml"))), vec![format!("simulation.integrator={method}")])
+        }
+    }
+}
+
+struct Reference {
+    header: Vec<String>,
+    rows: Vec<(usize, Vec<f64>)>,
+    count: usize,
+}
+
+fn read_reference(path: &Path) -> Reference {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').skip(1).map(String::from).collect();
+    let (mut rows, mut count) = (Vec::new(), 0);
+    for line in lines {
+        if let Some(n) = line.strip_prefix("# rows ") {
+            count = n.trim().parse().unwrap();
+            continue;
+        }
+        let mut fields = line.split(',');
+        let k: usize = fields.next().unwrap().parse().unwrap();
+        rows.push((k, fields.map(|v| v.parse::<f64>().unwrap()).collect()));
+    }
+    Reference { header, rows, count }
+}
+
+fn run(name: &str) -> History {
+    let (path, sets) = case(name);
+    let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+    let config = Config::load_with(path.as_deref(), &overrides).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let mut history = History::new();
+    config.simulator.run(&mut history).unwrap_or_else(|e| panic!("{name}: {e}"));
+    history
+}
+
+/// Differences beyond 1e-9 of each column's largest magnitude (over the
+/// reference rows), as messages.
+fn compare(name: &str, reference: &Reference, history: &History) -> Vec<String> {
+    let mut problems = Vec::new();
+    let names: Vec<&str> = history.columns().iter().map(|q| q.name.as_str()).collect();
+    if names != reference.header {
+        return vec![format!("{name}: columns {names:?}, reference {:?}", reference.header)];
+    }
+    if history.len() != reference.count {
+        problems.push(format!("{name}: {} rows, reference {}", history.len(), reference.count));
+    }
+    for (j, column) in reference.header.iter().enumerate() {
+        let scale = reference.rows.iter().fold(0.0f64, |m, (_, r)| m.max(r[j].abs()));
+        let tol = 1e-9 * scale.max(1e-300);
+        let values = history.column_at(j);
+        for (k, row) in &reference.rows {
+            let Some(&got) = values.get(*k) else { continue };
+            if (got - row[j]).abs() > tol {
+                problems.push(format!("{name}: {column} at row {k}: {got} against {}", row[j]));
+                break;
+            }
+        }
+    }
+    problems
+}
+
+#[test]
+fn every_example_keeps_its_history_with_every_integrator() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/examples_regression");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().to_str()?.strip_suffix(".csv").map(String::from))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 40, "{} references", names.len());
+    let mut problems = Vec::new();
+    for name in &names {
+        let reference = read_reference(&dir.join(format!("{name}.csv")));
+        problems.extend(compare(name, &reference, &run(name)));
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
