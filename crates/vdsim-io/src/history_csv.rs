@@ -5,7 +5,7 @@ use crate::atomic_file::{WriteError, write_atomic};
 use crate::table_csv::{CsvError, read_columns};
 use std::io::Write;
 use std::path::Path;
-use vdsim::vehicle_model::known_quantity;
+use vdsim::known_quantity;
 use vdsim::{History, Quantity};
 
 /// Writes `history` as CSV to `w`: a header of column names, then one row per

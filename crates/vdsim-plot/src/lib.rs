@@ -1,9 +1,10 @@
 //! vdsim's figures: the standard figures of a run, overlays of several runs,
-//! tire curves, and plots of chosen history columns. PNG or SVG, rendered with
+//! tire curves, the analyses' figures, and plots of chosen history columns. PNG or SVG, rendered with
 //! plotters and an embedded font.
 
 #![warn(missing_docs)]
 
+pub mod analysis_figures;
 pub mod columns;
 pub mod figure;
 pub mod font;

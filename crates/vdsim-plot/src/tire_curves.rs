@@ -1,22 +1,16 @@
-//! `tire_curves`: each axle's tire curve Fy(alpha) from the run's tire model,
-//! over a range that shows where the tire saturates, with the operating points
-//! (alpha, Fy) the run visited.
+//! `tire_curves`: each axle's tire curve Fy(alpha) from the run's tire model
+//! (whatever [`Tire`](vdsim::Tire) it is), over a range that shows where the
+//! tire saturates, with the operating points (alpha, Fy) the run visited.
 
 use crate::figure::{Figure, Panel, Series, Stroke, decimate};
 use crate::run_figures::{FigureOptions, Run};
 use crate::style::{axis_label, display_unit, palette, wheel_color};
-use vdsim::tire::{TireModel, TireParams, fiala};
 use vdsim::{Axle, Wheel, loads};
 
 /// Points on the drawn curve.
 const CURVE_POINTS: usize = 401;
 /// Most operating points drawn per wheel.
 const MAX_POINTS: usize = 400;
-
-fn params(run: &Run, w: Wheel) -> TireParams {
-    let v = run.simulator.vehicle();
-    TireParams { ca: v.ca[w], cx: v.cx[w], mu_peak: v.mu_peak[w], mu_slide: v.mu_slide[w] }
-}
 
 /// Half-width of the slip-angle range, rad: 1.25 times the largest slip the
 /// runs visited on this axle, and for a saturating tire at least 1.5 times its
@@ -29,9 +23,8 @@ fn alpha_range(runs: &[Run], axle: Axle) -> f64 {
             if let Some(alpha) = run.history.column(&format!("alpha_{}", w.name())) {
                 a = a.max(1.25 * alpha.iter().fold(0.0f64, |m, x| m.max(x.abs())));
             }
-            if run.simulator.simulation().tmodel == TireModel::Fiala {
-                let p = params(run, w);
-                a = a.max(1.5 * fiala::sliding_slip_angle(p.ca, p.mu_peak, fz[w]));
+            if let Some(sliding) = run.simulator.tire().sliding_slip_angle(w, fz[w]) {
+                a = a.max(1.5 * sliding);
             }
         }
     }
@@ -49,9 +42,9 @@ pub fn tire_curves(runs: &[Run], opts: FigureOptions) -> Figure {
         let mut series = Vec::new();
         for (i, run) in runs.iter().enumerate() {
             let fz = loads(run.simulator.simulation(), run.simulator.vehicle(), [0.0, 0.0]);
-            let tmodel = run.simulator.simulation().tmodel;
+            let tire = run.simulator.tire();
             let [left, right] = axle.wheels();
-            let same = params(run, left) == params(run, right)
+            let same = tire.identical_on_axle(axle)
                 && fz[left] == fz[right]
                 && run.history.column(&format!("alpha_{}", left.name()))
                     == run.history.column(&format!("alpha_{}", right.name()));
@@ -59,15 +52,14 @@ pub fn tire_curves(runs: &[Run], opts: FigureOptions) -> Figure {
             for &w in wheels {
                 let color = if runs.len() == 1 { wheel_color(w) } else { palette(i) };
                 let who = if runs.len() == 1 { w.name().to_string() } else { format!("{} {}", run.label, w.name()) };
-                let p = params(run, w);
                 let (x, y): (Vec<f64>, Vec<f64>) = (0..CURVE_POINTS)
                     .map(|k| {
                         let alpha = -half + 2.0 * half * k as f64 / (CURVE_POINTS - 1) as f64;
-                        (alpha * factor, tmodel.lateral_force(&p, alpha, fz[w]))
+                        (alpha * factor, tire.forces(w, alpha, 0.0, fz[w]).1)
                     })
                     .unzip();
                 series.push(Series {
-                    label: format!("{who}: {} tire, Fz = {:.0} N", tmodel.name(), fz[w]),
+                    label: format!("{who}: {} tire, Fz = {:.0} N", tire.name(), fz[w]),
                     x,
                     y,
                     color,

@@ -6,7 +6,7 @@
 
 use std::path::Path;
 use vdsim::analysis::step_response::{StepMetrics, step_metrics};
-use vdsim::{History, SteerInput};
+use vdsim::{Driver, History, StepSteer};
 use vdsim_io::{Config, Override};
 
 /// Every combination of one value from each list, the last list varying
@@ -41,12 +41,12 @@ pub struct Metrics {
 }
 
 impl Metrics {
-    /// The figures of `history` for the steering `steer`.
-    pub fn of(history: &History, steer: &SteerInput) -> Metrics {
+    /// The figures of `history` for the run of `driver`.
+    pub fn of(history: &History, driver: &Driver) -> Metrics {
         let stats = history.stats().unwrap_or_default();
         let get = |name: &str| stats.iter().find(|(q, _)| q.name == name).map(|(_, s)| *s);
         let mut step = Vec::new();
-        if let (SteerInput::Step(s), Some(t)) = (steer, history.column("t")) {
+        if let (Some(s), Some(t)) = (driver.steer_as::<StepSteer>(), history.column("t")) {
             if s.deltaf != s.delta0 {
                 for name in ["r", "Uy", "ay"] {
                     if let Some(m) = history.column(name).and_then(|y| step_metrics(t, y, s.steertime)) {
@@ -90,7 +90,7 @@ pub fn run_case(base: Option<&Path>, fixed: &[Override], case: &[Override], keep
     };
     let mut history = History::new();
     let error = config.simulator.run(&mut history).err().map(|e| e.to_string());
-    let metrics = Some(Metrics::of(&history, &config.simulator.driver().steer));
+    let metrics = Some(Metrics::of(&history, config.simulator.driver()));
     RunResult { case: case.to_vec(), metrics, error, history: keep_history.then_some(history) }
 }
 

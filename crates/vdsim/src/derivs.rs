@@ -1,7 +1,7 @@
 //! The `derivs` block.
 
 use crate::params::{Simulation, Vehicle};
-use crate::vehicle_model::{Derivatives, State, TireForces};
+use crate::state::{Derivatives, State, TireForces};
 use crate::wheel::PerWheel;
 
 #[doc = include_str!("help/derivs.md")]

@@ -102,17 +102,17 @@ pub fn topic(name: &str) -> Option<Topic> {
 }
 
 fn columns_table(_model: VehicleModel) -> String {
-    use crate::vehicle_model::layout::columns;
+    use crate::layout::vehicle_column_list as columns;
     let lateral = columns(&crate::Simulation::default());
     let longitudinal = columns(&crate::Simulation { longitudinal: true, ..crate::Simulation::default() });
     let line = |q: &crate::Quantity| format!("  {:<10} {:<9} {}\n", q.name, format!("[{}]", q.unit), q.description);
     let mut out = String::from("\nhistory.csv columns:\n");
     out.push_str(&line(&crate::Quantity::new("t", "s", "time")));
-    for (q, _) in &lateral {
+    for q in &lateral {
         out.push_str(&line(q));
     }
     out.push_str("with simulation.longitudinal = true, also:\n");
-    for (q, _) in longitudinal.iter().skip(lateral.len()) {
+    for q in longitudinal.iter().skip(lateral.len()) {
         out.push_str(&line(q));
     }
     out

@@ -1,32 +1,38 @@
 //! # vdsim: vehicle-dynamics simulation
 //!
 //! The core library: parameter structures, the handout's blocks, vehicle and
-//! tire models, integrators and the recorder. No terminal, file or plotting
-//! code lives here.
+//! tire models, controllers, integrators, the recorder and the analyses. No
+//! terminal, file or plotting code lives here.
 //!
 //! A step of the simulation is the handout's loop, a sequence of block calls
 //! (see [`Simulator`] and its [`Model::eval`]):
 //!
 //! ```text
-//! delta = steering(simulation, driver, state, t)    // rad per wheel
-//! T     = torques(simulation, driver, state, t)     // N m per wheel
-//! alpha = slips(simulation, vehicle, state, delta)  // rad per wheel
-//! Fz    = loads(simulation, vehicle)                // N per wheel
-//! Fy    = tireforces(simulation, vehicle, alpha, Fz)// N per wheel
-//! dxdt  = derivs(simulation, vehicle, state, Fy, delta)
+//! input = ControlInput { t, state, vehicle, simulation }
+//! delta = steering(driver, input, own)             // rad per wheel
+//! T     = torques(driver, input, own)              // N m per wheel
+//! slip  = slips(simulation, vehicle, state, delta) // alpha (rad), kappa per wheel
+//! Fz    = loads(simulation, vehicle, memory.accel) // N per wheel
+//! F     = tireforces(tire, slip, Fz)               // Fx, Fy (N) per wheel
+//! dxdt  = derivs(simulation, vehicle, state, F, delta, T)
 //! x     = integrate(x, dxdt, dt)
 //! ```
 //!
 //! ```
-//! use vdsim::{Driver, History, Initial, Simulation, Simulator, SteerInput, StepSteer, Vehicle};
-//! let driver = Driver::steering(SteerInput::Step(StepSteer { delta0: 0.0, deltaf: 0.0349066, steertime: 0.1 }));
-//! let sim = Simulator::new(Vehicle::handout(), Simulation::default(), driver, Initial::default()).unwrap();
+//! use vdsim::{Driver, History, Initial, Simulation, Simulator, StepSteer, Vehicle};
+//! let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.0349066, steertime: 0.1 });
+//! let sim = Simulator::new(Vehicle::handout(), Simulation::default(), driver, Initial::default())?;
 //! let mut history = History::new();
-//! sim.run(&mut history).unwrap();
+//! sim.run(&mut history)?;
 //! assert_eq!(history.len(), 3001);
 //! let r = history.column("r").unwrap();
 //! assert!(r[3000] > 0.2); // rad/s: a left turn
+//! # Ok::<(), vdsim::Error>(())
 //! ```
+//!
+//! A user's own steering law or tire model implements
+//! [`SteeringController`] or [`Tire`] and runs through the same loop
+//! (`crates/vdsim/examples/custom_steering.rs`, `custom_tire.rs`).
 //!
 //! Units are SI and angles radians throughout. Sign convention: a positive slip
 //! angle gives a negative lateral force, `Fy = -Ca alpha`.
@@ -34,9 +40,12 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod control;
 mod derivs;
+mod error;
 pub mod explain;
 pub mod integrate;
+pub mod layout;
 pub mod loads;
 pub mod model;
 pub mod params;
@@ -47,6 +56,7 @@ mod signals;
 mod simulator;
 mod slips;
 pub mod stability;
+pub mod state;
 pub mod steering;
 mod table;
 pub mod tire;
@@ -55,21 +65,37 @@ pub mod torques;
 pub mod vehicle_model;
 mod wheel;
 
+pub use control::{ControlInput, Own, SteeringController, TorqueController};
 pub use derivs::derivs;
-pub use integrate::{Complex, Dopri5, Euler, Heun, Integrator, IntegratorKind, Rk4, StepCounts, Tolerances};
+pub use error::Error;
+pub use integrate::{
+    AdaptiveIntegrator, Complex, Dopri5, Euler, Heun, Integrator, IntegratorKind, Rk4, StepCounts, Tolerances,
+};
+pub use layout::{Column, Layout, StateEntry, StateRole, known_quantity};
 pub use loads::{LoadModel, loads};
 pub use model::{Block, Fault, Model};
 pub use params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
 pub use quantity::Quantity;
 pub use record::{ColumnStats, History, Sink};
 pub use run::{OutputMode, RunStats, SimError, TimeGrid, output_columns, simulate, simulate_adaptive};
-pub use signals::{SignalField, Signals};
-pub use simulator::{Envelope, Simulator};
+pub use signals::{OWN_SLOTS, SLOTS, Signals};
+pub use simulator::{Envelope, Memory, Simulator, run_to_history};
 pub use slips::slips;
-pub use steering::{DataSteer, RampSteer, SineSteer, SteerInput, StepSteer, steering};
+pub use state::{Derivatives, Slip, State, TireForces};
+pub use steering::{DataSteer, RampSteer, SineSteer, StepSteer, front_wheels, steering};
 pub use table::{Table1D, TableError};
-pub use tire::TireModel;
+pub use tire::{Tire, TireModel, TireParams};
 pub use tireforces::tireforces;
-pub use torques::{TorqueInput, torques};
-pub use vehicle_model::{Derivatives, Slip, State, TireForces, VehicleModel};
+pub use torques::{ConstantTorque, DataTorque, NoTorque, StepTorque, split_torque, torques};
+pub use vehicle_model::VehicleModel;
 pub use wheel::{Axle, PerWheel, Wheel};
+
+/// The README's Rust snippets, compiled and run as doctests.
+#[doc = include_str!("../../../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
+
+/// ARCHITECTURE.md's Rust snippets, compiled and run as doctests.
+#[doc = include_str!("../../../ARCHITECTURE.md")]
+#[cfg(doctest)]
+pub struct ArchitectureDoctests;

@@ -1,9 +1,12 @@
 //! The [`Model`] trait: what an integrator drives and a recorder records.
 //!
-//! A model is one evaluation `(t, x) -> (dx/dt, signals)`: it runs the blocks
-//! on the state `x` at time `t`, writes the derivatives and returns every
-//! intermediate value. Integrators call it; the recorder keeps the signals of
-//! the points it is handed.
+//! A model is one evaluation `(t, x, memory) -> (dx/dt, signals)`: it runs the
+//! blocks on the state `x` at time `t`, writes the derivatives and returns
+//! every intermediate value. It is a pure function of its inputs: discrete
+//! memory that is not a state (load transfer's last accelerations) is passed
+//! in explicitly and updated by [`Model::accept`] when the run goes on from a
+//! point. Integrators call it; the recorder keeps the signals of the points
+//! it is handed.
 
 use crate::quantity::Quantity;
 use crate::wheel::Wheel;
@@ -13,6 +16,10 @@ use std::fmt;
 pub trait Model {
     /// Every intermediate value of one evaluation, typed.
     type Signals: Copy;
+
+    /// Discrete memory carried from one accepted point to the next (not a
+    /// state: it is not integrated). `()` for models without.
+    type Memory: Clone + Default + fmt::Debug;
 
     /// Names and units of the states, in state-vector order.
     fn states(&self) -> &[Quantity];
@@ -24,10 +31,15 @@ pub trait Model {
     /// Writes the initial state x(0) into `x` (length `states().len()`).
     fn initial_state(&self, x: &mut [f64]);
 
-    /// Evaluates the model at time `t` (s) and state `x`: writes dx/dt into
-    /// `dxdt` and returns the signals, or the first non-finite value, in the
-    /// order the blocks run.
-    fn eval(&self, t: f64, x: &[f64], dxdt: &mut [f64]) -> Result<Self::Signals, Fault>;
+    /// The memory at the start of a run.
+    fn initial_memory(&self) -> Self::Memory {
+        Self::Memory::default()
+    }
+
+    /// Evaluates the model at time `t` (s), state `x` and `memory`: writes
+    /// dx/dt into `dxdt` and returns the signals, or the first non-finite
+    /// value, in the order the blocks run. A pure function of its inputs.
+    fn eval(&self, t: f64, x: &[f64], memory: &Self::Memory, dxdt: &mut [f64]) -> Result<Self::Signals, Fault>;
 
     /// Writes the values of [`Model::columns`] for one evaluation into `out`.
     fn signal_values(&self, signals: &Self::Signals, out: &mut [f64]);
@@ -50,10 +62,10 @@ pub trait Model {
         Vec::new()
     }
 
-    /// Told the signals of each point the run goes on from (the start of each
-    /// step), for models with memory of the last step, such as load transfer
-    /// from its accelerations. Default: nothing.
-    fn accept(&self, _signals: &Self::Signals) {}
+    /// Updates `memory` from the signals of a point the run goes on from (the
+    /// start of each step), for models with memory of the last step, such as
+    /// load transfer from its accelerations. Default: nothing.
+    fn accept(&self, _signals: &Self::Signals, _memory: &mut Self::Memory) {}
 
     /// Whether [`Model::accept`] changes later evaluations (so an evaluation
     /// made before it, such as a first-same-as-last stage, must be redone).

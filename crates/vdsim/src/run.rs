@@ -1,7 +1,7 @@
 //! The driver loops: walk the time grid (or the accepted steps), evaluate,
 //! record, integrate.
 
-use crate::integrate::{Dopri5, Integrator, StepCounts};
+use crate::integrate::{AdaptiveIntegrator, Integrator, StepCounts};
 use crate::model::{Fault, Model};
 use crate::quantity::Quantity;
 use crate::record::Sink;
@@ -67,6 +67,7 @@ pub struct RunStats {
 
 /// A run that could not finish.
 #[derive(Debug, Clone, Error)]
+#[non_exhaustive]
 pub enum SimError {
     /// A value turned NaN or infinite, or the state left the sane envelope;
     /// the points before it were recorded.
@@ -148,6 +149,21 @@ impl<'a, M: Model, S: Sink> Recorder<'a, M, S> {
         SimError::Wayward { t, fault, stats: self.stats }
     }
 
+    /// Evaluates `model` at (`t`, `x`, `memory`), counting the evaluation; a
+    /// fault ends the run there.
+    #[inline(always)]
+    fn eval(
+        &mut self,
+        t: f64,
+        x: &[f64],
+        memory: &M::Memory,
+        dxdt: &mut [f64],
+        counts: &StepCounts,
+    ) -> Result<M::Signals, SimError> {
+        self.stats.evaluations += 1;
+        self.model.eval(t, x, memory, dxdt).map_err(|f| self.fail(t, f, counts))
+    }
+
     fn finish(&mut self, counts: &StepCounts) {
         self.stats.steps = counts.accepted;
         self.stats.rejected = counts.rejected;
@@ -164,8 +180,9 @@ impl<'a, M: Model, S: Sink> Recorder<'a, M, S> {
 /// there are never stepped across). The evaluation at the end of a step
 /// gives both the next step's f(t, x) and, at a grid point, the recorded
 /// signals: row k holds the state at t_k and every value computed from it.
-/// With [`OutputMode::Steps`] the breakpoints are recorded too. Nothing is
-/// allocated inside the loop.
+/// Each point the run goes on from updates the model's memory
+/// ([`Model::accept`]). With [`OutputMode::Steps`] the breakpoints are
+/// recorded too. Nothing is allocated inside the loop.
 pub fn simulate<M: Model, I: Integrator, S: Sink>(
     model: &M,
     integrator: &mut I,
@@ -174,21 +191,19 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
     sink: &mut S,
 ) -> Result<RunStats, SimError> {
     let n = model.states().len();
-    let mut x = vec![0.0; n];
-    let mut dxdt = vec![0.0; n];
+    let (mut x, mut dxdt) = (vec![0.0; n], vec![0.0; n]);
     model.initial_state(&mut x);
+    let mut memory = model.initial_memory();
     let breakpoints: Vec<f64> =
         model.breakpoints().into_iter().filter(|&b| b > 0.0 && b < grid.end() && !grid.near_point(b)).collect();
     let points = grid.steps + 1 + if mode == OutputMode::Steps { breakpoints.len() } else { 0 };
     let mut rec = Recorder::begin(model, sink, mode, points);
     let mut counts = StepCounts::default();
     let mut t = 0.0;
-    rec.stats.evaluations += 1;
-    let s = model.eval(t, &x, &mut dxdt).map_err(|f| rec.fail(t, f, &counts))?;
-    model.accept(&s);
+    let s = rec.eval(t, &x, &memory, &mut dxdt, &counts)?;
+    model.accept(&s, &mut memory);
     rec.record(t, &s, 0.0);
-    let mut next_bp = 0;
-    let mut k = 1;
+    let (mut next_bp, mut k) = (0, 1);
     while k <= grid.steps {
         let t_grid = grid.time(k);
         let on_bp = next_bp < breakpoints.len() && breakpoints[next_bp] < t_grid;
@@ -197,13 +212,12 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
         // a step split by a breakpoint covers what is left.
         let whole = t == grid.time(k - 1) && !on_bp;
         let h = if whole { grid.dt } else { t_end - t };
-        integrator.step(model, t, h, &mut x, &dxdt, &mut counts).map_err(|f| rec.fail(t_end, f, &counts))?;
+        integrator.step(model, &memory, t, h, &mut x, &dxdt, &mut counts).map_err(|f| rec.fail(t_end, f, &counts))?;
         model.project(&mut x);
         counts.accepted += 1;
         t = t_end;
-        rec.stats.evaluations += 1;
-        let s = model.eval(t, &x, &mut dxdt).map_err(|f| rec.fail(t, f, &counts))?;
-        model.accept(&s);
+        let s = rec.eval(t, &x, &memory, &mut dxdt, &counts)?;
+        model.accept(&s, &mut memory);
         if on_bp {
             next_bp += 1;
             if mode == OutputMode::Steps {
@@ -218,7 +232,151 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
     Ok(rec.stats)
 }
 
-/// Runs `model` with the adaptive [`Dopri5`] from 0 to `grid.end()`.
+/// The state of an adaptive run between steps.
+struct Adaptive<'a, M: Model, A: AdaptiveIntegrator, S: Sink> {
+    model: &'a M,
+    method: &'a mut A,
+    rec: Recorder<'a, M, S>,
+    grid: TimeGrid,
+    counts: StepCounts,
+    memory: M::Memory,
+    x: Vec<f64>,
+    xg: Vec<f64>,
+    scratch: Vec<f64>,
+    breakpoints: Vec<f64>,
+    next_bp: usize,
+    /// Time, s, and the next step to try, s.
+    t: f64,
+    h: f64,
+    h_max: f64,
+    /// Next grid point to record.
+    k: usize,
+}
+
+/// An accepted trial step.
+struct Accepted<Sg> {
+    t_old: f64,
+    h: f64,
+    h_next: f64,
+    lands: bool,
+    last: Sg,
+}
+
+impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
+    /// The next breakpoint, or the end.
+    fn stop(&self) -> f64 {
+        self.breakpoints.get(self.next_bp).copied().unwrap_or(self.grid.end())
+    }
+
+    /// Evaluates at the current point into k1 and updates the memory; the
+    /// signals are also the point's record.
+    fn restart_here(&mut self) -> Result<M::Signals, SimError> {
+        let s = self.rec.eval(self.t, &self.x, &self.memory, self.method.k1_mut(), &self.counts)?;
+        self.model.accept(&s, &mut self.memory);
+        Ok(s)
+    }
+
+    /// A fresh first step from the current point, up to the next stop.
+    fn fresh_step(&mut self) -> Result<f64, SimError> {
+        let limit = self.h_max.min(self.stop() - self.t);
+        let (t, m) = (self.t, self.model);
+        self.method
+            .initial_step(m, &self.memory, t, &self.x, limit, &mut self.counts)
+            .map_err(|f| self.rec.fail(t, f, &self.counts))
+    }
+
+    /// Trial steps until one is accepted. A stage that goes wayward inside a
+    /// trial step means the step is too long, not that the run failed:
+    /// reject it, unless the step is already as short as it can be.
+    fn accepted_step(&mut self) -> Result<Accepted<M::Signals>, SimError> {
+        let h_min = 1e-14 * self.grid.end().max(1.0);
+        loop {
+            let t_stop = self.stop();
+            // End exactly on the next breakpoint (or the end) when close to it.
+            let mut h_try = self.h.min(self.h_max);
+            let lands = self.t + h_try >= t_stop - 1e-12 * t_stop.abs().max(1.0);
+            if lands {
+                h_try = t_stop - self.t;
+            }
+            let attempt = self.method.attempt(self.model, &self.memory, self.t, h_try, &self.x, &mut self.counts);
+            let (err, h_next, result) = match attempt {
+                Ok((err, last)) => (err, self.method.next_step(h_try, err), Ok(last)),
+                Err(fault) => (f64::INFINITY, h_try * 0.2, Err(fault)),
+            };
+            match result {
+                // A NaN error norm is not a rejection (the stages were checked).
+                Ok(last) if err.is_nan() || err <= 1.0 => {
+                    return Ok(Accepted { t_old: self.t, h: h_try, h_next, lands, last });
+                }
+                outcome => {
+                    self.counts.rejected += 1;
+                    if h_next < h_min {
+                        let fault = outcome.err().unwrap_or(Fault {
+                            block: crate::model::Block::Integrate,
+                            quantity: "h".into(),
+                            wheel: None,
+                            value: h_next,
+                            limit: Some(h_min),
+                        });
+                        return Err(self.rec.fail(self.t, fault, &self.counts));
+                    }
+                    self.h = h_next;
+                }
+            }
+        }
+    }
+
+    /// Records the grid points inside (t_old, t] of the step just accepted,
+    /// their states from the dense output.
+    fn record_grid(&mut self, t_old: f64, h: f64) -> Result<(), SimError> {
+        let t = self.t;
+        while self.k <= self.grid.steps && self.grid.time(self.k) <= t * (1.0 + 1e-15) {
+            let tg = self.grid.time(self.k);
+            if (tg - t).abs() <= 1e-12 * t.abs().max(1.0) {
+                self.xg.copy_from_slice(&self.x);
+            } else {
+                self.method.interpolate((tg - t_old) / h, &mut self.xg);
+                self.model.project(&mut self.xg);
+            }
+            let s = self.rec.eval(tg, &self.xg, &self.memory, &mut self.scratch, &self.counts)?;
+            self.rec.record(tg, &s, 0.0);
+            self.k += 1;
+        }
+        Ok(())
+    }
+
+    /// One accepted step and what follows it: the recorded points, and at a
+    /// breakpoint (or for a model with memory, or steps output) a new first
+    /// stage on this side of it.
+    fn advance(&mut self, mode: OutputMode) -> Result<(), SimError> {
+        let step = self.accepted_step()?;
+        self.counts.accepted += 1;
+        self.method.accept(step.h, &mut self.x);
+        self.model.project(&mut self.x);
+        self.model.accept(&step.last, &mut self.memory);
+        self.t = if step.lands { self.stop() } else { self.t + step.h };
+        if mode == OutputMode::Grid {
+            self.record_grid(step.t_old, step.h)?;
+        }
+        let at_breakpoint = step.lands && self.next_bp < self.breakpoints.len();
+        if at_breakpoint {
+            self.next_bp += 1;
+        }
+        if mode == OutputMode::Steps || at_breakpoint || self.model.has_memory() {
+            // The first stage of the next step, on this side of any jump (and
+            // with the model's memory updated); also this point's record.
+            let s = self.restart_here()?;
+            if mode == OutputMode::Steps {
+                self.rec.record(self.t, &s, step.h);
+            }
+        }
+        // Past a jump the old step size means nothing: start afresh.
+        self.h = if at_breakpoint { self.fresh_step()? } else { step.h_next };
+        Ok(())
+    }
+}
+
+/// Runs `model` with an adaptive `method` from 0 to `grid.end()`.
 ///
 /// Steps are chosen by the error control and end exactly on every breakpoint
 /// (where the method restarts, evaluating f on the new side of the jump).
@@ -226,9 +384,9 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
 /// step comes from the dense output, and the signals there are evaluated from
 /// it by the same blocks; with [`OutputMode::Steps`], each accepted step's end
 /// is recorded.
-pub fn simulate_adaptive<M: Model, S: Sink>(
+pub fn simulate_adaptive<M: Model, A: AdaptiveIntegrator, S: Sink>(
     model: &M,
-    method: &mut Dopri5,
+    method: &mut A,
     grid: &TimeGrid,
     mode: OutputMode,
     sink: &mut S,
@@ -236,103 +394,33 @@ pub fn simulate_adaptive<M: Model, S: Sink>(
     let n = model.states().len();
     let t_final = grid.end();
     let mut x = vec![0.0; n];
-    let mut xg = vec![0.0; n];
-    let mut scratch = vec![0.0; n];
     model.initial_state(&mut x);
     let breakpoints: Vec<f64> = model.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_final).collect();
     let points = if mode == OutputMode::Grid { grid.steps + 1 } else { (grid.steps + 1).min(1 << 16) };
-    let mut rec = Recorder::begin(model, sink, mode, points);
-    let mut counts = StepCounts::default();
-    let mut t = 0.0;
-    rec.stats.evaluations += 1;
-    let s = model.eval(t, &x, method.k1_mut()).map_err(|f| rec.fail(t, f, &counts))?;
-    model.accept(&s);
-    rec.record(t, &s, 0.0);
-    let h_max = method.tol.h_max.unwrap_or(t_final).min(t_final);
-    let mut next_bp = 0;
-    let stop = |next_bp: usize| if next_bp < breakpoints.len() { breakpoints[next_bp] } else { t_final };
-    let mut h =
-        method.initial_step(model, t, &x, h_max.min(stop(0) - t), &mut counts).map_err(|f| rec.fail(t, f, &counts))?;
-    let mut k = 1; // next grid point to record
-    let h_min = 1e-14 * t_final.max(1.0);
-    while t < t_final {
-        let t_stop = stop(next_bp);
-        // End exactly on the next breakpoint (or the end) when close to it.
-        let mut h_try = h.min(h_max);
-        let lands = t + h_try >= t_stop - 1e-12 * t_stop.abs().max(1.0);
-        if lands {
-            h_try = t_stop - t;
-        }
-        // A stage that goes wayward inside a trial step means the step is too
-        // long, not that the run failed: reject it, unless the step is already
-        // as short as it can be.
-        let (err, last, stage_fault) = match method.attempt(model, t, h_try, &x, &mut counts) {
-            Ok((err, last)) => (err, Some(last), None),
-            Err(fault) => (f64::INFINITY, None, Some(fault)),
-        };
-        let h_next = if stage_fault.is_some() { h_try * 0.2 } else { method.next_step(h_try, err) };
-        if err > 1.0 {
-            counts.rejected += 1;
-            if h_next < h_min {
-                let fault = stage_fault.unwrap_or(Fault {
-                    block: crate::model::Block::Integrate,
-                    quantity: "h".into(),
-                    wheel: None,
-                    value: h_next,
-                    limit: Some(h_min),
-                });
-                return Err(rec.fail(t, fault, &counts));
-            }
-            h = h_next;
-            continue;
-        }
-        counts.accepted += 1;
-        let t_old = t;
-        method.accept(h_try, &mut x);
-        model.project(&mut x);
-        if let Some(last) = &last {
-            model.accept(last);
-        }
-        t = if lands { t_stop } else { t + h_try };
-        // Grid points inside (t_old, t]: states from the dense output.
-        if mode == OutputMode::Grid {
-            while k <= grid.steps && grid.time(k) <= t * (1.0 + 1e-15) {
-                let tg = grid.time(k);
-                if (tg - t).abs() <= 1e-12 * t.abs().max(1.0) {
-                    xg.copy_from_slice(&x);
-                } else {
-                    method.interpolate((tg - t_old) / h_try, &mut xg);
-                    model.project(&mut xg);
-                }
-                rec.stats.evaluations += 1;
-                let s = model.eval(tg, &xg, &mut scratch).map_err(|f| rec.fail(tg, f, &counts))?;
-                rec.record(tg, &s, 0.0);
-                k += 1;
-            }
-        }
-        let at_breakpoint = lands && next_bp < breakpoints.len();
-        if at_breakpoint {
-            next_bp += 1;
-        }
-        if mode == OutputMode::Steps || at_breakpoint || model.has_memory() {
-            // The first stage of the next step, on this side of any jump (and
-            // with the model's memory updated); it is also the evaluation
-            // recorded for this point.
-            rec.stats.evaluations += 1;
-            let s = model.eval(t, &x, method.k1_mut()).map_err(|f| rec.fail(t, f, &counts))?;
-            model.accept(&s);
-            if mode == OutputMode::Steps {
-                rec.record(t, &s, h_try);
-            }
-        }
-        h = h_next;
-        if at_breakpoint {
-            // Past a jump the old step size means nothing: start afresh.
-            h = method
-                .initial_step(model, t, &x, h_max.min(stop(next_bp) - t), &mut counts)
-                .map_err(|f| rec.fail(t, f, &counts))?;
-        }
+    let h_max = method.h_max().unwrap_or(t_final).min(t_final);
+    let mut run = Adaptive {
+        model,
+        method,
+        rec: Recorder::begin(model, sink, mode, points),
+        grid: *grid,
+        counts: StepCounts::default(),
+        memory: model.initial_memory(),
+        x,
+        xg: vec![0.0; n],
+        scratch: vec![0.0; n],
+        breakpoints,
+        next_bp: 0,
+        t: 0.0,
+        h: 0.0,
+        h_max,
+        k: 1,
+    };
+    let s = run.restart_here()?;
+    run.rec.record(0.0, &s, 0.0);
+    run.h = run.fresh_step()?;
+    while run.t < t_final {
+        run.advance(mode)?;
     }
-    rec.finish(&counts);
-    Ok(rec.stats)
+    run.rec.finish(&run.counts);
+    Ok(run.rec.stats)
 }

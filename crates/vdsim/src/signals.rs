@@ -1,11 +1,21 @@
 //! [`Signals`]: every intermediate value of one evaluation of the loop, and
-//! [`SignalField`], the names the history's columns read them by.
+//! their flat view, which the model's [`Layout`](crate::Layout) reads the
+//! history's columns from.
 
 use crate::model::{Block, Fault};
-use crate::vehicle_model::{Derivatives, State};
+use crate::state::{Derivatives, State};
 use crate::wheel::{PerWheel, Wheel};
 
+/// Slots for the values of the driver's controllers (their own states and
+/// signals), [`Signals::own`].
+pub const OWN_SLOTS: usize = 16;
+
 /// Every intermediate value of one evaluation of the loop, at one instant.
+///
+/// `#[repr(C)]` and made of `f64` only: [`Signals::flat`] reads it as one
+/// array, and a field's slot there is its `offset_of!` in `f64`s
+/// ([`slot!`](crate::slot)).
+#[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Signals {
     /// The state the blocks read.
@@ -32,112 +42,38 @@ pub struct Signals {
     pub ax: f64,
     /// Sideslip at the CG beta = atan(Uy/Ux), rad.
     pub beta: f64,
+    /// The controllers' own states and signals, in the units the
+    /// [`Layout`](crate::Layout) lists for them (unused slots 0).
+    pub own: [f64; OWN_SLOTS],
 }
 
-/// One recordable value of [`Signals`]: what a history column shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SignalField {
-    /// Forward velocity Ux, m/s.
-    Ux,
-    /// Lateral velocity Uy, m/s.
-    Uy,
-    /// Yaw rate r, rad/s.
-    R,
-    /// East position, m.
-    E,
-    /// North position, m.
-    N,
-    /// Heading, rad.
-    Psi,
-    /// Spin rate of a wheel, rad/s.
-    Omega(Wheel),
-    /// Steer angle of a wheel, rad.
-    Delta(Wheel),
-    /// Torque of a wheel, N m.
-    Torque(Wheel),
-    /// Slip angle of a wheel, rad.
-    Alpha(Wheel),
-    /// Slip ratio of a wheel.
-    Kappa(Wheel),
-    /// Normal load of a wheel, N.
-    Fz(Wheel),
-    /// Longitudinal force of a wheel, N.
-    Fx(Wheel),
-    /// Lateral force of a wheel, N.
-    Fy(Wheel),
-    /// dUx/dt, m/s^2.
-    DUx,
-    /// dUy/dt, m/s^2.
-    DUy,
-    /// dr/dt, rad/s^2.
-    Dr,
-    /// Lateral acceleration, m/s^2.
-    Ay,
-    /// Longitudinal acceleration, m/s^2.
-    Ax,
-    /// Sideslip angle, rad.
-    Beta,
-}
+/// Number of `f64` slots in [`Signals::flat`].
+pub const SLOTS: usize = std::mem::size_of::<Signals>() / std::mem::size_of::<f64>();
 
-impl SignalField {
-    /// Index of this field in [`Signals::slots`].
-    pub fn slot(self) -> usize {
-        let wheel = |base: usize, w: Wheel| base + w.index();
-        match self {
-            SignalField::Ux => 0,
-            SignalField::Uy => 1,
-            SignalField::R => 2,
-            SignalField::E => 3,
-            SignalField::N => 4,
-            SignalField::Psi => 5,
-            SignalField::Omega(w) => wheel(6, w),
-            SignalField::Delta(w) => wheel(10, w),
-            SignalField::Torque(w) => wheel(14, w),
-            SignalField::Alpha(w) => wheel(18, w),
-            SignalField::Kappa(w) => wheel(22, w),
-            SignalField::Fz(w) => wheel(26, w),
-            SignalField::Fx(w) => wheel(30, w),
-            SignalField::Fy(w) => wheel(34, w),
-            SignalField::DUx => 38,
-            SignalField::DUy => 39,
-            SignalField::Dr => 40,
-            SignalField::Ay => 41,
-            SignalField::Ax => 42,
-            SignalField::Beta => 43,
-        }
-    }
+// Signals is f64s only, with no padding: the flat view covers it exactly.
+const _: () = assert!(SLOTS * std::mem::size_of::<f64>() == std::mem::size_of::<Signals>());
+const _: () = assert!(std::mem::align_of::<Signals>() == std::mem::align_of::<f64>());
+
+/// The slot of a field of [`Signals`] in [`Signals::flat`]: its offset in
+/// `f64`s, computed by the compiler. `slot!(delta.0[1])` is not allowed by
+/// `offset_of!`; per-wheel fields take the wheel's index:
+/// `slot!(delta) + w.index()`.
+#[macro_export]
+macro_rules! slot {
+    ($($field:tt).+) => {
+        ::std::mem::offset_of!($crate::Signals, $($field).+) / ::std::mem::size_of::<f64>()
+    };
 }
 
 impl Signals {
-    /// Number of values in [`Signals::slots`].
-    pub const SLOTS: usize = 44;
-
-    /// Every value as a flat array, in the order of [`SignalField::slot`].
-    #[inline]
-    pub fn slots(&self) -> [f64; Self::SLOTS] {
-        let s = &self.state;
-        let d = &self.derivs;
-        let [o0, o1, o2, o3] = s.omega.0;
-        let [d0, d1, d2, d3] = self.delta.0;
-        let [t0, t1, t2, t3] = self.torque.0;
-        let [a0, a1, a2, a3] = self.alpha.0;
-        let [k0, k1, k2, k3] = self.kappa.0;
-        let [z0, z1, z2, z3] = self.fz.0;
-        let [x0, x1, x2, x3] = self.fx.0;
-        let [y0, y1, y2, y3] = self.fy.0;
-        #[rustfmt::skip]
-        let all = [
-            s.ux, s.uy, s.r, s.e, s.n, s.psi,
-            o0, o1, o2, o3, d0, d1, d2, d3, t0, t1, t2, t3, a0, a1, a2, a3,
-            k0, k1, k2, k3, z0, z1, z2, z3, x0, x1, x2, x3, y0, y1, y2, y3,
-            d.dux, d.duy, d.dr, self.ay, self.ax, self.beta,
-        ];
-        all
-    }
-
-    /// The value of `field`.
-    pub fn get(&self, field: SignalField) -> f64 {
-        self.slots()[field.slot()]
+    /// Every value as one flat array of [`SLOTS`] numbers, in field order.
+    #[inline(always)]
+    pub fn flat(&self) -> &[f64; SLOTS] {
+        // SAFETY: Signals is #[repr(C)] and every field is an f64 or a
+        // #[repr(C)] / #[repr(transparent)] aggregate of f64 (checked above:
+        // the size is SLOTS f64s and the alignment an f64's), so it has no
+        // padding and the same layout as [f64; SLOTS].
+        unsafe { &*(self as *const Signals).cast::<[f64; SLOTS]>() }
     }
 
     /// The step's blocks in loop order, each with its inputs and outputs and
@@ -155,8 +91,8 @@ impl Signals {
                 s.r,
                 wheels(&s.omega)
             ),
-            format!("  steering    (t) -> delta [rad]: {}", wheels(&self.delta)),
-            format!("  torques     (t) -> T [N m]: {}", wheels(&self.torque)),
+            format!("  steering    (t, state) -> delta [rad]: {}", wheels(&self.delta)),
+            format!("  torques     (t, state) -> T [N m]: {}", wheels(&self.torque)),
             format!(
                 "  slips       (state, delta) -> alpha [rad]: {}; kappa: {}",
                 wheels(&self.alpha),
@@ -172,39 +108,29 @@ impl Signals {
         .join("\n")
     }
 
-    /// The first non-finite value, checked in the order the blocks run, so the
-    /// fault names the block that produced it from finite inputs.
+    /// Whether every value is finite. Fast path: x * 0 is 0 for finite x and
+    /// NaN for NaN or +-inf, so the sum of those products is finite exactly
+    /// when every value is; four lanes keep the additions independent.
     #[inline]
-    pub(crate) fn check(&self) -> Result<(), Fault> {
-        // Fast path: x * 0 is 0 for finite x and NaN for NaN or +-inf, so the sum
-        // of those products is finite exactly when every value is. Four lanes
-        // (one per wheel) keep the additions independent.
-        let s = &self.state;
-        let d = &self.derivs;
+    pub(crate) fn all_finite(&self) -> bool {
         let mut lanes = [0.0f64; 4];
-        for v in
-            [&s.omega, &self.delta, &self.torque, &self.alpha, &self.kappa, &self.fz, &self.fx, &self.fy, &d.domega]
-        {
-            for (lane, x) in lanes.iter_mut().zip(v.0) {
-                *lane += x * 0.0;
-            }
-        }
-        let scalars = [s.ux, s.uy, s.r, s.e, s.n, s.psi, d.dux, d.duy, d.dr, d.de, d.dn, self.ay, self.ax, self.beta];
-        for chunk in scalars.chunks(4) {
+        for chunk in self.flat().chunks(4) {
             for (lane, &x) in lanes.iter_mut().zip(chunk) {
                 *lane += x * 0.0;
             }
         }
-        if (lanes[0] + lanes[1] + lanes[2] + lanes[3]).is_finite() {
-            return Ok(());
-        }
-        self.check_each()
+        (lanes[0] + lanes[1] + lanes[2] + lanes[3]).is_finite()
     }
 
+    /// The first non-finite value of the vehicle's blocks, checked in the
+    /// order the blocks run, so the fault names the block that produced it
+    /// from finite inputs. (The controllers' own values are checked by the
+    /// [`Layout`](crate::Layout), which knows their names.)
     #[cold]
-    fn check_each(&self) -> Result<(), Fault> {
+    pub(crate) fn first_non_finite(&self) -> Result<(), Fault> {
         let s = &self.state;
-        for (name, v) in [("Ux", s.ux), ("Uy", s.uy), ("r", s.r), ("E", s.e), ("N", s.n), ("psi", s.psi)] {
+        let world = [("Ux", s.ux), ("Uy", s.uy), ("r", s.r), ("E", s.east), ("N", s.north), ("psi", s.psi)];
+        for (name, v) in world {
             check_scalar(Block::Integrate, name, v)?;
         }
         check_wheels(Block::Integrate, "omega", &s.omega)?;
@@ -216,7 +142,8 @@ impl Signals {
         check_wheels(Block::Tireforces, "Fx", &self.fx)?;
         check_wheels(Block::Tireforces, "Fy", &self.fy)?;
         let d = &self.derivs;
-        for (name, v) in [("dUx_dt", d.dux), ("dUy_dt", d.duy), ("dr_dt", d.dr), ("dE_dt", d.de), ("dN_dt", d.dn)] {
+        let rates = [("dUx_dt", d.dux), ("dUy_dt", d.duy), ("dr_dt", d.dr), ("dE_dt", d.deast), ("dN_dt", d.dnorth)];
+        for (name, v) in rates {
             check_scalar(Block::Derivs, name, v)?;
         }
         check_wheels(Block::Derivs, "domega_dt", &d.domega)?;
@@ -240,7 +167,8 @@ fn check_wheels(block: Block, base: &str, values: &PerWheel<f64>) -> Result<(), 
     }
 }
 
-fn check_scalar(block: Block, name: &str, value: f64) -> Result<(), Fault> {
+/// A fault if `value` is not finite.
+pub(crate) fn check_scalar(block: Block, name: &str, value: f64) -> Result<(), Fault> {
     if value.is_finite() {
         Ok(())
     } else {

@@ -4,18 +4,22 @@
 //! bottom like the handout's loop: steering, torques, slips, loads,
 //! tireforces, derivs. The integrator and the recorder are outside it.
 
+use crate::control::ControlInput;
+use crate::error::Error;
 use crate::integrate::{Dopri5, Euler, Heun, IntegratorKind, Rk4};
+use crate::layout::Layout;
 use crate::loads::LoadModel;
 use crate::model::{Block, Fault, Model};
 use crate::params::{Driver, Initial, ParamError, Simulation, Vehicle};
 use crate::quantity::Quantity;
 use crate::record::Sink;
 use crate::run::{RunStats, SimError, TimeGrid, simulate, simulate_adaptive};
-use crate::signals::Signals;
-use crate::vehicle_model::layout::{self, Layout};
-use crate::vehicle_model::{State, VehicleModel};
+use crate::signals::{OWN_SLOTS, Signals};
+use crate::state::State;
+use crate::tire::Tire;
+use crate::vehicle_model::VehicleModel;
 use crate::{derivs, loads, slips, steering, tireforces, torques};
-use std::cell::Cell;
+use std::sync::Arc;
 
 /// The sane envelope of the state: beyond it the simulation has gone wayward
 /// (a step far too large, a model pushed past its assumptions), whatever the
@@ -35,8 +39,17 @@ pub struct Envelope {
     pub r_max: f64,
 }
 
+/// The simulator's discrete memory between accepted points (not a state):
+/// what load transfer reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Memory {
+    /// ax, ay (m/s^2) of the last accepted point; [0, 0] at the start.
+    pub accel: [f64; 2],
+}
+
 /// A vehicle simulation: the three parameter structures, the initial state,
-/// and the column lists of the chosen model.
+/// the tire model and the table of the model's states and columns. `Send +
+/// Sync`: one simulator can serve many threads.
 #[derive(Clone, Debug)]
 pub struct Simulator {
     vehicle: Vehicle,
@@ -44,58 +57,67 @@ pub struct Simulator {
     driver: Driver,
     initial: Initial,
     layout: Layout,
-    states: Vec<Quantity>,
-    columns: Vec<Quantity>,
+    tire: Arc<dyn Tire>,
     envelope: Envelope,
-    /// ax, ay (m/s^2) of the last accepted point, for load transfer.
-    last_accel: Cell<[f64; 2]>,
 }
 
 fn needs(ok: bool, key: &'static str, needed_by: &str, what: &'static str) -> Result<(), ParamError> {
     if ok { Ok(()) } else { Err(ParamError::Missing { key, needed_by: needed_by.to_string(), what }) }
 }
 
-impl Simulator {
-    /// Validates the parameters (including those the chosen models need) and
-    /// sets up the model's states and columns.
-    pub fn new(vehicle: Vehicle, simulation: Simulation, driver: Driver, initial: Initial) -> Result<Self, ParamError> {
-        vehicle.validate()?;
-        simulation.validate()?;
-        driver.validate()?;
-        initial.validate()?;
-        if simulation.vmodel == VehicleModel::FourWheel {
-            needs(vehicle.d.is_some(), "vehicle.d", "vmodel = \"fourwheel\"", "track widths [front, rear], m")?;
-        }
-        if simulation.longitudinal {
-            let by = "simulation.longitudinal = true";
-            needs(vehicle.re.is_some(), "vehicle.Re", by, "the effective rolling radius, m")?;
-            needs(vehicle.jw.is_some(), "vehicle.Jw", by, "each wheel's spin inertia, kg m^2")?;
-        }
-        if simulation.loads == LoadModel::Transfer {
-            let by = "simulation.loads = \"transfer\"";
-            needs(vehicle.h.is_some(), "vehicle.h", by, "the CG height, m")?;
-            needs(vehicle.d.is_some(), "vehicle.d", by, "track widths [front, rear], m")?;
-        }
-        let layout = Layout::of(&simulation);
-        let states = layout.states();
-        let columns: Vec<Quantity> = layout::columns(&simulation).into_iter().map(|(q, _)| q).collect();
+/// Checks that `vehicle` has the parameters the models `simulation` chooses
+/// need.
+fn check_model_needs(vehicle: &Vehicle, simulation: &Simulation) -> Result<(), ParamError> {
+    if simulation.vmodel == VehicleModel::FourWheel {
+        needs(vehicle.d.is_some(), "vehicle.d", "vmodel = \"fourwheel\"", "track widths [front, rear], m")?;
+    }
+    if simulation.longitudinal {
+        let by = "simulation.longitudinal = true";
+        needs(vehicle.re.is_some(), "vehicle.Re", by, "the effective rolling radius, m")?;
+        needs(vehicle.jw.is_some(), "vehicle.Jw", by, "each wheel's spin inertia, kg m^2")?;
+    }
+    if simulation.loads == LoadModel::Transfer {
+        let by = "simulation.loads = \"transfer\"";
+        needs(vehicle.h.is_some(), "vehicle.h", by, "the CG height, m")?;
+        needs(vehicle.d.is_some(), "vehicle.d", by, "track widths [front, rear], m")?;
+    }
+    Ok(())
+}
+
+impl Envelope {
+    /// The envelope of a run of `vehicle` in `simulation` from `initial`.
+    fn of(vehicle: &Vehicle, simulation: &Simulation, initial: &Initial) -> Self {
         let mu = vehicle.mu_peak.0.iter().fold(0.0f64, |m, &v| m.max(v));
         let top_speed = simulation.speed.max().max(initial.ux.unwrap_or(0.0));
         // Ux as an input never goes below its smallest value; as a state it may
         // reach standstill, where the yaw rate is bounded at 1 m/s.
         let low_speed = if simulation.longitudinal { 1.0 } else { simulation.speed.min() };
-        let envelope = Envelope { uy_max: 3.0 * top_speed + 5.0, r_max: 10.0 + 5.0 * mu * simulation.g / low_speed };
-        Ok(Simulator {
-            vehicle,
-            simulation,
-            driver,
-            initial,
-            layout,
-            states,
-            columns,
-            envelope,
-            last_accel: Cell::new([0.0, 0.0]),
-        })
+        Envelope { uy_max: 3.0 * top_speed + 5.0, r_max: 10.0 + 5.0 * mu * simulation.g / low_speed }
+    }
+}
+
+impl Simulator {
+    /// Validates the parameters (including those the chosen models need) and
+    /// builds the model's table of states and columns, with the tire model
+    /// `simulation.tmodel`.
+    pub fn new(vehicle: Vehicle, simulation: Simulation, driver: Driver, initial: Initial) -> Result<Self, ParamError> {
+        vehicle.validate()?;
+        simulation.validate()?;
+        driver.validate()?;
+        initial.validate()?;
+        check_model_needs(&vehicle, &simulation)?;
+        let layout = Layout::new(&simulation, &driver)?;
+        let envelope = Envelope::of(&vehicle, &simulation, &initial);
+        let tire = simulation.tmodel.build(&vehicle);
+        Ok(Simulator { vehicle, simulation, driver, initial, layout, tire, envelope })
+    }
+
+    /// The same simulation with the tire model `tire` on every wheel instead
+    /// of `simulation.tmodel` (a user's own model, or a built-in one with
+    /// other parameters).
+    pub fn with_tire(mut self, tire: Arc<dyn Tire>) -> Self {
+        self.tire = tire;
+        self
     }
 
     /// The `vehicle` structure.
@@ -118,11 +140,14 @@ impl Simulator {
         &self.initial
     }
 
-    /// Sets the accelerations [ax, ay] (m/s^2) that load transfer uses for the
-    /// next evaluation, as [`Model::accept`] does during a run; for replaying
-    /// one point of a recorded run (`--trace`).
-    pub fn set_previous_accelerations(&self, accel: [f64; 2]) {
-        self.last_accel.set(accel);
+    /// The tire model the `tireforces` block evaluates.
+    pub fn tire(&self) -> &dyn Tire {
+        &*self.tire
+    }
+
+    /// The table of the model's states and recorded columns.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
     }
 
     /// The sane envelope of the state (see [`Envelope`]).
@@ -156,9 +181,8 @@ impl Simulator {
     /// Runs the whole simulation with `simulation.integrator`, handing every
     /// recorded point to `sink`.
     pub fn run<S: Sink>(&self, sink: &mut S) -> Result<RunStats, SimError> {
-        self.last_accel.set([0.0, 0.0]);
         let grid = self.grid();
-        let (n, mode) = (self.states.len(), self.simulation.output);
+        let (n, mode) = (self.layout.len(), self.simulation.output);
         match self.simulation.integrator {
             IntegratorKind::Euler => simulate(self, &mut Euler, &grid, mode, sink),
             IntegratorKind::Heun => simulate(self, &mut Heun::new(n), &grid, mode, sink),
@@ -168,35 +192,73 @@ impl Simulator {
             }
         }
     }
+
+    /// Replays the evaluations of recorded rows: for each row of `rows`
+    /// (states in state order, with their times), the signals or the fault,
+    /// each evaluated with the memory the row before it left (the first with
+    /// the initial memory), as a run on that grid computes them.
+    pub fn replay(&self, rows: &[(f64, Vec<f64>)]) -> Vec<Result<Signals, Fault>> {
+        let mut memory = self.initial_memory();
+        let mut dxdt = vec![0.0; self.layout.len()];
+        rows.iter()
+            .map(|(t, x)| {
+                let s = self.eval(*t, x, &memory, &mut dxdt);
+                if let Ok(s) = &s {
+                    self.accept(s, &mut memory);
+                }
+                s
+            })
+            .collect()
+    }
+}
+
+/// Runs `simulation` of `vehicle` with `driver` from `initial` into a new
+/// [`History`](crate::History): the shortest way from parameters to results,
+/// with one error type for bad parameters and failed runs.
+pub fn run_to_history(
+    vehicle: Vehicle,
+    simulation: Simulation,
+    driver: Driver,
+    initial: Initial,
+) -> Result<crate::History, Error> {
+    let sim = Simulator::new(vehicle, simulation, driver, initial)?;
+    let mut history = crate::History::new();
+    sim.run(&mut history)?;
+    Ok(history)
 }
 
 impl Model for Simulator {
     type Signals = Signals;
+    type Memory = Memory;
 
     fn states(&self) -> &[Quantity] {
-        &self.states
+        self.layout.state_quantities()
     }
 
     fn columns(&self) -> &[Quantity] {
-        &self.columns
+        self.layout.column_quantities()
     }
 
     fn initial_state(&self, x: &mut [f64]) {
-        self.layout.initial_state(&self.initial, &self.simulation, &self.vehicle, x);
+        self.layout.initial_state(&self.initial, &self.simulation, &self.vehicle, &self.driver, x);
     }
 
-    /// One pass of the handout's loop at time `t` (s) and state `x`.
+    /// One pass of the handout's loop at time `t` (s), state `x` and the
+    /// memory of the last accepted point.
     #[inline(always)]
-    fn eval(&self, t: f64, x: &[f64], dxdt: &mut [f64]) -> Result<Signals, Fault> {
-        let (sim, veh, drv) = (&self.simulation, &self.vehicle, &self.driver);
-        let state = self.layout.state(x, sim.speed.at(t));
-        let delta = steering(sim, drv, &state, t);
-        let torque = torques(sim, drv, &state, t);
-        let slip = slips(sim, veh, &state, &delta);
-        let fz = loads(sim, veh, self.last_accel.get());
-        let forces = tireforces(sim, veh, &slip, &fz);
+    fn eval(&self, t: f64, x: &[f64], memory: &Memory, dxdt: &mut [f64]) -> Result<Signals, Fault> {
+        let (sim, veh, drv, lay) = (&self.simulation, &self.vehicle, &self.driver, &self.layout);
+        let state = lay.state(x, sim.speed.at(t));
+        let input = ControlInput { t, state: &state, vehicle: veh, simulation: sim };
+        let mut own = [0.0; OWN_SLOTS];
+        let (steer_own, torque_own) = lay.controller_parts(x, dxdt, &mut own);
+        let delta = steering(drv, &input, steer_own); // rad per wheel
+        let torque = torques(drv, &input, torque_own); // N m per wheel
+        let slip = slips(sim, veh, &state, &delta); // alpha (rad), kappa
+        let fz = loads(sim, veh, memory.accel); // N per wheel
+        let forces = tireforces(&*self.tire, &slip, &fz); // Fx, Fy (N) per wheel
         let d = derivs(sim, veh, &state, &forces, &delta, &torque);
-        self.layout.write_derivatives(&d, dxdt);
+        lay.write_derivatives(&d, dxdt);
         let signals = Signals {
             state,
             delta,
@@ -210,8 +272,9 @@ impl Model for Simulator {
             ay: d.duy + state.r * state.ux,
             ax: d.dux - state.r * state.uy,
             beta: (state.uy / state.ux).atan(),
+            own,
         };
-        signals.check()?;
+        lay.check(&signals)?;
         self.check_envelope(&state)?;
         Ok(signals)
     }
@@ -237,12 +300,12 @@ impl Model for Simulator {
     }
 
     fn held_states(&self, x: &[f64]) -> Vec<usize> {
-        if self.simulation.longitudinal { (3..7).filter(|&i| x[i] <= 0.0).collect() } else { Vec::new() }
+        self.layout.held_states(x)
     }
 
     #[inline]
-    fn accept(&self, signals: &Signals) {
-        self.last_accel.set([signals.ax, signals.ay]);
+    fn accept(&self, signals: &Signals, memory: &mut Memory) {
+        memory.accel = [signals.ax, signals.ay];
     }
 
     fn has_memory(&self) -> bool {

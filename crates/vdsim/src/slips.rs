@@ -1,7 +1,7 @@
 //! The `slips` block.
 
 use crate::params::{Simulation, Vehicle};
-use crate::vehicle_model::{Slip, State};
+use crate::state::{Slip, State};
 use crate::wheel::PerWheel;
 
 #[doc = include_str!("help/slips.md")]

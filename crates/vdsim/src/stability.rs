@@ -24,10 +24,11 @@ pub struct Linearization {
     pub eigenvalues: Vec<Complex>,
 }
 
-/// Linearises `model` at (`t`, `x`): J by central differences with steps
-/// 1e-6 max(|x_j|, 1) (states the model holds at a bound, such as locked
-/// wheels, left out), then its eigenvalues.
-pub fn linearize<M: Model>(model: &M, t: f64, x: &[f64]) -> Result<Linearization, Fault> {
+/// Linearises `model` at (`t`, `x`) with its discrete memory held at
+/// `memory`: J by central differences with steps 1e-6 max(|x_j|, 1) (states
+/// the model holds at a bound, such as locked wheels, left out), then its
+/// eigenvalues.
+pub fn linearize<M: Model>(model: &M, t: f64, x: &[f64], memory: &M::Memory) -> Result<Linearization, Fault> {
     let n = x.len();
     let mut jacobian = vec![vec![0.0; n]; n];
     let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
@@ -36,8 +37,8 @@ pub fn linearize<M: Model>(model: &M, t: f64, x: &[f64]) -> Result<Linearization
         let h = 1e-6 * x[j].abs().max(1.0);
         xp[j] = x[j] + h;
         xm[j] = x[j] - h;
-        model.eval(t, &xp, &mut fp)?;
-        model.eval(t, &xm, &mut fm)?;
+        model.eval(t, &xp, memory, &mut fp)?;
+        model.eval(t, &xm, memory, &mut fm)?;
         for i in 0..n {
             jacobian[i][j] = (fp[i] - fm[i]) / (2.0 * h);
         }
@@ -139,7 +140,9 @@ impl StabilityCheck {
 /// Stability checks along a finished run: at the initial state, then at a
 /// quarter, half, three quarters and the end of `history` wherever the state
 /// has moved far (any state by more than 20% of its range over the run) from
-/// the last point checked. Points where linearising fails are skipped.
+/// the last point checked. The model's memory at a point is what the point
+/// itself leaves ([`Model::accept`] of its own evaluation). Points where
+/// linearising fails are skipped.
 pub fn checks_along_run<M: Model>(
     model: &M,
     history: &crate::History,
@@ -163,9 +166,16 @@ pub fn checks_along_run<M: Model>(
             (hi - lo).max(1e-12)
         })
         .collect();
+    let linearize_at = |t: f64, x: &[f64]| {
+        let mut memory = model.initial_memory();
+        let mut dxdt = vec![0.0; x.len()];
+        let signals = model.eval(t, x, &memory, &mut dxdt)?;
+        model.accept(&signals, &mut memory);
+        linearize(model, t, x, &memory)
+    };
     let mut checks = Vec::new();
     let mut last = state_at(0);
-    if let Ok(lin) = linearize(model, t[0], &last) {
+    if let Ok(lin) = linearize(model, t[0], &last, &model.initial_memory()) {
         checks.push(StabilityCheck::new(lin, method, dt));
     }
     let n = t.len();
@@ -173,7 +183,7 @@ pub fn checks_along_run<M: Model>(
         let x = state_at(k);
         let far = x.iter().zip(&last).zip(&range).any(|((a, b), r)| (a - b).abs() > 0.2 * r);
         if far && k > 0 {
-            if let Ok(lin) = linearize(model, t[k], &x) {
+            if let Ok(lin) = linearize_at(t[k], &x) {
                 checks.push(StabilityCheck::new(lin, method, dt));
             }
             last = x;

@@ -1,133 +1,152 @@
-//! The `torques` block and its torque modes (`driver.torque_mode`).
+//! The `torques` block and the built-in torque modes (`driver.torque_mode`),
+//! each a [`TorqueController`].
 
-use crate::params::{Driver, ParamError, Simulation, finite};
+use crate::control::{ControlInput, Own, TorqueController};
+use crate::params::{Driver, ParamError, finite};
 use crate::table::Table1D;
-use crate::vehicle_model::State;
 use crate::wheel::{PerWheel, Wheel};
+use std::sync::Arc;
 
-/// `driver.torque_mode` with its parameters: the drive (positive) or brake
-/// (negative) torque on each wheel against time, N m.
+/// `torque_mode = "none"`: no torque on any wheel. The default.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NoTorque;
+
+/// `torque_mode = "constant"`: `T = [lf, rf, lr, rr]` (N m) throughout.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConstantTorque(pub PerWheel<f64>);
+
+/// `torque_mode = "step"`: `T0` before `torquetime`, `Tf` from then on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepTorque {
+    /// Torques before the step, N m.
+    pub t0: PerWheel<f64>,
+    /// Torques from the step on, N m.
+    pub tf: PerWheel<f64>,
+    /// Time of the step, s.
+    pub torquetime: f64,
+}
+
+/// `torque_mode = "data"`: a table of the four torques (N m) against time
+/// (s), linearly interpolated, end values held.
 #[derive(Clone, Debug, PartialEq)]
-pub enum TorqueInput {
-    /// `"none"`: no torque on any wheel. The default.
-    None,
-    /// `"constant"`: `T = [lf, rf, lr, rr]` throughout.
-    Constant(PerWheel<f64>),
-    /// `"step"`: `T0` before `torquetime`, `Tf` from then on.
-    Step {
-        /// Torques before the step, N m.
-        t0: PerWheel<f64>,
-        /// Torques from the step on, N m.
-        tf: PerWheel<f64>,
-        /// Time of the step, s.
-        torquetime: f64,
-    },
-    /// `"data"`: a table of the four torques against time, linearly
-    /// interpolated, end values held.
-    Data(PerWheel<Table1D>),
+pub struct DataTorque(pub PerWheel<Table1D>);
+
+/// `T_total` (N m) spread over the axles: `front_share` of it on the front
+/// wheels, the rest on the rear, each axle's half on each of its wheels.
+pub fn split_torque(total: f64, front_share: f64) -> PerWheel<f64> {
+    PerWheel::from_fn(|w| match w {
+        Wheel::Lf | Wheel::Rf => total * front_share / 2.0,
+        Wheel::Lr | Wheel::Rr => total * (1.0 - front_share) / 2.0,
+    })
 }
 
-impl TorqueInput {
-    /// The mode names accepted for `driver.torque_mode`.
-    pub const NAMES: [&'static str; 4] = ["none", "constant", "step", "data"];
+/// Checks that every torque of `tq` is finite; errors name `driver.KEY[wheel]`.
+fn check_finite(key: &str, tq: &PerWheel<f64>) -> Result<(), ParamError> {
+    for w in Wheel::ALL {
+        finite(&format!("driver.{key}[{}]", w.name()), tq[w], "finite (N m)")?;
+    }
+    Ok(())
+}
 
-    /// This mode's name.
-    pub fn name(&self) -> &'static str {
-        match self {
-            TorqueInput::None => "none",
-            TorqueInput::Constant(_) => "constant",
-            TorqueInput::Step { .. } => "step",
-            TorqueInput::Data(_) => "data",
-        }
+impl TorqueController for NoTorque {
+    fn name(&self) -> &str {
+        "none"
     }
 
-    /// `T_total` (N m) spread over the axles: `front_share` of it on the front
-    /// wheels, the rest on the rear, each axle's half on each of its wheels.
-    pub fn split(total: f64, front_share: f64) -> PerWheel<f64> {
-        PerWheel::from_fn(|w| match w {
-            Wheel::Lf | Wheel::Rf => total * front_share / 2.0,
-            Wheel::Lr | Wheel::Rr => total * (1.0 - front_share) / 2.0,
-        })
-    }
-
-    /// The torques at time `t` (s), N m.
     #[inline]
-    pub fn at(&self, t: f64) -> PerWheel<f64> {
-        match self {
-            TorqueInput::None => PerWheel::splat(0.0),
-            TorqueInput::Constant(tq) => *tq,
-            TorqueInput::Step { t0, tf, torquetime } => {
-                if t < *torquetime {
-                    *t0
-                } else {
-                    *tf
-                }
-            }
-            TorqueInput::Data(tables) => PerWheel::from_fn(|w| tables[w].at(t)),
-        }
+    fn torques(&self, _input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
+        PerWheel::splat(0.0)
     }
 
-    /// Times (s) where the torques jump or kink.
-    pub fn breakpoints(&self) -> Vec<f64> {
-        match self {
-            TorqueInput::None | TorqueInput::Constant(_) => Vec::new(),
-            TorqueInput::Step { torquetime, .. } => vec![*torquetime],
-            TorqueInput::Data(tables) => tables[Wheel::Lf].times().to_vec(),
-        }
-    }
-
-    /// The same torques with left and right swapped.
-    pub fn mirrored(&self) -> Self {
-        match self {
-            TorqueInput::None => TorqueInput::None,
-            TorqueInput::Constant(tq) => TorqueInput::Constant(tq.mirrored()),
-            TorqueInput::Step { t0, tf, torquetime } => {
-                TorqueInput::Step { t0: t0.mirrored(), tf: tf.mirrored(), torquetime: *torquetime }
-            }
-            TorqueInput::Data(tables) => TorqueInput::Data(PerWheel::from_fn_tables(|w| tables[w.mirror()].clone())),
-        }
-    }
-
-    /// Checks that every torque and time is finite.
-    pub fn validate(&self) -> Result<(), ParamError> {
-        let check = |key: &str, tq: &PerWheel<f64>| {
-            for w in Wheel::ALL {
-                finite(&format!("driver.{key}[{}]", w.name()), tq[w], "finite (N m)")?;
-            }
-            Ok(())
-        };
-        match self {
-            TorqueInput::None | TorqueInput::Data(_) => Ok(()),
-            TorqueInput::Constant(tq) => check("T", tq),
-            TorqueInput::Step { t0, tf, torquetime } => {
-                check("T0", t0)?;
-                check("Tf", tf)?;
-                finite("driver.torquetime", *torquetime, "finite (s)")
-            }
-        }
+    fn mirrored(&self) -> Option<Arc<dyn TorqueController>> {
+        Some(Arc::new(NoTorque))
     }
 }
 
-impl PerWheel<Table1D> {
-    /// Four tables built by `f`, wheel by wheel (tables are not `Copy`).
-    fn from_fn_tables(mut f: impl FnMut(Wheel) -> Table1D) -> Self {
-        PerWheel([f(Wheel::Lf), f(Wheel::Rf), f(Wheel::Lr), f(Wheel::Rr)])
+impl TorqueController for ConstantTorque {
+    fn name(&self) -> &str {
+        "constant"
     }
 
+    #[inline]
+    fn torques(&self, _input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
+        self.0
+    }
+
+    fn mirrored(&self) -> Option<Arc<dyn TorqueController>> {
+        Some(Arc::new(ConstantTorque(self.0.mirrored())))
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        check_finite("T", &self.0)
+    }
+}
+
+impl TorqueController for StepTorque {
+    fn name(&self) -> &str {
+        "step"
+    }
+
+    #[inline]
+    fn torques(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
+        if input.t < self.torquetime { self.t0 } else { self.tf }
+    }
+
+    fn breakpoints(&self) -> Vec<f64> {
+        vec![self.torquetime]
+    }
+
+    fn mirrored(&self) -> Option<Arc<dyn TorqueController>> {
+        Some(Arc::new(StepTorque { t0: self.t0.mirrored(), tf: self.tf.mirrored(), torquetime: self.torquetime }))
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        check_finite("T0", &self.t0)?;
+        check_finite("Tf", &self.tf)?;
+        finite("driver.torquetime", self.torquetime, "finite (s)")
+    }
+}
+
+impl DataTorque {
     /// Four tables from one column of times (s) and four of torques (N m).
-    pub fn torque_tables(t: &[f64], torques: [Vec<f64>; 4]) -> Result<Self, crate::TableError> {
+    pub fn new(t: &[f64], torques: [Vec<f64>; 4]) -> Result<Self, crate::TableError> {
         let [lf, rf, lr, rr] = torques;
-        Ok(PerWheel([
+        Ok(DataTorque(PerWheel([
             Table1D::new(t.to_vec(), lf)?,
             Table1D::new(t.to_vec(), rf)?,
             Table1D::new(t.to_vec(), lr)?,
             Table1D::new(t.to_vec(), rr)?,
-        ]))
+        ])))
+    }
+}
+
+impl TorqueController for DataTorque {
+    fn name(&self) -> &str {
+        "data"
+    }
+
+    #[inline]
+    fn torques(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
+        PerWheel::from_fn(|w| self.0[w].at(input.t))
+    }
+
+    fn breakpoints(&self) -> Vec<f64> {
+        self.0[Wheel::Lf].times().to_vec()
+    }
+
+    fn mirrored(&self) -> Option<Arc<dyn TorqueController>> {
+        let t = &self.0;
+        Some(Arc::new(DataTorque(PerWheel([
+            t[Wheel::Rf].clone(),
+            t[Wheel::Lf].clone(),
+            t[Wheel::Rr].clone(),
+            t[Wheel::Lr].clone(),
+        ]))))
     }
 }
 
 #[doc = include_str!("help/torques.md")]
 #[inline]
-pub fn torques(_simulation: &Simulation, driver: &Driver, _state: &State, t: f64) -> PerWheel<f64> {
-    driver.torque.at(t)
+pub fn torques(driver: &Driver, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
+    driver.torque.torques(input, own)
 }

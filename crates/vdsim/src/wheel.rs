@@ -100,6 +100,7 @@ impl Axle {
 ///
 /// The unit is that of the quantity it holds (rad for steer and slip angles,
 /// N for forces, N m for torques).
+#[repr(transparent)]
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct PerWheel<T>(pub [T; 4]);
 

@@ -175,7 +175,7 @@ fn shared_columns<'a>(histories: impl IntoIterator<Item = &'a vdsim::History>) -
 /// The key figures of a run (the sweep's): steady r (its final value), peak
 /// r, peak ay, final Uy; None where the run lacks the column.
 fn key_figures(m: &Member, o: &Outcome) -> [Option<f64>; 4] {
-    let k = Metrics::of(&o.history, &m.config.simulator.driver().steer);
+    let k = Metrics::of(&o.history, m.config.simulator.driver());
     [k.steady_r, k.peak_r, k.peak_ay, k.final_uy]
 }
 

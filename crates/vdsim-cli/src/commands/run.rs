@@ -68,7 +68,7 @@ fn print_summary(config: &Config, outcome: &Outcome, out_dir: &Path) {
     println!(
         "vdsim: {} model, {} tires, {} steer, {}: {}, {} evaluations, {} points to t = {} s, {:.2} ms in the step loop",
         sim.vmodel.name(),
-        sim.tmodel.name(),
+        config.simulator.tire().name(),
         config.simulator.driver().steer.name(),
         sim.integrator.name(),
         if sim.integrator.stability_function().is_some() {
@@ -98,7 +98,9 @@ fn print_summary(config: &Config, outcome: &Outcome, out_dir: &Path) {
 }
 
 /// Every recorded point with t in `window`: the blocks' inputs and outputs in
-/// the loop's order, then the step to the next point.
+/// the loop's order, then the step to the next point. The points are
+/// re-evaluated in order from the first, so each sees the memory (load
+/// transfer's accelerations) the point before it left.
 fn print_trace(config: &Config, history: &vdsim::History, (t0, t1): (f64, f64)) {
     let sim = &config.simulator;
     let names: Vec<&str> = sim.states().iter().map(|q| q.name.as_str()).collect();
@@ -107,23 +109,15 @@ fn print_trace(config: &Config, history: &vdsim::History, (t0, t1): (f64, f64)) 
     else {
         return;
     };
-    let mut dxdt = vec![0.0; names.len()];
+    let last = t.iter().rposition(|&tk| tk <= t1 + 1e-12).map_or(0, |k| k + 1);
+    let rows: Vec<(f64, Vec<f64>)> = (0..last).map(|k| (t[k], columns.iter().map(|c| c[k]).collect())).collect();
     let mut shown = 0;
-    for k in 0..t.len() {
-        if t[k] < t0 - 1e-12 || t[k] > t1 + 1e-12 {
+    for (k, evaluation) in sim.replay(&rows).into_iter().enumerate() {
+        if t[k] < t0 - 1e-12 {
             continue;
         }
-        let x: Vec<f64> = columns.iter().map(|c| c[k]).collect();
-        // Load transfer at row k used the accelerations of the point before.
-        if k > 0 {
-            let at = |name: &str| history.column(name).map(|c| c[k - 1]);
-            let ax = at("ax").unwrap_or_else(|| -at("r").unwrap_or(0.0) * at("Uy").unwrap_or(0.0));
-            sim.set_previous_accelerations([ax, at("ay").unwrap_or(0.0)]);
-        } else {
-            sim.set_previous_accelerations([0.0, 0.0]);
-        }
         println!("t = {} s", t[k]);
-        match sim.eval(t[k], &x, &mut dxdt) {
+        match evaluation {
             Ok(signals) => println!("{}", signals.trace()),
             Err(fault) => println!("  {fault}"),
         }

@@ -14,7 +14,7 @@ pub fn initial_check(sim: &Simulator) -> Option<StabilityCheck> {
     s.integrator.stability_function()?;
     let mut x = vec![0.0; sim.states().len()];
     sim.initial_state(&mut x);
-    let lin = linearize(sim, 0.0, &x).ok()?;
+    let lin = linearize(sim, 0.0, &x, &sim.initial_memory()).ok()?;
     Some(StabilityCheck::new(lin, s.integrator, s.dt))
 }
 
@@ -81,7 +81,7 @@ pub fn integrator_json(method: IntegratorKind, stats: &vdsim::RunStats, output: 
 /// `summary.json`'s `step_response`: for a step steer, the metrics of r, Uy
 /// and ay (as in a sweep's rows); None (the key absent) for any other steering.
 pub fn step_response_json(sim: &Simulator, history: &History) -> Option<Value> {
-    let metrics = vdsim_sweep::Metrics::of(history, &sim.driver().steer);
+    let metrics = vdsim_sweep::Metrics::of(history, sim.driver());
     if metrics.step.is_empty() {
         return None;
     }

@@ -12,6 +12,7 @@
 //! are [`ConfigError`]s that name the key. Angles are radians; any angle key may
 //! be given in degrees with a `_deg` suffix instead.
 
+mod driver;
 mod error;
 mod overrides;
 mod reader;
@@ -24,8 +25,8 @@ use reader::{Section, unknown_hint};
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 use vdsim::{
-    DataSteer, Driver, Initial, IntegratorKind, LoadModel, OutputMode, RampSteer, Simulation, Simulator, SineSteer,
-    Speed, SteerInput, StepSteer, Table1D, TireModel, Tolerances, TorqueInput, Vehicle, VehicleModel,
+    Initial, IntegratorKind, LoadModel, OutputMode, Simulation, Simulator, Speed, Table1D, TireModel, Tolerances,
+    Vehicle, VehicleModel,
 };
 
 /// The built-in configuration: the handout's Simulation #1.
@@ -55,22 +56,6 @@ const SIMULATION_KEYS: [&str; 11] =
 /// Keys only the adaptive integrator uses.
 const ADAPTIVE_KEYS: [&str; 4] = ["rtol", "atol", "h_max", "h_init"];
 const INITIAL_KEYS: [&str; 9] = ["Uy", "r", "r_deg", "Ux", "omega", "E", "N", "psi", "psi_deg"];
-
-/// Keys of each torque mode, besides `torque_mode`.
-const TORQUE_KEYS: [(&str, &[&str]); 4] = [
-    ("none", &[]),
-    ("constant", &["T", "T_total", "front_share"]),
-    ("step", &["T0", "Tf", "T0_total", "Tf_total", "front_share", "torquetime"]),
-    ("data", &["torque_t", "torque_T", "torque_file", "torque_t_column", "torque_columns"]),
-];
-
-/// Keys of each steer mode (besides `steer_mode`), `_deg` forms included.
-const STEER_KEYS: [(&str, &[&str]); 4] = [
-    ("step", &["delta0", "delta0_deg", "deltaf", "deltaf_deg", "steertime"]),
-    ("ramp", &["delta0", "delta0_deg", "deltaramp", "deltaramp_deg", "steertime"]),
-    ("sine", &["delta0", "delta0_deg", "amplitude", "amplitude_deg", "frequency", "steertime"]),
-    ("data", &["t_exp", "delta_exp", "delta_exp_deg", "file", "t_column", "delta_column"]),
-];
 
 /// A checked configuration, ready to run.
 #[derive(Clone, Debug)]
@@ -155,7 +140,7 @@ impl Config {
         let (vehicle, vehicle_res) = read_vehicle(vehicle_table)?;
         let (simulation, simulation_res) = read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
         let (initial, initial_res) = read_initial(section("initial").unwrap_or(&empty))?;
-        let (driver, driver_res) = read_driver(driver_table, base_dir)?;
+        let (driver, driver_res) = driver::read_driver(driver_table, base_dir)?;
         let simulator = Simulator::new(vehicle, simulation, driver, initial)?;
         let mut resolved = Table::new();
         resolved.insert("vehicle".into(), Value::Table(vehicle_res));
@@ -293,7 +278,7 @@ fn read_speed(s: &mut Section, base_dir: &Path) -> Result<Speed, ConfigError> {
 /// a CSV `file` with the column names under the keys `columns = (t_key, y_key)`,
 /// by default `defaults`. `angles`: the y values are angles (`y_deg` allowed
 /// inline).
-fn read_table(
+pub(crate) fn read_table(
     sub: &mut Section,
     base_dir: &Path,
     inline: (&str, &str),
@@ -334,89 +319,6 @@ fn read_table(
     Ok((t, y))
 }
 
-fn read_torque(s: &mut Section, base_dir: &Path) -> Result<TorqueInput, ConfigError> {
-    let names: Vec<(&'static str, &'static str)> = TorqueInput::NAMES.iter().map(|&n| (n, n)).collect();
-    let mode = s.choice("torque_mode", "torque mode", &names, Some("none"), |n| n)?;
-    let needs = |what: &str| format!("torque_mode = \"{mode}\" needs {what}");
-    // A per-wheel torque `key`, or `total_key` spread by `front_share`.
-    let torques = |s: &mut Section, key: &str, total_key: &str, default: Option<f64>| -> Result<_, ConfigError> {
-        if s.has(key) && s.has(total_key) {
-            return Err(ConfigError::Conflict {
-                first: s.key(key),
-                second: s.key(total_key),
-                rule: format!("give the torque per wheel (`{key}`) or as a total with `front_share` (`{total_key}`)"),
-            });
-        }
-        if s.has(total_key) || (!s.has(key) && default.is_none() && s.has("front_share")) {
-            let total = s.f64(total_key, &needs(&format!("`{total_key}` (N m)")))?;
-            let share = s.f64("front_share", &needs("`front_share` (0..1) with a total torque"))?;
-            if !(0.0..=1.0).contains(&share) {
-                return Err(ConfigError::Param(vdsim::ParamError::OutOfRange {
-                    key: s.key("front_share"),
-                    value: share,
-                    requirement: "between 0 and 1",
-                }));
-            }
-            return Ok(TorqueInput::split(total, share));
-        }
-        match (s.opt_per_wheel(key)?, default) {
-            (Some(t), _) => Ok(t),
-            (None, Some(d)) => {
-                s.resolve(key, Value::Array(vec![Value::Float(d); 4]));
-                Ok(vdsim::PerWheel::splat(d))
-            }
-            (None, None) => Err(s.missing(
-                key,
-                &needs(&format!("`{key}` (N m per wheel [lf, rf, lr, rr]) or `{total_key}` with `front_share`")),
-            )),
-        }
-    };
-    Ok(match mode {
-        "none" => TorqueInput::None,
-        "constant" => TorqueInput::Constant(torques(s, "T", "T_total", None)?),
-        "step" => TorqueInput::Step {
-            t0: torques(s, "T0", "T0_total", Some(0.0))?,
-            tf: torques(s, "Tf", "Tf_total", None)?,
-            torquetime: s.f64_or("torquetime", 0.0)?,
-        },
-        _ => {
-            let (t, cols) = if let Some(file) = s.opt_string("torque_file")? {
-                let t_col = s.string_or("torque_t_column", "t")?;
-                let names: Vec<String> = match s.raw("torque_columns") {
-                    None => ["T_lf", "T_rf", "T_lr", "T_rr"].map(String::from).to_vec(),
-                    Some(Value::Array(a)) if a.len() == 4 && a.iter().all(Value::is_str) => {
-                        a.iter().filter_map(|v| v.as_str().map(String::from)).collect()
-                    }
-                    Some(other) => {
-                        return Err(ConfigError::Type {
-                            key: s.key("torque_columns"),
-                            expected: "4 column names [lf, rf, lr, rr]",
-                            found: format!("a {}", other.type_str()),
-                        });
-                    }
-                };
-                s.resolve("torque_columns", Value::Array(names.iter().cloned().map(Value::String).collect()));
-                let mut wanted: Vec<&str> = vec![t_col.as_str()];
-                wanted.extend(names.iter().map(String::as_str));
-                let mut read = read_columns(&base_dir.join(&file), &wanted)
-                    .map_err(|source| ConfigError::Csv { key: s.key("torque_file"), source })?;
-                let t = read.remove(0);
-                let cols: [Vec<f64>; 4] = [read.remove(0), read.remove(0), read.remove(0), read.remove(0)];
-                (t, cols)
-            } else {
-                let why = needs("`torque_t` (s) and `torque_T` ([lf, rf, lr, rr] rows), or `torque_file` (a CSV)");
-                let t = s.opt_numbers("torque_t")?.ok_or_else(|| s.missing("torque_t", &why))?;
-                let cols = s.opt_rows4("torque_T")?.ok_or_else(|| s.missing("torque_T", &why))?;
-                (t, cols)
-            };
-            let key = s.key(if s.has("torque_file") { "torque_file" } else { "torque_t" });
-            TorqueInput::Data(
-                vdsim::PerWheel::torque_tables(&t, cols).map_err(|source| ConfigError::Table { key, source })?,
-            )
-        }
-    })
-}
-
 fn read_initial(table: &Table) -> Result<(Initial, Table), ConfigError> {
     let mut s = Section::new("initial", table);
     let initial = Initial {
@@ -424,75 +326,9 @@ fn read_initial(table: &Table) -> Result<(Initial, Table), ConfigError> {
         r: s.angle_or("r", 0.0)?,
         ux: s.opt_f64("Ux")?,
         omega: s.opt_per_wheel("omega")?,
-        e: s.f64_or("E", 0.0)?,
-        n: s.f64_or("N", 0.0)?,
+        east: s.f64_or("E", 0.0)?,
+        north: s.f64_or("N", 0.0)?,
         psi: s.angle_or("psi", 0.0)?,
     };
     Ok((initial, s.finish(&INITIAL_KEYS, &[], "")?))
-}
-
-fn read_driver(table: &Table, base_dir: &Path) -> Result<(Driver, Table), ConfigError> {
-    let mut s = Section::new("driver", table);
-    let names = SteerInput::NAMES;
-    let choices: Vec<(&'static str, &'static str)> = names.iter().map(|&n| (n, n)).collect();
-    let mode = s.choice("steer_mode", "steer mode", &choices, None, |n| n)?;
-    let needs = |what: &str| format!("steer_mode = \"{mode}\" needs {what}");
-    let steer = match mode {
-        "step" => SteerInput::Step(StepSteer {
-            delta0: s.angle_or("delta0", 0.0)?,
-            deltaf: s.angle("deltaf", &needs("the steer angle after the step (rad; or deltaf_deg in degrees)"))?,
-            steertime: s.f64_or("steertime", 0.0)?,
-        }),
-        "ramp" => SteerInput::Ramp(RampSteer {
-            delta0: s.angle_or("delta0", 0.0)?,
-            deltaramp: s.angle("deltaramp", &needs("the steer rate (rad/s; or deltaramp_deg in deg/s)"))?,
-            steertime: s.f64_or("steertime", 0.0)?,
-        }),
-        "sine" => SteerInput::Sine(SineSteer {
-            amplitude: s.angle("amplitude", &needs("the amplitude (rad; or amplitude_deg in degrees)"))?,
-            frequency: s.f64("frequency", &needs("the frequency (Hz)"))?,
-            steertime: s.f64_or("steertime", 0.0)?,
-            delta0: s.angle_or("delta0", 0.0)?,
-        }),
-        _ => {
-            let (t, delta) = read_table(
-                &mut s,
-                base_dir,
-                ("t_exp", "delta_exp"),
-                ("t_column", "delta_column"),
-                ("t", "delta"),
-                true,
-            )?;
-            let table = Table1D::new(t, delta).map_err(|source| ConfigError::Table {
-                key: s.key(if s.has("file") { "file" } else { "t_exp" }),
-                source,
-            })?;
-            SteerInput::Data(DataSteer { table })
-        }
-    };
-    let torque = read_torque(&mut s, base_dir)?;
-    let torque_mode = torque.name();
-    let mut known = vec!["steer_mode", "torque_mode"];
-    let mut owner_text: Vec<(&str, String)> = Vec::new();
-    for (selector, table, chosen) in
-        [("steer_mode", &STEER_KEYS[..], mode), ("torque_mode", &TORQUE_KEYS[..], torque_mode)]
-    {
-        for (m, keys) in table {
-            if *m == chosen {
-                known.extend_from_slice(keys);
-            }
-        }
-        for (m, keys) in table {
-            for k in keys.iter().filter(|k| !known.contains(k)) {
-                match owner_text.iter_mut().find(|(kk, _)| kk == k) {
-                    Some((_, owners)) => owners.push_str(&format!(", {selector} = \"{m}\"")),
-                    None => owner_text.push((k, format!("{selector} = \"{m}\""))),
-                }
-            }
-        }
-    }
-    let others: Vec<(&str, &str)> = owner_text.iter().map(|(k, o)| (*k, o.as_str())).collect();
-    let modes = format!("driver.steer_mode = \"{mode}\" and driver.torque_mode = \"{torque_mode}\"");
-    let resolved = s.finish(&known, &others, &modes)?;
-    Ok((Driver { steer, torque }, resolved))
 }

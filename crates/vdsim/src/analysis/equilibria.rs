@@ -2,7 +2,11 @@
 //! with a finite-difference Jacobian from a grid of starting points,
 //! deduplicated, each classified by the eigenvalues of its Jacobian.
 
-use crate::integrate::Complex;
+use crate::integrate::{Complex, IntegratorKind};
+use crate::model::Model;
+use crate::{
+    Driver, History, Initial, LoadModel, OutputMode, ParamError, Simulation, Simulator, Speed, StepSteer, Vehicle,
+};
 
 /// The kind of an equilibrium, from the eigenvalues of its Jacobian.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -179,6 +183,96 @@ pub fn find_equilibria(
     }
     found.sort_by(|a, b| a.r.total_cmp(&b.r));
     found
+}
+
+/// The lateral model at a fixed steer `delta` (rad) and the constant speed
+/// of `simulation` at t = 0: static loads, Ux an input, RK4 at 2 ms, from
+/// `initial` to `t_end` (s). What equilibria and the phase portrait study.
+pub fn fixed_steer_model(
+    vehicle: &Vehicle,
+    simulation: &Simulation,
+    delta: f64,
+    initial: Initial,
+    t_end: f64,
+) -> Result<Simulator, ParamError> {
+    let fixed = Simulation {
+        longitudinal: false,
+        loads: LoadModel::Static,
+        speed: Speed::Constant(simulation.speed.initial()),
+        integrator: IntegratorKind::Rk4,
+        dt: 0.002,
+        t_end,
+        output: OutputMode::Grid,
+        ..simulation.clone()
+    };
+    let driver = Driver::steering(StepSteer { delta0: delta, deltaf: delta, steertime: 0.0 });
+    Simulator::new(vehicle.clone(), fixed, driver, initial)
+}
+
+/// The equilibria of the lateral model at a fixed steer, and what is needed
+/// to draw its phase portrait.
+#[derive(Clone, Debug)]
+pub struct EquilibriumStudy {
+    /// The fixed-steer model ([`fixed_steer_model`]).
+    pub model: Simulator,
+    /// Forward speed, m/s.
+    pub speed: f64,
+    /// Front steer angle, rad.
+    pub delta: f64,
+    /// The window searched and drawn: |Uy| <= .0 m/s, |r| <= .1 rad/s.
+    pub window: (f64, f64),
+    /// The equilibria found, sorted by r.
+    pub equilibria: Vec<Equilibrium>,
+}
+
+impl EquilibriumStudy {
+    /// Finds the equilibria of `vehicle` in `simulation` at the fixed front
+    /// steer `delta` (rad): Newton from a 21 x 21 grid over |Uy| <= 0.6 Ux,
+    /// |r| <= max(2 mu_peak g / Ux, 1) rad/s, residual below 1e-10.
+    pub fn new(vehicle: &Vehicle, simulation: &Simulation, delta: f64) -> Result<Self, ParamError> {
+        crate::params::finite("delta", delta, "finite (rad)")?;
+        let model = fixed_steer_model(vehicle, simulation, delta, Initial::default(), 1.0)?;
+        let ux = model.simulation().speed.initial();
+        let mu = vehicle.mu_peak.0.iter().fold(0.0f64, |m, &v| m.max(v));
+        let window = (0.6 * ux, (2.0 * mu * simulation.g / ux).max(1.0));
+        let mut study = EquilibriumStudy { model, speed: ux, delta, window, equilibria: Vec::new() };
+        let f = |x: [f64; 2]| study.field(x);
+        let found = find_equilibria(&f, (-window.0, window.0), (-window.1, window.1), 21, 1e-10);
+        study.equilibria = found;
+        Ok(study)
+    }
+
+    /// The vector field (dUy/dt, dr/dt) at (Uy, r), or None where the model
+    /// faults.
+    pub fn field(&self, x: [f64; 2]) -> Option<[f64; 2]> {
+        let n = self.model.states().len();
+        let mut state = vec![0.0; n];
+        let names = self.model.states();
+        let index = |name: &str| names.iter().position(|q| q.name == name);
+        state[index("Uy")?] = x[0];
+        state[index("r")?] = x[1];
+        let mut d = vec![0.0; n];
+        self.model.eval(0.0, &state, &self.model.initial_memory(), &mut d).ok()?;
+        Some([d[index("Uy")?], d[index("r")?]])
+    }
+
+    /// Trajectories (Uy in m/s, r in rad/s) of `t_end` s from each start
+    /// (fractions of the window), each cut where it leaves the window (or
+    /// the envelope).
+    pub fn trajectories(&self, starts: &[(f64, f64)], t_end: f64) -> Result<Vec<(Vec<f64>, Vec<f64>)>, ParamError> {
+        let (uy_max, r_max) = self.window;
+        let mut out = Vec::new();
+        for &(a, b) in starts {
+            let initial = Initial { uy: a * uy_max, r: b * r_max, ..Initial::default() };
+            let sim = fixed_steer_model(self.model.vehicle(), self.model.simulation(), self.delta, initial, t_end)?;
+            let mut h = History::new();
+            let _ = sim.run(&mut h); // a trajectory that leaves the envelope is kept up to there
+            let (Some(uy), Some(r)) = (h.column("Uy"), h.column("r")) else { continue };
+            let inside = uy.iter().zip(r).take_while(|(u, v)| u.abs() <= uy_max && v.abs() <= r_max).count();
+            out.push((uy[..inside].to_vec(), r[..inside].to_vec()));
+        }
+        Ok(out)
+    }
 }
 
 #[cfg(test)]

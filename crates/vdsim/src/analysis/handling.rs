@@ -52,3 +52,74 @@ pub fn fit_understeer(
     let sxx: f64 = samples.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
     (sxx > 0.0).then(|| HandlingFit { understeer_gradient: sxy / sxx, peak_ay, points: samples.len() })
 }
+
+/// When the ramp of [`steer_ramp`] starts, s.
+pub const RAMP_START: f64 = 0.5;
+
+/// The handling-diagram experiment and what it found.
+#[derive(Clone, Debug)]
+pub struct HandlingStudy {
+    /// Forward speed, m/s (the config's speed at t = 0, held constant).
+    pub speed: f64,
+    /// Steer rate of the ramp, rad/s.
+    pub steer_rate: f64,
+    /// End of the ramp run, s.
+    pub ramp_end_time: f64,
+    /// Wheelbase L, m.
+    pub wheelbase: f64,
+    /// Gravitational acceleration, m/s^2.
+    pub g: f64,
+    /// The linear bicycle's understeer gradient, rad per g.
+    pub linear_understeer_gradient: f64,
+    /// The ramp run's history (up to its failure, if it failed).
+    pub history: History,
+    /// The fit on the linear part, if there were points to fit.
+    pub fit: Option<HandlingFit>,
+    /// Why the ramp run stopped early, if it did.
+    pub error: Option<crate::SimError>,
+}
+
+/// Runs the handling-diagram experiment: `vehicle` at the constant speed of
+/// `simulation` at t = 0 (lateral model, the config's tire and integrator),
+/// steer held at 0 until [`RAMP_START`], then ramped at `steer_rate` (rad/s)
+/// to twice the linear model's steer at ay = mu_peak g (at least 5 s of ramp);
+/// K fitted on the part after RAMP_START + 1 s with |ay| up to 40% of its
+/// peak ([`fit_understeer`]).
+pub fn steer_ramp(
+    vehicle: &crate::Vehicle,
+    simulation: &crate::Simulation,
+    steer_rate: f64,
+) -> Result<HandlingStudy, crate::ParamError> {
+    crate::params::positive("steer_rate", steer_rate, "finite and > 0 (rad/s)")?;
+    let g = simulation.g;
+    let lin = crate::analysis::linear::LinearBicycle::new(vehicle, g);
+    let ux = simulation.speed.initial();
+    let (l, k_lin) = (lin.wheelbase(), lin.understeer_gradient());
+    let mu = vehicle.mu_peak.0.iter().fold(0.0f64, |m, &v| m.max(v));
+    let delta_limit = l * mu * g / (ux * ux) + k_lin * mu;
+    let t_ramp = (2.0 * delta_limit.abs() / steer_rate).max(5.0);
+    let ramp = crate::Simulation {
+        longitudinal: false,
+        speed: crate::Speed::Constant(ux),
+        t_end: RAMP_START + t_ramp,
+        output: crate::OutputMode::Grid,
+        ..simulation.clone()
+    };
+    let driver =
+        crate::Driver::steering(crate::RampSteer { delta0: 0.0, deltaramp: steer_rate, steertime: RAMP_START });
+    let sim = crate::Simulator::new(vehicle.clone(), ramp, driver, crate::Initial::default())?;
+    let mut history = History::new();
+    let error = sim.run(&mut history).err();
+    let fit = fit_understeer(&history, l, g, RAMP_START + 1.0, 0.4);
+    Ok(HandlingStudy {
+        speed: ux,
+        steer_rate,
+        ramp_end_time: RAMP_START + t_ramp,
+        wheelbase: l,
+        g,
+        linear_understeer_gradient: k_lin,
+        history,
+        fit,
+        error,
+    })
+}

@@ -137,6 +137,54 @@ impl LinearBicycle {
     }
 }
 
+/// The linear bicycle's numbers at one speed, its root locus and yaw-rate
+/// gain over a range of speeds, and its frequency response: what
+/// `vdsim analyze linear` reports.
+#[derive(Clone, Debug)]
+pub struct LinearStudy {
+    /// The model.
+    pub model: LinearBicycle,
+    /// The speed studied, m/s.
+    pub speed: f64,
+    /// Steady-state gains at `speed`.
+    pub gains: Gains,
+    /// Eigenvalues at `speed`, 1/s.
+    pub eigenvalues: [Complex; 2],
+    /// Natural frequency (rad/s) and damping ratio at `speed`, if stable.
+    pub natural_frequency_and_damping: Option<(f64, f64)>,
+    /// Speeds of the root locus, m/s.
+    pub speeds: Vec<f64>,
+    /// Eigenvalues at each of `speeds`, 1/s.
+    pub root_locus: Vec<[Complex; 2]>,
+    /// r/delta at each of `speeds`, 1/s.
+    pub yaw_rate_gain: Vec<f64>,
+    /// Frequencies of the response, Hz: 0.01 to 10, 201 logarithmically spaced.
+    pub frequencies: Vec<f64>,
+    /// (r/delta, ay/delta) at each frequency.
+    pub response: Vec<(Complex, Complex)>,
+}
+
+impl LinearStudy {
+    /// Studies the linear bicycle of `vehicle` (gravity `g`, m/s^2) at
+    /// `speed` (m/s), with the root locus over `speeds` (m/s).
+    pub fn new(vehicle: &Vehicle, g: f64, speed: f64, speeds: &[f64]) -> Self {
+        let model = LinearBicycle::new(vehicle, g);
+        let frequencies: Vec<f64> = (0..=200).map(|i| 10f64.powf(-2.0 + 3.0 * i as f64 / 200.0)).collect();
+        LinearStudy {
+            gains: model.steady_gains(speed),
+            eigenvalues: model.eigenvalues(speed),
+            natural_frequency_and_damping: model.natural_frequency_and_damping(speed),
+            speeds: speeds.to_vec(),
+            root_locus: speeds.iter().map(|&u| model.eigenvalues(u)).collect(),
+            yaw_rate_gain: speeds.iter().map(|&u| model.steady_gains(u).yaw_rate).collect(),
+            response: frequencies.iter().map(|&f| model.frequency_response(speed, f)).collect(),
+            frequencies,
+            speed,
+            model,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

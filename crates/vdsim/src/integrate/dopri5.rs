@@ -2,7 +2,7 @@
 //! continuous (dense) output, after Hairer, Norsett and Wanner's DOPRI5 (the
 //! method of MATLAB's ode45).
 
-use super::{StepCounts, end_of_step};
+use super::{AdaptiveIntegrator, StepCounts, end_of_step};
 use crate::model::{Fault, Model};
 
 /// Error tolerances and step limits of [`Dopri5`].
@@ -101,12 +101,6 @@ impl Dopri5 {
         }
     }
 
-    /// f(t, x) at the start of the next step, k1. Set by the caller after an
-    /// evaluation at the step's start (the first point, or a breakpoint).
-    pub fn k1_mut(&mut self) -> &mut [f64] {
-        &mut self.k[0]
-    }
-
     /// The state at the end of the last attempted step.
     pub fn x_new(&self) -> &[f64] {
         &self.x_new
@@ -120,12 +114,25 @@ impl Dopri5 {
         let n = v.len().max(1) as f64;
         (v.iter().zip(x).map(|(vi, xi)| (vi / self.scale(*xi, *xi)).powi(2)).sum::<f64>() / n).sqrt()
     }
+}
+
+impl AdaptiveIntegrator for Dopri5 {
+    /// f(t, x) at the start of the next step, k1. Set by the caller after an
+    /// evaluation at the step's start (the first point, or a breakpoint).
+    fn k1_mut(&mut self) -> &mut [f64] {
+        &mut self.k[0]
+    }
+
+    fn h_max(&self) -> Option<f64> {
+        self.tol.h_max
+    }
 
     /// A first step size (Hairer's `hinit`): from the sizes of x, f(t, x) and
     /// an estimate of the second derivative, at most `limit`.
-    pub fn initial_step<M: Model>(
+    fn initial_step<M: Model>(
         &mut self,
         model: &M,
+        memory: &M::Memory,
         t: f64,
         x: &[f64],
         limit: f64,
@@ -142,7 +149,7 @@ impl Dopri5 {
             self.xs[i] = x[i] + h0 * self.k[0][i];
         }
         let (k0, rest) = self.k.split_at_mut(1);
-        model.eval(t + h0, &self.xs, &mut rest[0])?;
+        model.eval(t + h0, &self.xs, memory, &mut rest[0])?;
         counts.evaluations += 1;
         let diff: Vec<f64> = rest[0].iter().zip(&k0[0]).map(|(a, b)| a - b).collect();
         let d2 = self.norm(&diff, x) / h0;
@@ -154,9 +161,10 @@ impl Dopri5 {
     /// scaled error norm (accept when <= 1) and the signals of the last stage,
     /// the evaluation at the new state; the new state is [`Dopri5::x_new`] and
     /// k7 = f(t + h, x_new).
-    pub fn attempt<M: Model>(
+    fn attempt<M: Model>(
         &mut self,
         model: &M,
+        memory: &M::Memory,
         t: f64,
         h: f64,
         x: &[f64],
@@ -173,7 +181,7 @@ impl Dopri5 {
             }
             let (head, tail) = s.k.split_at_mut(into);
             let _ = head;
-            model.eval(c, &s.xs, &mut tail[0]).map(|_| ())
+            model.eval(c, &s.xs, memory, &mut tail[0]).map(|_| ())
         };
         stage(self, &[A21], t + C2 * h, 1)?;
         stage(self, &[A31, A32], t + C3 * h, 2)?;
@@ -187,7 +195,7 @@ impl Dopri5 {
         let last = {
             let (head, tail) = self.k.split_at_mut(6);
             let _ = head;
-            model.eval(end_of_step(t, h), &self.x_new, &mut tail[0])?
+            model.eval(end_of_step(t, h), &self.x_new, memory, &mut tail[0])?
         };
         counts.evaluations += 6;
         let mut sum = 0.0;
@@ -202,7 +210,7 @@ impl Dopri5 {
     /// The PI controller's next step after an attempt of size `h` with error
     /// `err`: on acceptance (err <= 1) it may grow, after a rejection it only
     /// shrinks.
-    pub fn next_step(&mut self, h: f64, err: f64) -> f64 {
+    fn next_step(&mut self, h: f64, err: f64) -> f64 {
         let err = err.max(1e-10);
         let fac11 = err.powf(EXPO1);
         if err <= 1.0 {
@@ -219,7 +227,7 @@ impl Dopri5 {
 
     /// After an accepted step `[t, t + h]` from `x`: prepares the interpolant,
     /// moves x_new into `x` and k7 into k1 (first same as last).
-    pub fn accept(&mut self, h: f64, x: &mut [f64]) {
+    fn accept(&mut self, h: f64, x: &mut [f64]) {
         for i in 0..x.len() {
             let k = &self.k;
             let dx = self.x_new[i] - x[i];
@@ -238,7 +246,7 @@ impl Dopri5 {
 
     /// The state at fraction `theta` (0..=1) of the last accepted step, from
     /// the fourth-order interpolant, into `out`.
-    pub fn interpolate(&self, theta: f64, out: &mut [f64]) {
+    fn interpolate(&self, theta: f64, out: &mut [f64]) {
         let t1 = 1.0 - theta;
         let d = &self.dense;
         for (i, o) in out.iter_mut().enumerate() {

@@ -12,6 +12,7 @@ impl Integrator for Euler {
     fn step<M: Model>(
         &mut self,
         _model: &M,
+        _memory: &M::Memory,
         _t: f64,
         h: f64,
         x: &mut [f64],

@@ -21,6 +21,7 @@ impl Integrator for Heun {
     fn step<M: Model>(
         &mut self,
         model: &M,
+        memory: &M::Memory,
         t: f64,
         h: f64,
         x: &mut [f64],
@@ -28,7 +29,7 @@ impl Integrator for Heun {
         counts: &mut StepCounts,
     ) -> Result<(), Fault> {
         combine(&mut self.x1, x, h, &[(1.0, k1)]);
-        model.eval(end_of_step(t, h), &self.x1, &mut self.k2)?;
+        model.eval(end_of_step(t, h), &self.x1, memory, &mut self.k2)?;
         counts.evaluations += 1;
         let k2 = &self.k2;
         for i in 0..x.len() {

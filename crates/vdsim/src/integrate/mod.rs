@@ -2,8 +2,8 @@
 //!
 //! Fixed-step methods ([`Euler`], [`Heun`], [`Rk4`]) implement [`Integrator`]
 //! and are driven over the output grid by [`crate::run::simulate`];
-//! [`Dopri5`] chooses its own steps and is driven by
-//! [`crate::run::simulate_adaptive`]. Every method ends a step exactly on each
+//! [`Dopri5`] chooses its own steps, implements [`AdaptiveIntegrator`] and is
+//! driven by [`crate::run::simulate_adaptive`]. Every method ends a step exactly on each
 //! breakpoint of the inputs ([`Model::breakpoints`]), and evaluates stages at
 //! the end of a step just before it (the left limit), so a step steer is
 //! resolved the same whatever the step.
@@ -155,12 +155,60 @@ pub trait Integrator {
     fn step<M: Model>(
         &mut self,
         model: &M,
+        memory: &M::Memory,
         t: f64,
         h: f64,
         x: &mut [f64],
         dxdt: &[f64],
         counts: &mut StepCounts,
     ) -> Result<(), Fault>;
+}
+
+/// An adaptive one-step method with error control and dense output: the
+/// driver loop [`crate::run::simulate_adaptive`] asks it for trial steps,
+/// accepts or rejects them by their error, and reads states between accepted
+/// steps from its interpolant. [`Dopri5`] implements it.
+pub trait AdaptiveIntegrator {
+    /// f(t, x) at the start of the next step, k1: set by the caller after an
+    /// evaluation at the step's start (the first point, or a breakpoint).
+    fn k1_mut(&mut self) -> &mut [f64];
+
+    /// The largest step allowed, s, if any.
+    fn h_max(&self) -> Option<f64>;
+
+    /// A first step size from `x` and k1 (already set), at most `limit` (s).
+    fn initial_step<M: Model>(
+        &mut self,
+        model: &M,
+        memory: &M::Memory,
+        t: f64,
+        x: &[f64],
+        limit: f64,
+        counts: &mut StepCounts,
+    ) -> Result<f64, Fault>;
+
+    /// Attempts the step `[t, t + h]` from `x`: returns the scaled error norm
+    /// (accept when <= 1) and the signals of the evaluation at the new state.
+    fn attempt<M: Model>(
+        &mut self,
+        model: &M,
+        memory: &M::Memory,
+        t: f64,
+        h: f64,
+        x: &[f64],
+        counts: &mut StepCounts,
+    ) -> Result<(f64, M::Signals), Fault>;
+
+    /// The next step size after an attempt of size `h` (s) with error `err`.
+    fn next_step(&mut self, h: f64, err: f64) -> f64;
+
+    /// After an accepted step of size `h` from `x`: prepares the interpolant
+    /// and moves the new state into `x`.
+    fn accept(&mut self, h: f64, x: &mut [f64]);
+
+    /// The state at fraction `theta` (0..=1) of the last accepted step, into
+    /// `out`.
+    fn interpolate(&self, theta: f64, out: &mut [f64]);
 }
 
 /// The time of a stage at the end of a step `[t, t + h]`: just before `t + h`,

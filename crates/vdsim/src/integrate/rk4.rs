@@ -24,6 +24,7 @@ impl Integrator for Rk4 {
     fn step<M: Model>(
         &mut self,
         model: &M,
+        memory: &M::Memory,
         t: f64,
         h: f64,
         x: &mut [f64],
@@ -31,11 +32,11 @@ impl Integrator for Rk4 {
         counts: &mut StepCounts,
     ) -> Result<(), Fault> {
         combine(&mut self.xs, x, h, &[(0.5, k1)]);
-        model.eval(t + 0.5 * h, &self.xs, &mut self.k2)?;
+        model.eval(t + 0.5 * h, &self.xs, memory, &mut self.k2)?;
         combine(&mut self.xs, x, h, &[(0.5, &self.k2)]);
-        model.eval(t + 0.5 * h, &self.xs, &mut self.k3)?;
+        model.eval(t + 0.5 * h, &self.xs, memory, &mut self.k3)?;
         combine(&mut self.xs, x, h, &[(1.0, &self.k3)]);
-        model.eval(end_of_step(t, h), &self.xs, &mut self.k4)?;
+        model.eval(end_of_step(t, h), &self.xs, memory, &mut self.k4)?;
         counts.evaluations += 3;
         let (k2, k3, k4) = (&self.k2, &self.k3, &self.k4);
         for i in 0..x.len() {

@@ -1,25 +1,45 @@
 use super::{ParamError, finite};
-use crate::steering::SteerInput;
-use crate::torques::TorqueInput;
+use crate::control::{SteeringController, TorqueController};
+use crate::torques::NoTorque;
 use crate::wheel::PerWheel;
+use std::sync::Arc;
 
-/// The handout's `driver` structure: the open-loop steering manoeuvre and
-/// the wheel torques.
-#[derive(Clone, Debug, PartialEq)]
+/// The handout's `driver` structure: the steering law and the torque law,
+/// each a controller (the built-in `steer_mode`s and `torque_mode`s, or a
+/// user's own).
+#[derive(Clone, Debug)]
 pub struct Driver {
-    /// `steer_mode` and its parameters.
-    pub steer: SteerInput,
-    /// `torque_mode` and its parameters. Default: none.
-    pub torque: TorqueInput,
+    /// The steering law (`steer_mode` and its parameters).
+    pub steer: Arc<dyn SteeringController>,
+    /// The torque law (`torque_mode` and its parameters). Default: none.
+    pub torque: Arc<dyn TorqueController>,
 }
 
 impl Driver {
-    /// A driver who only steers (no wheel torques).
-    pub fn steering(steer: SteerInput) -> Self {
-        Driver { steer, torque: TorqueInput::None }
+    /// A driver who only steers, by `steer` (no wheel torques).
+    pub fn steering(steer: impl SteeringController) -> Self {
+        Driver { steer: Arc::new(steer), torque: Arc::new(NoTorque) }
     }
 
-    /// Checks the modes' parameters (finite, positive frequency, ...).
+    /// A driver who steers by `steer` and drives or brakes by `torque`.
+    pub fn new(steer: impl SteeringController, torque: impl TorqueController) -> Self {
+        Driver { steer: Arc::new(steer), torque: Arc::new(torque) }
+    }
+
+    /// The built-in steering law of type `T`, if that is the law in use
+    /// (e.g. `driver.steer_as::<StepSteer>()`).
+    pub fn steer_as<T: SteeringController>(&self) -> Option<&T> {
+        let any: &dyn std::any::Any = &*self.steer;
+        any.downcast_ref::<T>()
+    }
+
+    /// The same driver steering the other way and with left and right
+    /// torques swapped, if both laws have a mirror image.
+    pub fn mirrored(&self) -> Option<Self> {
+        Some(Driver { steer: self.steer.mirrored()?, torque: self.torque.mirrored()? })
+    }
+
+    /// Checks the laws' parameters (finite, positive frequency, ...).
     pub fn validate(&self) -> Result<(), ParamError> {
         self.steer.validate()?;
         self.torque.validate()
@@ -38,10 +58,10 @@ pub struct Initial {
     pub ux: Option<f64>,
     /// `omega`: wheel spin rates at t = 0, rad/s (longitudinal runs).
     pub omega: Option<PerWheel<f64>>,
-    /// `E`, `N`: position of the CG in the world frame at t = 0, m.
-    pub e: f64,
-    /// North position, m.
-    pub n: f64,
+    /// `E`: east position of the CG in the world frame at t = 0, m.
+    pub east: f64,
+    /// `N`: north position of the CG in the world frame at t = 0, m.
+    pub north: f64,
     /// `psi`: heading at t = 0, rad, from the E axis counter-clockwise.
     pub psi: f64,
 }
@@ -66,8 +86,8 @@ impl Initial {
                 }
             }
         }
-        finite("initial.E", self.e, "finite (m)")?;
-        finite("initial.N", self.n, "finite (m)")?;
+        finite("initial.E", self.east, "finite (m)")?;
+        finite("initial.N", self.north, "finite (m)")?;
         finite("initial.psi", self.psi, "finite (rad)")
     }
 }

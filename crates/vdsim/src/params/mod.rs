@@ -18,6 +18,7 @@ use thiserror::Error;
 
 /// A parameter value that the models cannot use.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum ParamError {
     /// A number outside its allowed range.
     #[error("`{key}` = {value}: must be {requirement}")]
@@ -90,6 +91,9 @@ pub enum ParamError {
         /// What it is, with its unit.
         what: &'static str,
     },
+    /// A controller's own states and signals do not fit the model.
+    #[error("{0}")]
+    Controller(String),
     /// A tabulated input is malformed.
     #[error("`{key}`: {source}")]
     Table {

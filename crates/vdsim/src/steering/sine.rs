@@ -1,5 +1,9 @@
+use super::front_wheels;
+use crate::control::{ControlInput, Own, SteeringController};
 use crate::params::{ParamError, finite};
+use crate::wheel::PerWheel;
 use std::f64::consts::TAU;
+use std::sync::Arc;
 
 /// `steer_mode = "sine"`: delta = `delta0` before `steertime`,
 /// `delta0 + amplitude sin(2 pi frequency (t - steertime))` after.
@@ -26,7 +30,7 @@ impl SineSteer {
         }
     }
 
-    pub(crate) fn validate(&self) -> Result<(), ParamError> {
+    fn validate_params(&self) -> Result<(), ParamError> {
         finite("driver.delta0", self.delta0, "finite (rad)")?;
         finite("driver.amplitude", self.amplitude, "finite (rad)")?;
         finite("driver.steertime", self.steertime, "finite (s)")?;
@@ -39,5 +43,28 @@ impl SineSteer {
             });
         }
         Ok(())
+    }
+}
+
+impl SteeringController for SineSteer {
+    fn name(&self) -> &str {
+        "sine"
+    }
+
+    #[inline]
+    fn steer(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
+        front_wheels(self.angle(input.t))
+    }
+
+    fn breakpoints(&self) -> Vec<f64> {
+        vec![self.steertime]
+    }
+
+    fn mirrored(&self) -> Option<Arc<dyn SteeringController>> {
+        Some(Arc::new(SineSteer { delta0: -self.delta0, amplitude: -self.amplitude, ..*self }))
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        self.validate_params()
     }
 }

@@ -1,6 +1,37 @@
 //! `tmodel = "fiala"`: the lateral Fiala brush model in Hindiyeh and Gerdes'
 //! form, with peak friction `mu_peak` and sliding friction `mu_slide`.
 
+use super::{Tire, TireParams};
+use crate::wheel::{Axle, PerWheel, Wheel};
+
+/// The Fiala tire of every wheel: [`lateral_force`] in pure side slip,
+/// [`combined`] slip when the wheel has a slip ratio.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FialaTire {
+    /// Each wheel's parameters.
+    pub params: PerWheel<TireParams>,
+}
+
+impl Tire for FialaTire {
+    fn name(&self) -> &str {
+        "fiala"
+    }
+
+    #[inline]
+    fn forces(&self, wheel: Wheel, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
+        combined(&self.params[wheel], alpha, kappa, fz)
+    }
+
+    fn identical_on_axle(&self, axle: Axle) -> bool {
+        TireParams::same_on_axle(&self.params, axle)
+    }
+
+    fn sliding_slip_angle(&self, wheel: Wheel, fz: f64) -> Option<f64> {
+        let p = &self.params[wheel];
+        Some(sliding_slip_angle(p.ca, p.mu_peak, fz))
+    }
+}
+
 /// Lateral force of the Fiala tire, N.
 ///
 /// With z = tan(alpha) and the sliding slip angle alpha_sl = atan(3 mu_peak Fz / Ca):
@@ -49,7 +80,7 @@ pub fn lateral_force(ca: f64, mu_peak: f64, mu_slide: f64, alpha: f64, fz: f64) 
 /// locked wheel (kappa = -1) slides: 1 + kappa = 0 gives F = mu_slide Fz along
 /// the slip direction. |(Fx, Fy)| never exceeds mu_peak Fz.
 #[inline]
-pub fn combined(p: &super::TireParams, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
+pub fn combined(p: &TireParams, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
     if kappa == 0.0 {
         return (0.0, lateral_force(p.ca, p.mu_peak, p.mu_slide, alpha, fz));
     }

@@ -1,8 +1,36 @@
 //! `tmodel = "fiala_coupled"`: the lateral Fiala tire derated by the friction
 //! circle for the longitudinal force the wheel's slip demands.
 
-use super::TireParams;
-use super::fiala::lateral_force;
+use super::fiala::{lateral_force, sliding_slip_angle};
+use super::{Tire, TireParams};
+use crate::wheel::{Axle, PerWheel, Wheel};
+
+/// The friction-circle-coupled Fiala tire of every wheel ([`forces`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FialaCoupledTire {
+    /// Each wheel's parameters.
+    pub params: PerWheel<TireParams>,
+}
+
+impl Tire for FialaCoupledTire {
+    fn name(&self) -> &str {
+        "fiala_coupled"
+    }
+
+    #[inline]
+    fn forces(&self, wheel: Wheel, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
+        forces(&self.params[wheel], alpha, kappa, fz)
+    }
+
+    fn identical_on_axle(&self, axle: Axle) -> bool {
+        TireParams::same_on_axle(&self.params, axle)
+    }
+
+    fn sliding_slip_angle(&self, wheel: Wheel, fz: f64) -> Option<f64> {
+        let p = &self.params[wheel];
+        Some(sliding_slip_angle(p.ca, p.mu_peak, fz))
+    }
+}
 
 /// `(Fx, Fy)` in N. The demanded longitudinal force is the linear one,
 /// Cx kappa, limited to +-mu_peak Fz. The friction left for the lateral force

@@ -1,5 +1,31 @@
 //! `tmodel = "linear"`: the linear tire, `Fy = -Ca alpha`, `Fx = Cx kappa`.
 
+use super::{Tire, TireParams};
+use crate::wheel::{Axle, PerWheel, Wheel};
+
+/// The linear tire of every wheel: `Fx = Cx kappa`, `Fy = -Ca alpha` (N).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearTire {
+    /// Each wheel's parameters (only `ca` and `cx` are used).
+    pub params: PerWheel<TireParams>,
+}
+
+impl Tire for LinearTire {
+    fn name(&self) -> &str {
+        "linear"
+    }
+
+    #[inline]
+    fn forces(&self, wheel: Wheel, alpha: f64, kappa: f64, _fz: f64) -> (f64, f64) {
+        let p = &self.params[wheel];
+        (longitudinal_force(p.cx, kappa), lateral_force(p.ca, alpha))
+    }
+
+    fn identical_on_axle(&self, axle: Axle) -> bool {
+        TireParams::same_on_axle(&self.params, axle)
+    }
+}
+
 /// Lateral force of a linear tire, N: `Fy = -Ca alpha`, with `ca` the cornering
 /// stiffness (N/rad) and `alpha` the slip angle (rad). No saturation.
 #[inline]

@@ -8,6 +8,11 @@ pub mod fiala;
 pub mod fiala_coupled;
 pub mod linear;
 
+use crate::params::Vehicle;
+use crate::wheel::{Axle, PerWheel, Wheel};
+use std::fmt;
+use std::sync::Arc;
+
 /// `simulation.tmodel`: the tire model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TireModel {
@@ -46,27 +51,47 @@ impl TireModel {
         }
     }
 
-    /// Longitudinal and lateral force of one wheel, `(Fx, Fy)` in N, from its
-    /// slip angle `alpha` (rad), slip ratio `kappa` (dimensionless) and normal
-    /// load `fz` (N). With kappa = 0 every model gives Fx = 0 and exactly its
-    /// lateral force.
-    #[inline]
-    pub fn forces(self, p: &TireParams, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
+    /// The model for `vehicle`, each wheel with its parameters
+    /// ([`TireParams::of`]): what the `tireforces` block evaluates.
+    pub fn build(self, vehicle: &Vehicle) -> Arc<dyn Tire> {
+        let params = TireParams::per_wheel(vehicle);
         match self {
-            TireModel::Linear => (linear::longitudinal_force(p.cx, kappa), linear::lateral_force(p.ca, alpha)),
-            TireModel::Fiala => fiala::combined(p, alpha, kappa, fz),
-            TireModel::FialaCoupled => fiala_coupled::forces(p, alpha, kappa, fz),
+            TireModel::Linear => Arc::new(linear::LinearTire { params }),
+            TireModel::Fiala => Arc::new(fiala::FialaTire { params }),
+            TireModel::FialaCoupled => Arc::new(fiala_coupled::FialaCoupledTire { params }),
         }
     }
+}
 
-    /// Lateral force of one wheel, N, from its parameters and slip angle `alpha`
-    /// (rad) and normal load `fz` (N).
-    #[inline]
-    pub fn lateral_force(self, p: &TireParams, alpha: f64, fz: f64) -> f64 {
-        match self {
-            TireModel::Linear => linear::lateral_force(p.ca, alpha),
-            TireModel::Fiala | TireModel::FialaCoupled => fiala::lateral_force(p.ca, p.mu_peak, p.mu_slide, alpha, fz),
-        }
+/// A tire model: the force of each wheel's tire from its slips and load.
+///
+/// The built-in models ([`TireModel`]) implement it, and so can a user's own
+/// (see `crates/vdsim/examples/custom_tire.rs`), handed to
+/// [`Simulator::with_tire`](crate::Simulator::with_tire). Sign convention of
+/// the handout: a positive slip angle gives a negative lateral force,
+/// `Fy = -Ca alpha` at small slip.
+pub trait Tire: Send + Sync + fmt::Debug {
+    /// The model's name (`linear`, `fiala`, ...), for summaries and legends.
+    fn name(&self) -> &str;
+
+    /// Longitudinal and lateral force of `wheel`'s tire, `(Fx, Fy)` in N, in
+    /// the wheel's frame, from its slip angle `alpha` (rad), slip ratio
+    /// `kappa` (dimensionless) and normal load `fz` (N). With kappa = 0 a
+    /// model gives Fx = 0 and its pure lateral force.
+    fn forces(&self, wheel: Wheel, alpha: f64, kappa: f64, fz: f64) -> (f64, f64);
+
+    /// Whether both tires of `axle` are the same tire, so that equal inputs
+    /// give equal forces and the block may evaluate one for both. Default:
+    /// false (always evaluate both).
+    fn identical_on_axle(&self, _axle: Axle) -> bool {
+        false
+    }
+
+    /// The slip angle (rad, > 0) beyond which `wheel`'s tire slides fully at
+    /// load `fz` (N), if it saturates: figures draw the curve past it.
+    /// Default: None (no saturation known).
+    fn sliding_slip_angle(&self, _wheel: Wheel, _fz: f64) -> Option<f64> {
+        None
     }
 }
 
@@ -81,4 +106,28 @@ pub struct TireParams {
     pub mu_peak: f64,
     /// Sliding friction coefficient, dimensionless.
     pub mu_slide: f64,
+}
+
+impl TireParams {
+    /// `wheel`'s parameters from the `vehicle` structure: `Ca`, `Cx`,
+    /// `mu_peak`, `mu_slide` of that wheel. The one place they are read.
+    pub fn of(vehicle: &Vehicle, wheel: Wheel) -> Self {
+        TireParams {
+            ca: vehicle.ca[wheel],
+            cx: vehicle.cx[wheel],
+            mu_peak: vehicle.mu_peak[wheel],
+            mu_slide: vehicle.mu_slide[wheel],
+        }
+    }
+
+    /// Every wheel's parameters, [`TireParams::of`].
+    pub fn per_wheel(vehicle: &Vehicle) -> PerWheel<TireParams> {
+        PerWheel::from_fn(|w| TireParams::of(vehicle, w))
+    }
+
+    /// Whether the two wheels of `axle` have the same parameters in `params`.
+    pub fn same_on_axle(params: &PerWheel<TireParams>, axle: Axle) -> bool {
+        let [l, r] = axle.wheels();
+        params[l] == params[r]
+    }
 }

@@ -2,8 +2,8 @@
 //! axle's centre line; each axle's force is the sum of its two wheels.
 
 use crate::params::{Simulation, Vehicle};
+use crate::state::{Derivatives, Slip, State, TireForces};
 use crate::vehicle_model::body::{body_forces, shared_derivatives, slips_at};
-use crate::vehicle_model::{Derivatives, Slip, State, TireForces};
 use crate::wheel::{Axle, PerWheel};
 
 /// Wheel positions (x forward, y left), m: (a, 0) at the front, (-b, 0) at

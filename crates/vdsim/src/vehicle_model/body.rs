@@ -3,7 +3,7 @@
 //! longitudinal, wheel-spin and world-frame derivatives.
 
 use crate::params::{Simulation, Vehicle};
-use crate::vehicle_model::{Derivatives, Slip, State, TireForces};
+use crate::state::{Derivatives, Slip, State, TireForces};
 use crate::wheel::{PerWheel, Wheel};
 
 /// Below this wheel speed (m/s) the slip ratio's denominator is held at it:
@@ -129,5 +129,5 @@ pub(crate) fn shared_derivatives(
         });
     }
     let (s, c) = psi.sin_cos();
-    Derivatives { dux, duy: 0.0, dr: 0.0, domega, de: ux * c - uy * s, dn: ux * s + uy * c, dpsi: r }
+    Derivatives { dux, duy: 0.0, dr: 0.0, domega, deast: ux * c - uy * s, dnorth: ux * s + uy * c, dpsi: r }
 }

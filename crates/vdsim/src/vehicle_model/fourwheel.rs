@@ -2,8 +2,8 @@
 //! own slip angle, slip ratio and forces.
 
 use crate::params::{Simulation, Vehicle};
+use crate::state::{Derivatives, Slip, State, TireForces};
 use crate::vehicle_model::body::{body_forces, shared_derivatives, slips_at};
-use crate::vehicle_model::{Derivatives, Slip, State, TireForces};
 use crate::wheel::{PerWheel, Wheel};
 
 /// Wheel positions (x forward, y left), m: lf (a, d_f/2), rf (a, -d_f/2),

@@ -1,0 +1,483 @@
+//! [`Layout`]: the one table of a model's quantities, built from what the
+//! configuration enables.
+//!
+//! The table lists the states (name, unit, meaning, and the role each plays:
+//! which field of the [`State`] it is, or which controller owns it) and the
+//! recorded columns (name, unit, meaning, and the slot of [`Signals`] each is
+//! read from). Everything that lists states or columns reads it: the state
+//! vector, the history's columns, `vdsim explain`, the trace, the stability
+//! checks and the summary. Indices into the state vector are looked up in the
+//! table once, when it is built; nothing else knows an offset.
+//!
+//! Adding a state or a signal is one entry in [`Layout::new`].
+
+use crate::control::Own;
+use crate::model::{Block, Fault};
+use crate::params::{Driver, Initial, ParamError, Simulation, Vehicle};
+use crate::quantity::Quantity;
+use crate::signals::{OWN_SLOTS, Signals};
+use crate::slot;
+use crate::state::{Derivatives, State};
+use crate::wheel::{PerWheel, Wheel};
+use std::ops::Range;
+
+/// What a state is: a field of the vehicle [`State`], or one of a
+/// controller's own states.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StateRole {
+    /// Lateral velocity Uy, m/s.
+    Uy,
+    /// Yaw rate r, rad/s.
+    R,
+    /// Forward velocity Ux, m/s (longitudinal runs).
+    Ux,
+    /// Spin rate of a wheel, rad/s (longitudinal runs); kept >= 0.
+    Omega(Wheel),
+    /// East position E, m.
+    East,
+    /// North position N, m.
+    North,
+    /// Heading psi, rad.
+    Psi,
+    /// The steering controller's own state number `i`.
+    Steering(usize),
+    /// The torque controller's own state number `i`.
+    Torque(usize),
+}
+
+/// One state of the table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateEntry {
+    /// Name, unit and meaning.
+    pub quantity: Quantity,
+    /// What it is.
+    pub role: StateRole,
+}
+
+/// One recorded column of the table (after `t`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Column {
+    /// Name, unit and meaning.
+    pub quantity: Quantity,
+    /// Where its value is in [`Signals::flat`].
+    pub slot: usize,
+}
+
+/// Positions in the state vector of the vehicle's states, looked up in the
+/// table.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct StateIndex {
+    uy: usize,
+    r: usize,
+    ux: Option<usize>,
+    omega: Option<PerWheel<usize>>,
+    east: usize,
+    north: usize,
+    psi: usize,
+}
+
+/// Where the controllers' own values are: states in the state vector, and
+/// states and signals in [`Signals::own`].
+#[derive(Clone, Debug, PartialEq, Default)]
+struct OwnLayout {
+    steer_x: Range<usize>,
+    torque_x: Range<usize>,
+    /// In `own`: steering states, steering signals, torque states, torque
+    /// signals, one after the other.
+    steer_states: Range<usize>,
+    steer_signals: Range<usize>,
+    torque_states: Range<usize>,
+    torque_signals: Range<usize>,
+    /// Every own value's slot in `own`, block and name, in slot order.
+    names: Vec<(usize, Block, String)>,
+}
+
+/// The table of a model's states and recorded columns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    states: Vec<StateEntry>,
+    state_quantities: Vec<Quantity>,
+    columns: Vec<Column>,
+    column_quantities: Vec<Quantity>,
+    slots: Vec<usize>,
+    index: StateIndex,
+    own: OwnLayout,
+}
+
+/// The states every model has, then those of longitudinal runs, then the
+/// world frame: [Uy, r, (Ux, omega x4), E, N, psi].
+fn vehicle_states(simulation: &Simulation) -> Vec<StateEntry> {
+    let entry = |role, name: &str, unit, what: &str| StateEntry { quantity: Quantity::new(name, unit, what), role };
+    let mut states = vec![
+        entry(StateRole::Uy, "Uy", "m/s", "lateral velocity in the body frame, positive left"),
+        entry(StateRole::R, "r", "rad/s", "yaw rate, positive counter-clockwise from above"),
+    ];
+    if simulation.longitudinal {
+        states.push(entry(StateRole::Ux, "Ux", "m/s", "forward velocity in the body frame"));
+        for (q, w) in Quantity::per_wheel("omega", "rad/s", "wheel spin rate").into_iter().zip(Wheel::ALL) {
+            states.push(StateEntry { quantity: q, role: StateRole::Omega(w) });
+        }
+    }
+    states.push(entry(StateRole::East, "E", "m", "east position of the CG in the world frame"));
+    states.push(entry(StateRole::North, "N", "m", "north position of the CG in the world frame"));
+    states.push(entry(StateRole::Psi, "psi", "rad", "heading, counter-clockwise from the E axis"));
+    states
+}
+
+/// The vehicle's recorded columns: the bicycle issue's first (Uy, r, delta,
+/// alpha, Fz, Fy, dUy_dt, dr_dt, Ux, ay, beta), then E, N, psi, then for
+/// longitudinal runs omega, kappa, T, Fx per wheel, dUx_dt and ax.
+fn vehicle_columns(simulation: &Simulation) -> Vec<Column> {
+    let mut cols = Vec::new();
+    let scalar = |cols: &mut Vec<Column>, name: &str, unit, what: &str, slot| {
+        cols.push(Column { quantity: Quantity::new(name, unit, what), slot });
+    };
+    let per_wheel = |cols: &mut Vec<Column>, base: &str, unit, what: &str, first: usize| {
+        for (q, w) in Quantity::per_wheel(base, unit, what).into_iter().zip(Wheel::ALL) {
+            cols.push(Column { quantity: q, slot: first + w.index() });
+        }
+    };
+    scalar(&mut cols, "Uy", "m/s", "lateral velocity in the body frame, positive left", slot!(state.uy));
+    scalar(&mut cols, "r", "rad/s", "yaw rate, positive counter-clockwise from above", slot!(state.r));
+    per_wheel(&mut cols, "delta", "rad", "road-wheel steer angle", slot!(delta));
+    per_wheel(&mut cols, "alpha", "rad", "tire slip angle", slot!(alpha));
+    per_wheel(&mut cols, "Fz", "N", "normal load", slot!(fz));
+    per_wheel(&mut cols, "Fy", "N", "lateral tire force in the wheel frame", slot!(fy));
+    let ux_meaning = if simulation.longitudinal { "forward velocity (state)" } else { "forward velocity (input)" };
+    scalar(&mut cols, "dUy_dt", "m/s^2", "time derivative of Uy", slot!(derivs.duy));
+    scalar(&mut cols, "dr_dt", "rad/s^2", "time derivative of r", slot!(derivs.dr));
+    scalar(&mut cols, "Ux", "m/s", ux_meaning, slot!(state.ux));
+    scalar(&mut cols, "ay", "m/s^2", "lateral acceleration, dUy/dt + r Ux", slot!(ay));
+    scalar(&mut cols, "beta", "rad", "sideslip angle at the CG, atan(Uy/Ux)", slot!(beta));
+    scalar(&mut cols, "E", "m", "east position of the CG in the world frame", slot!(state.east));
+    scalar(&mut cols, "N", "m", "north position of the CG in the world frame", slot!(state.north));
+    scalar(&mut cols, "psi", "rad", "heading, counter-clockwise from the E axis", slot!(state.psi));
+    if simulation.longitudinal {
+        per_wheel(&mut cols, "omega", "rad/s", "wheel spin rate", slot!(state.omega));
+        per_wheel(&mut cols, "kappa", "1", "longitudinal slip ratio", slot!(kappa));
+        per_wheel(&mut cols, "T", "N m", "wheel torque, positive driving", slot!(torque));
+        per_wheel(&mut cols, "Fx", "N", "longitudinal tire force in the wheel frame", slot!(fx));
+        scalar(&mut cols, "dUx_dt", "m/s^2", "time derivative of Ux", slot!(derivs.dux));
+        scalar(&mut cols, "ax", "m/s^2", "longitudinal acceleration, dUx/dt - r Uy", slot!(ax));
+    }
+    cols
+}
+
+/// The controllers' own states (appended to `states`) and the slots of their
+/// states and signals in [`Signals::own`] (appended to `columns`).
+fn controller_entries(
+    driver: &Driver,
+    states: &mut Vec<StateEntry>,
+    columns: &mut Vec<Column>,
+) -> Result<OwnLayout, ParamError> {
+    let mut own = OwnLayout::default();
+    let mut next = 0;
+    let mut take = |list: Vec<Quantity>, block: Block, columns: &mut Vec<Column>, names: &mut Vec<_>| {
+        let range = next..next + list.len();
+        for (k, q) in list.into_iter().enumerate() {
+            names.push((next + k, block, q.name.clone()));
+            columns.push(Column { quantity: q, slot: slot!(own) + next + k });
+        }
+        next = range.end;
+        range
+    };
+    let (steer_states, torque_states) = (driver.steer.states(), driver.torque.states());
+    let first = states.len();
+    own.steer_x = first..first + steer_states.len();
+    own.torque_x = own.steer_x.end..own.steer_x.end + torque_states.len();
+    let roles = (0..steer_states.len()).map(StateRole::Steering).chain((0..torque_states.len()).map(StateRole::Torque));
+    for (q, role) in steer_states.iter().chain(&torque_states).cloned().zip(roles) {
+        states.push(StateEntry { quantity: q, role });
+    }
+    let mut names = Vec::new();
+    own.steer_states = take(steer_states, Block::Integrate, columns, &mut names);
+    own.steer_signals = take(driver.steer.signals(), Block::Steering, columns, &mut names);
+    own.torque_states = take(torque_states, Block::Integrate, columns, &mut names);
+    own.torque_signals = take(driver.torque.signals(), Block::Torques, columns, &mut names);
+    if next > OWN_SLOTS {
+        return Err(ParamError::Controller(format!(
+            "the steering and torque controllers have {next} own states and signals together; at most {OWN_SLOTS} fit"
+        )));
+    }
+    own.names = names;
+    Ok(own)
+}
+
+impl Layout {
+    /// The table of a run of `simulation` driven by `driver`: the vehicle's
+    /// states and columns, then the controllers' own. Fails if a
+    /// controller's quantity repeats a name or they need more than
+    /// [`OWN_SLOTS`] values.
+    pub fn new(simulation: &Simulation, driver: &Driver) -> Result<Self, ParamError> {
+        let mut states = vehicle_states(simulation);
+        let mut columns = vehicle_columns(simulation);
+        let own = controller_entries(driver, &mut states, &mut columns)?;
+        for (i, c) in columns.iter().enumerate() {
+            let name = &c.quantity.name;
+            if name == "t" || name == "h" || columns[..i].iter().any(|d| &d.quantity.name == name) {
+                return Err(ParamError::Controller(format!("a controller's column `{name}` repeats a column name")));
+            }
+        }
+        let find = |role| states.iter().position(|s| s.role == role);
+        let required = |role| find(role).expect("every model has Uy, r, E, N and psi");
+        let omega = find(StateRole::Omega(Wheel::Lf)).map(|_| PerWheel::from_fn(|w| required(StateRole::Omega(w))));
+        let index = StateIndex {
+            uy: required(StateRole::Uy),
+            r: required(StateRole::R),
+            ux: find(StateRole::Ux),
+            omega,
+            east: required(StateRole::East),
+            north: required(StateRole::North),
+            psi: required(StateRole::Psi),
+        };
+        Ok(Layout {
+            state_quantities: states.iter().map(|s| s.quantity.clone()).collect(),
+            column_quantities: columns.iter().map(|c| c.quantity.clone()).collect(),
+            slots: columns.iter().map(|c| c.slot).collect(),
+            states,
+            columns,
+            index,
+            own,
+        })
+    }
+
+    /// The states, in state-vector order.
+    pub fn states(&self) -> &[StateEntry] {
+        &self.states
+    }
+
+    /// Names and units of the states, in state-vector order.
+    pub fn state_quantities(&self) -> &[Quantity] {
+        &self.state_quantities
+    }
+
+    /// The recorded columns after `t`, in order.
+    pub fn columns(&self) -> &[Column] {
+        &self.columns
+    }
+
+    /// Names and units of the recorded columns after `t`, in order.
+    pub fn column_quantities(&self) -> &[Quantity] {
+        &self.column_quantities
+    }
+
+    /// Number of states.
+    pub fn len(&self) -> usize {
+        self.states.len()
+    }
+
+    /// Always false: every model has states.
+    pub fn is_empty(&self) -> bool {
+        self.states.is_empty()
+    }
+
+    /// The block-facing [`State`] from the state vector `x` and the speed
+    /// input `ux_input` (m/s; used when Ux is not a state). A wheel spin below
+    /// zero reads as 0 (a braked wheel locks, it does not turn backwards).
+    #[inline]
+    pub fn state(&self, x: &[f64], ux_input: f64) -> State {
+        let ix = &self.index;
+        State {
+            ux: ix.ux.map_or(ux_input, |i| x[i]),
+            uy: x[ix.uy],
+            r: x[ix.r],
+            omega: ix.omega.map_or(PerWheel::splat(0.0), |o| PerWheel::from_fn(|w| x[o[w]].max(0.0))),
+            east: x[ix.east],
+            north: x[ix.north],
+            psi: x[ix.psi],
+        }
+    }
+
+    /// Writes the vehicle's derivatives `d` into `dxdt` (the controllers
+    /// write their own states' derivatives).
+    #[inline]
+    pub fn write_derivatives(&self, d: &Derivatives, dxdt: &mut [f64]) {
+        let ix = &self.index;
+        dxdt[ix.uy] = d.duy;
+        dxdt[ix.r] = d.dr;
+        if let Some(i) = ix.ux {
+            dxdt[i] = d.dux;
+        }
+        if let Some(o) = ix.omega {
+            for w in Wheel::ALL {
+                dxdt[o[w]] = d.domega[w];
+            }
+        }
+        dxdt[ix.east] = d.deast;
+        dxdt[ix.north] = d.dnorth;
+        dxdt[ix.psi] = d.dpsi;
+    }
+
+    /// The controllers' parts of one evaluation: copies their states from
+    /// `x` into `own` (to be recorded) and hands each controller its states,
+    /// derivatives and signal slots.
+    #[inline]
+    pub fn controller_parts<'a>(
+        &self,
+        x: &'a [f64],
+        dxdt: &'a mut [f64],
+        own: &'a mut [f64; OWN_SLOTS],
+    ) -> (Own<'a>, Own<'a>) {
+        let o = &self.own;
+        own[o.steer_states.clone()].copy_from_slice(&x[o.steer_x.clone()]);
+        own[o.torque_states.clone()].copy_from_slice(&x[o.torque_x.clone()]);
+        let (d_steer, d_torque) = dxdt.split_at_mut(o.torque_x.start);
+        let (s_steer, s_torque) = own.split_at_mut(o.torque_states.end);
+        let steer = Own {
+            x: &x[o.steer_x.clone()],
+            dxdt: &mut d_steer[o.steer_x.clone()],
+            signals: &mut s_steer[o.steer_signals.clone()],
+        };
+        let torque = Own {
+            x: &x[o.torque_x.clone()],
+            dxdt: &mut d_torque[..o.torque_x.len()],
+            signals: &mut s_torque[..o.torque_signals.len()],
+        };
+        (steer, torque)
+    }
+
+    /// The initial state vector: `initial`, with Ux defaulting to the speed
+    /// at t = 0, the wheels rolling freely at omega = Ux / Re, and each
+    /// controller's states as it sets them.
+    pub fn initial_state(
+        &self,
+        initial: &Initial,
+        simulation: &Simulation,
+        vehicle: &Vehicle,
+        driver: &Driver,
+        x: &mut [f64],
+    ) {
+        let ux = initial.ux.unwrap_or_else(|| simulation.speed.initial());
+        let rolling = ux.max(0.0) / vehicle.re.unwrap_or(1.0);
+        for (i, s) in self.states.iter().enumerate() {
+            x[i] = match s.role {
+                StateRole::Uy => initial.uy,
+                StateRole::R => initial.r,
+                StateRole::Ux => ux,
+                StateRole::Omega(w) => initial.omega.map_or(rolling, |o| o[w]),
+                StateRole::East => initial.east,
+                StateRole::North => initial.north,
+                StateRole::Psi => initial.psi,
+                StateRole::Steering(_) | StateRole::Torque(_) => 0.0,
+            };
+        }
+        driver.steer.initial_state(&mut x[self.own.steer_x.clone()]);
+        driver.torque.initial_state(&mut x[self.own.torque_x.clone()]);
+    }
+
+    /// Keeps `x` admissible after a step: wheel spins stay >= 0.
+    #[inline]
+    pub fn project(&self, x: &mut [f64]) {
+        if let Some(o) = self.index.omega {
+            for w in Wheel::ALL {
+                x[o[w]] = x[o[w]].max(0.0);
+            }
+        }
+    }
+
+    /// Indices of the states held at a bound at `x`: locked wheels.
+    pub fn held_states(&self, x: &[f64]) -> Vec<usize> {
+        self.index.omega.map_or(Vec::new(), |o| o.0.into_iter().filter(|&i| x[i] <= 0.0).collect())
+    }
+
+    /// Writes the values of [`Layout::columns`] for `signals` into `out`.
+    #[inline(always)]
+    pub fn write_row(&self, signals: &Signals, out: &mut [f64]) {
+        let flat = signals.flat();
+        for (o, &s) in out.iter_mut().zip(&self.slots) {
+            *o = flat[s];
+        }
+    }
+
+    /// The first non-finite value of `signals`, in the order the blocks run
+    /// (the controllers' own values with the block that made them).
+    #[inline]
+    pub fn check(&self, signals: &Signals) -> Result<(), Fault> {
+        if signals.all_finite() { Ok(()) } else { self.first_non_finite(signals) }
+    }
+
+    #[cold]
+    fn first_non_finite(&self, signals: &Signals) -> Result<(), Fault> {
+        for block in [Block::Integrate, Block::Steering, Block::Torques] {
+            for (k, _, name) in self.own.names.iter().filter(|(_, b, _)| *b == block) {
+                crate::signals::check_scalar(block, name, signals.own[*k])?;
+            }
+        }
+        signals.first_non_finite()
+    }
+}
+
+/// The description (unit, meaning) of a history column named `name` in any
+/// configuration of the built-in models, or `t`.
+pub fn known_quantity(name: &str) -> Option<Quantity> {
+    if name == "t" {
+        return Some(Quantity::new("t", "s", "time"));
+    }
+    let widest = Simulation { longitudinal: true, ..Simulation::default() };
+    vehicle_columns(&widest).into_iter().map(|c| c.quantity).find(|q| q.name == name)
+}
+
+/// The recorded columns of the built-in models, for `simulation` (the
+/// controllers' own columns not included).
+pub fn vehicle_column_list(simulation: &Simulation) -> Vec<Quantity> {
+    vehicle_columns(simulation).into_iter().map(|c| c.quantity).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::steering::StepSteer;
+
+    #[test]
+    fn every_column_reads_its_own_field() {
+        // Distinct values in every slot, so any misplaced column shows.
+        let mut s = Signals::default();
+        s.state =
+            State { ux: 1.0, uy: 2.0, r: 3.0, omega: PerWheel([4.0, 5.0, 6.0, 7.0]), east: 8.0, north: 9.0, psi: 10.0 };
+        s.delta = PerWheel([11.0, 12.0, 13.0, 14.0]);
+        s.fy = PerWheel([15.0, 16.0, 17.0, 18.0]);
+        s.derivs.duy = 19.0;
+        s.ay = 20.0;
+        let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.1, steertime: 0.0 });
+        for longitudinal in [false, true] {
+            let sim = Simulation { longitudinal, ..Simulation::default() };
+            let layout = Layout::new(&sim, &driver).unwrap();
+            let mut row = vec![0.0; layout.columns().len()];
+            layout.write_row(&s, &mut row);
+            let at = |name: &str| row[layout.columns().iter().position(|c| c.quantity.name == name).unwrap()];
+            assert_eq!([at("Ux"), at("Uy"), at("r"), at("E"), at("N"), at("psi")], [1.0, 2.0, 3.0, 8.0, 9.0, 10.0]);
+            assert_eq!([at("delta_lf"), at("delta_rr"), at("Fy_lf"), at("Fy_rr")], [11.0, 14.0, 15.0, 18.0]);
+            assert_eq!([at("dUy_dt"), at("ay")], [19.0, 20.0]);
+            if longitudinal {
+                assert_eq!([at("omega_lf"), at("omega_rr")], [4.0, 7.0]);
+            }
+        }
+    }
+
+    #[test]
+    fn the_state_vector_round_trips_through_the_table() {
+        let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.1, steertime: 0.0 });
+        let sim = Simulation { longitudinal: true, ..Simulation::default() };
+        let layout = Layout::new(&sim, &driver).unwrap();
+        let names: Vec<&str> = layout.state_quantities().iter().map(|q| q.name.as_str()).collect();
+        assert_eq!(names, ["Uy", "r", "Ux", "omega_lf", "omega_rf", "omega_lr", "omega_rr", "E", "N", "psi"]);
+        let x: Vec<f64> = (1..=10).map(f64::from).collect();
+        let s = layout.state(&x, 99.0);
+        assert_eq!(
+            (s.uy, s.r, s.ux, s.omega.0, s.east, s.north, s.psi),
+            (1.0, 2.0, 3.0, [4.0, 5.0, 6.0, 7.0], 8.0, 9.0, 10.0)
+        );
+        let d = Derivatives {
+            dux: 3.0,
+            duy: 1.0,
+            dr: 2.0,
+            domega: PerWheel([4.0, 5.0, 6.0, 7.0]),
+            deast: 8.0,
+            dnorth: 9.0,
+            dpsi: 10.0,
+        };
+        let mut dxdt = vec![0.0; 10];
+        layout.write_derivatives(&d, &mut dxdt);
+        assert_eq!(dxdt, x);
+    }
+}

@@ -1,0 +1,68 @@
+//! The typed values one pass of the loop reads and writes: the vehicle
+//! [`State`], the [`Slip`] of each tire, the [`TireForces`] and the
+//! [`Derivatives`]. Plain data, shared by the blocks, the vehicle models and
+//! the [`Signals`](crate::Signals); they import nothing of the model.
+//!
+//! Every struct here is `#[repr(C)]` and made of `f64` only, so a
+//! [`Signals`](crate::Signals) can be read as one flat array whose slots the
+//! compiler computes (`offset_of!`), never a hand-kept list.
+
+use crate::wheel::PerWheel;
+
+/// The vehicle state at one instant, as the blocks read it.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct State {
+    /// Forward velocity Ux in the body frame, m/s.
+    pub ux: f64,
+    /// Lateral velocity Uy in the body frame (positive to the left), m/s.
+    pub uy: f64,
+    /// Yaw rate r (positive counter-clockwise seen from above), rad/s.
+    pub r: f64,
+    /// Wheel spin rates, rad/s (0 when the model has no wheel spin).
+    pub omega: PerWheel<f64>,
+    /// East position E of the CG in the world frame, m.
+    pub east: f64,
+    /// North position N of the CG in the world frame, m.
+    pub north: f64,
+    /// Heading psi, rad, counter-clockwise from the E axis.
+    pub psi: f64,
+}
+
+/// Time derivatives of the state, the output of the `derivs` block.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Derivatives {
+    /// dUx/dt, m/s^2 (0 when Ux is an input).
+    pub dux: f64,
+    /// dUy/dt, m/s^2.
+    pub duy: f64,
+    /// dr/dt, rad/s^2.
+    pub dr: f64,
+    /// domega/dt per wheel, rad/s^2.
+    pub domega: PerWheel<f64>,
+    /// dE/dt = Ux cos psi - Uy sin psi, m/s.
+    pub deast: f64,
+    /// dN/dt = Ux sin psi + Uy cos psi, m/s.
+    pub dnorth: f64,
+    /// dpsi/dt = r, rad/s.
+    pub dpsi: f64,
+}
+
+/// Slip of each tire, the output of the `slips` block.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Slip {
+    /// Slip angle per wheel, rad.
+    pub alpha: PerWheel<f64>,
+    /// Slip ratio per wheel, dimensionless (0 without wheel spin).
+    pub kappa: PerWheel<f64>,
+}
+
+/// Tire forces in each wheel's own frame, the output of the `tireforces` block.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct TireForces {
+    /// Longitudinal force per wheel, N.
+    pub fx: PerWheel<f64>,
+    /// Lateral force per wheel, N.
+    pub fy: PerWheel<f64>,
+}
