@@ -128,7 +128,7 @@ fn explain_shows_a_blocks_call_and_equations() {
         .args(["explain", "tireforces"])
         .assert()
         .success()
-        .stdout(predicate::str::contains("F = tireforces(simulation, vehicle, slip, Fz)"))
+        .stdout(predicate::str::contains("F = tireforces(tire, slip, Fz)"))
         .stdout(predicate::str::contains("alpha_sl = atan(3 mu_peak Fz / Ca)"))
         .stdout(predicate::str::contains("(N)"));
     vdsim()

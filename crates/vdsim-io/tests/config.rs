@@ -4,7 +4,7 @@
 use proptest::prelude::*;
 use std::path::Path;
 use toml::{Table, Value};
-use vdsim::{History, Speed, SteerInput, Wheel};
+use vdsim::{History, Speed, StepSteer, Wheel};
 use vdsim_io::config::BUILTIN_TOML;
 use vdsim_io::{Config, ConfigError};
 
@@ -67,7 +67,7 @@ fn the_builtin_is_the_handouts_simulation_one() {
     let sim = c.simulator.simulation();
     assert_eq!((sim.dt, sim.t_end, sim.steps()), (0.001, 3.0, 3000));
     assert_eq!(sim.speed, Speed::Constant(20.0));
-    let SteerInput::Step(step) = c.simulator.driver().steer else { panic!("step") };
+    let step = c.simulator.driver().steer_as::<StepSteer>().expect("step");
     assert_eq!(step.deltaf, 2f64.to_radians());
     assert_eq!(step.steertime, 0.1);
     assert_eq!(c.simulator.vehicle().ca[Wheel::Lr], 216000.0);
@@ -194,7 +194,7 @@ fn a_small_wheelbase_mismatch_within_1e_6_is_accepted() {
 fn angles_in_degrees() {
     let c = with(&[("driver.deltaf_deg", None), ("driver.deltaf_deg", Some("4")), ("initial.r_deg", Some("10.0"))])
         .unwrap();
-    assert_eq!(c.simulator.driver().steer.angle(1.0), 4f64.to_radians());
+    assert_eq!(c.simulator.driver().open_loop_at(1.0).0[Wheel::Lf], 4f64.to_radians());
     assert_eq!(c.simulator.initial().r, 10f64.to_radians());
     assert_contains(
         &err(&[("driver.deltaf", Some("0.1"))]),
@@ -267,7 +267,7 @@ fn data_mode_from_a_csv_file() {
         dir.path(),
     )
     .unwrap();
-    assert_eq!(ok.simulator.driver().steer.angle(0.5), 0.01);
+    assert_eq!(ok.simulator.driver().open_loop_at(0.5).0[Wheel::Lf], 0.01);
     let e = with_base(&data_driver(&[("driver.file", Some("\"steer.csv\""))]), dir.path()).unwrap_err().to_string();
     assert_contains(&e, &["`driver.file`", "no column `t`", "time, angle"]);
     let e = with_base(&data_driver(&[("driver.file", Some("\"nope.csv\""))]), dir.path()).unwrap_err().to_string();
@@ -330,7 +330,7 @@ proptest! {
     fn degrees_and_radians_give_the_same_angle(deg in -30.0f64..30.0) {
         let a = with(&[("driver.deltaf_deg", Some(&format!("{deg:?}")))]).unwrap();
         let b = with(&[("driver.deltaf_deg", None), ("driver.deltaf", Some(&format!("{:?}", deg.to_radians())))]).unwrap();
-        prop_assert_eq!(a.simulator.driver().steer.angle(1.0), b.simulator.driver().steer.angle(1.0));
+        prop_assert_eq!(a.simulator.driver().open_loop_at(1.0), b.simulator.driver().open_loop_at(1.0));
         prop_assert_eq!(a.resolved_toml(), b.resolved_toml());
     }
 
@@ -406,14 +406,17 @@ fn models_name_the_parameters_they_need() {
 
 #[test]
 fn torque_modes() {
-    use vdsim::{PerWheel, TorqueInput};
+    use vdsim::{ConstantTorque, PerWheel, StepTorque};
     let long = |extra: &[(&'static str, Option<&'static str>)]| {
         let mut e = full(&[("simulation.longitudinal", Some("true"))]);
         e.extend_from_slice(extra);
         with(&e)
     };
     let c = long(&[("driver.torque_mode", Some("\"constant\"")), ("driver.T", Some("[10, 20, 30, 40]"))]).unwrap();
-    assert_eq!(c.simulator.driver().torque, TorqueInput::Constant(PerWheel([10.0, 20.0, 30.0, 40.0])));
+    assert_eq!(
+        c.simulator.driver().torque_as::<ConstantTorque>(),
+        Some(&ConstantTorque(PerWheel([10.0, 20.0, 30.0, 40.0])))
+    );
     let c = long(&[
         ("driver.torque_mode", Some("\"step\"")),
         ("driver.Tf_total", Some("1000")),
@@ -422,8 +425,8 @@ fn torque_modes() {
     ])
     .unwrap();
     assert_eq!(
-        c.simulator.driver().torque,
-        TorqueInput::Step { t0: PerWheel::splat(0.0), tf: PerWheel([125.0, 125.0, 375.0, 375.0]), torquetime: 1.5 }
+        c.simulator.driver().torque_as::<StepTorque>(),
+        Some(&StepTorque { t0: PerWheel::splat(0.0), tf: PerWheel([125.0, 125.0, 375.0, 375.0]), torquetime: 1.5 })
     );
     let c = long(&[
         ("driver.torque_mode", Some("\"data\"")),
@@ -431,7 +434,7 @@ fn torque_modes() {
         ("driver.torque_T", Some("[[0, 0, 0, 0], [100, 100, 200, 200]]")),
     ])
     .unwrap();
-    assert_eq!(c.simulator.driver().torque.at(0.5), PerWheel([50.0, 50.0, 100.0, 100.0]));
+    assert_eq!(c.simulator.driver().open_loop_at(0.5).1, PerWheel([50.0, 50.0, 100.0, 100.0]));
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("tq.csv"), "t,T_lf,T_rf,T_lr,T_rr\n0,0,0,0,0\n2,-100,-100,-50,-50\n").unwrap();
     let mut e = full(&[
@@ -441,7 +444,7 @@ fn torque_modes() {
     ]);
     e.push(("driver.torque_t_column", Some("\"t\"")));
     let c = with_base(&e, dir.path()).unwrap();
-    assert_eq!(c.simulator.driver().torque.at(1.0), PerWheel([-50.0, -50.0, -25.0, -25.0]));
+    assert_eq!(c.simulator.driver().open_loop_at(1.0).1, PerWheel([-50.0, -50.0, -25.0, -25.0]));
     // Errors.
     assert_contains(
         &long(&[("driver.torque_mode", Some("\"constant\"")), ("driver.T", Some("1")), ("driver.T_total", Some("4"))])

@@ -3,15 +3,15 @@
 
 use proptest::prelude::*;
 use vdsim::{
-    Driver, History, Initial, IntegratorKind, LoadModel, PerWheel, Simulation, Simulator, SteerInput, StepSteer,
-    TireModel, TorqueInput, Vehicle, VehicleModel, Wheel,
+    ConstantTorque, Driver, History, Initial, IntegratorKind, LoadModel, PerWheel, Simulation, Simulator, StepSteer,
+    StepTorque, TireModel, Vehicle, VehicleModel, Wheel,
 };
 
-fn step(deltaf: f64) -> SteerInput {
-    SteerInput::Step(StepSteer { delta0: 0.0, deltaf, steertime: 0.1 })
+fn step(deltaf: f64) -> StepSteer {
+    StepSteer { delta0: 0.0, deltaf, steertime: 0.1 }
 }
 
-fn straight() -> SteerInput {
+fn straight() -> StepSteer {
     step(0.0)
 }
 
@@ -70,23 +70,21 @@ fn a_free_rolling_car_on_a_straight_keeps_its_speed_and_no_slip() {
 
 #[test]
 fn equal_torques_on_a_straight_make_no_yaw() {
-    let driver = Driver { steer: straight(), torque: TorqueInput::Constant(PerWheel::splat(150.0)) };
+    let driver = Driver::new(straight(), ConstantTorque(PerWheel::splat(150.0)));
     let h = run(Vehicle::handout_full(), longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-4, 2.0), driver);
     assert_eq!(max_abs(col(&h, "r")), 0.0);
     assert_eq!(max_abs(col(&h, "Uy")), 0.0);
     let ux = col(&h, "Ux");
     assert!(ux[ux.len() - 1] > 20.5, "600 N m of drive accelerates: Ux = {}", ux[ux.len() - 1]);
     // Unequal torques do yaw the four-wheel car: more on the right turns it left.
-    let driver = Driver { steer: straight(), torque: TorqueInput::Constant(PerWheel([0.0, 300.0, 0.0, 300.0])) };
+    let driver = Driver::new(straight(), ConstantTorque(PerWheel([0.0, 300.0, 0.0, 300.0])));
     let h = run(Vehicle::handout_full(), longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-4, 2.0), driver);
     assert!(col(&h, "r")[h.len() - 1] > 0.0);
 }
 
 fn braking(torque: f64) -> History {
-    let driver = Driver {
-        steer: straight(),
-        torque: TorqueInput::Step { t0: PerWheel::splat(0.0), tf: PerWheel::splat(-torque), torquetime: 0.2 },
-    };
+    let driver =
+        Driver::new(straight(), StepTorque { t0: PerWheel::splat(0.0), tf: PerWheel::splat(-torque), torquetime: 0.2 });
     run(Vehicle::handout_full(), longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-4, 1.5), driver)
 }
 
@@ -115,9 +113,8 @@ fn mirrored_inputs_give_mirrored_runs() {
     let torque = PerWheel([100.0, 200.0, 300.0, 400.0]);
     let sim =
         Simulation { loads: LoadModel::Transfer, ..longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-3, 2.0) };
-    let left = run(vehicle.clone(), sim.clone(), Driver { steer: step(0.05), torque: TorqueInput::Constant(torque) });
-    let right =
-        run(vehicle, sim, Driver { steer: step(0.05).mirrored(), torque: TorqueInput::Constant(torque).mirrored() });
+    let left = run(vehicle.clone(), sim.clone(), Driver::new(step(0.05), ConstantTorque(torque)));
+    let right = run(vehicle, sim, Driver::new(step(0.05), ConstantTorque(torque)).mirrored().unwrap());
     let close = |a: &[f64], b: &[f64], sign: f64, what: &str| {
         let scale = max_abs(a).max(1e-9);
         let worst = a.iter().zip(b).map(|(x, y)| (x - sign * y).abs()).fold(0.0, f64::max);
@@ -141,10 +138,10 @@ fn mirrored_inputs_give_mirrored_runs() {
 fn load_transfer_moves_load_to_the_outside_and_rear_and_lifts_wheels() {
     let sim =
         Simulation { loads: LoadModel::Transfer, ..longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-3, 3.0) };
-    let driver = Driver {
-        steer: step(0.06),
-        torque: TorqueInput::Step { t0: PerWheel::splat(0.0), tf: TorqueInput::split(2000.0, 0.0), torquetime: 1.0 },
-    };
+    let driver = Driver::new(
+        step(0.06),
+        StepTorque { t0: PerWheel::splat(0.0), tf: vdsim::split_torque(2000.0, 0.0), torquetime: 1.0 },
+    );
     let h = run(Vehicle::handout_full(), sim, driver);
     let k = h.len() - 1;
     // Turning left: the right wheels carry more.
@@ -175,16 +172,16 @@ fn a_wheel_that_would_lift_gets_no_load_and_no_force() {
     let fz = vdsim::loads(&sim, &vehicle, [0.0, 25.0]);
     assert_eq!((fz[Wheel::Lf], fz[Wheel::Lr]), (0.0, 0.0));
     let p = vdsim::tire::TireParams { ca: 1e5, cx: 4e4, mu_peak: 1.2, mu_slide: 0.8 };
-    assert_eq!(TireModel::Fiala.forces(&p, 0.05, 0.1, 0.0), (0.0, 0.0));
-    assert_eq!(TireModel::FialaCoupled.forces(&p, 0.05, 0.1, 0.0), (0.0, 0.0));
+    let vehicle = Vehicle { ca: PerWheel::splat(p.ca), cx: PerWheel::splat(p.cx), ..Vehicle::handout() };
+    for model in [TireModel::Fiala, TireModel::FialaCoupled] {
+        assert_eq!(model.build(&vehicle).forces(Wheel::Lf, 0.05, 0.1, 0.0), (0.0, 0.0), "{model:?}");
+    }
 }
 
 #[test]
 fn dopri5_handles_the_stiff_wheel_spin() {
-    let driver = Driver {
-        steer: straight(),
-        torque: TorqueInput::Step { t0: PerWheel::splat(0.0), tf: PerWheel::splat(-3000.0), torquetime: 0.2 },
-    };
+    let driver =
+        Driver::new(straight(), StepTorque { t0: PerWheel::splat(0.0), tf: PerWheel::splat(-3000.0), torquetime: 0.2 });
     let sim = Simulation {
         integrator: IntegratorKind::Dopri5,
         ..longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-3, 1.5)

@@ -5,18 +5,18 @@
 #![allow(clippy::needless_range_loop)]
 
 use vdsim::{
-    Driver, History, Initial, IntegratorKind, OutputMode, Simulation, Simulator, SineSteer, SteerInput, StepSteer,
-    TireModel, Tolerances, Vehicle, Wheel,
+    Driver, History, Initial, IntegratorKind, OutputMode, Simulation, Simulator, SineSteer, StepSteer, TireModel,
+    Tolerances, Vehicle, Wheel,
 };
 
 const DELTA: f64 = 0.0349066; // rad, 2 deg
 
 fn step_driver() -> Driver {
-    Driver::steering(SteerInput::Step(StepSteer { delta0: 0.0, deltaf: DELTA, steertime: 0.1 }))
+    Driver::steering(StepSteer { delta0: 0.0, deltaf: DELTA, steertime: 0.1 })
 }
 
 fn sine_driver() -> Driver {
-    Driver::steering(SteerInput::Sine(SineSteer { delta0: 0.0, amplitude: 0.05, frequency: 1.0, steertime: 0.0 }))
+    Driver::steering(SineSteer { delta0: 0.0, amplitude: 0.05, frequency: 1.0, steertime: 0.0 })
 }
 
 fn run(simulation: Simulation, driver: Driver) -> History {
@@ -249,7 +249,7 @@ fn the_linearisation_has_the_linear_bicycles_eigenvalues_and_predicts_euler_inst
     use vdsim::Model;
     let mut x0 = vec![0.0; s.states().len()];
     s.initial_state(&mut x0);
-    let lin = linearize(&s, 0.0, &x0).unwrap();
+    let lin = linearize(&s, 0.0, &x0, &vdsim::Memory::default()).unwrap();
     let (a, _) = linear_system(ux);
     // The world-frame states E, N, psi do not feed back: three zero eigenvalues.
     assert_eq!(lin.eigenvalues.len(), 5);

@@ -1,14 +1,12 @@
 //! Physics checks of the bicycle model: closed forms, convergence order,
 //! symmetry.
 
-use vdsim::{
-    Driver, History, Initial, Simulation, Simulator, SineSteer, SteerInput, StepSteer, TireModel, Vehicle, Wheel,
-};
+use vdsim::{Driver, History, Initial, Simulation, Simulator, SineSteer, StepSteer, TireModel, Vehicle, Wheel};
 
 const DELTA: f64 = 2.0 * std::f64::consts::PI / 180.0; // rad, the handout's 2 deg
 
 fn step(deltaf: f64) -> Driver {
-    Driver::steering(SteerInput::Step(StepSteer { delta0: 0.0, deltaf, steertime: 0.1 }))
+    Driver::steering(StepSteer { delta0: 0.0, deltaf, steertime: 0.1 })
 }
 
 fn run(vehicle: Vehicle, simulation: Simulation, driver: Driver) -> History {
@@ -57,7 +55,7 @@ fn lateral_acceleration_is_r_times_ux_in_steady_state() {
 }
 
 fn sine() -> Driver {
-    Driver::steering(SteerInput::Sine(SineSteer { delta0: 0.0, amplitude: 0.05, frequency: 1.0, steertime: 0.0 }))
+    Driver::steering(SineSteer { delta0: 0.0, amplitude: 0.05, frequency: 1.0, steertime: 0.0 })
 }
 
 /// Uy and r at t = 1 s with Euler at step `dt`, Fiala tires and a sine steer.
@@ -91,7 +89,7 @@ fn mirrored_steer_gives_a_mirrored_response() {
         let sim = Simulation { tmodel, ..Simulation::default() };
         let left = run(Vehicle::handout(), sim.clone(), step(4.0 * DELTA));
         let driver = step(4.0 * DELTA);
-        let right = run(Vehicle::handout(), sim, Driver::steering(driver.steer.mirrored()));
+        let right = run(Vehicle::handout(), sim, driver.mirrored().unwrap());
         for name in ["Uy", "r", "ay", "beta", "delta_lf", "alpha_lf", "alpha_lr", "Fy_lf", "Fy_rr"] {
             let (a, b) = (left.column(name).unwrap(), right.column(name).unwrap());
             for (k, (x, y)) in a.iter().zip(b).enumerate() {

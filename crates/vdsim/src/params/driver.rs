@@ -1,5 +1,7 @@
 use super::{ParamError, finite};
-use crate::control::{SteeringController, TorqueController};
+use super::{Simulation, Vehicle};
+use crate::control::{ControlInput, Own, SteeringController, TorqueController};
+use crate::state::State;
 use crate::torques::NoTorque;
 use crate::wheel::PerWheel;
 use std::sync::Arc;
@@ -33,10 +35,36 @@ impl Driver {
         any.downcast_ref::<T>()
     }
 
+    /// The torque law of type `T`, if that is the law in use.
+    pub fn torque_as<T: TorqueController>(&self) -> Option<&T> {
+        let any: &dyn std::any::Any = &*self.torque;
+        any.downcast_ref::<T>()
+    }
+
     /// The same driver steering the other way and with left and right
     /// torques swapped, if both laws have a mirror image.
     pub fn mirrored(&self) -> Option<Self> {
         Some(Driver { steer: self.steer.mirrored()?, torque: self.torque.mirrored()? })
+    }
+
+    /// The steer angles (rad per wheel) and torques (N m per wheel) the laws
+    /// command at time `t` (s) for the vehicle at rest at the origin, their
+    /// own states zero: what an open-loop law (a function of time only)
+    /// commands at `t`.
+    pub fn open_loop_at(&self, t: f64) -> (PerWheel<f64>, PerWheel<f64>) {
+        let (vehicle, simulation, state) = (Vehicle::handout(), Simulation::default(), State::default());
+        let input = ControlInput { t, state: &state, vehicle: &vehicle, simulation: &simulation };
+        let own = |xs: &mut Vec<f64>, ds: &mut Vec<f64>, ss: &mut Vec<f64>, n: usize, m: usize| {
+            xs.resize(n, 0.0);
+            ds.resize(n, 0.0);
+            ss.resize(m, 0.0);
+        };
+        let (mut x, mut d, mut s) = (Vec::new(), Vec::new(), Vec::new());
+        own(&mut x, &mut d, &mut s, self.steer.states().len(), self.steer.signals().len());
+        let delta = self.steer.steer(&input, Own { x: &x, dxdt: &mut d, signals: &mut s });
+        own(&mut x, &mut d, &mut s, self.torque.states().len(), self.torque.signals().len());
+        let torque = self.torque.torques(&input, Own { x: &x, dxdt: &mut d, signals: &mut s });
+        (delta, torque)
     }
 
     /// Checks the laws' parameters (finite, positive frequency, ...).
