@@ -1,0 +1,114 @@
+//! The model's table of states and columns, controllers with states of their
+//! own, and a simulator shared between threads.
+
+use vdsim::{
+    ControlInput, Driver, History, Initial, LoadModel, Memory, Model, Own, PerWheel, Quantity, Simulation, Simulator,
+    StateRole, SteeringController, StepSteer, Vehicle, front_wheels,
+};
+
+fn assert_send_sync<T: Send + Sync>() {}
+
+#[test]
+fn a_simulator_is_shared_between_threads_with_identical_results() {
+    assert_send_sync::<Simulator>();
+    let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.05, steertime: 0.1 });
+    let simulation = Simulation { loads: LoadModel::Transfer, ..Simulation::default() };
+    let sim = Simulator::new(Vehicle::handout_full(), simulation, driver, Initial::default()).unwrap();
+    let run = || {
+        let mut h = History::new();
+        sim.run(&mut h).unwrap();
+        h.column("r").unwrap().to_vec()
+    };
+    let here = run();
+    let there: Vec<Vec<f64>> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..3).map(|_| s.spawn(run)).collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for r in there {
+        assert_eq!(r, here);
+    }
+}
+
+#[test]
+fn eval_is_a_pure_function_of_time_state_and_memory() {
+    let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.05, steertime: 0.0 });
+    let simulation = Simulation { loads: LoadModel::Transfer, ..Simulation::default() };
+    let sim = Simulator::new(Vehicle::handout_full(), simulation, driver, Initial::default()).unwrap();
+    let x = [0.3, 0.2, 1.0, 2.0, 0.1];
+    let (mut d1, mut d2) = ([0.0; 5], [0.0; 5]);
+    let a = sim.eval(0.5, &x, &Memory { accel: [0.0, 3.0] }, &mut d1).unwrap();
+    let _ = sim.eval(0.5, &x, &Memory { accel: [0.0, -7.0] }, &mut [0.0; 5]).unwrap();
+    let b = sim.eval(0.5, &x, &Memory { accel: [0.0, 3.0] }, &mut d2).unwrap();
+    assert_eq!((a, d1), (b, d2));
+    // The memory matters: lateral acceleration moves load to the right wheels.
+    let c = sim.eval(0.5, &x, &Memory { accel: [0.0, -7.0] }, &mut d2).unwrap();
+    assert!(c.fz[vdsim::Wheel::Lf] > a.fz[vdsim::Wheel::Lf]);
+}
+
+/// A first-order lag on the steer: tau d(delta_c)/dt = delta_cmd - delta_c,
+/// with the lag's input recorded.
+#[derive(Debug)]
+struct LaggedStep {
+    tau: f64,
+    delta: f64,
+}
+
+impl SteeringController for LaggedStep {
+    fn name(&self) -> &str {
+        "lagged_step"
+    }
+    fn steer(&self, _input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
+        own.dxdt[0] = (self.delta - own.x[0]) / self.tau;
+        own.signals[0] = self.delta;
+        front_wheels(own.x[0])
+    }
+    fn states(&self) -> Vec<Quantity> {
+        vec![Quantity::new("delta_c", "rad", "lagged steer command")]
+    }
+    fn signals(&self) -> Vec<Quantity> {
+        vec![Quantity::new("delta_cmd", "rad", "steer command before the lag")]
+    }
+}
+
+#[test]
+fn a_controller_state_is_integrated_and_recorded_in_the_table() {
+    let (tau, delta) = (0.2, 0.02);
+    let simulation = Simulation { integrator: vdsim::IntegratorKind::Rk4, ..Simulation::default() };
+    let sim =
+        Simulator::new(Vehicle::handout(), simulation, Driver::steering(LaggedStep { tau, delta }), Initial::default())
+            .unwrap();
+    let layout = sim.layout();
+    assert_eq!(layout.states().last().unwrap().role, StateRole::Steering(0));
+    let names: Vec<&str> = sim.columns().iter().map(|q| q.name.as_str()).collect();
+    assert_eq!(&names[names.len() - 2..], ["delta_c", "delta_cmd"]);
+    let mut h = History::new();
+    sim.run(&mut h).unwrap();
+    let (t, dc, lf) = (h.column("t").unwrap(), h.column("delta_c").unwrap(), h.column("delta_lf").unwrap());
+    for k in (0..t.len()).step_by(250) {
+        // The closed form of the lag from 0: delta (1 - exp(-t/tau)).
+        let exact = delta * (1.0 - (-t[k] / tau).exp());
+        assert!((dc[k] - exact).abs() < 1e-9, "t = {}: {} vs {exact}", t[k], dc[k]);
+        assert_eq!(lf[k], dc[k]);
+    }
+    assert!(h.column("delta_cmd").unwrap().iter().all(|&v| v == delta));
+}
+
+#[test]
+fn a_controller_column_may_not_repeat_a_name() {
+    #[derive(Debug)]
+    struct Clash;
+    impl SteeringController for Clash {
+        fn name(&self) -> &str {
+            "clash"
+        }
+        fn steer(&self, _: &ControlInput<'_>, _: Own<'_>) -> PerWheel<f64> {
+            PerWheel::splat(0.0)
+        }
+        fn signals(&self) -> Vec<Quantity> {
+            vec![Quantity::new("r", "rad/s", "a second r")]
+        }
+    }
+    let err = Simulator::new(Vehicle::handout(), Simulation::default(), Driver::steering(Clash), Initial::default())
+        .unwrap_err();
+    assert!(err.to_string().contains("`r` repeats a column name"), "{err}");
+}
