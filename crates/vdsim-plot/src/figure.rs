@@ -4,6 +4,7 @@
 use crate::font::{FONT, ensure_font};
 use crate::{Format, PlotError, Size};
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 /// How a series is drawn.
@@ -144,6 +145,121 @@ fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> P
     PlotError::Draw(e.to_string())
 }
 
+/// A panel's axis ranges and where its legend goes.
+struct Axes {
+    xr: (f64, f64),
+    yr: (f64, f64),
+    /// Whether the panel has a legend (more than one labelled series).
+    labelled: bool,
+    corner: SeriesLabelPosition,
+}
+
+/// The axis ranges of `panel` drawn on an area of `(area_w, area_h)` pixels:
+/// the data padded (equal scales if asked), and the legend in a corner free
+/// of data, or, if there is none, the y range grown at the top to make room.
+fn axes(panel: &Panel, (area_w, area_h): (u32, u32), scale: f64) -> Axes {
+    let xr = range(panel.series.iter().flat_map(|s| s.x.iter().copied())).unwrap_or((0.0, 1.0));
+    let yr = range(panel.series.iter().flat_map(|s| s.y.iter().copied())).unwrap_or((0.0, 1.0));
+    // Series with an empty label stay out of the legend (arrows of a vector
+    // field); a legend appears when more than one series has a label.
+    let labelled = panel.series.iter().filter(|s| !s.label.is_empty()).count() > 1;
+    let (mut xr, mut yr) = (padded(xr), padded(yr));
+    if panel.equal_axes {
+        let per_px = ((xr.1 - xr.0) / area_w as f64).max((yr.1 - yr.0) / area_h as f64);
+        let (cx, cy) = ((xr.0 + xr.1) / 2.0, (yr.0 + yr.1) / 2.0);
+        xr = (cx - per_px * area_w as f64 / 2.0, cx + per_px * area_w as f64 / 2.0);
+        yr = (cy - per_px * area_h as f64 / 2.0, cy + per_px * area_h as f64 / 2.0);
+    }
+    if panel.series.is_empty() {
+        (xr, yr) = ((0.0, 1.0), (0.0, 1.0));
+    }
+    let longest = panel.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0);
+    let rows = panel.series.iter().filter(|s| !s.label.is_empty()).count();
+    let legend_px = ((longest as f64 * 9.5 + 60.0) * scale, (rows as f64 * 21.0 + 24.0) * scale);
+    let plot_px = ((area_w as f64 - 110.0 * scale).max(1.0), (area_h as f64 - 70.0 * scale).max(1.0));
+    let fractions = ((legend_px.0 / plot_px.0).min(0.9), (legend_px.1 / plot_px.1).min(0.9));
+    let free = if labelled { free_corner(&panel.series, xr, yr, fractions) } else { None };
+    if labelled && free.is_none() && !panel.equal_axes {
+        yr.1 += fractions.1 / (1.0 - fractions.1) * (yr.1 - yr.0);
+    }
+    Axes { xr, yr, labelled, corner: free.unwrap_or(SeriesLabelPosition::UpperRight) }
+}
+
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The finite points of `points`, without those that land on the pixel of
+/// the point before them: they add nothing, and zero-length segments upset
+/// thick-line drawing.
+fn on_distinct_pixels<'a, DB: DrawingBackend + 'a>(chart: &Chart<'a, DB>, points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    let mut last_px = None;
+    points
+        .into_iter()
+        .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .filter(|p| {
+            let at = chart.backend_coord(p);
+            let keep = last_px != Some(at);
+            last_px = Some(at);
+            keep
+        })
+        .collect()
+}
+
+/// Draws one series on `chart` (with its legend entry if `labelled`): lines
+/// reduced to a min/max envelope per pixel column of `width`, points that land
+/// on the pixel before them dropped.
+fn draw_series<'a, DB: DrawingBackend + 'a>(
+    chart: &mut Chart<'a, DB>,
+    s: &Series,
+    (labelled, segments): (bool, bool),
+    scale: f64,
+    width: usize,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let px = |v: f64| (v * scale).round() as u32;
+    let color = RGBColor(s.color.0, s.color.1, s.color.2);
+    let style = color.stroke_width(px(2.0).max(1));
+    let points: Vec<(f64, f64)> = match s.stroke {
+        Stroke::Points => s.x.iter().zip(&s.y).map(|(&a, &b)| (a, b)).collect(),
+        _ => decimate(&s.x, &s.y, width),
+    };
+    let points = on_distinct_pixels(chart, points);
+    let drawn = match s.stroke {
+        // A bitmap polyline is filled as one mitred polygon, whose joins spike
+        // far out at sharp corners (a step); separate segments have no joins.
+        Stroke::Solid if segments => {
+            chart.draw_series(points.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style))).map_err(draw_err)?
+        }
+        Stroke::Solid => chart.draw_series(LineSeries::new(points, style)).map_err(draw_err)?,
+        Stroke::Dashed => {
+            chart.draw_series(DashedLineSeries::new(points, px(10.0), px(7.0), style)).map_err(draw_err)?
+        }
+        Stroke::Points => {
+            chart.draw_series(points.into_iter().map(|p| Circle::new(p, px(3.0), color.filled()))).map_err(draw_err)?
+        }
+    };
+    if labelled && !s.label.is_empty() {
+        let l = px(24.0) as i32;
+        // One element type for every kind: two line segments and a dot, the
+        // parts a kind does not use drawn transparent.
+        let clear = ShapeStyle::from(&TRANSPARENT);
+        let (seg, gap, dot) = match s.stroke {
+            Stroke::Solid => (style, 0, clear),
+            Stroke::Dashed => (style, l / 3, clear),
+            Stroke::Points => (clear, 0, color.filled()),
+        };
+        let dot_px = px(4.0);
+        drawn.label(s.label.clone()).legend(move |(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), ((l - gap) / 2, 0)], seg)
+                + PathElement::new(vec![((l + gap) / 2, 0), (l, 0)], seg)
+                + Circle::new((l / 2, 0), dot_px, dot)
+        });
+    }
+    Ok(())
+}
+
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &Panel,
@@ -154,42 +270,7 @@ fn draw_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let xr = range(panel.series.iter().flat_map(|s| s.x.iter().copied())).unwrap_or((0.0, 1.0));
-    let yr = range(panel.series.iter().flat_map(|s| s.y.iter().copied())).unwrap_or((0.0, 1.0));
-    // Series with an empty label stay out of the legend (arrows of a vector
-    // field); a legend appears when more than one series has a label.
-    let labelled = panel.series.iter().filter(|s| !s.label.is_empty()).count() > 1;
-    let mut xr = padded(xr);
-    let mut yr = padded(yr);
-    if panel.equal_axes {
-        let (w, h) = area.dim_in_pixel();
-        let per_px = ((xr.1 - xr.0) / w as f64).max((yr.1 - yr.0) / h as f64);
-        let (cx, cy) = ((xr.0 + xr.1) / 2.0, (yr.0 + yr.1) / 2.0);
-        xr = (cx - per_px * w as f64 / 2.0, cx + per_px * w as f64 / 2.0);
-        yr = (cy - per_px * h as f64 / 2.0, cy + per_px * h as f64 / 2.0);
-    }
-    if panel.series.is_empty() {
-        xr = (0.0, 1.0);
-        yr = (0.0, 1.0);
-    }
-    // The legend goes in a corner free of data; if there is none, the y range
-    // grows at the top to make room for it.
-    let (area_w, area_h) = area.dim_in_pixel();
-    let longest = panel.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0);
-    let rows = panel.series.iter().filter(|s| !s.label.is_empty()).count();
-    let legend_px = ((longest as f64 * 9.5 + 60.0) * scale, (rows as f64 * 21.0 + 24.0) * scale);
-    let plot_px = ((area_w as f64 - 110.0 * scale).max(1.0), (area_h as f64 - 70.0 * scale).max(1.0));
-    let fractions = ((legend_px.0 / plot_px.0).min(0.9), (legend_px.1 / plot_px.1).min(0.9));
-    let corner = if !labelled {
-        SeriesLabelPosition::UpperRight
-    } else if let Some(corner) = free_corner(&panel.series, xr, yr, fractions) {
-        corner
-    } else if !panel.equal_axes {
-        yr.1 += fractions.1 / (1.0 - fractions.1) * (yr.1 - yr.0);
-        SeriesLabelPosition::UpperRight
-    } else {
-        SeriesLabelPosition::UpperRight
-    };
+    let Axes { xr, yr, labelled, corner } = axes(panel, area.dim_in_pixel(), scale);
     let px = |v: f64| (v * scale).round() as u32;
     let x_label = if panel.x_label.is_empty() { figure_x_label } else { &panel.x_label };
     let mut chart = ChartBuilder::on(area)
@@ -213,58 +294,8 @@ where
         .draw()
         .map_err(draw_err)?;
     let width = area.dim_in_pixel().0 as usize;
-    let stroke = px(2.0).max(1);
     for s in &panel.series {
-        let color = RGBColor(s.color.0, s.color.1, s.color.2);
-        let style = color.stroke_width(stroke);
-        let points: Vec<(f64, f64)> = match s.stroke {
-            Stroke::Points => s.x.iter().zip(&s.y).map(|(&a, &b)| (a, b)).collect(),
-            _ => decimate(&s.x, &s.y, width),
-        };
-        // Drop points that land on the pixel of the point before them: they add
-        // nothing, and zero-length segments upset thick-line drawing.
-        let mut last_px = None;
-        let points: Vec<(f64, f64)> = points
-            .into_iter()
-            .filter(|p| p.0.is_finite() && p.1.is_finite())
-            .filter(|p| {
-                let px = chart.backend_coord(p);
-                let keep = last_px != Some(px);
-                last_px = Some(px);
-                keep
-            })
-            .collect();
-        let drawn = match s.stroke {
-            // A bitmap polyline is filled as one mitred polygon, whose joins spike
-            // far out at sharp corners (a step); separate segments have no joins.
-            Stroke::Solid if segments => chart
-                .draw_series(points.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style)))
-                .map_err(draw_err)?,
-            Stroke::Solid => chart.draw_series(LineSeries::new(points, style)).map_err(draw_err)?,
-            Stroke::Dashed => {
-                chart.draw_series(DashedLineSeries::new(points, px(10.0), px(7.0), style)).map_err(draw_err)?
-            }
-            Stroke::Points => chart
-                .draw_series(points.into_iter().map(|p| Circle::new(p, px(3.0), color.filled())))
-                .map_err(draw_err)?,
-        };
-        if labelled && !s.label.is_empty() {
-            let l = px(24.0) as i32;
-            // One element type for every kind: two line segments and a dot, the
-            // parts a kind does not use drawn transparent.
-            let clear = ShapeStyle::from(&TRANSPARENT);
-            let (seg, gap, dot) = match s.stroke {
-                Stroke::Solid => (style, 0, clear),
-                Stroke::Dashed => (style, l / 3, clear),
-                Stroke::Points => (clear, 0, color.filled()),
-            };
-            drawn.label(s.label.clone()).legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), ((l - gap) / 2, 0)], seg)
-                    + PathElement::new(vec![((l + gap) / 2, 0), (l, 0)], seg)
-                    + Circle::new((l / 2, 0), px(4.0), dot)
-            });
-        }
+        draw_series(&mut chart, s, (labelled, segments), scale, width)?;
     }
     if labelled {
         chart

@@ -46,14 +46,10 @@ fn folder_name(label: &str) -> String {
     label.chars().map(|c| if c.is_ascii_alphanumeric() || "._=-".contains(c) { c } else { '_' }).collect()
 }
 
-pub fn compare(
-    configs: &[PathBuf],
-    vary: &[String],
-    out: Option<&Path>,
-    plot: PlotFormat,
-    figures: &FigureArgs,
-    set: &[String],
-) -> Result<(), Failure> {
+/// Every run of the comparison, checked before any runs: each config (or
+/// the built-in one) with each combination of the `--vary` values, labelled
+/// by what sets it apart.
+fn members(configs: &[PathBuf], vary: &[String], set: &[String]) -> Result<Vec<Member>, Failure> {
     let base = parse_overrides(set)?;
     let lists: Vec<Vec<Override>> =
         vary.iter().map(|v| Override::parse_list(v).map_err(Failure::input)).collect::<Result<_, _>>()?;
@@ -63,7 +59,6 @@ pub fn compare(
     let paths: Vec<Option<&Path>> =
         if configs.is_empty() { vec![None] } else { configs.iter().map(|p| Some(p.as_path())).collect() };
     let names = if configs.is_empty() { vec!["default".to_string()] } else { file_labels(configs) };
-    // Check every run before running any.
     let mut members: Vec<Member> = Vec::new();
     for (path, name) in paths.iter().zip(&names) {
         for combo in &combos {
@@ -86,11 +81,23 @@ pub fn compare(
             members.push(Member { label, folder, config });
         }
     }
-    if paths.len() * combos.len() < 2 {
+    if members.len() < 2 {
         return Err(Failure::input(anyhow!(
             "compare needs at least two runs: give two or more config files, or --vary KEY=V1,V2,..."
         )));
     }
+    Ok(members)
+}
+
+pub fn compare(
+    configs: &[PathBuf],
+    vary: &[String],
+    out: Option<&Path>,
+    plot: PlotFormat,
+    figures: &FigureArgs,
+    set: &[String],
+) -> Result<(), Failure> {
+    let members = members(configs, vary, set)?;
     let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out/compare"), Path::to_path_buf);
     let created = make_output_folder(&out_dir)?;
     let outcomes: Vec<Outcome> = members.iter().map(|m| simulate(&m.config, &m.label)).collect();

@@ -10,6 +10,42 @@ use std::time::Instant;
 use vdsim_io::{Override, write_atomic, write_history};
 use vdsim_sweep::{combinations, csv_text, sweep as run_sweep};
 
+/// A progress bar on a terminal; hidden otherwise.
+fn progress_bar(runs: usize) -> ProgressBar {
+    let bar = ProgressBar::new(runs as u64);
+    if std::io::stderr().is_terminal() {
+        bar.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, about {eta} to go")
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+    } else {
+        bar.set_draw_target(ProgressDrawTarget::hidden());
+    }
+    bar
+}
+
+/// Writes `sweep.csv` and, with `keep_histories`, each run's history under
+/// `runs/NNNN/`.
+fn write_results(
+    out_dir: &Path,
+    keys: &[String],
+    results: &[vdsim_sweep::RunResult],
+    keep_histories: bool,
+) -> anyhow::Result<()> {
+    let text = csv_text(keys, results);
+    write_atomic(&out_dir.join("sweep.csv"), |w| w.write_all(text.as_bytes()))?;
+    if keep_histories {
+        for (i, r) in results.iter().enumerate() {
+            if let Some(h) = &r.history {
+                let dir = out_dir.join("runs").join(format!("{:04}", i + 1));
+                std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+                write_history(h, &dir.join("history.csv"))?;
+            }
+        }
+    }
+    Ok(())
+}
+
 pub fn sweep(
     config_path: Option<&Path>,
     vary: &[String],
@@ -31,36 +67,14 @@ pub fn sweep(
     let out_dir =
         out.map_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-sweep", config.name)), Path::to_path_buf);
     make_output_folder(&out_dir)?;
-    let bar = ProgressBar::new(cases.len() as u64);
-    if std::io::stderr().is_terminal() {
-        bar.set_style(
-            ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, about {eta} to go")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-    } else {
-        bar.set_draw_target(ProgressDrawTarget::hidden());
-    }
+    let bar = progress_bar(cases.len());
     let start = Instant::now();
     let results = run_sweep(config_path, &fixed, &cases, keep_histories, threads, &|| bar.inc(1))
         .context("cannot start the worker threads")
         .map_err(Failure::run)?;
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
-    let write = || -> anyhow::Result<()> {
-        let text = csv_text(&keys, &results);
-        write_atomic(&out_dir.join("sweep.csv"), |w| w.write_all(text.as_bytes()))?;
-        if keep_histories {
-            for (i, r) in results.iter().enumerate() {
-                if let Some(h) = &r.history {
-                    let dir = out_dir.join("runs").join(format!("{:04}", i + 1));
-                    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-                    write_history(h, &dir.join("history.csv"))?;
-                }
-            }
-        }
-        Ok(())
-    };
-    write().map_err(Failure::run)?;
+    write_results(&out_dir, &keys, &results, keep_histories).map_err(Failure::run)?;
     let failed = results.iter().filter(|r| r.error.is_some()).count();
     println!(
         "sweep: {} runs ({}) in {:.2} s, {:.1} runs/s; {} failed",
