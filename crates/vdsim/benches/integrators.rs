@@ -6,8 +6,8 @@
 
 use divan::{Bencher, black_box};
 use vdsim::{
-    Driver, History, Initial, IntegratorKind, OutputMode, RunStats, Simulation, Simulator, SteerInput, StepSteer,
-    TireModel, Tolerances, Vehicle,
+    Driver, History, Initial, IntegratorKind, OutputMode, RunStats, Simulation, Simulator, StepSteer, TireModel,
+    Tolerances, Vehicle,
 };
 
 /// (label, method, dt, output, rtol)
@@ -31,7 +31,7 @@ fn simulator(method: IntegratorKind, dt: f64, output: OutputMode, rtol: f64) -> 
         ..Simulation::default()
     };
     // A 4 deg step: the front tires work near their peak.
-    let driver = Driver::steering(SteerInput::Step(StepSteer { delta0: 0.0, deltaf: 0.0698, steertime: 0.1 }));
+    let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.0698, steertime: 0.1 });
     Simulator::new(Vehicle::handout(), simulation, driver, Initial::default()).expect("valid parameters")
 }
 

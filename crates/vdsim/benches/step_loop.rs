@@ -7,7 +7,7 @@
 //! is the figure of merit (goal: within 1.5x).
 
 use divan::{Bencher, black_box};
-use vdsim::{Driver, History, Initial, Simulation, Simulator, SteerInput, StepSteer, TireModel, Vehicle};
+use vdsim::{Driver, History, Initial, Simulation, Simulator, StepSteer, TireModel, Vehicle};
 
 const DT: f64 = 1e-4; // s
 const STEPS: usize = 100_000;
@@ -16,7 +16,7 @@ const STEERTIME: f64 = 0.1; // s
 
 fn simulator() -> Simulator {
     let simulation = Simulation { tmodel: TireModel::Fiala, dt: DT, t_end: STEPS as f64 * DT, ..Simulation::default() };
-    let driver = Driver::steering(SteerInput::Step(StepSteer { delta0: 0.0, deltaf: DELTAF, steertime: STEERTIME }));
+    let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: DELTAF, steertime: STEERTIME });
     Simulator::new(Vehicle::handout(), simulation, driver, Initial::default()).expect("valid parameters")
 }
 

@@ -102,6 +102,8 @@ pub struct Layout {
     slots: Vec<usize>,
     index: StateIndex,
     own: OwnLayout,
+    /// Slots of [`Signals::flat`] in use: the vehicle's and the controllers'.
+    used_slots: usize,
 }
 
 /// The states every model has, then those of longitudinal runs, then the
@@ -237,6 +239,7 @@ impl Layout {
             states,
             columns,
             index,
+            used_slots: slot!(own) + own.names.len(),
             own,
         })
     }
@@ -311,7 +314,7 @@ impl Layout {
     /// The controllers' parts of one evaluation: copies their states from
     /// `x` into `own` (to be recorded) and hands each controller its states,
     /// derivatives and signal slots.
-    #[inline]
+    #[inline(always)]
     pub fn controller_parts<'a>(
         &self,
         x: &'a [f64],
@@ -393,7 +396,7 @@ impl Layout {
     /// (the controllers' own values with the block that made them).
     #[inline]
     pub fn check(&self, signals: &Signals) -> Result<(), Fault> {
-        if signals.all_finite() { Ok(()) } else { self.first_non_finite(signals) }
+        if signals.all_finite(self.used_slots) { Ok(()) } else { self.first_non_finite(signals) }
     }
 
     #[cold]
@@ -431,13 +434,22 @@ mod tests {
     #[test]
     fn every_column_reads_its_own_field() {
         // Distinct values in every slot, so any misplaced column shows.
-        let mut s = Signals::default();
-        s.state =
-            State { ux: 1.0, uy: 2.0, r: 3.0, omega: PerWheel([4.0, 5.0, 6.0, 7.0]), east: 8.0, north: 9.0, psi: 10.0 };
-        s.delta = PerWheel([11.0, 12.0, 13.0, 14.0]);
-        s.fy = PerWheel([15.0, 16.0, 17.0, 18.0]);
+        let mut s = Signals {
+            state: State {
+                ux: 1.0,
+                uy: 2.0,
+                r: 3.0,
+                omega: PerWheel([4.0, 5.0, 6.0, 7.0]),
+                east: 8.0,
+                north: 9.0,
+                psi: 10.0,
+            },
+            delta: PerWheel([11.0, 12.0, 13.0, 14.0]),
+            fy: PerWheel([15.0, 16.0, 17.0, 18.0]),
+            ay: 20.0,
+            ..Signals::default()
+        };
         s.derivs.duy = 19.0;
-        s.ay = 20.0;
         let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.1, steertime: 0.0 });
         for longitudinal in [false, true] {
             let sim = Simulation { longitudinal, ..Simulation::default() };

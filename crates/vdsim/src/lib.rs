@@ -73,7 +73,7 @@ pub use integrate::{
 };
 pub use layout::{Column, Layout, StateEntry, StateRole, known_quantity};
 pub use loads::{LoadModel, loads};
-pub use model::{Block, Fault, Model};
+pub use model::{Block, Fault, Frozen, Model};
 pub use params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
 pub use quantity::Quantity;
 pub use record::{ColumnStats, History, Sink};

@@ -75,6 +75,24 @@ pub trait Model {
     }
 }
 
+/// A model with its memory held fixed: the ODE dx/dt = f(t, x) that an
+/// integrator steps across one step (the memory changes only between steps,
+/// at [`Model::accept`]).
+pub struct Frozen<'a, M: Model> {
+    /// The model.
+    pub model: &'a M,
+    /// Its memory over the step.
+    pub memory: &'a M::Memory,
+}
+
+impl<M: Model> Frozen<'_, M> {
+    /// f(t, x) into `dxdt`, with the signals ([`Model::eval`] at the held memory).
+    #[inline(always)]
+    pub fn eval(&self, t: f64, x: &[f64], dxdt: &mut [f64]) -> Result<M::Signals, Fault> {
+        self.model.eval(t, x, self.memory, dxdt)
+    }
+}
+
 /// A block of the step loop, in the order it runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Block {

@@ -2,7 +2,7 @@
 //! record, integrate.
 
 use crate::integrate::{AdaptiveIntegrator, Integrator, StepCounts};
-use crate::model::{Fault, Model};
+use crate::model::{Fault, Frozen, Model};
 use crate::quantity::Quantity;
 use crate::record::Sink;
 use std::time::Instant;
@@ -212,7 +212,9 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
         // a step split by a breakpoint covers what is left.
         let whole = t == grid.time(k - 1) && !on_bp;
         let h = if whole { grid.dt } else { t_end - t };
-        integrator.step(model, &memory, t, h, &mut x, &dxdt, &mut counts).map_err(|f| rec.fail(t_end, f, &counts))?;
+        integrator
+            .step(&Frozen { model, memory: &memory }, t, h, &mut x, &dxdt, &mut counts)
+            .map_err(|f| rec.fail(t_end, f, &counts))?;
         model.project(&mut x);
         counts.accepted += 1;
         t = t_end;
@@ -279,9 +281,10 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
     /// A fresh first step from the current point, up to the next stop.
     fn fresh_step(&mut self) -> Result<f64, SimError> {
         let limit = self.h_max.min(self.stop() - self.t);
-        let (t, m) = (self.t, self.model);
+        let t = self.t;
+        let frozen = Frozen { model: self.model, memory: &self.memory };
         self.method
-            .initial_step(m, &self.memory, t, &self.x, limit, &mut self.counts)
+            .initial_step(&frozen, t, &self.x, limit, &mut self.counts)
             .map_err(|f| self.rec.fail(t, f, &self.counts))
     }
 
@@ -298,7 +301,8 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
             if lands {
                 h_try = t_stop - self.t;
             }
-            let attempt = self.method.attempt(self.model, &self.memory, self.t, h_try, &self.x, &mut self.counts);
+            let frozen = Frozen { model: self.model, memory: &self.memory };
+            let attempt = self.method.attempt(&frozen, self.t, h_try, &self.x, &mut self.counts);
             let (err, h_next, result) = match attempt {
                 Ok((err, last)) => (err, self.method.next_step(h_try, err), Ok(last)),
                 Err(fault) => (f64::INFINITY, h_try * 0.2, Err(fault)),

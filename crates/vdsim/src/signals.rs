@@ -108,18 +108,16 @@ impl Signals {
         .join("\n")
     }
 
-    /// Whether every value is finite. Fast path: x * 0 is 0 for finite x and
-    /// NaN for NaN or +-inf, so the sum of those products is finite exactly
-    /// when every value is; four lanes keep the additions independent.
+    /// Whether the first `used` slots of [`Signals::flat`] are all finite:
+    /// one independent comparison per slot, or-ed together (no dependency
+    /// chain, so it vectorises).
     #[inline]
-    pub(crate) fn all_finite(&self) -> bool {
-        let mut lanes = [0.0f64; 4];
-        for chunk in self.flat().chunks(4) {
-            for (lane, &x) in lanes.iter_mut().zip(chunk) {
-                *lane += x * 0.0;
-            }
+    pub(crate) fn all_finite(&self, used: usize) -> bool {
+        let mut bad = false;
+        for &x in &self.flat()[..used] {
+            bad |= !x.is_finite();
         }
-        (lanes[0] + lanes[1] + lanes[2] + lanes[3]).is_finite()
+        !bad
     }
 
     /// The first non-finite value of the vehicle's blocks, checked in the

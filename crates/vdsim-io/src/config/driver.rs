@@ -206,12 +206,15 @@ fn read_mode<T: ?Sized>(
     Ok(((modes[index].read)(s, base_dir)?, modes[index].name))
 }
 
+/// A mode's name and its keys.
+type ModeKeys = (&'static str, &'static [&'static str]);
+
 /// The keys of the chosen modes, and for every other mode's key the modes
 /// that own it (for "not used by" messages).
 fn mode_keys(chosen: [(&str, &str); 2]) -> (Vec<&'static str>, Vec<(&'static str, String)>) {
     let mut known = vec!["steer_mode", "torque_mode"];
     let mut owners: Vec<(&'static str, String)> = Vec::new();
-    let tables: [(&str, Vec<(&'static str, &'static [&'static str])>); 2] = [
+    let tables: [(&str, Vec<ModeKeys>); 2] = [
         ("steer_mode", STEER_MODES.iter().map(|m| (m.name, m.keys)).collect()),
         ("torque_mode", TORQUE_MODES.iter().map(|m| (m.name, m.keys)).collect()),
     ];

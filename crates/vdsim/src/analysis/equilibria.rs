@@ -209,6 +209,9 @@ pub fn fixed_steer_model(
     Simulator::new(vehicle.clone(), fixed, driver, initial)
 }
 
+/// A trajectory in the (Uy, r) plane: Uy (m/s) and r (rad/s) at each point.
+pub type Trajectory = (Vec<f64>, Vec<f64>);
+
 /// The equilibria of the lateral model at a fixed steer, and what is needed
 /// to draw its phase portrait.
 #[derive(Clone, Debug)]
@@ -259,7 +262,7 @@ impl EquilibriumStudy {
     /// Trajectories (Uy in m/s, r in rad/s) of `t_end` s from each start
     /// (fractions of the window), each cut where it leaves the window (or
     /// the envelope).
-    pub fn trajectories(&self, starts: &[(f64, f64)], t_end: f64) -> Result<Vec<(Vec<f64>, Vec<f64>)>, ParamError> {
+    pub fn trajectories(&self, starts: &[(f64, f64)], t_end: f64) -> Result<Vec<Trajectory>, ParamError> {
         let (uy_max, r_max) = self.window;
         let mut out = Vec::new();
         for &(a, b) in starts {

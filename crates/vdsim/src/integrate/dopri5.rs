@@ -3,7 +3,7 @@
 //! method of MATLAB's ode45).
 
 use super::{AdaptiveIntegrator, StepCounts, end_of_step};
-use crate::model::{Fault, Model};
+use crate::model::{Fault, Frozen, Model};
 
 /// Error tolerances and step limits of [`Dopri5`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -131,8 +131,7 @@ impl AdaptiveIntegrator for Dopri5 {
     /// an estimate of the second derivative, at most `limit`.
     fn initial_step<M: Model>(
         &mut self,
-        model: &M,
-        memory: &M::Memory,
+        f: &Frozen<'_, M>,
         t: f64,
         x: &[f64],
         limit: f64,
@@ -149,7 +148,7 @@ impl AdaptiveIntegrator for Dopri5 {
             self.xs[i] = x[i] + h0 * self.k[0][i];
         }
         let (k0, rest) = self.k.split_at_mut(1);
-        model.eval(t + h0, &self.xs, memory, &mut rest[0])?;
+        f.eval(t + h0, &self.xs, &mut rest[0])?;
         counts.evaluations += 1;
         let diff: Vec<f64> = rest[0].iter().zip(&k0[0]).map(|(a, b)| a - b).collect();
         let d2 = self.norm(&diff, x) / h0;
@@ -163,8 +162,7 @@ impl AdaptiveIntegrator for Dopri5 {
     /// k7 = f(t + h, x_new).
     fn attempt<M: Model>(
         &mut self,
-        model: &M,
-        memory: &M::Memory,
+        f: &Frozen<'_, M>,
         t: f64,
         h: f64,
         x: &[f64],
@@ -181,7 +179,7 @@ impl AdaptiveIntegrator for Dopri5 {
             }
             let (head, tail) = s.k.split_at_mut(into);
             let _ = head;
-            model.eval(c, &s.xs, memory, &mut tail[0]).map(|_| ())
+            f.eval(c, &s.xs, &mut tail[0]).map(|_| ())
         };
         stage(self, &[A21], t + C2 * h, 1)?;
         stage(self, &[A31, A32], t + C3 * h, 2)?;
@@ -195,7 +193,7 @@ impl AdaptiveIntegrator for Dopri5 {
         let last = {
             let (head, tail) = self.k.split_at_mut(6);
             let _ = head;
-            model.eval(end_of_step(t, h), &self.x_new, memory, &mut tail[0])?
+            f.eval(end_of_step(t, h), &self.x_new, &mut tail[0])?
         };
         counts.evaluations += 6;
         let mut sum = 0.0;

@@ -1,5 +1,5 @@
 use super::{Integrator, StepCounts};
-use crate::model::{Fault, Model};
+use crate::model::{Fault, Frozen, Model};
 
 /// Forward Euler: x(k+1) = x(k) + h f(t_k, x(k)). First order: halving the
 /// step halves the error. Stable for an eigenvalue lambda where
@@ -11,8 +11,7 @@ impl Integrator for Euler {
     #[inline]
     fn step<M: Model>(
         &mut self,
-        _model: &M,
-        _memory: &M::Memory,
+        _f: &Frozen<'_, M>,
         _t: f64,
         h: f64,
         x: &mut [f64],

@@ -1,5 +1,5 @@
 use super::{Integrator, StepCounts, combine, end_of_step};
-use crate::model::{Fault, Model};
+use crate::model::{Fault, Frozen, Model};
 
 /// Heun's method (the explicit trapezoid rule), second order:
 /// k1 = f(t, x), k2 = f(t + h, x + h k1), x(k+1) = x + h (k1 + k2)/2.
@@ -20,8 +20,7 @@ impl Heun {
 impl Integrator for Heun {
     fn step<M: Model>(
         &mut self,
-        model: &M,
-        memory: &M::Memory,
+        f: &Frozen<'_, M>,
         t: f64,
         h: f64,
         x: &mut [f64],
@@ -29,7 +28,7 @@ impl Integrator for Heun {
         counts: &mut StepCounts,
     ) -> Result<(), Fault> {
         combine(&mut self.x1, x, h, &[(1.0, k1)]);
-        model.eval(end_of_step(t, h), &self.x1, memory, &mut self.k2)?;
+        f.eval(end_of_step(t, h), &self.x1, &mut self.k2)?;
         counts.evaluations += 1;
         let k2 = &self.k2;
         for i in 0..x.len() {

@@ -24,7 +24,7 @@ pub use euler::Euler;
 pub use heun::Heun;
 pub use rk4::Rk4;
 
-use crate::model::{Fault, Model};
+use crate::model::{Fault, Frozen, Model};
 
 /// `simulation.integrator`: the integration method.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -154,8 +154,7 @@ pub trait Integrator {
     /// limit) and count them in `counts`.
     fn step<M: Model>(
         &mut self,
-        model: &M,
-        memory: &M::Memory,
+        f: &Frozen<'_, M>,
         t: f64,
         h: f64,
         x: &mut [f64],
@@ -179,8 +178,7 @@ pub trait AdaptiveIntegrator {
     /// A first step size from `x` and k1 (already set), at most `limit` (s).
     fn initial_step<M: Model>(
         &mut self,
-        model: &M,
-        memory: &M::Memory,
+        f: &Frozen<'_, M>,
         t: f64,
         x: &[f64],
         limit: f64,
@@ -191,8 +189,7 @@ pub trait AdaptiveIntegrator {
     /// (accept when <= 1) and the signals of the evaluation at the new state.
     fn attempt<M: Model>(
         &mut self,
-        model: &M,
-        memory: &M::Memory,
+        f: &Frozen<'_, M>,
         t: f64,
         h: f64,
         x: &[f64],

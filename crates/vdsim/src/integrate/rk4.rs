@@ -1,5 +1,5 @@
 use super::{Integrator, StepCounts, combine, end_of_step};
-use crate::model::{Fault, Model};
+use crate::model::{Fault, Frozen, Model};
 
 /// The classical fourth-order Runge-Kutta method:
 /// k1 = f(t, x), k2 = f(t + h/2, x + h k1/2), k3 = f(t + h/2, x + h k2/2),
@@ -23,8 +23,7 @@ impl Rk4 {
 impl Integrator for Rk4 {
     fn step<M: Model>(
         &mut self,
-        model: &M,
-        memory: &M::Memory,
+        f: &Frozen<'_, M>,
         t: f64,
         h: f64,
         x: &mut [f64],
@@ -32,11 +31,11 @@ impl Integrator for Rk4 {
         counts: &mut StepCounts,
     ) -> Result<(), Fault> {
         combine(&mut self.xs, x, h, &[(0.5, k1)]);
-        model.eval(t + 0.5 * h, &self.xs, memory, &mut self.k2)?;
+        f.eval(t + 0.5 * h, &self.xs, &mut self.k2)?;
         combine(&mut self.xs, x, h, &[(0.5, &self.k2)]);
-        model.eval(t + 0.5 * h, &self.xs, memory, &mut self.k3)?;
+        f.eval(t + 0.5 * h, &self.xs, &mut self.k3)?;
         combine(&mut self.xs, x, h, &[(1.0, &self.k3)]);
-        model.eval(end_of_step(t, h), &self.xs, memory, &mut self.k4)?;
+        f.eval(end_of_step(t, h), &self.xs, &mut self.k4)?;
         counts.evaluations += 3;
         let (k2, k3, k4) = (&self.k2, &self.k3, &self.k4);
         for i in 0..x.len() {

@@ -1,5 +1,5 @@
 //! The `steering` block and the built-in steer modes (`driver.steer_mode`),
-//! one file per mode, each a [`SteeringController`].
+//! one file per mode, each a [`SteeringController`](crate::SteeringController).
 
 mod data;
 mod ramp;

@@ -9,6 +9,7 @@ pub mod fiala_coupled;
 pub mod linear;
 
 use crate::params::Vehicle;
+use crate::state::{Slip, TireForces};
 use crate::wheel::{Axle, PerWheel, Wheel};
 use std::fmt;
 use std::sync::Arc;
@@ -87,12 +88,39 @@ pub trait Tire: Send + Sync + fmt::Debug {
         false
     }
 
+    /// Every wheel's forces at once: what the `tireforces` block calls (one
+    /// dynamic call per evaluation; the per-wheel calls inside are static).
+    /// Default: [`forces_per_axle`]; there is rarely a reason to change it.
+    fn all_forces(&self, slip: &Slip, fz: &PerWheel<f64>) -> TireForces {
+        forces_per_axle(self, slip, fz)
+    }
+
     /// The slip angle (rad, > 0) beyond which `wheel`'s tire slides fully at
     /// load `fz` (N), if it saturates: figures draw the curve past it.
     /// Default: None (no saturation known).
     fn sliding_slip_angle(&self, _wheel: Wheel, _fz: f64) -> Option<f64> {
         None
     }
+}
+
+/// Each wheel's [`Tire::forces`], axle by axle; where both tires of an axle
+/// are the same tire ([`Tire::identical_on_axle`]) and see the same slips and
+/// load (always, in the bicycle model), one evaluation serves both.
+#[inline(always)]
+pub fn forces_per_axle<T: Tire + ?Sized>(tire: &T, slip: &Slip, fz: &PerWheel<f64>) -> TireForces {
+    let mut out = TireForces::default();
+    for axle in [Axle::Front, Axle::Rear] {
+        let [l, r] = axle.wheels();
+        let left = tire.forces(l, slip.alpha[l], slip.kappa[l], fz[l]);
+        let same = slip.alpha[l] == slip.alpha[r]
+            && slip.kappa[l] == slip.kappa[r]
+            && fz[l] == fz[r]
+            && tire.identical_on_axle(axle);
+        let right = if same { left } else { tire.forces(r, slip.alpha[r], slip.kappa[r], fz[r]) };
+        (out.fx[l], out.fy[l]) = left;
+        (out.fx[r], out.fy[r]) = right;
+    }
+    out
 }
 
 /// One wheel's tire parameters, taken from the `vehicle` structure.
