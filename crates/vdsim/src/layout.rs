@@ -277,7 +277,7 @@ impl Layout {
     /// The block-facing [`State`] from the state vector `x` and the speed
     /// input `ux_input` (m/s; used when Ux is not a state). A wheel spin below
     /// zero reads as 0 (a braked wheel locks, it does not turn backwards).
-    #[inline]
+    #[inline(always)]
     pub fn state(&self, x: &[f64], ux_input: f64) -> State {
         let ix = &self.index;
         State {
@@ -293,7 +293,7 @@ impl Layout {
 
     /// Writes the vehicle's derivatives `d` into `dxdt` (the controllers
     /// write their own states' derivatives).
-    #[inline]
+    #[inline(always)]
     pub fn write_derivatives(&self, d: &Derivatives, dxdt: &mut [f64]) {
         let ix = &self.index;
         dxdt[ix.uy] = d.duy;
@@ -389,6 +389,49 @@ impl Layout {
         let flat = signals.flat();
         for (o, &s) in out.iter_mut().zip(&self.slots) {
             *o = flat[s];
+        }
+    }
+
+    /// The `--trace` view of one evaluation: [`Signals::trace`], with each
+    /// controller's own states and signals (name, value, unit, from the table)
+    /// after its block's line.
+    pub fn trace(&self, signals: &Signals) -> String {
+        let own = |block: Block| -> Option<String> {
+            let parts: Vec<String> = self
+                .own
+                .names
+                .iter()
+                .filter(|(k, b, _)| {
+                    *b == block || (*b == Block::Integrate && self.own_block_of_state(*k) == Some(block))
+                })
+                .map(|(k, _, name)| {
+                    let unit = self.columns.iter().find(|c| &c.quantity.name == name).map_or("", |c| c.quantity.unit);
+                    format!("{name} = {:.6e} {unit}", signals.own[*k])
+                })
+                .collect();
+            (!parts.is_empty()).then(|| format!("              own: {}", parts.join(", ")))
+        };
+        let mut lines: Vec<String> = Vec::new();
+        for line in signals.trace().lines() {
+            lines.push(line.to_string());
+            let block = match line.trim_start().split_whitespace().next() {
+                Some("steering") => Block::Steering,
+                Some("torques") => Block::Torques,
+                _ => continue,
+            };
+            lines.extend(own(block));
+        }
+        lines.join("\n")
+    }
+
+    /// The controller (its block) owning the own slot `k` that holds a state.
+    fn own_block_of_state(&self, k: usize) -> Option<Block> {
+        if self.own.steer_states.contains(&k) {
+            Some(Block::Steering)
+        } else if self.own.torque_states.contains(&k) {
+            Some(Block::Torques)
+        } else {
+            None
         }
     }
 

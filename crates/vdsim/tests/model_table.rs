@@ -91,6 +91,17 @@ fn a_controller_state_is_integrated_and_recorded_in_the_table() {
         assert_eq!(lf[k], dc[k]);
     }
     assert!(h.column("delta_cmd").unwrap().iter().all(|&v| v == delta));
+    // The trace shows the controller's own values after its block.
+    let rows: Vec<(f64, Vec<f64>)> =
+        (0..3).map(|k| (t[k], sim.states().iter().map(|q| h.column(&q.name).unwrap()[k]).collect())).collect();
+    let signals = sim.replay(&rows).pop().unwrap().unwrap();
+    let trace = sim.layout().trace(&signals);
+    let lines: Vec<&str> = trace.lines().collect();
+    let steering = lines.iter().position(|l| l.trim_start().starts_with("steering")).unwrap();
+    assert!(
+        lines[steering + 1].contains("own: delta_c = ") && lines[steering + 1].contains("delta_cmd = 2.000000e-2 rad"),
+        "{trace}"
+    );
 }
 
 #[test]

@@ -118,7 +118,7 @@ fn print_trace(config: &Config, history: &vdsim::History, (t0, t1): (f64, f64)) 
         }
         println!("t = {} s", t[k]);
         match evaluation {
-            Ok(signals) => println!("{}", signals.trace()),
+            Ok(signals) => println!("{}", sim.layout().trace(&signals)),
             Err(fault) => println!("  {fault}"),
         }
         if k + 1 < t.len() {
