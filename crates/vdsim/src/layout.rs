@@ -414,7 +414,7 @@ impl Layout {
         let mut lines: Vec<String> = Vec::new();
         for line in signals.trace().lines() {
             lines.push(line.to_string());
-            let block = match line.trim_start().split_whitespace().next() {
+            let block = match line.split_whitespace().next() {
                 Some("steering") => Block::Steering,
                 Some("torques") => Block::Torques,
                 _ => continue,
