@@ -15,7 +15,7 @@ use std::fmt;
 /// A system of ODEs dx/dt = f(t, x) with named states and recorded signals.
 pub trait Model {
     /// Every intermediate value of one evaluation, typed.
-    type Signals: Copy;
+    type Signals: Copy + Default;
 
     /// Discrete memory carried from one accepted point to the next (not a
     /// state: it is not integrated). `()` for models without.
@@ -37,9 +37,24 @@ pub trait Model {
     }
 
     /// Evaluates the model at time `t` (s), state `x` and `memory`: writes
-    /// dx/dt into `dxdt` and returns the signals, or the first non-finite
-    /// value, in the order the blocks run. A pure function of its inputs.
-    fn eval(&self, t: f64, x: &[f64], memory: &Self::Memory, dxdt: &mut [f64]) -> Result<Self::Signals, Fault>;
+    /// dx/dt into `dxdt` and the signals into `signals`, or returns the first
+    /// non-finite value, in the order the blocks run. A pure function of its
+    /// inputs. (Writing in place spares the step loop a copy of the signals.)
+    fn eval_into(
+        &self,
+        t: f64,
+        x: &[f64],
+        memory: &Self::Memory,
+        dxdt: &mut [f64],
+        signals: &mut Self::Signals,
+    ) -> Result<(), Fault>;
+
+    /// [`Model::eval_into`], returning the signals.
+    fn eval(&self, t: f64, x: &[f64], memory: &Self::Memory, dxdt: &mut [f64]) -> Result<Self::Signals, Fault> {
+        let mut signals = Self::Signals::default();
+        self.eval_into(t, x, memory, dxdt, &mut signals)?;
+        Ok(signals)
+    }
 
     /// Writes the values of [`Model::columns`] for one evaluation into `out`.
     fn signal_values(&self, signals: &Self::Signals, out: &mut [f64]);
@@ -90,6 +105,13 @@ impl<M: Model> Frozen<'_, M> {
     #[inline(always)]
     pub fn eval(&self, t: f64, x: &[f64], dxdt: &mut [f64]) -> Result<M::Signals, Fault> {
         self.model.eval(t, x, self.memory, dxdt)
+    }
+
+    /// f(t, x) into `dxdt` alone, for a stage whose signals nobody reads.
+    #[inline(always)]
+    pub fn derivatives(&self, t: f64, x: &[f64], dxdt: &mut [f64]) -> Result<(), Fault> {
+        let mut signals = M::Signals::default();
+        self.model.eval_into(t, x, self.memory, dxdt, &mut signals)
     }
 }
 

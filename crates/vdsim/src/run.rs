@@ -8,6 +8,26 @@ use crate::record::Sink;
 use std::time::Instant;
 use thiserror::Error;
 
+/// Evaluates `$model` at (`$t`, `$x`, `$memory`) into `$dxdt`, counting the
+/// evaluation in `$rec`; a fault ends the run (returns the error) there. A
+/// macro rather than a method: the signals stay where the model wrote them,
+/// instead of being copied from one `Result` into another.
+macro_rules! eval_or_fail {
+    ($rec:expr, $model:expr, $t:expr, $x:expr, $memory:expr, $dxdt:expr, $counts:expr) => {{
+        $rec.stats.evaluations += 1;
+        match $model.eval($t, $x, $memory, $dxdt) {
+            Ok(signals) => signals,
+            Err(fault) => return Err($rec.fail($t, fault, $counts)),
+        }
+    }};
+    ($rec:expr, $model:expr, $t:expr, $x:expr, $memory:expr, $dxdt:expr, $counts:expr => $into:expr) => {{
+        $rec.stats.evaluations += 1;
+        if let Err(fault) = $model.eval_into($t, $x, $memory, $dxdt, $into) {
+            return Err($rec.fail($t, fault, $counts));
+        }
+    }};
+}
+
 /// The output grid t_k = k dt, k = 0..=steps.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TimeGrid {
@@ -149,21 +169,6 @@ impl<'a, M: Model, S: Sink> Recorder<'a, M, S> {
         SimError::Wayward { t, fault, stats: self.stats }
     }
 
-    /// Evaluates `model` at (`t`, `x`, `memory`), counting the evaluation; a
-    /// fault ends the run there.
-    #[inline(always)]
-    fn eval(
-        &mut self,
-        t: f64,
-        x: &[f64],
-        memory: &M::Memory,
-        dxdt: &mut [f64],
-        counts: &StepCounts,
-    ) -> Result<M::Signals, SimError> {
-        self.stats.evaluations += 1;
-        self.model.eval(t, x, memory, dxdt).map_err(|f| self.fail(t, f, counts))
-    }
-
     fn finish(&mut self, counts: &StepCounts) {
         self.stats.steps = counts.accepted;
         self.stats.rejected = counts.rejected;
@@ -200,7 +205,8 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
     let mut rec = Recorder::begin(model, sink, mode, points);
     let mut counts = StepCounts::default();
     let mut t = 0.0;
-    let s = rec.eval(t, &x, &memory, &mut dxdt, &counts)?;
+    let mut s = M::Signals::default();
+    eval_or_fail!(rec, model, t, &x, &memory, &mut dxdt, &counts => &mut s);
     model.accept(&s, &mut memory);
     rec.record(t, &s, 0.0);
     let (mut next_bp, mut k) = (0, 1);
@@ -218,7 +224,7 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
         model.project(&mut x);
         counts.accepted += 1;
         t = t_end;
-        let s = rec.eval(t, &x, &memory, &mut dxdt, &counts)?;
+        eval_or_fail!(rec, model, t, &x, &memory, &mut dxdt, &counts => &mut s);
         model.accept(&s, &mut memory);
         if on_bp {
             next_bp += 1;
@@ -273,7 +279,7 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
     /// Evaluates at the current point into k1 and updates the memory; the
     /// signals are also the point's record.
     fn restart_here(&mut self) -> Result<M::Signals, SimError> {
-        let s = self.rec.eval(self.t, &self.x, &self.memory, self.method.k1_mut(), &self.counts)?;
+        let s = eval_or_fail!(self.rec, self.model, self.t, &self.x, &self.memory, self.method.k1_mut(), &self.counts);
         self.model.accept(&s, &mut self.memory);
         Ok(s)
     }
@@ -342,7 +348,7 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
                 self.method.interpolate((tg - t_old) / h, &mut self.xg);
                 self.model.project(&mut self.xg);
             }
-            let s = self.rec.eval(tg, &self.xg, &self.memory, &mut self.scratch, &self.counts)?;
+            let s = eval_or_fail!(self.rec, self.model, tg, &self.xg, &self.memory, &mut self.scratch, &self.counts);
             self.rec.record(tg, &s, 0.0);
             self.k += 1;
         }

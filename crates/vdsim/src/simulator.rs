@@ -246,7 +246,7 @@ impl Model for Simulator {
     /// One pass of the handout's loop at time `t` (s), state `x` and the
     /// memory of the last accepted point.
     #[inline(always)]
-    fn eval(&self, t: f64, x: &[f64], memory: &Memory, dxdt: &mut [f64]) -> Result<Signals, Fault> {
+    fn eval_into(&self, t: f64, x: &[f64], memory: &Memory, dxdt: &mut [f64], out: &mut Signals) -> Result<(), Fault> {
         let (sim, veh, drv, lay) = (&self.simulation, &self.vehicle, &self.driver, &self.layout);
         let state = lay.state(x, sim.speed.at(t));
         let input = ControlInput { t, state: &state, vehicle: veh, simulation: sim };
@@ -259,24 +259,23 @@ impl Model for Simulator {
         let forces = tireforces(&*self.tire, &slip, &fz); // Fx, Fy (N) per wheel
         let d = derivs(sim, veh, &state, &forces, &delta, &torque);
         lay.write_derivatives(&d, dxdt);
-        let signals = Signals {
-            state,
-            delta,
-            torque,
-            alpha: slip.alpha,
-            kappa: slip.kappa,
-            fz,
-            fx: forces.fx,
-            fy: forces.fy,
-            derivs: d,
-            ay: d.duy + state.r * state.ux,
-            ax: d.dux - state.r * state.uy,
-            beta: (state.uy / state.ux).atan(),
-            own,
-        };
-        lay.check(&signals)?;
-        self.check_envelope(&state)?;
-        Ok(signals)
+        // Field by field: an aggregate assigned to `*out` would be built
+        // aside and copied.
+        out.state = state;
+        out.delta = delta;
+        out.torque = torque;
+        out.alpha = slip.alpha;
+        out.kappa = slip.kappa;
+        out.fz = fz;
+        out.fx = forces.fx;
+        out.fy = forces.fy;
+        out.derivs = d;
+        out.ay = d.duy + state.r * state.ux;
+        out.ax = d.dux - state.r * state.uy;
+        out.beta = (state.uy / state.ux).atan();
+        out.own = own;
+        lay.check(out)?;
+        self.check_envelope(&out.state)
     }
 
     fn breakpoints(&self) -> Vec<f64> {

@@ -148,7 +148,7 @@ impl AdaptiveIntegrator for Dopri5 {
             self.xs[i] = x[i] + h0 * self.k[0][i];
         }
         let (k0, rest) = self.k.split_at_mut(1);
-        f.eval(t + h0, &self.xs, &mut rest[0])?;
+        f.derivatives(t + h0, &self.xs, &mut rest[0])?;
         counts.evaluations += 1;
         let diff: Vec<f64> = rest[0].iter().zip(&k0[0]).map(|(a, b)| a - b).collect();
         let d2 = self.norm(&diff, x) / h0;
@@ -179,7 +179,7 @@ impl AdaptiveIntegrator for Dopri5 {
             }
             let (head, tail) = s.k.split_at_mut(into);
             let _ = head;
-            f.eval(c, &s.xs, &mut tail[0]).map(|_| ())
+            f.derivatives(c, &s.xs, &mut tail[0])
         };
         stage(self, &[A21], t + C2 * h, 1)?;
         stage(self, &[A31, A32], t + C3 * h, 2)?;

@@ -28,7 +28,7 @@ impl Integrator for Heun {
         counts: &mut StepCounts,
     ) -> Result<(), Fault> {
         combine(&mut self.x1, x, h, &[(1.0, k1)]);
-        f.eval(end_of_step(t, h), &self.x1, &mut self.k2)?;
+        f.derivatives(end_of_step(t, h), &self.x1, &mut self.k2)?;
         counts.evaluations += 1;
         let k2 = &self.k2;
         for i in 0..x.len() {

@@ -31,11 +31,11 @@ impl Integrator for Rk4 {
         counts: &mut StepCounts,
     ) -> Result<(), Fault> {
         combine(&mut self.xs, x, h, &[(0.5, k1)]);
-        f.eval(t + 0.5 * h, &self.xs, &mut self.k2)?;
+        f.derivatives(t + 0.5 * h, &self.xs, &mut self.k2)?;
         combine(&mut self.xs, x, h, &[(0.5, &self.k2)]);
-        f.eval(t + 0.5 * h, &self.xs, &mut self.k3)?;
+        f.derivatives(t + 0.5 * h, &self.xs, &mut self.k3)?;
         combine(&mut self.xs, x, h, &[(1.0, &self.k3)]);
-        f.eval(end_of_step(t, h), &self.xs, &mut self.k4)?;
+        f.derivatives(end_of_step(t, h), &self.xs, &mut self.k4)?;
         counts.evaluations += 3;
         let (k2, k3, k4) = (&self.k2, &self.k3, &self.k4);
         for i in 0..x.len() {
