@@ -5,6 +5,7 @@ use thiserror::Error;
 
 /// A CSV input file that cannot be used.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum CsvError {
     /// The file cannot be opened or read.
     #[error("cannot read {}: {source}", path.display())]

@@ -20,6 +20,7 @@ use thiserror::Error;
 
 /// A figure that could not be made.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum PlotError {
     /// Drawing failed.
     #[error("cannot draw the figure: {0}")]

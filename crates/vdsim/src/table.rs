@@ -5,6 +5,7 @@ use thiserror::Error;
 
 /// What is wrong with a table's samples.
 #[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
 pub enum TableError {
     /// Fewer than two samples.
     #[error("needs at least 2 samples, has {len}")]

@@ -5,6 +5,7 @@ use vdsim::{ParamError, TableError};
 
 /// A configuration that cannot be used. Every variant names the key.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ConfigError {
     /// The config file could not be read.
     #[error("cannot read config file {}: {source}", path.display())]
