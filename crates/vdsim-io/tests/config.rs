@@ -499,7 +499,7 @@ fn initial_longitudinal_state() {
     ]))
     .unwrap();
     let i = c.simulator.initial();
-    assert_eq!((i.ux, i.omega.map(|o| o.0[2]), i.psi), (Some(12.0), Some(38.0), 90f64.to_radians()));
+    assert_eq!((i.ux, i.omega.map(|o| o.0[2]), i.psi), (Some(12.0), Some(38.0), Some(90f64.to_radians())));
     assert_contains(
         &err(&full(&[("simulation.longitudinal", Some("true")), ("initial.omega", Some("-1"))])),
         &["`initial.omega[lf]` = -1: must be finite and >= 0"],

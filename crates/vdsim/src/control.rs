@@ -14,20 +14,27 @@
 //! all; the controller never sees an offset.
 
 use crate::params::{ParamError, Simulation, Vehicle};
+use crate::path::PathCoords;
 use crate::quantity::Quantity;
 use crate::state::State;
+use crate::tire::Tire;
 use crate::wheel::PerWheel;
 use std::any::Any;
 use std::fmt;
 use std::sync::Arc;
 
 /// What a controller sees at one evaluation.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy)]
 pub struct ControlInput<'a> {
     /// Time, s.
     pub t: f64,
     /// The vehicle state (body velocities, wheel spins, world pose).
     pub state: &'a State,
+    /// The vehicle's coordinates along the path (s, e, dpsi, K), in a run
+    /// with a path.
+    pub path: Option<&'a PathCoords>,
+    /// The tire model the `tireforces` block evaluates (for feedforward).
+    pub tire: &'a dyn Tire,
     /// The `vehicle` structure.
     pub vehicle: &'a Vehicle,
     /// The `simulation` structure.
@@ -88,6 +95,11 @@ pub trait SteeringController: Any + Send + Sync + fmt::Debug {
     /// Checks the law's parameters. Default: nothing to check.
     fn validate(&self) -> Result<(), ParamError> {
         Ok(())
+    }
+
+    /// Whether the law needs a path (a path follower). Default: false.
+    fn needs_path(&self) -> bool {
+        false
     }
 }
 

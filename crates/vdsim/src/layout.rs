@@ -162,6 +162,12 @@ fn vehicle_columns(simulation: &Simulation) -> Vec<Column> {
         scalar(&mut cols, "dUx_dt", "m/s^2", "time derivative of Ux", slot!(derivs.dux));
         scalar(&mut cols, "ax", "m/s^2", "longitudinal acceleration, dUx/dt - r Uy", slot!(ax));
     }
+    if simulation.path.is_some() {
+        scalar(&mut cols, "s", "m", "arc length of the CG's projection onto the path", slot!(path.s));
+        scalar(&mut cols, "e", "m", "lateral error from the path, positive left of it", slot!(path.e));
+        scalar(&mut cols, "dpsi", "rad", "heading error, psi - psi_path", slot!(path.dpsi));
+        scalar(&mut cols, "K", "1/m", "the path's curvature at s", slot!(path.kappa));
+    }
     cols
 }
 
@@ -340,8 +346,9 @@ impl Layout {
     }
 
     /// The initial state vector: `initial`, with Ux defaulting to the speed
-    /// at t = 0, the wheels rolling freely at omega = Ux / Re, and each
-    /// controller's states as it sets them.
+    /// at t = 0, the wheels rolling freely at omega = Ux / Re, the pose to the
+    /// path's start (or the origin), and each controller's states as it sets
+    /// them.
     pub fn initial_state(
         &self,
         initial: &Initial,
@@ -352,15 +359,16 @@ impl Layout {
     ) {
         let ux = initial.ux.unwrap_or_else(|| simulation.speed.initial());
         let rolling = ux.max(0.0) / vehicle.re.unwrap_or(1.0);
+        let start = simulation.path.as_ref().map_or((0.0, 0.0, 0.0), |p| p.start());
         for (i, s) in self.states.iter().enumerate() {
             x[i] = match s.role {
                 StateRole::Uy => initial.uy,
                 StateRole::R => initial.r,
                 StateRole::Ux => ux,
                 StateRole::Omega(w) => initial.omega.map_or(rolling, |o| o[w]),
-                StateRole::East => initial.east,
-                StateRole::North => initial.north,
-                StateRole::Psi => initial.psi,
+                StateRole::East => initial.east.unwrap_or(start.0),
+                StateRole::North => initial.north.unwrap_or(start.1),
+                StateRole::Psi => initial.psi.unwrap_or(start.2),
                 StateRole::Steering(_) | StateRole::Torque(_) => 0.0,
             };
         }
@@ -459,7 +467,8 @@ pub fn known_quantity(name: &str) -> Option<Quantity> {
     if name == "t" {
         return Some(Quantity::new("t", "s", "time"));
     }
-    let widest = Simulation { longitudinal: true, ..Simulation::default() };
+    let path = crate::path::Path::straight(1.0).ok().map(std::sync::Arc::new);
+    let widest = Simulation { longitudinal: true, path, ..Simulation::default() };
     vehicle_columns(&widest).into_iter().map(|c| c.quantity).find(|q| q.name == name)
 }
 

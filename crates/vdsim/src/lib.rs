@@ -8,7 +8,8 @@
 //! (see [`Simulator`] and its [`Model::eval`]):
 //!
 //! ```text
-//! input = ControlInput { t, state, vehicle, simulation }
+//! coords = path(path, state, memory.s)            // s, e, dpsi, K (runs with a path)
+//! input = ControlInput { t, state, coords, vehicle, simulation, tire }
 //! delta = steering(driver, input, own)             // rad per wheel
 //! T     = torques(driver, input, own)              // N m per wheel
 //! slip  = slips(simulation, vehicle, state, delta) // alpha (rad), kappa per wheel
@@ -49,6 +50,7 @@ pub mod layout;
 pub mod loads;
 pub mod model;
 pub mod params;
+pub mod path;
 mod quantity;
 pub mod record;
 pub mod run;
@@ -75,6 +77,7 @@ pub use layout::{Column, Layout, StateEntry, StateRole, known_quantity};
 pub use loads::{LoadModel, loads};
 pub use model::{Block, Fault, Frozen, Model};
 pub use params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
+pub use path::{LaneEdge, Path, PathCoords, PathError, PathPoint};
 pub use quantity::Quantity;
 pub use record::{ColumnStats, History, Sink};
 pub use run::{OutputMode, RunStats, SimError, TimeGrid, output_columns, simulate, simulate_adaptive};
@@ -82,7 +85,7 @@ pub use signals::{OWN_SLOTS, SLOTS, Signals};
 pub use simulator::{Envelope, Memory, Simulator, run_to_history};
 pub use slips::slips;
 pub use state::{Derivatives, Slip, State, TireForces};
-pub use steering::{DataSteer, RampSteer, SineSteer, StepSteer, front_wheels, steering};
+pub use steering::{DataSteer, Feedforward, Lanekeeping, RampSteer, SineSteer, StepSteer, front_wheels, steering};
 pub use table::{Table1D, TableError};
 pub use tire::{Tire, TireModel, TireParams};
 pub use tireforces::tireforces;

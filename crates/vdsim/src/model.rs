@@ -120,6 +120,8 @@ impl<M: Model> Frozen<'_, M> {
 pub enum Block {
     /// The integrator, which produced the state.
     Integrate,
+    /// `path`: the vehicle's coordinates along the path.
+    Path,
     /// `steering`: steer angle per wheel.
     Steering,
     /// `torques`: wheel torque per wheel.
@@ -139,6 +141,7 @@ impl Block {
     pub fn name(self) -> &'static str {
         match self {
             Block::Integrate => "integrate",
+            Block::Path => "path",
             Block::Steering => "steering",
             Block::Torques => "torques",
             Block::Slips => "slips",

@@ -3,6 +3,7 @@
 //! history's columns from.
 
 use crate::model::{Block, Fault};
+use crate::path::PathCoords;
 use crate::state::{Derivatives, State};
 use crate::wheel::{PerWheel, Wheel};
 
@@ -42,6 +43,8 @@ pub struct Signals {
     pub ax: f64,
     /// Sideslip at the CG beta = atan(Uy/Ux), rad.
     pub beta: f64,
+    /// Path coordinates (runs with a path; 0 otherwise).
+    pub path: PathCoords,
     /// The controllers' own states and signals, in the units the
     /// [`Layout`](crate::Layout) lists for them (unused slots 0).
     pub own: [f64; OWN_SLOTS],
@@ -132,6 +135,10 @@ impl Signals {
             check_scalar(Block::Integrate, name, v)?;
         }
         check_wheels(Block::Integrate, "omega", &s.omega)?;
+        let p = &self.path;
+        for (name, v) in [("s", p.s), ("e", p.e), ("dpsi", p.dpsi), ("K", p.kappa)] {
+            check_scalar(Block::Path, name, v)?;
+        }
         check_wheels(Block::Steering, "delta", &self.delta)?;
         check_wheels(Block::Torques, "T", &self.torque)?;
         check_wheels(Block::Slips, "alpha", &self.alpha)?;

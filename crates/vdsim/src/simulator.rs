@@ -11,6 +11,7 @@ use crate::layout::Layout;
 use crate::loads::LoadModel;
 use crate::model::{Block, Fault, Model};
 use crate::params::{Driver, Initial, ParamError, Simulation, Vehicle};
+use crate::path::PathCoords;
 use crate::quantity::Quantity;
 use crate::record::Sink;
 use crate::run::{RunStats, SimError, TimeGrid, simulate, simulate_adaptive};
@@ -45,6 +46,9 @@ pub struct Envelope {
 pub struct Memory {
     /// ax, ay (m/s^2) of the last accepted point; [0, 0] at the start.
     pub accel: [f64; 2],
+    /// Path coordinate s (m) of the last accepted point, where the next
+    /// projection onto the path starts its search.
+    pub s: f64,
 }
 
 /// A vehicle simulation: the three parameter structures, the initial state,
@@ -106,6 +110,13 @@ impl Simulator {
         driver.validate()?;
         initial.validate()?;
         check_model_needs(&vehicle, &simulation)?;
+        if driver.steer.needs_path() && simulation.path.is_none() {
+            return Err(ParamError::Missing {
+                key: "[path]",
+                needed_by: format!("steer_mode = \"{}\"", driver.steer.name()),
+                what: "the path to follow (shape or file)",
+            });
+        }
         let layout = Layout::new(&simulation, &driver)?;
         let envelope = Envelope::of(&vehicle, &simulation, &initial);
         let tire = simulation.tmodel.build(&vehicle);
@@ -153,6 +164,25 @@ impl Simulator {
     /// The sane envelope of the state (see [`Envelope`]).
     pub fn envelope(&self) -> Envelope {
         self.envelope
+    }
+
+    /// The `path` block: the vehicle's coordinates along the path (None
+    /// without a path), the projection seeded by the last accepted s. Fails
+    /// if the car is further than `driver.e_abort` from the path.
+    #[inline]
+    fn path_coordinates(&self, state: &State, memory: &Memory) -> Result<Option<PathCoords>, Fault> {
+        let Some(path) = &self.simulation.path else { return Ok(None) };
+        let coords = path.coordinates(state.east, state.north, state.psi, memory.s);
+        if coords.e.abs() > self.driver.e_abort {
+            return Err(Fault {
+                block: Block::Path,
+                quantity: format!("e (lateral error from the path at s = {:.3} m)", coords.s),
+                wheel: None,
+                value: coords.e,
+                limit: Some(self.driver.e_abort),
+            });
+        }
+        Ok(Some(coords))
     }
 
     /// Fails if the state is outside the sane envelope.
@@ -249,7 +279,9 @@ impl Model for Simulator {
     fn eval_into(&self, t: f64, x: &[f64], memory: &Memory, dxdt: &mut [f64], out: &mut Signals) -> Result<(), Fault> {
         let (sim, veh, drv, lay) = (&self.simulation, &self.vehicle, &self.driver, &self.layout);
         let state = lay.state(x, sim.speed.at(t));
-        let input = ControlInput { t, state: &state, vehicle: veh, simulation: sim };
+        let coords = self.path_coordinates(&state, memory)?; // s, e, dpsi, K
+        let input =
+            ControlInput { t, state: &state, path: coords.as_ref(), tire: &*self.tire, vehicle: veh, simulation: sim };
         let mut own = [0.0; OWN_SLOTS];
         let (steer_own, torque_own) = lay.controller_parts(x, dxdt, &mut own);
         let delta = steering(drv, &input, steer_own); // rad per wheel
@@ -273,6 +305,7 @@ impl Model for Simulator {
         out.ay = d.duy + state.r * state.ux;
         out.ax = d.dux - state.r * state.uy;
         out.beta = (state.uy / state.ux).atan();
+        out.path = coords.unwrap_or_default();
         out.own = own;
         lay.check(out)?;
         self.check_envelope(&out.state)
@@ -305,6 +338,17 @@ impl Model for Simulator {
     #[inline]
     fn accept(&self, signals: &Signals, memory: &mut Memory) {
         memory.accel = [signals.ax, signals.ay];
+        memory.s = signals.path.s;
+    }
+
+    /// At the start: no accelerations yet, and the path coordinate of the
+    /// initial position (searched over the whole path).
+    fn initial_memory(&self) -> Memory {
+        let mut x = vec![0.0; self.layout.len()];
+        self.initial_state(&mut x);
+        let state = self.layout.state(&x, self.simulation.speed.initial());
+        let s = self.simulation.path.as_ref().map_or(0.0, |p| p.nearest_global(state.east, state.north));
+        Memory { accel: [0.0, 0.0], s }
     }
 
     fn has_memory(&self) -> bool {

@@ -11,8 +11,8 @@ use std::path::Path;
 use std::sync::Arc;
 use toml::{Table, Value};
 use vdsim::{
-    ConstantTorque, DataSteer, DataTorque, Driver, NoTorque, PerWheel, RampSteer, SineSteer, SteeringController,
-    StepSteer, StepTorque, Table1D, TorqueController, split_torque,
+    ConstantTorque, DataSteer, DataTorque, Driver, Feedforward, Lanekeeping, NoTorque, PerWheel, RampSteer, SineSteer,
+    SteeringController, StepSteer, StepTorque, Table1D, TorqueController, split_torque,
 };
 
 /// A mode of a driver law: its name, its keys besides the selector, and its
@@ -27,7 +27,7 @@ pub(crate) struct Mode<T: ?Sized> {
 }
 
 /// The steer modes (`driver.steer_mode`).
-pub(crate) const STEER_MODES: [Mode<dyn SteeringController>; 4] = [
+pub(crate) const STEER_MODES: [Mode<dyn SteeringController>; 5] = [
     Mode { name: "step", keys: &["delta0", "delta0_deg", "deltaf", "deltaf_deg", "steertime"], read: read_step },
     Mode { name: "ramp", keys: &["delta0", "delta0_deg", "deltaramp", "deltaramp_deg", "steertime"], read: read_ramp },
     Mode {
@@ -39,6 +39,11 @@ pub(crate) const STEER_MODES: [Mode<dyn SteeringController>; 4] = [
         name: "data",
         keys: &["t_exp", "delta_exp", "delta_exp_deg", "file", "t_column", "delta_column"],
         read: read_data_steer,
+    },
+    Mode {
+        name: "lanekeeping",
+        keys: &["k_LK", "x_LA", "feedforward", "delta_max", "delta_max_deg", "delta_rate_max", "delta_rate_max_deg"],
+        read: read_lanekeeping,
     },
 ];
 
@@ -95,6 +100,13 @@ fn read_data_steer(s: &mut Section, base_dir: &Path) -> Result<Arc<dyn SteeringC
     let table = Table1D::new(t, delta)
         .map_err(|source| ConfigError::Table { key: s.key(if s.has("file") { "file" } else { "t_exp" }), source })?;
     Ok(Arc::new(DataSteer { table }))
+}
+
+fn read_lanekeeping(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringController>, ConfigError> {
+    let feedforward =
+        s.choice("feedforward", "feedforward", &Feedforward::CHOICES, Some("fiala"), Feedforward::name)?;
+    let law = Lanekeeping::new(s.f64_or("k_LK", Lanekeeping::K_LK)?, s.f64_or("x_LA", Lanekeeping::X_LA)?, feedforward);
+    Ok(Arc::new(law.with_limits(s.opt_angle("delta_max")?, s.opt_angle("delta_rate_max")?)))
 }
 
 fn torque_needs(mode: &str, what: &str) -> String {
@@ -243,9 +255,11 @@ pub(crate) fn read_driver(table: &Table, base_dir: &Path) -> Result<(Driver, Tab
     let (steer, steer_mode) = read_mode(&mut s, base_dir, ("steer_mode", "steer mode"), &STEER_MODES, None)?;
     let (torque, torque_mode) =
         read_mode(&mut s, base_dir, ("torque_mode", "torque mode"), &TORQUE_MODES, Some("none"))?;
-    let (known, owners) = mode_keys([("steer_mode", steer_mode), ("torque_mode", torque_mode)]);
+    let e_abort = s.f64_or("e_abort", Driver::E_ABORT)?;
+    let (mut known, owners) = mode_keys([("steer_mode", steer_mode), ("torque_mode", torque_mode)]);
+    known.push("e_abort");
     let others: Vec<(&str, &str)> = owners.iter().map(|(k, o)| (*k, o.as_str())).collect();
     let modes = format!("driver.steer_mode = \"{steer_mode}\" and driver.torque_mode = \"{torque_mode}\"");
     let resolved = s.finish(&known, &others, &modes)?;
-    Ok((Driver { steer, torque }, resolved))
+    Ok((Driver { steer, torque, e_abort }, resolved))
 }

@@ -124,6 +124,15 @@ pub enum ConfigError {
         /// What is wrong.
         why: String,
     },
+    /// A path that cannot be built (from `[path]` or its file).
+    #[error("`{key}`: {source}")]
+    Path {
+        /// Dotted key (`path.radius`) or the file (`path.file` = ...).
+        key: String,
+        /// What is wrong.
+        #[source]
+        source: vdsim::PathError,
+    },
     /// A value the models cannot use.
     #[error(transparent)]
     Param(#[from] ParamError),

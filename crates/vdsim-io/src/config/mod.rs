@@ -15,6 +15,7 @@
 mod driver;
 mod error;
 mod overrides;
+mod path;
 mod reader;
 
 pub use error::ConfigError;
@@ -32,8 +33,8 @@ use vdsim::{
 /// The built-in configuration: the handout's Simulation #1.
 pub const BUILTIN_TOML: &str = include_str!("default.toml");
 
-const SECTIONS: [&str; 4] = ["vehicle", "simulation", "initial", "driver"];
-const VEHICLE_KEYS: [&str; 16] = [
+const SECTIONS: [&str; 5] = ["vehicle", "simulation", "initial", "driver", "path"];
+const VEHICLE_KEYS: [&str; 19] = [
     "m",
     "Ca",
     "Cx",
@@ -50,6 +51,9 @@ const VEHICLE_KEYS: [&str; 16] = [
     "rolling",
     "h",
     "roll_share_front",
+    "width",
+    "length",
+    "front_overhang",
 ];
 const SIMULATION_KEYS: [&str; 11] =
     ["vmodel", "tmodel", "speed", "g", "dt", "t_end", "integrator", "small_angle", "output", "longitudinal", "loads"];
@@ -138,7 +142,15 @@ impl Config {
             why: "the [driver] section with steer_mode and its parameters is required".into(),
         })?;
         let (vehicle, vehicle_res) = read_vehicle(vehicle_table)?;
-        let (simulation, simulation_res) = read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
+        let (mut simulation, simulation_res) = read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
+        let path_res = match section("path") {
+            Some(table) => {
+                let (path, resolved) = path::read_path(table, base_dir, &vehicle)?;
+                simulation.path = Some(path);
+                Some(resolved)
+            }
+            None => None,
+        };
         let (initial, initial_res) = read_initial(section("initial").unwrap_or(&empty))?;
         let (driver, driver_res) = driver::read_driver(driver_table, base_dir)?;
         let simulator = Simulator::new(vehicle, simulation, driver, initial)?;
@@ -147,6 +159,9 @@ impl Config {
         resolved.insert("simulation".into(), Value::Table(simulation_res));
         resolved.insert("initial".into(), Value::Table(initial_res));
         resolved.insert("driver".into(), Value::Table(driver_res));
+        if let Some(p) = path_res {
+            resolved.insert("path".into(), Value::Table(p));
+        }
         Ok(Config { simulator, resolved, name: name.to_string(), source: None, overrides: Vec::new() })
     }
 
@@ -182,6 +197,9 @@ fn read_vehicle(table: &Table) -> Result<(Vehicle, Table), ConfigError> {
         rolling: s.f64_or("rolling", 0.0)?,
         h: s.opt_f64("h")?,
         roll_share_front: s.f64_or("roll_share_front", 0.5)?,
+        width: s.opt_f64("width")?,
+        length: s.opt_f64("length")?,
+        front_overhang: s.opt_f64("front_overhang")?,
     };
     Ok((vehicle, s.finish(&VEHICLE_KEYS, &[], "")?))
 }
@@ -225,6 +243,7 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table)
         output,
         longitudinal,
         loads,
+        path: None,
     };
     let adaptive_only: Vec<(&str, &str)> =
         ADAPTIVE_KEYS.iter().map(|&k| (k, "simulation.integrator = \"dopri5\"")).collect();
@@ -326,9 +345,9 @@ fn read_initial(table: &Table) -> Result<(Initial, Table), ConfigError> {
         r: s.angle_or("r", 0.0)?,
         ux: s.opt_f64("Ux")?,
         omega: s.opt_per_wheel("omega")?,
-        east: s.f64_or("E", 0.0)?,
-        north: s.f64_or("N", 0.0)?,
-        psi: s.angle_or("psi", 0.0)?,
+        east: s.opt_f64("E")?,
+        north: s.opt_f64("N")?,
+        psi: s.opt_angle("psi")?,
     };
     Ok((initial, s.finish(&INITIAL_KEYS, &[], "")?))
 }

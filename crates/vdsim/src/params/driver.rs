@@ -15,17 +15,23 @@ pub struct Driver {
     pub steer: Arc<dyn SteeringController>,
     /// The torque law (`torque_mode` and its parameters). Default: none.
     pub torque: Arc<dyn TorqueController>,
+    /// `e_abort`: in a run with a path, the largest lateral error |e| (m)
+    /// before the run stops as failed. Default 10 m.
+    pub e_abort: f64,
 }
 
 impl Driver {
+    /// The default `e_abort`, m.
+    pub const E_ABORT: f64 = 10.0;
+
     /// A driver who only steers, by `steer` (no wheel torques).
     pub fn steering(steer: impl SteeringController) -> Self {
-        Driver { steer: Arc::new(steer), torque: Arc::new(NoTorque) }
+        Driver { steer: Arc::new(steer), torque: Arc::new(NoTorque), e_abort: Driver::E_ABORT }
     }
 
     /// A driver who steers by `steer` and drives or brakes by `torque`.
     pub fn new(steer: impl SteeringController, torque: impl TorqueController) -> Self {
-        Driver { steer: Arc::new(steer), torque: Arc::new(torque) }
+        Driver { steer: Arc::new(steer), torque: Arc::new(torque), e_abort: Driver::E_ABORT }
     }
 
     /// The built-in steering law of type `T`, if that is the law in use
@@ -44,7 +50,7 @@ impl Driver {
     /// The same driver steering the other way and with left and right
     /// torques swapped, if both laws have a mirror image.
     pub fn mirrored(&self) -> Option<Self> {
-        Some(Driver { steer: self.steer.mirrored()?, torque: self.torque.mirrored()? })
+        Some(Driver { steer: self.steer.mirrored()?, torque: self.torque.mirrored()?, e_abort: self.e_abort })
     }
 
     /// The steer angles (rad per wheel) and torques (N m per wheel) the laws
@@ -53,7 +59,9 @@ impl Driver {
     /// commands at `t`.
     pub fn open_loop_at(&self, t: f64) -> (PerWheel<f64>, PerWheel<f64>) {
         let (vehicle, simulation, state) = (Vehicle::handout(), Simulation::default(), State::default());
-        let input = ControlInput { t, state: &state, vehicle: &vehicle, simulation: &simulation };
+        let tire = crate::TireModel::Linear.build(&vehicle);
+        let input =
+            ControlInput { t, state: &state, path: None, tire: &*tire, vehicle: &vehicle, simulation: &simulation };
         let own = |xs: &mut Vec<f64>, ds: &mut Vec<f64>, ss: &mut Vec<f64>, n: usize, m: usize| {
             xs.resize(n, 0.0);
             ds.resize(n, 0.0);
@@ -67,10 +75,12 @@ impl Driver {
         (delta, torque)
     }
 
-    /// Checks the laws' parameters (finite, positive frequency, ...).
+    /// Checks the laws' parameters (finite, positive frequency, ...) and
+    /// `e_abort` (> 0).
     pub fn validate(&self) -> Result<(), ParamError> {
         self.steer.validate()?;
-        self.torque.validate()
+        self.torque.validate()?;
+        super::positive("driver.e_abort", self.e_abort, "finite and > 0 (m)")
     }
 }
 
@@ -86,12 +96,15 @@ pub struct Initial {
     pub ux: Option<f64>,
     /// `omega`: wheel spin rates at t = 0, rad/s (longitudinal runs).
     pub omega: Option<PerWheel<f64>>,
-    /// `E`: east position of the CG in the world frame at t = 0, m.
-    pub east: f64,
-    /// `N`: north position of the CG in the world frame at t = 0, m.
-    pub north: f64,
+    /// `E`: east position of the CG in the world frame at t = 0, m. Default:
+    /// the path's start, or 0.
+    pub east: Option<f64>,
+    /// `N`: north position of the CG in the world frame at t = 0, m. Default:
+    /// the path's start, or 0.
+    pub north: Option<f64>,
     /// `psi`: heading at t = 0, rad, from the E axis counter-clockwise.
-    pub psi: f64,
+    /// Default: the path's heading at its start, or 0.
+    pub psi: Option<f64>,
 }
 
 impl Initial {
@@ -114,8 +127,15 @@ impl Initial {
                 }
             }
         }
-        finite("initial.E", self.east, "finite (m)")?;
-        finite("initial.N", self.north, "finite (m)")?;
-        finite("initial.psi", self.psi, "finite (rad)")
+        for (key, value, unit) in [
+            ("initial.E", self.east, "finite (m)"),
+            ("initial.N", self.north, "finite (m)"),
+            ("initial.psi", self.psi, "finite (rad)"),
+        ] {
+            if let Some(v) = value {
+                finite(key, v, unit)?;
+            }
+        }
+        Ok(())
     }
 }

@@ -87,6 +87,9 @@ pub struct Simulation {
     pub longitudinal: bool,
     /// `loads`: static normal loads (default) or load transfer.
     pub loads: crate::loads::LoadModel,
+    /// `[path]`: the path the run follows and records its coordinates
+    /// along (s, e, dpsi, K). Default: none.
+    pub path: Option<std::sync::Arc<crate::path::Path>>,
 }
 
 impl Default for Simulation {
@@ -106,6 +109,7 @@ impl Default for Simulation {
             output: OutputMode::Grid,
             longitudinal: false,
             loads: crate::loads::LoadModel::Static,
+            path: None,
         }
     }
 }

@@ -40,6 +40,13 @@ pub struct Vehicle {
     pub h: Option<f64>,
     /// `roll_share_front`: front share of the roll stiffness, 0..1. Default 0.5.
     pub roll_share_front: f64,
+    /// `width`: overall body width, m. Needed by the ISO 3888 courses.
+    pub width: Option<f64>,
+    /// `length`: overall body length, m (for cone checks; default L + 1.5 m).
+    pub length: Option<f64>,
+    /// `front_overhang`: front bumper ahead of the front axle, m (for cone
+    /// checks; default: the body centred on the CG).
+    pub front_overhang: Option<f64>,
 }
 
 impl Vehicle {
@@ -65,6 +72,9 @@ impl Vehicle {
             rolling: 0.0,
             h: None,
             roll_share_front: 0.5,
+            width: None,
+            length: None,
+            front_overhang: None,
         }
     }
 
@@ -125,6 +135,14 @@ impl Vehicle {
         }
         if let Some(h) = self.h {
             positive("vehicle.h", h, "finite and > 0 (m)")?;
+        }
+        for (key, v) in [("vehicle.width", self.width), ("vehicle.length", self.length)] {
+            if let Some(v) = v {
+                positive(key, v, "finite and > 0 (m)")?;
+            }
+        }
+        if let Some(f) = self.front_overhang {
+            finite("vehicle.front_overhang", f, "finite (m)")?;
         }
         for (key, v) in [("vehicle.drag", self.drag), ("vehicle.rolling", self.rolling)] {
             if !(v.is_finite() && v >= 0.0) {

@@ -2,11 +2,13 @@
 //! one file per mode, each a [`SteeringController`](crate::SteeringController).
 
 mod data;
+pub mod lanekeeping;
 mod ramp;
 mod sine;
 mod step;
 
 pub use data::DataSteer;
+pub use lanekeeping::{Feedforward, Lanekeeping};
 pub use ramp::RampSteer;
 pub use sine::SineSteer;
 pub use step::StepSteer;

@@ -1,0 +1,365 @@
+//! [`Path`]: a curve in the world frame parameterised by arc length, what a
+//! driver follows.
+//!
+//! A path is stored as samples at a uniform arc-length spacing `ds` of the
+//! pose (E, N, psi) and the curvature K; between samples the position is the
+//! cubic Hermite curve through the two poses (tangents from psi), psi and K
+//! are linear. Lookup is O(1) (the sample index is s / ds), and projecting a
+//! point onto the path is Newton's method seeded by the last s, so the cost
+//! per step does not depend on the path's length.
+//!
+//! Paths come from curvature (`from_curvature`: the pose integrated from a
+//! start pose, psi' = K, E' = cos psi, N' = sin psi, by RK4), from points
+//! (`from_points`: a cubic spline through E, N, see [`spline`]) or from the
+//! built-in shapes (`straight`, `circle`, the ISO 3888 lane changes in
+//! [`lane_change`]). World frame: E east, N north, psi counter-clockwise from
+//! the E axis; K > 0 turns left.
+
+pub mod lane_change;
+pub mod spline;
+
+use std::f64::consts::{PI, TAU};
+use thiserror::Error;
+
+/// Target sample spacing of a path, m.
+pub const SAMPLE_SPACING: f64 = 0.05;
+/// Most samples a path may have (a 50 km path at the target spacing).
+pub const MAX_SAMPLES: usize = 1_000_001;
+
+/// A path that cannot be built.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum PathError {
+    /// Too few points to fit a curve through.
+    #[error("a path needs at least 3 points, has {len}")]
+    TooFewPoints {
+        /// Points given.
+        len: usize,
+    },
+    /// Two consecutive points coincide.
+    #[error("point {index} (0-based) repeats the point before it (E = {east}, N = {north} m)")]
+    RepeatedPoint {
+        /// 0-based index of the repeated point.
+        index: usize,
+        /// Its east position, m.
+        east: f64,
+        /// Its north position, m.
+        north: f64,
+    },
+    /// A coordinate is NaN or infinite.
+    #[error("point {index} (0-based) is not finite: {what} = {value}")]
+    NonFinite {
+        /// 0-based index of the point.
+        index: usize,
+        /// Which coordinate.
+        what: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A length, radius or curvature the path cannot have.
+    #[error("{what} = {value}: must be {requirement}")]
+    OutOfRange {
+        /// Which quantity (`radius`, `length`, ...).
+        what: &'static str,
+        /// The value.
+        value: f64,
+        /// What is allowed.
+        requirement: &'static str,
+    },
+    /// The columns have different lengths.
+    #[error("the columns have different lengths: {first} and {second}")]
+    LengthMismatch {
+        /// Length of the first column.
+        first: usize,
+        /// Length of the other.
+        second: usize,
+    },
+}
+
+/// A pose and curvature on the path at arc length `s`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct PathPoint {
+    /// Arc length from the path's start, m.
+    pub s: f64,
+    /// East position, m.
+    pub east: f64,
+    /// North position, m.
+    pub north: f64,
+    /// Heading of the path, rad, counter-clockwise from the E axis.
+    pub psi: f64,
+    /// Curvature, 1/m (positive turning left).
+    pub kappa: f64,
+}
+
+/// The vehicle's coordinates relative to the path: what the `path` block
+/// computes each evaluation. `#[repr(C)]`, f64 only (part of the signals).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct PathCoords {
+    /// Arc length of the CG's projection onto the path, m (in [0, length)
+    /// for a closed path).
+    pub s: f64,
+    /// Lateral error, m: the CG's distance from the path, positive left of it.
+    pub e: f64,
+    /// Heading error psi - psi_path, rad, in (-pi, pi].
+    pub dpsi: f64,
+    /// The path's curvature at s, 1/m.
+    pub kappa: f64,
+}
+
+/// A lane edge of a lane-change course: a boundary the vehicle's body must
+/// not cross (a row of cones), over an E range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneEdge {
+    /// Where the edge starts and ends along E, m.
+    pub east: (f64, f64),
+    /// Its N position, m.
+    pub north: f64,
+    /// Which side of the lane it bounds: +1 the left (the body must stay
+    /// below it), -1 the right (the body must stay above it).
+    pub side: f64,
+}
+
+/// A path: uniform arc-length samples of its pose and curvature.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Path {
+    ds: f64,
+    east: Vec<f64>,
+    north: Vec<f64>,
+    psi: Vec<f64>,
+    kappa: Vec<f64>,
+    closed: bool,
+    edges: Vec<LaneEdge>,
+}
+
+/// An angle wrapped into (-pi, pi], rad.
+pub fn wrap_angle(a: f64) -> f64 {
+    let w = (a + PI).rem_euclid(TAU) - PI;
+    if w == -PI { PI } else { w }
+}
+
+/// The number of samples for a path `length` m long: about one every
+/// [`SAMPLE_SPACING`], at least 11, at most [`MAX_SAMPLES`].
+fn sample_count(length: f64) -> usize {
+    ((length / SAMPLE_SPACING).ceil() as usize + 1).clamp(11, MAX_SAMPLES)
+}
+
+fn check_length(length: f64) -> Result<(), PathError> {
+    if length.is_finite() && length > 0.0 && length <= 1e7 {
+        Ok(())
+    } else {
+        Err(PathError::OutOfRange { what: "length", value: length, requirement: "finite, > 0 and at most 1e7 (m)" })
+    }
+}
+
+impl Path {
+    /// The path of curvature `kappa(s)` (1/m) from the start pose
+    /// `(E, N, psi)` (m, m, rad), `length` m long: psi' = K, E' = cos psi,
+    /// N' = sin psi integrated by RK4 at the sample spacing (four substeps).
+    pub fn from_curvature(
+        length: f64,
+        kappa: impl Fn(f64) -> f64,
+        start: (f64, f64, f64),
+        closed: bool,
+    ) -> Result<Path, PathError> {
+        check_length(length)?;
+        let n = sample_count(length);
+        let ds = length / (n - 1) as f64;
+        let mut path = Path::with_capacity(ds, n, closed);
+        let (mut e, mut nn, mut psi) = start;
+        let f = |s: f64, psi: f64| (psi.cos(), psi.sin(), kappa(s));
+        path.push(e, nn, psi, kappa(0.0));
+        let sub = 4;
+        let h = ds / sub as f64;
+        for i in 1..n {
+            for j in 0..sub {
+                let s = (i - 1) as f64 * ds + j as f64 * h;
+                let k1 = f(s, psi);
+                let k2 = f(s + h / 2.0, psi + h / 2.0 * k1.2);
+                let k3 = f(s + h / 2.0, psi + h / 2.0 * k2.2);
+                let k4 = f(s + h, psi + h * k3.2);
+                e += h / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+                nn += h / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+                psi += h / 6.0 * (k1.2 + 2.0 * k2.2 + 2.0 * k3.2 + k4.2);
+            }
+            path.push(e, nn, psi, kappa(i as f64 * ds));
+        }
+        Ok(path)
+    }
+
+    /// A straight path `length` m long from the origin along the E axis.
+    pub fn straight(length: f64) -> Result<Path, PathError> {
+        Path::from_curvature(length, |_| 0.0, (0.0, 0.0, 0.0), false)
+    }
+
+    /// A closed circle of `radius` m from the origin heading along E, its
+    /// centre at (0, radius): positive turns left (counter-clockwise).
+    pub fn circle(radius: f64) -> Result<Path, PathError> {
+        if !(radius.is_finite() && radius.abs() >= 0.1 && radius.abs() <= 1e6) {
+            return Err(PathError::OutOfRange {
+                what: "radius",
+                value: radius,
+                requirement: "finite, with 0.1 <= |radius| <= 1e6 (m; positive turns left)",
+            });
+        }
+        // Exact samples: the circle in closed form.
+        let length = TAU * radius.abs();
+        let n = sample_count(length);
+        let ds = length / (n - 1) as f64;
+        let mut path = Path::with_capacity(ds, n, true);
+        for i in 0..n {
+            let phi = i as f64 * ds / radius;
+            path.push(radius * phi.sin(), radius * (1.0 - phi.cos()), phi, 1.0 / radius);
+        }
+        Ok(path)
+    }
+
+    fn with_capacity(ds: f64, n: usize, closed: bool) -> Path {
+        Path {
+            ds,
+            east: Vec::with_capacity(n),
+            north: Vec::with_capacity(n),
+            psi: Vec::with_capacity(n),
+            kappa: Vec::with_capacity(n),
+            closed,
+            edges: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, east: f64, north: f64, psi: f64, kappa: f64) {
+        self.east.push(east);
+        self.north.push(north);
+        self.psi.push(psi);
+        self.kappa.push(kappa);
+    }
+
+    /// The same path with the lane edges `edges` (cones), for courses.
+    pub fn with_edges(mut self, edges: Vec<LaneEdge>) -> Path {
+        self.edges = edges;
+        self
+    }
+
+    /// The lane edges (cones) of a course; empty for other paths.
+    pub fn edges(&self) -> &[LaneEdge] {
+        &self.edges
+    }
+
+    /// Length, m.
+    pub fn length(&self) -> f64 {
+        self.ds * (self.east.len() - 1) as f64
+    }
+
+    /// Whether the path is closed (s wraps around).
+    pub fn is_closed(&self) -> bool {
+        self.closed
+    }
+
+    /// The arc-length spacing of the samples, m.
+    pub fn spacing(&self) -> f64 {
+        self.ds
+    }
+
+    /// The samples (E, N in m; psi in rad, unwrapped; K in 1/m), for figures.
+    pub fn samples(&self) -> (&[f64], &[f64], &[f64], &[f64]) {
+        (&self.east, &self.north, &self.psi, &self.kappa)
+    }
+
+    /// The start pose (E, N, psi), m, m, rad.
+    pub fn start(&self) -> (f64, f64, f64) {
+        (self.east[0], self.north[0], self.psi[0])
+    }
+
+    /// `s` in the path's range: wrapped into [0, length) if closed.
+    pub fn wrap(&self, s: f64) -> f64 {
+        if self.closed { s.rem_euclid(self.length()) } else { s }
+    }
+
+    /// The pose and curvature at arc length `s` (m). A closed path wraps;
+    /// an open path continues straight along its end tangents beyond its
+    /// ends (with K = 0 there).
+    #[inline]
+    pub fn at(&self, s: f64) -> PathPoint {
+        let length = self.length();
+        let s = self.wrap(s);
+        let last = self.east.len() - 1;
+        if s < 0.0 || s > length {
+            let (i, ds) = if s < 0.0 { (0, s) } else { (last, s - length) };
+            let (sn, cs) = self.psi[i].sin_cos();
+            let psi = self.psi[i];
+            return PathPoint { s, east: self.east[i] + ds * cs, north: self.north[i] + ds * sn, psi, kappa: 0.0 };
+        }
+        let i = ((s / self.ds) as usize).min(last - 1);
+        let u = (s - i as f64 * self.ds) / self.ds;
+        let (h00, h10, h01, h11) = (
+            2.0 * u.powi(3) - 3.0 * u * u + 1.0,
+            u.powi(3) - 2.0 * u * u + u,
+            -2.0 * u.powi(3) + 3.0 * u * u,
+            u.powi(3) - u * u,
+        );
+        let (t0, t1) = (self.psi[i].sin_cos(), self.psi[i + 1].sin_cos());
+        let east = h00 * self.east[i] + h10 * self.ds * t0.1 + h01 * self.east[i + 1] + h11 * self.ds * t1.1;
+        let north = h00 * self.north[i] + h10 * self.ds * t0.0 + h01 * self.north[i + 1] + h11 * self.ds * t1.0;
+        let psi = self.psi[i] + u * (self.psi[i + 1] - self.psi[i]);
+        let kappa = self.kappa[i] + u * (self.kappa[i + 1] - self.kappa[i]);
+        PathPoint { s, east, north, psi, kappa }
+    }
+
+    /// The arc length (m) of the point of the path nearest to (`east`,
+    /// `north`) (m), by Newton's method from `s_hint`:
+    /// s <- s + t . (P - C(s)) / (1 - K e), with t the path's tangent and e
+    /// the signed distance; at most 20 iterations, each step at most 20 m.
+    pub fn nearest(&self, east: f64, north: f64, s_hint: f64) -> f64 {
+        let mut s = s_hint;
+        for _ in 0..20 {
+            let p = self.at(s);
+            let (sn, cs) = p.psi.sin_cos();
+            let (dx, dy) = (east - p.east, north - p.north);
+            let along = dx * cs + dy * sn;
+            let e = -dx * sn + dy * cs;
+            let step = (along / (1.0 - p.kappa * e).max(0.2)).clamp(-20.0, 20.0);
+            s = p.s + step;
+            if step.abs() <= 1e-9 * (1.0 + self.ds) {
+                break;
+            }
+        }
+        self.wrap(s)
+    }
+
+    /// The nearest point to (`east`, `north`) over the whole path: the
+    /// closest sample, refined by [`Path::nearest`]. O(length); for a start.
+    pub fn nearest_global(&self, east: f64, north: f64) -> f64 {
+        let best = (0..self.east.len())
+            .min_by(|&a, &b| {
+                let d = |i: usize| (self.east[i] - east).powi(2) + (self.north[i] - north).powi(2);
+                d(a).total_cmp(&d(b))
+            })
+            .unwrap_or(0);
+        self.nearest(east, north, best as f64 * self.ds)
+    }
+
+    /// The vehicle's path coordinates at position (`east`, `north`) (m) and
+    /// heading `psi` (rad), with the projection seeded by `s_hint` (m).
+    #[inline]
+    pub fn coordinates(&self, east: f64, north: f64, psi: f64, s_hint: f64) -> PathCoords {
+        let s = self.nearest(east, north, s_hint);
+        let p = self.at(s);
+        let (sn, cs) = p.psi.sin_cos();
+        let e = -(east - p.east) * sn + (north - p.north) * cs;
+        PathCoords { s, e, dpsi: wrap_angle(psi - p.psi), kappa: p.kappa }
+    }
+
+    /// The same path mirrored in its start line (N -> -N about the start,
+    /// psi -> -psi, K -> -K): for mirror tests. The start must head along E.
+    pub fn mirrored(&self) -> Path {
+        let n0 = self.north[0];
+        Path {
+            ds: self.ds,
+            east: self.east.clone(),
+            north: self.north.iter().map(|n| 2.0 * n0 - n).collect(),
+            psi: self.psi.iter().map(|p| -p).collect(),
+            kappa: self.kappa.iter().map(|k| -k).collect(),
+            closed: self.closed,
+            edges: self.edges.iter().map(|e| LaneEdge { north: 2.0 * n0 - e.north, side: -e.side, ..*e }).collect(),
+        }
+    }
+}
