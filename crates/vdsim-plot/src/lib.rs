@@ -8,6 +8,7 @@ pub mod analysis_figures;
 pub mod columns;
 pub mod figure;
 pub mod font;
+pub mod path_figures;
 pub mod run_figures;
 pub mod style;
 pub mod tire_curves;

@@ -179,25 +179,26 @@ fn specs(runs: &[Run]) -> Vec<(&'static str, &'static str, Vec<Content>)> {
 /// start.
 fn path_figure(runs: &[Run]) -> Option<NamedFigure> {
     let mut series = Vec::new();
+    if let Some(path) = runs.first().and_then(|r| r.simulator.simulation().path.as_ref()) {
+        series.extend(crate::path_figures::reference_series(path));
+    }
     for (i, r) in runs.iter().enumerate() {
         let (Some(e), Some(n)) = (r.history.column("E"), r.history.column("N")) else { continue };
         let color = if runs.len() == 1 { palette(0) } else { palette(i) };
         let label = if r.label.is_empty() { "path".to_string() } else { r.label.to_string() };
         series.push(Series { label, x: e.to_vec(), y: n.to_vec(), color, stroke: Stroke::Solid });
     }
-    if series.is_empty() {
-        return None;
-    }
-    if let Some(first) = series.first() {
-        let start = Series {
-            label: "start".into(),
-            x: vec![first.x[0]],
-            y: vec![first.y[0]],
-            color: (0, 0, 0),
-            stroke: Stroke::Points,
-        };
-        series.push(start);
-    }
+    // The first run's start (none if it recorded no point).
+    let first =
+        series.iter().filter(|s| s.label != "reference path" && s.label != "cones").find(|s| !s.x.is_empty())?;
+    let start = Series {
+        label: "start".into(),
+        x: vec![first.x[0]],
+        y: vec![first.y[0]],
+        color: (0, 0, 0),
+        stroke: Stroke::Points,
+    };
+    series.push(start);
     Some(NamedFigure {
         name: "path",
         figure: Figure {
@@ -223,6 +224,7 @@ pub fn run_figures(history: &History, simulator: &Simulator, opts: FigureOptions
         .collect();
     out.push(NamedFigure { name: "tire_curves", figure: tire_curves(&[run], opts) });
     out.extend(path_figure(&[run]));
+    out.extend(crate::path_figures::tracking_figure(history, opts));
     out
 }
 

@@ -52,7 +52,8 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 21] = [
+const STATIC: [(&str, TopicKind, &str); 23] = [
+    ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
     ("slips", TopicKind::Block, include_str!("help/slips.md")),
@@ -69,6 +70,7 @@ const STATIC: [(&str, TopicKind, &str); 21] = [
     ("ramp", TopicKind::SteerMode, include_str!("help/ramp.md")),
     ("sine", TopicKind::SteerMode, include_str!("help/sine.md")),
     ("data", TopicKind::SteerMode, include_str!("help/data.md")),
+    ("lanekeeping", TopicKind::SteerMode, include_str!("help/lanekeeping.md")),
     ("euler", TopicKind::Integrator, include_str!("help/euler.md")),
     ("heun", TopicKind::Integrator, include_str!("help/heun.md")),
     ("rk4", TopicKind::Integrator, include_str!("help/rk4.md")),

@@ -125,10 +125,35 @@ pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow
     if let Some(step) = stability::step_response_json(&config.simulator, &outcome.history) {
         extras.push(("step_response", step));
     }
+    if let Some(tracking) = path_tracking_json(config, outcome) {
+        extras.push(("path_tracking", tracking));
+    }
     let summary =
         summary_json(&config.resolved, &config.overrides, &outcome.history, &outcome.stats, message.as_deref(), extras);
     write_json(&summary, &dir.join("summary.json"))?;
     Ok(())
+}
+
+/// `summary.json`'s `path_tracking`, for a run with a path.
+fn path_tracking_json(config: &Config, outcome: &Outcome) -> Option<serde_json::Value> {
+    let sim = &config.simulator;
+    let path = sim.simulation().path.as_ref()?;
+    let pt = vdsim::analysis::path_tracking::PathTracking::of(
+        &outcome.history,
+        path,
+        sim.vehicle(),
+        outcome.error.is_none(),
+    )?;
+    Some(serde_json::json!({
+        "max_abs_e": pt.max_abs_e,
+        "rms_e": pt.rms_e,
+        "max_abs_dpsi": pt.max_abs_dpsi,
+        "completed": pt.completed,
+        "lap_time": pt.lap_time,
+        "cones_hit": pt.cones_hit,
+        "path_length": path.length(),
+        "closed": path.is_closed(),
+    }))
 }
 
 /// The figure format for `--plot`, or None for no figures.

@@ -3,5 +3,7 @@
 
 pub mod equilibria;
 pub mod handling;
+pub mod lanekeeping;
 pub mod linear;
+pub mod path_tracking;
 pub mod step_response;

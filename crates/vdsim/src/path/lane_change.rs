@@ -12,10 +12,12 @@
 //! | exit lane width | 1.3 w + 0.25 | 1.3 w + 0.25, at least 3 |
 //!
 //! The entry lane is centred on N = 0 from E = 0; the exit lane has its right
-//! edge on the entry lane's. Between lanes the centre line moves across by a
-//! half cosine, N(E) = N0 + (N1 - N0) (1 - cos(pi (E - E0) / l)) / 2, over
-//! the transition section's length l; after the exit lane it runs straight
-//! for 50 m.
+//! edge on the entry lane's. Between lanes the centre line moves across by
+//! the quintic smoothstep N(E) = N0 + (N1 - N0) (10 u^3 - 15 u^4 + 6 u^5),
+//! u = (E - E0) / l, over the transition section's length l: slope and
+//! curvature are zero where it meets the lanes, so the curvature (and a
+//! feedforward steer built on it) is continuous; after the exit lane it runs
+//! straight for 50 m.
 
 use super::{LaneEdge, Path, PathError};
 
@@ -75,12 +77,12 @@ impl LaneChange {
         ]
     }
 
-    /// The centre line's N at E: straight in the lanes, half-cosine
+    /// The centre line's N at E: straight in the lanes, smoothstep
     /// transitions between them, straight after.
     fn centre_at(lanes: &[Lane; 3], e: f64) -> f64 {
         let blend = |a: &Lane, b: &Lane| {
             let x = ((e - a.east.1) / (b.east.0 - a.east.1)).clamp(0.0, 1.0);
-            a.centre + (b.centre - a.centre) * (1.0 - (std::f64::consts::PI * x).cos()) / 2.0
+            a.centre + (b.centre - a.centre) * x * x * x * (10.0 - 15.0 * x + 6.0 * x * x)
         };
         if e <= lanes[1].east.0 { blend(&lanes[0], &lanes[1]) } else { blend(&lanes[1], &lanes[2]) }
     }

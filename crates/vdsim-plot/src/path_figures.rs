@@ -1,0 +1,79 @@
+//! Figures of a run with a path: the reference line and cones under the
+//! driven path, and the tracking figure (e and dpsi along s, the steer angle
+//! with the lanekeeping feedforward and feedback parts).
+
+use crate::figure::{Figure, Panel, Series, Stroke};
+use crate::run_figures::{FigureOptions, NamedFigure};
+use crate::style::{axis_label, display_unit, palette};
+use vdsim::{History, Path};
+
+/// The reference line (dashed, gray) and the cones of `path`.
+pub fn reference_series(path: &Path) -> Vec<Series> {
+    let (east, north, _, _) = path.samples();
+    let mut out = vec![Series {
+        label: "reference path".into(),
+        x: east.to_vec(),
+        y: north.to_vec(),
+        color: (120, 120, 120),
+        stroke: Stroke::Dashed,
+    }];
+    let cones = vdsim::analysis::path_tracking::cones(path);
+    if !cones.is_empty() {
+        out.push(Series {
+            label: "cones".into(),
+            x: cones.iter().map(|c| c.0).collect(),
+            y: cones.iter().map(|c| c.1).collect(),
+            color: (240, 120, 20),
+            stroke: Stroke::Points,
+        });
+    }
+    out
+}
+
+fn line(label: &str, x: &[f64], y: Vec<f64>, i: usize) -> Series {
+    Series { label: label.into(), x: x.to_vec(), y, color: palette(i), stroke: Stroke::Solid }
+}
+
+/// e and dpsi against s, and delta_lf with delta_FFW and delta_FB against t
+/// when the run has them; None without path columns.
+pub fn tracking_figure(history: &History, opts: FigureOptions) -> Option<NamedFigure> {
+    let (s, e, dpsi) = (history.column("s")?, history.column("e")?, history.column("dpsi")?);
+    let (f, unit) = display_unit("rad", opts.degrees);
+    let mut panels = vec![
+        Panel {
+            y_label: axis_label("e", "m"),
+            x_label: "s [m]".into(),
+            series: vec![line("e", s, e.to_vec(), 0)],
+            ..Panel::default()
+        },
+        Panel {
+            y_label: axis_label("dpsi", &unit),
+            x_label: "s [m]".into(),
+            series: vec![line("dpsi", s, dpsi.iter().map(|v| v * f).collect(), 1)],
+            ..Panel::default()
+        },
+    ];
+    let t = history.column("t")?;
+    let mut steer = Vec::new();
+    for (i, name) in ["delta_lf", "delta_FFW", "delta_FB"].iter().enumerate() {
+        if let Some(v) = history.column(name) {
+            steer.push(line(name, t, v.iter().map(|x| x * f).collect(), i));
+        }
+    }
+    if steer.len() > 1 {
+        panels.push(Panel {
+            y_label: axis_label("delta", &unit),
+            x_label: "t [s]".into(),
+            series: steer,
+            ..Panel::default()
+        });
+    }
+    Some(NamedFigure {
+        name: "tracking",
+        figure: Figure {
+            title: "Path tracking: lateral and heading errors, steering".into(),
+            x_label: String::new(),
+            panels,
+        },
+    })
+}

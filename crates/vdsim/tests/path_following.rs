@@ -1,0 +1,193 @@
+//! Paths and the lanekeeping driver: geometry, closed forms, mirror images,
+//! and the closed loop's eigenvalues against the simulated decay.
+
+use std::sync::Arc;
+use vdsim::analysis::lanekeeping::ClosedLoop;
+use vdsim::analysis::linear::LinearBicycle;
+use vdsim::path::spline::through_points;
+use vdsim::{
+    Driver, Feedforward, History, Initial, Lanekeeping, Path, Simulation, Simulator, Speed, TireModel, Vehicle,
+};
+
+fn run(simulation: Simulation, law: Lanekeeping, initial: Initial) -> History {
+    let sim = Simulator::new(Vehicle::handout(), simulation, Driver::steering(law), initial).unwrap();
+    let mut h = History::new();
+    sim.run(&mut h).unwrap();
+    h
+}
+
+fn last(h: &History, name: &str) -> f64 {
+    let c = h.column(name).unwrap();
+    c[c.len() - 1]
+}
+
+#[test]
+fn a_spline_through_circle_points_has_the_circles_curvature() {
+    let (r, n) = (60.0, 76); // points about 5 m apart
+    let phi: Vec<f64> = (0..n).map(|i| std::f64::consts::TAU * i as f64 / n as f64).collect();
+    let east: Vec<f64> = phi.iter().map(|p| r * p.sin()).collect();
+    let north: Vec<f64> = phi.iter().map(|p| r * (1.0 - p.cos())).collect();
+    let path = through_points(&east, &north, true).unwrap();
+    assert!((path.length() - std::f64::consts::TAU * r).abs() < 1e-3 * r, "{}", path.length());
+    for k in 0..200 {
+        let p = path.at(path.length() * k as f64 / 200.0);
+        assert!((p.kappa * r - 1.0).abs() < 1e-3, "K = {} at s = {}", p.kappa, p.s);
+        let radius = p.east.hypot(p.north - r);
+        assert!((radius - r).abs() < 1e-3, "off the circle by {} m at s = {}", radius - r, p.s);
+    }
+}
+
+#[test]
+fn a_paths_curvature_integrates_back_to_its_points() {
+    // An S-shaped spline path; its own curvature, integrated from its start
+    // pose, must retrace it.
+    let east: Vec<f64> = (0..41).map(|i| 5.0 * i as f64).collect();
+    let north: Vec<f64> = east.iter().map(|e| 8.0 * (e / 40.0).sin()).collect();
+    let path = through_points(&east, &north, false).unwrap();
+    let again = Path::from_curvature(path.length(), |s| path.at(s).kappa, path.start(), false).unwrap();
+    for k in 0..=50 {
+        let s = path.length() * k as f64 / 50.0;
+        let (p, q) = (path.at(s), again.at(s));
+        let err = (p.east - q.east).hypot(p.north - q.north);
+        assert!(err < 1e-6 * path.length(), "s = {s}: {err} m apart");
+    }
+}
+
+#[test]
+fn projection_recovers_a_known_offset() {
+    let path = Path::circle(50.0).unwrap();
+    for k in 0..40 {
+        let s = path.length() * k as f64 / 40.0;
+        let p = path.at(s);
+        let (sn, cs) = p.psi.sin_cos();
+        let offset = 0.7; // m, to the left (towards the centre)
+        let c = path.coordinates(p.east - offset * sn, p.north + offset * cs, p.psi + 0.1, s + 3.0);
+        assert!((c.e - offset).abs() < 1e-6, "{c:?}");
+        assert!((path.wrap(c.s - s + 1.0) - 1.0).abs() < 1e-6, "{c:?} vs s = {s}");
+        assert!((c.dpsi - 0.1).abs() < 1e-9, "{c:?}");
+    }
+}
+
+fn circle_run(feedforward: Feedforward, radius: f64) -> History {
+    let path = Path::circle(radius).unwrap();
+    let simulation =
+        Simulation { speed: Speed::Constant(15.0), t_end: 25.0, path: Some(Arc::new(path)), ..Simulation::default() };
+    run(simulation, Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, feedforward), Initial::default())
+}
+
+#[test]
+fn the_linear_feedforward_holds_a_circle_within_a_centimetre() {
+    let h = circle_run(Feedforward::Linear, 60.0);
+    assert!(last(&h, "e").abs() < 0.01, "e = {}", last(&h, "e"));
+    // The Fiala feedforward on linear tires is the linear one.
+    let f = circle_run(Feedforward::Fiala, 60.0);
+    assert!((last(&f, "delta_FFW") - last(&h, "delta_FFW")).abs() < 1e-4 * last(&h, "delta_FFW"));
+}
+
+#[test]
+fn without_feedforward_the_steady_error_is_the_closed_form() {
+    // Steady state on the circle: delta_ss = -k_LK (e + x_LA sin(dpsi)), with
+    // dpsi = -beta (the velocity follows the path) and delta_ss, beta_ss of the
+    // linear bicycle turning at r = Ux / (R - e).
+    let (radius, ux) = (60.0, 15.0);
+    let h = circle_run(Feedforward::None, radius);
+    let lin = LinearBicycle::new(&Vehicle::handout(), 9.81);
+    let gains = lin.steady_gains(ux);
+    let mut e: f64 = 0.0;
+    for _ in 0..50 {
+        let r = ux / (radius - e);
+        let delta = r / gains.yaw_rate;
+        let beta = (delta * gains.lateral_velocity / ux).atan();
+        e = -delta / Lanekeeping::K_LK + Lanekeeping::X_LA * beta.sin();
+    }
+    let sim = last(&h, "e");
+    assert!((sim - e).abs() < 0.02 * e.abs(), "simulated e = {sim}, closed form {e}");
+}
+
+#[test]
+fn a_mirrored_path_gives_a_mirrored_run() {
+    let left = circle_run(Feedforward::Fiala, 60.0);
+    let right = circle_run(Feedforward::Fiala, -60.0);
+    for name in ["e", "dpsi", "delta_lf", "r", "Uy", "delta_FFW", "delta_FB"] {
+        let (a, b) = (left.column(name).unwrap(), right.column(name).unwrap());
+        let scale = a.iter().fold(1e-12f64, |m, v| m.max(v.abs()));
+        let worst = a.iter().zip(b).map(|(x, y)| (x + y).abs()).fold(0.0, f64::max);
+        assert!(worst <= 1e-9 * scale, "{name}: {worst} of {scale}");
+    }
+    assert_eq!(left.column("s"), right.column("s"));
+}
+
+#[test]
+fn an_offset_start_decays_at_the_closed_loop_rate() {
+    // A straight path, started 1 m to its left; linear tires, small angles.
+    let ux = 20.0;
+    let path = Path::straight(2000.0).unwrap();
+    let simulation = Simulation {
+        speed: Speed::Constant(ux),
+        t_end: 12.0,
+        small_angle: true,
+        path: Some(Arc::new(path)),
+        ..Simulation::default()
+    };
+    let initial = Initial { north: Some(1.0), ..Initial::default() };
+    let law = Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Linear);
+    let h = run(simulation, law, initial);
+    let (t, e) = (h.column("t").unwrap(), h.column("e").unwrap());
+    let lin = LinearBicycle::new(&Vehicle::handout(), 9.81);
+    let cl = ClosedLoop::new(&lin, ux, Lanekeeping::K_LK, Lanekeeping::X_LA);
+    assert!(cl.is_stable());
+    // The decay of |e| between its extrema after the transient: the envelope
+    // falls as exp(-sigma t), sigma the slowest decay rate.
+    let window =
+        |t0: f64, t1: f64| (0..t.len()).filter(|&k| t[k] >= t0 && t[k] < t1).map(|k| e[k].abs()).fold(0.0f64, f64::max);
+    let (a, b) = (window(3.0, 6.0), window(6.0, 9.0));
+    let measured = (a / b).ln() / 3.0;
+    let predicted = cl.decay_rate();
+    assert!((measured - predicted).abs() < 0.05 * predicted, "measured {measured} 1/s, predicted {predicted} 1/s");
+    assert!(e[e.len() - 1].abs() < 1e-3 * e[0].abs() || predicted < 0.6, "e = {}", e[e.len() - 1]);
+}
+
+#[test]
+fn leaving_the_path_stops_the_run_naming_s_and_e() {
+    let path = Path::circle(30.0).unwrap();
+    let simulation = Simulation { t_end: 10.0, path: Some(Arc::new(path)), ..Simulation::default() };
+    let law = Lanekeeping::new(0.0, 0.0, Feedforward::None); // never steers
+    let sim = Simulator::new(Vehicle::handout(), simulation, Driver::steering(law), Initial::default()).unwrap();
+    let err = sim.run(&mut History::new()).unwrap_err().to_string();
+    assert!(err.contains("lateral error from the path at s =") && err.contains("beyond 10"), "{err}");
+}
+
+#[test]
+fn lanekeeping_without_a_path_is_refused() {
+    let law = Lanekeeping::new(0.05, 10.0, Feedforward::Fiala);
+    let err = Simulator::new(Vehicle::handout(), Simulation::default(), Driver::steering(law), Initial::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("[path]") && err.contains("lanekeeping"), "{err}");
+}
+
+#[test]
+fn the_fiala_feedforward_inverts_the_tire() {
+    // On Fiala tires near the limit the Fiala feedforward keeps e small where
+    // the linear one does not.
+    let path = Path::circle(40.0).unwrap();
+    let simulation = |ff| Simulation {
+        tmodel: TireModel::Fiala,
+        speed: Speed::Constant(17.0), // ay = 7.2 m/s^2
+        t_end: 15.0,
+        path: Some(Arc::new(path.clone())),
+        ..Simulation::default()
+    };
+    let fiala = run(
+        simulation(()),
+        Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Fiala),
+        Initial::default(),
+    );
+    let linear = run(
+        simulation(()),
+        Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Linear),
+        Initial::default(),
+    );
+    let (ef, el) = (last(&fiala, "e").abs(), last(&linear, "e").abs());
+    assert!(ef < 0.05 && el > 3.0 * ef, "fiala {ef} m, linear {el} m");
+}
