@@ -171,7 +171,7 @@ fn the_fiala_feedforward_inverts_the_tire() {
     // On Fiala tires near the limit the Fiala feedforward keeps e small where
     // the linear one does not.
     let path = Path::circle(40.0).unwrap();
-    let simulation = |ff| Simulation {
+    let simulation = || Simulation {
         tmodel: TireModel::Fiala,
         speed: Speed::Constant(17.0), // ay = 7.2 m/s^2
         t_end: 15.0,
