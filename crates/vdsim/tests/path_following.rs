@@ -179,12 +179,12 @@ fn the_fiala_feedforward_inverts_the_tire() {
         ..Simulation::default()
     };
     let fiala = run(
-        simulation(()),
+        simulation(),
         Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Fiala),
         Initial::default(),
     );
     let linear = run(
-        simulation(()),
+        simulation(),
         Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Linear),
         Initial::default(),
     );
