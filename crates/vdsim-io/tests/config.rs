@@ -301,7 +301,7 @@ fn speed_table_inline_and_from_csv() {
         dir.path(),
     )
     .unwrap();
-    assert_eq!(c.simulator.simulation().speed.at(1.5), 20.0);
+    assert_eq!(c.simulator.simulation().speed.value(1.5, 0.0), 20.0);
     assert_contains(&err(&[("simulation.speed", Some("{ t = [0.0, 1.0] }"))]), &["missing key `simulation.speed.Ux`"]);
 }
 

@@ -1,6 +1,7 @@
 //! Figures of a run with a path: the reference line and cones under the
 //! driven path, and the tracking figure (e and dpsi along s, the steer angle
-//! with the lanekeeping feedforward and feedback parts).
+//! with the lanekeeping feedforward and feedback parts, the speed against its
+//! target).
 
 use crate::figure::{Figure, Panel, Series, Stroke};
 use crate::run_figures::{FigureOptions, NamedFigure};
@@ -34,6 +35,25 @@ fn line(label: &str, x: &[f64], y: Vec<f64>, i: usize) -> Series {
     Series { label: label.into(), x: x.to_vec(), y, color: palette(i), stroke: Stroke::Solid }
 }
 
+/// `y` against the path coordinate `s`, one series per lap: a closed path's
+/// s jumps back at the start line, and the line must not be drawn across.
+fn along_s(label: &str, s: &[f64], y: &[f64], i: usize) -> Vec<Series> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    let span = s.iter().fold(0.0f64, |m, &v| m.max(v.abs()));
+    for k in 1..=s.len() {
+        if k == s.len() || s[k] < s[k - 1] - 0.5 * span {
+            let mut series = line(label, &s[start..k], y[start..k].to_vec(), i);
+            if !out.is_empty() {
+                series.label = String::new();
+            }
+            out.push(series);
+            start = k;
+        }
+    }
+    out
+}
+
 /// e and dpsi against s, and delta_lf with delta_FFW and delta_FB against t
 /// when the run has them; None without path columns.
 pub fn tracking_figure(history: &History, opts: FigureOptions) -> Option<NamedFigure> {
@@ -43,13 +63,13 @@ pub fn tracking_figure(history: &History, opts: FigureOptions) -> Option<NamedFi
         Panel {
             y_label: axis_label("e", "m"),
             x_label: "s [m]".into(),
-            series: vec![line("e", s, e.to_vec(), 0)],
+            series: along_s("e", s, e, 0),
             ..Panel::default()
         },
         Panel {
             y_label: axis_label("dpsi", &unit),
             x_label: "s [m]".into(),
-            series: vec![line("dpsi", s, dpsi.iter().map(|v| v * f).collect(), 1)],
+            series: along_s("dpsi", s, &dpsi.iter().map(|v| v * f).collect::<Vec<_>>(), 1),
             ..Panel::default()
         },
     ];
@@ -67,6 +87,10 @@ pub fn tracking_figure(history: &History, opts: FigureOptions) -> Option<NamedFi
             series: steer,
             ..Panel::default()
         });
+    }
+    if let (Some(ux), Some(target)) = (history.column("Ux"), history.column("Ux_target")) {
+        let series = vec![line("Ux", t, ux.to_vec(), 0), line("Ux_target", t, target.to_vec(), 3)];
+        panels.push(Panel { y_label: axis_label("Ux", "m/s"), x_label: "t [s]".into(), series, ..Panel::default() });
     }
     Some(NamedFigure {
         name: "tracking",

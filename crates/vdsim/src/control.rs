@@ -138,6 +138,12 @@ pub trait TorqueController: Any + Send + Sync + fmt::Debug {
         None
     }
 
+    /// Whether the law needs the longitudinal model (Ux and the wheel spins
+    /// as states) to act on. Default: false.
+    fn needs_longitudinal(&self) -> bool {
+        false
+    }
+
     /// Checks the law's parameters. Default: nothing to check.
     fn validate(&self) -> Result<(), ParamError> {
         Ok(())

@@ -297,6 +297,12 @@ impl Layout {
         }
     }
 
+    /// Ux of `state`: its state Ux in a longitudinal run, else `input` (m/s).
+    #[inline(always)]
+    pub fn ux_input(&self, state: &State, input: f64) -> f64 {
+        if self.index.ux.is_some() { state.ux } else { input }
+    }
+
     /// Writes the vehicle's derivatives `d` into `dxdt` (the controllers
     /// write their own states' derivatives).
     #[inline(always)]

@@ -89,7 +89,7 @@ pub use steering::{DataSteer, Feedforward, Lanekeeping, RampSteer, SineSteer, St
 pub use table::{Table1D, TableError};
 pub use tire::{Tire, TireModel, TireParams};
 pub use tireforces::tireforces;
-pub use torques::{ConstantTorque, DataTorque, NoTorque, StepTorque, split_torque, torques};
+pub use torques::{ConstantTorque, DataTorque, Drive, NoTorque, SpeedControl, StepTorque, split_torque, torques};
 pub use vehicle_model::VehicleModel;
 pub use wheel::{Axle, PerWheel, Wheel};
 

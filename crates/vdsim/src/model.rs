@@ -173,6 +173,12 @@ impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.limit {
             None => write!(f, "{} = {}, first produced by block `{}`", self.quantity, self.value, self.block.name())?,
+            Some(limit) if self.block == Block::Path => write!(
+                f,
+                "|{}| = {} m is beyond driver.e_abort = {limit} m: the car left the path",
+                self.quantity,
+                self.value.abs()
+            )?,
             Some(limit) => write!(
                 f,
                 "|{}| = {} is beyond {limit}, more than the vehicle could physically reach; produced by block `{}`",

@@ -10,7 +10,7 @@ use crate::integrate::{Dopri5, Euler, Heun, IntegratorKind, Rk4};
 use crate::layout::Layout;
 use crate::loads::LoadModel;
 use crate::model::{Block, Fault, Model};
-use crate::params::{Driver, Initial, ParamError, Simulation, Vehicle};
+use crate::params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
 use crate::path::PathCoords;
 use crate::quantity::Quantity;
 use crate::record::Sink;
@@ -110,6 +110,20 @@ impl Simulator {
         driver.validate()?;
         initial.validate()?;
         check_model_needs(&vehicle, &simulation)?;
+        if matches!(simulation.speed, Speed::AlongPath(_)) && simulation.path.is_none() {
+            return Err(ParamError::Missing {
+                key: "[path]",
+                needed_by: "a speed along the path (simulation.speed over s)".into(),
+                what: "the path the speed is given along",
+            });
+        }
+        if driver.torque.needs_longitudinal() && !simulation.longitudinal {
+            return Err(ParamError::Missing {
+                key: "simulation.longitudinal",
+                needed_by: format!("torque_mode = \"{}\"", driver.torque.name()),
+                what: "true: Ux and the wheel spins as states, for the torques to act on",
+            });
+        }
         if driver.steer.needs_path() && simulation.path.is_none() {
             return Err(ParamError::Missing {
                 key: "[path]",
@@ -278,8 +292,11 @@ impl Model for Simulator {
     #[inline(always)]
     fn eval_into(&self, t: f64, x: &[f64], memory: &Memory, dxdt: &mut [f64], out: &mut Signals) -> Result<(), Fault> {
         let (sim, veh, drv, lay) = (&self.simulation, &self.vehicle, &self.driver, &self.layout);
-        let state = lay.state(x, sim.speed.at(t));
+        let mut state = lay.state(x, sim.speed.value(t, memory.s));
         let coords = self.path_coordinates(&state, memory)?; // s, e, dpsi, K
+        if let (Some(c), Speed::AlongPath(_)) = (&coords, &sim.speed) {
+            state.ux = lay.ux_input(&state, sim.speed.value(t, c.s)); // a speed input along s
+        }
         let input =
             ControlInput { t, state: &state, path: coords.as_ref(), tire: &*self.tire, vehicle: veh, simulation: sim };
         let mut own = [0.0; OWN_SLOTS];

@@ -102,6 +102,17 @@ impl Table1D {
         y0 + (y1 - y0) * (t - t0) / (t1 - t0)
     }
 
+    /// The slope dy/dt at `t` of the linear interpolation (0 outside the
+    /// range; at a knot, the slope of the segment after it).
+    pub fn slope(&self, t: f64) -> f64 {
+        let n = self.t.len();
+        if t < self.t[0] || t >= self.t[n - 1] {
+            return 0.0;
+        }
+        let i = self.t.partition_point(|&x| x <= t).saturating_sub(1).min(n - 2);
+        (self.y[i + 1] - self.y[i]) / (self.t[i + 1] - self.t[i])
+    }
+
     /// The same table with every value negated, y -> -y (still valid: negation
     /// keeps values finite).
     pub fn negated(&self) -> Table1D {

@@ -154,7 +154,10 @@ fn leaving_the_path_stops_the_run_naming_s_and_e() {
     let law = Lanekeeping::new(0.0, 0.0, Feedforward::None); // never steers
     let sim = Simulator::new(Vehicle::handout(), simulation, Driver::steering(law), Initial::default()).unwrap();
     let err = sim.run(&mut History::new()).unwrap_err().to_string();
-    assert!(err.contains("lateral error from the path at s =") && err.contains("beyond 10"), "{err}");
+    assert!(
+        err.contains("lateral error from the path at s =") && err.contains("beyond driver.e_abort = 10 m"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -11,8 +11,8 @@ use std::path::Path;
 use std::sync::Arc;
 use toml::{Table, Value};
 use vdsim::{
-    ConstantTorque, DataSteer, DataTorque, Driver, Feedforward, Lanekeeping, NoTorque, PerWheel, RampSteer, SineSteer,
-    SteeringController, StepSteer, StepTorque, Table1D, TorqueController, split_torque,
+    ConstantTorque, DataSteer, DataTorque, Drive, Driver, Feedforward, Lanekeeping, NoTorque, PerWheel, RampSteer,
+    SineSteer, SpeedControl, SteeringController, StepSteer, StepTorque, Table1D, TorqueController, split_torque,
 };
 
 /// A mode of a driver law: its name, its keys besides the selector, and its
@@ -48,7 +48,7 @@ pub(crate) const STEER_MODES: [Mode<dyn SteeringController>; 5] = [
 ];
 
 /// The torque modes (`driver.torque_mode`).
-pub(crate) const TORQUE_MODES: [Mode<dyn TorqueController>; 4] = [
+pub(crate) const TORQUE_MODES: [Mode<dyn TorqueController>; 5] = [
     Mode { name: "none", keys: &[], read: |_, _| Ok(Arc::new(NoTorque)) },
     Mode { name: "constant", keys: &["T", "T_total", "front_share"], read: read_constant_torque },
     Mode {
@@ -61,6 +61,7 @@ pub(crate) const TORQUE_MODES: [Mode<dyn TorqueController>; 4] = [
         keys: &["torque_t", "torque_T", "torque_file", "torque_t_column", "torque_columns"],
         read: read_data_torque,
     },
+    Mode { name: "speed_control", keys: &["k_speed", "drive", "brake_front"], read: read_speed_control },
 ];
 
 fn steer_needs(mode: &str, what: &str) -> String {
@@ -161,6 +162,14 @@ fn read_step_torque(s: &mut Section, _: &Path) -> Result<Arc<dyn TorqueControlle
         t0: per_wheel_torque(s, "step", ("T0", "T0_total"), Some(0.0))?,
         tf: per_wheel_torque(s, "step", ("Tf", "Tf_total"), None)?,
         torquetime: s.f64_or("torquetime", 0.0)?,
+    }))
+}
+
+fn read_speed_control(s: &mut Section, _: &Path) -> Result<Arc<dyn TorqueController>, ConfigError> {
+    Ok(Arc::new(SpeedControl {
+        k_speed: s.f64_or("k_speed", SpeedControl::K_SPEED)?,
+        drive: s.choice("drive", "driven wheels", &Drive::CHOICES, Some("rwd"), Drive::name)?,
+        brake_front: s.f64_or("brake_front", SpeedControl::BRAKE_FRONT)?,
     }))
 }
 

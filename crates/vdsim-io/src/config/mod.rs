@@ -25,6 +25,7 @@ use crate::table_csv::read_columns;
 use reader::{Section, unknown_hint};
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
+use vdsim::analysis::speed_profile::{ProfileLimits, speed_profile};
 use vdsim::{
     Initial, IntegratorKind, LoadModel, OutputMode, Simulation, Simulator, Speed, Table1D, TireModel, Tolerances,
     Vehicle, VehicleModel,
@@ -142,7 +143,8 @@ impl Config {
             why: "the [driver] section with steer_mode and its parameters is required".into(),
         })?;
         let (vehicle, vehicle_res) = read_vehicle(vehicle_table)?;
-        let (mut simulation, simulation_res) = read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
+        let (mut simulation, simulation_res, profile) =
+            read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
         let path_res = match section("path") {
             Some(table) => {
                 let (path, resolved) = path::read_path(table, base_dir, &vehicle)?;
@@ -151,6 +153,14 @@ impl Config {
             }
             None => None,
         };
+        if let Some(limits) = profile {
+            let path = simulation.path.as_ref().ok_or_else(|| ConfigError::Missing {
+                key: "path".into(),
+                why: "simulation.speed = \"profile\" is the speed profile of a path: give a [path]".into(),
+            })?;
+            let mu = vehicle.mu_peak.0.iter().fold(f64::INFINITY, |m, &v| m.min(v));
+            simulation.speed = Speed::AlongPath(speed_profile(path, mu, simulation.g, &limits));
+        }
         let (initial, initial_res) = read_initial(section("initial").unwrap_or(&empty))?;
         let (driver, driver_res) = driver::read_driver(driver_table, base_dir)?;
         let simulator = Simulator::new(vehicle, simulation, driver, initial)?;
@@ -204,12 +214,44 @@ fn read_vehicle(table: &Table) -> Result<(Vehicle, Table), ConfigError> {
     Ok((vehicle, s.finish(&VEHICLE_KEYS, &[], "")?))
 }
 
-fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table), ConfigError> {
+/// Keys of `speed = "profile"`.
+const PROFILE_KEYS: [&str; 4] = ["mu_profile", "v_max", "ax_max", "ax_min"];
+
+/// The limits of `speed = "profile"` (defaults of [`ProfileLimits`]).
+fn read_profile_limits(s: &mut Section) -> Result<ProfileLimits, ConfigError> {
+    let d = ProfileLimits::default();
+    let limits = ProfileLimits {
+        mu_profile: s.f64_or("mu_profile", d.mu_profile)?,
+        v_max: s.f64_or("v_max", d.v_max)?,
+        ax_max: s.f64_or("ax_max", d.ax_max)?,
+        ax_min: s.f64_or("ax_min", d.ax_min)?,
+    };
+    let bad = |key: &str, value: f64, requirement: &'static str| {
+        ConfigError::Param(vdsim::ParamError::OutOfRange { key: s.key(key), value, requirement })
+    };
+    if !(limits.mu_profile > 0.0 && limits.mu_profile <= 1.0) {
+        return Err(bad("mu_profile", limits.mu_profile, "in (0, 1]"));
+    }
+    for (key, v) in [("v_max", limits.v_max), ("ax_max", limits.ax_max)] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(bad(key, v, "finite and > 0"));
+        }
+    }
+    if !(limits.ax_min.is_finite() && limits.ax_min < 0.0) {
+        return Err(bad("ax_min", limits.ax_min, "finite and < 0 (m/s^2, braking)"));
+    }
+    Ok(limits)
+}
+
+fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table, Option<ProfileLimits>), ConfigError> {
     let d = Simulation::default();
     let mut s = Section::new("simulation", table);
     let vmodel = s.choice("vmodel", "vehicle model", &VehicleModel::CHOICES, Some("bike"), VehicleModel::name)?;
     let tmodel = s.choice("tmodel", "tire model", &TireModel::CHOICES, Some("linear"), TireModel::name)?;
     let speed = read_speed(&mut s, base_dir)?;
+    let profile = if speed.is_none() { Some(read_profile_limits(&mut s)?) } else { None };
+    // The profile is built once the path is known.
+    let speed = speed.unwrap_or(Speed::Constant(1.0));
     let g = s.f64_or("g", d.g)?;
     let dt = s.f64_or("dt", d.dt)?;
     let t_end = s.f64_or("t_end", d.t_end)?;
@@ -252,42 +294,55 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table)
         known.extend(ADAPTIVE_KEYS);
     }
     let mode = format!("simulation.integrator = \"{}\"", integrator.name());
-    let others = if integrator == IntegratorKind::Dopri5 { Vec::new() } else { adaptive_only };
-    Ok((simulation, s.finish(&known, &others, &mode)?))
+    let mut others = if integrator == IntegratorKind::Dopri5 { Vec::new() } else { adaptive_only };
+    if profile.is_some() {
+        known.extend(PROFILE_KEYS);
+    } else {
+        others.extend(PROFILE_KEYS.iter().map(|&k| (k, "simulation.speed = \"profile\"")));
+    }
+    Ok((simulation, s.finish(&known, &others, &mode)?, profile))
 }
 
-fn read_speed(s: &mut Section, base_dir: &Path) -> Result<Speed, ConfigError> {
+/// `simulation.speed`: a number, a table over t or over s, or `"profile"`
+/// (None: built from the path later).
+fn read_speed(s: &mut Section, base_dir: &Path) -> Result<Option<Speed>, ConfigError> {
     let key = s.key("speed");
     match s.raw("speed") {
         None => {
             s.resolve("speed", Value::Float(20.0));
-            Ok(Speed::Constant(20.0))
+            Ok(Some(Speed::Constant(20.0)))
         }
         Some(&Value::Float(ux)) => {
             s.resolve("speed", Value::Float(ux));
-            Ok(Speed::Constant(ux))
+            Ok(Some(Speed::Constant(ux)))
         }
         Some(&Value::Integer(ux)) => {
             s.resolve("speed", Value::Float(ux as f64));
-            Ok(Speed::Constant(ux as f64))
+            Ok(Some(Speed::Constant(ux as f64)))
+        }
+        Some(Value::String(text)) if text == "profile" => {
+            s.resolve("speed", Value::String("profile".into()));
+            Ok(None)
         }
         Some(Value::Table(t)) => {
             let mut sub = Section::new(key.clone(), t);
-            let (times, values) =
-                read_table(&mut sub, base_dir, ("t", "Ux"), ("t_column", "column"), ("t", "Ux"), false)?;
-            let table = Table1D::new(times, values).map_err(|source| ConfigError::Table { key, source })?;
+            // Over the path's arc length s when the table says so.
+            let along = sub.has("s") || sub.has("s_column");
+            let (x, xcol) = if along { ("s", "s_column") } else { ("t", "t_column") };
+            let (xs, values) = read_table(&mut sub, base_dir, (x, "Ux"), (xcol, "column"), (x, "Ux"), false)?;
+            let table = Table1D::new(xs, values).map_err(|source| ConfigError::Table { key, source })?;
             let resolved = if sub.has("file") {
-                sub.finish(&["file", "t_column", "column"], &[], "")?
+                sub.finish(&["file", xcol, "column"], &[], "")?
             } else {
-                let file_only = [("t_column", "a table read from `file`"), ("column", "a table read from `file`")];
-                sub.finish(&["t", "Ux", "file"], &file_only, "an inline table")?
+                let file_only = [(xcol, "a table read from `file`"), ("column", "a table read from `file`")];
+                sub.finish(&[x, "Ux", "file"], &file_only, "an inline table")?
             };
             s.resolve("speed", Value::Table(resolved));
-            Ok(Speed::Table(table))
+            Ok(Some(if along { Speed::AlongPath(table) } else { Speed::Table(table) }))
         }
         Some(other) => Err(ConfigError::Type {
             key,
-            expected: "a number (m/s), or a table { t = [...], Ux = [...] } or { file = \"log.csv\", t_column = \"t\", column = \"Ux\" }",
+            expected: "a number (m/s), a table { t = [...], Ux = [...] } or { s = [...], Ux = [...] } (or from a `file`), or \"profile\"",
             found: format!("a {}", other.type_str()),
         }),
     }

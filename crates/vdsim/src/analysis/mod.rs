@@ -6,4 +6,5 @@ pub mod handling;
 pub mod lanekeeping;
 pub mod linear;
 pub mod path_tracking;
+pub mod speed_profile;
 pub mod step_response;

@@ -5,7 +5,8 @@ use crate::table::Table1D;
 use crate::tire::TireModel;
 use crate::vehicle_model::VehicleModel;
 
-/// Forward speed Ux (m/s) of a model that takes it as a known input.
+/// Forward speed Ux (m/s): the known input of a model without longitudinal
+/// states, or the target of a speed controller.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Speed {
     /// The same speed throughout, m/s.
@@ -13,27 +14,41 @@ pub enum Speed {
     /// Ux(t) in m/s from a table (a recorded test drive), linearly interpolated,
     /// end values held outside its range.
     Table(Table1D),
+    /// Ux(s) in m/s along the path (a table over the arc length s, m, or the
+    /// friction-limited profile of [`crate::analysis::speed_profile`]).
+    AlongPath(Table1D),
 }
 
 impl Speed {
-    /// Ux at time `t` (s), m/s.
+    /// Ux at time `t` (s) and path coordinate `s` (m; 0 without a path), m/s.
     #[inline]
-    pub fn at(&self, t: f64) -> f64 {
+    pub fn value(&self, t: f64, s: f64) -> f64 {
         match self {
             Speed::Constant(ux) => *ux,
             Speed::Table(table) => table.at(t),
+            Speed::AlongPath(table) => table.at(s),
         }
     }
 
-    /// Speed at the start of the run (t = 0), m/s.
-    pub fn initial(&self) -> f64 {
-        self.at(0.0)
+    /// The rate of change of the speed, m/s^2, at `t` and `s` moving at
+    /// `ux` (m/s): dUx/dt of a table over time, dUx/ds Ux along the path.
+    pub fn rate(&self, t: f64, s: f64, ux: f64) -> f64 {
+        match self {
+            Speed::Constant(_) => 0.0,
+            Speed::Table(table) => table.slope(t),
+            Speed::AlongPath(table) => table.slope(s) * ux,
+        }
     }
 
-    /// Times (s) where the speed input kinks: a table's knots.
+    /// Speed at the start of the run (t = 0, s = 0), m/s.
+    pub fn initial(&self) -> f64 {
+        self.value(0.0, 0.0)
+    }
+
+    /// Times (s) where the speed input kinks: a time table's knots.
     pub fn breakpoints(&self) -> Vec<f64> {
         match self {
-            Speed::Constant(_) => Vec::new(),
+            Speed::Constant(_) | Speed::AlongPath(_) => Vec::new(),
             Speed::Table(table) => table.times().to_vec(),
         }
     }
@@ -42,7 +57,7 @@ impl Speed {
     pub fn min(&self) -> f64 {
         match self {
             Speed::Constant(ux) => *ux,
-            Speed::Table(table) => table.value_range().0,
+            Speed::Table(table) | Speed::AlongPath(table) => table.value_range().0,
         }
     }
 
@@ -50,7 +65,7 @@ impl Speed {
     pub fn max(&self) -> f64 {
         match self {
             Speed::Constant(ux) => *ux,
-            Speed::Table(table) => table.value_range().1,
+            Speed::Table(table) | Speed::AlongPath(table) => table.value_range().1,
         }
     }
 }
@@ -154,7 +169,7 @@ impl Simulation {
         }
         match &self.speed {
             Speed::Constant(ux) => positive("simulation.speed", *ux, "finite and > 0 (m/s)")?,
-            Speed::Table(table) => {
+            Speed::Table(table) | Speed::AlongPath(table) => {
                 for &ux in table.values() {
                     positive("simulation.speed.Ux", ux, "finite and > 0 at every sample (m/s)")?;
                 }

@@ -1,6 +1,9 @@
 //! The `torques` block and the built-in torque modes (`driver.torque_mode`),
 //! each a [`TorqueController`].
 
+pub mod speed_control;
+pub use speed_control::{Drive, SpeedControl};
+
 use crate::control::{ControlInput, Own, TorqueController};
 use crate::params::{Driver, ParamError, finite};
 use crate::table::Table1D;
@@ -145,7 +148,7 @@ impl TorqueController for DataTorque {
     }
 }
 
-#[doc = include_str!("help/torques.md")]
+#[doc = include_str!("../help/torques.md")]
 #[inline]
 pub fn torques(driver: &Driver, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
     driver.torque.torques(input, own)
