@@ -43,6 +43,12 @@ pub enum StateRole {
     Steering(usize),
     /// The torque controller's own state number `i`.
     Torque(usize),
+    /// Path coordinate s, m (`simulation.path_states`).
+    PathS,
+    /// Lateral error e, m (`simulation.path_states`).
+    PathE,
+    /// Heading error dpsi, rad (`simulation.path_states`).
+    PathDpsi,
 }
 
 /// One state of the table.
@@ -74,6 +80,8 @@ struct StateIndex {
     east: usize,
     north: usize,
     psi: usize,
+    /// s, e, dpsi as states (`simulation.path_states`).
+    path: Option<[usize; 3]>,
 }
 
 /// Where the controllers' own values are: states in the state vector, and
@@ -123,6 +131,11 @@ fn vehicle_states(simulation: &Simulation) -> Vec<StateEntry> {
     states.push(entry(StateRole::East, "E", "m", "east position of the CG in the world frame"));
     states.push(entry(StateRole::North, "N", "m", "north position of the CG in the world frame"));
     states.push(entry(StateRole::Psi, "psi", "rad", "heading, counter-clockwise from the E axis"));
+    if simulation.path_states && simulation.path.is_some() {
+        states.push(entry(StateRole::PathS, "s", "m", "arc length along the path"));
+        states.push(entry(StateRole::PathE, "e", "m", "lateral error from the path, positive left of it"));
+        states.push(entry(StateRole::PathDpsi, "dpsi", "rad", "heading error, psi - psi_path"));
+    }
     states
 }
 
@@ -237,6 +250,10 @@ impl Layout {
             east: required(StateRole::East),
             north: required(StateRole::North),
             psi: required(StateRole::Psi),
+            path: match (find(StateRole::PathS), find(StateRole::PathE), find(StateRole::PathDpsi)) {
+                (Some(s), Some(e), Some(d)) => Some([s, e, d]),
+                _ => None,
+            },
         };
         Ok(Layout {
             state_quantities: states.iter().map(|s| s.quantity.clone()).collect(),
@@ -294,6 +311,22 @@ impl Layout {
             east: x[ix.east],
             north: x[ix.north],
             psi: x[ix.psi],
+        }
+    }
+
+    /// The path coordinates held as states (`simulation.path_states`): s
+    /// (m, unwrapped), e (m), dpsi (rad); None when they are projections.
+    #[inline(always)]
+    pub fn path_states(&self, x: &[f64]) -> Option<[f64; 3]> {
+        self.index.path.map(|[s, e, d]| [x[s], x[e], x[d]])
+    }
+
+    /// Writes the path coordinates' rates (s', e', dpsi') into `dxdt`, when
+    /// they are states.
+    #[inline(always)]
+    pub fn write_path_rates(&self, rates: (f64, f64, f64), dxdt: &mut [f64]) {
+        if let Some([s, e, d]) = self.index.path {
+            (dxdt[s], dxdt[e], dxdt[d]) = rates;
         }
     }
 
@@ -366,15 +399,23 @@ impl Layout {
         let ux = initial.ux.unwrap_or_else(|| simulation.speed.initial());
         let rolling = ux.max(0.0) / vehicle.re.unwrap_or(1.0);
         let start = simulation.path.as_ref().map_or((0.0, 0.0, 0.0), |p| p.start());
+        let pose = (initial.east.unwrap_or(start.0), initial.north.unwrap_or(start.1), initial.psi.unwrap_or(start.2));
+        let coords = simulation
+            .path
+            .as_ref()
+            .map_or_else(Default::default, |p| p.coordinates(pose.0, pose.1, pose.2, p.nearest_global(pose.0, pose.1)));
         for (i, s) in self.states.iter().enumerate() {
             x[i] = match s.role {
                 StateRole::Uy => initial.uy,
                 StateRole::R => initial.r,
                 StateRole::Ux => ux,
                 StateRole::Omega(w) => initial.omega.map_or(rolling, |o| o[w]),
-                StateRole::East => initial.east.unwrap_or(start.0),
-                StateRole::North => initial.north.unwrap_or(start.1),
-                StateRole::Psi => initial.psi.unwrap_or(start.2),
+                StateRole::East => pose.0,
+                StateRole::North => pose.1,
+                StateRole::Psi => pose.2,
+                StateRole::PathS => coords.s,
+                StateRole::PathE => coords.e,
+                StateRole::PathDpsi => coords.dpsi,
                 StateRole::Steering(_) | StateRole::Torque(_) => 0.0,
             };
         }

@@ -194,3 +194,113 @@ fn the_fiala_feedforward_inverts_the_tire() {
     let (ef, el) = (last(&fiala, "e").abs(), last(&linear, "e").abs());
     assert!(ef < 0.05 && el > 3.0 * ef, "fiala {ef} m, linear {el} m");
 }
+
+#[test]
+fn the_speed_profile_stays_within_the_friction_circle() {
+    use vdsim::analysis::speed_profile::{ProfileLimits, speed_profile};
+    // A closed track of straights and clothoid corners, and an open S-curve.
+    let track = Path::from_curvature(
+        731.3,
+        |s| {
+            let s = s % 365.66;
+            let k0 = 1.0 / 40.0;
+            if s < 200.0 {
+                0.0
+            } else if s < 240.0 {
+                k0 * (s - 200.0) / 40.0
+            } else if s < 325.66 {
+                k0
+            } else {
+                k0 * (1.0 - (s - 325.66) / 40.0)
+            }
+        },
+        (0.0, 0.0, 0.0),
+        true,
+    )
+    .unwrap();
+    let s_curve = Path::from_curvature(400.0, |s| 0.03 * (s / 40.0).sin(), (0.0, 0.0, 0.0), false).unwrap();
+    let limits = ProfileLimits { mu_profile: 0.8, v_max: 45.0, ax_max: 4.0, ax_min: -9.0 };
+    let (mu_peak, g) = (1.2, 9.81);
+    let mu_g = limits.mu_profile * mu_peak * g;
+    for path in [&track, &s_curve] {
+        let profile = speed_profile(path, mu_peak, g, &limits);
+        let (s, v) = (profile.times(), profile.values());
+        let ay = |i: usize| v[i] * v[i] * path.at(s[i]).kappa.abs();
+        let (mut braked, mut accelerated) = (false, false);
+        for i in 0..s.len() - 1 {
+            let ax = (v[i + 1] * v[i + 1] - v[i] * v[i]) / (2.0 * (s[i + 1] - s[i]));
+            // Accelerating from node i, braking into node i + 1.
+            let lateral = if ax >= 0.0 { ay(i) } else { ay(i + 1) };
+            let combined = ax.hypot(lateral);
+            assert!(combined <= mu_g * (1.0 + 1e-9), "at s = {}: {combined} > {mu_g}", s[i]);
+            assert!(ax <= limits.ax_max * (1.0 + 1e-9) && ax >= limits.ax_min * (1.0 + 1e-9), "ax = {ax}");
+            assert!(v[i] <= limits.v_max);
+            braked |= ax < -0.5 * -limits.ax_min && lateral > 0.1;
+            accelerated |= ax > 0.5;
+        }
+        assert!(accelerated, "the profile accelerates somewhere");
+        if path.is_closed() {
+            // Trail braking: braking while already turning, into each corner.
+            assert!(braked, "no braking in a corner entry");
+            assert!((v[0] - v[v.len() - 1]).abs() < 1e-9, "the lap joins up: {} vs {}", v[0], v[v.len() - 1]);
+        }
+    }
+}
+
+#[test]
+fn speed_control_follows_a_speed_table_along_the_path() {
+    use vdsim::{Drive, SpeedControl, Table1D, VehicleModel};
+    let path = Path::straight(800.0).unwrap();
+    let target = Table1D::new(vec![0.0, 200.0, 400.0, 800.0], vec![15.0, 25.0, 20.0, 20.0]).unwrap();
+    let simulation = Simulation {
+        vmodel: VehicleModel::Bike,
+        tmodel: TireModel::Fiala,
+        longitudinal: true,
+        speed: Speed::AlongPath(target.clone()),
+        dt: 1e-3,
+        t_end: 30.0,
+        integrator: vdsim::IntegratorKind::Rk4,
+        path: Some(Arc::new(path)),
+        ..Simulation::default()
+    };
+    let law = Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Fiala);
+    let control = SpeedControl { k_speed: 3000.0, drive: Drive::Rear, brake_front: 0.6 };
+    let sim =
+        Simulator::new(Vehicle::handout_full(), simulation, Driver::new(law, control), Initial::default()).unwrap();
+    let mut h = History::new();
+    sim.run(&mut h).unwrap();
+    let (s, ux) = (h.column("s").unwrap(), h.column("Ux").unwrap());
+    for k in (0..s.len()).step_by(500) {
+        if s[k] > 800.0 {
+            break;
+        }
+        let want = target.at(s[k]);
+        assert!((ux[k] - want).abs() < 0.15, "s = {}: Ux = {} against {want}", s[k], ux[k]);
+    }
+}
+
+#[test]
+fn path_states_agree_with_projection() {
+    // The same lanekeeping run around a circle, with s, e, dpsi projected
+    // each step or integrated as states: they agree to RK4's accuracy.
+    let path = Arc::new(Path::circle(60.0).unwrap());
+    let simulation = |path_states| Simulation {
+        tmodel: TireModel::Fiala,
+        speed: Speed::Constant(15.0),
+        t_end: 10.0,
+        integrator: vdsim::IntegratorKind::Rk4,
+        path: Some(path.clone()),
+        path_states,
+        ..Simulation::default()
+    };
+    let initial = Initial { north: Some(-0.5), ..Initial::default() }; // start 0.5 m outside
+    let law = || Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Fiala);
+    let projected = run(simulation(false), law(), initial);
+    let integrated = run(simulation(true), law(), initial);
+    for name in ["e", "dpsi", "s", "r", "delta_lf"] {
+        let (a, b) = (projected.column(name).unwrap(), integrated.column(name).unwrap());
+        let scale = a.iter().fold(1e-3f64, |m, v| m.max(v.abs()));
+        let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
+        assert!(worst < 1e-6 * scale, "{name}: differ by {worst} of {scale}");
+    }
+}

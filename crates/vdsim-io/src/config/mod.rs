@@ -56,8 +56,20 @@ const VEHICLE_KEYS: [&str; 19] = [
     "length",
     "front_overhang",
 ];
-const SIMULATION_KEYS: [&str; 11] =
-    ["vmodel", "tmodel", "speed", "g", "dt", "t_end", "integrator", "small_angle", "output", "longitudinal", "loads"];
+const SIMULATION_KEYS: [&str; 12] = [
+    "vmodel",
+    "tmodel",
+    "speed",
+    "g",
+    "dt",
+    "t_end",
+    "integrator",
+    "small_angle",
+    "output",
+    "longitudinal",
+    "loads",
+    "path_states",
+];
 /// Keys only the adaptive integrator uses.
 const ADAPTIVE_KEYS: [&str; 4] = ["rtol", "atol", "h_max", "h_init"];
 const INITIAL_KEYS: [&str; 9] = ["Uy", "r", "r_deg", "Ux", "omega", "E", "N", "psi", "psi_deg"];
@@ -272,6 +284,7 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table,
     }
     let longitudinal = s.bool_or("longitudinal", false)?;
     let loads = s.choice("loads", "load model", &LoadModel::CHOICES, Some("static"), LoadModel::name)?;
+    let path_states = s.bool_or("path_states", false)?;
     let simulation = Simulation {
         vmodel,
         tmodel,
@@ -286,6 +299,7 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table,
         longitudinal,
         loads,
         path: None,
+        path_states,
     };
     let adaptive_only: Vec<(&str, &str)> =
         ADAPTIVE_KEYS.iter().map(|&k| (k, "simulation.integrator = \"dopri5\"")).collect();

@@ -105,6 +105,10 @@ pub struct Simulation {
     /// `[path]`: the path the run follows and records its coordinates
     /// along (s, e, dpsi, K). Default: none.
     pub path: Option<std::sync::Arc<crate::path::Path>>,
+    /// `path_states`: s, e, dpsi become states, integrated by the exact
+    /// curvilinear kinematics, instead of projections of the position.
+    /// Default: false.
+    pub path_states: bool,
 }
 
 impl Default for Simulation {
@@ -125,6 +129,7 @@ impl Default for Simulation {
             longitudinal: false,
             loads: crate::loads::LoadModel::Static,
             path: None,
+            path_states: false,
         }
     }
 }

@@ -107,6 +107,19 @@ pub struct PathCoords {
     pub kappa: f64,
 }
 
+impl PathCoords {
+    /// The curvilinear kinematics of a vehicle moving at body velocities
+    /// `ux`, `uy` (m/s) with yaw rate `r` (rad/s) at these coordinates:
+    /// (s', e', dpsi') = ((Ux cos dpsi - Uy sin dpsi) / (1 - K e),
+    /// Ux sin dpsi + Uy cos dpsi, r - K s'), in m/s, m/s, rad/s.
+    #[inline]
+    pub fn rates(&self, ux: f64, uy: f64, r: f64) -> (f64, f64, f64) {
+        let (sn, cs) = self.dpsi.sin_cos();
+        let ds = (ux * cs - uy * sn) / (1.0 - self.kappa * self.e);
+        (ds, ux * sn + uy * cs, r - self.kappa * ds)
+    }
+}
+
 /// A lane edge of a lane-change course: a boundary the vehicle's body must
 /// not cross (a row of cones), over an E range.
 #[derive(Clone, Copy, Debug, PartialEq)]
