@@ -188,6 +188,35 @@ pub enum Analysis {
     /// and speed (Newton from a grid of starting points), classified by its
     /// eigenvalues, and the phase portrait.
     Equilibria(EquilibriaArgs),
+    /// The closed loop of the linear bicycle with path states and the
+    /// lookahead lanekeeping controller on a straight path (the config's k_LK
+    /// and x_LA, or the defaults): its eigenvalues, decay rate and damping
+    /// against speed, its stability region, and the lookahead distance that
+    /// gives a damping ratio of --damping.
+    Lanekeeping(LanekeepingArgs),
+}
+
+/// The arguments of `analyze lanekeeping`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct LanekeepingArgs {
+    /// Config file (TOML); without it, the built-in default.
+    pub config: Option<PathBuf>,
+    /// Speeds, m/s: `A:B`, or `A:STEP:B` (both ends included).
+    #[arg(long, default_value = "5:40", value_parser = parse_speeds)]
+    pub speeds: SpeedRange,
+    /// The damping ratio the lookahead distance is sized for.
+    #[arg(long, default_value_t = 0.7)]
+    pub damping: f64,
+    /// Output folder [default: vdsim-out/<config stem>-lanekeeping].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Figures to write into the output folder.
+    #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+    pub plot: PlotFormat,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+    #[command(flatten)]
+    pub set: SetArgs,
 }
 
 /// The arguments of `analyze equilibria`.

@@ -229,3 +229,72 @@ pub fn phase_portrait(study: &EquilibriumStudy, degrees: bool) -> Result<NamedFi
         },
     })
 }
+
+/// The lanekeeping closed loop against speed: decay rate, damping ratio and
+/// the lookahead distance for the target damping; and its root locus.
+pub fn lanekeeping_figures(study: &vdsim::analysis::lanekeeping::LanekeepingStudy) -> Vec<NamedFigure> {
+    let speeds = study.speeds();
+    let line = |label: &str, y: Vec<f64>, i: usize| Series {
+        label: label.into(),
+        x: speeds.clone(),
+        y,
+        color: palette(i),
+        stroke: Stroke::Solid,
+    };
+    let (xs, ys): (Vec<f64>, Vec<f64>) =
+        speeds.iter().zip(&study.lookahead).filter_map(|(&u, l)| l.map(|l| (u, l))).unzip();
+    let panels = vec![
+        Panel {
+            y_label: "decay rate [1/s]".into(),
+            series: vec![line(
+                "slowest decay, -max Re(lambda)",
+                study.loops.iter().map(|c| c.decay_rate()).collect(),
+                0,
+            )],
+            ..Panel::default()
+        },
+        Panel {
+            y_label: "damping ratio".into(),
+            series: vec![line("least damped pair", study.loops.iter().map(|c| c.damping_ratio()).collect(), 1)],
+            ..Panel::default()
+        },
+        Panel {
+            y_label: "x_LA [m]".into(),
+            series: vec![Series {
+                label: format!("lookahead for damping {}", study.target_damping),
+                x: xs,
+                y: ys,
+                color: palette(2),
+                stroke: Stroke::Solid,
+            }],
+            ..Panel::default()
+        },
+    ];
+    let locus: Vec<Complex> = study.loops.iter().flat_map(|c| c.eigenvalues.clone()).collect();
+    let root_locus = Figure {
+        title: format!("Closed-loop eigenvalues, Ux = {:.1} to {:.1} m/s", speeds[0], speeds[speeds.len() - 1]),
+        x_label: "Re(lambda) [1/s]".into(),
+        panels: vec![Panel {
+            y_label: "Im(lambda) [1/s]".into(),
+            series: vec![Series {
+                label: "eigenvalues".into(),
+                x: locus.iter().map(|l| l.re).collect(),
+                y: locus.iter().map(|l| l.im).collect(),
+                color: palette(0),
+                stroke: Stroke::Points,
+            }],
+            ..Panel::default()
+        }],
+    };
+    vec![
+        NamedFigure {
+            name: "lanekeeping",
+            figure: Figure {
+                title: format!("Lanekeeping closed loop, k_LK = {} rad/m, x_LA = {} m", study.k_lk, study.x_la),
+                x_label: "Ux [m/s]".into(),
+                panels,
+            },
+        },
+        NamedFigure { name: "lanekeeping_root_locus", figure: root_locus },
+    ]
+}

@@ -4,15 +4,17 @@
 
 use super::{discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, write_figures};
 use crate::Failure;
-use crate::args::{Analysis, EquilibriaArgs, FigureArgs, HandlingArgs, PlotFormat, SpeedRange};
+use crate::args::{Analysis, EquilibriaArgs, FigureArgs, HandlingArgs, LanekeepingArgs, PlotFormat, SpeedRange};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
+use vdsim::Lanekeeping;
 use vdsim::analysis::equilibria::EquilibriumStudy;
 use vdsim::analysis::handling::steer_ramp;
+use vdsim::analysis::lanekeeping::LanekeepingStudy;
 use vdsim::analysis::linear::LinearStudy;
 use vdsim_io::{Config, write_history, write_json};
 use vdsim_plot::NamedFigure;
-use vdsim_plot::analysis_figures::{handling_figure, linear_figures, phase_deg, phase_portrait};
+use vdsim_plot::analysis_figures::{handling_figure, lanekeeping_figures, linear_figures, phase_deg, phase_portrait};
 
 pub fn analyze(analysis: Analysis) -> Result<(), Failure> {
     match analysis {
@@ -21,7 +23,51 @@ pub fn analyze(analysis: Analysis) -> Result<(), Failure> {
         }
         Analysis::Handling(args) => handling(&args),
         Analysis::Equilibria(args) => equilibria(&args),
+        Analysis::Lanekeeping(args) => lanekeeping(&args),
     }
+}
+
+fn lanekeeping(args: &LanekeepingArgs) -> Result<(), Failure> {
+    let config = load_config(args.config.as_deref(), &parse_overrides(&args.set.set)?)?;
+    if !(args.damping.is_finite() && args.damping > 0.0 && args.damping < 1.0) {
+        return Err(Failure::input(anyhow::anyhow!("`--damping` = {}: must be between 0 and 1", args.damping)));
+    }
+    let sim = &config.simulator;
+    let (k, x) =
+        sim.driver().steer_as::<Lanekeeping>().map_or((Lanekeeping::K_LK, Lanekeeping::X_LA), |l| (l.k_lk, l.x_la));
+    let study = LanekeepingStudy::new(sim.vehicle(), sim.simulation().g, &args.speeds.0, k, x, args.damping);
+    let json = json!({
+        "k_LK": k,
+        "x_LA": x,
+        "speeds": study.speeds(),
+        "eigenvalues": study.loops.iter().map(|c| pairs(&c.eigenvalues)).collect::<Vec<_>>(),
+        "decay_rate": study.loops.iter().map(|c| c.decay_rate()).collect::<Vec<_>>(),
+        "damping_ratio": study.loops.iter().map(|c| c.damping_ratio()).collect::<Vec<_>>(),
+        "stable": study.loops.iter().map(|c| c.is_stable()).collect::<Vec<_>>(),
+        "stable_speed_range": study.stable_range(),
+        "target_damping_ratio": args.damping,
+        "lookahead_for_damping": study.lookahead,
+        "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
+        "overrides": config.overrides,
+    });
+    let out_dir = out_folder(args.out.as_deref(), &config, "lanekeeping");
+    let figs = || Ok(lanekeeping_figures(&study));
+    write_analysis(&out_dir, "lanekeeping.json", &json, |_| Ok(()), args.plot, &args.figures, figs)?;
+    println!("lanekeeping closed loop (k_LK = {k} rad/m, x_LA = {x} m) on a straight path:");
+    match study.stable_range() {
+        Some((lo, hi)) => println!("  stable from {lo:.2} to {hi:.2} m/s (of the speeds studied)"),
+        None => println!("  unstable at every speed studied"),
+    }
+    for c in study.loops.iter().step_by((study.loops.len() / 8).max(1)) {
+        println!(
+            "  Ux = {:6.2} m/s: slowest decay {:.3} 1/s, damping ratio {:.3}",
+            c.speed,
+            c.decay_rate(),
+            c.damping_ratio()
+        );
+    }
+    println!("wrote {}", out_dir.join("lanekeeping.json").display());
+    Ok(())
 }
 
 /// `[re, im]` pairs of complex numbers, for JSON.

@@ -32,15 +32,20 @@ fn from_file(s: &mut Section, file: &str, base_dir: &FsPath) -> Result<Path, Con
     let closed = s.bool_or("closed", false)?;
     let full = base_dir.join(file);
     let key = s.key("file");
+    let located = format!("{key} ({})", full.display());
     match read_columns(&full, &["E", "N"]) {
-        Ok(cols) => vdsim::path::spline::through_points(&cols[0], &cols[1], closed).map_err(path_error(key)),
-        Err(CsvError::MissingColumn { .. }) => {
-            let cols =
-                read_columns(&full, &["s", "K"]).map_err(|source| ConfigError::Csv { key: key.clone(), source })?;
+        Ok(cols) => vdsim::path::spline::through_points(&cols[0], &cols[1], closed).map_err(path_error(located)),
+        Err(first @ CsvError::MissingColumn { .. }) => {
+            // Not E, N: then s and K, or else the first complaint (E, N are the usual form).
+            let cols = match read_columns(&full, &["s", "K"]) {
+                Ok(cols) => cols,
+                Err(CsvError::MissingColumn { .. }) => return Err(ConfigError::Csv { key, source: first }),
+                Err(source) => return Err(ConfigError::Csv { key, source }),
+            };
             let table = vdsim::Table1D::new(cols[0].clone(), cols[1].clone())
                 .map_err(|source| ConfigError::Table { key: key.clone(), source })?;
             let (s0, s1) = (cols[0][0], cols[0][cols[0].len() - 1]);
-            Path::from_curvature(s1 - s0, |x| table.at(s0 + x), (0.0, 0.0, 0.0), closed).map_err(path_error(key))
+            Path::from_curvature(s1 - s0, |x| table.at(s0 + x), (0.0, 0.0, 0.0), closed).map_err(path_error(located))
         }
         Err(source) => Err(ConfigError::Csv { key, source }),
     }

@@ -88,3 +88,45 @@ pub fn lookahead_for_damping(model: &LinearBicycle, speed: f64, k_lk: f64, zeta:
     }
     Some(hi)
 }
+
+/// The closed loop over a range of speeds, and the lookahead each speed needs
+/// for a damping ratio: what `vdsim analyze lanekeeping` reports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LanekeepingStudy {
+    /// Gain, rad/m.
+    pub k_lk: f64,
+    /// Lookahead distance, m.
+    pub x_la: f64,
+    /// The closed loop at each speed.
+    pub loops: Vec<ClosedLoop>,
+    /// The damping ratio the lookahead is sized for.
+    pub target_damping: f64,
+    /// The smallest lookahead distance (m) giving that damping at each speed.
+    pub lookahead: Vec<Option<f64>>,
+}
+
+impl LanekeepingStudy {
+    /// The study of `vehicle` (gravity `g`, m/s^2) at `speeds` (m/s) with
+    /// gain `k_lk` (rad/m) and lookahead `x_la` (m).
+    pub fn new(vehicle: &crate::Vehicle, g: f64, speeds: &[f64], k_lk: f64, x_la: f64, zeta: f64) -> Self {
+        let model = LinearBicycle::new(vehicle, g);
+        LanekeepingStudy {
+            k_lk,
+            x_la,
+            loops: closed_loop_vs_speed(&model, speeds, k_lk, x_la),
+            target_damping: zeta,
+            lookahead: speeds.iter().map(|&u| lookahead_for_damping(&model, u, k_lk, zeta)).collect(),
+        }
+    }
+
+    /// The speeds, m/s.
+    pub fn speeds(&self) -> Vec<f64> {
+        self.loops.iter().map(|c| c.speed).collect()
+    }
+
+    /// The lowest and highest speed (m/s) at which the loop is stable, if any.
+    pub fn stable_range(&self) -> Option<(f64, f64)> {
+        let stable: Vec<f64> = self.loops.iter().filter(|c| c.is_stable()).map(|c| c.speed).collect();
+        Some((*stable.first()?, *stable.last()?))
+    }
+}
