@@ -230,6 +230,26 @@ pub fn phase_portrait(study: &EquilibriumStudy, degrees: bool) -> Result<NamedFi
     })
 }
 
+/// The closed loop's eigenvalues at every speed studied.
+fn lanekeeping_root_locus(study: &vdsim::analysis::lanekeeping::LanekeepingStudy, speeds: &[f64]) -> Figure {
+    let locus: Vec<Complex> = study.loops.iter().flat_map(|c| c.eigenvalues.clone()).collect();
+    Figure {
+        title: format!("Closed-loop eigenvalues, Ux = {:.1} to {:.1} m/s", speeds[0], speeds[speeds.len() - 1]),
+        x_label: "Re(lambda) [1/s]".into(),
+        panels: vec![Panel {
+            y_label: "Im(lambda) [1/s]".into(),
+            series: vec![Series {
+                label: "eigenvalues".into(),
+                x: locus.iter().map(|l| l.re).collect(),
+                y: locus.iter().map(|l| l.im).collect(),
+                color: palette(0),
+                stroke: Stroke::Points,
+            }],
+            ..Panel::default()
+        }],
+    }
+}
+
 /// The lanekeeping closed loop against speed: decay rate, damping ratio and
 /// the lookahead distance for the target damping; and its root locus.
 pub fn lanekeeping_figures(study: &vdsim::analysis::lanekeeping::LanekeepingStudy) -> Vec<NamedFigure> {
@@ -270,22 +290,7 @@ pub fn lanekeeping_figures(study: &vdsim::analysis::lanekeeping::LanekeepingStud
             ..Panel::default()
         },
     ];
-    let locus: Vec<Complex> = study.loops.iter().flat_map(|c| c.eigenvalues.clone()).collect();
-    let root_locus = Figure {
-        title: format!("Closed-loop eigenvalues, Ux = {:.1} to {:.1} m/s", speeds[0], speeds[speeds.len() - 1]),
-        x_label: "Re(lambda) [1/s]".into(),
-        panels: vec![Panel {
-            y_label: "Im(lambda) [1/s]".into(),
-            series: vec![Series {
-                label: "eigenvalues".into(),
-                x: locus.iter().map(|l| l.re).collect(),
-                y: locus.iter().map(|l| l.im).collect(),
-                color: palette(0),
-                stroke: Stroke::Points,
-            }],
-            ..Panel::default()
-        }],
-    };
+    let root_locus = lanekeeping_root_locus(study, &speeds);
     vec![
         NamedFigure {
             name: "lanekeeping",

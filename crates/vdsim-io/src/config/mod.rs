@@ -255,6 +255,18 @@ fn read_profile_limits(s: &mut Section) -> Result<ProfileLimits, ConfigError> {
     Ok(limits)
 }
 
+/// The adaptive method's tolerances (its keys only with it).
+fn read_tolerances(s: &mut Section, integrator: IntegratorKind) -> Result<Tolerances, ConfigError> {
+    let mut tolerances = Tolerances::default();
+    if integrator == IntegratorKind::Dopri5 {
+        tolerances.rtol = s.f64_or("rtol", tolerances.rtol)?;
+        tolerances.atol = s.f64_or("atol", tolerances.atol)?;
+        tolerances.h_max = s.opt_f64("h_max")?;
+        tolerances.h_init = s.opt_f64("h_init")?;
+    }
+    Ok(tolerances)
+}
+
 fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table, Option<ProfileLimits>), ConfigError> {
     let d = Simulation::default();
     let mut s = Section::new("simulation", table);
@@ -275,13 +287,7 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table,
         OutputMode::Grid => "grid",
         OutputMode::Steps => "steps",
     })?;
-    let mut tolerances = Tolerances::default();
-    if integrator == IntegratorKind::Dopri5 {
-        tolerances.rtol = s.f64_or("rtol", tolerances.rtol)?;
-        tolerances.atol = s.f64_or("atol", tolerances.atol)?;
-        tolerances.h_max = s.opt_f64("h_max")?;
-        tolerances.h_init = s.opt_f64("h_init")?;
-    }
+    let tolerances = read_tolerances(&mut s, integrator)?;
     let longitudinal = s.bool_or("longitudinal", false)?;
     let loads = s.choice("loads", "load model", &LoadModel::CHOICES, Some("static"), LoadModel::name)?;
     let path_states = s.bool_or("path_states", false)?;

@@ -50,6 +50,35 @@ pub struct Vehicle {
 }
 
 impl Vehicle {
+    /// Checks the parameters only some models use, where given: d, Re, Jw,
+    /// h, width, length (finite and > 0), front_overhang (finite).
+    fn validate_optional(&self) -> Result<(), ParamError> {
+        if let Some([df, dr]) = self.d {
+            positive("vehicle.d[front]", df, "finite and > 0 (m)")?;
+            positive("vehicle.d[rear]", dr, "finite and > 0 (m)")?;
+        }
+        if let Some(re) = self.re {
+            positive("vehicle.Re", re, "finite and > 0 (m)")?;
+        }
+        if let Some(jw) = self.jw {
+            for w in Wheel::ALL {
+                positive(&format!("vehicle.Jw[{}]", w.name()), jw[w], "finite and > 0 (kg m^2)")?;
+            }
+        }
+        if let Some(h) = self.h {
+            positive("vehicle.h", h, "finite and > 0 (m)")?;
+        }
+        for (key, v) in [("vehicle.width", self.width), ("vehicle.length", self.length)] {
+            if let Some(v) = v {
+                positive(key, v, "finite and > 0 (m)")?;
+            }
+        }
+        if let Some(f) = self.front_overhang {
+            finite("vehicle.front_overhang", f, "finite (m)")?;
+        }
+        Ok(())
+    }
+
     /// The handout's summary parameter set (its Simulation #1 vehicle):
     /// m = 1737 kg, Ca = [180000, 180000, 216000, 216000] N/rad,
     /// Cx = 40000 N per unit slip, Izz = 3600 kg m^2, L = 2.709 m, a = 1.168 m,
@@ -121,29 +150,7 @@ impl Vehicle {
                 });
             }
         }
-        if let Some([df, dr]) = self.d {
-            positive("vehicle.d[front]", df, "finite and > 0 (m)")?;
-            positive("vehicle.d[rear]", dr, "finite and > 0 (m)")?;
-        }
-        if let Some(re) = self.re {
-            positive("vehicle.Re", re, "finite and > 0 (m)")?;
-        }
-        if let Some(jw) = self.jw {
-            for w in Wheel::ALL {
-                positive(&format!("vehicle.Jw[{}]", w.name()), jw[w], "finite and > 0 (kg m^2)")?;
-            }
-        }
-        if let Some(h) = self.h {
-            positive("vehicle.h", h, "finite and > 0 (m)")?;
-        }
-        for (key, v) in [("vehicle.width", self.width), ("vehicle.length", self.length)] {
-            if let Some(v) = v {
-                positive(key, v, "finite and > 0 (m)")?;
-            }
-        }
-        if let Some(f) = self.front_overhang {
-            finite("vehicle.front_overhang", f, "finite (m)")?;
-        }
+        self.validate_optional()?;
         for (key, v) in [("vehicle.drag", self.drag), ("vehicle.rolling", self.rolling)] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(ParamError::OutOfRange { key: key.into(), value: v, requirement: "finite and >= 0" });

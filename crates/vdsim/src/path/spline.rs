@@ -179,6 +179,17 @@ pub fn through_points(east: &[f64], north: &[f64], closed: bool) -> Result<Path,
             fine.push((i, t1, s));
         }
     }
+    resample(&sx, &sy, &fine, closed)
+}
+
+/// Uniform arc-length samples of the spline (sx, sy), from the fine table
+/// `fine` of (segment, t, s): Newton on s(t) from a linear guess.
+fn resample(sx: &Spline<'_>, sy: &Spline<'_>, fine: &[(usize, f64, f64)], closed: bool) -> Result<Path, PathError> {
+    let speed = |i: usize, t: f64| sx.eval(i, t).1.hypot(sy.eval(i, t).1);
+    let arc = |i: usize, t0: f64, t1: f64| {
+        let (mid, half) = ((t0 + t1) / 2.0, (t1 - t0) / 2.0);
+        GAUSS.iter().map(|(x, w)| w * speed(i, mid + half * x)).sum::<f64>() * half
+    };
     let length = fine[fine.len() - 1].2;
     super::check_length(length)?;
     let n = sample_count(length);
