@@ -13,9 +13,55 @@ pub use ramp::RampSteer;
 pub use sine::SineSteer;
 pub use step::StepSteer;
 
-use crate::control::{ControlInput, Own};
-use crate::params::Driver;
+use crate::control::{ControlInput, Own, SteeringController};
+use crate::params::{Driver, ParamError};
 use crate::wheel::PerWheel;
+use std::sync::Arc;
+
+/// An open-loop steer mode: a front steer angle as a function of time only.
+/// Every such mode is a [`SteeringController`] (both front wheels get the
+/// angle, the rear 0).
+pub trait OpenLoopSteer: Clone + Send + Sync + std::fmt::Debug + 'static {
+    /// The mode's name, as in `driver.steer_mode`.
+    const NAME: &'static str;
+
+    /// Front road-wheel steer angle at time `t` (s), rad.
+    fn angle(&self, t: f64) -> f64;
+
+    /// Times (s) where the angle jumps or kinks.
+    fn breakpoints(&self) -> Vec<f64>;
+
+    /// The same manoeuvre steering the other way: delta(t) -> -delta(t).
+    fn mirror(&self) -> Self;
+
+    /// Checks the parameters. Default: nothing to check.
+    fn check(&self) -> Result<(), ParamError> {
+        Ok(())
+    }
+}
+
+impl<T: OpenLoopSteer> SteeringController for T {
+    fn name(&self) -> &str {
+        T::NAME
+    }
+
+    #[inline]
+    fn steer(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
+        front_wheels(self.angle(input.t))
+    }
+
+    fn breakpoints(&self) -> Vec<f64> {
+        OpenLoopSteer::breakpoints(self)
+    }
+
+    fn mirrored(&self) -> Option<Arc<dyn SteeringController>> {
+        Some(Arc::new(self.mirror()))
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        self.check()
+    }
+}
 
 /// The angle `delta_f` (rad) on both front wheels, 0 on the rear: what every
 /// built-in steer mode commands.

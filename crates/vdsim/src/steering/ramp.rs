@@ -1,8 +1,5 @@
-use super::front_wheels;
-use crate::control::{ControlInput, Own, SteeringController};
+use super::OpenLoopSteer;
 use crate::params::{ParamError, finite};
-use crate::wheel::PerWheel;
-use std::sync::Arc;
 
 /// `steer_mode = "ramp"`: delta = `delta0` before `steertime`,
 /// `delta0 + deltaramp (t - steertime)` after.
@@ -16,39 +13,25 @@ pub struct RampSteer {
     pub steertime: f64,
 }
 
-impl RampSteer {
-    /// Steer angle at `t` (s), rad.
+impl OpenLoopSteer for RampSteer {
+    const NAME: &'static str = "ramp";
+
     #[inline]
-    pub fn angle(&self, t: f64) -> f64 {
+    fn angle(&self, t: f64) -> f64 {
         if t < self.steertime { self.delta0 } else { self.delta0 + self.deltaramp * (t - self.steertime) }
-    }
-
-    fn validate_params(&self) -> Result<(), ParamError> {
-        finite("driver.delta0", self.delta0, "finite (rad)")?;
-        finite("driver.deltaramp", self.deltaramp, "finite (rad/s)")?;
-        finite("driver.steertime", self.steertime, "finite (s)")
-    }
-}
-
-impl SteeringController for RampSteer {
-    fn name(&self) -> &str {
-        "ramp"
-    }
-
-    #[inline]
-    fn steer(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
-        front_wheels(self.angle(input.t))
     }
 
     fn breakpoints(&self) -> Vec<f64> {
         vec![self.steertime]
     }
 
-    fn mirrored(&self) -> Option<Arc<dyn SteeringController>> {
-        Some(Arc::new(RampSteer { delta0: -self.delta0, deltaramp: -self.deltaramp, steertime: self.steertime }))
+    fn mirror(&self) -> Self {
+        RampSteer { delta0: -self.delta0, deltaramp: -self.deltaramp, steertime: self.steertime }
     }
 
-    fn validate(&self) -> Result<(), ParamError> {
-        self.validate_params()
+    fn check(&self) -> Result<(), ParamError> {
+        finite("driver.delta0", self.delta0, "finite (rad)")?;
+        finite("driver.deltaramp", self.deltaramp, "finite (rad/s)")?;
+        finite("driver.steertime", self.steertime, "finite (s)")
     }
 }

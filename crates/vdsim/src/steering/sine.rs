@@ -1,9 +1,6 @@
-use super::front_wheels;
-use crate::control::{ControlInput, Own, SteeringController};
+use super::OpenLoopSteer;
 use crate::params::{ParamError, finite};
-use crate::wheel::PerWheel;
 use std::f64::consts::TAU;
-use std::sync::Arc;
 
 /// `steer_mode = "sine"`: delta = `delta0` before `steertime`,
 /// `delta0 + amplitude sin(2 pi frequency (t - steertime))` after.
@@ -19,10 +16,11 @@ pub struct SineSteer {
     pub steertime: f64,
 }
 
-impl SineSteer {
-    /// Steer angle at `t` (s), rad.
+impl OpenLoopSteer for SineSteer {
+    const NAME: &'static str = "sine";
+
     #[inline]
-    pub fn angle(&self, t: f64) -> f64 {
+    fn angle(&self, t: f64) -> f64 {
         if t < self.steertime {
             self.delta0
         } else {
@@ -30,7 +28,15 @@ impl SineSteer {
         }
     }
 
-    fn validate_params(&self) -> Result<(), ParamError> {
+    fn breakpoints(&self) -> Vec<f64> {
+        vec![self.steertime]
+    }
+
+    fn mirror(&self) -> Self {
+        SineSteer { delta0: -self.delta0, amplitude: -self.amplitude, ..*self }
+    }
+
+    fn check(&self) -> Result<(), ParamError> {
         finite("driver.delta0", self.delta0, "finite (rad)")?;
         finite("driver.amplitude", self.amplitude, "finite (rad)")?;
         finite("driver.steertime", self.steertime, "finite (s)")?;
@@ -43,28 +49,5 @@ impl SineSteer {
             });
         }
         Ok(())
-    }
-}
-
-impl SteeringController for SineSteer {
-    fn name(&self) -> &str {
-        "sine"
-    }
-
-    #[inline]
-    fn steer(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
-        front_wheels(self.angle(input.t))
-    }
-
-    fn breakpoints(&self) -> Vec<f64> {
-        vec![self.steertime]
-    }
-
-    fn mirrored(&self) -> Option<Arc<dyn SteeringController>> {
-        Some(Arc::new(SineSteer { delta0: -self.delta0, amplitude: -self.amplitude, ..*self }))
-    }
-
-    fn validate(&self) -> Result<(), ParamError> {
-        self.validate_params()
     }
 }
