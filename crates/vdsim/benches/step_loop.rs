@@ -4,7 +4,10 @@
 //! included).
 //!
 //! `cargo bench -p vdsim --bench step_loop`; the ratio framework/straight_line
-//! is the figure of merit (goal: within 1.5x).
+//! is the figure of merit (goal: within 1.5x). `lanekeeping` is the same run
+//! closed loop on a 60 m circle (projection onto the path every evaluation,
+//! lookahead lanekeeping with the Fiala feedforward): lanekeeping/framework is
+//! the cost of the path and the controller.
 
 use divan::{Bencher, black_box};
 use vdsim::{Driver, History, Initial, Simulation, Simulator, StepSteer, TireModel, Vehicle};
@@ -18,6 +21,19 @@ fn simulator() -> Simulator {
     let simulation = Simulation { tmodel: TireModel::Fiala, dt: DT, t_end: STEPS as f64 * DT, ..Simulation::default() };
     let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: DELTAF, steertime: STEERTIME });
     Simulator::new(Vehicle::handout(), simulation, driver, Initial::default()).expect("valid parameters")
+}
+
+fn lanekeeping_simulator() -> Simulator {
+    let path = std::sync::Arc::new(vdsim::Path::circle(60.0).expect("a circle"));
+    let simulation = Simulation {
+        tmodel: TireModel::Fiala,
+        dt: DT,
+        t_end: STEPS as f64 * DT,
+        path: Some(path),
+        ..Simulation::default()
+    };
+    let law = vdsim::Lanekeeping::new(vdsim::Lanekeeping::K_LK, vdsim::Lanekeeping::X_LA, vdsim::Feedforward::Fiala);
+    Simulator::new(Vehicle::handout(), simulation, Driver::steering(law), Initial::default()).expect("valid parameters")
 }
 
 fn framework_run(sim: &Simulator) -> History {
@@ -98,4 +114,10 @@ fn framework(bencher: Bencher) {
 #[divan::bench(sample_count = 30)]
 fn straight_line(bencher: Bencher) {
     bencher.bench_local(|| black_box(straight_line_run()));
+}
+
+#[divan::bench(sample_count = 30)]
+fn lanekeeping(bencher: Bencher) {
+    let sim = lanekeeping_simulator();
+    bencher.bench_local(|| black_box(framework_run(black_box(&sim))));
 }

@@ -314,6 +314,13 @@ impl Layout {
         }
     }
 
+    /// The world pose (E, N, psi) in `x` (m, m, rad), read from the state
+    /// vector itself.
+    #[inline(always)]
+    pub fn pose(&self, x: &[f64]) -> (f64, f64, f64) {
+        (x[self.index.east], x[self.index.north], x[self.index.psi])
+    }
+
     /// The path coordinates held as states (`simulation.path_states`): s
     /// (m, unwrapped), e (m), dpsi (rad); None when they are projections.
     #[inline(always)]

@@ -184,11 +184,16 @@ impl Simulator {
     /// without a path), the projection seeded by the last accepted s. Fails
     /// if the car is further than `driver.e_abort` from the path.
     #[inline]
-    fn path_coordinates(&self, x: &[f64], state: &State, memory: &Memory) -> Result<Option<PathCoords>, Fault> {
+    fn path_coordinates(&self, x: &[f64], memory: &Memory) -> Result<Option<PathCoords>, Fault> {
         let Some(path) = &self.simulation.path else { return Ok(None) };
         let coords = match self.layout.path_states(x) {
             Some([s, e, dpsi]) => PathCoords { s: path.wrap(s), e, dpsi, kappa: path.at(s).kappa },
-            None => path.coordinates(state.east, state.north, state.psi, memory.s),
+            None => {
+                // The pose from x itself: `state` was just written field by
+                // field, and reading two of its fields as one would stall.
+                let (east, north, psi) = self.layout.pose(x);
+                path.coordinates(east, north, psi, memory.s)
+            }
         };
         if coords.e.abs() > self.driver.e_abort {
             return Err(Fault {
@@ -296,7 +301,7 @@ impl Model for Simulator {
     fn eval_into(&self, t: f64, x: &[f64], memory: &Memory, dxdt: &mut [f64], out: &mut Signals) -> Result<(), Fault> {
         let (sim, veh, drv, lay) = (&self.simulation, &self.vehicle, &self.driver, &self.layout);
         let mut state = lay.state(x, sim.speed.value(t, memory.s));
-        let coords = self.path_coordinates(x, &state, memory)?; // s, e, dpsi, K
+        let coords = self.path_coordinates(x, memory)?; // s, e, dpsi, K
         if let (Some(c), Speed::AlongPath(_)) = (&coords, &sim.speed) {
             state.ux = lay.ux_input(&state, sim.speed.value(t, c.s)); // a speed input along s
         }

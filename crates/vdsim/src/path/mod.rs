@@ -141,12 +141,18 @@ pub struct Path {
     north: Vec<f64>,
     psi: Vec<f64>,
     kappa: Vec<f64>,
+    /// cos psi and sin psi of each sample (the unit tangents).
+    tangent: Vec<(f64, f64)>,
     closed: bool,
     edges: Vec<LaneEdge>,
 }
 
 /// An angle wrapped into (-pi, pi], rad.
+#[inline]
 pub fn wrap_angle(a: f64) -> f64 {
+    if a > -PI && a <= PI {
+        return a;
+    }
     let w = (a + PI).rem_euclid(TAU) - PI;
     if w == -PI { PI } else { w }
 }
@@ -234,6 +240,7 @@ impl Path {
             north: Vec::with_capacity(n),
             psi: Vec::with_capacity(n),
             kappa: Vec::with_capacity(n),
+            tangent: Vec::with_capacity(n),
             closed,
             edges: Vec::new(),
         }
@@ -244,6 +251,8 @@ impl Path {
         self.north.push(north);
         self.psi.push(psi);
         self.kappa.push(kappa);
+        let (sn, cs) = psi.sin_cos();
+        self.tangent.push((cs, sn));
     }
 
     /// The same path with the lane edges `edges` (cones), for courses.
@@ -283,8 +292,10 @@ impl Path {
     }
 
     /// `s` in the path's range: wrapped into [0, length) if closed.
+    #[inline]
     pub fn wrap(&self, s: f64) -> f64 {
-        if self.closed { s.rem_euclid(self.length()) } else { s }
+        let length = self.length();
+        if !self.closed || (0.0..length).contains(&s) { s } else { s.rem_euclid(length) }
     }
 
     /// The pose and curvature at arc length `s` (m). A closed path wraps;
@@ -292,29 +303,40 @@ impl Path {
     /// ends (with K = 0 there).
     #[inline]
     pub fn at(&self, s: f64) -> PathPoint {
+        self.frame(s).0
+    }
+
+    /// The point at `s` and the path's unit tangent (cos psi, sin psi) there
+    /// (the samples' tangents interpolated and normalised: no trigonometry).
+    #[inline]
+    fn frame(&self, s: f64) -> (PathPoint, (f64, f64)) {
         let length = self.length();
         let s = self.wrap(s);
         let last = self.east.len() - 1;
         if s < 0.0 || s > length {
             let (i, ds) = if s < 0.0 { (0, s) } else { (last, s - length) };
-            let (sn, cs) = self.psi[i].sin_cos();
-            let psi = self.psi[i];
-            return PathPoint { s, east: self.east[i] + ds * cs, north: self.north[i] + ds * sn, psi, kappa: 0.0 };
+            let (cs, sn) = self.tangent[i];
+            let p = PathPoint {
+                s,
+                east: self.east[i] + ds * cs,
+                north: self.north[i] + ds * sn,
+                psi: self.psi[i],
+                kappa: 0.0,
+            };
+            return (p, (cs, sn));
         }
         let i = ((s / self.ds) as usize).min(last - 1);
         let u = (s - i as f64 * self.ds) / self.ds;
-        let (h00, h10, h01, h11) = (
-            2.0 * u.powi(3) - 3.0 * u * u + 1.0,
-            u.powi(3) - 2.0 * u * u + u,
-            -2.0 * u.powi(3) + 3.0 * u * u,
-            u.powi(3) - u * u,
-        );
-        let (t0, t1) = (self.psi[i].sin_cos(), self.psi[i + 1].sin_cos());
-        let east = h00 * self.east[i] + h10 * self.ds * t0.1 + h01 * self.east[i + 1] + h11 * self.ds * t1.1;
-        let north = h00 * self.north[i] + h10 * self.ds * t0.0 + h01 * self.north[i + 1] + h11 * self.ds * t1.0;
+        let (u2, u3) = (u * u, u * u * u);
+        let (h00, h10, h01, h11) = (2.0 * u3 - 3.0 * u2 + 1.0, u3 - 2.0 * u2 + u, -2.0 * u3 + 3.0 * u2, u3 - u2);
+        let (t0, t1) = (self.tangent[i], self.tangent[i + 1]);
+        let east = h00 * self.east[i] + h10 * self.ds * t0.0 + h01 * self.east[i + 1] + h11 * self.ds * t1.0;
+        let north = h00 * self.north[i] + h10 * self.ds * t0.1 + h01 * self.north[i + 1] + h11 * self.ds * t1.1;
         let psi = self.psi[i] + u * (self.psi[i + 1] - self.psi[i]);
         let kappa = self.kappa[i] + u * (self.kappa[i + 1] - self.kappa[i]);
-        PathPoint { s, east, north, psi, kappa }
+        let (tx, ty) = (t0.0 + u * (t1.0 - t0.0), t0.1 + u * (t1.1 - t0.1));
+        let norm = (tx * tx + ty * ty).sqrt();
+        (PathPoint { s, east, north, psi, kappa }, (tx / norm, ty / norm))
     }
 
     /// The arc length (m) of the point of the path nearest to (`east`,
@@ -322,20 +344,28 @@ impl Path {
     /// s <- s + t . (P - C(s)) / (1 - K e), with t the path's tangent and e
     /// the signed distance; at most 20 iterations, each step at most 20 m.
     pub fn nearest(&self, east: f64, north: f64, s_hint: f64) -> f64 {
+        self.project(east, north, s_hint).0
+    }
+
+    /// [`Path::nearest`], with the signed distance e (m, positive left) of
+    /// the point from the path there.
+    #[inline]
+    fn project(&self, east: f64, north: f64, s_hint: f64) -> (f64, PathPoint, f64) {
         let mut s = s_hint;
+        let mut last = (PathPoint::default(), 0.0);
         for _ in 0..20 {
-            let p = self.at(s);
-            let (sn, cs) = p.psi.sin_cos();
+            let (p, (cs, sn)) = self.frame(s);
             let (dx, dy) = (east - p.east, north - p.north);
             let along = dx * cs + dy * sn;
             let e = -dx * sn + dy * cs;
             let step = (along / (1.0 - p.kappa * e).max(0.2)).clamp(-20.0, 20.0);
+            last = (p, e);
             s = p.s + step;
             if step.abs() <= 1e-9 * (1.0 + self.ds) {
                 break;
             }
         }
-        self.wrap(s)
+        (self.wrap(s), last.0, last.1)
     }
 
     /// The nearest point to (`east`, `north`) over the whole path: the
@@ -354,10 +384,9 @@ impl Path {
     /// heading `psi` (rad), with the projection seeded by `s_hint` (m).
     #[inline]
     pub fn coordinates(&self, east: f64, north: f64, psi: f64, s_hint: f64) -> PathCoords {
-        let s = self.nearest(east, north, s_hint);
-        let p = self.at(s);
-        let (sn, cs) = p.psi.sin_cos();
-        let e = -(east - p.east) * sn + (north - p.north) * cs;
+        // The last Newton point is within 1e-9 m of the projection: its
+        // distance and heading are the coordinates.
+        let (s, p, e) = self.project(east, north, s_hint);
         PathCoords { s, e, dpsi: wrap_angle(psi - p.psi), kappa: p.kappa }
     }
 
@@ -371,6 +400,7 @@ impl Path {
             north: self.north.iter().map(|n| 2.0 * n0 - n).collect(),
             psi: self.psi.iter().map(|p| -p).collect(),
             kappa: self.kappa.iter().map(|k| -k).collect(),
+            tangent: self.tangent.iter().map(|&(c, s)| (c, -s)).collect(),
             closed: self.closed,
             edges: self.edges.iter().map(|e| LaneEdge { north: 2.0 * n0 - e.north, side: -e.side, ..*e }).collect(),
         }

@@ -66,17 +66,23 @@ impl Feedforward {
     }
 }
 
-/// One axle's tire curve inverted on its rising branch: |Fy| (N, one wheel)
-/// against |alpha| (rad), at the axle's static load.
+/// One axle's tire curve inverted on its rising branch: |alpha| (rad) at
+/// uniformly spaced |Fy| (N, one wheel) from 0 to the peak, at the axle's
+/// static load; looked up in O(1).
 #[derive(Clone, Debug, PartialEq)]
 struct InverseCurve {
-    force: Vec<f64>,
+    /// Force step, N.
+    df: f64,
+    /// |alpha| at i df, rad.
     alpha: Vec<f64>,
 }
 
 impl InverseCurve {
-    /// `wheel`'s curve at load `fz` (N), sampled every 0.25 mrad up to its
-    /// peak (or 0.6 rad).
+    /// Points of the uniform force table.
+    const POINTS: usize = 1024;
+
+    /// `wheel`'s curve at load `fz` (N): sampled every 0.25 mrad up to its
+    /// peak (or 0.6 rad), then resampled at uniform force.
     fn new(tire: &dyn Tire, wheel: Wheel, fz: f64) -> Self {
         let (mut force, mut alpha) = (vec![0.0], vec![0.0]);
         for i in 1..=2400 {
@@ -88,22 +94,34 @@ impl InverseCurve {
             force.push(f);
             alpha.push(a);
         }
-        InverseCurve { force, alpha }
+        let peak = force[force.len() - 1];
+        let df = peak / (Self::POINTS - 1) as f64;
+        let mut j = 0;
+        let uniform = (0..Self::POINTS)
+            .map(|k| {
+                let f = (k as f64 * df).min(peak);
+                while j + 2 < force.len() && force[j + 1] < f {
+                    j += 1;
+                }
+                let (f0, f1) = (force[j], force[(j + 1).min(force.len() - 1)]);
+                let w = if f1 > f0 { ((f - f0) / (f1 - f0)).clamp(0.0, 1.0) } else { 0.0 };
+                alpha[j] + w * (alpha[(j + 1).min(alpha.len() - 1)] - alpha[j])
+            })
+            .collect();
+        InverseCurve { df, alpha: uniform }
     }
 
     /// The slip angle (rad) that gives the lateral force `fy` (N; the sign
     /// convention Fy = -Ca alpha), at most the peak's.
+    #[inline]
     fn alpha_for(&self, fy: f64) -> f64 {
-        let f = fy.abs();
-        let i = self.force.partition_point(|&x| x < f);
-        let a = if i == 0 {
-            0.0
-        } else if i >= self.force.len() {
-            self.alpha[self.alpha.len() - 1]
-        } else {
-            let (f0, f1) = (self.force[i - 1], self.force[i]);
-            self.alpha[i - 1] + (self.alpha[i] - self.alpha[i - 1]) * (f - f0) / (f1 - f0)
-        };
+        if self.df.is_nan() || self.df <= 0.0 {
+            return 0.0;
+        }
+        let x = fy.abs() / self.df;
+        let i = (x as usize).min(Self::POINTS - 2);
+        let u = (x - i as f64).min(1.0);
+        let a = self.alpha[i] + u * (self.alpha[i + 1] - self.alpha[i]);
         -a * fy.signum()
     }
 }
