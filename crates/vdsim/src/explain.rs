@@ -52,7 +52,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 23] = [
+const STATIC: [(&str, TopicKind, &str); 24] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
@@ -76,6 +76,7 @@ const STATIC: [(&str, TopicKind, &str); 23] = [
     ("rk4", TopicKind::Integrator, include_str!("help/rk4.md")),
     ("dopri5", TopicKind::Integrator, include_str!("help/dopri5.md")),
     ("linear_bicycle", TopicKind::Analysis, include_str!("help/linear_bicycle.md")),
+    ("speed_profile", TopicKind::Analysis, include_str!("help/speed_profile.md")),
 ];
 
 /// Every topic, blocks first in loop order. A vehicle model's text ends with
