@@ -1,5 +1,5 @@
 //! The `steering` block and the built-in steer modes (`driver.steer_mode`),
-//! one file per mode, each a [`SteeringController`](crate::SteeringController).
+//! one file per mode, each a [`SteeringController`].
 
 mod data;
 pub mod lanekeeping;
