@@ -516,14 +516,18 @@ impl Layout {
 }
 
 /// The description (unit, meaning) of a history column named `name` in any
-/// configuration of the built-in models, or `t`.
+/// configuration of the built-in models and controllers, or `t`.
 pub fn known_quantity(name: &str) -> Option<Quantity> {
     if name == "t" {
         return Some(Quantity::new("t", "s", "time"));
     }
     let path = crate::path::Path::straight(1.0).ok().map(std::sync::Arc::new);
     let widest = Simulation { longitudinal: true, path, ..Simulation::default() };
-    vehicle_columns(&widest).into_iter().map(|c| c.quantity).find(|q| q.name == name)
+    let law = crate::Lanekeeping::new(0.05, 10.0, crate::Feedforward::Fiala).with_limits(None, Some(1.0));
+    let speed = crate::SpeedControl { k_speed: 1.0, drive: crate::Drive::Rear, brake_front: 0.5 };
+    use crate::control::{SteeringController, TorqueController};
+    let controllers = [law.states(), law.signals(), speed.states(), speed.signals()].concat();
+    vehicle_columns(&widest).into_iter().map(|c| c.quantity).chain(controllers).find(|q| q.name == name)
 }
 
 /// The recorded columns of the built-in models, for `simulation` (the
@@ -570,6 +574,16 @@ mod tests {
                 assert_eq!([at("omega_lf"), at("omega_rr")], [4.0, 7.0]);
             }
         }
+    }
+
+    #[test]
+    fn known_quantities_cover_the_path_and_controller_columns() {
+        let unit = |name: &str| known_quantity(name).map(|q| q.unit);
+        assert_eq!(
+            [unit("e"), unit("K"), unit("delta_FFW"), unit("Ux_target")],
+            [Some("m"), Some("1/m"), Some("rad"), Some("m/s")]
+        );
+        assert_eq!(unit("nonsense"), None);
     }
 
     #[test]
