@@ -225,13 +225,18 @@ fn controller_entries(
 }
 
 impl Layout {
-    /// The table of a run of `simulation` driven by `driver`: the vehicle's
-    /// states and columns, then the controllers' own. Fails if a
+    /// The table of a run of `vehicle` in `simulation` driven by `driver`:
+    /// the vehicle's states and columns (the handwheel angle with a steering
+    /// ratio), then the controllers' own. Fails if a
     /// controller's quantity repeats a name or they need more than
     /// [`OWN_SLOTS`] values.
-    pub fn new(simulation: &Simulation, driver: &Driver) -> Result<Self, ParamError> {
+    pub fn new(simulation: &Simulation, vehicle: &Vehicle, driver: &Driver) -> Result<Self, ParamError> {
         let mut states = vehicle_states(simulation);
         let mut columns = vehicle_columns(simulation);
+        if vehicle.steering_ratio.is_some() {
+            let q = Quantity::new("delta_sw", "rad", "handwheel angle, delta_lf times the steering ratio");
+            columns.push(Column { quantity: q, slot: slot!(delta_sw) });
+        }
         let own = controller_entries(driver, &mut states, &mut columns)?;
         for (i, c) in columns.iter().enumerate() {
             let name = &c.quantity.name;
@@ -526,7 +531,8 @@ pub fn known_quantity(name: &str) -> Option<Quantity> {
     let law = crate::Lanekeeping::new(0.05, 10.0, crate::Feedforward::Fiala).with_limits(None, Some(1.0));
     let speed = crate::SpeedControl { k_speed: 1.0, drive: crate::Drive::Rear, brake_front: 0.5 };
     use crate::control::{SteeringController, TorqueController};
-    let controllers = [law.states(), law.signals(), speed.states(), speed.signals()].concat();
+    let mut controllers = [law.states(), law.signals(), speed.states(), speed.signals()].concat();
+    controllers.push(Quantity::new("delta_sw", "rad", "handwheel angle, delta_lf times the steering ratio"));
     vehicle_columns(&widest).into_iter().map(|c| c.quantity).chain(controllers).find(|q| q.name == name)
 }
 
@@ -563,7 +569,7 @@ mod tests {
         let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.1, steertime: 0.0 });
         for longitudinal in [false, true] {
             let sim = Simulation { longitudinal, ..Simulation::default() };
-            let layout = Layout::new(&sim, &driver).unwrap();
+            let layout = Layout::new(&sim, &Vehicle::handout(), &driver).unwrap();
             let mut row = vec![0.0; layout.columns().len()];
             layout.write_row(&s, &mut row);
             let at = |name: &str| row[layout.columns().iter().position(|c| c.quantity.name == name).unwrap()];
@@ -590,7 +596,7 @@ mod tests {
     fn the_state_vector_round_trips_through_the_table() {
         let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.1, steertime: 0.0 });
         let sim = Simulation { longitudinal: true, ..Simulation::default() };
-        let layout = Layout::new(&sim, &driver).unwrap();
+        let layout = Layout::new(&sim, &Vehicle::handout(), &driver).unwrap();
         let names: Vec<&str> = layout.state_quantities().iter().map(|q| q.name.as_str()).collect();
         assert_eq!(names, ["Uy", "r", "Ux", "omega_lf", "omega_rf", "omega_lr", "omega_rr", "E", "N", "psi"]);
         let x: Vec<f64> = (1..=10).map(f64::from).collect();

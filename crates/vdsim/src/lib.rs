@@ -85,7 +85,9 @@ pub use signals::{OWN_SLOTS, SLOTS, Signals};
 pub use simulator::{Envelope, Memory, Simulator, run_to_history};
 pub use slips::slips;
 pub use state::{Derivatives, Slip, State, TireForces};
-pub use steering::{DataSteer, Feedforward, Lanekeeping, RampSteer, SineSteer, StepSteer, front_wheels, steering};
+pub use steering::{
+    DataSteer, Feedforward, Lanekeeping, RampSteer, SineDwell, SineSteer, StepSteer, front_wheels, steering,
+};
 pub use table::{Table1D, TableError};
 pub use tire::{Tire, TireModel, TireParams};
 pub use tireforces::tireforces;

@@ -43,6 +43,9 @@ pub struct Signals {
     pub ax: f64,
     /// Sideslip at the CG beta = atan(Uy/Ux), rad.
     pub beta: f64,
+    /// Handwheel angle delta_lf times `vehicle.steering_ratio`, rad (0
+    /// without a steering ratio).
+    pub delta_sw: f64,
     /// Path coordinates (runs with a path; 0 otherwise).
     pub path: PathCoords,
     /// The controllers' own states and signals, in the units the

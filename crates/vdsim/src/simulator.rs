@@ -131,7 +131,7 @@ impl Simulator {
                 what: "the path to follow (shape or file)",
             });
         }
-        let layout = Layout::new(&simulation, &driver)?;
+        let layout = Layout::new(&simulation, &vehicle, &driver)?;
         let envelope = Envelope::of(&vehicle, &simulation, &initial);
         let tire = simulation.tmodel.build(&vehicle);
         Ok(Simulator { vehicle, simulation, driver, initial, layout, tire, envelope })
@@ -333,6 +333,7 @@ impl Model for Simulator {
         out.ay = d.duy + state.r * state.ux;
         out.ax = d.dux - state.r * state.uy;
         out.beta = (state.uy / state.ux).atan();
+        out.delta_sw = delta[crate::Wheel::Lf] * veh.steering_ratio.unwrap_or(0.0);
         out.path = coords.unwrap_or_default();
         out.own = own;
         lay.check(out)?;

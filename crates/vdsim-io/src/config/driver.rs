@@ -27,7 +27,7 @@ pub(crate) struct Mode<T: ?Sized> {
 }
 
 /// The steer modes (`driver.steer_mode`).
-pub(crate) const STEER_MODES: [Mode<dyn SteeringController>; 5] = [
+pub(crate) const STEER_MODES: [Mode<dyn SteeringController>; 6] = [
     Mode { name: "step", keys: &["delta0", "delta0_deg", "deltaf", "deltaf_deg", "steertime"], read: read_step },
     Mode { name: "ramp", keys: &["delta0", "delta0_deg", "deltaramp", "deltaramp_deg", "steertime"], read: read_ramp },
     Mode {
@@ -39,6 +39,11 @@ pub(crate) const STEER_MODES: [Mode<dyn SteeringController>; 5] = [
         name: "data",
         keys: &["t_exp", "delta_exp", "delta_exp_deg", "file", "t_column", "delta_column"],
         read: read_data_steer,
+    },
+    Mode {
+        name: "sine_dwell",
+        keys: &["amplitude", "amplitude_deg", "frequency", "dwell", "steertime"],
+        read: read_sine_dwell,
     },
     Mode {
         name: "lanekeeping",
@@ -101,6 +106,16 @@ fn read_data_steer(s: &mut Section, base_dir: &Path) -> Result<Arc<dyn SteeringC
     let table = Table1D::new(t, delta)
         .map_err(|source| ConfigError::Table { key: s.key(if s.has("file") { "file" } else { "t_exp" }), source })?;
     Ok(Arc::new(DataSteer { table }))
+}
+
+fn read_sine_dwell(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringController>, ConfigError> {
+    Ok(Arc::new(SineDwell {
+        amplitude: s
+            .angle("amplitude", &steer_needs("sine_dwell", "the amplitude (rad; or amplitude_deg in degrees)"))?,
+        frequency: s.f64_or("frequency", SineDwell::FREQUENCY)?,
+        dwell: s.f64_or("dwell", SineDwell::DWELL)?,
+        steertime: s.f64_or("steertime", 0.0)?,
+    }))
 }
 
 fn read_lanekeeping(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringController>, ConfigError> {

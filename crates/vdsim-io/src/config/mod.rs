@@ -35,7 +35,7 @@ use vdsim::{
 pub const BUILTIN_TOML: &str = include_str!("default.toml");
 
 const SECTIONS: [&str; 5] = ["vehicle", "simulation", "initial", "driver", "path"];
-const VEHICLE_KEYS: [&str; 19] = [
+const VEHICLE_KEYS: [&str; 20] = [
     "m",
     "Ca",
     "Cx",
@@ -55,6 +55,7 @@ const VEHICLE_KEYS: [&str; 19] = [
     "width",
     "length",
     "front_overhang",
+    "steering_ratio",
 ];
 const SIMULATION_KEYS: [&str; 12] = [
     "vmodel",
@@ -222,6 +223,7 @@ fn read_vehicle(table: &Table) -> Result<(Vehicle, Table), ConfigError> {
         width: s.opt_f64("width")?,
         length: s.opt_f64("length")?,
         front_overhang: s.opt_f64("front_overhang")?,
+        steering_ratio: s.opt_f64("steering_ratio")?,
     };
     Ok((vehicle, s.finish(&VEHICLE_KEYS, &[], "")?))
 }

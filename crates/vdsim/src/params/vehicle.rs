@@ -47,6 +47,9 @@ pub struct Vehicle {
     /// `front_overhang`: front bumper ahead of the front axle, m (for cone
     /// checks; default: the body centred on the CG).
     pub front_overhang: Option<f64>,
+    /// `steering_ratio`: handwheel angle over road-wheel angle (the standard
+    /// tests speak of handwheel angles). No default: needed where used.
+    pub steering_ratio: Option<f64>,
 }
 
 impl Vehicle {
@@ -72,6 +75,9 @@ impl Vehicle {
             if let Some(v) = v {
                 positive(key, v, "finite and > 0 (m)")?;
             }
+        }
+        if let Some(r) = self.steering_ratio {
+            positive("vehicle.steering_ratio", r, "finite and > 0 (handwheel over road-wheel angle)")?;
         }
         if let Some(f) = self.front_overhang {
             finite("vehicle.front_overhang", f, "finite (m)")?;
@@ -104,6 +110,7 @@ impl Vehicle {
             width: None,
             length: None,
             front_overhang: None,
+            steering_ratio: None,
         }
     }
 

@@ -5,12 +5,14 @@ mod data;
 pub mod lanekeeping;
 mod ramp;
 mod sine;
+mod sine_dwell;
 mod step;
 
 pub use data::DataSteer;
 pub use lanekeeping::{Feedforward, Lanekeeping};
 pub use ramp::RampSteer;
 pub use sine::SineSteer;
+pub use sine_dwell::SineDwell;
 pub use step::StepSteer;
 
 use crate::control::{ControlInput, Own, SteeringController};
