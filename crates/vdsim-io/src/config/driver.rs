@@ -12,7 +12,8 @@ use std::sync::Arc;
 use toml::{Table, Value};
 use vdsim::{
     ConstantTorque, DataSteer, DataTorque, Drive, Driver, Feedforward, Lanekeeping, NoTorque, PerWheel, RampSteer,
-    SineSteer, SpeedControl, SteeringController, StepSteer, StepTorque, Table1D, TorqueController, split_torque,
+    SineDwell, SineSteer, SpeedControl, SteeringController, StepSteer, StepTorque, Table1D, TorqueController,
+    split_torque,
 };
 
 /// A mode of a driver law: its name, its keys besides the selector, and its
