@@ -58,6 +58,7 @@ mod signals;
 mod simulator;
 mod slips;
 pub mod stability;
+pub mod standard;
 pub mod state;
 pub mod steering;
 mod table;

@@ -1,0 +1,33 @@
+//! The standard tests of the field as procedures: each runs the standard's
+//! series of manoeuvres on a configured vehicle and computes the standard's
+//! own metrics and criteria from the histories. One file per standard.
+
+pub mod sine_dwell;
+
+use crate::History;
+
+/// The value of column `name` of `history` at time `t` (s), linearly
+/// interpolated; None without the column or outside the recorded range.
+pub fn value_at(history: &History, name: &str, t: f64) -> Option<f64> {
+    let (times, y) = (history.column("t")?, history.column(name)?);
+    if times.is_empty() || t < times[0] || t > times[times.len() - 1] {
+        return None;
+    }
+    let k = times.partition_point(|&x| x <= t).clamp(1, times.len() - 1);
+    let (t0, t1) = (times[k - 1], times[k]);
+    let w = if t1 > t0 { (t - t0) / (t1 - t0) } else { 0.0 };
+    Some(y[k - 1] + w * (y[k] - y[k - 1]))
+}
+
+/// Least-squares line y = c0 + c1 x through the points; None for fewer than
+/// two points or no spread in x.
+pub fn regression(points: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let n = points.len() as f64;
+    if points.len() < 2 {
+        return None;
+    }
+    let (mx, my) = (points.iter().map(|p| p.0).sum::<f64>() / n, points.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    (sxx > 0.0).then(|| (my - sxy / sxx * mx, sxy / sxx))
+}

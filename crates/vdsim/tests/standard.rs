@@ -1,0 +1,109 @@
+//! The standard tests' metrics on signals with known answers, and the
+//! sine-with-dwell's A against the linear bicycle's closed form.
+
+use vdsim::analysis::linear::LinearBicycle;
+use vdsim::standard::sine_dwell::{SineDwellSettings, amplitudes, find_a, run_metrics, sine_dwell};
+use vdsim::{History, Quantity, Simulation, Vehicle};
+
+fn history(columns: &[(&str, Vec<f64>)]) -> History {
+    let q = columns.iter().map(|(n, _)| Quantity::new(n, "", "")).collect();
+    History::from_columns(q, columns.iter().map(|(_, v)| v.clone()).collect()).unwrap()
+}
+
+#[test]
+fn the_yaw_ratio_of_a_signal_built_to_thirty_percent() {
+    // r: a half sine peaking at 0.5 rad/s at t = 1.0, then decaying so that
+    // at COS + 1.0 s (COS = 2.0) it is exactly 0.15 rad/s (30%), at COS + 1.75 s 0.05 (10%).
+    let t: Vec<f64> = (0..=5000).map(|k| k as f64 * 1e-3).collect();
+    let r: Vec<f64> = t
+        .iter()
+        .map(|&t| {
+            if t < 0.5 {
+                0.0
+            } else if t < 1.5 {
+                0.5 * (std::f64::consts::PI * (t - 0.5)).sin()
+            } else if t < 3.0 {
+                -0.1 + 0.25 * (t - 1.5) / 1.5 // up to 0.15 at t = 3.0
+            } else if t < 3.75 {
+                0.15 - 0.1 * (t - 3.0) / 0.75 // 0.05 at t = 3.75
+            } else {
+                0.05
+            }
+        })
+        .collect();
+    // The CG moves 2 m to the left by BOS + 1.07 s (BOS = 0.5), heading along E.
+    let e: Vec<f64> = t.iter().map(|&t| 20.0 * t).collect();
+    let n: Vec<f64> = t.iter().map(|&t| if t < 0.5 { 0.0 } else { 2.0 * ((t - 0.5) / 1.07).min(1.0) }).collect();
+    let psi = vec![0.0; t.len()];
+    let h = history(&[("t", t), ("r", r.clone()), ("E", e), ("N", n), ("psi", psi)]);
+    let (peak, r1, r175, d) = run_metrics(&h, 1.0, 0.5, 2.0);
+    assert!((peak.unwrap() - 0.5).abs() < 1e-6, "{peak:?}");
+    assert!((r1.unwrap() - 0.30).abs() < 1e-6, "{r1:?}");
+    assert!((r175.unwrap() - 0.10).abs() < 1e-6, "{r175:?}");
+    assert!((d.unwrap() - 2.0).abs() < 1e-9, "{d:?}");
+    // The same manoeuvre mirrored, measured for a right steer.
+    let mirrored: Vec<f64> = r.iter().map(|v| -v).collect();
+    let hm = history(&[
+        ("t", h.column("t").unwrap().to_vec()),
+        ("r", mirrored),
+        ("E", h.column("E").unwrap().to_vec()),
+        ("N", h.column("N").unwrap().iter().map(|v| -v).collect()),
+        ("psi", vec![0.0; 5001]),
+    ]);
+    let (peak_m, r1_m, _, d_m) = run_metrics(&hm, -1.0, 0.5, 2.0);
+    assert_eq!((peak_m, r1_m), (peak, r1));
+    assert!((d_m.unwrap() - 2.0).abs() < 1e-9);
+}
+
+#[test]
+fn the_amplitude_series_follows_the_regulation() {
+    let a = 20f64.to_radians();
+    let deg: Vec<f64> = amplitudes(a).iter().map(|x| x.to_degrees()).collect();
+    assert!((deg[0] - 30.0).abs() < 1e-9 && (deg[1] - 40.0).abs() < 1e-9, "{deg:?}");
+    assert!((deg[deg.len() - 1] - 270.0).abs() < 1e-9, "up to 270 deg when 6.5 A is less: {deg:?}");
+    let big = amplitudes(60f64.to_radians());
+    assert!((big[big.len() - 1].to_degrees() - 300.0).abs() < 1e-9, "capped at 300 deg");
+}
+
+#[test]
+fn a_equals_the_closed_form_of_the_linear_ramp_response() {
+    // delta at 0.3 g on the regression line: 0.3 g / G(0) + rho tau, with
+    // G(s) the linear bicycle's ay/delta and tau = -G'(0)/G(0), times the ratio.
+    let ratio = 16.0;
+    let vehicle = Vehicle { steering_ratio: Some(ratio), ..Vehicle::handout() };
+    let settings = SineDwellSettings::default();
+    let ux = settings.speed;
+    let base = Simulation { small_angle: true, dt: 1e-3, ..Simulation::default() };
+    let (a, _) = find_a(&vehicle, &base, &settings).unwrap();
+    let lin = LinearBicycle::new(&vehicle, 9.81);
+    let (m, b) = lin.matrices(ux);
+    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    let inv = |v: [f64; 2]| [(m[1][1] * v[0] - m[0][1] * v[1]) / det, (-m[1][0] * v[0] + m[0][0] * v[1]) / det];
+    let x0 = inv(b).map(|v| -v); // -A^-1 B
+    let a2b = inv(inv(b)); // A^-2 B
+    let g0 = ux * x0[1];
+    let g1 = x0[0] - ux * a2b[1];
+    let tau = -g1 / g0;
+    let rho = settings.ramp_rate / ratio;
+    let expected = ratio * (0.3 * 9.81 / g0 + rho * tau);
+    let a = a.unwrap();
+    assert!(tau > 0.0, "the response lags: tau = {tau}");
+    assert!(
+        (a - expected).abs() < 0.01 * expected,
+        "A = {} deg, closed form {} deg",
+        a.to_degrees(),
+        expected.to_degrees()
+    );
+}
+
+#[test]
+fn the_linear_bicycle_passes_the_sine_with_dwell() {
+    let vehicle = Vehicle { steering_ratio: Some(16.0), ..Vehicle::handout() };
+    let result = sine_dwell(&vehicle, &Simulation::default(), &SineDwellSettings::default()).unwrap().unwrap();
+    assert!(
+        result.pass,
+        "{:?}",
+        result.runs.iter().map(|r| (r.amplitude.to_degrees(), r.yaw_ratio_1s, r.pass)).collect::<Vec<_>>()
+    );
+    assert_eq!(result.runs.len() % 2, 0, "both directions");
+}
