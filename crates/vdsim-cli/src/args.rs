@@ -132,6 +132,14 @@ pub enum Command {
         #[command(flatten)]
         figures: FigureArgs,
     },
+    /// The standard tests of the field, each one command: the whole procedure,
+    /// the standard's metrics and criteria, `test.json`, figures and a
+    /// self-contained `report.html`.
+    Test {
+        /// Which test.
+        #[command(subcommand)]
+        test: StandardTest,
+    },
     /// Analyses of a config's vehicle.
     Analyze {
         /// Which analysis.
@@ -194,6 +202,38 @@ pub enum Analysis {
     /// against speed, its stability region, and the lookahead distance that
     /// gives a damping ratio of --damping.
     Lanekeeping(LanekeepingArgs),
+}
+
+/// The standard tests.
+#[derive(Debug, Subcommand)]
+pub enum StandardTest {
+    /// FMVSS 126 electronic-stability test: the slowly increasing steer finds
+    /// A (handwheel angle at 0.3 g), then sine-with-dwell runs of 1.5 A, 2 A,
+    /// ... up to 6.5 A or 270 deg (at most 300 deg), both directions, judged
+    /// by the yaw-rate ratios 1.00 s and 1.75 s after completion of steer and
+    /// the lateral displacement 1.07 s after its beginning. Needs
+    /// `vehicle.steering_ratio`.
+    SineDwell(SineDwellArgs),
+}
+
+/// The arguments of `test sine-dwell`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SineDwellArgs {
+    /// Config file (TOML); without it, the built-in default.
+    pub config: Option<PathBuf>,
+    /// Test speed, km/h.
+    #[arg(long, default_value_t = 80.0)]
+    pub speed_kph: f64,
+    /// Output folder [default: vdsim-out/<config stem>-sine-dwell].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Figure files to write beside report.html (the report always inlines SVG).
+    #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+    pub plot: PlotFormat,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+    #[command(flatten)]
+    pub set: SetArgs,
 }
 
 /// The arguments of `analyze lanekeeping`.

@@ -7,11 +7,13 @@
 pub mod atomic_file;
 pub mod config;
 pub mod history_csv;
+pub mod report;
 pub mod summary;
 pub mod table_csv;
 
 pub use atomic_file::{WriteError, write_atomic};
 pub use config::{Config, ConfigError, Override};
 pub use history_csv::{read_history, write_history, write_history_to};
+pub use report::Report;
 pub use summary::{summary_json, write_json};
 pub use table_csv::{CsvError, read_columns};

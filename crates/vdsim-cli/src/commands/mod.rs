@@ -8,6 +8,7 @@ mod explain;
 mod plot;
 mod run;
 mod stability;
+mod standard_test;
 mod sweep;
 
 use crate::Failure;
@@ -33,6 +34,7 @@ pub fn dispatch(command: Command) -> Result<(), Failure> {
             sweep::sweep(config.as_deref(), &vary, out.as_deref(), keep_histories, threads, &set.set)
         }
         Command::Analyze { analysis } => analyze::analyze(analysis),
+        Command::Test { test } => standard_test::test(test),
         Command::Check { config, set } => check::check(config.as_deref(), &set.set),
         Command::Explain { topic } => explain::explain(topic.as_deref()),
     }
