@@ -17,8 +17,16 @@ pub fn test(test: StandardTest) -> Result<(), Failure> {
     }
 }
 
+/// `v` with `digits` decimals, `-` for none; no `-0.0`.
 fn opt(v: Option<f64>, digits: usize) -> String {
-    v.map_or("-".into(), |x| format!("{x:.digits$}"))
+    v.map_or("-".into(), |x| {
+        let text = format!("{x:.digits$}");
+        if text.starts_with('-') && text[1..].chars().all(|c| c == '0' || c == '.') {
+            text[1..].to_string()
+        } else {
+            text
+        }
+    })
 }
 
 fn verdict(pass: bool) -> &'static str {
@@ -61,23 +69,28 @@ const HEADER: [&str; 8] = [
 ];
 
 fn figures(result: &SineDwellResult) -> Vec<NamedFigure> {
+    // Every run drawn; only the smallest, a middle and the largest amplitude
+    // labelled, so the legend stays small.
     let panel = |direction: f64, label: &str| {
-        let series = result
-            .runs
+        let runs: Vec<_> = result.runs.iter().filter(|r| r.direction == direction).collect();
+        let named = [0, runs.len() / 2, runs.len().saturating_sub(1)];
+        let mut series: Vec<Series> = runs
             .iter()
-            .filter(|r| r.direction == direction)
             .enumerate()
             .filter_map(|(i, r)| {
                 let (t, y) = (r.history.column("t")?, r.history.column("r")?);
-                Some(Series {
-                    label: format!("{:.0} deg", r.amplitude.to_degrees()),
-                    x: t.to_vec(),
-                    y: y.to_vec(),
-                    color: palette(i),
-                    stroke: Stroke::Solid,
-                })
+                let label =
+                    if named.contains(&i) { format!("{:.0} deg", r.amplitude.to_degrees()) } else { String::new() };
+                let color = if named.contains(&i) {
+                    palette(named.iter().position(|&n| n == i).unwrap_or(0))
+                } else {
+                    (175, 175, 175)
+                };
+                Some(Series { label, x: t.to_vec(), y: y.to_vec(), color, stroke: Stroke::Solid })
             })
             .collect();
+        // The labelled runs drawn last, over the gray ones.
+        series.sort_by_key(|s| !s.label.is_empty());
         Panel { y_label: format!("r [rad/s], {label}"), series, ..Panel::default() }
     };
     let yaw = Figure {

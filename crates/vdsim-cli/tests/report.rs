@@ -1,0 +1,75 @@
+//! The standard tests' report in a real browser: `vdsim test sine-dwell`
+//! writes report.html, headless Chromium renders it (a screenshot) and its
+//! DOM holds the criteria table's text.
+//!
+//! Needs Chromium (`VDSIM_CHROMIUM`, default /usr/bin/chromium). CI installs
+//! it and sets `VDSIM_REQUIRE_CHROMIUM=1`, which makes a missing browser a
+//! failure; elsewhere the browser part is skipped with a message.
+
+use assert_cmd::Command;
+use std::path::{Path, PathBuf};
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples")
+}
+
+fn chromium() -> Option<PathBuf> {
+    let path = PathBuf::from(std::env::var("VDSIM_CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into()));
+    if path.exists() {
+        return Some(path);
+    }
+    assert!(
+        std::env::var_os("VDSIM_REQUIRE_CHROMIUM").is_none(),
+        "VDSIM_REQUIRE_CHROMIUM is set but {} is missing",
+        path.display()
+    );
+    eprintln!("skipping the browser check: no Chromium at {}", path.display());
+    None
+}
+
+fn headless(browser: &Path, profile: &Path, args: &[&str], page: &Path) -> std::process::Output {
+    std::process::Command::new(browser)
+        .args(["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run"])
+        .args(["--disable-background-networking", "--disable-component-update", "--disable-sync"])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(args)
+        .arg(format!("file://{}", page.display()))
+        .output()
+        .expect("chromium starts")
+}
+
+#[test]
+fn the_sine_dwell_report_opens_in_a_browser_with_its_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sd");
+    Command::cargo_bin("vdsim")
+        .unwrap()
+        .args(["test", "sine-dwell"])
+        .arg(examples().join("hw1-fiala.toml"))
+        .args(["--set", "vehicle.steering_ratio=16", "--plot", "none", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let page = out.join("report.html");
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert!(html.contains("<svg") && !html.contains("<script") && !html.contains(" src="), "self-contained");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("test.json")).unwrap()).unwrap();
+    assert!(json["A_deg"].as_f64().unwrap() > 5.0 && json["runs"].as_array().unwrap().len() >= 20);
+    let Some(browser) = chromium() else { return };
+    let dom = headless(&browser, &dir.path().join("p1"), &["--dump-dom"], &page);
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    for text in ["FMVSS 126 sine with dwell", "r(COS+1.00)/peak [%]", "Y(BOS+1.07) [m]", "<td class=\"pass\">pass</td>"]
+    {
+        assert!(dom.contains(text), "`{text}` not in the rendered page");
+    }
+    let shot = dir.path().join("report.png");
+    headless(
+        &browser,
+        &dir.path().join("p2"),
+        &[&format!("--screenshot={}", shot.display()), "--window-size=1300,2000"],
+        &page,
+    );
+    let png = std::fs::read(&shot).expect("a screenshot");
+    assert!(png.starts_with(b"\x89PNG") && png.len() > 20_000, "{} bytes", png.len());
+}
