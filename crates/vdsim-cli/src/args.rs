@@ -214,6 +214,34 @@ pub enum StandardTest {
     /// the lateral displacement 1.07 s after its beginning. Needs
     /// `vehicle.steering_ratio`.
     SineDwell(SineDwellArgs),
+    /// ISO 7401 step steer: at 80 km/h, the step that gives 4 m/s^2 of steady
+    /// lateral acceleration (found by the test), steered in 0.15 s; response
+    /// time, peak response time, overshoot and steady gains of yaw rate and
+    /// lateral acceleration.
+    StepSteer(StepSteerArgs),
+}
+
+/// The arguments of `test step-steer`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct StepSteerArgs {
+    /// Config file (TOML); without it, the built-in default.
+    pub config: Option<PathBuf>,
+    /// Test speed, km/h.
+    #[arg(long, default_value_t = 80.0)]
+    pub speed_kph: f64,
+    /// Steady lateral acceleration the steer amplitude is found for, m/s^2.
+    #[arg(long, default_value_t = 4.0)]
+    pub ay: f64,
+    /// Output folder [default: vdsim-out/<config stem>-step-steer].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Figure files to write beside report.html (the report always inlines SVG).
+    #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+    pub plot: PlotFormat,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+    #[command(flatten)]
+    pub set: SetArgs,
 }
 
 /// The arguments of `test sine-dwell`.

@@ -73,3 +73,36 @@ fn the_sine_dwell_report_opens_in_a_browser_with_its_table() {
     let png = std::fs::read(&shot).expect("a screenshot");
     assert!(png.starts_with(b"\x89PNG") && png.len() > 20_000, "{} bytes", png.len());
 }
+
+#[test]
+fn the_step_steer_test_reports_its_metrics() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ss");
+    Command::cargo_bin("vdsim")
+        .unwrap()
+        .args(["test", "step-steer"])
+        .arg(examples().join("hw1-fiala.toml"))
+        .args(["--set", "vehicle.steering_ratio=16", "--plot", "svg", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicates::str::contains("yaw rate r [rad/s]"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("test.json")).unwrap()).unwrap();
+    assert!((json["ay_steady"].as_f64().unwrap() - 4.0).abs() < 0.01, "{json}");
+    assert!(json["r"]["response_time"].as_f64().unwrap() > 0.0);
+    assert!(json["amplitude_sw_deg"].as_f64().unwrap() > 10.0);
+    assert!(out.join("report.html").exists() && out.join("step_response.svg").exists());
+    // Without a steering ratio the sine with dwell is refused, nothing written.
+    let bad = dir.path().join("bad");
+    Command::cargo_bin("vdsim")
+        .unwrap()
+        .args(["test", "sine-dwell"])
+        .arg(examples().join("hw1-fiala.toml"))
+        .arg("--out")
+        .arg(&bad)
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("`vehicle.steering_ratio` is needed"));
+    assert!(!bad.exists());
+}

@@ -18,9 +18,22 @@ pub enum TopicKind {
     Integrator,
     /// An analysis (`vdsim analyze`).
     Analysis,
+    /// A standard test (`vdsim test`).
+    Test,
 }
 
 impl TopicKind {
+    /// Every kind, in the order `vdsim explain` lists them.
+    pub const ALL: [TopicKind; 7] = [
+        TopicKind::Block,
+        TopicKind::VehicleModel,
+        TopicKind::TireModel,
+        TopicKind::SteerMode,
+        TopicKind::Integrator,
+        TopicKind::Analysis,
+        TopicKind::Test,
+    ];
+
     /// Heading for lists of this kind.
     pub fn heading(self) -> &'static str {
         match self {
@@ -30,6 +43,7 @@ impl TopicKind {
             TopicKind::SteerMode => "steer modes (driver.steer_mode)",
             TopicKind::Integrator => "integrators (simulation.integrator)",
             TopicKind::Analysis => "analyses (vdsim analyze)",
+            TopicKind::Test => "standard tests (vdsim test)",
         }
     }
 }
@@ -52,7 +66,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 24] = [
+const STATIC: [(&str, TopicKind, &str); 27] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
@@ -71,12 +85,15 @@ const STATIC: [(&str, TopicKind, &str); 24] = [
     ("sine", TopicKind::SteerMode, include_str!("help/sine.md")),
     ("data", TopicKind::SteerMode, include_str!("help/data.md")),
     ("lanekeeping", TopicKind::SteerMode, include_str!("help/lanekeeping.md")),
+    ("sine_dwell", TopicKind::SteerMode, include_str!("help/sine_dwell.md")),
     ("euler", TopicKind::Integrator, include_str!("help/euler.md")),
     ("heun", TopicKind::Integrator, include_str!("help/heun.md")),
     ("rk4", TopicKind::Integrator, include_str!("help/rk4.md")),
     ("dopri5", TopicKind::Integrator, include_str!("help/dopri5.md")),
     ("linear_bicycle", TopicKind::Analysis, include_str!("help/linear_bicycle.md")),
     ("speed_profile", TopicKind::Analysis, include_str!("help/speed_profile.md")),
+    ("test-sine-dwell", TopicKind::Test, include_str!("help/test_sine_dwell.md")),
+    ("test-step-steer", TopicKind::Test, include_str!("help/test_step_steer.md")),
 ];
 
 /// Every topic, blocks first in loop order. A vehicle model's text ends with

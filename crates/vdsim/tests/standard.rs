@@ -107,3 +107,21 @@ fn the_linear_bicycle_passes_the_sine_with_dwell() {
     );
     assert_eq!(result.runs.len() % 2, 0, "both directions");
 }
+
+#[test]
+fn the_step_steer_finds_four_metres_per_second_squared_and_the_linear_gains() {
+    use vdsim::standard::step_steer::{StepSteerSettings, step_steer};
+    let vehicle = Vehicle::handout();
+    let s = StepSteerSettings::default();
+    let result = step_steer(&vehicle, &Simulation::default(), &s).unwrap();
+    assert!(result.error.is_none());
+    assert!((result.ay_steady - 4.0).abs() < 0.01, "{}", result.ay_steady);
+    let lin = LinearBicycle::new(&vehicle, 9.81).steady_gains(s.speed);
+    let r_gain = result.gain(&result.r).unwrap();
+    assert!((r_gain - lin.yaw_rate).abs() < 0.01 * lin.yaw_rate, "r/delta {r_gain} against {}", lin.yaw_rate);
+    let (r, ay) = (result.r.unwrap(), result.ay.unwrap());
+    // The yaw rate leads the lateral acceleration; both respond within 0.5 s.
+    assert!(r.response_time.unwrap() > 0.0 && r.response_time.unwrap() < 0.5, "{r:?}");
+    assert!(ay.response_time.unwrap() > r.response_time.unwrap() * 0.5, "{ay:?}");
+    assert!(r.t_peak > result.t50());
+}

@@ -6,15 +6,7 @@ use vdsim::explain::{TopicKind, topic, topics};
 pub fn explain(name: Option<&str>) -> Result<(), Failure> {
     let all = topics();
     let Some(name) = name else {
-        let kinds = [
-            TopicKind::Block,
-            TopicKind::VehicleModel,
-            TopicKind::TireModel,
-            TopicKind::SteerMode,
-            TopicKind::Integrator,
-            TopicKind::Analysis,
-        ];
-        for kind in kinds {
+        for kind in TopicKind::ALL {
             println!("{}:", kind.heading());
             for t in all.iter().filter(|t| t.kind == kind) {
                 println!("  {:<11} {}", t.name, t.summary());

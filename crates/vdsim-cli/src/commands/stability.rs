@@ -93,6 +93,7 @@ pub fn step_response_json(sim: &Simulator, history: &History) -> Option<Value> {
                 "initial": m.initial,
                 "steady_state": m.steady_state,
                 "rise_time": m.rise_time,
+                "response_time": m.response_time,
                 "peak": m.peak,
                 "t_peak": m.t_peak,
                 "overshoot_percent": m.overshoot_percent,

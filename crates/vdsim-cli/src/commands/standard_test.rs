@@ -4,16 +4,19 @@
 
 use super::{discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, write_figures};
 use crate::Failure;
-use crate::args::{SineDwellArgs, StandardTest};
+use crate::args::{SineDwellArgs, StandardTest, StepSteerArgs};
 use serde_json::{Value, json};
 use std::path::PathBuf;
+use vdsim::analysis::step_response::StepMetrics;
 use vdsim::standard::sine_dwell::{SineDwellResult, SineDwellSettings, sine_dwell as run_sine_dwell};
+use vdsim::standard::step_steer::{StepSteerResult, StepSteerSettings, step_steer as run_step_steer};
 use vdsim_io::{Config, Report, write_json};
 use vdsim_plot::{Figure, Format, NamedFigure, Panel, Series, Size, Stroke, style::palette};
 
 pub fn test(test: StandardTest) -> Result<(), Failure> {
     match test {
         StandardTest::SineDwell(args) => sine_dwell(&args),
+        StandardTest::StepSteer(args) => step_steer(&args),
     }
 }
 
@@ -154,16 +157,7 @@ fn test_json(result: &SineDwellResult, config: &Config) -> Value {
 }
 
 fn report(result: &SineDwellResult, config: &Config, figures: &[NamedFigure]) -> anyhow::Result<Report> {
-    let sim = &config.simulator;
-    let v = sim.vehicle();
-    let vehicle = vec![
-        ("m".into(), format!("{} kg", v.m)),
-        ("Izz".into(), format!("{} kg m^2", v.izz)),
-        ("a, b".into(), format!("{} m, {} m", v.a, v.b)),
-        ("steering ratio".into(), format!("{}", v.steering_ratio.unwrap_or(f64::NAN))),
-        ("model".into(), format!("{} model, {} tires", sim.simulation().vmodel.name(), sim.tire().name())),
-        ("config".into(), config.source.as_ref().map_or("the built-in config".into(), |p| p.display().to_string())),
-    ];
+    let vehicle = vehicle_section(config);
     let s = &result.settings;
     let settings = vec![
         ("speed".into(), format!("{:.1} km/h", s.speed * 3.6)),
@@ -175,11 +169,7 @@ fn report(result: &SineDwellResult, config: &Config, figures: &[NamedFigure]) ->
             "r(COS+1.00 s) <= 35%, r(COS+1.75 s) <= 20% of the first peak; Y(BOS+1.07 s) >= 1.83 m from 5 A".into(),
         ),
     ];
-    let mut svgs = Vec::new();
-    for f in figures {
-        let bytes = f.figure.render(Format::Svg, Size::default())?;
-        svgs.push((f.figure.title.clone(), String::from_utf8(bytes)?));
-    }
+    let svgs = svg_figures(figures)?;
     Ok(Report {
         title: "FMVSS 126 sine with dwell".into(),
         summary: format!(
@@ -226,21 +216,196 @@ fn sine_dwell(args: &SineDwellArgs) -> Result<(), Failure> {
         })?;
     let out_dir =
         args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-sine-dwell", config.name)));
-    let created = make_output_folder(&out_dir)?;
     let figs = figures(&result);
-    let written = write_json(&test_json(&result, &config), &out_dir.join("test.json"))
-        .map_err(anyhow::Error::from)
-        .and_then(|()| report(&result, &config, &figs))
-        .and_then(|r| r.write(&out_dir.join("report.html")).map_err(anyhow::Error::from))
-        .and_then(|()| match figure_format(args.plot) {
-            Some(format) => write_figures(&out_dir, &figs, format, args.figures.size).map(|_| ()),
-            None => Ok(()),
-        });
-    if let Err(e) = written {
-        discard_if_created(&out_dir, created);
-        return Err(Failure::run(e.context("writing the sine-with-dwell test")));
-    }
+    write_test(
+        &out_dir,
+        &test_json(&result, &config),
+        report(&result, &config, &figs),
+        &figs,
+        args.plot,
+        args.figures.size,
+    )?;
     print_table(&result);
     println!("wrote {}/{{test.json, report.html}}", out_dir.display());
     Ok(())
+}
+
+/// The vehicle section of a report.
+fn vehicle_section(config: &Config) -> Vec<(String, String)> {
+    let sim = &config.simulator;
+    let v = sim.vehicle();
+    vec![
+        ("m".into(), format!("{} kg", v.m)),
+        ("Izz".into(), format!("{} kg m^2", v.izz)),
+        ("a, b".into(), format!("{} m, {} m", v.a, v.b)),
+        ("steering ratio".into(), v.steering_ratio.map_or("none (road-wheel angles)".into(), |r| r.to_string())),
+        ("model".into(), format!("{} model, {} tires", sim.simulation().vmodel.name(), sim.tire().name())),
+        ("config".into(), config.source.as_ref().map_or("the built-in config".into(), |p| p.display().to_string())),
+    ]
+}
+
+/// Writes test.json, report.html and the figures of a test into `out_dir`;
+/// removes a folder it made if a write fails.
+fn write_test(
+    out_dir: &std::path::Path,
+    json: &Value,
+    report: anyhow::Result<Report>,
+    figs: &[NamedFigure],
+    plot: crate::args::PlotFormat,
+    size: Size,
+) -> Result<(), Failure> {
+    let created = make_output_folder(out_dir)?;
+    let written = write_json(json, &out_dir.join("test.json"))
+        .map_err(anyhow::Error::from)
+        .and(report)
+        .and_then(|r| r.write(&out_dir.join("report.html")).map_err(anyhow::Error::from))
+        .and_then(|()| match figure_format(plot) {
+            Some(format) => write_figures(out_dir, figs, format, size).map(|_| ()),
+            None => Ok(()),
+        });
+    if let Err(e) = written {
+        discard_if_created(out_dir, created);
+        return Err(Failure::run(e.context("writing the test")));
+    }
+    Ok(())
+}
+
+fn svg_figures(figures: &[NamedFigure]) -> anyhow::Result<Vec<(String, String)>> {
+    figures
+        .iter()
+        .map(|f| Ok((f.figure.title.clone(), String::from_utf8(f.figure.render(Format::Svg, Size::default())?)?)))
+        .collect()
+}
+
+fn metrics_json(m: &Option<StepMetrics>, t50: f64, gain: Option<f64>) -> Value {
+    match m {
+        None => Value::Null,
+        Some(m) => json!({
+            "steady": m.steady_state,
+            "response_time": m.response_time,
+            "peak_response_time": m.t_peak - t50,
+            "peak": m.peak,
+            "overshoot_percent": m.overshoot_percent,
+            "gain": gain,
+        }),
+    }
+}
+
+fn step_steer_rows(result: &StepSteerResult) -> Vec<Vec<String>> {
+    let per = if result.amplitude_sw.is_some() { "per handwheel rad" } else { "per road-wheel rad" };
+    let row = |name: &str, unit: &str, m: &Option<StepMetrics>| {
+        let m = m.as_ref();
+        vec![
+            name.to_string(),
+            opt(m.map(|m| m.steady_state), 4),
+            opt(m.and_then(|m| m.response_time), 3),
+            opt(m.map(|m| m.t_peak - result.t50()), 3),
+            opt(m.map(|m| m.overshoot_percent), 1),
+            format!("{} {unit} {per}", opt(result.gain(&m.copied()), 4)),
+            if result.error.is_some() { "fail".into() } else { "measured".into() },
+        ]
+    };
+    vec![row("yaw rate r [rad/s]", "1/s", &result.r), row("lateral acceleration ay [m/s^2]", "m/s^2", &result.ay)]
+}
+
+fn step_steer(args: &StepSteerArgs) -> Result<(), Failure> {
+    let config = load_config(args.config.as_deref(), &parse_overrides(&args.set.set)?)?;
+    if !(args.speed_kph.is_finite() && args.speed_kph > 0.0 && args.speed_kph < 400.0) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "`--speed-kph` = {}: must be between 0 and 400 (km/h)",
+            args.speed_kph
+        )));
+    }
+    let settings =
+        StepSteerSettings { speed: args.speed_kph / 3.6, ay_target: args.ay, ..StepSteerSettings::default() };
+    let sim = &config.simulator;
+    let result = run_step_steer(sim.vehicle(), sim.simulation(), &settings).map_err(Failure::input)?;
+    let t50 = result.t50();
+    let json = json!({
+        "test": "step-steer",
+        "standard": "ISO 7401",
+        "speed_kph": settings.speed * 3.6,
+        "ay_target": settings.ay_target,
+        "ay_steady": result.ay_steady,
+        "amplitude_deg": result.amplitude.to_degrees(),
+        "amplitude_sw_deg": result.amplitude_sw.map(f64::to_degrees),
+        "steer_time": settings.ramp_time,
+        "r": metrics_json(&result.r, t50, result.gain(&result.r)),
+        "ay": metrics_json(&result.ay, t50, result.gain(&result.ay)),
+        "error": result.error,
+        "vmodel": sim.simulation().vmodel.name(),
+        "tmodel": sim.tire().name(),
+        "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
+        "overrides": config.overrides,
+    });
+    let h = &result.history;
+    let panel = |name: &str, unit: &str, i: usize| -> Option<Panel> {
+        let series = vec![Series {
+            label: name.into(),
+            x: h.column("t")?.to_vec(),
+            y: h.column(name)?.to_vec(),
+            color: palette(i),
+            stroke: Stroke::Solid,
+        }];
+        Some(Panel { y_label: format!("{name} [{unit}]"), series, ..Panel::default() })
+    };
+    let panels: Vec<Panel> =
+        [panel("delta_lf", "rad", 0), panel("r", "rad/s", 1), panel("ay", "m/s^2", 2)].into_iter().flatten().collect();
+    let figs = vec![NamedFigure {
+        name: "step_response",
+        figure: Figure { title: "ISO 7401 step steer".into(), x_label: "t [s]".into(), panels },
+    }];
+    let settings_rows = vec![
+        ("speed".into(), format!("{:.1} km/h", settings.speed * 3.6)),
+        ("target steady ay".into(), format!("{} m/s^2 (reached {:.3})", settings.ay_target, result.ay_steady)),
+        (
+            "steer amplitude".into(),
+            format!(
+                "{:.3} deg road-wheel{}",
+                result.amplitude.to_degrees(),
+                result.amplitude_sw.map_or(String::new(), |a| format!(", {:.2} deg handwheel", a.to_degrees()))
+            ),
+        ),
+        ("steer time".into(), format!("{} s (times from its 50% point)", settings.ramp_time)),
+    ];
+    let report = svg_figures(&figs).map(|svgs| Report {
+        title: "ISO 7401 step steer".into(),
+        summary: match &result.error {
+            None => "Measured (ISO 7401 sets no pass limits).".into(),
+            Some(e) => format!("The run failed: {e}"),
+        },
+        sections: vec![("Vehicle".into(), vehicle_section(&config)), ("Settings".into(), settings_rows)],
+        header: [
+            "quantity",
+            "steady",
+            "response time [s]",
+            "peak response time [s]",
+            "overshoot [%]",
+            "gain",
+            "result",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect(),
+        rows: step_steer_rows(&result),
+        figures: svgs,
+    });
+    let out_dir =
+        args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-step-steer", config.name)));
+    write_test(&out_dir, &json, report, &figs, args.plot, args.figures.size)?;
+    println!(
+        "ISO 7401 step steer at {:.1} km/h: {:.3} deg road-wheel for ay = {:.3} m/s^2",
+        settings.speed * 3.6,
+        result.amplitude.to_degrees(),
+        result.ay_steady
+    );
+    println!("  {:<32} {:>10} {:>10} {:>10} {:>8}", "", "steady", "T_R90 [s]", "T_peak [s]", "U [%]");
+    for r in step_steer_rows(&result) {
+        println!("  {:<32} {:>10} {:>10} {:>10} {:>8}  {}", r[0], r[1], r[2], r[3], r[4], r[6]);
+    }
+    println!("wrote {}/{{test.json, report.html}}", out_dir.display());
+    match &result.error {
+        None => Ok(()),
+        Some(e) => Err(Failure::run(anyhow::anyhow!("the step-steer run failed: {e}"))),
+    }
 }

@@ -11,6 +11,9 @@ pub struct StepMetrics {
     /// Time from 10% to 90% of the change, s (linear interpolation between
     /// points); None if the response never reaches 90%.
     pub rise_time: Option<f64>,
+    /// Response time (ISO 7401): from the step (the 50% point of a steer
+    /// input) to 90% of the change, s; None if it never gets there.
+    pub response_time: Option<f64>,
     /// The extreme value in the direction of the change, signal unit.
     pub peak: f64,
     /// When it occurs, s.
@@ -52,6 +55,7 @@ pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64) -> Option<StepMetrics> {
         (Some(a), Some(b)) => Some(b - a),
         _ => None,
     };
+    let response_time = crossing(0.9).map(|b| b - t_step);
     let k_peak = (first..n).max_by(|&a, &b| frac(a).total_cmp(&frac(b))).unwrap_or(first);
     let overshoot_percent = ((frac(k_peak) - 1.0) * 100.0).max(0.0);
     let outside = (first..n).rev().find(|&k| (frac(k) - 1.0).abs() > 0.02);
@@ -64,6 +68,7 @@ pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64) -> Option<StepMetrics> {
         initial,
         steady_state,
         rise_time,
+        response_time,
         peak: y[k_peak],
         t_peak: t[k_peak],
         overshoot_percent,
@@ -88,6 +93,8 @@ mod tests {
         let (t, y) = sampled(|s| 2.0 * (1.0 - (-s / tau).exp()), 1.0);
         let m = step_metrics(&t, &y, 1.0).unwrap();
         assert!((m.rise_time.unwrap() - tau * 9f64.ln()).abs() < 2e-4, "{m:?}");
+        // ISO 7401's response time: to 90% from the step, tau ln 10.
+        assert!((m.response_time.unwrap() - tau * 10f64.ln()).abs() < 2e-4, "{m:?}");
         assert!((m.settling_time - tau * 50f64.ln()).abs() < 2e-4, "{m:?}");
         assert_eq!(m.overshoot_percent, 0.0);
         assert!((m.steady_state - 2.0).abs() < 1e-12);

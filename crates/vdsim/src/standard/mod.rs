@@ -3,6 +3,7 @@
 //! own metrics and criteria from the histories. One file per standard.
 
 pub mod sine_dwell;
+pub mod step_steer;
 
 use crate::History;
 
