@@ -308,20 +308,11 @@ fn step_steer_rows(result: &StepSteerResult) -> Vec<Vec<String>> {
     vec![row("yaw rate r [rad/s]", "1/s", &result.r), row("lateral acceleration ay [m/s^2]", "m/s^2", &result.ay)]
 }
 
-fn step_steer(args: &StepSteerArgs) -> Result<(), Failure> {
-    let config = load_config(args.config.as_deref(), &parse_overrides(&args.set.set)?)?;
-    if !(args.speed_kph.is_finite() && args.speed_kph > 0.0 && args.speed_kph < 400.0) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "`--speed-kph` = {}: must be between 0 and 400 (km/h)",
-            args.speed_kph
-        )));
-    }
-    let settings =
-        StepSteerSettings { speed: args.speed_kph / 3.6, ay_target: args.ay, ..StepSteerSettings::default() };
+fn step_steer_json(result: &StepSteerResult, config: &Config) -> Value {
+    let settings = &result.settings;
     let sim = &config.simulator;
-    let result = run_step_steer(sim.vehicle(), sim.simulation(), &settings).map_err(Failure::input)?;
     let t50 = result.t50();
-    let json = json!({
+    json!({
         "test": "step-steer",
         "standard": "ISO 7401",
         "speed_kph": settings.speed * 3.6,
@@ -337,7 +328,10 @@ fn step_steer(args: &StepSteerArgs) -> Result<(), Failure> {
         "tmodel": sim.tire().name(),
         "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
         "overrides": config.overrides,
-    });
+    })
+}
+
+fn step_steer_figures(result: &StepSteerResult) -> Vec<NamedFigure> {
     let h = &result.history;
     let panel = |name: &str, unit: &str, i: usize| -> Option<Panel> {
         let series = vec![Series {
@@ -351,10 +345,14 @@ fn step_steer(args: &StepSteerArgs) -> Result<(), Failure> {
     };
     let panels: Vec<Panel> =
         [panel("delta_lf", "rad", 0), panel("r", "rad/s", 1), panel("ay", "m/s^2", 2)].into_iter().flatten().collect();
-    let figs = vec![NamedFigure {
+    vec![NamedFigure {
         name: "step_response",
         figure: Figure { title: "ISO 7401 step steer".into(), x_label: "t [s]".into(), panels },
-    }];
+    }]
+}
+
+fn step_steer_report(result: &StepSteerResult, config: &Config, figs: &[NamedFigure]) -> anyhow::Result<Report> {
+    let settings = &result.settings;
     let settings_rows = vec![
         ("speed".into(), format!("{:.1} km/h", settings.speed * 3.6)),
         ("target steady ay".into(), format!("{} m/s^2 (reached {:.3})", settings.ay_target, result.ay_steady)),
@@ -368,7 +366,7 @@ fn step_steer(args: &StepSteerArgs) -> Result<(), Failure> {
         ),
         ("steer time".into(), format!("{} s (times from its 50% point)", settings.ramp_time)),
     ];
-    let report = svg_figures(&figs).map(|svgs| Report {
+    svg_figures(figs).map(|svgs| Report {
         title: "ISO 7401 step steer".into(),
         summary: match &result.error {
             None => "Measured (ISO 7401 sets no pass limits).".into(),
@@ -387,9 +385,26 @@ fn step_steer(args: &StepSteerArgs) -> Result<(), Failure> {
         .iter()
         .map(|s| s.to_string())
         .collect(),
-        rows: step_steer_rows(&result),
+        rows: step_steer_rows(result),
         figures: svgs,
-    });
+    })
+}
+
+fn step_steer(args: &StepSteerArgs) -> Result<(), Failure> {
+    let config = load_config(args.config.as_deref(), &parse_overrides(&args.set.set)?)?;
+    if !(args.speed_kph.is_finite() && args.speed_kph > 0.0 && args.speed_kph < 400.0) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "`--speed-kph` = {}: must be between 0 and 400 (km/h)",
+            args.speed_kph
+        )));
+    }
+    let settings =
+        StepSteerSettings { speed: args.speed_kph / 3.6, ay_target: args.ay, ..StepSteerSettings::default() };
+    let sim = &config.simulator;
+    let result = run_step_steer(sim.vehicle(), sim.simulation(), &settings).map_err(Failure::input)?;
+    let json = step_steer_json(&result, &config);
+    let figs = step_steer_figures(&result);
+    let report = step_steer_report(&result, &config, &figs);
     let out_dir =
         args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-step-steer", config.name)));
     write_test(&out_dir, &json, report, &figs, args.plot, args.figures.size)?;
