@@ -372,7 +372,7 @@ fn step_steer_report(result: &StepSteerResult, config: &Config, figs: &[NamedFig
             None => "Measured (ISO 7401 sets no pass limits).".into(),
             Some(e) => format!("The run failed: {e}"),
         },
-        sections: vec![("Vehicle".into(), vehicle_section(&config)), ("Settings".into(), settings_rows)],
+        sections: vec![("Vehicle".into(), vehicle_section(config)), ("Settings".into(), settings_rows)],
         header: [
             "quantity",
             "steady",
