@@ -221,18 +221,15 @@ pub enum StandardTest {
     StepSteer(StepSteerArgs),
 }
 
-/// The arguments of `test step-steer`.
+/// The arguments every standard test takes.
 #[derive(Debug, Clone, clap::Args)]
-pub struct StepSteerArgs {
+pub struct TestArgs {
     /// Config file (TOML); without it, the built-in default.
     pub config: Option<PathBuf>,
     /// Test speed, km/h.
     #[arg(long, default_value_t = 80.0)]
     pub speed_kph: f64,
-    /// Steady lateral acceleration the steer amplitude is found for, m/s^2.
-    #[arg(long, default_value_t = 4.0)]
-    pub ay: f64,
-    /// Output folder [default: vdsim-out/<config stem>-step-steer].
+    /// Output folder [default: vdsim-out/<config stem>-<test>].
     #[arg(long, short)]
     pub out: Option<PathBuf>,
     /// Figure files to write beside report.html (the report always inlines SVG).
@@ -247,21 +244,18 @@ pub struct StepSteerArgs {
 /// The arguments of `test sine-dwell`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SineDwellArgs {
-    /// Config file (TOML); without it, the built-in default.
-    pub config: Option<PathBuf>,
-    /// Test speed, km/h.
-    #[arg(long, default_value_t = 80.0)]
-    pub speed_kph: f64,
-    /// Output folder [default: vdsim-out/<config stem>-sine-dwell].
-    #[arg(long, short)]
-    pub out: Option<PathBuf>,
-    /// Figure files to write beside report.html (the report always inlines SVG).
-    #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
-    pub plot: PlotFormat,
     #[command(flatten)]
-    pub figures: FigureArgs,
+    pub test: TestArgs,
+}
+
+/// The arguments of `test step-steer`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct StepSteerArgs {
     #[command(flatten)]
-    pub set: SetArgs,
+    pub test: TestArgs,
+    /// Steady lateral acceleration the steer amplitude is found for, m/s^2.
+    #[arg(long, default_value_t = 4.0)]
+    pub ay: f64,
 }
 
 /// The arguments of `analyze lanekeeping`.

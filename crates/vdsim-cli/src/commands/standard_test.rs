@@ -4,7 +4,7 @@
 
 use super::{discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, write_figures};
 use crate::Failure;
-use crate::args::{SineDwellArgs, StandardTest, StepSteerArgs};
+use crate::args::{SineDwellArgs, StandardTest, StepSteerArgs, TestArgs};
 use serde_json::{Value, json};
 use std::path::PathBuf;
 use vdsim::analysis::step_response::StepMetrics;
@@ -12,6 +12,23 @@ use vdsim::standard::sine_dwell::{SineDwellResult, SineDwellSettings, sine_dwell
 use vdsim::standard::step_steer::{StepSteerResult, StepSteerSettings, step_steer as run_step_steer};
 use vdsim_io::{Config, Report, write_json};
 use vdsim_plot::{Figure, Format, NamedFigure, Panel, Series, Size, Stroke, style::palette};
+
+/// The config of a test, and its speed (m/s) checked.
+fn load(args: &TestArgs) -> Result<(Config, f64), Failure> {
+    let config = load_config(args.config.as_deref(), &parse_overrides(&args.set.set)?)?;
+    if !(args.speed_kph.is_finite() && args.speed_kph > 0.0 && args.speed_kph < 400.0) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "`--speed-kph` = {}: must be between 0 and 400 (km/h)",
+            args.speed_kph
+        )));
+    }
+    Ok((config, args.speed_kph / 3.6))
+}
+
+/// The output folder of test `name`.
+fn out_folder(args: &TestArgs, config: &Config, name: &str) -> PathBuf {
+    args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-{name}", config.name)))
+}
 
 pub fn test(test: StandardTest) -> Result<(), Failure> {
     match test {
@@ -199,14 +216,8 @@ fn print_table(result: &SineDwellResult) {
 }
 
 fn sine_dwell(args: &SineDwellArgs) -> Result<(), Failure> {
-    let config = load_config(args.config.as_deref(), &parse_overrides(&args.set.set)?)?;
-    if !(args.speed_kph.is_finite() && args.speed_kph > 0.0 && args.speed_kph < 400.0) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "`--speed-kph` = {}: must be between 0 and 400 (km/h)",
-            args.speed_kph
-        )));
-    }
-    let settings = SineDwellSettings { speed: args.speed_kph / 3.6, ..SineDwellSettings::default() };
+    let (config, speed) = load(&args.test)?;
+    let settings = SineDwellSettings { speed, ..SineDwellSettings::default() };
     let sim = &config.simulator;
     let result =
         run_sine_dwell(sim.vehicle(), sim.simulation(), &settings).map_err(Failure::input)?.ok_or_else(|| {
@@ -214,16 +225,15 @@ fn sine_dwell(args: &SineDwellArgs) -> Result<(), Failure> {
                 "the slowly increasing steer never reached 0.3 g of lateral acceleration: A cannot be found"
             ))
         })?;
-    let out_dir =
-        args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-sine-dwell", config.name)));
+    let out_dir = out_folder(&args.test, &config, "sine-dwell");
     let figs = figures(&result);
     write_test(
         &out_dir,
         &test_json(&result, &config),
         report(&result, &config, &figs),
         &figs,
-        args.plot,
-        args.figures.size,
+        args.test.plot,
+        args.test.figures.size,
     )?;
     print_table(&result);
     println!("wrote {}/{{test.json, report.html}}", out_dir.display());
@@ -391,23 +401,15 @@ fn step_steer_report(result: &StepSteerResult, config: &Config, figs: &[NamedFig
 }
 
 fn step_steer(args: &StepSteerArgs) -> Result<(), Failure> {
-    let config = load_config(args.config.as_deref(), &parse_overrides(&args.set.set)?)?;
-    if !(args.speed_kph.is_finite() && args.speed_kph > 0.0 && args.speed_kph < 400.0) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "`--speed-kph` = {}: must be between 0 and 400 (km/h)",
-            args.speed_kph
-        )));
-    }
-    let settings =
-        StepSteerSettings { speed: args.speed_kph / 3.6, ay_target: args.ay, ..StepSteerSettings::default() };
+    let (config, speed) = load(&args.test)?;
+    let settings = StepSteerSettings { speed, ay_target: args.ay, ..StepSteerSettings::default() };
     let sim = &config.simulator;
     let result = run_step_steer(sim.vehicle(), sim.simulation(), &settings).map_err(Failure::input)?;
     let json = step_steer_json(&result, &config);
     let figs = step_steer_figures(&result);
     let report = step_steer_report(&result, &config, &figs);
-    let out_dir =
-        args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-step-steer", config.name)));
-    write_test(&out_dir, &json, report, &figs, args.plot, args.figures.size)?;
+    let out_dir = out_folder(&args.test, &config, "step-steer");
+    write_test(&out_dir, &json, report, &figs, args.test.plot, args.test.figures.size)?;
     println!(
         "ISO 7401 step steer at {:.1} km/h: {:.3} deg road-wheel for ay = {:.3} m/s^2",
         settings.speed * 3.6,
