@@ -219,6 +219,21 @@ pub enum StandardTest {
     /// time, peak response time, overshoot and steady gains of yaw rate and
     /// lateral acceleration.
     StepSteer(StepSteerArgs),
+    /// ISO 4138 steady-state circular driving: the lanekeeping driver on a
+    /// 100 m circle (--radius) while the speed rises slowly, both directions;
+    /// the steer angle against lateral acceleration and the understeer
+    /// gradient from it, beside `analyze handling`'s constant-speed result.
+    ConstantRadius(ConstantRadiusArgs),
+}
+
+/// The arguments of `test constant-radius`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ConstantRadiusArgs {
+    #[command(flatten)]
+    pub test: TestArgs,
+    /// Circle radius, m.
+    #[arg(long, default_value_t = 100.0)]
+    pub radius: f64,
 }
 
 /// The arguments every standard test takes.

@@ -106,3 +106,28 @@ fn the_step_steer_test_reports_its_metrics() {
         .stderr(predicates::str::contains("`vehicle.steering_ratio` is needed"));
     assert!(!bad.exists());
 }
+
+#[test]
+fn the_constant_radius_test_gives_both_directions() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cr");
+    Command::cargo_bin("vdsim")
+        .unwrap()
+        .args(["test", "constant-radius"])
+        .arg(examples().join("hw1-fiala.toml"))
+        .args(["--plot", "none", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("test.json")).unwrap()).unwrap();
+    let runs = json["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    let (l, r) = (
+        runs[0]["understeer_gradient_deg_per_g"].as_f64().unwrap(),
+        runs[1]["understeer_gradient_deg_per_g"].as_f64().unwrap(),
+    );
+    assert!(l > 0.0 && (l - r).abs() < 1e-3 * l, "{l} {r}");
+    assert!(json["handling_understeer_gradient_rad_per_g"].as_f64().is_some());
+    assert!(std::fs::read_to_string(out.join("report.html")).unwrap().contains("ISO 4138"));
+}

@@ -66,7 +66,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 27] = [
+const STATIC: [(&str, TopicKind, &str); 28] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
@@ -94,6 +94,7 @@ const STATIC: [(&str, TopicKind, &str); 27] = [
     ("speed_profile", TopicKind::Analysis, include_str!("help/speed_profile.md")),
     ("test-sine-dwell", TopicKind::Test, include_str!("help/test_sine_dwell.md")),
     ("test-step-steer", TopicKind::Test, include_str!("help/test_step_steer.md")),
+    ("test-constant-radius", TopicKind::Test, include_str!("help/test_constant_radius.md")),
 ];
 
 /// Every topic, blocks first in loop order. A vehicle model's text ends with

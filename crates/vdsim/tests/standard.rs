@@ -125,3 +125,16 @@ fn the_step_steer_finds_four_metres_per_second_squared_and_the_linear_gains() {
     assert!(ay.response_time.unwrap() > r.response_time.unwrap() * 0.5, "{ay:?}");
     assert!(r.t_peak > result.t50());
 }
+
+#[test]
+fn the_constant_radius_gradient_is_the_linear_bicycles() {
+    use vdsim::standard::constant_radius::{ConstantRadiusSettings, constant_radius};
+    let vehicle = Vehicle::handout();
+    let settings = ConstantRadiusSettings { v_end: 30.0, ..ConstantRadiusSettings::default() };
+    let runs = constant_radius(&vehicle, &Simulation::default(), &settings).unwrap();
+    let k_lin = LinearBicycle::new(&vehicle, 9.81).understeer_gradient();
+    let (left, right) = (runs[0].understeer_gradient.unwrap(), runs[1].understeer_gradient.unwrap());
+    assert!((left - k_lin).abs() < 0.03 * k_lin.abs(), "K = {left} rad/g, linear bicycle {k_lin}");
+    assert!((left - right).abs() < 1e-3 * left.abs(), "left {left}, right {right}");
+    assert!(runs[0].peak_ay > 8.0, "up to {} m/s^2", runs[0].peak_ay);
+}

@@ -4,10 +4,11 @@
 
 use super::{discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, write_figures};
 use crate::Failure;
-use crate::args::{SineDwellArgs, StandardTest, StepSteerArgs, TestArgs};
+use crate::args::{ConstantRadiusArgs, SineDwellArgs, StandardTest, StepSteerArgs, TestArgs};
 use serde_json::{Value, json};
 use std::path::PathBuf;
 use vdsim::analysis::step_response::StepMetrics;
+use vdsim::standard::constant_radius::{CircleRun, ConstantRadiusSettings, constant_radius as run_constant_radius};
 use vdsim::standard::sine_dwell::{SineDwellResult, SineDwellSettings, sine_dwell as run_sine_dwell};
 use vdsim::standard::step_steer::{StepSteerResult, StepSteerSettings, step_steer as run_step_steer};
 use vdsim_io::{Config, Report, write_json};
@@ -34,6 +35,7 @@ pub fn test(test: StandardTest) -> Result<(), Failure> {
     match test {
         StandardTest::SineDwell(args) => sine_dwell(&args),
         StandardTest::StepSteer(args) => step_steer(&args),
+        StandardTest::ConstantRadius(args) => constant_radius(&args),
     }
 }
 
@@ -425,4 +427,124 @@ fn step_steer(args: &StepSteerArgs) -> Result<(), Failure> {
         None => Ok(()),
         Some(e) => Err(Failure::run(anyhow::anyhow!("the step-steer run failed: {e}"))),
     }
+}
+
+fn direction_name(d: f64) -> &'static str {
+    if d > 0.0 { "left" } else { "right" }
+}
+
+fn constant_radius_rows(runs: &[CircleRun], k_handling: Option<f64>) -> Vec<Vec<String>> {
+    runs.iter()
+        .map(|r| {
+            vec![
+                direction_name(r.direction).into(),
+                opt(r.understeer_gradient.map(f64::to_degrees), 4),
+                opt(k_handling.map(f64::to_degrees), 4),
+                format!("{:.2}", r.peak_ay),
+                r.stop.clone().unwrap_or_default(),
+                if r.understeer_gradient.is_some() { "measured".into() } else { "fail".into() },
+            ]
+        })
+        .collect()
+}
+
+fn constant_radius_figure(runs: &[CircleRun], radius: f64, l: f64, g: f64) -> NamedFigure {
+    let mut series: Vec<Series> = runs
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| {
+            let (ay, d) = (r.history.column("ay")?, r.history.column("delta_lf")?);
+            let part = vdsim::standard::constant_radius::quasi_steady(&r.history);
+            let (ay, d) = (&ay[part.clone()], &d[part]);
+            let stroke = if r.direction > 0.0 { Stroke::Solid } else { Stroke::Dashed };
+            Some(Series {
+                label: direction_name(r.direction).into(),
+                x: ay.iter().map(|a| a.abs()).collect(),
+                y: d.iter().map(|v| v.abs().to_degrees()).collect(),
+                color: palette(i),
+                stroke,
+            })
+        })
+        .collect();
+    if let Some(k) = runs.first().and_then(|r| r.understeer_gradient) {
+        let x: Vec<f64> = (0..=10).map(|i| i as f64).collect();
+        let y = x.iter().map(|a| (l / radius + k * a / g).to_degrees()).collect();
+        series.push(Series {
+            label: format!("L/R + K ay/g, K = {:.3} deg/g", k.to_degrees()),
+            x,
+            y,
+            color: (0, 0, 0),
+            stroke: Stroke::Points,
+        });
+    }
+    let panel = Panel { y_label: "|delta_lf| [deg]".into(), series, ..Panel::default() };
+    NamedFigure {
+        name: "steer_vs_ay",
+        figure: Figure {
+            title: format!("ISO 4138 constant radius, R = {radius} m"),
+            x_label: "|ay| [m/s^2]".into(),
+            panels: vec![panel],
+        },
+    }
+}
+
+fn constant_radius(args: &ConstantRadiusArgs) -> Result<(), Failure> {
+    let (config, speed) = load(&args.test)?;
+    let sim = &config.simulator;
+    let settings = ConstantRadiusSettings { radius: args.radius, ..ConstantRadiusSettings::default() };
+    let runs = run_constant_radius(sim.vehicle(), sim.simulation(), &settings).map_err(Failure::input)?;
+    let handling = vdsim::analysis::handling::steer_ramp(
+        sim.vehicle(),
+        &vdsim::Simulation { speed: vdsim::Speed::Constant(speed), ..sim.simulation().clone() },
+        1f64.to_radians(),
+    )
+    .map_err(Failure::input)?;
+    let k_handling = handling.fit.map(|f| f.understeer_gradient);
+    let json = json!({
+        "test": "constant-radius",
+        "standard": "ISO 4138",
+        "radius": settings.radius,
+        "speed_ramp": settings.ramp,
+        "runs": runs.iter().map(|r| json!({
+            "direction": direction_name(r.direction),
+            "understeer_gradient_rad_per_g": r.understeer_gradient,
+            "understeer_gradient_deg_per_g": r.understeer_gradient.map(f64::to_degrees),
+            "peak_ay": r.peak_ay,
+            "stop": r.stop,
+        })).collect::<Vec<_>>(),
+        "handling_understeer_gradient_rad_per_g": k_handling,
+        "handling_speed_kph": speed * 3.6,
+        "vmodel": sim.simulation().vmodel.name(),
+        "tmodel": sim.tire().name(),
+        "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
+        "overrides": config.overrides,
+    });
+    let figs = vec![constant_radius_figure(&runs, settings.radius, sim.vehicle().l, sim.simulation().g)];
+    let settings_rows = vec![
+        ("radius".into(), format!("{} m", settings.radius)),
+        ("speed".into(), format!("from {} m/s, rising {} m/s^2", settings.v_start, settings.ramp)),
+        ("driver".into(), "lanekeeping, Fiala feedforward".into()),
+        ("analyze handling at".into(), format!("{:.1} km/h, 1 deg/s ramp", speed * 3.6)),
+    ];
+    let rows = constant_radius_rows(&runs, k_handling);
+    let report = svg_figures(&figs).map(|svgs| Report {
+        title: "ISO 4138 steady-state circular driving".into(),
+        summary: "Measured (ISO 4138 sets no pass limits).".into(),
+        sections: vec![("Vehicle".into(), vehicle_section(&config)), ("Settings".into(), settings_rows)],
+        header: ["direction", "K [deg/g]", "K, analyze handling [deg/g]", "peak ay [m/s^2]", "stopped", "result"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        rows: rows.clone(),
+        figures: svgs,
+    });
+    let out_dir = out_folder(&args.test, &config, "constant-radius");
+    write_test(&out_dir, &json, report, &figs, args.test.plot, args.test.figures.size)?;
+    println!("ISO 4138 constant radius, R = {} m:", settings.radius);
+    println!("  {:<6} {:>10} {:>12} {:>10}", "", "K [deg/g]", "handling", "peak ay");
+    for r in rows {
+        println!("  {:<6} {:>10} {:>12} {:>10}  {}", r[0], r[1], r[2], r[3], r[5]);
+    }
+    println!("wrote {}/{{test.json, report.html}}", out_dir.display());
+    Ok(())
 }

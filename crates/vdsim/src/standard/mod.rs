@@ -2,6 +2,7 @@
 //! series of manoeuvres on a configured vehicle and computes the standard's
 //! own metrics and criteria from the histories. One file per standard.
 
+pub mod constant_radius;
 pub mod sine_dwell;
 pub mod step_steer;
 
