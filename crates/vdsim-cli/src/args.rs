@@ -224,6 +224,21 @@ pub enum StandardTest {
     /// the steer angle against lateral acceleration and the understeer
     /// gradient from it, beside `analyze handling`'s constant-speed result.
     ConstantRadius(ConstantRadiusArgs),
+    /// ISO 3888 double lane change (-1 by default, --standard 3888-2): the
+    /// lanekeeping driver through the cones at --speed-kph, pass if no cone
+    /// is hit; then the fastest passing entry speed by bisection to 1 km/h.
+    /// Needs `vehicle.width`.
+    LaneChange(LaneChangeArgs),
+}
+
+/// The arguments of `test lane-change`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct LaneChangeArgs {
+    #[command(flatten)]
+    pub test: TestArgs,
+    /// Which course: `3888-1` (double lane change) or `3888-2` (obstacle avoidance).
+    #[arg(long, default_value = "3888-1", value_parser = ["3888-1", "3888-2"])]
+    pub standard: String,
 }
 
 /// The arguments of `test constant-radius`.

@@ -131,3 +131,39 @@ fn the_constant_radius_test_gives_both_directions() {
     assert!(json["handling_understeer_gradient_rad_per_g"].as_f64().is_some());
     assert!(std::fs::read_to_string(out.join("report.html")).unwrap().contains("ISO 4138"));
 }
+
+#[test]
+fn the_lane_change_test_finds_the_fastest_passing_speed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("lc");
+    Command::cargo_bin("vdsim")
+        .unwrap()
+        .args(["test", "lane-change"])
+        .arg(examples().join("iso3888-2.toml"))
+        .args(["--standard", "3888-2", "--speed-kph", "30", "--plot", "none", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("test.json")).unwrap()).unwrap();
+    assert_eq!(json["pass"], true, "{json}");
+    let fastest = json["fastest_pass_kph"].as_f64().unwrap();
+    let runs = json["search"].as_array().unwrap();
+    // The bracket: a pass at the fastest speed, a failure within 1 km/h above it.
+    assert!(runs.iter().any(|r| r["pass"] == true && (r["speed_kph"].as_f64().unwrap() - fastest).abs() < 1e-9));
+    assert!(runs.iter().any(|r| r["pass"] == false
+        && r["speed_kph"].as_f64().unwrap() - fastest <= 1.0 + 1e-9
+        && r["speed_kph"].as_f64().unwrap() > fastest));
+    // No vehicle width: refused, nothing written.
+    let bad = dir.path().join("bad");
+    Command::cargo_bin("vdsim")
+        .unwrap()
+        .args(["test", "lane-change"])
+        .arg(examples().join("hw1-fiala.toml"))
+        .arg("--out")
+        .arg(&bad)
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("`vehicle.width` is needed"));
+    assert!(!bad.exists());
+}

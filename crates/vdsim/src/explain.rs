@@ -66,7 +66,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 28] = [
+const STATIC: [(&str, TopicKind, &str); 29] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
@@ -95,6 +95,7 @@ const STATIC: [(&str, TopicKind, &str); 28] = [
     ("test-sine-dwell", TopicKind::Test, include_str!("help/test_sine_dwell.md")),
     ("test-step-steer", TopicKind::Test, include_str!("help/test_step_steer.md")),
     ("test-constant-radius", TopicKind::Test, include_str!("help/test_constant_radius.md")),
+    ("test-lane-change", TopicKind::Test, include_str!("help/test_lane_change.md")),
 ];
 
 /// Every topic, blocks first in loop order. A vehicle model's text ends with

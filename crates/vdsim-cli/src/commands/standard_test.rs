@@ -4,11 +4,13 @@
 
 use super::{discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, write_figures};
 use crate::Failure;
-use crate::args::{ConstantRadiusArgs, SineDwellArgs, StandardTest, StepSteerArgs, TestArgs};
+use crate::args::{ConstantRadiusArgs, LaneChangeArgs, SineDwellArgs, StandardTest, StepSteerArgs, TestArgs};
 use serde_json::{Value, json};
 use std::path::PathBuf;
 use vdsim::analysis::step_response::StepMetrics;
+use vdsim::path::lane_change::LaneChange;
 use vdsim::standard::constant_radius::{CircleRun, ConstantRadiusSettings, constant_radius as run_constant_radius};
+use vdsim::standard::lane_change::{CourseRun, LaneChangeResult, lane_change as run_lane_change};
 use vdsim::standard::sine_dwell::{SineDwellResult, SineDwellSettings, sine_dwell as run_sine_dwell};
 use vdsim::standard::step_steer::{StepSteerResult, StepSteerSettings, step_steer as run_step_steer};
 use vdsim_io::{Config, Report, write_json};
@@ -36,6 +38,7 @@ pub fn test(test: StandardTest) -> Result<(), Failure> {
         StandardTest::SineDwell(args) => sine_dwell(&args),
         StandardTest::StepSteer(args) => step_steer(&args),
         StandardTest::ConstantRadius(args) => constant_radius(&args),
+        StandardTest::LaneChange(args) => lane_change(&args),
     }
 }
 
@@ -544,6 +547,113 @@ fn constant_radius(args: &ConstantRadiusArgs) -> Result<(), Failure> {
     println!("  {:<6} {:>10} {:>12} {:>10}", "", "K [deg/g]", "handling", "peak ay");
     for r in rows {
         println!("  {:<6} {:>10} {:>12} {:>10}  {}", r[0], r[1], r[2], r[3], r[5]);
+    }
+    println!("wrote {}/{{test.json, report.html}}", out_dir.display());
+    Ok(())
+}
+
+fn course_row(r: &CourseRun) -> Vec<String> {
+    vec![
+        format!("{:.1}", r.speed * 3.6),
+        r.cones_hit.to_string(),
+        format!("{:.3}", r.max_abs_e),
+        if r.completed { "yes".into() } else { "no".into() },
+        r.error.clone().unwrap_or_default(),
+        verdict(r.pass()).into(),
+    ]
+}
+
+fn lane_change_figure(result: &LaneChangeResult, config: &Config) -> Option<NamedFigure> {
+    let width = config.simulator.vehicle().width?;
+    let path = result.course.path(width).ok()?;
+    let mut series = vdsim_plot::path_figures::reference_series(&path);
+    let mut add = |run: &CourseRun, i: usize| {
+        if let (Some(e), Some(n)) = (run.history.column("E"), run.history.column("N")) {
+            let label = format!("{:.1} km/h ({})", run.speed * 3.6, verdict(run.pass()));
+            series.push(Series { label, x: e.to_vec(), y: n.to_vec(), color: palette(i), stroke: Stroke::Solid });
+        }
+    };
+    add(&result.at_speed, 0);
+    if let Some(best) = result.fastest_pass.and_then(|v| result.search.iter().find(|r| (r.speed - v).abs() < 1e-9)) {
+        add(best, 2);
+    }
+    let panel = Panel { y_label: "N [m]".into(), x_label: "E [m]".into(), series, ..Panel::default() };
+    Some(NamedFigure {
+        name: "course",
+        figure: Figure {
+            title: format!("ISO {} course", &result.course.name()[3..]),
+            x_label: String::new(),
+            panels: vec![panel],
+        },
+    })
+}
+
+fn lane_change_json(result: &LaneChangeResult, config: &Config, speed: f64) -> Value {
+    let (sim, course) = (&config.simulator, result.course);
+    let run_json = |r: &CourseRun| json!({"speed_kph": r.speed * 3.6, "cones_hit": r.cones_hit, "max_abs_e": r.max_abs_e, "completed": r.completed, "error": r.error, "pass": r.pass()});
+    json!({
+        "test": "lane-change",
+        "standard": format!("ISO {}", &course.name()[3..]),
+        "speed_kph": speed * 3.6,
+        "pass": result.at_speed.pass(),
+        "at_speed": run_json(&result.at_speed),
+        "fastest_pass_kph": result.fastest_pass.map(|v| v * 3.6),
+        "search": result.search.iter().map(run_json).collect::<Vec<_>>(),
+        "vmodel": sim.simulation().vmodel.name(),
+        "tmodel": sim.tire().name(),
+        "longitudinal": sim.simulation().longitudinal,
+        "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
+        "overrides": config.overrides,
+    })
+}
+
+fn lane_change(args: &LaneChangeArgs) -> Result<(), Failure> {
+    let (config, speed) = load(&args.test)?;
+    let course = if args.standard == "3888-2" { LaneChange::Iso3888Part2 } else { LaneChange::Iso3888Part1 };
+    let sim = &config.simulator;
+    let result =
+        run_lane_change(sim.vehicle(), sim.simulation(), sim.driver(), course, speed).map_err(Failure::input)?;
+    let json = lane_change_json(&result, &config, speed);
+    let figs: Vec<NamedFigure> = lane_change_figure(&result, &config).into_iter().collect();
+    let mut rows = vec![course_row(&result.at_speed)];
+    rows.extend(result.search.iter().map(course_row));
+    let title = format!("ISO {} double lane change", &course.name()[3..]);
+    let summary = format!(
+        "{} at {:.1} km/h; fastest passing entry speed {}.",
+        if result.at_speed.pass() { "PASS" } else { "FAIL" },
+        speed * 3.6,
+        result.fastest_pass.map_or("none from 10 km/h".into(), |v| format!("{:.1} km/h", v * 3.6))
+    );
+    let settings = vec![
+        ("course".into(), format!("{} from vehicle.width", course.name())),
+        ("entry speed".into(), format!("{:.1} km/h", speed * 3.6)),
+        ("driver".into(), "lanekeeping on the course's centre line".into()),
+        (
+            "speed".into(),
+            if sim.simulation().longitudinal {
+                "released at the entry (coasting)".into()
+            } else {
+                "constant".to_string()
+            },
+        ),
+    ];
+    let report = svg_figures(&figs).map(|svgs| Report {
+        title: title.clone(),
+        summary: summary.clone(),
+        sections: vec![("Vehicle".into(), vehicle_section(&config)), ("Settings".into(), settings)],
+        header: ["entry speed [km/h]", "cones hit", "max |e| [m]", "completed", "note", "result"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        rows: rows.clone(),
+        figures: svgs,
+    });
+    let out_dir = out_folder(&args.test, &config, "lane-change");
+    write_test(&out_dir, &json, report, &figs, args.test.plot, args.test.figures.size)?;
+    println!("{title}: {summary}");
+    println!("  {:>10} {:>6} {:>10}  result", "v [km/h]", "cones", "max|e| [m]");
+    for r in rows {
+        println!("  {:>10} {:>6} {:>10}  {}", r[0], r[1], r[2], r[5]);
     }
     println!("wrote {}/{{test.json, report.html}}", out_dir.display());
     Ok(())
