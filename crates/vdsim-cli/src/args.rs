@@ -229,6 +229,11 @@ pub enum StandardTest {
     /// is hit; then the fastest passing entry speed by bisection to 1 km/h.
     /// Needs `vehicle.width`.
     LaneChange(LaneChangeArgs),
+    /// J-turn: 1000 deg/s of handwheel to 8 x the angle of 0.3 g, held, at
+    /// --speed-kph with load transfer; the time and wheel of the first wheel
+    /// lift, peak lateral acceleration and sideslip. Needs
+    /// `vehicle.steering_ratio`, `h` and `d`.
+    JTurn(SineDwellArgs),
 }
 
 /// The arguments of `test lane-change`.

@@ -167,3 +167,22 @@ fn the_lane_change_test_finds_the_fastest_passing_speed() {
         .stderr(predicates::str::contains("`vehicle.width` is needed"));
     assert!(!bad.exists());
 }
+
+#[test]
+fn the_j_turn_reports_the_first_wheel_lift() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("jt");
+    Command::cargo_bin("vdsim")
+        .unwrap()
+        .args(["test", "j-turn"])
+        .arg(examples().join("fourwheel-step.toml"))
+        .args(["--set", "vehicle.steering_ratio=16", "--set", "vehicle.h=0.9", "--plot", "none", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicates::str::contains("first wheel lift lf"));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("test.json")).unwrap()).unwrap();
+    assert_eq!(json["wheel_lift"]["wheel"], "lf");
+    assert!(json["peak_ay"].as_f64().unwrap() > 7.0);
+}

@@ -66,7 +66,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 29] = [
+const STATIC: [(&str, TopicKind, &str); 30] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
@@ -96,6 +96,7 @@ const STATIC: [(&str, TopicKind, &str); 29] = [
     ("test-step-steer", TopicKind::Test, include_str!("help/test_step_steer.md")),
     ("test-constant-radius", TopicKind::Test, include_str!("help/test_constant_radius.md")),
     ("test-lane-change", TopicKind::Test, include_str!("help/test_lane_change.md")),
+    ("test-j-turn", TopicKind::Test, include_str!("help/test_j_turn.md")),
 ];
 
 /// Every topic, blocks first in loop order. A vehicle model's text ends with

@@ -138,3 +138,27 @@ fn the_constant_radius_gradient_is_the_linear_bicycles() {
     assert!((left - right).abs() < 1e-3 * left.abs(), "left {left}, right {right}");
     assert!(runs[0].peak_ay > 8.0, "up to {} m/s^2", runs[0].peak_ay);
 }
+
+#[test]
+fn the_j_turn_lifts_the_inner_wheels_of_a_tall_car_only() {
+    use vdsim::standard::j_turn::{JTurnSettings, first_lift, j_turn};
+    use vdsim::{VehicleModel, Wheel};
+    // A hand-made history: Fz_rr reaches 0 at t = 0.3, Fz_lf at 0.5.
+    let t: Vec<f64> = (0..=10).map(|k| k as f64 * 0.1).collect();
+    let fall = |at: f64| t.iter().map(|&x| if x >= at - 1e-9 { 0.0 } else { 1000.0 }).collect::<Vec<_>>();
+    let h = history(&[
+        ("t", t.clone()),
+        ("Fz_lf", fall(0.5)),
+        ("Fz_rf", vec![1e3; 11]),
+        ("Fz_lr", vec![1e3; 11]),
+        ("Fz_rr", fall(0.3)),
+    ]);
+    let (at, wheel) = first_lift(&h).unwrap();
+    assert!((at - 0.3).abs() < 1e-9 && wheel == Wheel::Rr);
+    let base = Simulation { vmodel: VehicleModel::FourWheel, tmodel: vdsim::TireModel::Fiala, ..Simulation::default() };
+    let low = Vehicle { steering_ratio: Some(16.0), h: Some(0.4), ..Vehicle::handout_full() };
+    let tall = Vehicle { h: Some(0.9), ..low.clone() };
+    assert!(j_turn(&low, &base, &JTurnSettings::default()).unwrap().lift.is_none());
+    let lifted = j_turn(&tall, &base, &JTurnSettings::default()).unwrap().lift.unwrap();
+    assert!(matches!(lifted.1, Wheel::Lf | Wheel::Lr), "a left turn lifts a left wheel: {lifted:?}");
+}

@@ -10,6 +10,7 @@ use std::path::PathBuf;
 use vdsim::analysis::step_response::StepMetrics;
 use vdsim::path::lane_change::LaneChange;
 use vdsim::standard::constant_radius::{CircleRun, ConstantRadiusSettings, constant_radius as run_constant_radius};
+use vdsim::standard::j_turn::{JTurnResult, JTurnSettings, j_turn as run_j_turn};
 use vdsim::standard::lane_change::{CourseRun, LaneChangeResult, lane_change as run_lane_change};
 use vdsim::standard::sine_dwell::{SineDwellResult, SineDwellSettings, sine_dwell as run_sine_dwell};
 use vdsim::standard::step_steer::{StepSteerResult, StepSteerSettings, step_steer as run_step_steer};
@@ -39,6 +40,7 @@ pub fn test(test: StandardTest) -> Result<(), Failure> {
         StandardTest::StepSteer(args) => step_steer(&args),
         StandardTest::ConstantRadius(args) => constant_radius(&args),
         StandardTest::LaneChange(args) => lane_change(&args),
+        StandardTest::JTurn(args) => j_turn(&args.test),
     }
 }
 
@@ -655,6 +657,144 @@ fn lane_change(args: &LaneChangeArgs) -> Result<(), Failure> {
     for r in rows {
         println!("  {:>10} {:>6} {:>10}  {}", r[0], r[1], r[2], r[5]);
     }
+    println!("wrote {}/{{test.json, report.html}}", out_dir.display());
+    Ok(())
+}
+
+fn j_turn_figure(result: &JTurnResult) -> NamedFigure {
+    let h = &result.history;
+    let mut panels = Vec::new();
+    if let Some(t) = h.column("t") {
+        let fz: Vec<Series> = vdsim::Wheel::ALL
+            .iter()
+            .enumerate()
+            .filter_map(|(i, w)| {
+                let name = format!("Fz_{}", w.name());
+                Some(Series {
+                    label: name.clone(),
+                    x: t.to_vec(),
+                    y: h.column(&name)?.to_vec(),
+                    color: palette(i),
+                    stroke: Stroke::Solid,
+                })
+            })
+            .collect();
+        panels.push(Panel { y_label: "Fz [N]".into(), series: fz, ..Panel::default() });
+        for (name, unit, i) in [("ay", "m/s^2", 0), ("beta", "rad", 1)] {
+            if let Some(y) = h.column(name) {
+                let series = vec![Series {
+                    label: name.into(),
+                    x: t.to_vec(),
+                    y: y.to_vec(),
+                    color: palette(i),
+                    stroke: Stroke::Solid,
+                }];
+                panels.push(Panel { y_label: format!("{name} [{unit}]"), series, ..Panel::default() });
+            }
+        }
+    }
+    NamedFigure {
+        name: "j_turn",
+        figure: Figure {
+            title: "J-turn: normal loads, lateral acceleration, sideslip".into(),
+            x_label: "t [s]".into(),
+            panels,
+        },
+    }
+}
+
+fn j_turn_json(result: &JTurnResult, config: &Config) -> Value {
+    let (sim, settings, speed) = (&config.simulator, &result.settings, result.settings.speed);
+    json!({
+        "test": "j-turn",
+        "speed_kph": speed * 3.6,
+        "delta_03g_deg": result.delta_03g.to_degrees(),
+        "amplitude_deg": result.amplitude.to_degrees(),
+        "amplitude_sw_deg": sim.vehicle().steering_ratio.map(|r| (r * result.amplitude).to_degrees()),
+        "wheel_lift": result.lift.map(|(t, w)| json!({"t": t, "after_steer": t - settings.steertime, "wheel": w.name()})),
+        "peak_ay": result.peak_ay,
+        "peak_beta_deg": result.peak_beta.to_degrees(),
+        "error": result.error,
+        "vmodel": sim.simulation().vmodel.name(),
+        "tmodel": sim.tire().name(),
+        "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
+        "overrides": config.overrides,
+    })
+}
+
+fn j_turn_report(
+    result: &JTurnResult,
+    config: &Config,
+    figs: &[NamedFigure],
+    rows: &[Vec<String>],
+    lift: &Option<String>,
+) -> anyhow::Result<Report> {
+    let (settings, speed) = (&result.settings, result.settings.speed);
+    let settings_rows = vec![
+        ("speed".into(), format!("{:.1} km/h", speed * 3.6)),
+        (
+            "steer".into(),
+            format!(
+                "{:.0} deg/s of handwheel to {} x {:.3} deg (road-wheel angle of 0.3 g)",
+                settings.rate.to_degrees(),
+                settings.multiple,
+                result.delta_03g.to_degrees()
+            ),
+        ),
+        ("loads".into(), "load transfer".into()),
+    ];
+    svg_figures(figs).map(|svgs| Report {
+        title: "J-turn".into(),
+        summary: lift.clone().map_or("No wheel lifted.".into(), |l| format!("A wheel lifted: {l}.")),
+        sections: vec![("Vehicle".into(), vehicle_section(config)), ("Settings".into(), settings_rows)],
+        header: [
+            "speed [km/h]",
+            "road-wheel step [deg]",
+            "first wheel lift",
+            "peak ay [m/s^2]",
+            "peak beta [deg]",
+            "note",
+            "result",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect(),
+        rows: rows.to_vec(),
+        figures: svgs,
+    })
+}
+
+fn j_turn(args: &TestArgs) -> Result<(), Failure> {
+    let (config, speed) = load(args)?;
+    let sim = &config.simulator;
+    let settings = JTurnSettings { speed, ..JTurnSettings::default() };
+    let result = run_j_turn(sim.vehicle(), sim.simulation(), &settings).map_err(Failure::input)?;
+    let lift = result.lift.map(|(t, w)| {
+        format!("{} at t = {:.3} s ({:.3} s after the steer began)", w.name(), t, t - settings.steertime)
+    });
+    let json = j_turn_json(&result, &config);
+    let figs = vec![j_turn_figure(&result)];
+    let rows = vec![vec![
+        format!("{:.1}", speed * 3.6),
+        format!("{:.2}", result.amplitude.to_degrees()),
+        lift.clone().unwrap_or_else(|| "none".into()),
+        format!("{:.2}", result.peak_ay),
+        format!("{:.2}", result.peak_beta.to_degrees()),
+        result.error.clone().unwrap_or_default(),
+        if result.lift.is_some() { "fail".into() } else { "pass".into() },
+    ]];
+    let report = j_turn_report(&result, &config, &figs, &rows, &lift);
+    let out_dir = out_folder(args, &config, "j-turn");
+    write_test(&out_dir, &json, report, &figs, args.plot, args.figures.size)?;
+    println!(
+        "J-turn at {:.1} km/h, {:.2} deg road-wheel: first wheel lift {}; peak ay {:.2} m/s^2, peak beta {:.2} deg  {}",
+        speed * 3.6,
+        result.amplitude.to_degrees(),
+        rows[0][2],
+        result.peak_ay,
+        result.peak_beta.to_degrees(),
+        rows[0][6]
+    );
     println!("wrote {}/{{test.json, report.html}}", out_dir.display());
     Ok(())
 }
