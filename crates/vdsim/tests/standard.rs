@@ -162,3 +162,15 @@ fn the_j_turn_lifts_the_inner_wheels_of_a_tall_car_only() {
     let lifted = j_turn(&tall, &base, &JTurnSettings::default()).unwrap().lift.unwrap();
     assert!(matches!(lifted.1, Wheel::Lf | Wheel::Lr), "a left turn lifts a left wheel: {lifted:?}");
 }
+
+#[test]
+fn experiments_drop_the_configs_path() {
+    // A config that follows a path: the handling ramp and the step steer run
+    // open loop, without projecting onto (and aborting off) that path.
+    let path = std::sync::Arc::new(vdsim::Path::circle(30.0).unwrap());
+    let base = Simulation { path: Some(path), ..Simulation::default() };
+    let ramp = vdsim::analysis::handling::steer_ramp(&Vehicle::handout(), &base, 1f64.to_radians()).unwrap();
+    assert!(ramp.error.is_none() && ramp.history.column("e").is_none(), "{:?}", ramp.error);
+    let step = vdsim::standard::step_steer::step_steer(&Vehicle::handout(), &base, &Default::default()).unwrap();
+    assert!(step.error.is_none());
+}

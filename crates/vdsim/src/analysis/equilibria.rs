@@ -4,9 +4,7 @@
 
 use crate::integrate::{Complex, IntegratorKind};
 use crate::model::Model;
-use crate::{
-    Driver, History, Initial, LoadModel, OutputMode, ParamError, Simulation, Simulator, Speed, StepSteer, Vehicle,
-};
+use crate::{Driver, History, Initial, LoadModel, ParamError, Simulation, Simulator, Speed, StepSteer, Vehicle};
 
 /// The kind of an equilibrium, from the eigenvalues of its Jacobian.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -196,14 +194,10 @@ pub fn fixed_steer_model(
     t_end: f64,
 ) -> Result<Simulator, ParamError> {
     let fixed = Simulation {
-        longitudinal: false,
         loads: LoadModel::Static,
-        speed: Speed::Constant(simulation.speed.initial()),
         integrator: IntegratorKind::Rk4,
         dt: 0.002,
-        t_end,
-        output: OutputMode::Grid,
-        ..simulation.clone()
+        ..simulation.experiment(Speed::Constant(simulation.speed.initial()), t_end)
     };
     let driver = Driver::steering(StepSteer { delta0: delta, deltaf: delta, steertime: 0.0 });
     Simulator::new(vehicle.clone(), fixed, driver, initial)

@@ -98,13 +98,7 @@ pub fn steer_ramp(
     let mu = vehicle.mu_peak.0.iter().fold(0.0f64, |m, &v| m.max(v));
     let delta_limit = l * mu * g / (ux * ux) + k_lin * mu;
     let t_ramp = (2.0 * delta_limit.abs() / steer_rate).max(5.0);
-    let ramp = crate::Simulation {
-        longitudinal: false,
-        speed: crate::Speed::Constant(ux),
-        t_end: RAMP_START + t_ramp,
-        output: crate::OutputMode::Grid,
-        ..simulation.clone()
-    };
+    let ramp = simulation.experiment(crate::Speed::Constant(ux), RAMP_START + t_ramp);
     let driver =
         crate::Driver::steering(crate::RampSteer { delta0: 0.0, deltaramp: steer_rate, steertime: RAMP_START });
     let sim = crate::Simulator::new(vehicle.clone(), ramp, driver, crate::Initial::default())?;

@@ -139,6 +139,21 @@ impl Simulation {
     /// the widest model stays within a few GB of memory.
     pub const MAX_STEPS: f64 = 2e7;
 
+    /// The same models and numerics for an experiment of the analyses and
+    /// standard tests: the lateral model (Ux the input `speed`, no wheel
+    /// spin) for `t_end` s, recording the grid, without the config's path.
+    pub fn experiment(&self, speed: Speed, t_end: f64) -> Simulation {
+        Simulation {
+            longitudinal: false,
+            speed,
+            t_end,
+            output: OutputMode::Grid,
+            path: None,
+            path_states: false,
+            ..self.clone()
+        }
+    }
+
     /// Number of steps N = round(t_end / dt); the grid has N + 1 points t_k = k dt.
     pub fn steps(&self) -> usize {
         (self.t_end / self.dt).round() as usize

@@ -53,6 +53,15 @@ pub struct Vehicle {
 }
 
 impl Vehicle {
+    /// `steering_ratio`, or the error that names it as needed by `needed_by`.
+    pub fn steering_ratio_for(&self, needed_by: &str) -> Result<f64, ParamError> {
+        self.steering_ratio.ok_or_else(|| ParamError::Missing {
+            key: "vehicle.steering_ratio",
+            needed_by: needed_by.to_string(),
+            what: "handwheel over road-wheel angle (the standard gives handwheel angles)",
+        })
+    }
+
     /// Checks the parameters only some models use, where given: d, Re, Jw,
     /// h, width, length (finite and > 0), front_overhang (finite).
     fn validate_optional(&self) -> Result<(), ParamError> {

@@ -13,8 +13,8 @@
 
 use super::regression;
 use crate::{
-    Driver, Feedforward, History, Initial, Lanekeeping, OutputMode, ParamError, Path, Simulation, Simulator, Speed,
-    Table1D, Vehicle,
+    Driver, Feedforward, History, Initial, Lanekeeping, ParamError, Path, Simulation, Simulator, Speed, Table1D,
+    Vehicle,
 };
 use std::sync::Arc;
 
@@ -90,15 +90,10 @@ pub fn constant_radius(
     for direction in [1.0, -1.0] {
         let path = Path::circle(direction * s.radius).map_err(|e| ParamError::Controller(e.to_string()))?;
         let simulation = Simulation {
-            longitudinal: false,
-            speed: Speed::Table(speed.clone()),
-            t_end,
             // Quasi-steady: 2 ms steps are plenty (and keep a 500 s history small).
             dt: base.dt.max(0.002),
-            output: OutputMode::Grid,
             path: Some(Arc::new(path)),
-            path_states: false,
-            ..base.clone()
+            ..base.experiment(Speed::Table(speed.clone()), t_end)
         };
         let law = Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Fiala);
         let sim = Simulator::new(vehicle.clone(), simulation, Driver::steering(law), Initial::default())?;

@@ -11,8 +11,7 @@
 
 use crate::analysis::linear::LinearBicycle;
 use crate::{
-    DataSteer, Driver, History, Initial, LoadModel, OutputMode, ParamError, Simulation, Simulator, Speed, Table1D,
-    Vehicle, Wheel,
+    DataSteer, Driver, History, Initial, LoadModel, ParamError, Simulation, Simulator, Speed, Table1D, Vehicle, Wheel,
 };
 
 /// Settings of the J-turn.
@@ -73,11 +72,7 @@ pub fn first_lift(history: &History) -> Option<(f64, Wheel)> {
 /// The J-turn of `vehicle` with the models of `base` (handwheel rate through
 /// `vehicle.steering_ratio`).
 pub fn j_turn(vehicle: &Vehicle, base: &Simulation, s: &JTurnSettings) -> Result<JTurnResult, ParamError> {
-    let ratio = vehicle.steering_ratio.ok_or(ParamError::Missing {
-        key: "vehicle.steering_ratio",
-        needed_by: "the J-turn".into(),
-        what: "handwheel over road-wheel angle (the handwheel rate is 1000 deg/s)",
-    })?;
+    let ratio = vehicle.steering_ratio_for("the J-turn")?;
     let gain = LinearBicycle::new(vehicle, base.g).steady_gains(s.speed).lateral_acceleration;
     let delta_03g = 0.3 * base.g / gain;
     let amplitude = s.multiple * delta_03g;
@@ -87,12 +82,8 @@ pub fn j_turn(vehicle: &Vehicle, base: &Simulation, s: &JTurnSettings) -> Result
         .map_err(|source| ParamError::Table { key: "J-turn steer".into(), source })?;
     let simulation = Simulation {
         loads: LoadModel::Transfer,
-        speed: Speed::Constant(s.speed),
-        t_end: t_end.max(t1 + 0.1),
-        output: OutputMode::Grid,
-        path: None,
-        path_states: false,
-        ..base.clone()
+        longitudinal: base.longitudinal,
+        ..base.experiment(Speed::Constant(s.speed), t_end.max(t1 + 0.1))
     };
     let initial = Initial { ux: Some(s.speed), ..Initial::default() };
     let sim = Simulator::new(vehicle.clone(), simulation, Driver::steering(DataSteer { table }), initial)?;

@@ -9,9 +9,7 @@
 
 use crate::analysis::path_tracking::PathTracking;
 use crate::path::lane_change::LaneChange;
-use crate::{
-    Driver, Feedforward, History, Initial, Lanekeeping, OutputMode, ParamError, Simulation, Simulator, Speed, Vehicle,
-};
+use crate::{Driver, Feedforward, History, Initial, Lanekeeping, ParamError, Simulation, Simulator, Speed, Vehicle};
 use std::sync::Arc;
 
 /// One run through the course.
@@ -66,12 +64,12 @@ pub fn run_course(
         what: "the body width the lanes are built from, m",
     })?;
     let path = Arc::new(course.path(width).map_err(|e| ParamError::Controller(e.to_string()))?);
+    // Released at the entry in a longitudinal run: Ux a state, no torque.
     let simulation = Simulation {
-        speed: Speed::Constant(speed),
-        t_end: path.length() / speed + 1.0,
-        output: OutputMode::Grid,
+        longitudinal: base.longitudinal,
         path: Some(path.clone()),
-        ..base.clone()
+        path_states: base.path_states,
+        ..base.experiment(Speed::Constant(speed), path.length() / speed + 1.0)
     };
     let law = driver.steer_as::<Lanekeeping>().map_or_else(
         || Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Fiala),

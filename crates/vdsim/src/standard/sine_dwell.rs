@@ -18,9 +18,7 @@
 //! vehicle and tire model (the regulation's coast-down is not modelled).
 
 use super::{regression, value_at};
-use crate::{
-    Driver, History, Initial, OutputMode, ParamError, RampSteer, Simulation, Simulator, SineDwell, Speed, Vehicle,
-};
+use crate::{Driver, History, Initial, ParamError, RampSteer, Simulation, Simulator, SineDwell, Speed, Vehicle};
 
 /// Settings of the test (the regulation's values by default).
 #[derive(Clone, Debug, PartialEq)]
@@ -99,16 +97,7 @@ fn simulator(
     t_end: f64,
     driver: Driver,
 ) -> Result<Simulator, ParamError> {
-    let simulation = Simulation {
-        longitudinal: false,
-        speed: Speed::Constant(speed),
-        t_end,
-        output: OutputMode::Grid,
-        path: None,
-        path_states: false,
-        ..base.clone()
-    };
-    Simulator::new(vehicle.clone(), simulation, driver, Initial::default())
+    Simulator::new(vehicle.clone(), base.experiment(Speed::Constant(speed), t_end), driver, Initial::default())
 }
 
 /// The handwheel angle (rad) at 0.3 g from the slowly increasing steer, and
@@ -143,11 +132,7 @@ pub fn find_a(
 }
 
 fn steering_ratio(vehicle: &Vehicle) -> Result<f64, ParamError> {
-    vehicle.steering_ratio.ok_or(ParamError::Missing {
-        key: "vehicle.steering_ratio",
-        needed_by: "the sine-with-dwell test".into(),
-        what: "handwheel over road-wheel angle (the regulation gives handwheel angles)",
-    })
+    vehicle.steering_ratio_for("the sine-with-dwell test")
 }
 
 /// The metrics of one run's `history`: first yaw-rate peak, yaw ratios at

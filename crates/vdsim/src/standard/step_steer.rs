@@ -12,9 +12,7 @@
 
 use crate::analysis::linear::LinearBicycle;
 use crate::analysis::step_response::{StepMetrics, step_metrics};
-use crate::{
-    DataSteer, Driver, History, Initial, OutputMode, ParamError, Simulation, Simulator, Speed, Table1D, Vehicle,
-};
+use crate::{DataSteer, Driver, History, Initial, ParamError, Simulation, Simulator, Speed, Table1D, Vehicle};
 
 /// Settings of the test (the standard's values by default).
 #[derive(Clone, Debug, PartialEq)]
@@ -80,15 +78,7 @@ fn run(
     let t1 = s.steertime + s.ramp_time;
     let table = Table1D::new(vec![0.0, s.steertime, t1, t1 + s.hold], vec![0.0, 0.0, delta, delta])
         .map_err(|source| ParamError::Table { key: "step steer".into(), source })?;
-    let simulation = Simulation {
-        longitudinal: false,
-        speed: Speed::Constant(s.speed),
-        t_end: t1 + s.hold,
-        output: OutputMode::Grid,
-        path: None,
-        path_states: false,
-        ..base.clone()
-    };
+    let simulation = base.experiment(Speed::Constant(s.speed), t1 + s.hold);
     let sim = Simulator::new(vehicle.clone(), simulation, Driver::steering(DataSteer { table }), Initial::default())?;
     let mut h = History::new();
     let error = sim.run(&mut h).err().map(|e| e.to_string());
