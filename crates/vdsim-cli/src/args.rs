@@ -50,6 +50,17 @@ pub struct SetArgs {
     pub set: Vec<String>,
 }
 
+/// The stability guard of runs.
+#[derive(Debug, Clone, clap::Args)]
+pub struct GuardArgs {
+    /// Run even where simulation.dt lies outside the fixed-step method's
+    /// stability region (at the initial state or at a later check point):
+    /// a warning instead of exit 1. What such a run computes is no solution
+    /// of the model.
+    #[arg(long)]
+    pub allow_unstable: bool,
+}
+
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
@@ -73,6 +84,8 @@ pub enum Command {
         figures: FigureArgs,
         #[command(flatten)]
         set: SetArgs,
+        #[command(flatten)]
+        guard: GuardArgs,
     },
     /// Run several configs (or one config with --vary) and overlay their figures.
     Compare {
@@ -92,6 +105,8 @@ pub enum Command {
         figures: FigureArgs,
         #[command(flatten)]
         set: SetArgs,
+        #[command(flatten)]
+        guard: GuardArgs,
     },
     /// Run a config for every combination of the --vary values, in parallel;
     /// writes sweep.csv (one row per run: the values and the run's figures).
@@ -114,6 +129,8 @@ pub enum Command {
         threads: Option<usize>,
         #[command(flatten)]
         set: SetArgs,
+        #[command(flatten)]
+        guard: GuardArgs,
     },
     /// Plot chosen columns of one or more history.csv files (several overlay).
     Plot {

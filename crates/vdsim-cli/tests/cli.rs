@@ -218,7 +218,8 @@ fn an_output_path_that_is_a_file_is_an_error() {
 #[test]
 fn a_run_that_leaves_the_sane_envelope_stops_and_keeps_its_last_steps() {
     let dir = tempfile::tempdir().unwrap();
-    // Forward Euler far outside its stability region on the exactly linear model.
+    // Forward Euler far outside its stability region on the exactly linear
+    // model, run anyway.
     let path = write_config(dir.path(), "unstable.toml", |t| {
         t.replace("speed = 20.0", "speed = 1.0")
             .replace("dt = 0.001", "dt = 0.01")
@@ -228,7 +229,7 @@ fn a_run_that_leaves_the_sane_envelope_stops_and_keeps_its_last_steps() {
     vdsim()
         .arg("run")
         .arg(&path)
-        .arg("--out")
+        .args(["--allow-unstable", "--out"])
         .arg(&out)
         .assert()
         .code(1)
@@ -250,37 +251,57 @@ fn a_run_that_leaves_the_sane_envelope_stops_and_keeps_its_last_steps() {
 #[test]
 fn a_run_that_goes_non_finite_names_the_time_block_and_wheel_and_keeps_the_history() {
     let dir = tempfile::tempdir().unwrap();
-    // A vanishing forward speed: the slip angle (Uy + a r)/Ux overflows.
-    let path = write_config(dir.path(), "tiny.toml", |t| {
-        t.replace("speed = 20.0", "speed = 1e-300").replace("t_end = 3.0", "t_end = 3.0\nsmall_angle = true")
-    });
+    // A cornering stiffness near f64::MAX: at 80 deg of steer, Ca alpha overflows.
+    let path = write_config(dir.path(), "huge.toml", |t| t.replace("t_end = 3.0", "t_end = 3.0\nsmall_angle = true"));
     let out = dir.path().join("out");
     vdsim()
         .arg("run")
         .arg(&path)
+        .args(["--set", "vehicle.Ca=1.7e308", "--set", "driver.deltaf_deg=80", "--allow-unstable", "--out"])
+        .arg(&out)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("went non-finite at t = 0.1 s: Fy_lf = inf"))
+        .stderr(predicate::str::contains("first produced by block `tireforces` (wheel lf)"));
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    assert_eq!(csv.lines().count() - 1, 100, "rows up to t = 0.099 s");
+    let summary = read_summary(&out);
+    assert_eq!(summary["status"], "failed");
+    assert!(summary["error"].as_str().unwrap().contains("tireforces"));
+}
+
+#[test]
+fn a_step_outside_the_stability_region_fails_the_run_before_it_starts() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    // 5 m/s: eigenvalues -105.9 and -69.6 1/s; Euler needs dt <= 2/105.9 = 0.0189 s.
+    let args = ["--plot", "png", "--set", "simulation.speed=5", "--set", "simulation.dt=0.025"];
+    vdsim()
+        .arg("run")
+        .args(args)
         .arg("--out")
         .arg(&out)
         .assert()
         .code(1)
-        .stderr(predicate::str::contains("went non-finite at t = 0.102 s: alpha_lf = -inf"))
-        .stderr(predicate::str::contains("first produced by block `slips` (wheel lf)"));
-    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
-    assert_eq!(csv.lines().count() - 1, 102, "rows up to t = 0.101 s");
+        .stderr(predicate::str::contains(
+            "the integration is unstable at t = 0 s: simulation.dt = 0.025 s is outside euler's stability region there",
+        ))
+        .stderr(predicate::str::contains("needs dt <= 0.01889 s"))
+        .stderr(predicate::str::contains("simulation.integrator = \"dopri5\""))
+        .stderr(predicate::str::contains("--allow-unstable"));
     let summary = read_summary(&out);
     assert_eq!(summary["status"], "failed");
-    assert!(summary["error"].as_str().unwrap().contains("slips"));
-}
-
-#[test]
-fn a_step_outside_the_stability_region_gets_a_warning_and_a_summary_entry() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    // 5 m/s: eigenvalues -105.9 and -69.6 1/s; Euler needs dt <= 2/105.9 = 0.0189 s.
+    assert_eq!(summary["stability"][0]["stable"], false);
+    assert!(!out.join("history.csv").exists(), "a run that never started has no history");
+    assert!(!out.join("plots").exists(), "nor figures");
+    // With --allow-unstable: a warning, the run, and the summary's entry.
     vdsim()
         .arg("run")
-        .args(["--plot", "none", "--set", "simulation.speed=5", "--set", "simulation.dt=0.025", "--out"])
+        .args(args)
+        .args(["--allow-unstable", "--out"])
         .arg(&out)
         .assert()
+        .success()
         .stderr(predicate::str::contains(
             "warning: simulation.dt = 0.025 s is outside euler's stability region at t = 0 s",
         ))
@@ -291,6 +312,10 @@ fn a_step_outside_the_stability_region_gets_a_warning_and_a_summary_entry() {
     assert_eq!(first["stable"], false);
     assert_eq!(first["eigenvalues"].as_array().unwrap().len(), 5, "Uy, r and the world frame E, N, psi");
     assert!(first["max_stable_dt"].as_f64().unwrap() < 0.025);
+    assert!(out.join("history.csv").exists() && out.join("plots").is_dir());
+    // A rerun with --plot none removes the old figures.
+    vdsim().args(["run", "--plot", "none", "--out"]).arg(&out).assert().success();
+    assert!(!out.join("plots").exists(), "stale figures removed");
     // The default run is well inside: no warning, a stable entry.
     let ok = dir.path().join("ok");
     vdsim()
@@ -475,17 +500,38 @@ fn sweep_runs_every_combination_and_keeps_going_past_failures() {
     assert_eq!(rows.len(), 6);
     assert!(rows[5].starts_with("30.0,2,ok,"), "{}", rows[5]);
     assert!(out.join("runs/0006/history.csv").exists());
-    // One bad value: its row records the error, the others run, the exit code says so.
-    let bad = dir.path().join("bad");
+    // One run that fails: its row records the error, the others run, the
+    // exit code says so.
+    let failing = dir.path().join("failing");
     vdsim()
-        .args(["sweep", "--vary", "simulation.dt=0.001,-1", "--out"])
-        .arg(&bad)
+        .args(["sweep", "--vary", "simulation.dt=0.001,0.1", "--out"])
+        .arg(&failing)
         .assert()
         .code(1)
         .stderr(predicate::str::contains("1 of 2 runs failed"));
-    let csv = std::fs::read_to_string(bad.join("sweep.csv")).unwrap();
+    let csv = std::fs::read_to_string(failing.join("sweep.csv")).unwrap();
     assert!(csv.lines().nth(1).unwrap().starts_with("0.001,ok,"));
-    assert!(csv.lines().nth(2).unwrap().starts_with("-1,failed,"));
+    assert!(csv.lines().nth(2).unwrap().starts_with("0.1,failed,\"the integration is unstable"));
+    // Bad input in any run is bad input of the sweep: exit 2, nothing made.
+    for (vary, message) in [
+        ("simulation.dt=0.001,-1", "run 2 of the sweep (simulation.dt=-1)"),
+        ("simulation.foo=1,2", "simulation.foo"),
+        ("simulation.tmodel=linear,fialaa", "fialaa"),
+    ] {
+        let bad = dir.path().join("bad");
+        vdsim()
+            .args(["sweep", "--vary", vary, "--out"])
+            .arg(&bad)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(message));
+        assert!(!bad.exists(), "{vary}: no folder after bad input");
+    }
+    vdsim()
+        .args(["sweep", "--vary", "driver.deltaf_deg=0:1:100000", "--vary", "simulation.speed=0:1:100000"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("more than 1000000 combinations"));
     vdsim()
         .args(["sweep", "--vary", "simulation.speed=40:5:10"])
         .assert()

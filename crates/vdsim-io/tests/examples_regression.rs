@@ -8,7 +8,11 @@
 //! (every n-th row and the last, with the row's index first) and, on its last
 //! line, the history's row count. `builtin-euler` is the built-in config;
 //! `*-steps` record every accepted step of dopri5 (`output = "steps"`).
-//! Column names and order must match exactly.
+//! Column names and order must match exactly. The `braking-lock-*`
+//! references were recorded again with the low-speed treatment of issue 12
+//! (`simulation.v_low`): they differed from the old ones only in the rows
+//! where Ux < 1 m/s, where the old ones held the defect (slip angles of
+//! +-2.4 rad and 3.9 kN of side force on a car at rest, with dopri5).
 
 use std::path::{Path, PathBuf};
 use vdsim::History;

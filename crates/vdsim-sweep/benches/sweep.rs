@@ -6,7 +6,7 @@
 
 use divan::Bencher;
 use vdsim_io::Override;
-use vdsim_sweep::{combinations, sweep};
+use vdsim_sweep::{SweepOptions, combinations, sweep};
 
 fn cases() -> Vec<Vec<Override>> {
     combinations(&[Override::parse_list("simulation.speed=10:2:40").unwrap()])
@@ -20,6 +20,6 @@ fn main() {
 fn sixteen_runs(bencher: Bencher, threads: usize) {
     let fixed = vec![Override::parse("simulation.tmodel=fiala").unwrap()];
     let cases = cases();
-    let threads = (threads > 0).then_some(threads);
-    bencher.bench_local(|| sweep(None, &fixed, &cases, false, threads, &|| {}).unwrap());
+    let options = SweepOptions { threads: (threads > 0).then_some(threads), ..SweepOptions::default() };
+    bencher.bench_local(|| sweep(None, &fixed, &cases, options, &|| {}).unwrap());
 }

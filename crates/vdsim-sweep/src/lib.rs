@@ -9,8 +9,28 @@ use vdsim::analysis::step_response::{StepMetrics, step_metrics};
 use vdsim::{Driver, History, StepSteer};
 use vdsim_io::{Config, Override};
 
+/// The most runs one sweep (or comparison) may have: a million.
+pub const MAX_RUNS: usize = 1_000_000;
+
+/// How many combinations `lists` give (the product of their lengths), or an
+/// error naming the sizes if that is more than [`MAX_RUNS`]; checked before
+/// any combination is built.
+pub fn count_combinations(lists: &[Vec<Override>]) -> Result<usize, String> {
+    let mut n: usize = 1;
+    for list in lists {
+        n = n.checked_mul(list.len()).filter(|&n| n <= MAX_RUNS).ok_or_else(|| {
+            let sizes: Vec<String> = lists.iter().map(|l| l.len().to_string()).collect();
+            format!(
+                "the --vary lists ({} values) give more than {MAX_RUNS} combinations; vary fewer values at once",
+                sizes.join(" x ")
+            )
+        })?;
+    }
+    Ok(n)
+}
+
 /// Every combination of one value from each list, the last list varying
-/// fastest.
+/// fastest (check their number with [`count_combinations`] first).
 pub fn combinations(lists: &[Vec<Override>]) -> Vec<Vec<Override>> {
     lists.iter().fold(vec![Vec::new()], |acc, list| {
         acc.iter()
@@ -81,40 +101,95 @@ pub struct RunResult {
 /// Loads the config at `base` (None: the built-in) with `fixed` and then
 /// `case` overrides, runs it, and keeps its figures (and history if
 /// `keep_history`). Never panics on bad input: the error is in the result.
-pub fn run_case(base: Option<&Path>, fixed: &[Override], case: &[Override], keep_history: bool) -> RunResult {
-    let mut overrides = fixed.to_vec();
-    overrides.extend(case.iter().cloned());
-    let config = match Config::load_with(base, &overrides) {
+/// The run is behind the stability guard ([`vdsim::stability::run_checked`])
+/// unless `allow_unstable`.
+pub fn run_case(
+    base: Option<&Path>,
+    fixed: &[Override],
+    case: &[Override],
+    keep_history: bool,
+    allow_unstable: bool,
+) -> RunResult {
+    let config = match load_case(base, fixed, case) {
         Ok(c) => c,
         Err(e) => return RunResult { case: case.to_vec(), metrics: None, error: Some(e.to_string()), history: None },
     };
     let mut history = History::new();
-    let error = config.simulator.run(&mut history).err().map(|e| e.to_string());
+    let error =
+        vdsim::stability::run_checked(&config.simulator, &mut history, allow_unstable).error.map(|e| e.to_string());
     let metrics = Some(Metrics::of(&history, config.simulator.driver()));
     RunResult { case: case.to_vec(), metrics, error, history: keep_history.then_some(history) }
 }
 
-/// Runs every case, in parallel on `threads` threads (None: all cores),
-/// calling `done` after each run; results in the order of `cases`.
-pub fn sweep(
-    base: Option<&Path>,
-    fixed: &[Override],
-    cases: &[Vec<Override>],
-    keep_histories: bool,
-    threads: Option<usize>,
-    done: &(dyn Fn() + Sync),
-) -> Result<Vec<RunResult>, rayon::ThreadPoolBuildError> {
-    use rayon::prelude::*;
+/// The config at `base` (None: the built-in) with `fixed` and then `case`
+/// overrides, checked.
+pub fn load_case(base: Option<&Path>, fixed: &[Override], case: &[Override]) -> Result<Config, vdsim_io::ConfigError> {
+    let mut overrides = fixed.to_vec();
+    overrides.extend(case.iter().cloned());
+    Config::load_with(base, &overrides)
+}
+
+/// A case whose config is bad input.
+#[derive(Debug)]
+pub struct BadCase {
+    /// Its index in the cases.
+    pub index: usize,
+    /// Its overrides.
+    pub case: Vec<Override>,
+    /// What is wrong.
+    pub error: vdsim_io::ConfigError,
+}
+
+fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, rayon::ThreadPoolBuildError> {
     let mut builder = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
         builder = builder.num_threads(n);
     }
-    let pool = builder.build()?;
-    Ok(pool.install(|| {
+    builder.build()
+}
+
+/// Checks every case's config (in parallel) before anything runs: the first
+/// bad one (in case order), if any.
+pub fn check_cases(
+    base: Option<&Path>,
+    fixed: &[Override],
+    cases: &[Vec<Override>],
+    threads: Option<usize>,
+) -> Result<Option<BadCase>, rayon::ThreadPoolBuildError> {
+    use rayon::prelude::*;
+    Ok(pool(threads)?.install(|| {
+        cases.par_iter().enumerate().find_map_first(|(index, case)| {
+            load_case(base, fixed, case).err().map(|error| BadCase { index, case: case.clone(), error })
+        })
+    }))
+}
+
+/// How a sweep runs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct SweepOptions {
+    /// Keep each run's history.
+    pub keep_histories: bool,
+    /// Worker threads (None: all cores).
+    pub threads: Option<usize>,
+    /// Run where the step is outside the stability region.
+    pub allow_unstable: bool,
+}
+
+/// Runs every case, in parallel, calling `done` after each run; results in
+/// the order of `cases`.
+pub fn sweep(
+    base: Option<&Path>,
+    fixed: &[Override],
+    cases: &[Vec<Override>],
+    options: SweepOptions,
+    done: &(dyn Fn() + Sync),
+) -> Result<Vec<RunResult>, rayon::ThreadPoolBuildError> {
+    use rayon::prelude::*;
+    Ok(pool(options.threads)?.install(|| {
         cases
             .par_iter()
             .map(|case| {
-                let r = run_case(base, fixed, case, keep_histories);
+                let r = run_case(base, fixed, case, options.keep_histories, options.allow_unstable);
                 done();
                 r
             })
@@ -185,9 +260,10 @@ mod tests {
     fn the_sweeps_rows_equal_the_same_runs_made_one_by_one() {
         let cases = combinations(&[vary("simulation.speed=10:10:30"), vary("driver.deltaf_deg=1,3")]);
         assert_eq!(cases.len(), 6);
-        let results = sweep(None, &[], &cases, true, Some(2), &|| {}).unwrap();
+        let options = SweepOptions { keep_histories: true, threads: Some(2), allow_unstable: false };
+        let results = sweep(None, &[], &cases, options, &|| {}).unwrap();
         for (case, r) in cases.iter().zip(&results) {
-            let alone = run_case(None, &[], case, true);
+            let alone = run_case(None, &[], case, true, false);
             assert_eq!(r.metrics, alone.metrics);
             assert_eq!(r.history.as_ref().unwrap().column("r"), alone.history.as_ref().unwrap().column("r"));
         }
@@ -202,12 +278,26 @@ mod tests {
 
     #[test]
     fn a_failing_run_records_its_error_and_the_rest_go_on() {
-        let cases = combinations(&[vary("vehicle.m=1737,-5")]);
-        let results = sweep(None, &[], &cases, false, None, &|| {}).unwrap();
+        let cases = combinations(&[vary("vehicle.m=1737,-5"), vary("simulation.dt=0.001,0.1")]);
+        let results = sweep(None, &[], &cases, SweepOptions::default(), &|| {}).unwrap();
         assert!(results[0].error.is_none());
-        assert!(results[1].error.as_deref().unwrap().contains("`vehicle.m` = -5"));
-        let csv = csv_text(&["vehicle.m".into()], &results);
-        assert!(csv.lines().nth(2).unwrap().starts_with("-5,failed,`vehicle.m` = -5"), "{csv}");
+        assert!(results[1].error.as_deref().unwrap().contains("the integration is unstable at t = 0 s"));
+        assert!(results[2].error.as_deref().unwrap().contains("`vehicle.m` = -5"));
+        let csv = csv_text(&["vehicle.m".into(), "simulation.dt".into()], &results);
+        assert!(csv.lines().nth(3).unwrap().starts_with("-5,0.001,failed,`vehicle.m` = -5"), "{csv}");
+        let bad = check_cases(None, &[], &cases, None).unwrap().unwrap();
+        assert_eq!(bad.index, 2, "the first bad config, in case order");
+        let unstable_allowed = SweepOptions { allow_unstable: true, ..SweepOptions::default() };
+        let results = sweep(None, &[], &cases[1..2], unstable_allowed, &|| {}).unwrap();
+        assert!(results[0].error.is_none(), "{:?}", results[0].error);
+    }
+
+    #[test]
+    fn the_number_of_combinations_is_checked_before_any_is_built() {
+        let big = vary("driver.deltaf_deg=0:1:100000");
+        assert_eq!(count_combinations(std::slice::from_ref(&big)), Ok(100_001));
+        let err = count_combinations(&[big.clone(), big]).unwrap_err();
+        assert!(err.contains("100001 x 100001") && err.contains("more than 1000000"), "{err}");
     }
 
     #[test]
@@ -223,7 +313,7 @@ mod tests {
 
     #[test]
     fn no_step_no_step_metrics() {
-        let r = run_case(None, &[], &vary("driver.deltaf=0"), false);
+        let r = run_case(None, &[], &vary("driver.deltaf=0"), false, false);
         assert!(r.metrics.unwrap().step.is_empty());
     }
 }

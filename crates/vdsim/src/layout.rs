@@ -163,7 +163,7 @@ fn vehicle_columns(simulation: &Simulation) -> Vec<Column> {
     scalar(&mut cols, "dr_dt", "rad/s^2", "time derivative of r", slot!(derivs.dr));
     scalar(&mut cols, "Ux", "m/s", ux_meaning, slot!(state.ux));
     scalar(&mut cols, "ay", "m/s^2", "lateral acceleration, dUy/dt + r Ux", slot!(ay));
-    scalar(&mut cols, "beta", "rad", "sideslip angle at the CG, atan(Uy/Ux)", slot!(beta));
+    scalar(&mut cols, "beta", "rad", "sideslip angle at the CG, atan(Uy/max(Ux, v_low))", slot!(beta));
     scalar(&mut cols, "E", "m", "east position of the CG in the world frame", slot!(state.east));
     scalar(&mut cols, "N", "m", "north position of the CG in the world frame", slot!(state.north));
     scalar(&mut cols, "psi", "rad", "heading, counter-clockwise from the E axis", slot!(state.psi));
@@ -435,12 +435,31 @@ impl Layout {
         driver.torque.initial_state(&mut x[self.own.torque_x.clone()]);
     }
 
-    /// Keeps `x` admissible after a step: wheel spins stay >= 0.
+    /// Keeps `x` admissible after a step: wheel spins and the forward speed
+    /// stay >= 0 (the models drive forwards: a braked wheel locks, it does
+    /// not turn backwards, and a car braked to rest stays there instead of
+    /// creeping back by the integrator's overshoot), and the velocities
+    /// (Uy, r, Ux, omega) that have decayed below [`REST`] are snapped to 0,
+    /// so that a car at rest is at rest, not at 1e-167 m/s with every later
+    /// step on denormal numbers.
     #[inline]
     pub fn project(&self, x: &mut [f64]) {
+        let snap = |v: &mut f64| {
+            if v.abs() < REST {
+                *v = 0.0;
+            }
+        };
+        snap(&mut x[self.index.uy]);
+        snap(&mut x[self.index.r]);
+        if let Some(u) = self.index.ux {
+            x[u] = x[u].max(0.0);
+            snap(&mut x[u]);
+        }
         if let Some(o) = self.index.omega {
             for w in Wheel::ALL {
-                x[o[w]] = x[o[w]].max(0.0);
+                let v = &mut x[o[w]];
+                *v = v.max(0.0);
+                snap(v);
             }
         }
     }
@@ -519,6 +538,11 @@ impl Layout {
         signals.first_non_finite()
     }
 }
+
+/// Velocities (m/s, rad/s) below this magnitude are rest: [`Layout::project`]
+/// snaps them to 0. A picometre per second; far below any resolution the
+/// models have, far above the denormal range.
+pub const REST: f64 = 1e-12;
 
 /// The description (unit, meaning) of a history column named `name` in any
 /// configuration of the built-in models and controllers, or `t`.

@@ -43,6 +43,7 @@
 pub mod analysis;
 pub mod control;
 mod derivs;
+pub mod display;
 mod error;
 pub mod explain;
 pub mod integrate;

@@ -169,21 +169,27 @@ pub struct Fault {
     pub limit: Option<f64>,
 }
 
+use crate::display::short;
+
 impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self.limit {
-            None => write!(f, "{} = {}, first produced by block `{}`", self.quantity, self.value, self.block.name())?,
+            None => {
+                write!(f, "{} = {}, first produced by block `{}`", self.quantity, short(self.value), self.block.name())?
+            }
             Some(limit) if self.block == Block::Path => write!(
                 f,
-                "|{}| = {} m is beyond driver.e_abort = {limit} m: the car left the path",
+                "|{}| = {} m is beyond driver.e_abort = {} m: the car left the path",
                 self.quantity,
-                self.value.abs()
+                short(self.value.abs()),
+                short(limit)
             )?,
             Some(limit) => write!(
                 f,
-                "|{}| = {} is beyond {limit}, more than the vehicle could physically reach; produced by block `{}`",
+                "|{}| = {} is beyond {}, more than the vehicle could physically reach; produced by block `{}`",
                 self.quantity,
-                self.value.abs(),
+                short(self.value.abs()),
+                short(limit),
                 self.block.name()
             )?,
         }

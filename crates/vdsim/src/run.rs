@@ -1,6 +1,7 @@
 //! The driver loops: walk the time grid (or the accepted steps), evaluate,
 //! record, integrate.
 
+use crate::display::short;
 use crate::integrate::{AdaptiveIntegrator, Integrator, StepCounts};
 use crate::model::{Fault, Frozen, Model};
 use crate::quantity::Quantity;
@@ -104,6 +105,45 @@ pub enum SimError {
         /// What the run did up to there.
         stats: RunStats,
     },
+    /// The step lies outside the fixed-step method's stability region at a
+    /// point of the run, or within the guard's margin of its edge (at t = 0:
+    /// the run did not start): the integration amplifies, or barely damps, a
+    /// mode the model damps, and what it computes is no solution.
+    #[error(
+        "the integration is unstable at t = {} s: simulation.dt = {} s is {} {}'s stability region there: the linearised model's mode {} 1/s needs dt <= {} s, and the guard keeps a margin of {}% below that (the eigenvalues change between its check points); use simulation.dt <= {} s or simulation.integrator = \"dopri5\"",
+        short_time(*t),
+        short(*dt),
+        if dt > max_stable_dt { "outside" } else { "at the edge of" },
+        method.name(),
+        crate::display::complex(*limiting),
+        short(floor_to(*max_stable_dt, 4)),
+        short(((1.0 - crate::stability::MARGIN) * 100.0).round()),
+        short(floor_to(crate::stability::MARGIN * max_stable_dt, 4))
+    )]
+    Unstable {
+        /// Time of the check that failed, s.
+        t: f64,
+        /// The step, s.
+        dt: f64,
+        /// The method.
+        method: crate::IntegratorKind,
+        /// The largest stable step there, s.
+        max_stable_dt: f64,
+        /// The eigenvalue that sets it, 1/s.
+        limiting: crate::Complex,
+        /// What the run did (nothing, for a check at t = 0).
+        stats: RunStats,
+    },
+}
+
+/// `x` > 0 rounded down to `digits` significant digits (a suggested step that
+/// is still stable).
+fn floor_to(x: f64, digits: i32) -> f64 {
+    if x <= 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.log10().floor() as i32);
+    if scale.is_finite() && scale > 0.0 { (x * scale).floor() / scale } else { x }
 }
 
 /// A time for messages: at most 9 decimals, trailing zeros dropped
@@ -118,7 +158,7 @@ impl SimError {
     /// What the run did up to the failure.
     pub fn stats(&self) -> &RunStats {
         match self {
-            SimError::Wayward { stats, .. } => stats,
+            SimError::Wayward { stats, .. } | SimError::Unstable { stats, .. } => stats,
         }
     }
 }

@@ -41,7 +41,7 @@ pub struct Signals {
     pub ay: f64,
     /// Longitudinal acceleration ax = dUx/dt - r Uy, m/s^2.
     pub ax: f64,
-    /// Sideslip at the CG beta = atan(Uy/Ux), rad.
+    /// Sideslip at the CG beta = atan(Uy / max(|Ux|, v_low)), rad.
     pub beta: f64,
     /// Handwheel angle delta_lf times `vehicle.steering_ratio`, rad (0
     /// without a steering ratio).

@@ -19,6 +19,7 @@ use crate::signals::{OWN_SLOTS, Signals};
 use crate::state::State;
 use crate::tire::Tire;
 use crate::vehicle_model::VehicleModel;
+use crate::wheel::PerWheel;
 use crate::{derivs, loads, slips, steering, tireforces, torques};
 use std::sync::Arc;
 
@@ -63,7 +64,20 @@ pub struct Simulator {
     layout: Layout,
     tire: Arc<dyn Tire>,
     envelope: Envelope,
+    /// Each wheel's friction limit (mu_peak) if every tire saturates.
+    friction: Option<PerWheel<f64>>,
 }
+
+/// Each wheel's [`Tire::friction_limit`], if every wheel has one.
+fn friction_of(tire: &dyn Tire) -> Option<PerWheel<f64>> {
+    let mu = PerWheel::from_fn(|w| tire.friction_limit(w));
+    if mu.0.iter().all(|m| m.is_some_and(f64::is_finite)) { Some(mu.map(|_, m| m.unwrap_or(0.0))) } else { None }
+}
+
+/// The physics guard's margin on the friction-limited acceleration: 2% and
+/// 0.05 m/s^2 beyond (sum mu_i Fz_i) / m, for round-off in the sums and the
+/// body-frame projection.
+const FRICTION_MARGIN: (f64, f64) = (1.02, 0.05);
 
 fn needs(ok: bool, key: &'static str, needed_by: &str, what: &'static str) -> Result<(), ParamError> {
     if ok { Ok(()) } else { Err(ParamError::Missing { key, needed_by: needed_by.to_string(), what }) }
@@ -134,13 +148,15 @@ impl Simulator {
         let layout = Layout::new(&simulation, &vehicle, &driver)?;
         let envelope = Envelope::of(&vehicle, &simulation, &initial);
         let tire = simulation.tmodel.build(&vehicle);
-        Ok(Simulator { vehicle, simulation, driver, initial, layout, tire, envelope })
+        let friction = friction_of(&*tire);
+        Ok(Simulator { vehicle, simulation, driver, initial, layout, tire, envelope, friction })
     }
 
     /// The same simulation with the tire model `tire` on every wheel instead
     /// of `simulation.tmodel` (a user's own model, or a built-in one with
     /// other parameters).
     pub fn with_tire(mut self, tire: Arc<dyn Tire>) -> Self {
+        self.friction = friction_of(&*tire);
         self.tire = tire;
         self
     }
@@ -220,6 +236,32 @@ impl Simulator {
                     value,
                     limit: Some(limit),
                 });
+            }
+        }
+        Ok(())
+    }
+
+    /// The physics guard, for tires that saturate: fails if |ay|, or in a
+    /// run with longitudinal states |ax| less the drag and rolling
+    /// deceleration, exceeds (sum mu_i Fz_i) / m (with a margin of 2% and
+    /// 0.05 m/s^2): an acceleration no such tires can give is an artefact of
+    /// the integration, not the vehicle's.
+    #[inline]
+    fn check_friction(&self, mu: &PerWheel<f64>, s: &Signals) -> Result<(), Fault> {
+        let veh = &self.vehicle;
+        let grip: f64 = crate::Wheel::ALL.iter().map(|&w| mu[w] * s.fz[w].max(0.0)).sum::<f64>() / veh.m;
+        let limit = FRICTION_MARGIN.0 * grip + FRICTION_MARGIN.1;
+        let fault = |quantity: &str, value: f64, limit: f64| {
+            Err(Fault { block: Block::Derivs, quantity: quantity.into(), wheel: None, value, limit: Some(limit) })
+        };
+        if s.ay.abs() > limit {
+            return fault("ay (beyond the tires' friction limit)", s.ay, limit);
+        }
+        if self.simulation.longitudinal {
+            let ux = s.state.ux;
+            let resist = (veh.drag * ux * ux + veh.rolling * veh.m * self.simulation.g) / veh.m;
+            if s.ax.abs() > limit + resist {
+                return fault("ax (beyond the tires' friction limit and the resistances)", s.ax, limit + resist);
             }
         }
         Ok(())
@@ -332,11 +374,14 @@ impl Model for Simulator {
         out.derivs = d;
         out.ay = d.duy + state.r * state.ux;
         out.ax = d.dux - state.r * state.uy;
-        out.beta = (state.uy / state.ux).atan();
+        out.beta = (state.uy / state.ux.abs().max(sim.v_low)).atan(); // held at standstill, as alpha
         out.delta_sw = delta[crate::Wheel::Lf] * veh.steering_ratio.unwrap_or(0.0);
         out.path = coords.unwrap_or_default();
         out.own = own;
         lay.check(out)?;
+        if let Some(mu) = &self.friction {
+            self.check_friction(mu, out)?;
+        }
         self.check_envelope(&out.state)
     }
 

@@ -10,6 +10,8 @@
 
 use crate::integrate::{Complex, IntegratorKind};
 use crate::model::{Fault, Model};
+use crate::run::{RunStats, SimError};
+use crate::{History, Simulator};
 
 /// The model linearised at one point.
 #[derive(Clone, Debug, PartialEq)]
@@ -190,6 +192,103 @@ pub fn checks_along_run<M: Model>(
         }
     }
     checks
+}
+
+/// The guard's margin: a run fails where dt exceeds this fraction of the
+/// largest stable step. The checks see the eigenvalues at a few points of the
+/// run only, and between them the largest stable step may be smaller; and a
+/// step at the very edge of the region barely damps the mode (a method's
+/// error there is many times what its order predicts).
+pub const MARGIN: f64 = 0.9;
+
+impl StabilityCheck {
+    /// Whether `dt` is within [`MARGIN`] of the largest stable step for every
+    /// decaying mode: what the guard requires.
+    pub fn is_within_margin(&self) -> bool {
+        self.max_stable_dt.is_none_or(|h| self.dt <= MARGIN * h)
+    }
+
+    /// The run's failure if the step is outside the guard's margin of the
+    /// stability region here ([`SimError::Unstable`], with `stats`: what the
+    /// run did).
+    pub fn failure(&self, stats: RunStats) -> Option<SimError> {
+        if self.is_within_margin() {
+            return None;
+        }
+        Some(SimError::Unstable {
+            t: self.linearization.t,
+            dt: self.dt,
+            method: self.method,
+            max_stable_dt: self.max_stable_dt?,
+            limiting: self.limiting?,
+            stats,
+        })
+    }
+}
+
+/// The stability check of `sim` at its initial state, before a run (None for
+/// the adaptive method, whose error control chooses stable steps, and where
+/// the model cannot be linearised there).
+pub fn check_before_run(sim: &Simulator) -> Option<StabilityCheck> {
+    let s = sim.simulation();
+    s.integrator.stability_function()?;
+    let mut x = vec![0.0; sim.states().len()];
+    sim.initial_state(&mut x);
+    let lin = linearize(sim, 0.0, &x, &sim.initial_memory()).ok()?;
+    Some(StabilityCheck::new(lin, s.integrator, s.dt))
+}
+
+/// A run with its stability guard ([`run_checked`]).
+#[derive(Clone, Debug)]
+pub struct CheckedRun {
+    /// What the run did.
+    pub stats: RunStats,
+    /// Why it failed, if it did: the model's fault, or a step outside the
+    /// stability region.
+    pub error: Option<SimError>,
+    /// The checks made: at the initial state, then along the run (see
+    /// [`checks_along_run`]); empty for the adaptive method.
+    pub checks: Vec<StabilityCheck>,
+}
+
+/// Runs `sim` into `history` behind the stability guard. With a fixed-step
+/// method, a step outside the stability region at the initial state (or
+/// within the [`MARGIN`] of its edge) fails the run before it starts (nothing recorded), and one outside it at a later
+/// check point fails the run after it (the history kept, the failure at that
+/// point's time, unless the run had failed earlier for another reason). With
+/// `allow_unstable` the checks are still made and returned, but fail nothing.
+pub fn run_checked(sim: &Simulator, history: &mut History, allow_unstable: bool) -> CheckedRun {
+    let initial = check_before_run(sim);
+    if let Some(failure) = initial.as_ref().and_then(|c| c.failure(RunStats::default())) {
+        if !allow_unstable {
+            return CheckedRun {
+                stats: RunStats::default(),
+                error: Some(failure),
+                checks: initial.into_iter().collect(),
+            };
+        }
+    }
+    let (stats, mut error) = match sim.run(history) {
+        Ok(stats) => (stats, None),
+        Err(e) => (*e.stats(), Some(e)),
+    };
+    let s = sim.simulation();
+    let checks = if s.integrator.stability_function().is_some() {
+        checks_along_run(sim, history, s.integrator, s.dt)
+    } else {
+        Vec::new()
+    };
+    if !allow_unstable {
+        let failed_at = error.as_ref().map_or(f64::INFINITY, |e| match e {
+            SimError::Wayward { t, .. } | SimError::Unstable { t, .. } => *t,
+        });
+        if let Some(unstable) =
+            checks.iter().skip(1).filter(|c| c.linearization.t <= failed_at).find_map(|c| c.failure(stats))
+        {
+            error = Some(unstable);
+        }
+    }
+    CheckedRun { stats, error, checks }
 }
 
 #[cfg(test)]

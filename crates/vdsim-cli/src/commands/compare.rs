@@ -2,8 +2,8 @@
 //! side; each run's files in its own subfolder, overlay figures, a table.
 
 use super::{
-    Outcome, discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, simulate,
-    write_figures, write_run_files,
+    Outcome, discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, replace_plots,
+    simulate, write_run_files,
 };
 use crate::Failure;
 use crate::args::{FigureArgs, PlotFormat};
@@ -55,6 +55,7 @@ fn members(configs: &[PathBuf], vary: &[String], set: &[String]) -> Result<Vec<M
         vary.iter().map(|v| Override::parse_list(v).map_err(Failure::input)).collect::<Result<_, _>>()?;
     let leaves: Vec<&str> = lists.iter().filter_map(|l| l.first()).map(Override::leaf).collect();
     let ambiguous = |leaf: &str| leaves.iter().filter(|l| **l == leaf).count() > 1;
+    vdsim_sweep::count_combinations(&lists).map_err(|e| Failure::input(anyhow!(e)))?;
     let combos = combinations(&lists);
     let paths: Vec<Option<&Path>> =
         if configs.is_empty() { vec![None] } else { configs.iter().map(|p| Some(p.as_path())).collect() };
@@ -96,11 +97,13 @@ pub fn compare(
     plot: PlotFormat,
     figures: &FigureArgs,
     set: &[String],
+    allow_unstable: bool,
 ) -> Result<(), Failure> {
     let members = members(configs, vary, set)?;
     let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out/compare"), Path::to_path_buf);
+    super::check_plots_folder(&out_dir)?;
     let created = make_output_folder(&out_dir)?;
-    let outcomes: Vec<Outcome> = members.iter().map(|m| simulate(&m.config, &m.label)).collect();
+    let outcomes: Vec<Outcome> = members.iter().map(|m| simulate(&m.config, &m.label, allow_unstable)).collect();
     let result = write_all(&out_dir, &members, &outcomes, plot, figures);
     let plots = match result {
         Ok(p) => p,
@@ -150,7 +153,9 @@ fn write_all(
         write_run_files(&dir, &m.config, o)?;
     }
     write_table(&out_dir.join("compare.csv"), members, outcomes)?;
-    let Some(format) = figure_format(plot) else { return Ok(None) };
+    let Some(format) = figure_format(plot) else {
+        return replace_plots(&out_dir.join("plots"), &[], None, figures.size);
+    };
     // Overlay only the columns every run has, and say which were left out.
     let (shared, left_out) = shared_columns(outcomes.iter().map(|o| &o.history));
     if !left_out.is_empty() {
@@ -164,7 +169,7 @@ fn write_all(
         .map(|(m, h)| Run { label: &m.label, history: h, simulator: &m.config.simulator })
         .collect();
     let figs = overlay_figures(&runs, FigureOptions { degrees: figures.deg });
-    write_figures(&out_dir.join("plots"), &figs, format, figures.size).map(Some)
+    replace_plots(&out_dir.join("plots"), &figs, Some(format), figures.size)
 }
 
 /// The columns every history has (in the first history's order), and the

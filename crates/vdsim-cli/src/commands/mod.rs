@@ -23,16 +23,22 @@ use vdsim_plot::{Format, NamedFigure, Size};
 /// Runs `command`.
 pub fn dispatch(command: Command) -> Result<(), Failure> {
     match command {
-        Command::Run { config, out, plot, trace, figures, set } => {
-            run::run(config.as_deref(), out.as_deref(), plot, trace, &figures, &set.set)
+        Command::Run { config, out, plot, trace, figures, set, guard } => {
+            run::run(config.as_deref(), out.as_deref(), plot, trace, &figures, &set.set, guard.allow_unstable)
         }
-        Command::Compare { configs, vary, out, plot, figures, set } => {
-            compare::compare(&configs, &vary, out.as_deref(), plot, &figures, &set.set)
+        Command::Compare { configs, vary, out, plot, figures, set, guard } => {
+            compare::compare(&configs, &vary, out.as_deref(), plot, &figures, &set.set, guard.allow_unstable)
         }
         Command::Plot { files, y, x, out, figures } => plot::plot(&files, &y, &x, &out, &figures),
-        Command::Sweep { config, vary, out, keep_histories, threads, set } => {
-            sweep::sweep(config.as_deref(), &vary, out.as_deref(), keep_histories, threads, &set.set)
-        }
+        Command::Sweep { config, vary, out, keep_histories, threads, set, guard } => sweep::sweep(
+            config.as_deref(),
+            &vary,
+            out.as_deref(),
+            keep_histories,
+            threads,
+            &set.set,
+            guard.allow_unstable,
+        ),
         Command::Analyze { analysis } => analyze::analyze(analysis),
         Command::Test { test } => standard_test::test(test),
         Command::Check { config, set } => check::check(config.as_deref(), &set.set),
@@ -76,43 +82,67 @@ pub struct Outcome {
     pub stability: Vec<vdsim::stability::StabilityCheck>,
 }
 
-/// Runs `config` to the end or to its first wayward value. Before the run,
-/// a step outside the method's stability region at the initial state gets a
-/// warning on stderr; after it, so does one at a later point where the state
-/// has moved far. `label` prefixes the warnings (for comparisons).
-pub fn simulate(config: &Config, label: &str) -> Outcome {
+/// Runs `config` to the end or to its first wayward value, behind the
+/// stability guard ([`vdsim::stability::run_checked`]): a step outside the
+/// method's stability region fails the run, at the initial state before it
+/// starts, unless `allow_unstable`; then each such check is a warning on
+/// stderr instead. `label` prefixes the warnings (for comparisons).
+pub fn simulate(config: &Config, label: &str, allow_unstable: bool) -> Outcome {
     let warn = |w: String| {
         if label.is_empty() { eprintln!("{w}") } else { eprintln!("{label}: {w}") }
     };
-    let initial = stability::initial_check(&config.simulator);
-    if let Some(w) = initial.as_ref().and_then(stability::warning) {
-        warn(w);
-    }
     let mut history = History::new();
-    let (stats, error) = match config.simulator.run(&mut history) {
-        Ok(stats) => (stats, None),
-        Err(e) => (*e.stats(), Some(e)),
-    };
-    let checks = stability::checks(&config.simulator, &history);
-    for w in checks.iter().skip(1).filter_map(stability::warning) {
-        warn(w);
+    let run = vdsim::stability::run_checked(&config.simulator, &mut history, allow_unstable);
+    if allow_unstable {
+        for w in run.checks.iter().filter_map(stability::warning) {
+            warn(w);
+        }
     }
-    Outcome { history, stats, error, stability: checks }
+    Outcome { history, stats: run.stats, error: run.error, stability: run.checks }
+}
+
+/// The message of a failed run: the error, where its history is, and for a
+/// step outside the stability region how to run anyway.
+pub fn failure_message(error: &SimError, outcome: &Outcome, dir: &Path) -> String {
+    let mut text = error.to_string();
+    if matches!(error, SimError::Unstable { .. }) {
+        text.push_str(" (or pass --allow-unstable to run anyway)");
+    }
+    if !outcome.history.is_empty() {
+        text.push_str(&format!(
+            "; the history up to there is in {}, its last {FAILURE_POINTS} points in {}",
+            dir.join("history.csv").display(),
+            dir.join("failure.csv").display()
+        ));
+    }
+    text
 }
 
 /// Points of a failed run kept in `failure.csv`.
 pub const FAILURE_POINTS: usize = 50;
 
 /// Writes `history.csv` and `summary.json` of a run into `dir` (which exists),
-/// and for a run that went wayward `failure.csv`, its last 50 points.
+/// and for a run that went wayward `failure.csv`, its last 50 points. A run
+/// that never started (the stability guard at t = 0) writes only
+/// `summary.json`; files of an earlier run in `dir` that no longer apply are
+/// removed.
 pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow::Result<()> {
-    write_history(&outcome.history, &dir.join("history.csv"))?;
-    let failure = dir.join("failure.csv");
-    if outcome.error.is_some() {
+    let (history, failure) = (dir.join("history.csv"), dir.join("failure.csv"));
+    let remove_stale = |path: &Path| -> anyhow::Result<()> {
+        if path.exists() {
+            std::fs::remove_file(path).with_context(|| format!("cannot remove {}", path.display()))?;
+        }
+        Ok(())
+    };
+    if outcome.history.is_empty() {
+        remove_stale(&history)?;
+    } else {
+        write_history(&outcome.history, &history)?;
+    }
+    if outcome.error.is_some() && !outcome.history.is_empty() {
         write_history(&outcome.history.tail(FAILURE_POINTS), &failure)?;
-    } else if failure.exists() {
-        // A failure.csv from an earlier run in this folder no longer applies.
-        std::fs::remove_file(&failure)?;
+    } else {
+        remove_stale(&failure)?;
     }
     let message = outcome.error.as_ref().map(ToString::to_string);
     let sim = config.simulator.simulation();
@@ -185,6 +215,60 @@ pub fn write_figures(
         written.push(path);
     }
     Ok((written, start.elapsed().as_secs_f64()))
+}
+
+/// Replaces the folder `plots` with `figures` (or, for `format` None, removes
+/// it): the figures are written into a sibling temporary folder, the old
+/// folder removed and the new one renamed into place, so a rerun never mixes
+/// old figures with new ones. Returns the files written and the seconds it
+/// took.
+pub fn replace_plots(
+    plots: &Path,
+    figures: &[NamedFigure],
+    format: Option<Format>,
+    size: Size,
+) -> anyhow::Result<Option<(Vec<PathBuf>, f64)>> {
+    let remove_old = || -> anyhow::Result<()> {
+        if plots.is_dir() {
+            std::fs::remove_dir_all(plots).with_context(|| format!("cannot remove the old {}", plots.display()))?;
+        }
+        Ok(())
+    };
+    let Some(format) = format else {
+        remove_old()?;
+        return Ok(None);
+    };
+    let name = plots.file_name().map_or("plots".into(), |n| n.to_string_lossy().into_owned());
+    let temporary = plots.with_file_name(format!(".{name}.tmp{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&temporary);
+    let written = write_figures(&temporary, figures, format, size).and_then(|(files, seconds)| {
+        remove_old()?;
+        std::fs::rename(&temporary, plots).with_context(|| format!("cannot rename into {}", plots.display()))?;
+        let files = files.iter().filter_map(|f| f.file_name()).map(|f| plots.join(f)).collect();
+        Ok((files, seconds))
+    });
+    if written.is_err() {
+        let _ = std::fs::remove_dir_all(&temporary);
+    }
+    written.map(Some)
+}
+
+/// Fails (bad input) if `dir/plots` exists and is not a folder: the figures
+/// could not go there, and that is known before anything runs.
+pub fn check_plots_folder(dir: &Path) -> Result<(), Failure> {
+    let plots = dir.join("plots");
+    if plots.exists() && !plots.is_dir() {
+        return Err(Failure::input(anyhow!("{} exists and is not a folder; the figures go there", plots.display())));
+    }
+    Ok(())
+}
+
+/// Removes the files a run writes into `dir` (after an output step failed,
+/// so that nothing complete-looking is left).
+pub fn remove_run_files(dir: &Path) {
+    for name in ["history.csv", "failure.csv", "summary.json"] {
+        let _ = std::fs::remove_file(dir.join(name));
+    }
 }
 
 /// Removes `dir` and everything in it if `created`, after a failed write.

@@ -2,8 +2,8 @@
 //! summary.
 
 use super::{
-    Outcome, discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, simulate,
-    write_figures, write_run_files,
+    Outcome, check_plots_folder, discard_if_created, figure_format, load_config, make_output_folder, parse_overrides,
+    remove_run_files, replace_plots, simulate, write_run_files,
 };
 use crate::Failure;
 use crate::args::{FigureArgs, PlotFormat};
@@ -20,22 +20,29 @@ pub fn run(
     trace: Option<(f64, f64)>,
     figures: &FigureArgs,
     set: &[String],
+    allow_unstable: bool,
 ) -> Result<(), Failure> {
     let config = load_config(config_path, &parse_overrides(set)?)?;
     let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out").join(&config.name), Path::to_path_buf);
+    check_plots_folder(&out_dir)?;
     let created = make_output_folder(&out_dir)?;
-    let outcome = simulate(&config, "");
+    let outcome = simulate(&config, "", allow_unstable);
     if let Some(window) = trace {
         print_trace(&config, &outcome.history, window);
     }
     let written = write_run_files(&out_dir, &config, &outcome).and_then(|()| {
-        let Some(format) = figure_format(plot) else { return Ok(None) };
-        let figs = run_figures(&outcome.history, &config.simulator, FigureOptions { degrees: figures.deg });
-        write_figures(&out_dir.join("plots"), &figs, format, figures.size).map(Some)
+        // No figures of a run that never started; none of an earlier run either.
+        let format = figure_format(plot).filter(|_| !outcome.history.is_empty());
+        let figs = match format {
+            Some(_) => run_figures(&outcome.history, &config.simulator, FigureOptions { degrees: figures.deg }),
+            None => Vec::new(),
+        };
+        replace_plots(&out_dir.join("plots"), &figs, format, figures.size)
     });
     let plots = match written {
         Ok(p) => p,
         Err(e) => {
+            remove_run_files(&out_dir);
             discard_if_created(&out_dir, created);
             return Err(Failure::run(e));
         }
@@ -53,12 +60,7 @@ pub fn run(
             }
             Ok(())
         }
-        Some(e) => Err(Failure::run(anyhow!(
-            "{e}; the history up to there is in {}, its last {} points in {}",
-            out_dir.join("history.csv").display(),
-            super::FAILURE_POINTS,
-            out_dir.join("failure.csv").display()
-        ))),
+        Some(e) => Err(Failure::run(anyhow!(super::failure_message(e, &outcome, &out_dir)))),
     }
 }
 

@@ -1,47 +1,26 @@
 //! Warnings and summary entries from the linear stability checks.
 
 use serde_json::{Value, json};
-use vdsim::stability::{StabilityCheck, checks_along_run, linearize};
-use vdsim::{Complex, History, IntegratorKind, Model, Simulator};
+use vdsim::display::short;
+use vdsim::stability::StabilityCheck;
+use vdsim::{History, IntegratorKind, Simulator};
 
-fn complex_text(c: Complex) -> String {
-    if c.im.abs() < 1e-12 * c.re.abs().max(1.0) { format!("{:.4}", c.re) } else { format!("{:.4}{:+.4}i", c.re, c.im) }
-}
-
-/// The check at the initial state, before the run (fixed-step methods only).
-pub fn initial_check(sim: &Simulator) -> Option<StabilityCheck> {
-    let s = sim.simulation();
-    s.integrator.stability_function()?;
-    let mut x = vec![0.0; sim.states().len()];
-    sim.initial_state(&mut x);
-    let lin = linearize(sim, 0.0, &x, &sim.initial_memory()).ok()?;
-    Some(StabilityCheck::new(lin, s.integrator, s.dt))
-}
-
-/// Every check along a finished run (fixed-step methods only).
-pub fn checks(sim: &Simulator, history: &History) -> Vec<StabilityCheck> {
-    let s = sim.simulation();
-    if s.integrator.stability_function().is_none() {
-        return Vec::new();
-    }
-    checks_along_run(sim, history, s.integrator, s.dt)
-}
-
-/// The warning for a step outside the stability region, if it is.
+/// The warning for a step outside the stability region, if it is (runs with
+/// `--allow-unstable`).
 pub fn warning(check: &StabilityCheck) -> Option<String> {
-    if check.is_stable() {
+    if check.is_within_margin() {
         return None;
     }
-    let eig: Vec<String> = check.linearization.eigenvalues.iter().map(|c| complex_text(*c)).collect();
+    let eig: Vec<String> = check.linearization.eigenvalues.iter().map(|c| vdsim::display::complex(*c)).collect();
     let max = check.max_stable_dt.unwrap_or(f64::NAN);
     Some(format!(
-        "warning: simulation.dt = {} s is outside {}'s stability region at t = {} s: the linearised model's eigenvalues are [{}] 1/s, and the largest stable dt is {:.4e} s (set by {}). Use dt <= {:.4e} s, or integrator = \"dopri5\".",
-        check.dt,
+        "warning: simulation.dt = {} s is outside {}'s stability region at t = {} s: the linearised model's eigenvalues are [{}] 1/s, and the largest stable dt is {:.4e} s (set by {}). Use dt <= {:.4e} s, or integrator = \"dopri5\" (--allow-unstable: run anyway).",
+        short(check.dt),
         check.method.name(),
-        check.linearization.t,
+        short(check.linearization.t),
         eig.join(", "),
         max,
-        check.limiting.map_or("-".into(), complex_text),
+        check.limiting.map_or("-".into(), vdsim::display::complex),
         max
     ))
 }
@@ -59,6 +38,7 @@ pub fn to_json(checks: &[StabilityCheck]) -> Value {
                     "dt": c.dt,
                     "max_stable_dt": c.max_stable_dt,
                     "stable": c.is_stable(),
+                    "within_margin": c.is_within_margin(),
                     "growing_modes": c.growing_modes().iter().map(|e| [e.re, e.im]).collect::<Vec<_>>(),
                 })
             })

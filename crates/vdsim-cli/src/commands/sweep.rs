@@ -8,7 +8,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vdsim_io::{Override, write_atomic, write_history};
-use vdsim_sweep::{combinations, csv_text, sweep as run_sweep};
+use vdsim_sweep::{SweepOptions, check_cases, combinations, count_combinations, csv_text, sweep as run_sweep};
 
 /// A progress bar on a terminal; hidden otherwise.
 fn progress_bar(runs: usize) -> ProgressBar {
@@ -53,6 +53,7 @@ pub fn sweep(
     keep_histories: bool,
     threads: Option<usize>,
     set: &[String],
+    allow_unstable: bool,
 ) -> Result<(), Failure> {
     let fixed = parse_overrides(set)?;
     let lists: Vec<Vec<Override>> =
@@ -63,13 +64,28 @@ pub fn sweep(
         return Err(Failure::input(anyhow!("`--threads` must be at least 1")));
     }
     let keys: Vec<String> = lists.iter().filter_map(|l| l.first()).map(|o| o.key.clone()).collect();
+    count_combinations(&lists).map_err(|e| Failure::input(anyhow!(e)))?;
     let cases = combinations(&lists);
+    // Every case's config is checked before anything runs: bad input is
+    // exit 2, as for `run` and `compare`, with no folder made.
+    if let Some(bad) = check_cases(config_path, &fixed, &cases, threads)
+        .context("cannot start the worker threads")
+        .map_err(Failure::run)?
+    {
+        let values: Vec<&str> = bad.case.iter().map(|o| o.text.as_str()).collect();
+        return Err(Failure::input(anyhow::Error::new(bad.error).context(format!(
+            "run {} of the sweep ({})",
+            bad.index + 1,
+            values.join(", ")
+        ))));
+    }
     let out_dir =
         out.map_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-sweep", config.name)), Path::to_path_buf);
     make_output_folder(&out_dir)?;
     let bar = progress_bar(cases.len());
     let start = Instant::now();
-    let results = run_sweep(config_path, &fixed, &cases, keep_histories, threads, &|| bar.inc(1))
+    let options = SweepOptions { keep_histories, threads, allow_unstable };
+    let results = run_sweep(config_path, &fixed, &cases, options, &|| bar.inc(1))
         .context("cannot start the worker threads")
         .map_err(Failure::run)?;
     bar.finish_and_clear();

@@ -57,7 +57,7 @@ const VEHICLE_KEYS: [&str; 20] = [
     "front_overhang",
     "steering_ratio",
 ];
-const SIMULATION_KEYS: [&str; 12] = [
+const SIMULATION_KEYS: [&str; 13] = [
     "vmodel",
     "tmodel",
     "speed",
@@ -66,6 +66,7 @@ const SIMULATION_KEYS: [&str; 12] = [
     "t_end",
     "integrator",
     "small_angle",
+    "v_low",
     "output",
     "longitudinal",
     "loads",
@@ -284,6 +285,7 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table,
     let integrator =
         s.choice("integrator", "integrator", &IntegratorKind::CHOICES, Some("euler"), IntegratorKind::name)?;
     let small_angle = s.bool_or("small_angle", d.small_angle)?;
+    let v_low = s.f64_or("v_low", d.v_low)?;
     let outputs = [("grid", OutputMode::Grid), ("steps", OutputMode::Steps)];
     let output = s.choice("output", "output mode", &outputs, Some("grid"), |m| match m {
         OutputMode::Grid => "grid",
@@ -302,6 +304,7 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table,
         t_end,
         integrator,
         small_angle,
+        v_low,
         tolerances,
         output,
         longitudinal,

@@ -4,6 +4,7 @@
 
 use super::ConfigError;
 use toml::{Table, Value};
+use vdsim::display::short;
 
 /// One override: `section.key = value`.
 #[derive(Clone, Debug, PartialEq)]
@@ -65,27 +66,92 @@ impl Override {
     }
 }
 
+/// The most values one `START:STEP:STOP` range may give.
+pub const MAX_RANGE_VALUES: usize = 100_001;
+
+/// A decimal number as written: mantissa * 10^exponent, exactly.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Decimal {
+    mantissa: i128,
+    exponent: i32,
+}
+
+impl Decimal {
+    /// `text` (`-1.25`, `4e-3`, `1E300`) as an exact decimal, None if it is not
+    /// one or has more digits than an i128 holds.
+    fn parse(text: &str) -> Option<Decimal> {
+        let (number, exponent) = match text.find(['e', 'E']) {
+            Some(i) => (&text[..i], text[i + 1..].parse::<i32>().ok()?),
+            None => (text, 0),
+        };
+        let (negative, digits) = match number.strip_prefix('-') {
+            Some(rest) => (true, rest),
+            None => (false, number.strip_prefix('+').unwrap_or(number)),
+        };
+        let (whole, fraction) = digits.split_once('.').unwrap_or((digits, ""));
+        if whole.is_empty() && fraction.is_empty()
+            || !(whole.chars().chain(fraction.chars()).all(|c| c.is_ascii_digit()))
+        {
+            return None;
+        }
+        let all = format!("{whole}{fraction}");
+        let all = all.trim_start_matches('0');
+        let mantissa: i128 = if all.is_empty() { 0 } else { all.parse().ok()? };
+        let exponent = exponent.checked_sub(i32::try_from(fraction.len()).ok()?)?;
+        Some(Decimal { mantissa: if negative { -mantissa } else { mantissa }, exponent })
+    }
+
+    /// The mantissa at the smaller exponent `exponent` (None on overflow).
+    fn mantissa_at(self, exponent: i32) -> Option<i128> {
+        let shift = u32::try_from(self.exponent.checked_sub(exponent)?).ok()?;
+        self.mantissa.checked_mul(10i128.checked_pow(shift)?)
+    }
+}
+
 /// `START:STEP:STOP` as its values (both ends included), None if `text` is not
-/// three numbers separated by colons.
+/// three numbers separated by colons. The values are computed in decimal, as
+/// written (`0.1:0.1:0.3` gives 0.3, `1e-12:1e-12:3e-12` gives 3e-12): each
+/// is the number nearest the exact decimal START + i STEP, not a sum of
+/// rounded binary fractions, and not rounded to a fixed number of decimals.
 fn expand_range(text: &str) -> Option<Result<Vec<String>, String>> {
-    let nums: Vec<f64> = text.split(':').map(|p| p.trim().parse::<f64>()).collect::<Result<_, _>>().ok()?;
+    let parts: Vec<&str> = text.split(':').map(str::trim).collect();
+    let nums: Vec<f64> = parts.iter().map(|p| p.parse::<f64>()).collect::<Result<_, _>>().ok()?;
     let [start, step, stop] = nums[..] else { return None };
+    let bad = || Some(Err(format!("`{text}` is not a range START:STEP:STOP that reaches STOP")));
     if !(start.is_finite() && step.is_finite() && stop.is_finite()) || step == 0.0 || (stop - start) / step < 0.0 {
-        return Some(Err(format!("`{text}` is not a range START:STEP:STOP that reaches STOP")));
+        return bad();
     }
-    let n = ((stop - start) / step + 1e-9).floor() as usize;
-    if n > 100_000 {
-        return Some(Err(format!("`{text}` has {} values; at most 100001", n + 1)));
+    let too_many = |n: f64| Some(Err(format!("`{text}` has {} values; at most {MAX_RANGE_VALUES}", short(n + 1.0))));
+    let exact = (|| {
+        let d: Vec<Decimal> = parts.iter().map(|p| Decimal::parse(p)).collect::<Option<_>>()?;
+        let exponent = d.iter().map(|x| x.exponent).min()?;
+        let m: Vec<i128> = d.iter().map(|x| x.mantissa_at(exponent)).collect::<Option<_>>()?;
+        Some((m[0], m[1], m[2], exponent))
+    })();
+    match exact {
+        Some((m_start, m_step, m_stop, exponent)) if m_step != 0 => {
+            let n = (m_stop - m_start) / m_step; // exact, >= 0 (signs checked above)
+            if n < 0 || n >= MAX_RANGE_VALUES as i128 {
+                return if n < 0 { bad() } else { too_many(n as f64) };
+            }
+            let values = (0..=n)
+                .map(|i| {
+                    let m = m_start + i * m_step; // within [start, stop]: no overflow
+                    let v: f64 = format!("{m}e{exponent}").parse().unwrap_or(f64::NAN);
+                    format!("{v:?}")
+                })
+                .collect();
+            Some(Ok(values))
+        }
+        _ => {
+            // Too many digits for exact decimals: the binary values, unrounded.
+            let n = ((stop - start) / step * (1.0 + 1e-12)).floor();
+            if n.is_nan() || n >= MAX_RANGE_VALUES as f64 {
+                return too_many(n);
+            }
+            Some(Ok((0..=n as usize).map(|i| format!("{:?}", start + step * i as f64)).collect()))
+        }
     }
-    // Round to the step's decimals, so 0.1:0.1:0.3 gives 0.3, not 0.30000000000000004.
-    let values = (0..=n)
-        .map(|i| {
-            let v = start + step * i as f64;
-            let r = (v * 1e9).round() / 1e9;
-            format!("{r:?}")
-        })
-        .collect();
-    Some(Ok(values))
 }
 
 fn parse_value(text: &str) -> Value {
@@ -181,6 +247,22 @@ mod tests {
         let texts: Vec<String> = os.iter().map(Override::value_text).collect();
         assert_eq!(texts, ["0.1", "0.2", "0.3", "5"]);
         assert!(Override::parse_list("simulation.speed=40:5:10").is_err());
+    }
+
+    #[test]
+    fn range_values_are_the_decimals_as_written_at_any_scale() {
+        // Once rounded to 9 decimals: all zeros, and inf for the huge range.
+        let values = |t: &str| -> Vec<f64> {
+            Override::parse_list(t).unwrap().iter().map(|o| o.value.as_float().unwrap()).collect()
+        };
+        assert_eq!(values("driver.deltaf_deg=1e-12:1e-12:5e-12"), [1e-12, 2e-12, 3e-12, 4e-12, 5e-12]);
+        assert_eq!(values("simulation.t_end=1e300:1e300:3e300"), [1e300, 2e300, 3e300]);
+        assert_eq!(values("simulation.speed=-0.3:0.15:0"), [-0.3, -0.15, 0.0]);
+        assert_eq!(
+            values("x.y=1.000000000001:0.000000000001:1.000000000003"),
+            [1.000000000001, 1.000000000002, 1.000000000003]
+        );
+        assert!(Override::parse_list("x.y=0:1e-12:1").unwrap_err().to_string().contains("at most 100001"));
     }
 
     #[test]

@@ -113,7 +113,13 @@ impl Initial {
         finite("initial.Uy", self.uy, "finite (m/s)")?;
         finite("initial.r", self.r, "finite (rad/s)")?;
         if let Some(ux) = self.ux {
-            finite("initial.Ux", ux, "finite (m/s)")?;
+            if !(ux.is_finite() && ux >= 0.0) {
+                return Err(ParamError::OutOfRange {
+                    key: "initial.Ux".into(),
+                    value: ux,
+                    requirement: "finite and >= 0 (m/s; vdsim's models drive forwards)",
+                });
+            }
         }
         if let Some(omega) = self.omega {
             for w in crate::Wheel::ALL {

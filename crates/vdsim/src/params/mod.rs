@@ -21,7 +21,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum ParamError {
     /// A number outside its allowed range.
-    #[error("`{key}` = {value}: must be {requirement}")]
+    #[error("`{key}` = {}: must be {requirement}", short(*.value))]
     OutOfRange {
         /// Dotted configuration key, with the wheel for per-wheel values (`vehicle.Ca[lr]`).
         key: String,
@@ -32,8 +32,8 @@ pub enum ParamError {
     },
     /// `a + b` does not match `L`.
     #[error(
-        "`vehicle.a` + `vehicle.b` = {a} + {b} = {} m, but `vehicle.L` = {l} m; they must agree to within 1e-6 relative",
-        short(*.sum)
+        "`vehicle.a` + `vehicle.b` = {} + {} = {} m, but `vehicle.L` = {} m; they must agree to within 1e-6 relative",
+        short(*.a), short(*.b), short(*.sum), short(*.l)
     )]
     Wheelbase {
         /// CG to front axle, m.
@@ -47,7 +47,7 @@ pub enum ParamError {
     },
     /// Sliding friction above peak friction.
     #[error(
-        "`vehicle.mu_slide` = {mu_slide} exceeds `vehicle.mu_peak` = {mu_peak} on wheel {wheel}; mu_slide must be <= mu_peak"
+        "`vehicle.mu_slide` = {} exceeds `vehicle.mu_peak` = {} on wheel {wheel}; mu_slide must be <= mu_peak", short(*.mu_slide), short(*.mu_peak)
     )]
     Friction {
         /// Wheel name (`lf` ...).
@@ -59,7 +59,7 @@ pub enum ParamError {
     },
     /// Run shorter than one step.
     #[error(
-        "`simulation.t_end` = {t_end} s is less than `simulation.dt` = {dt} s; the run must be at least one step long"
+        "`simulation.t_end` = {} s is less than `simulation.dt` = {} s; the run must be at least one step long", short(*.t_end), short(*.dt)
     )]
     Duration {
         /// End time, s.
@@ -69,7 +69,7 @@ pub enum ParamError {
     },
     /// More steps than can be recorded.
     #[error(
-        "`simulation.t_end` / `simulation.dt` = {t_end} s / {dt} s = {steps} steps; at most {max} steps can be recorded (choose a larger dt or a shorter run)"
+        "`simulation.t_end` / `simulation.dt` = {} s / {} s = {} steps; at most {} steps can be recorded (choose a larger dt or a shorter run)", short(*.t_end), short(*.dt), short(*.steps), short(*.max)
     )]
     TooManySteps {
         /// round(t_end / dt).
@@ -80,6 +80,19 @@ pub enum ParamError {
         dt: f64,
         /// The limit.
         max: f64,
+    },
+    /// A constant speed below the low-speed threshold in a run whose Ux is an
+    /// input: the lateral model is a model of rolling tires, not defined at
+    /// walking pace.
+    #[error(
+        "`simulation.speed` = {} m/s is below `simulation.v_low` = {} m/s, the lowest constant speed of a run without longitudinal states: the lateral model's slip angles are not defined near standstill (choose speed >= {} m/s, or longitudinal = true with a speed controller)",
+        short(*.speed), short(*.v_low), short(*.v_low)
+    )]
+    BelowMinimumSpeed {
+        /// The speed, m/s.
+        speed: f64,
+        /// The threshold, m/s.
+        v_low: f64,
     },
     /// A parameter the chosen model needs is absent.
     #[error("`{key}` is needed by {needed_by}: {what}")]
@@ -105,12 +118,7 @@ pub enum ParamError {
     },
 }
 
-/// `x` with at most 10 significant digits, trailing zeros dropped (for messages:
-/// `2.709`, not `2.7089999999999996`).
-fn short(x: f64) -> String {
-    let s = format!("{:.*}", (9 - x.abs().log10().floor().clamp(-9.0, 9.0) as i32).max(0) as usize, x);
-    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
-}
+use crate::display::short;
 
 /// Requires `value` finite and strictly positive.
 pub(crate) fn positive(key: &str, value: f64, unit_hint: &'static str) -> Result<(), ParamError> {

@@ -91,6 +91,13 @@ pub struct Simulation {
     /// `small_angle`: if true, slip angles are `(Uy + a r)/Ux - delta` (no atan)
     /// and the front force is not projected by `cos(delta)`. Default: false.
     pub small_angle: bool,
+    /// `v_low`: the low-speed threshold, m/s. Where a wheel's forward velocity
+    /// is below it, the slip angle's and slip ratio's denominators are held at
+    /// it and the steer angle's share of the slip angle shrinks in proportion
+    /// (the kinematic limit; see the `slips` block), and rolling resistance
+    /// fades in linearly. It is also the lowest constant `speed` of a run
+    /// without longitudinal states. Default: 1 m/s.
+    pub v_low: f64,
     /// `rtol`, `atol`, `h_max`, `h_init`: the adaptive method's tolerances and
     /// step limits (see [`Tolerances`] for the defaults).
     pub tolerances: Tolerances,
@@ -124,6 +131,7 @@ impl Default for Simulation {
             t_end: 3.0,
             integrator: IntegratorKind::Euler,
             small_angle: false,
+            v_low: 1.0,
             tolerances: Tolerances::default(),
             output: OutputMode::Grid,
             longitudinal: false,
@@ -165,8 +173,9 @@ impl Simulation {
         k as f64 * self.dt
     }
 
-    /// Checks g, dt, t_end and speed: finite and positive, t_end >= dt, and every
-    /// tabulated speed positive.
+    /// Checks g, dt, t_end, v_low and speed: finite and positive, t_end >= dt,
+    /// a constant speed of a run without longitudinal states at least v_low,
+    /// and every tabulated speed finite and >= 0.
     pub fn validate(&self) -> Result<(), ParamError> {
         positive("simulation.g", self.g, "finite and > 0 (m/s^2)")?;
         positive("simulation.dt", self.dt, "finite and > 0 (s)")?;
@@ -187,11 +196,23 @@ impl Simulation {
         if steps > Self::MAX_STEPS {
             return Err(ParamError::TooManySteps { steps, t_end: self.t_end, dt: self.dt, max: Self::MAX_STEPS });
         }
+        positive("simulation.v_low", self.v_low, "finite and > 0 (m/s)")?;
         match &self.speed {
-            Speed::Constant(ux) => positive("simulation.speed", *ux, "finite and > 0 (m/s)")?,
+            Speed::Constant(ux) => {
+                positive("simulation.speed", *ux, "finite and > 0 (m/s)")?;
+                if !self.longitudinal && *ux < self.v_low {
+                    return Err(ParamError::BelowMinimumSpeed { speed: *ux, v_low: self.v_low });
+                }
+            }
             Speed::Table(table) | Speed::AlongPath(table) => {
                 for &ux in table.values() {
-                    positive("simulation.speed.Ux", ux, "finite and > 0 at every sample (m/s)")?;
+                    if !(ux.is_finite() && ux >= 0.0) {
+                        return Err(ParamError::OutOfRange {
+                            key: "simulation.speed.Ux".into(),
+                            value: ux,
+                            requirement: "finite and >= 0 at every sample (m/s)",
+                        });
+                    }
                 }
             }
         }

@@ -30,6 +30,11 @@ impl Tire for FialaTire {
         let p = &self.params[wheel];
         Some(sliding_slip_angle(p.ca, p.mu_peak, fz))
     }
+
+    /// mu_peak: the force never exceeds mu_peak Fz.
+    fn friction_limit(&self, wheel: Wheel) -> Option<f64> {
+        Some(self.params[wheel].mu_peak)
+    }
 }
 
 /// Lateral force of the Fiala tire, N.

@@ -101,6 +101,15 @@ pub trait Tire: Send + Sync + fmt::Debug {
     fn sliding_slip_angle(&self, _wheel: Wheel, _fz: f64) -> Option<f64> {
         None
     }
+
+    /// The largest force per unit load `wheel`'s tire can give,
+    /// sqrt(Fx^2 + Fy^2) / Fz (dimensionless: the peak friction coefficient),
+    /// if it saturates. The simulator then checks that the accelerations a
+    /// run reports are ones such tires can produce. Default: None (no
+    /// friction limit, as for the linear tire).
+    fn friction_limit(&self, _wheel: Wheel) -> Option<f64> {
+        None
+    }
 }
 
 /// Each wheel's [`Tire::forces`], axle by axle; where both tires of an axle
