@@ -379,6 +379,9 @@ pub struct SpeedRange(pub Vec<f64>);
 
 /// Parses `A:B` (200 speeds from A to B) or `A:STEP:B` (MATLAB's order, both
 /// ends included), speeds > 0.
+/// The most speeds a `--speeds` range may give.
+const MAX_SPEEDS: usize = 10_000;
+
 fn parse_speeds(text: &str) -> Result<SpeedRange, String> {
     let bad = || format!("`{text}` is not a speed range; use A:B or A:STEP:B in m/s, e.g. 1:40 or 5:5:40");
     let parts: Vec<f64> =
@@ -386,8 +389,15 @@ fn parse_speeds(text: &str) -> Result<SpeedRange, String> {
     let speeds: Vec<f64> = match parts[..] {
         [a, b] if a < b => (0..200).map(|i| a + (b - a) * i as f64 / 199.0).collect(),
         [a, step, b] if step > 0.0 && a <= b => {
-            let n = ((b - a) / step + 1e-9).floor() as usize;
-            (0..=n).map(|i| a + step * i as f64).collect()
+            // Checked before anything is allocated: 1:1e-12:40 would be 4e13 speeds.
+            let n = ((b - a) / step + 1e-9).floor();
+            if n.is_nan() || n >= MAX_SPEEDS as f64 {
+                return Err(format!(
+                    "`{text}` gives {} speeds; at most {MAX_SPEEDS} (choose a larger STEP)",
+                    vdsim::display::short(n + 1.0)
+                ));
+            }
+            (0..=n as usize).map(|i| a + step * i as f64).collect()
         }
         _ => return Err(bad()),
     };

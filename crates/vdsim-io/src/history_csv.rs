@@ -56,13 +56,9 @@ pub fn read_history(path: &Path) -> Result<History, CsvError> {
 }
 
 fn header(path: &Path) -> Result<Vec<String>, CsvError> {
-    let file = std::fs::File::open(path).map_err(|source| CsvError::Open { path: path.to_path_buf(), source })?;
-    let mut reader = csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(file);
-    let headers = reader.headers().map_err(|e| CsvError::Malformed {
-        path: path.to_path_buf(),
-        line: e.position().map_or(1, |p| p.line()),
-        message: e.to_string(),
-    })?;
+    let text = crate::input::read_text(path)?;
+    let mut reader = crate::table_csv::reader(&text);
+    let headers = reader.headers().map_err(|e| crate::table_csv::malformed(path, e))?;
     Ok(headers.iter().map(str::to_string).collect())
 }
 

@@ -7,6 +7,7 @@
 pub mod atomic_file;
 pub mod config;
 pub mod history_csv;
+pub mod input;
 pub mod report;
 pub mod summary;
 pub mod table_csv;
@@ -14,6 +15,7 @@ pub mod table_csv;
 pub use atomic_file::{WriteError, write_atomic};
 pub use config::{Config, ConfigError, Override};
 pub use history_csv::{read_history, write_history, write_history_to};
+pub use input::{InputError, MAX_INPUT_BYTES, read_bytes, read_text};
 pub use report::Report;
 pub use summary::{summary_json, write_json};
 pub use table_csv::{CsvError, read_columns};

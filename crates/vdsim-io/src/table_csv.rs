@@ -2,20 +2,16 @@
 
 use std::path::{Path, PathBuf};
 use thiserror::Error;
+use vdsim::display::clip;
 
 /// A CSV input file that cannot be used.
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum CsvError {
-    /// The file cannot be opened or read.
-    #[error("cannot read {}: {source}", path.display())]
-    Open {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        #[source]
-        source: std::io::Error,
-    },
+    /// The file cannot be read (missing, not a regular file, too large, not
+    /// UTF-8).
+    #[error(transparent)]
+    Input(#[from] crate::input::InputError),
     /// Not well-formed CSV (ragged rows, bad encoding, no header).
     #[error("{} line {line}: malformed CSV: {message}", path.display())]
     Malformed {
@@ -50,43 +46,43 @@ pub enum CsvError {
     },
 }
 
+/// A CSV reader of `text`: a header line, `#` comments, cells trimmed.
+pub(crate) fn reader(text: &str) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(text.as_bytes())
+}
+
+/// The error of a malformed CSV record of the file `path`.
+pub(crate) fn malformed(path: &Path, e: csv::Error) -> CsvError {
+    let line = e.position().map_or(1, |p| p.line());
+    let message = match e.kind() {
+        csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+            format!("{len} fields where the header has {expected_len}")
+        }
+        _ => clip(&e.to_string(), 200),
+    };
+    CsvError::Malformed { path: path.to_path_buf(), line, message }
+}
+
 /// Reads the columns named `names` from the CSV file at `path` (first line a
 /// header; `#` starts a comment line; cells trimmed), each as numbers, in the
 /// order of `names`.
 pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvError> {
-    let file = std::fs::File::open(path).map_err(|source| CsvError::Open { path: path.to_path_buf(), source })?;
-    let mut reader =
-        csv::ReaderBuilder::new().trim(csv::Trim::All).comment(Some(b'#')).from_reader(std::io::BufReader::new(file));
-    let malformed = |e: csv::Error| {
-        let line = e.position().map_or(1, |p| p.line());
-        let message = match e.kind() {
-            csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
-                format!("{len} fields where the header has {expected_len}")
-            }
-            csv::ErrorKind::Io(io) => {
-                return CsvError::Open {
-                    path: path.to_path_buf(),
-                    source: std::io::Error::new(io.kind(), io.to_string()),
-                };
-            }
-            _ => e.to_string(),
-        };
-        CsvError::Malformed { path: path.to_path_buf(), line, message }
-    };
-    let headers = reader.headers().map_err(malformed)?.clone();
+    let text = crate::input::read_text(path)?;
+    let mut reader = reader(&text);
+    let headers = reader.headers().map_err(|e| malformed(path, e))?.clone();
     let indices = names
         .iter()
         .map(|name| {
             headers.iter().position(|h| h == *name).ok_or_else(|| CsvError::MissingColumn {
                 path: path.to_path_buf(),
-                column: name.to_string(),
-                available: headers.iter().collect::<Vec<_>>().join(", "),
+                column: clip(name, 60),
+                available: clip(&headers.iter().collect::<Vec<_>>().join(", "), 400),
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
     let mut columns = vec![Vec::new(); names.len()];
     for record in reader.records() {
-        let record = record.map_err(malformed)?;
+        let record = record.map_err(|e| malformed(path, e))?;
         let line = record.position().map_or(0, |p| p.line());
         for ((&i, name), column) in indices.iter().zip(names).zip(&mut columns) {
             let cell = record.get(i).unwrap_or("");
@@ -94,7 +90,7 @@ pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvErr
                 path: path.to_path_buf(),
                 line,
                 column: name.to_string(),
-                value: cell.to_string(),
+                value: clip(cell, 60),
             })?;
             column.push(value);
         }

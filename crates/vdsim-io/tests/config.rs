@@ -161,10 +161,12 @@ fn wrong_types_name_the_key_and_the_value() {
 
 #[test]
 fn values_the_models_cannot_use() {
-    let cases: [(&str, &str, &[&str]); 13] = [
+    let cases: [(&str, &str, &[&str]); 14] = [
+        // Named as written, in degrees (once reported as `driver.deltaf`).
+        ("driver.deltaf_deg", "nan", &["`driver.deltaf_deg` = NaN: must be a finite number"]),
         ("simulation.dt", "1e-9", &["= 3000000000 steps; at most 20000000 steps"]),
         ("vehicle.m", "-1.0", &["`vehicle.m` = -1: must be finite and > 0 (kg)"]),
-        ("vehicle.m", "nan", &["`vehicle.m` = NaN"]),
+        ("vehicle.m", "nan", &["`vehicle.m` = NaN: must be a finite number"]),
         ("vehicle.Izz", "0", &["`vehicle.Izz` = 0"]),
         ("vehicle.Ca", "[1.0, 1.0, 0.0, 1.0]", &["`vehicle.Ca[lr]` = 0", "N/rad"]),
         ("vehicle.L", "inf", &["`vehicle.L` = inf"]),
@@ -361,7 +363,7 @@ fn integrator_options() {
     );
     assert_contains(
         &err(&[("simulation.integrator", Some("\"dopri5\"")), ("simulation.rtol", Some("-1.0"))]),
-        &["`simulation.rtol` = -1: must be finite and > 0"],
+        &["`simulation.rtol` = -1: must be finite and >= 1e-13"],
     );
     assert_contains(&err(&[("simulation.output", Some("\"all\""))]), &["output mode", "valid: grid, steps"]);
     for name in ["euler", "heun", "rk4", "dopri5"] {

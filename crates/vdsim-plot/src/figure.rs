@@ -67,12 +67,19 @@ fn range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     })
 }
 
+/// The largest magnitude an axis shows: data beyond it are drawn clipped, so
+/// that the axis's span and its tick computation stay finite.
+const AXIS_LIMIT: f64 = 1e300;
+
 /// Pads a data range for display: 5% each side, and a sensible span for
-/// constant data.
+/// constant data (or data spanning less than 1e-12 of their magnitude, or
+/// less than 1e-200 at all). The range is clipped to +-[`AXIS_LIMIT`] first.
 fn padded((lo, hi): (f64, f64)) -> (f64, f64) {
+    let (lo, hi) = (lo.clamp(-AXIS_LIMIT, AXIS_LIMIT), hi.clamp(-AXIS_LIMIT, AXIS_LIMIT));
     let span = hi - lo;
-    let span = if span > 1e-12 * lo.abs().max(hi.abs()) && span > 0.0 { span } else { lo.abs().max(1.0) * 0.2 };
-    let (lo, hi) = if hi - lo <= 0.0 { (lo - span / 2.0, hi + span / 2.0) } else { (lo, hi) };
+    let tiny = span <= 1e-12 * lo.abs().max(hi.abs()) || span <= 1e-200;
+    let span = if tiny { lo.abs().max(1.0) * 0.2 } else { span };
+    let (lo, hi) = if tiny { (lo - span / 2.0, hi + span / 2.0) } else { (lo, hi) };
     (lo - 0.05 * span, hi + 0.05 * span)
 }
 
@@ -182,19 +189,29 @@ fn axes(panel: &Panel, (area_w, area_h): (u32, u32), scale: f64) -> Axes {
     if labelled && free.is_none() && !panel.equal_axes {
         yr.1 += fractions.1 / (1.0 - fractions.1) * (yr.1 - yr.0);
     }
-    Axes { xr, yr, labelled, corner: free.unwrap_or(SeriesLabelPosition::UpperRight) }
+    // Whatever the data, an axis is a finite, non-empty interval.
+    let sane = |(lo, hi): (f64, f64)| if lo.is_finite() && hi.is_finite() && lo < hi { (lo, hi) } else { (0.0, 1.0) };
+    Axes { xr: sane(xr), yr: sane(yr), labelled, corner: free.unwrap_or(SeriesLabelPosition::UpperRight) }
 }
 
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// The finite points of `points`, without those that land on the pixel of
 /// the point before them: they add nothing, and zero-length segments upset
-/// thick-line drawing.
+/// thick-line drawing. Points far outside the axes (beyond ten spans) are
+/// pulled in to that distance, where they are off the chart all the same,
+/// so that their pixel coordinates stay within an integer's range.
 fn on_distinct_pixels<'a, DB: DrawingBackend + 'a>(chart: &Chart<'a, DB>, points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    let near = |v: f64, r: std::ops::Range<f64>| {
+        let span = r.end - r.start;
+        v.clamp(r.start - 10.0 * span, r.end + 10.0 * span)
+    };
+    let (xr, yr) = (chart.x_range(), chart.y_range());
     let mut last_px = None;
     points
         .into_iter()
         .filter(|p| p.0.is_finite() && p.1.is_finite())
+        .map(|(x, y)| (near(x, xr.clone()), near(y, yr.clone())))
         .filter(|p| {
             let at = chart.backend_coord(p);
             let keep = last_px != Some(at);
@@ -394,6 +411,17 @@ mod tests {
     }
 
     #[test]
+    fn ranges_wider_than_f64_or_narrower_than_its_resolution_stay_finite() {
+        // Before: +-1e308 gave an infinite span, and the tick computation hung.
+        let (lo, hi) = padded((-1e308, 1e308));
+        assert!(lo.is_finite() && hi.is_finite() && lo < hi, "{lo} {hi}");
+        let (lo, hi) = padded((0.0, 1e-310));
+        assert!(hi - lo > 0.1, "{lo} {hi}");
+        let (lo, hi) = padded((f64::MAX, f64::MAX));
+        assert!(lo.is_finite() && hi.is_finite() && lo < hi, "{lo} {hi}");
+    }
+
+    #[test]
     fn constant_data_gets_a_visible_range() {
         let (lo, hi) = padded((4846.5, 4846.5));
         assert!(lo < 4846.5 && hi > 4846.5);
@@ -426,6 +454,20 @@ mod render_tests {
                 ],
                 ..Panel::default()
             }],
+        }
+    }
+
+    #[test]
+    fn extreme_data_render_in_finite_time() {
+        // Before: data spanning more than f64::MAX hung the tick computation.
+        for (lo, hi) in [(-1e308, 1e308), (-f64::MAX, f64::MAX), (0.0, 5e-324), (1e-300, 2e-300)] {
+            let mut f = figure();
+            f.panels[0].series[0].y = vec![lo, hi, lo, f64::NAN, f64::INFINITY];
+            f.panels[0].series[0].x = vec![0.0, 1.0, 2.0, 3.0, 4.0];
+            f.panels[0].series[1].x = vec![lo, hi];
+            f.panels[0].series[1].y = vec![0.0, 1.0];
+            assert!(f.render(Format::Png, Size { width: 320, height: 240 }).is_ok(), "{lo} {hi}");
+            assert!(f.render(Format::Svg, Size { width: 320, height: 240 }).is_ok(), "{lo} {hi}");
         }
     }
 

@@ -44,9 +44,36 @@ fn round_to(x: f64, digits: i32) -> f64 {
     if scale.is_finite() && scale > 0.0 { (x * scale).round() / scale } else { x }
 }
 
+/// `text` for a message: control characters escaped (`\0`, `\t`), and at
+/// most `max` characters kept, the rest counted (`abc... (1048573 more
+/// characters)`), so that a hostile input line is neither invisible nor a
+/// megabyte long in a message.
+pub fn clip(text: &str, max: usize) -> String {
+    let escaped: String = text
+        .chars()
+        .flat_map(|c| if c.is_control() { c.escape_debug().collect() } else { vec![c] })
+        .take(max + 1)
+        .collect();
+    if escaped.chars().count() <= max {
+        return escaped;
+    }
+    let kept: String = escaped.chars().take(max).collect();
+    let rest = text.chars().count().saturating_sub(max);
+    format!("{kept}... ({rest} more characters)")
+}
+
 #[cfg(test)]
 mod tests {
-    use super::short;
+    use super::{clip, short};
+
+    #[test]
+    fn text_is_clipped_and_control_characters_shown() {
+        assert_eq!(clip("speed_mps\0", 40), "speed_mps\\0");
+        assert_eq!(clip("abc", 3), "abc");
+        let long = "x".repeat(1 << 20);
+        let c = clip(&long, 20);
+        assert!(c.starts_with("xxxxxxxxxxxxxxxxxxxx... (1048556 more characters)"), "{c}");
+    }
 
     #[test]
     fn numbers_are_short_at_every_scale() {

@@ -45,14 +45,14 @@ pub fn loads(simulation: &Simulation, vehicle: &Vehicle, accel: [f64; 2]) -> Per
             let [ax, ay] = accel;
             let h = vehicle.h.unwrap_or(0.0);
             let [df, dr] = vehicle.d.unwrap_or([1.0, 1.0]);
-            let front = (weight * vehicle.b / vehicle.l - vehicle.m * ax * h / vehicle.l).clamp(0.0, weight);
+            let front = between_zero_and(weight * vehicle.b / vehicle.l - vehicle.m * ax * h / vehicle.l, weight);
             let rear = weight - front;
             let shift_f = vehicle.roll_share_front * vehicle.m * ay * h / df;
             let shift_r = (1.0 - vehicle.roll_share_front) * vehicle.m * ay * h / dr;
             // A positive ay (turning left) loads the right wheels. A wheel that
             // would lift carries nothing; its axle's load goes to the other.
-            let lf = (front / 2.0 - shift_f).clamp(0.0, front);
-            let lr = (rear / 2.0 - shift_r).clamp(0.0, rear);
+            let lf = between_zero_and(front / 2.0 - shift_f, front);
+            let lr = between_zero_and(rear / 2.0 - shift_r, rear);
             PerWheel::from_fn(|w| match w {
                 Wheel::Lf => lf,
                 Wheel::Rf => front - lf,
@@ -61,4 +61,11 @@ pub fn loads(simulation: &Simulation, vehicle: &Vehicle, accel: [f64; 2]) -> Per
             })
         }
     }
+}
+
+/// `x` limited to [0, `hi`], NaN if either is NaN (so that the model's
+/// finiteness check reports it, instead of a clamp panicking on a NaN bound).
+#[inline]
+fn between_zero_and(x: f64, hi: f64) -> f64 {
+    if x.is_nan() || hi.is_nan() { f64::NAN } else { x.max(0.0).min(hi.max(0.0)) }
 }

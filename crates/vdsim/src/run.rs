@@ -105,6 +105,44 @@ pub enum SimError {
         /// What the run did up to there.
         stats: RunStats,
     },
+    /// The adaptive method's step fell below its smallest allowed step: the
+    /// error control cannot meet the tolerances there.
+    #[error(
+        "the adaptive step fell to {} s at t = {} s, below its least allowed step {} s (1e-12 of the run's length): the error control cannot meet {settings} there (the model is too stiff or jumps; loosen the tolerances, or use a fixed-step method)",
+        short(*h), short_time(*t), short(*h_min)
+    )]
+    StepTooSmall {
+        /// Time, s.
+        t: f64,
+        /// The step the error control asked for, s.
+        h: f64,
+        /// The least allowed step, s.
+        h_min: f64,
+        /// The tolerances, as the config names them.
+        settings: String,
+        /// What the run did up to there.
+        stats: RunStats,
+    },
+    /// The adaptive method took as many steps (accepted and rejected) as a
+    /// run may take.
+    #[error(
+        "the adaptive method took {} steps (accepted and rejected) by t = {} s of {} s, the most a run may take ({}): with {settings} the model is too stiff for it (loosen the tolerances, or check the parameters: stiffness comes from large stiffnesses over small masses and inertias)",
+        short(*steps as f64), short_time(*t), short(*t_end), short(*max as f64)
+    )]
+    TooManySteps {
+        /// Time reached, s.
+        t: f64,
+        /// End of the run, s.
+        t_end: f64,
+        /// Steps taken.
+        steps: usize,
+        /// The limit.
+        max: usize,
+        /// The tolerances, as the config names them.
+        settings: String,
+        /// What the run did up to there.
+        stats: RunStats,
+    },
     /// The step lies outside the fixed-step method's stability region at a
     /// point of the run, or within the guard's margin of its edge (at t = 0:
     /// the run did not start): the integration amplifies, or barely damps, a
@@ -155,10 +193,23 @@ fn short_time(t: f64) -> String {
 }
 
 impl SimError {
+    /// When the run failed, s.
+    pub fn time(&self) -> f64 {
+        match self {
+            SimError::Wayward { t, .. }
+            | SimError::Unstable { t, .. }
+            | SimError::StepTooSmall { t, .. }
+            | SimError::TooManySteps { t, .. } => *t,
+        }
+    }
+
     /// What the run did up to the failure.
     pub fn stats(&self) -> &RunStats {
         match self {
-            SimError::Wayward { stats, .. } | SimError::Unstable { stats, .. } => stats,
+            SimError::Wayward { stats, .. }
+            | SimError::Unstable { stats, .. }
+            | SimError::StepTooSmall { stats, .. }
+            | SimError::TooManySteps { stats, .. } => stats,
         }
     }
 }
@@ -205,8 +256,13 @@ impl<'a, M: Model, S: Sink> Recorder<'a, M, S> {
     }
 
     fn fail(&mut self, t: f64, fault: Fault, counts: &StepCounts) -> SimError {
+        self.stop(counts, |stats| SimError::Wayward { t, fault, stats })
+    }
+
+    /// Ends the run with the error `make` builds from what the run did.
+    fn stop(&mut self, counts: &StepCounts, make: impl FnOnce(RunStats) -> SimError) -> SimError {
         self.finish(counts);
-        SimError::Wayward { t, fault, stats: self.stats }
+        make(self.stats)
     }
 
     fn finish(&mut self, counts: &StepCounts) {
@@ -280,6 +336,13 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
     Ok(rec.stats)
 }
 
+/// The adaptive method's least step, as a fraction of the run's length.
+const H_MIN_FRACTION: f64 = 1e-12;
+
+/// The most steps (accepted and rejected) an adaptive run may take: the
+/// fixed-step grid's limit, [`crate::Simulation::MAX_STEPS`].
+pub const MAX_ADAPTIVE_STEPS: usize = crate::Simulation::MAX_STEPS as usize;
+
 /// The state of an adaptive run between steps.
 struct Adaptive<'a, M: Model, A: AdaptiveIntegrator, S: Sink> {
     model: &'a M,
@@ -338,8 +401,20 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
     /// trial step means the step is too long, not that the run failed:
     /// reject it, unless the step is already as short as it can be.
     fn accepted_step(&mut self) -> Result<Accepted<M::Signals>, SimError> {
-        let h_min = 1e-14 * self.grid.end().max(1.0);
+        let h_min = H_MIN_FRACTION * self.grid.end();
         loop {
+            if self.counts.accepted + self.counts.rejected >= MAX_ADAPTIVE_STEPS {
+                let (t, t_end, settings) = (self.t, self.grid.end(), self.method.settings());
+                let steps = self.counts.accepted + self.counts.rejected;
+                return Err(self.rec.stop(&self.counts, |stats| SimError::TooManySteps {
+                    t,
+                    t_end,
+                    steps,
+                    max: MAX_ADAPTIVE_STEPS,
+                    settings,
+                    stats,
+                }));
+            }
             let t_stop = self.stop();
             // End exactly on the next breakpoint (or the end) when close to it.
             let mut h_try = self.h.min(self.h_max);
@@ -360,15 +435,23 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
                 }
                 outcome => {
                     self.counts.rejected += 1;
-                    if h_next < h_min {
-                        let fault = outcome.err().unwrap_or(Fault {
-                            block: crate::model::Block::Integrate,
-                            quantity: "h".into(),
-                            wheel: None,
-                            value: h_next,
-                            limit: Some(h_min),
+                    // A step that lands on a breakpoint may be short by itself.
+                    if h_next < h_min && !(lands && h_try < h_min) {
+                        let t = self.t;
+                        return Err(match outcome {
+                            // A stage that went wayward even in the shortest step.
+                            Err(fault) => self.rec.fail(t, fault, &self.counts),
+                            Ok(_) => {
+                                let settings = self.method.settings();
+                                self.rec.stop(&self.counts, |stats| SimError::StepTooSmall {
+                                    t,
+                                    h: h_next,
+                                    h_min,
+                                    settings,
+                                    stats,
+                                })
+                            }
                         });
-                        return Err(self.rec.fail(self.t, fault, &self.counts));
                     }
                     self.h = h_next;
                 }

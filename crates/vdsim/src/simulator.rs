@@ -124,6 +124,13 @@ impl Simulator {
         driver.validate()?;
         initial.validate()?;
         check_model_needs(&vehicle, &simulation)?;
+        if !(vehicle.m * simulation.g).is_finite() {
+            return Err(ParamError::OutOfRange {
+                key: "vehicle.m".into(),
+                value: vehicle.m,
+                requirement: "small enough that the weight m g is finite (kg)",
+            });
+        }
         if matches!(simulation.speed, Speed::AlongPath(_)) && simulation.path.is_none() {
             return Err(ParamError::Missing {
                 key: "[path]",

@@ -56,9 +56,34 @@ pub fn linearize<M: Model>(model: &M, t: f64, x: &[f64], memory: &M::Memory) -> 
         jacobian[j].fill(0.0);
     }
     let matrix = nalgebra::DMatrix::from_fn(n, n, |i, j| jacobian[i][j]);
-    let mut eigenvalues: Vec<Complex> = matrix.complex_eigenvalues().iter().map(|c| Complex::new(c.re, c.im)).collect();
-    eigenvalues.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+    let eigenvalues = eigenvalues(matrix).ok_or_else(|| Fault {
+        block: crate::model::Block::Integrate,
+        quantity: "the Jacobian's eigenvalues (non-finite entries, or no convergence)".into(),
+        wheel: None,
+        value: f64::NAN,
+        limit: None,
+    })?;
     Ok(Linearization { t, x: x.to_vec(), jacobian, eigenvalues })
+}
+
+/// The most QR iterations the eigenvalue computation may take.
+pub const MAX_EIGEN_ITERATIONS: usize = 10_000;
+
+/// The eigenvalues of the square `matrix`, sorted by real part (most negative
+/// first), by the real Schur decomposition with at most
+/// [`MAX_EIGEN_ITERATIONS`] iterations; None if an entry is not finite or the
+/// iteration does not converge (instead of iterating forever).
+pub fn eigenvalues(matrix: nalgebra::DMatrix<f64>) -> Option<Vec<Complex>> {
+    if !matrix.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let schur = nalgebra::linalg::Schur::try_new(matrix, f64::EPSILON, MAX_EIGEN_ITERATIONS)?;
+    let mut values: Vec<Complex> = schur.complex_eigenvalues().iter().map(|c| Complex::new(c.re, c.im)).collect();
+    if !values.iter().all(|c| c.re.is_finite() && c.im.is_finite()) {
+        return None;
+    }
+    values.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+    Some(values)
 }
 
 /// The largest step (s) for which `method` is stable on the decaying mode
@@ -279,9 +304,7 @@ pub fn run_checked(sim: &Simulator, history: &mut History, allow_unstable: bool)
         Vec::new()
     };
     if !allow_unstable {
-        let failed_at = error.as_ref().map_or(f64::INFINITY, |e| match e {
-            SimError::Wayward { t, .. } | SimError::Unstable { t, .. } => *t,
-        });
+        let failed_at = error.as_ref().map_or(f64::INFINITY, SimError::time);
         if let Some(unstable) =
             checks.iter().skip(1).filter(|c| c.linearization.t <= failed_at).find_map(|c| c.failure(stats))
         {

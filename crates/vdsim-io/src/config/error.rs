@@ -1,5 +1,4 @@
 use crate::table_csv::CsvError;
-use std::path::PathBuf;
 use thiserror::Error;
 use vdsim::{ParamError, TableError};
 
@@ -7,15 +6,10 @@ use vdsim::{ParamError, TableError};
 #[derive(Debug, Error)]
 #[non_exhaustive]
 pub enum ConfigError {
-    /// The config file could not be read.
-    #[error("cannot read config file {}: {source}", path.display())]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        #[source]
-        source: std::io::Error,
-    },
+    /// The config file could not be read (missing, not a regular file,
+    /// too large, not UTF-8).
+    #[error("{}", read_message(.0))]
+    Read(#[source] crate::input::InputError),
     /// Not valid TOML.
     #[error("{origin} is not valid TOML: {message}")]
     Syntax {
@@ -61,6 +55,15 @@ pub enum ConfigError {
         key: String,
         /// Who needs it and what it is.
         why: String,
+    },
+    /// A number that is NaN or infinite (TOML writes `nan` and `inf`; no
+    /// parameter may be either).
+    #[error("`{key}` = {}: must be a finite number", vdsim::display::short(*.value))]
+    NotFinite {
+        /// Dotted key, as written (`driver.deltaf_deg`).
+        key: String,
+        /// The value.
+        value: f64,
     },
     /// A value of the wrong type.
     #[error("`{key}` must be {expected}, found {found}")]
@@ -136,4 +139,15 @@ pub enum ConfigError {
     /// A value the models cannot use.
     #[error(transparent)]
     Param(#[from] ParamError),
+}
+
+/// `cannot read config file PATH: why` for a file that cannot be opened, the
+/// input's own message otherwise (a FIFO, too large, not UTF-8).
+fn read_message(e: &crate::input::InputError) -> String {
+    match e {
+        crate::input::InputError::Io { path, source } => {
+            format!("cannot read config file {}: {source}", path.display())
+        }
+        other => format!("config file {other}"),
+    }
 }

@@ -110,8 +110,7 @@ impl Config {
     pub fn load_with(path: Option<&Path>, overrides: &[Override]) -> Result<Config, ConfigError> {
         let (text, origin, base, name) = match path {
             Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .map_err(|source| ConfigError::Read { path: path.to_path_buf(), source })?;
+                let text = crate::input::read_text(path).map_err(ConfigError::Read)?;
                 let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
                 let name = path.file_stem().map_or("config".into(), |s| s.to_string_lossy().into_owned());
                 (text, path.display().to_string(), base, name)

@@ -18,9 +18,9 @@ pub(crate) struct Section<'a> {
 
 fn describe(v: &Value) -> String {
     match v {
-        Value::String(s) => format!("a string (\"{s}\")"),
+        Value::String(s) => format!("a string (\"{}\")", vdsim::display::clip(s, 60)),
         Value::Integer(i) => format!("an integer ({i})"),
-        Value::Float(f) => format!("a number ({f})"),
+        Value::Float(f) => format!("a number ({})", vdsim::display::short(*f)),
         Value::Boolean(b) => format!("a boolean ({b})"),
         Value::Datetime(d) => format!("a date ({d})"),
         Value::Array(a) => format!("an array of {} values", a.len()),
@@ -53,6 +53,8 @@ pub(crate) fn unknown_hint(path: &str, key: &str, known: &[&str]) -> String {
 
 fn number(key: &str, v: &Value) -> Result<f64, ConfigError> {
     match v {
+        // TOML writes nan and inf; no parameter is either.
+        Value::Float(f) if !f.is_finite() => Err(ConfigError::NotFinite { key: key.to_string(), value: *f }),
         Value::Float(f) => Ok(*f),
         Value::Integer(i) => Ok(*i as f64),
         other => Err(ConfigError::Type { key: key.to_string(), expected: "a number", found: describe(other) }),

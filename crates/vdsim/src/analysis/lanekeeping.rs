@@ -40,9 +40,9 @@ impl ClosedLoop {
             1.0, 0.0, 0.0, speed,
             0.0, 1.0, 0.0, 0.0,
         );
-        let mut eigenvalues: Vec<Complex> =
-            acl.complex_eigenvalues().iter().map(|c| Complex::new(c.re, c.im)).collect();
-        eigenvalues.sort_by(|p, q| p.re.total_cmp(&q.re).then(p.im.total_cmp(&q.im)));
+        // NaN where the matrix has no eigenvalues to compute (non-finite entries).
+        let eigenvalues = crate::stability::eigenvalues(nalgebra::DMatrix::from_column_slice(4, 4, acl.as_slice()))
+            .unwrap_or_else(|| vec![Complex::new(f64::NAN, f64::NAN); 4]);
         ClosedLoop { speed, eigenvalues }
     }
 

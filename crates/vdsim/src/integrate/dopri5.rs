@@ -127,6 +127,14 @@ impl AdaptiveIntegrator for Dopri5 {
         self.tol.h_max
     }
 
+    fn settings(&self) -> String {
+        format!(
+            "simulation.rtol = {}, simulation.atol = {}",
+            crate::display::short(self.tol.rtol),
+            crate::display::short(self.tol.atol)
+        )
+    }
+
     /// A first step size (Hairer's `hinit`): from the sizes of x, f(t, x) and
     /// an estimate of the second derivative, at most `limit`.
     fn initial_step<M: Model>(

@@ -175,6 +175,12 @@ pub trait AdaptiveIntegrator {
     /// The largest step allowed, s, if any.
     fn h_max(&self) -> Option<f64>;
 
+    /// The error control's settings, for messages (`rtol = 1e-6, atol =
+    /// 1e-9`). Default: empty.
+    fn settings(&self) -> String {
+        String::new()
+    }
+
     /// A first step size from `x` and k1 (already set), at most `limit` (s).
     fn initial_step<M: Model>(
         &mut self,

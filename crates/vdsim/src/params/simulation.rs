@@ -184,10 +184,26 @@ impl Simulation {
             return Err(ParamError::Duration { t_end: self.t_end, dt: self.dt });
         }
         let tol = &self.tolerances;
-        positive("simulation.rtol", tol.rtol, "finite and > 0")?;
-        positive("simulation.atol", tol.atol, "finite and > 0 (in the states' units)")?;
+        let at_least = |key: &str, value: f64, min: f64, requirement: &'static str| {
+            if value.is_finite() && value >= min {
+                Ok(())
+            } else {
+                Err(ParamError::OutOfRange { key: key.to_string(), value, requirement })
+            }
+        };
+        // Finer tolerances than f64 resolves only shrink the steps forever.
+        at_least("simulation.rtol", tol.rtol, 1e-13, "finite and >= 1e-13 (f64 resolves about 1e-16)")?;
+        at_least("simulation.atol", tol.atol, 1e-20, "finite and >= 1e-20 (in the states' units)")?;
         if let Some(h) = tol.h_max {
             positive("simulation.h_max", h, "finite and > 0 (s)")?;
+            let steps = (self.t_end / h).ceil();
+            if steps > Self::MAX_STEPS {
+                return Err(ParamError::OutOfRange {
+                    key: "simulation.h_max".into(),
+                    value: h,
+                    requirement: "at least t_end / 2e7 (s): a run may take at most 2e7 steps",
+                });
+            }
         }
         if let Some(h) = tol.h_init {
             positive("simulation.h_init", h, "finite and > 0 (s)")?;

@@ -51,7 +51,7 @@ pub fn forces(p: &TireParams, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
         return (0.0, lateral_force(p.ca, p.mu_peak, p.mu_slide, alpha, fz));
     }
     let mu_fz = p.mu_peak * fz;
-    let fx = (p.cx * kappa).clamp(-mu_fz, mu_fz);
+    let fx = if mu_fz.is_nan() { f64::NAN } else { (p.cx * kappa).clamp(-mu_fz.abs(), mu_fz.abs()) };
     let zeta = (mu_fz * mu_fz - fx * fx).max(0.0).sqrt() / mu_fz;
     let fy = if zeta > 0.0 { lateral_force(p.ca, p.mu_peak * zeta, p.mu_slide * zeta, alpha, fz) } else { 0.0 };
     (fx, fy)
