@@ -3,6 +3,7 @@
 
 mod args;
 mod commands;
+mod interrupt;
 
 use clap::Parser;
 use std::process::ExitCode;
@@ -61,6 +62,7 @@ fn reset_sigpipe() {
 
 fn main() -> ExitCode {
     reset_sigpipe();
+    interrupt::install();
     let args = args::Args::parse();
     match commands::dispatch(args.command) {
         Ok(()) => ExitCode::SUCCESS,

@@ -4,6 +4,7 @@
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// A file that cannot be written.
 #[derive(Debug, thiserror::Error)]
@@ -16,12 +17,87 @@ pub struct WriteError {
     pub source: std::io::Error,
 }
 
-/// Writes `path` by calling `fill` on a buffered writer to `<path>.tmp`, then
-/// renaming it into place. On any error the temporary file is removed.
+/// The temporary files and folders this process is writing now: what
+/// [`remove_pending`] removes when the process is told to stop.
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// The temporary name of `path` for this process: `<path>.tmp<PID>`.
+pub fn temporary_name(path: &Path) -> PathBuf {
+    let mut name = path.as_os_str().to_owned();
+    name.push(format!(".tmp{}", std::process::id()));
+    PathBuf::from(name)
+}
+
+/// Registers `tmp` (a file or folder being written) for [`remove_pending`]
+/// until the returned guard is dropped.
+pub fn pending(tmp: &Path) -> PendingGuard {
+    PENDING.lock().unwrap_or_else(|e| e.into_inner()).push(tmp.to_path_buf());
+    PendingGuard(tmp.to_path_buf())
+}
+
+/// Keeps a temporary path registered while it lives.
+#[derive(Debug)]
+pub struct PendingGuard(PathBuf);
+
+impl Drop for PendingGuard {
+    fn drop(&mut self) {
+        let mut list = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(i) = list.iter().position(|p| *p == self.0) {
+            list.swap_remove(i);
+        }
+    }
+}
+
+/// Removes every temporary file and folder this process is writing (for a
+/// signal handler: the process is about to exit).
+pub fn remove_pending() {
+    let list = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+    for p in list.iter() {
+        if p.is_dir() {
+            let _ = std::fs::remove_dir_all(p);
+        } else {
+            let _ = std::fs::remove_file(p);
+        }
+    }
+}
+
+/// Whether process `pid` is alive (on Linux, where `/proc` tells; elsewhere
+/// always true, so nothing is taken for stale).
+fn alive(pid: u32) -> bool {
+    if cfg!(target_os = "linux") && Path::new("/proc/self").exists() {
+        Path::new("/proc").join(pid.to_string()).exists()
+    } else {
+        true
+    }
+}
+
+/// Removes from `dir` the temporary files and folders (`NAME.tmp<PID>`, and
+/// the figures' `.NAME.tmp<PID>` folders) that processes no longer alive
+/// left behind, killed before they could clean up (SIGKILL). Returns how
+/// many were removed.
+pub fn remove_stale_temporaries(dir: &Path) -> usize {
+    let Ok(entries) = std::fs::read_dir(dir) else { return 0 };
+    let mut removed = 0;
+    for entry in entries.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let Some((_, pid)) = name.rsplit_once(".tmp") else { continue };
+        let Ok(pid) = pid.parse::<u32>() else { continue };
+        if pid == std::process::id() || alive(pid) {
+            continue;
+        }
+        let path = entry.path();
+        let gone = if path.is_dir() { std::fs::remove_dir_all(&path) } else { std::fs::remove_file(&path) };
+        removed += usize::from(gone.is_ok());
+    }
+    removed
+}
+
+/// Writes `path` by calling `fill` on a buffered writer to `<path>.tmp<PID>`,
+/// then renaming it into place. On any error the temporary file is removed;
+/// while it is written, a signal handler can remove it ([`remove_pending`]).
 pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), WriteError> {
-    let mut tmp_name = path.as_os_str().to_owned();
-    tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp = PathBuf::from(tmp_name);
+    let tmp = temporary_name(path);
+    let _registered = pending(&tmp);
     let result = (|| {
         let mut w = BufWriter::new(File::create(&tmp)?);
         fill(&mut w)?;

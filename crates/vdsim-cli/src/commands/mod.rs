@@ -67,6 +67,12 @@ pub fn make_output_folder(dir: &Path) -> Result<bool, Failure> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output folder {}", dir.display()))
         .map_err(Failure::input)?;
+    if created {
+        crate::interrupt::created_folder(dir);
+    } else {
+        // Left by an earlier run killed before it could clean up (SIGKILL).
+        vdsim_io::atomic_file::remove_stale_temporaries(dir);
+    }
     Ok(created)
 }
 
@@ -240,6 +246,7 @@ pub fn replace_plots(
     };
     let name = plots.file_name().map_or("plots".into(), |n| n.to_string_lossy().into_owned());
     let temporary = plots.with_file_name(format!(".{name}.tmp{}", std::process::id()));
+    let _registered = vdsim_io::atomic_file::pending(&temporary);
     let _ = std::fs::remove_dir_all(&temporary);
     let written = write_figures(&temporary, figures, format, size).and_then(|(files, seconds)| {
         remove_old()?;
