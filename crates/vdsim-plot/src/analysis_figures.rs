@@ -219,6 +219,15 @@ pub fn phase_portrait(study: &EquilibriumStudy, degrees: bool) -> Result<NamedFi
             stroke: Stroke::Solid,
         });
     }
+    for (i, c) in study.continua.iter().enumerate() {
+        series.push(Series {
+            label: if i == 0 { "lines of equilibria".into() } else { String::new() },
+            x: vec![c.from[0], c.to[0]],
+            y: vec![c.from[1] * rf, c.to[1] * rf],
+            color: palette(7),
+            stroke: Stroke::Solid,
+        });
+    }
     series.extend(equilibrium_points(study, rf));
     Ok(NamedFigure {
         name: "phase_portrait",

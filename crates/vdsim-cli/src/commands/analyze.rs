@@ -247,12 +247,26 @@ fn equilibria(args: &EquilibriaArgs) -> Result<(), Failure> {
         "delta": study.delta,
         "small_angle": sim.small_angle,
         "tmodel": study.model.tire().name(),
-        "equilibria": study.equilibria.iter().map(|e| json!({
-            "Uy": e.uy,
-            "r": e.r,
-            "residual": e.residual,
-            "eigenvalues": pairs(&e.eigenvalues),
-            "type": e.kind.name(),
+        "equilibria": study.equilibria.iter().map(|e| {
+            let mut entry = json!({
+                "Uy": e.uy,
+                "r": e.r,
+                "residual": e.residual,
+                "eigenvalues": pairs(&e.eigenvalues),
+                "type": e.kind.name(),
+            });
+            if let Some(why) = e.kind.explanation() {
+                entry["explanation"] = json!(why);
+            }
+            entry
+        }).collect::<Vec<_>>(),
+        "continua": study.continua.iter().map(|c| json!({
+            "from": { "Uy": c.from[0], "r": c.from[1] },
+            "to": { "Uy": c.to[0], "r": c.to[1] },
+            "transverse_eigenvalue": c.transverse,
+            "kind": c.kind.name(),
+            "reaches_window_edge": c.reaches_window_edge,
+            "explanation": "a line of equilibria: one eigenvalue is zero along it, the other (transverse) says whether nearby states are drawn onto it",
         })).collect::<Vec<_>>(),
         "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
         "overrides": config.overrides,
@@ -270,8 +284,23 @@ fn equilibria(args: &EquilibriaArgs) -> Result<(), Failure> {
     for e in &study.equilibria {
         let eig = complex_text(&e.eigenvalues);
         println!("  Uy = {:+.6} m/s, r = {:+.6} rad/s: {} (eigenvalues {eig})", e.uy, e.r, e.kind.name());
+        if let Some(why) = e.kind.explanation() {
+            println!("    {why}");
+        }
     }
-    if study.equilibria.is_empty() {
+    for c in &study.continua {
+        println!(
+            "  a line of equilibria from (Uy, r) = ({:+.6} m/s, {:+.6} rad/s) to ({:+.6} m/s, {:+.6} rad/s){}: {} (transverse eigenvalue {:.4} 1/s)",
+            c.from[0],
+            c.from[1],
+            c.to[0],
+            c.to[1],
+            if c.reaches_window_edge { ", on to the window's edge" } else { "" },
+            c.kind.name(),
+            c.transverse
+        );
+    }
+    if study.equilibria.is_empty() && study.continua.is_empty() {
         println!("  none found in |Uy| <= {:.2} m/s, |r| <= {:.2} rad/s", study.window.0, study.window.1);
     }
     println!("wrote {}", out_dir.join("equilibria.json").display());

@@ -78,6 +78,76 @@ pub struct Equilibrium {
     pub kind: EquilibriumType,
 }
 
+impl EquilibriumType {
+    /// What a reader needs to know about this kind, beyond its name: for a
+    /// degenerate equilibrium, why its linearisation does not decide.
+    pub fn explanation(self) -> Option<&'static str> {
+        match self {
+            EquilibriumType::Degenerate => Some(
+                "a zero or purely imaginary eigenvalue: the linearisation does not decide its stability (an isolated point; lines of equilibria are reported as continua)",
+            ),
+            _ => None,
+        }
+    }
+}
+
+/// A line of equilibria: every point between `from` and `to` is one (for
+/// example where both axles slide, their forces constant: r = mu_slide g /
+/// Ux and any Uy in the range where both slip angles are beyond sliding).
+/// One eigenvalue is zero along it (the line's direction); the other,
+/// `transverse`, says whether nearby states are drawn onto the line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Continuum {
+    /// One end, [Uy (m/s), r (rad/s)].
+    pub from: [f64; 2],
+    /// The other end, [Uy (m/s), r (rad/s)].
+    pub to: [f64; 2],
+    /// The eigenvalue across the line, 1/s (at its middle): the Jacobian's
+    /// trace, its other eigenvalue being zero.
+    pub transverse: f64,
+    /// What the transverse eigenvalue means for the states beside the line.
+    pub kind: LineKind,
+    /// Whether an end is the search window's edge (the line goes on beyond).
+    pub reaches_window_edge: bool,
+}
+
+/// How a line of equilibria treats the states beside it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LineKind {
+    /// Transverse eigenvalue < 0: nearby states are drawn onto the line.
+    Attracting,
+    /// Transverse eigenvalue > 0: nearby states leave it.
+    Repelling,
+    /// Both eigenvalues zero (beyond 1e-9 of the Jacobian's size): states
+    /// beside the line drift along it, neither drawn to it nor away (as where
+    /// both axles slide: a constant force, dUy/dt = -Ux (r - r*)).
+    Neutral,
+}
+
+impl LineKind {
+    /// The name used in `equilibria.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            LineKind::Attracting => "attracting",
+            LineKind::Repelling => "repelling",
+            LineKind::Neutral => "neutral",
+        }
+    }
+}
+
+impl Continuum {
+    /// Whether `x` lies on the segment within `tol` in the coordinates
+    /// scaled by `span` (the window's size).
+    fn contains(&self, x: [f64; 2], span: [f64; 2], tol: f64) -> bool {
+        let scaled = |p: [f64; 2]| [p[0] / span[0], p[1] / span[1]];
+        let (a, b, p) = (scaled(self.from), scaled(self.to), scaled(x));
+        let d = [b[0] - a[0], b[1] - a[1]];
+        let len2 = d[0] * d[0] + d[1] * d[1];
+        let t = if len2 > 0.0 { (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        norm([p[0] - a[0] - t * d[0], p[1] - a[1] - t * d[1]]) < tol
+    }
+}
+
 /// The 2x2 Jacobian of `f` at x by central differences.
 pub fn jacobian(f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>, x: [f64; 2]) -> Option<[[f64; 2]; 2]> {
     let mut j = [[0.0; 2]; 2];
@@ -113,7 +183,9 @@ fn norm(v: [f64; 2]) -> f64 {
 }
 
 /// Newton's method from `x0` with a halving line search: the root, if |f|
-/// falls below `tol` within 60 iterations.
+/// falls below `tol` within 60 iterations. Where the Jacobian is singular
+/// (rank one) the step is the least-squares one, so that Newton also lands
+/// on lines of equilibria.
 pub fn newton(f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>, x0: [f64; 2], tol: f64) -> Option<[f64; 2]> {
     let mut x = x0;
     let mut fx = f(x)?;
@@ -123,10 +195,17 @@ pub fn newton(f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>, x0: [f64; 2], tol: f64) 
         }
         let j = jacobian(f, x)?;
         let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
-        if det == 0.0 || !det.is_finite() {
+        let size2 = j.iter().flatten().map(|v| v * v).sum::<f64>();
+        if !det.is_finite() || size2 == 0.0 {
             return None;
         }
-        let dx = [(j[1][1] * fx[0] - j[0][1] * fx[1]) / det, (-j[1][0] * fx[0] + j[0][0] * fx[1]) / det];
+        let dx = if det.abs() > 1e-12 * size2 {
+            [(j[1][1] * fx[0] - j[0][1] * fx[1]) / det, (-j[1][0] * fx[0] + j[0][0] * fx[1]) / det]
+        } else {
+            // Singular (rank one, as on a line of equilibria): the least-squares
+            // step J+ f, with J+ = J^T / |J|_F^2 for a rank-one matrix.
+            [(j[0][0] * fx[0] + j[1][0] * fx[1]) / size2, (j[0][1] * fx[0] + j[1][1] * fx[1]) / size2]
+        };
         let mut step = 1.0;
         loop {
             let trial = [x[0] - step * dx[0], x[1] - step * dx[1]];
@@ -147,8 +226,8 @@ pub fn newton(f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>, x0: [f64; 2], tol: f64) 
 }
 
 /// Every equilibrium Newton finds from an `n` x `n` grid of starting points
-/// over `uy_range` x `r_range`, deduplicated (closer than 1e-6 of the ranges),
-/// sorted by r, each with residual below `tol`.
+/// over `uy_range` x `r_range` that lies in that window, deduplicated (closer
+/// than 1e-6 of the ranges), sorted by r, each with residual below `tol`.
 pub fn find_equilibria(
     f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>,
     uy_range: (f64, f64),
@@ -163,24 +242,143 @@ pub fn find_equilibria(
             let s = |lo: f64, hi: f64, i: usize| lo + (hi - lo) * i as f64 / (n.max(2) - 1) as f64;
             let x0 = [s(uy_range.0, uy_range.1, i), s(r_range.0, r_range.1, k)];
             let Some(x) = newton(f, x0, tol) else { continue };
-            let duplicate =
-                found.iter().any(|e| ((e.uy - x[0]) / span[0]).abs() < 1e-6 && ((e.r - x[1]) / span[1]).abs() < 1e-6);
-            if duplicate {
-                continue;
+            // Newton may leave the window; what it finds there is not asked for.
+            if (uy_range.0..=uy_range.1).contains(&x[0]) && (r_range.0..=r_range.1).contains(&x[1]) {
+                push_new(f, &mut found, x, span);
             }
-            let (Some(fx), Some(j)) = (f(x), jacobian(f, x)) else { continue };
-            let eig = eigenvalues(j);
-            found.push(Equilibrium {
-                uy: x[0],
-                r: x[1],
-                residual: norm(fx),
-                eigenvalues: eig,
-                kind: EquilibriumType::classify(eig),
-            });
         }
     }
     found.sort_by(|a, b| a.r.total_cmp(&b.r));
     found
+}
+
+/// Adds the equilibrium at `x` to `found` unless one is already there
+/// (closer than 1e-6 of `span`). Returns whether it was added.
+fn push_new(
+    f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>,
+    found: &mut Vec<Equilibrium>,
+    x: [f64; 2],
+    span: [f64; 2],
+) -> bool {
+    let duplicate =
+        found.iter().any(|e| ((e.uy - x[0]) / span[0]).abs() < 1e-6 && ((e.r - x[1]) / span[1]).abs() < 1e-6);
+    if duplicate {
+        return false;
+    }
+    let (Some(fx), Some(j)) = (f(x), jacobian(f, x)) else { return false };
+    let eig = eigenvalues(j);
+    found.push(Equilibrium {
+        uy: x[0],
+        r: x[1],
+        residual: norm(fx),
+        eigenvalues: eig,
+        kind: EquilibriumType::classify(eig),
+    });
+    true
+}
+
+/// Adds to `found` the mirror image (-Uy, -r) of each equilibrium, where it
+/// is one (|f| below `tol` there): for a system symmetric under the mirror
+/// (f(-x) = -f(x), a fixed steer of zero), every equilibrium has its image.
+pub fn complete_mirror_images(
+    f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>,
+    found: &mut Vec<Equilibrium>,
+    span: [f64; 2],
+    tol: f64,
+) {
+    let images: Vec<[f64; 2]> = found.iter().map(|e| [-e.uy, -e.r]).collect();
+    for x in images {
+        if f(x).is_some_and(|fx| norm(fx) < tol) {
+            push_new(f, found, x, span);
+        }
+    }
+    found.sort_by(|a, b| a.r.total_cmp(&b.r).then(a.uy.total_cmp(&b.uy)));
+}
+
+/// Steps taken along a line of equilibria, each way, and the step as a
+/// fraction of the window.
+const LINE_STEPS: usize = 2000;
+const LINE_STEP: f64 = 1e-3;
+
+/// The lines of equilibria through the degenerate points of `found` (a zero
+/// eigenvalue: the field vanishes along its eigenvector), traced each way
+/// while |f| stays below `tol` and inside the window `uy_range` x `r_range`,
+/// their ends refined by bisection; every point of `found` on a line is
+/// taken off the list. Returns the points left and the lines.
+pub fn group_continua(
+    f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>,
+    found: Vec<Equilibrium>,
+    uy_range: (f64, f64),
+    r_range: (f64, f64),
+    tol: f64,
+) -> (Vec<Equilibrium>, Vec<Continuum>) {
+    let span = [uy_range.1 - uy_range.0, r_range.1 - r_range.0];
+    let inside = |x: [f64; 2]| (uy_range.0..=uy_range.1).contains(&x[0]) && (r_range.0..=r_range.1).contains(&x[1]);
+    let on_line = |x: [f64; 2]| inside(x) && f(x).is_some_and(|fx| norm(fx) < tol);
+    let mut lines: Vec<Continuum> = Vec::new();
+    for e in &found {
+        let x0 = [e.uy, e.r];
+        if lines.iter().any(|c| c.contains(x0, span, 1e-4)) {
+            continue;
+        }
+        let Some(j) = jacobian(f, x0) else { continue };
+        let Some(dir) = null_direction(j, span) else { continue };
+        let mut ends = [x0; 2];
+        let mut edge = false;
+        for (end, sign) in ends.iter_mut().zip([1.0, -1.0]) {
+            let at = |k: f64| {
+                [x0[0] + sign * k * LINE_STEP * dir[0] * span[0], x0[1] + sign * k * LINE_STEP * dir[1] * span[1]]
+            };
+            let mut k = 0.0;
+            while k < LINE_STEPS as f64 && on_line(at(k + 1.0)) {
+                k += 1.0;
+            }
+            // Bisect between the last point on the line and the first off it.
+            let (mut lo, mut hi) = (k, k + 1.0);
+            for _ in 0..40 {
+                let mid = 0.5 * (lo + hi);
+                if on_line(at(mid)) { lo = mid } else { hi = mid }
+            }
+            *end = at(lo);
+            edge |= !inside(at(hi));
+        }
+        if norm([(ends[0][0] - ends[1][0]) / span[0], (ends[0][1] - ends[1][1]) / span[1]]) < 1e-4 {
+            continue; // an isolated degenerate point, not a line
+        }
+        let middle = [(ends[0][0] + ends[1][0]) / 2.0, (ends[0][1] + ends[1][1]) / 2.0];
+        let jm = jacobian(f, middle).unwrap_or(j);
+        let transverse = jm[0][0] + jm[1][1];
+        let size = jm.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+        let kind = if transverse.abs() <= 1e-9 * size {
+            LineKind::Neutral
+        } else if transverse < 0.0 {
+            LineKind::Attracting
+        } else {
+            LineKind::Repelling
+        };
+        let (from, to) = if ends[0][0] <= ends[1][0] { (ends[0], ends[1]) } else { (ends[1], ends[0]) };
+        lines.push(Continuum { from, to, transverse, kind, reaches_window_edge: edge });
+    }
+    let points = found.into_iter().filter(|e| !lines.iter().any(|c| c.contains([e.uy, e.r], span, 1e-4))).collect();
+    lines.sort_by(|a, b| a.from[1].total_cmp(&b.from[1]));
+    (points, lines)
+}
+
+/// The direction (in window-scaled coordinates, unit length) along which
+/// the 2x2 Jacobian `j` vanishes, if it has a zero eigenvalue (|det| below
+/// 1e-9 of its squared size) and is not zero altogether.
+fn null_direction(j: [[f64; 2]; 2], span: [f64; 2]) -> Option<[f64; 2]> {
+    // In scaled coordinates u = x / span: J_u = diag(1/span) J diag(span).
+    let js = [[j[0][0], j[0][1] * span[1] / span[0]], [j[1][0] * span[0] / span[1], j[1][1]]];
+    let size = js.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    let det = js[0][0] * js[1][1] - js[0][1] * js[1][0];
+    if size == 0.0 || det.abs() > 1e-9 * size * size {
+        return None;
+    }
+    // A row of J_u is orthogonal to the null vector.
+    let row = if norm(js[0]) >= norm(js[1]) { js[0] } else { js[1] };
+    let n = norm(row);
+    Some([-row[1] / n, row[0] / n])
 }
 
 /// The lateral model at a fixed steer `delta` (rad) and the constant speed
@@ -218,24 +416,34 @@ pub struct EquilibriumStudy {
     pub delta: f64,
     /// The window searched and drawn: |Uy| <= .0 m/s, |r| <= .1 rad/s.
     pub window: (f64, f64),
-    /// The equilibria found, sorted by r.
+    /// The isolated equilibria found, sorted by r.
     pub equilibria: Vec<Equilibrium>,
+    /// The lines of equilibria found (where both axles slide, say).
+    pub continua: Vec<Continuum>,
 }
 
 impl EquilibriumStudy {
     /// Finds the equilibria of `vehicle` in `simulation` at the fixed front
     /// steer `delta` (rad): Newton from a 21 x 21 grid over |Uy| <= 0.6 Ux,
-    /// |r| <= max(2 mu_peak g / Ux, 1) rad/s, residual below 1e-10.
+    /// |r| <= max(2 mu_peak g / Ux, 1) rad/s, residual below 1e-10; at
+    /// delta = 0 each with its mirror image; the degenerate ones that lie on
+    /// a line of equilibria grouped into [`Continuum`]s.
     pub fn new(vehicle: &Vehicle, simulation: &Simulation, delta: f64) -> Result<Self, ParamError> {
         crate::params::finite("delta", delta, "finite (rad)")?;
         let model = fixed_steer_model(vehicle, simulation, delta, Initial::default(), 1.0)?;
         let ux = model.simulation().speed.initial();
         let mu = vehicle.mu_peak.0.iter().fold(0.0f64, |m, &v| m.max(v));
         let window = (0.6 * ux, (2.0 * mu * simulation.g / ux).max(1.0));
-        let mut study = EquilibriumStudy { model, speed: ux, delta, window, equilibria: Vec::new() };
+        let mut study =
+            EquilibriumStudy { model, speed: ux, delta, window, equilibria: Vec::new(), continua: Vec::new() };
         let f = |x: [f64; 2]| study.field(x);
-        let found = find_equilibria(&f, (-window.0, window.0), (-window.1, window.1), 21, 1e-10);
-        study.equilibria = found;
+        let (uy_range, r_range) = ((-window.0, window.0), (-window.1, window.1));
+        let mut found = find_equilibria(&f, uy_range, r_range, 21, 1e-10);
+        if delta == 0.0 {
+            complete_mirror_images(&f, &mut found, [2.0 * window.0, 2.0 * window.1], 1e-10);
+        }
+        let (points, lines) = group_continua(&f, found, uy_range, r_range, 1e-8);
+        (study.equilibria, study.continua) = (points, lines);
         Ok(study)
     }
 
