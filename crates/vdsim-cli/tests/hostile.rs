@@ -160,3 +160,32 @@ fn adaptive_runs_that_cannot_finish_are_refused_or_stopped() {
             .stderr(predicate::str::contains(message));
     }
 }
+
+#[test]
+fn a_sine_faster_than_the_step_can_sample_is_refused() {
+    // Before: a 1 MHz sine at dt = 1 ms was sampled at its zeros, silently.
+    vdsim()
+        .arg("run")
+        .arg(examples().join("sine-steer.toml"))
+        .args(["--set", "driver.frequency=1e6"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("`driver.frequency` = 1000000 Hz is above the Nyquist frequency"))
+        .stderr(predicate::str::contains("aliasing"));
+}
+
+#[test]
+fn a_plots_file_in_the_way_is_bad_input_before_anything_is_written() {
+    // Before: exit 1 after a complete-looking history.csv and summary.json.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("plots"), "not a folder").unwrap();
+    vdsim()
+        .args(["run", "--out"])
+        .arg(&out)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("plots exists and is not a folder"));
+    assert!(!out.join("history.csv").exists() && !out.join("summary.json").exists());
+}

@@ -113,3 +113,32 @@ fn every_example_keeps_its_history_with_every_integrator() {
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
 }
+
+#[test]
+fn forward_euler_at_a_millisecond_runs_every_example_without_a_false_alarm() {
+    // The stability and friction guards (issue 12) must not stop a run that
+    // is fine: Euler at dt = 1e-3 s on every example (those that name the
+    // adaptive method's tolerances keep their own integrator).
+    let examples = root().join("examples");
+    let mut names: Vec<PathBuf> = std::fs::read_dir(&examples)
+        .unwrap()
+        .filter_map(|e| Some(e.ok()?.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 10);
+    for path in names {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let adaptive_keys = text.lines().any(|l| l.trim_start().starts_with("rtol"));
+        let mut sets = vec!["simulation.dt=0.001".to_string()];
+        if !adaptive_keys {
+            sets.push("simulation.integrator=euler".into());
+        }
+        let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+        let config = Config::load_with(Some(&path), &overrides).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut history = History::new();
+        let run = vdsim::stability::run_checked(&config.simulator, &mut history, false);
+        assert!(run.error.is_none(), "{}: {}", path.display(), run.error.unwrap());
+        assert!(run.checks.iter().all(|c| c.is_within_margin()), "{}", path.display());
+    }
+}

@@ -101,6 +101,14 @@ pub trait SteeringController: Any + Send + Sync + fmt::Debug {
     fn needs_path(&self) -> bool {
         false
     }
+
+    /// The highest frequency in the steer input, Hz, with the key that sets
+    /// it, for a law that is a known periodic signal: a run whose step
+    /// samples it fewer than twice a period is refused (the samples alias).
+    /// Default: None.
+    fn frequency(&self) -> Option<(&'static str, f64)> {
+        None
+    }
 }
 
 /// The `torques` block's law: the drive (positive) or brake (negative) torque

@@ -124,6 +124,11 @@ impl Simulator {
         driver.validate()?;
         initial.validate()?;
         check_model_needs(&vehicle, &simulation)?;
+        if let Some((key, frequency)) = driver.steer.frequency() {
+            if frequency * 2.0 * simulation.dt > 1.0 {
+                return Err(ParamError::Aliased { key, frequency, dt: simulation.dt });
+            }
+        }
         if !(vehicle.m * simulation.g).is_finite() {
             return Err(ParamError::OutOfRange {
                 key: "vehicle.m".into(),

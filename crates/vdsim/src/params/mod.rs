@@ -94,6 +94,19 @@ pub enum ParamError {
         /// The threshold, m/s.
         v_low: f64,
     },
+    /// A periodic input faster than the step can sample.
+    #[error(
+        "`{key}` = {} Hz is above the Nyquist frequency of `simulation.dt` = {} s, 1 / (2 dt) = {} Hz: the steps would sample the input fewer than twice a period and see another signal (aliasing); use dt <= {} s (10 steps a period) or a lower frequency",
+        short(*.frequency), short(*.dt), short(0.5 / *.dt), short(0.1 / *.frequency)
+    )]
+    Aliased {
+        /// The key of the frequency.
+        key: &'static str,
+        /// The frequency, Hz.
+        frequency: f64,
+        /// The step, s.
+        dt: f64,
+    },
     /// A parameter the chosen model needs is absent.
     #[error("`{key}` is needed by {needed_by}: {what}")]
     Missing {

@@ -40,6 +40,12 @@ pub trait OpenLoopSteer: Clone + Send + Sync + std::fmt::Debug + 'static {
     fn check(&self) -> Result<(), ParamError> {
         Ok(())
     }
+
+    /// The input's frequency, Hz, and its key, if it is periodic (see
+    /// [`SteeringController::frequency`]). Default: None.
+    fn frequency(&self) -> Option<(&'static str, f64)> {
+        None
+    }
 }
 
 impl<T: OpenLoopSteer> SteeringController for T {
@@ -62,6 +68,10 @@ impl<T: OpenLoopSteer> SteeringController for T {
 
     fn validate(&self) -> Result<(), ParamError> {
         self.check()
+    }
+
+    fn frequency(&self) -> Option<(&'static str, f64)> {
+        OpenLoopSteer::frequency(self)
     }
 }
 

@@ -36,6 +36,10 @@ impl OpenLoopSteer for SineSteer {
         SineSteer { delta0: -self.delta0, amplitude: -self.amplitude, ..*self }
     }
 
+    fn frequency(&self) -> Option<(&'static str, f64)> {
+        Some(("driver.frequency", self.frequency))
+    }
+
     fn check(&self) -> Result<(), ParamError> {
         finite("driver.delta0", self.delta0, "finite (rad)")?;
         finite("driver.amplitude", self.amplitude, "finite (rad)")?;

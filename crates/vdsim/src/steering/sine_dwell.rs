@@ -68,6 +68,10 @@ impl OpenLoopSteer for SineDwell {
         SineDwell { amplitude: -self.amplitude, ..*self }
     }
 
+    fn frequency(&self) -> Option<(&'static str, f64)> {
+        Some(("driver.frequency", self.frequency))
+    }
+
     fn check(&self) -> Result<(), ParamError> {
         finite("driver.amplitude", self.amplitude, "finite (rad)")?;
         positive("driver.frequency", self.frequency, "finite and > 0 (Hz)")?;
