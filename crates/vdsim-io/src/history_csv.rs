@@ -2,7 +2,7 @@
 //! value in shortest round-trip form so it reads back bit for bit.
 
 use crate::atomic_file::{WriteError, write_atomic};
-use crate::table_csv::{CsvError, read_columns};
+use crate::table_csv::{CsvError, parse_columns};
 use std::io::Write;
 use std::path::Path;
 use vdsim::known_quantity;
@@ -44,9 +44,15 @@ fn format_number(buf: &mut ryu::Buffer, x: f64) -> &str {
 /// into a [`History`]. Units come from the models' column lists where the name
 /// is known, and are empty otherwise.
 pub fn read_history(path: &Path) -> Result<History, CsvError> {
-    let names = header(path)?;
+    parse_history(&crate::input::read_text(path)?, path)
+}
+
+/// The [`History`] of the CSV `text` (see [`read_history`]); `path` names it
+/// in messages.
+pub fn parse_history(text: &str, path: &Path) -> Result<History, CsvError> {
+    let names = header(text, path)?;
     let refs: Vec<&str> = names.iter().map(String::as_str).collect();
-    let data = read_columns(path, &refs)?;
+    let data = parse_columns(text, path, &refs)?;
     let columns = names.iter().map(|n| known_quantity(n).unwrap_or_else(|| Quantity::new(n, "", ""))).collect();
     History::from_columns(columns, data).ok_or_else(|| CsvError::Malformed {
         path: path.to_path_buf(),
@@ -55,9 +61,8 @@ pub fn read_history(path: &Path) -> Result<History, CsvError> {
     })
 }
 
-fn header(path: &Path) -> Result<Vec<String>, CsvError> {
-    let text = crate::input::read_text(path)?;
-    let mut reader = crate::table_csv::reader(&text);
+fn header(text: &str, path: &Path) -> Result<Vec<String>, CsvError> {
+    let mut reader = crate::table_csv::reader(text);
     let headers = reader.headers().map_err(|e| crate::table_csv::malformed(path, e))?;
     Ok(headers.iter().map(str::to_string).collect())
 }

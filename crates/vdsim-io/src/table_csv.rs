@@ -67,8 +67,13 @@ pub(crate) fn malformed(path: &Path, e: csv::Error) -> CsvError {
 /// header; `#` starts a comment line; cells trimmed), each as numbers, in the
 /// order of `names`.
 pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvError> {
-    let text = crate::input::read_text(path)?;
-    let mut reader = reader(&text);
+    parse_columns(&crate::input::read_text(path)?, path, names)
+}
+
+/// The columns named `names` of the CSV `text` (see [`read_columns`]);
+/// `path` names it in messages.
+pub fn parse_columns(text: &str, path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvError> {
+    let mut reader = reader(text);
     let headers = reader.headers().map_err(|e| malformed(path, e))?.clone();
     let indices = names
         .iter()

@@ -117,10 +117,23 @@ impl Config {
             }
             None => (BUILTIN_TOML.to_string(), "the built-in config".into(), PathBuf::from("."), "default".into()),
         };
-        let mut root = parse_toml(&text, &origin)?;
-        overrides::apply(&mut root, overrides)?;
-        let mut config = Config::from_table(&root, &base, &name)?;
+        let mut config = Config::parse_with(&text, &origin, &base, &name, overrides)?;
         config.source = path.map(Path::to_path_buf);
+        Ok(config)
+    }
+
+    /// Checks the configuration `text` with `overrides` applied first (see
+    /// [`Config::parse`]).
+    pub fn parse_with(
+        text: &str,
+        origin: &str,
+        base_dir: &Path,
+        name: &str,
+        overrides: &[Override],
+    ) -> Result<Config, ConfigError> {
+        let mut root = parse_toml(text, origin)?;
+        overrides::apply(&mut root, overrides)?;
+        let mut config = Config::from_table(&root, base_dir, name)?;
         config.overrides = overrides.iter().map(|o| o.text.clone()).collect();
         Ok(config)
     }
