@@ -12,7 +12,8 @@ use vdsim_io::Config;
 /// The `[driver]` steer part of a config.
 fn steer() -> impl Strategy<Value = String> {
     prop_oneof![
-        (-8.0..8.0f64, 0.0..0.3f64).prop_map(|(d, t)| format!("steer_mode = \"step\"\ndeltaf_deg = {d}\nsteertime = {t}")),
+        (-8.0..8.0f64, 0.0..0.3f64)
+            .prop_map(|(d, t)| format!("steer_mode = \"step\"\ndeltaf_deg = {d}\nsteertime = {t}")),
         (-20.0..20.0f64).prop_map(|r| format!("steer_mode = \"ramp\"\ndeltaramp_deg = {r}\nsteertime = 0.1")),
         (0.0..6.0f64, 0.1..3.0f64)
             .prop_map(|(a, f)| format!("steer_mode = \"sine\"\namplitude_deg = {a}\nfrequency = {f}")),
@@ -35,9 +36,8 @@ fn torque() -> impl Strategy<Value = String> {
     prop_oneof![
         Just("torque_mode = \"none\"".to_string()),
         (-2000.0..1500.0f64).prop_map(|t| format!("torque_mode = \"constant\"\nT_total = {t}\nfront_share = 0.5")),
-        (-3500.0..3500.0f64).prop_map(|t| format!(
-            "torque_mode = \"step\"\nTf = [{t}, {t}, {t}, {t}]\ntorquetime = 0.2"
-        )),
+        (-3500.0..3500.0f64)
+            .prop_map(|t| format!("torque_mode = \"step\"\nTf = [{t}, {t}, {t}, {t}]\ntorquetime = 0.2")),
         (500.0..5000.0f64, 0..3usize).prop_map(|(k, d)| format!(
             "torque_mode = \"speed_control\"\nk_speed = {k}\ndrive = \"{}\"",
             ["fwd", "rwd", "awd"][d]

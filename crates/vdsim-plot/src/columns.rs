@@ -41,13 +41,8 @@ pub fn columns_figure(files: &[(String, &History)], columns: &[String], x: &str,
                     } else {
                         (palette(fi), strokes[ci % strokes.len()], format!("{label}: {c}"))
                     };
-                    series.push(Series {
-                        label: name,
-                        x: xs.iter().map(|v| v * x_factor).collect(),
-                        y: ys.iter().map(|v| v * factor).collect(),
-                        color,
-                        stroke,
-                    });
+                    let scaled = |v: &[f64], f: f64| -> Vec<f64> { v.iter().map(|x| x * f).collect() };
+                    series.push(Series::reduced(name, &scaled(xs, x_factor), &scaled(ys, factor), color, stroke));
                 }
             }
             let names: Vec<&str> = cols.iter().map(|c| c.as_str()).collect();

@@ -34,6 +34,22 @@ pub struct Series {
     pub stroke: Stroke,
 }
 
+/// Buckets a series built from a history keeps ([`Series::reduced`]): each
+/// keeps its first, smallest and largest point, so peaks survive and a
+/// figure of any width (up to this many pixel columns) looks the same.
+pub const SERIES_BUCKETS: usize = 4000;
+
+impl Series {
+    /// The series of the points (x[i], y[i]) of a long record, reduced to at
+    /// most about 3 [`SERIES_BUCKETS`] + 1 points ([`decimate`]'s envelope)
+    /// as it is built: a figure of a 2e7-step run holds a few thousand
+    /// points per line, not a copy of every column.
+    pub fn reduced(label: impl Into<String>, x: &[f64], y: &[f64], color: (u8, u8, u8), stroke: Stroke) -> Series {
+        let (x, y) = decimate(x, y, SERIES_BUCKETS).into_iter().unzip();
+        Series { label: label.into(), x, y, color, stroke }
+    }
+}
+
 /// One chart: several series against the figure's x axis, with a y label that
 /// carries the unit (`r [rad/s]`).
 #[derive(Clone, Debug, Default)]

@@ -31,8 +31,8 @@ pub fn reference_series(path: &Path) -> Vec<Series> {
     out
 }
 
-fn line(label: &str, x: &[f64], y: Vec<f64>, i: usize) -> Series {
-    Series { label: label.into(), x: x.to_vec(), y, color: palette(i), stroke: Stroke::Solid }
+fn line(label: &str, x: &[f64], y: &[f64], i: usize) -> Series {
+    Series::reduced(label, x, y, palette(i), Stroke::Solid)
 }
 
 /// `y` against the path coordinate `s`, one series per lap: a closed path's
@@ -43,7 +43,7 @@ fn along_s(label: &str, s: &[f64], y: &[f64], i: usize) -> Vec<Series> {
     let span = s.iter().fold(0.0f64, |m, &v| m.max(v.abs()));
     for k in 1..=s.len() {
         if k == s.len() || s[k] < s[k - 1] - 0.5 * span {
-            let mut series = line(label, &s[start..k], y[start..k].to_vec(), i);
+            let mut series = line(label, &s[start..k], &y[start..k], i);
             if !out.is_empty() {
                 series.label = String::new();
             }
@@ -77,7 +77,7 @@ pub fn tracking_figure(history: &History, opts: FigureOptions) -> Option<NamedFi
     let mut steer = Vec::new();
     for (i, name) in ["delta_lf", "delta_FFW", "delta_FB"].iter().enumerate() {
         if let Some(v) = history.column(name) {
-            steer.push(line(name, t, v.iter().map(|x| x * f).collect(), i));
+            steer.push(line(name, t, &v.iter().map(|x| x * f).collect::<Vec<f64>>(), i));
         }
     }
     if steer.len() > 1 {
@@ -89,7 +89,7 @@ pub fn tracking_figure(history: &History, opts: FigureOptions) -> Option<NamedFi
         });
     }
     if let (Some(ux), Some(target)) = (history.column("Ux"), history.column("Ux_target")) {
-        let series = vec![line("Ux", t, ux.to_vec(), 0), line("Ux_target", t, target.to_vec(), 3)];
+        let series = vec![line("Ux", t, ux, 0), line("Ux_target", t, target, 3)];
         panels.push(Panel { y_label: axis_label("Ux", "m/s"), x_label: "t [s]".into(), series, ..Panel::default() });
     }
     Some(NamedFigure {

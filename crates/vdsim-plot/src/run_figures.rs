@@ -56,8 +56,8 @@ fn column(history: &History, name: &str, opts: FigureOptions) -> Option<(Vec<f64
     Some((values, unit))
 }
 
-fn time(history: &History) -> Vec<f64> {
-    history.column("t").map(<[f64]>::to_vec).unwrap_or_default()
+fn time(history: &History) -> &[f64] {
+    history.column("t").unwrap_or_default()
 }
 
 /// A panel of one run: a column, or the four wheels of a per-wheel signal in
@@ -70,7 +70,7 @@ fn single_panel(history: &History, content: &Content, opts: FigureOptions) -> Op
             let (y, unit) = column(history, name, opts)?;
             Some(Panel {
                 y_label: axis_label(name, &unit),
-                series: vec![Series { label: name.to_string(), x: t, y, color: palette(0), stroke: Stroke::Solid }],
+                series: vec![Series::reduced(*name, t, &y, palette(0), Stroke::Solid)],
                 ..Panel::default()
             })
         }
@@ -81,7 +81,7 @@ fn single_panel(history: &History, content: &Content, opts: FigureOptions) -> Op
                 let Some((y, u)) = column(history, &format!("{base}_{}", w.name()), opts) else { continue };
                 unit = u;
                 let stroke = if matches!(w, Wheel::Rf | Wheel::Rr) { Stroke::Dashed } else { Stroke::Solid };
-                series.push(Series { label: w.name().to_string(), x: t.clone(), y, color: wheel_color(w), stroke });
+                series.push(Series::reduced(w.name(), t, &y, wheel_color(w), stroke));
             }
             (!series.is_empty()).then(|| Panel { y_label: axis_label(base, &unit), series, ..Panel::default() })
         }
@@ -125,13 +125,7 @@ fn overlay_panels(runs: &[Run], content: &Content, opts: FigureOptions) -> Vec<P
                 .filter_map(|(i, r)| {
                     let (y, u) = column(r.history, &col, opts)?;
                     unit = u;
-                    Some(Series {
-                        label: r.label.to_string(),
-                        x: time(r.history),
-                        y,
-                        color: palette(i),
-                        stroke: Stroke::Solid,
-                    })
+                    Some(Series::reduced(r.label, time(r.history), &y, palette(i), Stroke::Solid))
                 })
                 .collect();
             (!series.is_empty()).then(|| Panel { y_label: axis_label(&label, &unit), series, ..Panel::default() })
@@ -186,7 +180,7 @@ fn path_figure(runs: &[Run]) -> Option<NamedFigure> {
         let (Some(e), Some(n)) = (r.history.column("E"), r.history.column("N")) else { continue };
         let color = if runs.len() == 1 { palette(0) } else { palette(i) };
         let label = if r.label.is_empty() { "path".to_string() } else { r.label.to_string() };
-        series.push(Series { label, x: e.to_vec(), y: n.to_vec(), color, stroke: Stroke::Solid });
+        series.push(Series::reduced(label, e, n, color, Stroke::Solid));
     }
     // The first run's start (none if it recorded no point).
     let first =
@@ -244,4 +238,47 @@ pub fn overlay_figures(runs: &[Run], opts: FigureOptions) -> Vec<NamedFigure> {
     out.push(NamedFigure { name: "tire_curves", figure: tire_curves(runs, opts) });
     out.extend(path_figure(runs));
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vdsim::{Driver, Initial, LoadModel, Simulation, SineSteer, TireModel, Vehicle, VehicleModel};
+
+    #[test]
+    fn the_figures_of_a_long_run_hold_a_few_thousand_points_per_line() {
+        // Before: every series copied its columns, and a 2e7-step four-wheel
+        // run with figures peaked at 18.3 GiB against 6.7 without.
+        let simulation = Simulation {
+            vmodel: VehicleModel::FourWheel,
+            tmodel: TireModel::Fiala,
+            loads: LoadModel::Transfer,
+            dt: 1e-4,
+            t_end: 30.0,
+            ..Simulation::default()
+        };
+        let driver = Driver::steering(SineSteer { delta0: 0.0, amplitude: 0.03, frequency: 0.5, steertime: 0.0 });
+        let sim = Simulator::new(Vehicle::handout_full(), simulation, driver, Initial::default()).unwrap();
+        let mut history = History::new();
+        sim.run(&mut history).unwrap();
+        assert_eq!(history.len(), 300_001);
+        let figures = run_figures(&history, &sim, FigureOptions::default());
+        assert!(figures.len() >= 6);
+        let bound = 3 * crate::figure::SERIES_BUCKETS + 1;
+        for f in &figures {
+            for s in f.figure.panels.iter().flat_map(|p| &p.series) {
+                assert!(s.x.len() <= bound && s.y.len() == s.x.len(), "{}: {} points", f.name, s.x.len());
+            }
+        }
+        // The envelope keeps the peaks: the largest |r| is in the figure.
+        let r_max = history.column("r").unwrap().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let drawn = figures
+            .iter()
+            .flat_map(|f| &f.figure.panels)
+            .flat_map(|p| &p.series)
+            .filter(|s| s.label == "r")
+            .flat_map(|s| s.y.iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        assert_eq!(drawn, r_max);
+    }
 }
