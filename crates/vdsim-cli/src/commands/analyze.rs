@@ -30,7 +30,10 @@ pub fn analyze(analysis: Analysis) -> Result<(), Failure> {
 fn lanekeeping(args: &LanekeepingArgs) -> Result<(), Failure> {
     let config = load_config(args.config.as_deref(), &parse_overrides(&args.set.set)?)?;
     if !(args.damping.is_finite() && args.damping > 0.0 && args.damping < 1.0) {
-        return Err(Failure::input(anyhow::anyhow!("`--damping` = {}: must be between 0 and 1", args.damping)));
+        return Err(Failure::input(anyhow::anyhow!(
+            "`--damping` = {}: must be between 0 and 1",
+            vdsim::display::short(args.damping)
+        )));
     }
     let sim = &config.simulator;
     let (k, x) =
@@ -115,7 +118,7 @@ fn handling(args: &HandlingArgs) -> Result<(), Failure> {
     if !(args.steer_rate_deg.is_finite() && args.steer_rate_deg > 0.0) {
         return Err(Failure::input(anyhow::anyhow!(
             "`--steer-rate-deg` = {}: must be finite and > 0 (deg/s)",
-            args.steer_rate_deg
+            vdsim::display::short(args.steer_rate_deg)
         )));
     }
     let base = &config.simulator;

@@ -23,7 +23,7 @@ fn load(args: &TestArgs) -> Result<(Config, f64), Failure> {
     if !(args.speed_kph.is_finite() && args.speed_kph > 0.0 && args.speed_kph < 400.0) {
         return Err(Failure::input(anyhow::anyhow!(
             "`--speed-kph` = {}: must be between 0 and 400 (km/h)",
-            args.speed_kph
+            vdsim::display::short(args.speed_kph)
         )));
     }
     Ok((config, args.speed_kph / 3.6))

@@ -18,6 +18,7 @@
 pub mod lane_change;
 pub mod spline;
 
+use crate::display::short;
 use std::f64::consts::{PI, TAU};
 use thiserror::Error;
 
@@ -37,7 +38,7 @@ pub enum PathError {
         len: usize,
     },
     /// Two consecutive points coincide.
-    #[error("point {index} (0-based) repeats the point before it (E = {east}, N = {north} m)")]
+    #[error("point {index} (0-based) repeats the point before it (E = {}, N = {} m)", short(*.east), short(*.north))]
     RepeatedPoint {
         /// 0-based index of the repeated point.
         index: usize,
@@ -47,7 +48,7 @@ pub enum PathError {
         north: f64,
     },
     /// A coordinate is NaN or infinite.
-    #[error("point {index} (0-based) is not finite: {what} = {value}")]
+    #[error("point {index} (0-based) is not finite: {what} = {}", short(*.value))]
     NonFinite {
         /// 0-based index of the point.
         index: usize,
@@ -57,7 +58,7 @@ pub enum PathError {
         value: f64,
     },
     /// A length, radius or curvature the path cannot have.
-    #[error("{what} = {value}: must be {requirement}")]
+    #[error("{what} = {}: must be {requirement}", short(*.value))]
     OutOfRange {
         /// Which quantity (`radius`, `length`, ...).
         what: &'static str,
