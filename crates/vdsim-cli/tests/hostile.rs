@@ -189,3 +189,28 @@ fn a_plots_file_in_the_way_is_bad_input_before_anything_is_written() {
         .stderr(predicate::str::contains("plots exists and is not a folder"));
     assert!(!out.join("history.csv").exists() && !out.join("summary.json").exists());
 }
+
+#[test]
+fn the_default_at_a_tenth_of_a_second_says_the_integration_is_unstable() {
+    // Before: a warning, then exit 0 with ay = 350 m/s^2.
+    let out = tempfile::tempdir().unwrap();
+    vdsim()
+        .args(["run", "--set", "simulation.dt=0.1", "--out"])
+        .arg(out.path().join("o"))
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("the integration is unstable at t = 0 s: simulation.dt = 0.1 s"))
+        .stderr(predicate::str::contains("needs dt <= 0.08365 s"));
+}
+
+#[test]
+fn keys_of_the_longitudinal_model_are_refused_in_a_lateral_run() {
+    // Before: initial.Ux was silently ignored (or = 0 gave exit 1 and an empty history).
+    for set in ["initial.Ux=0", "initial.Ux=-20", "initial.omega=10"] {
+        vdsim()
+            .args(["run", "--set", set])
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("is not used by simulation.longitudinal = false"));
+    }
+}

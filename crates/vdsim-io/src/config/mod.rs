@@ -187,7 +187,7 @@ impl Config {
             let mu = vehicle.mu_peak.0.iter().fold(f64::INFINITY, |m, &v| m.min(v));
             simulation.speed = Speed::AlongPath(speed_profile(path, mu, simulation.g, &limits));
         }
-        let (initial, initial_res) = read_initial(section("initial").unwrap_or(&empty))?;
+        let (initial, initial_res) = read_initial(section("initial").unwrap_or(&empty), simulation.longitudinal)?;
         let (driver, driver_res) = driver::read_driver(driver_table, base_dir)?;
         let simulator = Simulator::new(vehicle, simulation, driver, initial)?;
         let mut resolved = Table::new();
@@ -430,7 +430,21 @@ pub(crate) fn read_table(
     Ok((t, y))
 }
 
-fn read_initial(table: &Table) -> Result<(Initial, Table), ConfigError> {
+/// `[initial]`; `Ux` and `omega` only with longitudinal states (a lateral
+/// run's Ux is `simulation.speed`, and it has no wheel spin).
+fn read_initial(table: &Table, longitudinal: bool) -> Result<(Initial, Table), ConfigError> {
+    let longitudinal_only = ["Ux", "omega"];
+    if !longitudinal {
+        for key in longitudinal_only {
+            if table.contains_key(key) {
+                return Err(ConfigError::WrongMode {
+                    key: format!("initial.{key}"),
+                    mode: "simulation.longitudinal = false (Ux is the input simulation.speed)".into(),
+                    owner: "simulation.longitudinal = true".into(),
+                });
+            }
+        }
+    }
     let mut s = Section::new("initial", table);
     let initial = Initial {
         uy: s.f64_or("Uy", 0.0)?,
