@@ -332,6 +332,23 @@ mod tests {
     }
 
     #[test]
+    fn eigenvalues_refuse_non_finite_matrices_and_end_on_extreme_ones() {
+        // Before: no iteration cap (vehicle.Izz = 1e-100 never finished).
+        let m = |v: [f64; 4]| nalgebra::DMatrix::from_row_slice(2, 2, &v);
+        assert_eq!(eigenvalues(m([1.0, f64::NAN, 0.0, 1.0])), None);
+        assert_eq!(eigenvalues(m([f64::INFINITY, 0.0, 0.0, 1.0])), None);
+        let e = eigenvalues(m([-3.0, 1.0, 0.0, -1.0])).unwrap();
+        assert_eq!((e[0].re, e[1].re), (-3.0, -1.0));
+        // Entries 200 orders of magnitude apart: an answer or None, promptly.
+        let _ = eigenvalues(m([-1e104, 1e-100, 1e100, -1e-104]));
+        let _ = eigenvalues(nalgebra::DMatrix::from_fn(
+            8,
+            8,
+            |i, j| if i == j { -(10f64.powi(40 * i as i32)) } else { 1.0 },
+        ));
+    }
+
+    #[test]
     fn oscillatory_modes_shrink_the_euler_limit() {
         // |1 + h(-a + i w)|^2 <= 1  <=>  h <= 2a / (a^2 + w^2).
         let (a, w) = (2.0, 5.0);
