@@ -40,8 +40,9 @@ pub struct Series {
 pub const SERIES_BUCKETS: usize = 4000;
 
 impl Series {
-    /// The series of the points (x[i], y[i]) of a long record, reduced to at
-    /// most about 3 [`SERIES_BUCKETS`] + 1 points ([`decimate`]'s envelope)
+    /// The series of the points (x_i, y_i) of a long record, reduced to at
+    /// most about 3 [`SERIES_BUCKETS`] + 1 points (each bucket's first,
+    /// smallest and largest point)
     /// as it is built: a figure of a 2e7-step run holds a few thousand
     /// points per line, not a copy of every column.
     pub fn reduced(label: impl Into<String>, x: &[f64], y: &[f64], color: (u8, u8, u8), stroke: Stroke) -> Series {
