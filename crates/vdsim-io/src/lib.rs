@@ -17,5 +17,5 @@ pub use config::{Config, ConfigError, Override};
 pub use history_csv::{parse_history, read_history, write_history, write_history_to};
 pub use input::{InputError, MAX_INPUT_BYTES, read_bytes, read_text};
 pub use report::Report;
-pub use summary::{summary_json, write_json};
+pub use summary::{run_summary, summary_json, write_json};
 pub use table_csv::{CsvError, parse_columns, read_columns};

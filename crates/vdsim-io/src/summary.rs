@@ -1,10 +1,55 @@
 //! `summary.json`: the resolved configuration, what the run did, and the
 //! min, max and final value of every signal.
 
+use crate::Config;
 use crate::atomic_file::{WriteError, write_atomic};
 use serde_json::{Map, Value, json};
 use std::path::Path;
-use vdsim::{History, RunStats};
+use vdsim::stability::StabilityCheck;
+use vdsim::{History, IntegratorKind, RunStats, Simulator};
+
+/// The whole `summary.json` of a run of `config`: [`summary_json`] with the
+/// integrator's counts, the stability checks, the step-response metrics (a
+/// step steer) and the path tracking (a run with a path). What `vdsim run`
+/// writes and the Python `Run.summary` holds.
+pub fn run_summary(
+    config: &Config,
+    history: &History,
+    stats: &RunStats,
+    error: Option<&str>,
+    checks: &[StabilityCheck],
+) -> Value {
+    let sim = config.simulator.simulation();
+    let output = match sim.output {
+        vdsim::OutputMode::Grid => "grid",
+        vdsim::OutputMode::Steps => "steps",
+    };
+    let mut extras =
+        vec![("integrator", integrator_json(sim.integrator, stats, output)), ("stability", stability_json(checks))];
+    if let Some(step) = step_response_json(&config.simulator, history) {
+        extras.push(("step_response", step));
+    }
+    if let Some(tracking) = path_tracking_json(&config.simulator, history, error.is_none()) {
+        extras.push(("path_tracking", tracking));
+    }
+    summary_json(&config.resolved, &config.overrides, history, stats, error, extras)
+}
+
+/// `summary.json`'s `path_tracking`, for a run with a path.
+fn path_tracking_json(sim: &Simulator, history: &History, completed: bool) -> Option<Value> {
+    let path = sim.simulation().path.as_ref()?;
+    let pt = vdsim::analysis::path_tracking::PathTracking::of(history, path, sim.vehicle(), completed)?;
+    Some(json!({
+        "max_abs_e": pt.max_abs_e,
+        "rms_e": pt.rms_e,
+        "max_abs_dpsi": pt.max_abs_dpsi,
+        "completed": pt.completed,
+        "lap_time": pt.lap_time,
+        "cones_hit": pt.cones_hit,
+        "path_length": path.length(),
+        "closed": path.is_closed(),
+    }))
+}
 
 /// The summary of a run as JSON:
 /// `{ "vdsim_version", "status" ("ok" or "failed"), "error" (if failed),
@@ -59,4 +104,63 @@ pub fn write_json(value: &Value, path: &Path) -> Result<(), WriteError> {
         serde_json::to_writer_pretty(&mut *w, value)?;
         w.write_all(b"\n")
     })
+}
+
+/// `summary.json`'s `stability`: one entry per check.
+fn stability_json(checks: &[StabilityCheck]) -> Value {
+    Value::Array(
+        checks
+            .iter()
+            .map(|c| {
+                json!({
+                    "t": c.linearization.t,
+                    "state": c.linearization.x,
+                    "eigenvalues": c.linearization.eigenvalues.iter().map(|e| [e.re, e.im]).collect::<Vec<_>>(),
+                    "dt": c.dt,
+                    "max_stable_dt": c.max_stable_dt,
+                    "stable": c.is_stable(),
+                    "within_margin": c.is_within_margin(),
+                    "growing_modes": c.growing_modes().iter().map(|e| [e.re, e.im]).collect::<Vec<_>>(),
+                })
+            })
+            .collect(),
+    )
+}
+
+/// `summary.json`'s `integrator`.
+fn integrator_json(method: IntegratorKind, stats: &vdsim::RunStats, output: &str) -> Value {
+    json!({
+        "method": method.name(),
+        "order": method.order(),
+        "output": output,
+        "accepted_steps": stats.steps,
+        "rejected_steps": stats.rejected,
+        "evaluations": stats.evaluations,
+    })
+}
+
+/// `summary.json`'s `step_response`: for a step steer, the metrics of r, Uy
+/// and ay (as in a sweep's rows); None (the key absent) for any other steering.
+fn step_response_json(sim: &Simulator, history: &History) -> Option<Value> {
+    let metrics = vdsim::analysis::key_figures::Metrics::of(history, sim.driver());
+    if metrics.step.is_empty() {
+        return None;
+    }
+    let mut out = serde_json::Map::new();
+    for (name, m) in metrics.step {
+        out.insert(
+            name.to_string(),
+            json!({
+                "initial": m.initial,
+                "steady_state": m.steady_state,
+                "rise_time": m.rise_time,
+                "response_time": m.response_time,
+                "peak": m.peak,
+                "t_peak": m.t_peak,
+                "overshoot_percent": m.overshoot_percent,
+                "settling_time": m.settling_time,
+            }),
+        );
+    }
+    Some(Value::Object(out))
 }

@@ -5,8 +5,7 @@
 #![warn(missing_docs)]
 
 use std::path::Path;
-use vdsim::analysis::step_response::{StepMetrics, step_metrics};
-use vdsim::{Driver, History, StepSteer};
+use vdsim::History;
 use vdsim_io::{Config, Override};
 
 /// The most runs one sweep (or comparison) may have: a million.
@@ -45,45 +44,7 @@ pub fn combinations(lists: &[Vec<Override>]) -> Vec<Vec<Override>> {
     })
 }
 
-/// The key figures of a run.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Metrics {
-    /// Final yaw rate, rad/s.
-    pub steady_r: Option<f64>,
-    /// Yaw rate of largest magnitude, rad/s.
-    pub peak_r: Option<f64>,
-    /// Lateral acceleration of largest magnitude, m/s^2.
-    pub peak_ay: Option<f64>,
-    /// Final lateral velocity, m/s.
-    pub final_uy: Option<f64>,
-    /// Step-response metrics of r, Uy and ay (step steers only).
-    pub step: Vec<(&'static str, StepMetrics)>,
-}
-
-impl Metrics {
-    /// The figures of `history` for the run of `driver`.
-    pub fn of(history: &History, driver: &Driver) -> Metrics {
-        let stats = history.stats().unwrap_or_default();
-        let get = |name: &str| stats.iter().find(|(q, _)| q.name == name).map(|(_, s)| *s);
-        let mut step = Vec::new();
-        if let (Some(s), Some(t)) = (driver.steer_as::<StepSteer>(), history.column("t")) {
-            if s.deltaf != s.delta0 {
-                for name in ["r", "Uy", "ay"] {
-                    if let Some(m) = history.column(name).and_then(|y| step_metrics(t, y, s.steertime)) {
-                        step.push((name, m));
-                    }
-                }
-            }
-        }
-        Metrics {
-            steady_r: get("r").map(|s| s.final_value),
-            peak_r: get("r").map(|s| s.peak()),
-            peak_ay: get("ay").map(|s| s.peak()),
-            final_uy: get("Uy").map(|s| s.final_value),
-            step,
-        }
-    }
-}
+pub use vdsim::analysis::key_figures::Metrics;
 
 /// One run of a sweep.
 #[derive(Clone, Debug)]

@@ -17,7 +17,7 @@ use anyhow::{Context, anyhow};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vdsim::{History, RunStats, SimError};
-use vdsim_io::{Config, Override, summary_json, write_atomic, write_history, write_json};
+use vdsim_io::{Config, Override, run_summary, write_atomic, write_history, write_json};
 use vdsim_plot::{Format, NamedFigure, Size};
 
 /// Runs `command`.
@@ -151,47 +151,9 @@ pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow
         remove_stale(&failure)?;
     }
     let message = outcome.error.as_ref().map(ToString::to_string);
-    let sim = config.simulator.simulation();
-    let output = match sim.output {
-        vdsim::OutputMode::Grid => "grid",
-        vdsim::OutputMode::Steps => "steps",
-    };
-    let mut extras = vec![
-        ("integrator", stability::integrator_json(sim.integrator, &outcome.stats, output)),
-        ("stability", stability::to_json(&outcome.stability)),
-    ];
-    if let Some(step) = stability::step_response_json(&config.simulator, &outcome.history) {
-        extras.push(("step_response", step));
-    }
-    if let Some(tracking) = path_tracking_json(config, outcome) {
-        extras.push(("path_tracking", tracking));
-    }
-    let summary =
-        summary_json(&config.resolved, &config.overrides, &outcome.history, &outcome.stats, message.as_deref(), extras);
+    let summary = run_summary(config, &outcome.history, &outcome.stats, message.as_deref(), &outcome.stability);
     write_json(&summary, &dir.join("summary.json"))?;
     Ok(())
-}
-
-/// `summary.json`'s `path_tracking`, for a run with a path.
-fn path_tracking_json(config: &Config, outcome: &Outcome) -> Option<serde_json::Value> {
-    let sim = &config.simulator;
-    let path = sim.simulation().path.as_ref()?;
-    let pt = vdsim::analysis::path_tracking::PathTracking::of(
-        &outcome.history,
-        path,
-        sim.vehicle(),
-        outcome.error.is_none(),
-    )?;
-    Some(serde_json::json!({
-        "max_abs_e": pt.max_abs_e,
-        "rms_e": pt.rms_e,
-        "max_abs_dpsi": pt.max_abs_dpsi,
-        "completed": pt.completed,
-        "lap_time": pt.lap_time,
-        "cones_hit": pt.cones_hit,
-        "path_length": path.length(),
-        "closed": path.is_closed(),
-    }))
 }
 
 /// The figure format for `--plot`, or None for no figures.

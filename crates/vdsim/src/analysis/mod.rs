@@ -3,6 +3,7 @@
 
 pub mod equilibria;
 pub mod handling;
+pub mod key_figures;
 pub mod lanekeeping;
 pub mod linear;
 pub mod path_tracking;
