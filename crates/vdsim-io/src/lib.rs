@@ -4,6 +4,7 @@
 
 #![warn(missing_docs)]
 
+pub mod analysis_json;
 pub mod atomic_file;
 pub mod config;
 pub mod history_csv;

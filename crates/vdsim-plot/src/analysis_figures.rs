@@ -47,11 +47,6 @@ fn db(c: Complex) -> f64 {
     20.0 * c.abs().log10()
 }
 
-/// The phase of `c`, degrees.
-pub fn phase_deg(c: Complex) -> f64 {
-    c.im.atan2(c.re).to_degrees()
-}
-
 fn root_locus(study: &LinearStudy) -> Figure {
     let locus = &study.root_locus;
     let branch = |i: usize, label: &str| Series {
@@ -121,7 +116,7 @@ fn bode(study: &LinearStudy) -> Figure {
         line("r/delta (dB re 1 1/s)", &|(r, _)| db(*r), 0),
         line("ay/delta (dB re 1 m/s^2/rad)", &|(_, a)| db(*a), 1),
     ];
-    let phase = vec![line("r/delta", &|(r, _)| phase_deg(*r), 0), line("ay/delta", &|(_, a)| phase_deg(*a), 1)];
+    let phase = vec![line("r/delta", &|(r, _)| r.phase_deg(), 0), line("ay/delta", &|(_, a)| a.phase_deg(), 1)];
     Figure {
         title: format!("Frequency response to steer at Ux = {} m/s", study.speed),
         x_label: "log10(f / 1 Hz)".into(),

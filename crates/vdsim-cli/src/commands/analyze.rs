@@ -12,9 +12,10 @@ use vdsim::analysis::equilibria::EquilibriumStudy;
 use vdsim::analysis::handling::steer_ramp;
 use vdsim::analysis::lanekeeping::LanekeepingStudy;
 use vdsim::analysis::linear::LinearStudy;
+use vdsim_io::analysis_json::{equilibria_json, handling_json, linear_json, pairs};
 use vdsim_io::{Config, write_history, write_json};
 use vdsim_plot::NamedFigure;
-use vdsim_plot::analysis_figures::{handling_figure, lanekeeping_figures, linear_figures, phase_deg, phase_portrait};
+use vdsim_plot::analysis_figures::{handling_figure, lanekeeping_figures, linear_figures, phase_portrait};
 
 pub fn analyze(analysis: Analysis) -> Result<(), Failure> {
     match analysis {
@@ -74,9 +75,6 @@ fn lanekeeping(args: &LanekeepingArgs) -> Result<(), Failure> {
 }
 
 /// `[re, im]` pairs of complex numbers, for JSON.
-fn pairs(c: &[vdsim::Complex]) -> Vec<[f64; 2]> {
-    c.iter().map(|e| [e.re, e.im]).collect()
-}
 
 /// `a+bi` with four decimals.
 fn complex_text(c: &[vdsim::Complex]) -> String {
@@ -125,19 +123,7 @@ fn handling(args: &HandlingArgs) -> Result<(), Failure> {
     let study =
         steer_ramp(base.vehicle(), base.simulation(), args.steer_rate_deg.to_radians()).map_err(Failure::input)?;
     let (fit, k_lin, ux, g) = (study.fit, study.linear_understeer_gradient, study.speed, study.g);
-    let json = json!({
-        "understeer_gradient_rad_per_g": fit.map(|f| f.understeer_gradient),
-        "understeer_gradient_deg_per_g": fit.map(|f| f.understeer_gradient.to_degrees()),
-        "peak_ay": fit.map(|f| f.peak_ay),
-        "fit_points": fit.map(|f| f.points),
-        "linear_understeer_gradient_rad_per_g": k_lin,
-        "speed": ux,
-        "steer_rate": study.steer_rate,
-        "ramp_end_time": study.ramp_end_time,
-        "error": study.error.as_ref().map(ToString::to_string),
-        "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
-        "overrides": config.overrides,
-    });
+    let json = handling_json(&study, &config);
     let out_dir = out_folder(args.out.as_deref(), &config, "handling");
     let history = |dir: &Path| write_history(&study.history, &dir.join("history.csv")).map_err(anyhow::Error::from);
     let figs = || Ok(vec![handling_figure(&study, args.figures.deg)]);
@@ -163,38 +149,6 @@ fn handling(args: &HandlingArgs) -> Result<(), Failure> {
         None => Ok(()),
         Some(e) => Err(Failure::run(anyhow::anyhow!("the ramp run stopped early: {e}"))),
     }
-}
-
-fn linear_json(study: &LinearStudy, config: &Config) -> Value {
-    let (lin, k) = (&study.model, study.model.understeer_gradient());
-    let gains = &study.gains;
-    let response = &study.response;
-    json!({
-        "speed": study.speed,
-        "understeer_gradient_rad_per_g": k,
-        "understeer_gradient_deg_per_g": k.to_degrees(),
-        "characteristic_speed": lin.characteristic_speed(),
-        "critical_speed": lin.critical_speed(),
-        "yaw_rate_gain": gains.yaw_rate,
-        "lateral_velocity_gain": gains.lateral_velocity,
-        "sideslip_gain": gains.sideslip,
-        "lateral_acceleration_gain": gains.lateral_acceleration,
-        "eigenvalues": pairs(&study.eigenvalues),
-        "natural_frequency_hz": study.natural_frequency_and_damping.map(|(wn, _)| wn / std::f64::consts::TAU),
-        "damping_ratio": study.natural_frequency_and_damping.map(|(_, z)| z),
-        "speeds": study.speeds,
-        "root_locus": study.root_locus.iter().map(|p| pairs(p)).collect::<Vec<_>>(),
-        "yaw_rate_gain_vs_speed": study.yaw_rate_gain,
-        "frequency_response": {
-            "f_hz": study.frequencies,
-            "r_magnitude": response.iter().map(|(r, _)| r.abs()).collect::<Vec<_>>(),
-            "r_phase_deg": response.iter().map(|(r, _)| phase_deg(*r)).collect::<Vec<_>>(),
-            "ay_magnitude": response.iter().map(|(_, a)| a.abs()).collect::<Vec<_>>(),
-            "ay_phase_deg": response.iter().map(|(_, a)| phase_deg(*a)).collect::<Vec<_>>(),
-        },
-        "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
-        "overrides": config.overrides,
-    })
 }
 
 fn linear(
@@ -245,35 +199,7 @@ fn equilibria(args: &EquilibriaArgs) -> Result<(), Failure> {
     let study = EquilibriumStudy::new(base.vehicle(), base.simulation(), args.delta_deg.to_radians())
         .map_err(Failure::input)?;
     let sim = study.model.simulation();
-    let json = json!({
-        "speed": study.speed,
-        "delta": study.delta,
-        "small_angle": sim.small_angle,
-        "tmodel": study.model.tire().name(),
-        "equilibria": study.equilibria.iter().map(|e| {
-            let mut entry = json!({
-                "Uy": e.uy,
-                "r": e.r,
-                "residual": e.residual,
-                "eigenvalues": pairs(&e.eigenvalues),
-                "type": e.kind.name(),
-            });
-            if let Some(why) = e.kind.explanation() {
-                entry["explanation"] = json!(why);
-            }
-            entry
-        }).collect::<Vec<_>>(),
-        "continua": study.continua.iter().map(|c| json!({
-            "from": { "Uy": c.from[0], "r": c.from[1] },
-            "to": { "Uy": c.to[0], "r": c.to[1] },
-            "transverse_eigenvalue": c.transverse,
-            "kind": c.kind.name(),
-            "reaches_window_edge": c.reaches_window_edge,
-            "explanation": "a line of equilibria: one eigenvalue is zero along it, the other (transverse) says whether nearby states are drawn onto it",
-        })).collect::<Vec<_>>(),
-        "config": serde_json::to_value(&config.resolved).unwrap_or(Value::Null),
-        "overrides": config.overrides,
-    });
+    let json = equilibria_json(&study, &config);
     let out_dir = out_folder(args.out.as_deref(), &config, "equilibria");
     let figs = || Ok(vec![phase_portrait(&study, args.figures.deg)?]);
     write_analysis(&out_dir, "equilibria.json", &json, |_| Ok(()), args.plot, &args.figures, figs)?;

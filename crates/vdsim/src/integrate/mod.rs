@@ -118,6 +118,11 @@ impl Complex {
     pub fn abs(self) -> f64 {
         self.re.hypot(self.im)
     }
+
+    /// Argument of z in degrees, in (-180, 180].
+    pub fn phase_deg(self) -> f64 {
+        self.im.atan2(self.re).to_degrees()
+    }
 }
 
 impl Add for Complex {
