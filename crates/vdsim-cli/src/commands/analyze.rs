@@ -74,8 +74,6 @@ fn lanekeeping(args: &LanekeepingArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// `[re, im]` pairs of complex numbers, for JSON.
-
 /// `a+bi` with four decimals.
 fn complex_text(c: &[vdsim::Complex]) -> String {
     c.iter().map(|e| format!("{:.4}{:+.4}i", e.re, e.im)).collect::<Vec<_>>().join(", ")
