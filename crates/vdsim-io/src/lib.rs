@@ -20,3 +20,6 @@ pub use input::{InputError, MAX_INPUT_BYTES, read_bytes, read_text};
 pub use report::Report;
 pub use summary::{run_summary, summary_json, write_json};
 pub use table_csv::{CsvError, parse_columns, read_columns};
+
+/// The TOML crate this one reads configs with (for tables built elsewhere).
+pub use toml;

@@ -71,10 +71,15 @@ pub fn run_case(
     keep_history: bool,
     allow_unstable: bool,
 ) -> RunResult {
-    let config = match load_case(base, fixed, case) {
-        Ok(c) => c,
-        Err(e) => return RunResult { case: case.to_vec(), metrics: None, error: Some(e.to_string()), history: None },
-    };
+    match load_case(base, fixed, case) {
+        Ok(config) => run_loaded(&config, case, keep_history, allow_unstable),
+        Err(e) => RunResult { case: case.to_vec(), metrics: None, error: Some(e.to_string()), history: None },
+    }
+}
+
+/// Runs the loaded `config` of `case` behind the guard (unless
+/// `allow_unstable`) and keeps its figures (and history if `keep_history`).
+fn run_loaded(config: &Config, case: &[Override], keep_history: bool, allow_unstable: bool) -> RunResult {
     let mut history = History::new();
     let error =
         vdsim::stability::run_checked(&config.simulator, &mut history, allow_unstable).error.map(|e| e.to_string());
@@ -122,6 +127,35 @@ pub fn check_cases(
         cases.par_iter().enumerate().find_map_first(|(index, case)| {
             load_case(base, fixed, case).err().map(|error| BadCase { index, case: case.clone(), error })
         })
+    }))
+}
+
+/// Runs the config `load` gives for each case, in parallel: first every
+/// case is loaded (checked), and the first bad one (in case order) is
+/// returned without running anything; then each runs behind the stability
+/// guard and is reduced to its figures. For callers that hold the config as
+/// text (the Python bindings, a remote worker).
+pub fn sweep_with(
+    load: &(dyn Fn(&[Override]) -> Result<Config, vdsim_io::ConfigError> + Sync),
+    cases: &[Vec<Override>],
+    options: SweepOptions,
+) -> Result<Result<Vec<RunResult>, Box<BadCase>>, rayon::ThreadPoolBuildError> {
+    use rayon::prelude::*;
+    Ok(pool(options.threads)?.install(|| {
+        let bad = cases
+            .par_iter()
+            .enumerate()
+            .find_map_first(|(index, case)| load(case).err().map(|error| BadCase { index, case: case.clone(), error }));
+        if let Some(bad) = bad {
+            return Err(Box::new(bad));
+        }
+        Ok(cases
+            .par_iter()
+            .map(|case| match load(case) {
+                Ok(config) => run_loaded(&config, case, options.keep_histories, options.allow_unstable),
+                Err(e) => RunResult { case: case.clone(), metrics: None, error: Some(e.to_string()), history: None },
+            })
+            .collect())
     }))
 }
 

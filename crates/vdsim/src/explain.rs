@@ -116,6 +116,22 @@ pub fn topics() -> Vec<Topic> {
         .collect()
 }
 
+/// What `vdsim explain` prints without a name: every topic by kind, one line
+/// each with its summary.
+pub fn listing() -> String {
+    let all = topics();
+    let mut out = String::new();
+    for kind in TopicKind::ALL {
+        out.push_str(&format!("{}:\n", kind.heading()));
+        for t in all.iter().filter(|t| t.kind == kind) {
+            out.push_str(&format!("  {:<11} {}\n", t.name, t.summary()));
+        }
+        out.push('\n');
+    }
+    out.push_str("vdsim explain <name> shows one in full.\n");
+    out
+}
+
 /// The topic called `name` (case-insensitive; tire and model aliases such as
 /// `fialalat` included).
 pub fn topic(name: &str) -> Option<Topic> {

@@ -94,6 +94,9 @@ pub struct Config {
 }
 
 impl Config {
+    /// The text of the built-in configuration (the handout's Simulation #1).
+    pub const BUILTIN_TOML: &'static str = BUILTIN_TOML;
+
     /// The built-in configuration, the handout's Simulation #1.
     pub fn builtin() -> Result<Config, ConfigError> {
         Config::parse(BUILTIN_TOML, "the built-in config", Path::new("."), "default")

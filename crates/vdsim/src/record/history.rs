@@ -41,6 +41,14 @@ impl History {
         History::from_columns(columns, data).unwrap_or_default()
     }
 
+    /// The history taken apart without copying: the columns' descriptions,
+    /// the block of values (column c at `[c * capacity, c * capacity + len)`),
+    /// the capacity and the number of points. For handing the values on
+    /// (to numpy) as they are.
+    pub fn into_parts(self) -> (Vec<Quantity>, Vec<f64>, usize, usize) {
+        (self.columns, self.flat, self.capacity, self.len)
+    }
+
     /// The last `n` points (all of them if there are fewer).
     pub fn tail(&self, n: usize) -> History {
         let start = self.len.saturating_sub(n);
