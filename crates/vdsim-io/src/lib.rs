@@ -12,6 +12,7 @@ pub mod input;
 pub mod report;
 pub mod summary;
 pub mod table_csv;
+pub mod tir;
 
 pub use atomic_file::{WriteError, write_atomic};
 pub use config::{Config, ConfigError, Override};

@@ -7,6 +7,7 @@
 pub mod fiala;
 pub mod fiala_coupled;
 pub mod linear;
+pub mod pacejka;
 
 use crate::params::Vehicle;
 use crate::state::{Slip, TireForces};

@@ -1,0 +1,315 @@
+//! `.tir` tire property files (the TNO/Adams format that CarSim, Adams, the
+//! Vehicle Dynamics Blockset and Project Chrono read): `[SECTION]` headers,
+//! `KEY = value` lines with `$` and `!` comments, quoted strings, `{...}`
+//! tables (skipped). Unknown keys are kept and ignored; units must be SI.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+use vdsim::display::clip;
+use vdsim::tire::pacejka::{MagicFormula, MagicFormulaError};
+
+/// A property file that cannot be used.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum TirError {
+    /// The file cannot be read.
+    #[error(transparent)]
+    Input(#[from] crate::input::InputError),
+    /// A line that is not a header, a `KEY = value` or a comment.
+    #[error("{} line {line}: {message}", path.display())]
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// Units other than SI.
+    #[error("{} line {line}: [UNITS] {key} = '{value}': vdsim reads property files in SI units only ({expected})", path.display())]
+    Units {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// The unit key (`LENGTH`, ...).
+        key: String,
+        /// Its value.
+        value: String,
+        /// What is accepted.
+        expected: &'static str,
+    },
+    /// The Magic Formula cannot be built from the file's coefficients.
+    #[error("{}: {source}", path.display())]
+    Formula {
+        /// The file.
+        path: PathBuf,
+        /// What is missing or wrong.
+        #[source]
+        source: MagicFormulaError,
+    },
+    /// A coefficient that is not a number.
+    #[error("{} line {line}: `{key}` = {value}: not a number", path.display())]
+    NotNumber {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// The key.
+        key: String,
+        /// Its text.
+        value: String,
+    },
+}
+
+/// One value of a property file.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TirValue {
+    /// A number.
+    Number(f64),
+    /// A string (quoted, or a bare word).
+    Text(String),
+}
+
+/// A parsed property file: every `KEY = value` by key (upper case), with
+/// its section and line.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TirFile {
+    /// The file (for messages).
+    pub path: PathBuf,
+    /// Each key's value, section and 1-based line.
+    pub entries: BTreeMap<String, (TirValue, String, usize)>,
+}
+
+/// SI units a property file may declare, per `[UNITS]` key.
+const SI_UNITS: [(&str, &[&str], &str); 5] = [
+    ("LENGTH", &["meter", "metre", "m"], "'meter'"),
+    ("FORCE", &["newton", "n"], "'newton'"),
+    ("ANGLE", &["radian", "radians", "rad"], "'radian'"),
+    ("MASS", &["kg", "kilogram"], "'kg'"),
+    ("TIME", &["second", "sec", "s"], "'second'"),
+];
+
+/// Reads the property file at `path` ([`parse_tir`]).
+pub fn read_tir(path: &Path) -> Result<TirFile, TirError> {
+    parse_tir(&crate::input::read_text(path)?, path)
+}
+
+/// Removes a `$` or `!` comment that is not inside quotes.
+fn strip_comment(line: &str) -> &str {
+    let mut quoted = false;
+    for (i, c) in line.char_indices() {
+        match c {
+            '\'' | '"' => quoted = !quoted,
+            '$' | '!' if !quoted => return &line[..i],
+            _ => {}
+        }
+    }
+    line
+}
+
+/// Parses property-file `text`; `path` names it in messages.
+pub fn parse_tir(text: &str, path: &Path) -> Result<TirFile, TirError> {
+    let syntax = |line: usize, message: String| TirError::Syntax { path: path.to_path_buf(), line, message };
+    let mut entries = BTreeMap::new();
+    let mut section = String::new();
+    let mut in_table = false;
+    for (i, raw) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let line = strip_comment(raw).trim();
+        if line.is_empty() {
+            continue;
+        }
+        if in_table {
+            in_table = !line.contains('}');
+            continue;
+        }
+        if line.starts_with('{') {
+            in_table = !line.contains('}');
+            continue;
+        }
+        if let Some(rest) = line.strip_prefix('[') {
+            let name = rest
+                .strip_suffix(']')
+                .ok_or_else(|| syntax(line_no, format!("`{}`: a section header needs its `]`", clip(line, 60))))?;
+            section = name.trim().to_ascii_uppercase();
+            continue;
+        }
+        let (key, value) = line.split_once('=').ok_or_else(|| {
+            syntax(line_no, format!("`{}`: expected KEY = value, a [SECTION] or a comment", clip(line, 60)))
+        })?;
+        let key = key.trim().to_ascii_uppercase();
+        if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+            return Err(syntax(line_no, format!("`{}` is not a key", clip(&key, 60))));
+        }
+        let value = value.trim();
+        let parsed = if let Some(q) = value.strip_prefix('\'').or_else(|| value.strip_prefix('"')) {
+            TirValue::Text(q.trim_end_matches(['\'', '"']).to_string())
+        } else {
+            match value.parse::<f64>() {
+                Ok(x) => TirValue::Number(x),
+                Err(_) => TirValue::Text(value.to_string()),
+            }
+        };
+        if section == "UNITS" {
+            if let TirValue::Text(unit) = &parsed {
+                if let Some((_, allowed, expected)) = SI_UNITS.iter().find(|(k, _, _)| *k == key) {
+                    if !allowed.contains(&unit.to_ascii_lowercase().as_str()) {
+                        return Err(TirError::Units {
+                            path: path.to_path_buf(),
+                            line: line_no,
+                            key,
+                            value: clip(unit, 40),
+                            expected,
+                        });
+                    }
+                }
+            }
+        }
+        entries.insert(key, (parsed, section.clone(), line_no));
+    }
+    Ok(TirFile { path: path.to_path_buf(), entries })
+}
+
+impl TirFile {
+    /// The number under `key`, if the file has it; an error if it is text.
+    pub fn number(&self, key: &str) -> Result<Option<f64>, TirError> {
+        match self.entries.get(key) {
+            None => Ok(None),
+            Some((TirValue::Number(x), _, line)) if !x.is_finite() => Err(TirError::NotNumber {
+                path: self.path.clone(),
+                line: *line,
+                key: key.to_string(),
+                value: vdsim::display::short(*x),
+            }),
+            Some((TirValue::Number(x), _, _)) => Ok(Some(*x)),
+            Some((TirValue::Text(t), _, line)) => Err(TirError::NotNumber {
+                path: self.path.clone(),
+                line: *line,
+                key: key.to_string(),
+                value: clip(t, 40),
+            }),
+        }
+    }
+
+    /// The Magic Formula 5.2 of the file's coefficients, and the optional
+    /// keys it did not have (taken at their neutral value).
+    pub fn magic_formula(&self) -> Result<(MagicFormula, Vec<&'static str>), TirError> {
+        // A coefficient given as text is an error naming its line.
+        for (key, (value, _, _)) in &self.entries {
+            if matches!(value, TirValue::Text(_))
+                && key.len() >= 4
+                && key.chars().nth(1).is_some_and(|c| c.is_ascii_uppercase())
+            {
+                let known = ["P", "R", "L", "Q", "S"].iter().any(|p| key.starts_with(p));
+                if known && key.chars().last().is_some_and(|c| c.is_ascii_digit()) {
+                    self.number(key)?;
+                }
+            }
+        }
+        let get = |key: &str| self.number(key).ok().flatten();
+        MagicFormula::from_keys(&get).map_err(|source| TirError::Formula { path: self.path.clone(), source })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const SAMPLE: &str = include_str!("../../../examples/tires/sedan-245-40R18.tir");
+
+    fn sample() -> MagicFormula {
+        parse_tir(SAMPLE, Path::new("sedan.tir")).unwrap().magic_formula().unwrap().0
+    }
+
+    /// Expected values from an independent evaluation of the same equations
+    /// (MF 5.2 / PAC2002, gamma = 0; `vdsim::tire::pacejka`'s module docs)
+    /// written separately in Python from the file's text.
+    #[test]
+    fn the_sample_file_gives_the_hand_computed_forces() {
+        let mf = sample();
+        let close = |got: f64, want: f64| assert!((got - want).abs() <= 1e-9 * want.abs(), "{got} against {want}");
+        close(mf.forces(0.05, 0.0, 4850.0).1, -3419.885905403496);
+        close(mf.forces(0.1, 0.0, 2000.0).1, -2130.4372790797293);
+        close(mf.forces(-0.2, 0.0, 8000.0).1, 7675.165215835902);
+        close(mf.fx0(0.05, 4850.0), 4260.691763109181);
+        close(mf.fx0(-0.1, 3000.0), -3477.5982078600236);
+        let (fx, fy) = mf.forces(0.0, 0.05, 4850.0);
+        close(fx, 4260.691763109181);
+        close(fy, 70.49720312516817);
+        let (fx, fy) = mf.forces(0.08, 0.05, 4850.0);
+        close(fx, 2792.352811459237);
+        close(fy, -4093.1972778507634);
+        let (fx, fy) = mf.forces(-0.05, -0.08, 6500.0);
+        close(fx, -6080.593577790872);
+        close(fy, 3382.0213075313472);
+        close(mf.cornering_stiffness(4850.0), -85018.98704696666);
+    }
+
+    #[test]
+    fn the_handouts_sign_convention_holds() {
+        // PKY1 < 0: a small positive slip angle gives Fy = Ky alpha < 0,
+        // i.e. Fy = -Ca alpha with Ca = -Ky > 0; with the shifts zeroed the
+        // slope at alpha = 0 is Ky = PKY1 Fz0 sin(2 atan(Fz / (PKY2 Fz0))).
+        let mut mf = sample();
+        (mf.phy1, mf.phy2, mf.pvy1, mf.pvy2) = (0.0, 0.0, 0.0, 0.0);
+        (mf.phx1, mf.phx2, mf.pvx1, mf.pvx2, mf.pey3, mf.pex4) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for fz in [2000.0, 4850.0, 8000.0] {
+            let ky = mf.cornering_stiffness(fz);
+            let closed = -21.92 * 4850.0 * (2.0 * (fz / (2.0012 * 4850.0)).atan()).sin();
+            assert!(ky < 0.0 && (ky - closed).abs() < 1e-9 * closed.abs());
+            let alpha = 1e-6;
+            let slope = (mf.fy0(alpha, fz) - mf.fy0(-alpha, fz)) / (2.0 * alpha);
+            assert!((slope - ky).abs() < 1e-6 * ky.abs(), "{slope} against {ky}");
+            assert!(mf.fy0(0.01, fz) < 0.0, "positive alpha, negative Fy");
+            // Odd symmetry of the pure-slip forces.
+            for x in [0.01, 0.1, 0.3, 1.0] {
+                assert!((mf.fy0(x, fz) + mf.fy0(-x, fz)).abs() < 1e-9 * fz);
+                assert!((mf.fx0(x, fz) + mf.fx0(-x, fz)).abs() < 1e-9 * fz);
+            }
+            // The peak lateral force is near PDY1 Fz (with its load dependence).
+            // The grid's best point, then a ternary search around it.
+            let best = (1..400)
+                .max_by(|&i, &j| mf.fy0(-(i as f64) * 0.0025, fz).total_cmp(&mf.fy0(-(j as f64) * 0.0025, fz)))
+                .unwrap();
+            let (mut lo, mut hi) = ((best as f64 - 1.0) * 0.0025, (best as f64 + 1.0) * 0.0025);
+            for _ in 0..200 {
+                let (a, b) = (lo + (hi - lo) / 3.0, hi - (hi - lo) / 3.0);
+                if mf.fy0(-a, fz) < mf.fy0(-b, fz) { lo = a } else { hi = b }
+            }
+            let peak = mf.fy0(-(lo + hi) / 2.0, fz);
+            let dfz = (fz - 4850.0) / 4850.0;
+            let d = (1.0489 - 0.18033 * dfz) * fz;
+            assert!((peak - d).abs() < 1e-9 * d, "peak {peak} against D = {d}");
+        }
+        // No load, no force.
+        assert_eq!(mf.forces(0.1, 0.1, 0.0), (0.0, 0.0));
+        assert_eq!(mf.forces(0.1, 0.1, -5.0), (0.0, 0.0));
+    }
+
+    #[test]
+    fn bad_files_name_the_file_and_line() {
+        let p = Path::new("bad.tir");
+        let err = |text: &str| parse_tir(text, p).and_then(|f| f.magic_formula().map(|_| ())).unwrap_err().to_string();
+        assert!(err("[UNITS]\nLENGTH = 'mm'\n").contains("bad.tir line 2: [UNITS] LENGTH = 'mm'"));
+        assert!(err("[MODEL]\nnonsense here\n").contains("bad.tir line 2"));
+        assert!(
+            err(&SAMPLE.replace("PKY1                     = -21.92", "PKY1 = abc"))
+                .contains("`PKY1` = abc: not a number")
+        );
+        assert!(err(&SAMPLE.replace("PDY1                     = 1.0489", "")).contains("`PDY1` is missing"));
+        assert!(err(&SAMPLE.replace("PDY1                     = 1.0489", "PDY1 = -1")).contains("peak force"));
+        assert!(err("[VERTICAL]\nFNOMIN = 4000\n").contains("`PCX1` is missing"));
+    }
+
+    #[test]
+    fn comments_tables_and_unknown_keys_are_taken_in_stride() {
+        let text =
+            format!("{SAMPLE}\n[SHAPE]\n{{radial width\n 1.0 0.0\n}}\nNEW_KEY = 3 ! a comment\nNAME = 'a $ b'\n");
+        let f = parse_tir(&text, Path::new("x.tir")).unwrap();
+        assert_eq!(f.number("NEW_KEY").unwrap(), Some(3.0));
+        assert_eq!(f.entries["NAME"].0, TirValue::Text("a $ b".into()));
+        assert!(f.magic_formula().is_ok());
+    }
+}

@@ -1,0 +1,391 @@
+//! `tmodel = "pacejka"`: Pacejka's Magic Formula 5.2 (PAC2002) for the
+//! longitudinal and lateral forces, pure and combined slip, camber 0 and no
+//! turn slip, with the coefficients of a `.tir` property file (read by
+//! `vdsim-io`; the core only sees the numbers).
+//!
+//! With Fz0' = LFZO FNOMIN and dfz = (Fz - Fz0') / Fz0' (equations of
+//! Pacejka, *Tire and Vehicle Dynamics*, 2nd ed., sec. 4.3.2, gamma = 0):
+//!
+//! ```text
+//! pure longitudinal, kx = kappa + SHx:
+//!   SHx = (PHX1 + PHX2 dfz) LHX            SVx = Fz (PVX1 + PVX2 dfz) LVX LMUX
+//!   Cx = PCX1 LCX   mux = (PDX1 + PDX2 dfz) LMUX   Dx = mux Fz
+//!   Ex = (PEX1 + PEX2 dfz + PEX3 dfz^2)(1 - PEX4 sgn kx) LEX  (<= 1)
+//!   Kx = Fz (PKX1 + PKX2 dfz) exp(PKX3 dfz) LKX     Bx = Kx / (Cx Dx)
+//!   Fx0 = Dx sin(Cx atan(Bx kx - Ex (Bx kx - atan(Bx kx)))) + SVx
+//! pure lateral, ay = tan(alpha) + SHy (MF 6.1's alpha*):
+//!   SHy = (PHY1 + PHY2 dfz) LHY            SVy = Fz (PVY1 + PVY2 dfz) LVY LMUY
+//!   Cy = PCY1 LCY   muy = (PDY1 + PDY2 dfz) LMUY   Dy = muy Fz
+//!   Ey = (PEY1 + PEY2 dfz)(1 - PEY3 sgn ay) LEY  (<= 1)
+//!   Ky = PKY1 Fz0' sin(2 atan(Fz / (PKY2 Fz0'))) LKY     By = Ky / (Cy Dy)
+//!   Fy0 = Dy sin(Cy atan(By ay - Ey (By ay - atan(By ay)))) + SVy
+//! combined, alpha* = tan(alpha):
+//!   Gxa = cos(Cxa atan(Bxa as - Exa (Bxa as - atan(Bxa as)))) / (the same at as = SHxa)
+//!     as = alpha* + SHxa, SHxa = RHX1, Bxa = RBX1 cos(atan(RBX2 kappa)) LXAL,
+//!     Cxa = RCX1, Exa = REX1 + REX2 dfz (<= 1);                 Fx = Gxa Fx0
+//!   Gyk = cos(Cyk atan(Byk ks - Eyk (Byk ks - atan(Byk ks)))) / (the same at ks = SHyk)
+//!     ks = kappa + SHyk, SHyk = RHY1 + RHY2 dfz, Byk = RBY1 cos(atan(RBY2 (alpha* - RBY3))) LYKA,
+//!     Cyk = RCY1, Eyk = REY1 + REY2 dfz (<= 1)
+//!   SVyk = muy Fz (RVY1 + RVY2 dfz) cos(atan(RVY4 alpha*)) sin(RVY5 atan(RVY6 kappa)) LVYKA
+//!   Fy = Gyk Fy0 + SVyk
+//! ```
+//!
+//! The `.tir` sign convention (PKY1 < 0) gives Fy = Ky alpha < 0 for a small
+//! positive alpha: the handout's Fy = -Ca alpha with Ca = -Ky. At Fz <= 0 the
+//! tire gives no force.
+
+use super::Tire;
+use crate::wheel::{Axle, PerWheel, Wheel};
+use std::sync::Arc;
+
+/// The Magic Formula coefficients vdsim uses, resolved once from a property
+/// file (no look-up by name in the step loop). Every field is the `.tir`
+/// key of the same name in lower case; dimensionless unless said.
+#[derive(Clone, Debug, PartialEq)]
+#[allow(missing_docs)]
+pub struct MagicFormula {
+    /// Nominal load FNOMIN, N.
+    pub fnomin: f64,
+    pub lfzo: f64,
+    pub lcx: f64,
+    pub lmux: f64,
+    pub lex: f64,
+    pub lkx: f64,
+    pub lhx: f64,
+    pub lvx: f64,
+    pub lcy: f64,
+    pub lmuy: f64,
+    pub ley: f64,
+    pub lky: f64,
+    pub lhy: f64,
+    pub lvy: f64,
+    pub lxal: f64,
+    pub lyka: f64,
+    pub lvyka: f64,
+    pub pcx1: f64,
+    pub pdx1: f64,
+    pub pdx2: f64,
+    pub pex1: f64,
+    pub pex2: f64,
+    pub pex3: f64,
+    pub pex4: f64,
+    pub pkx1: f64,
+    pub pkx2: f64,
+    pub pkx3: f64,
+    pub phx1: f64,
+    pub phx2: f64,
+    pub pvx1: f64,
+    pub pvx2: f64,
+    pub rbx1: f64,
+    pub rbx2: f64,
+    pub rcx1: f64,
+    pub rex1: f64,
+    pub rex2: f64,
+    pub rhx1: f64,
+    pub pcy1: f64,
+    pub pdy1: f64,
+    pub pdy2: f64,
+    pub pey1: f64,
+    pub pey2: f64,
+    pub pey3: f64,
+    pub pky1: f64,
+    pub pky2: f64,
+    pub phy1: f64,
+    pub phy2: f64,
+    pub pvy1: f64,
+    pub pvy2: f64,
+    pub rby1: f64,
+    pub rby2: f64,
+    pub rby3: f64,
+    pub rcy1: f64,
+    pub rey1: f64,
+    pub rey2: f64,
+    pub rhy1: f64,
+    pub rhy2: f64,
+    pub rvy1: f64,
+    pub rvy2: f64,
+    pub rvy4: f64,
+    pub rvy5: f64,
+    pub rvy6: f64,
+}
+
+/// A coefficient the formula needs, absent from the file, or a set that
+/// gives no force.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MagicFormulaError {
+    /// A required key is missing.
+    #[error("`{key}` is missing: the Magic Formula needs it ({what})")]
+    Missing {
+        /// The `.tir` key.
+        key: &'static str,
+        /// What it is.
+        what: &'static str,
+    },
+    /// A value that makes the formula meaningless.
+    #[error("`{key}` = {}: {why}", crate::display::short(*.value))]
+    Invalid {
+        /// The `.tir` key (or the derived quantity).
+        key: &'static str,
+        /// Its value.
+        value: f64,
+        /// Why it cannot be used.
+        why: &'static str,
+    },
+}
+
+/// Keys the formula cannot do without (the rest default to their neutral
+/// value: scaling factors 1, shifts and load dependences 0).
+const REQUIRED: [(&str, &str); 8] = [
+    ("FNOMIN", "the nominal load, N"),
+    ("PCX1", "the longitudinal shape factor"),
+    ("PDX1", "the longitudinal friction coefficient"),
+    ("PKX1", "the longitudinal slip stiffness per load"),
+    ("PCY1", "the lateral shape factor"),
+    ("PDY1", "the lateral friction coefficient"),
+    ("PKY1", "the cornering stiffness's maximum per nominal load"),
+    ("PKY2", "the load at the cornering stiffness's maximum per nominal load"),
+];
+
+impl MagicFormula {
+    /// The coefficients from `get` (a `.tir` key in upper case -> its value),
+    /// and the optional keys that were absent and took their neutral value
+    /// (1 for scaling factors `L...`, 0 otherwise). Fails on a missing
+    /// required key, or a set whose peak forces at the nominal load are not
+    /// positive.
+    pub fn from_keys(get: &dyn Fn(&str) -> Option<f64>) -> Result<(Self, Vec<&'static str>), MagicFormulaError> {
+        for (key, what) in REQUIRED {
+            if get(key).is_none() {
+                return Err(MagicFormulaError::Missing { key, what });
+            }
+        }
+        let mut defaulted = Vec::new();
+        let mut v = |key: &'static str| -> f64 {
+            get(key).unwrap_or_else(|| {
+                defaulted.push(key);
+                if key.starts_with('L') { 1.0 } else { 0.0 }
+            })
+        };
+        let mf = MagicFormula {
+            fnomin: v("FNOMIN"),
+            lfzo: v("LFZO"),
+            lcx: v("LCX"),
+            lmux: v("LMUX"),
+            lex: v("LEX"),
+            lkx: v("LKX"),
+            lhx: v("LHX"),
+            lvx: v("LVX"),
+            lcy: v("LCY"),
+            lmuy: v("LMUY"),
+            ley: v("LEY"),
+            lky: v("LKY"),
+            lhy: v("LHY"),
+            lvy: v("LVY"),
+            lxal: v("LXAL"),
+            lyka: v("LYKA"),
+            lvyka: v("LVYKA"),
+            pcx1: v("PCX1"),
+            pdx1: v("PDX1"),
+            pdx2: v("PDX2"),
+            pex1: v("PEX1"),
+            pex2: v("PEX2"),
+            pex3: v("PEX3"),
+            pex4: v("PEX4"),
+            pkx1: v("PKX1"),
+            pkx2: v("PKX2"),
+            pkx3: v("PKX3"),
+            phx1: v("PHX1"),
+            phx2: v("PHX2"),
+            pvx1: v("PVX1"),
+            pvx2: v("PVX2"),
+            rbx1: v("RBX1"),
+            rbx2: v("RBX2"),
+            rcx1: v("RCX1"),
+            rex1: v("REX1"),
+            rex2: v("REX2"),
+            rhx1: v("RHX1"),
+            pcy1: v("PCY1"),
+            pdy1: v("PDY1"),
+            pdy2: v("PDY2"),
+            pey1: v("PEY1"),
+            pey2: v("PEY2"),
+            pey3: v("PEY3"),
+            pky1: v("PKY1"),
+            pky2: v("PKY2"),
+            phy1: v("PHY1"),
+            phy2: v("PHY2"),
+            pvy1: v("PVY1"),
+            pvy2: v("PVY2"),
+            rby1: v("RBY1"),
+            rby2: v("RBY2"),
+            rby3: v("RBY3"),
+            rcy1: v("RCY1"),
+            rey1: v("REY1"),
+            rey2: v("REY2"),
+            rhy1: v("RHY1"),
+            rhy2: v("RHY2"),
+            rvy1: v("RVY1"),
+            rvy2: v("RVY2"),
+            rvy4: v("RVY4"),
+            rvy5: v("RVY5"),
+            rvy6: v("RVY6"),
+        };
+        // Combined-slip weights default to "no reduction" when their
+        // coefficients are absent (B = 0 makes G = 1).
+        mf.check()?;
+        Ok((mf, defaulted))
+    }
+
+    fn check(&self) -> Result<(), MagicFormulaError> {
+        let invalid = |key, value, why| Err(MagicFormulaError::Invalid { key, value, why });
+        if !(self.fnomin.is_finite() && self.fnomin > 0.0) {
+            return invalid("FNOMIN", self.fnomin, "must be finite and > 0 (N)");
+        }
+        if !(self.lfzo.is_finite() && self.lfzo > 0.0) {
+            return invalid("LFZO", self.lfzo, "must be finite and > 0");
+        }
+        if self.pky2 == 0.0 {
+            return invalid("PKY2", self.pky2, "must not be 0 (it divides the load)");
+        }
+        let fz0 = self.fz0();
+        if self.dx(fz0, 0.0).is_nan() || self.dx(fz0, 0.0) <= 0.0 {
+            return invalid("PDX1", self.pdx1, "the longitudinal peak force at the nominal load must be > 0");
+        }
+        if self.dy(fz0, 0.0).is_nan() || self.dy(fz0, 0.0) <= 0.0 {
+            return invalid("PDY1", self.pdy1, "the lateral peak force at the nominal load must be > 0");
+        }
+        Ok(())
+    }
+
+    /// The scaled nominal load Fz0' = LFZO FNOMIN, N.
+    #[inline]
+    pub fn fz0(&self) -> f64 {
+        self.lfzo * self.fnomin
+    }
+
+    #[inline]
+    fn dx(&self, fz: f64, dfz: f64) -> f64 {
+        (self.pdx1 + self.pdx2 * dfz) * self.lmux * fz
+    }
+
+    #[inline]
+    fn dy(&self, fz: f64, dfz: f64) -> f64 {
+        (self.pdy1 + self.pdy2 * dfz) * self.lmuy * fz
+    }
+
+    /// The cornering stiffness dFy/dalpha at alpha = 0 of the pure-slip
+    /// formula, N/rad (negative, as the file's PKY1):
+    /// Ky = PKY1 Fz0' sin(2 atan(Fz / (PKY2 Fz0'))) LKY.
+    pub fn cornering_stiffness(&self, fz: f64) -> f64 {
+        let fz0 = self.fz0();
+        self.pky1 * fz0 * (2.0 * (fz / (self.pky2 * fz0)).atan()).sin() * self.lky
+    }
+
+    /// The longitudinal slip stiffness dFx/dkappa at kappa = 0, N:
+    /// Kx = Fz (PKX1 + PKX2 dfz) exp(PKX3 dfz) LKX.
+    pub fn slip_stiffness(&self, fz: f64) -> f64 {
+        let dfz = (fz - self.fz0()) / self.fz0();
+        fz * (self.pkx1 + self.pkx2 * dfz) * (self.pkx3 * dfz).exp() * self.lkx
+    }
+
+    /// Pure-slip longitudinal force Fx0 (N) at slip ratio `kappa` and load
+    /// `fz` (N).
+    pub fn fx0(&self, kappa: f64, fz: f64) -> f64 {
+        let dfz = (fz - self.fz0()) / self.fz0();
+        let kx = kappa + (self.phx1 + self.phx2 * dfz) * self.lhx;
+        let cx = self.pcx1 * self.lcx;
+        let dx = self.dx(fz, dfz);
+        let ex = ((self.pex1 + self.pex2 * dfz + self.pex3 * dfz * dfz) * (1.0 - self.pex4 * kx.signum()) * self.lex)
+            .min(1.0);
+        let bx = self.slip_stiffness(fz) / (cx * dx);
+        let svx = fz * (self.pvx1 + self.pvx2 * dfz) * self.lvx * self.lmux;
+        dx * (cx * (bx * kx - ex * (bx * kx - (bx * kx).atan())).atan()).sin() + svx
+    }
+
+    /// Pure-slip lateral force Fy0 (N) at alpha* = tan(alpha) `tan_alpha` and
+    /// load `fz` (N), with the friction coefficient muy it used.
+    fn fy0_and_mu(&self, tan_alpha: f64, fz: f64) -> (f64, f64) {
+        let dfz = (fz - self.fz0()) / self.fz0();
+        let ay = tan_alpha + (self.phy1 + self.phy2 * dfz) * self.lhy;
+        let cy = self.pcy1 * self.lcy;
+        let muy = (self.pdy1 + self.pdy2 * dfz) * self.lmuy;
+        let dy = muy * fz;
+        let ey = ((self.pey1 + self.pey2 * dfz) * (1.0 - self.pey3 * ay.signum()) * self.ley).min(1.0);
+        let by = self.cornering_stiffness(fz) / (cy * dy);
+        let svy = fz * (self.pvy1 + self.pvy2 * dfz) * self.lvy * self.lmuy;
+        (dy * (cy * (by * ay - ey * (by * ay - (by * ay).atan())).atan()).sin() + svy, muy)
+    }
+
+    /// Pure-slip lateral force Fy0 (N) at slip angle `alpha` (rad) and load
+    /// `fz` (N).
+    pub fn fy0(&self, alpha: f64, fz: f64) -> f64 {
+        self.fy0_and_mu(alpha.tan(), fz).0
+    }
+
+    /// Combined-slip forces (Fx, Fy) in N at slip angle `alpha` (rad), slip
+    /// ratio `kappa` and load `fz` (N); none at fz <= 0.
+    pub fn forces(&self, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
+        if fz <= 0.0 {
+            return (0.0, 0.0); // a NaN load goes on, to be reported
+        }
+        let tan_alpha = alpha.tan();
+        let (fy0, muy) = self.fy0_and_mu(tan_alpha, fz);
+        if kappa == 0.0 {
+            return (0.0, fy0);
+        }
+        let dfz = (fz - self.fz0()) / self.fz0();
+        let fx0 = self.fx0(kappa, fz);
+        let weight = |b: f64, c: f64, e: f64, s: f64, shift: f64| {
+            let g = |x: f64| (c * (b * x - e * (b * x - (b * x).atan())).atan()).cos();
+            g(s) / g(shift)
+        };
+        let bxa = self.rbx1 * (self.rbx2 * kappa).atan().cos() * self.lxal;
+        let exa = (self.rex1 + self.rex2 * dfz).min(1.0);
+        let gxa = weight(bxa, self.rcx1, exa, tan_alpha + self.rhx1, self.rhx1);
+        let shyk = self.rhy1 + self.rhy2 * dfz;
+        let byk = self.rby1 * (self.rby2 * (tan_alpha - self.rby3)).atan().cos() * self.lyka;
+        let eyk = (self.rey1 + self.rey2 * dfz).min(1.0);
+        let gyk = weight(byk, self.rcy1, eyk, kappa + shyk, shyk);
+        let svyk = muy
+            * fz
+            * (self.rvy1 + self.rvy2 * dfz)
+            * (self.rvy4 * tan_alpha).atan().cos()
+            * (self.rvy5 * (self.rvy6 * kappa).atan()).sin()
+            * self.lvyka;
+        (gxa * fx0, gyk * fy0 + svyk)
+    }
+}
+
+/// The Magic Formula on every wheel, each with its coefficient set.
+#[derive(Clone, Debug)]
+pub struct PacejkaTire {
+    /// Each wheel's coefficients.
+    pub formula: PerWheel<Arc<MagicFormula>>,
+}
+
+impl Tire for PacejkaTire {
+    fn name(&self) -> &str {
+        "pacejka"
+    }
+
+    #[inline]
+    fn forces(&self, wheel: Wheel, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
+        self.formula[wheel].forces(alpha, kappa, fz)
+    }
+
+    fn identical_on_axle(&self, axle: Axle) -> bool {
+        let [l, r] = axle.wheels();
+        Arc::ptr_eq(&self.formula[l], &self.formula[r]) || self.formula[l] == self.formula[r]
+    }
+
+    /// The peak friction, max over the load's range near the nominal load:
+    /// (PDY1 + |PDY2|) LMUY and the longitudinal one, whichever is larger
+    /// (the friction guard's bound; generous, never below the peak).
+    fn friction_limit(&self, wheel: Wheel) -> Option<f64> {
+        let f = &self.formula[wheel];
+        let lateral = (f.pdy1.abs() + f.pdy2.abs()) * f.lmuy.abs();
+        let longitudinal = (f.pdx1.abs() + f.pdx2.abs()) * f.lmux.abs();
+        let induced = lateral * (f.rvy1.abs() + f.rvy2.abs());
+        Some(lateral.max(longitudinal) * 1.05 + f.pvy1.abs() + f.pvy2.abs() + induced)
+    }
+}
