@@ -160,7 +160,8 @@ fn explain_without_a_name_lists_everything() {
     ] {
         assert!(text.contains(&format!("  {name} ")), "list lacks {name}");
     }
-    vdsim().args(["explain", "pacejka"]).assert().code(2).stderr(predicate::str::contains("nothing called `pacejka`"));
+    vdsim().args(["explain", "nosuch"]).assert().code(2).stderr(predicate::str::contains("nothing called `nosuch`"));
+    vdsim().args(["explain", "pacejka"]).assert().success().stdout(predicate::str::contains("Magic Formula 5.2"));
 }
 
 fn write_config(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {

@@ -144,7 +144,8 @@ fn a_bad_override_is_the_same_error_as_in_a_file() {
     let tmp = tempfile::tempdir().unwrap();
     for (set, message) in [
         ("vehicle.Izzz=3000", "unknown key `vehicle.Izzz`; did you mean `vehicle.Izz`?"),
-        ("simulation.tmodel=pacejka", "`simulation.tmodel` = \"pacejka\" is not a known tire model"),
+        ("simulation.tmodel=pacejkaa", "`simulation.tmodel` = \"pacejkaa\" is not a known tire model"),
+        ("simulation.tmodel=pacejka", "`vehicle.tir` is needed by tmodel = \"pacejka\""),
         ("vehicle.m=heavy", "`vehicle.m` must be a number, found a string (\"heavy\")"),
         ("nonsense", "expected KEY=VALUE"),
     ] {

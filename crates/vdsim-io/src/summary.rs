@@ -32,6 +32,14 @@ pub fn run_summary(
     if let Some(tracking) = path_tracking_json(&config.simulator, history, error.is_none()) {
         extras.push(("path_tracking", tracking));
     }
+    if !config.tire_files.is_empty() {
+        let files: Vec<Value> = config
+            .tire_files
+            .iter()
+            .map(|f| json!({ "key": f.key, "file": f.path.display().to_string(), "defaulted": f.defaulted }))
+            .collect();
+        extras.push(("tire_files", Value::Array(files)));
+    }
     summary_json(&config.resolved, &config.overrides, history, stats, error, extras)
 }
 

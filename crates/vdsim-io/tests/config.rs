@@ -106,8 +106,8 @@ fn unknown_names_list_the_valid_ones() {
         &["`simulation.vmodel` = \"car\" is not a known vehicle model", "valid: bike"],
     );
     assert_contains(
-        &err(&[("simulation.tmodel", Some("\"pacejka\""))]),
-        &["`simulation.tmodel` = \"pacejka\"", "tire model", "linear, fiala, fialalat, fiala_lat"],
+        &err(&[("simulation.tmodel", Some("\"pacejkaa\""))]),
+        &["`simulation.tmodel` = \"pacejkaa\"", "tire model", "linear, fiala, fialalat, fiala_lat"],
     );
     assert_contains(
         &err(&[("driver.steer_mode", Some("\"random\""))]),

@@ -66,7 +66,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 30] = [
+const STATIC: [(&str, TopicKind, &str); 31] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
@@ -80,6 +80,7 @@ const STATIC: [(&str, TopicKind, &str); 30] = [
     ("linear", TopicKind::TireModel, include_str!("help/linear.md")),
     ("fiala", TopicKind::TireModel, include_str!("help/fiala.md")),
     ("fiala_coupled", TopicKind::TireModel, include_str!("help/fiala_coupled.md")),
+    ("pacejka", TopicKind::TireModel, include_str!("help/pacejka.md")),
     ("step", TopicKind::SteerMode, include_str!("help/step.md")),
     ("ramp", TopicKind::SteerMode, include_str!("help/ramp.md")),
     ("sine", TopicKind::SteerMode, include_str!("help/sine.md")),

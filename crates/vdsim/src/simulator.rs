@@ -86,6 +86,10 @@ fn needs(ok: bool, key: &'static str, needed_by: &str, what: &'static str) -> Re
 /// Checks that `vehicle` has the parameters the models `simulation` chooses
 /// need.
 fn check_model_needs(vehicle: &Vehicle, simulation: &Simulation) -> Result<(), ParamError> {
+    if simulation.tmodel == crate::TireModel::Pacejka {
+        let what = "a .tir property file (or tir_front and tir_rear), relative to the config";
+        needs(vehicle.magic_formula.is_some(), "vehicle.tir", "tmodel = \"pacejka\"", what)?;
+    }
     if simulation.vmodel == VehicleModel::FourWheel {
         needs(vehicle.d.is_some(), "vehicle.d", "vmodel = \"fourwheel\"", "track widths [front, rear], m")?;
     }

@@ -65,6 +65,15 @@ pub enum ConfigError {
         /// The value.
         value: f64,
     },
+    /// A `.tir` property file that cannot be used.
+    #[error("`{key}`: {source}")]
+    Tire {
+        /// The config key that names the file.
+        key: String,
+        /// What is wrong with it (with its file and line).
+        #[source]
+        source: crate::tir::TirError,
+    },
     /// A value of the wrong type.
     #[error("`{key}` must be {expected}, found {found}")]
     Type {

@@ -24,8 +24,11 @@ pub use overrides::Override;
 use crate::table_csv::read_columns;
 use reader::{Section, unknown_hint};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use toml::{Table, Value};
+use vdsim::PerWheel;
 use vdsim::analysis::speed_profile::{ProfileLimits, speed_profile};
+use vdsim::tire::pacejka::MagicFormula;
 use vdsim::{
     Initial, IntegratorKind, LoadModel, OutputMode, Simulation, Simulator, Speed, Table1D, TireModel, Tolerances,
     Vehicle, VehicleModel,
@@ -35,7 +38,7 @@ use vdsim::{
 pub const BUILTIN_TOML: &str = include_str!("default.toml");
 
 const SECTIONS: [&str; 5] = ["vehicle", "simulation", "initial", "driver", "path"];
-const VEHICLE_KEYS: [&str; 20] = [
+const VEHICLE_KEYS: [&str; 23] = [
     "m",
     "Ca",
     "Cx",
@@ -56,6 +59,9 @@ const VEHICLE_KEYS: [&str; 20] = [
     "length",
     "front_overhang",
     "steering_ratio",
+    "tir",
+    "tir_front",
+    "tir_rear",
 ];
 const SIMULATION_KEYS: [&str; 13] = [
     "vmodel",
@@ -91,6 +97,21 @@ pub struct Config {
     pub source: Option<PathBuf>,
     /// The overrides applied (`KEY=VALUE`, in order).
     pub overrides: Vec<String>,
+    /// The `.tir` property files read (`vehicle.tir`, `tir_front`,
+    /// `tir_rear`): key, file, and the optional coefficients the file did
+    /// not have (taken at their neutral value).
+    pub tire_files: Vec<TireFile>,
+}
+
+/// A `.tir` property file a config read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TireFile {
+    /// The config key that named it.
+    pub key: String,
+    /// The file.
+    pub path: PathBuf,
+    /// The optional coefficients it did not carry, at their neutral value.
+    pub defaulted: Vec<&'static str>,
 }
 
 impl Config {
@@ -171,7 +192,7 @@ impl Config {
             key: "driver".into(),
             why: "the [driver] section with steer_mode and its parameters is required".into(),
         })?;
-        let (vehicle, vehicle_res) = read_vehicle(vehicle_table)?;
+        let (vehicle, vehicle_res, tire_files) = read_vehicle(vehicle_table, base_dir)?;
         let (mut simulation, simulation_res, profile) =
             read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
         let path_res = match section("path") {
@@ -201,7 +222,7 @@ impl Config {
         if let Some(p) = path_res {
             resolved.insert("path".into(), Value::Table(p));
         }
-        Ok(Config { simulator, resolved, name: name.to_string(), source: None, overrides: Vec::new() })
+        Ok(Config { simulator, resolved, name: name.to_string(), source: None, overrides: Vec::new(), tire_files })
     }
 
     /// The resolved configuration as TOML text.
@@ -217,8 +238,42 @@ fn parse_toml(text: &str, origin: &str) -> Result<Table, ConfigError> {
     })
 }
 
-fn read_vehicle(table: &Table) -> Result<(Vehicle, Table), ConfigError> {
+/// Each wheel's Magic Formula.
+type WheelFormulas = PerWheel<Arc<MagicFormula>>;
+
+/// The Magic Formula of each wheel from `vehicle.tir` (every wheel) or
+/// `tir_front` and `tir_rear`, files relative to `base_dir`.
+fn read_tire_files(s: &mut Section, base_dir: &Path) -> Result<(Option<WheelFormulas>, Vec<TireFile>), ConfigError> {
+    let (all, front, rear) = (s.opt_string("tir")?, s.opt_string("tir_front")?, s.opt_string("tir_rear")?);
+    let read = |key: &str, file: &str| -> Result<(Arc<MagicFormula>, TireFile), ConfigError> {
+        let path = base_dir.join(file);
+        let tir = crate::tir::read_tir(&path)
+            .map_err(|source| ConfigError::Tire { key: format!("vehicle.{key}"), source })?;
+        let (formula, defaulted) =
+            tir.magic_formula().map_err(|source| ConfigError::Tire { key: format!("vehicle.{key}"), source })?;
+        Ok((Arc::new(formula), TireFile { key: format!("vehicle.{key}"), path, defaulted }))
+    };
+    match (all, front, rear) {
+        (None, None, None) => Ok((None, Vec::new())),
+        (Some(file), None, None) => {
+            let (f, info) = read("tir", &file)?;
+            Ok((Some(PerWheel([f.clone(), f.clone(), f.clone(), f])), vec![info]))
+        }
+        (None, Some(front), Some(rear)) => {
+            let (f, fi) = read("tir_front", &front)?;
+            let (r, ri) = read("tir_rear", &rear)?;
+            Ok((Some(PerWheel([f.clone(), f, r.clone(), r])), vec![fi, ri]))
+        }
+        _ => Err(ConfigError::Missing {
+            key: s.key("tir"),
+            why: "give `tir` (every wheel) or both `tir_front` and `tir_rear`".into(),
+        }),
+    }
+}
+
+fn read_vehicle(table: &Table, base_dir: &Path) -> Result<(Vehicle, Table, Vec<TireFile>), ConfigError> {
     let mut s = Section::new("vehicle", table);
+    let (magic_formula, tire_files) = read_tire_files(&mut s, base_dir)?;
     let vehicle = Vehicle {
         m: s.f64("m", "vehicle mass, kg")?,
         ca: s.per_wheel("Ca", "cornering stiffness per wheel [lf, rf, lr, rr], N/rad")?,
@@ -240,8 +295,9 @@ fn read_vehicle(table: &Table) -> Result<(Vehicle, Table), ConfigError> {
         length: s.opt_f64("length")?,
         front_overhang: s.opt_f64("front_overhang")?,
         steering_ratio: s.opt_f64("steering_ratio")?,
+        magic_formula,
     };
-    Ok((vehicle, s.finish(&VEHICLE_KEYS, &[], "")?))
+    Ok((vehicle, s.finish(&VEHICLE_KEYS, &[], "")?, tire_files))
 }
 
 /// Keys of `speed = "profile"`.

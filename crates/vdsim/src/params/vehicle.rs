@@ -50,6 +50,10 @@ pub struct Vehicle {
     /// `steering_ratio`: handwheel angle over road-wheel angle (the standard
     /// tests speak of handwheel angles). No default: needed where used.
     pub steering_ratio: Option<f64>,
+    /// `tir` (or `tir_front`, `tir_rear`): each wheel's Magic Formula
+    /// coefficients from a `.tir` property file. Needed by `tmodel =
+    /// "pacejka"`.
+    pub magic_formula: Option<PerWheel<std::sync::Arc<crate::tire::pacejka::MagicFormula>>>,
 }
 
 impl Vehicle {
@@ -120,6 +124,7 @@ impl Vehicle {
             length: None,
             front_overhang: None,
             steering_ratio: None,
+            magic_formula: None,
         }
     }
 

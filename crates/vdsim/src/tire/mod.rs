@@ -26,17 +26,22 @@ pub enum TireModel {
     /// `"fiala_coupled"`: lateral Fiala derated by the friction circle for the
     /// longitudinal force the slip ratio demands.
     FialaCoupled,
+    /// `"pacejka"`: the Magic Formula 5.2 of each wheel's `.tir` file
+    /// (`vehicle.tir`), combined slip by its weighting functions.
+    Pacejka,
 }
 
 impl TireModel {
     /// Accepted names for `simulation.tmodel` (the handout's spellings
     /// included), with the model each selects.
-    pub const CHOICES: [(&'static str, TireModel); 5] = [
+    pub const CHOICES: [(&'static str, TireModel); 7] = [
         ("linear", TireModel::Linear),
         ("fiala", TireModel::Fiala),
         ("fialalat", TireModel::Fiala),
         ("fiala_lat", TireModel::Fiala),
         ("fiala_coupled", TireModel::FialaCoupled),
+        ("pacejka", TireModel::Pacejka),
+        ("mf52", TireModel::Pacejka),
     ];
 
     /// The model named `name` (case-insensitive), if there is one.
@@ -50,6 +55,7 @@ impl TireModel {
             TireModel::Linear => "linear",
             TireModel::Fiala => "fiala",
             TireModel::FialaCoupled => "fiala_coupled",
+            TireModel::Pacejka => "pacejka",
         }
     }
 
@@ -61,6 +67,11 @@ impl TireModel {
             TireModel::Linear => Arc::new(linear::LinearTire { params }),
             TireModel::Fiala => Arc::new(fiala::FialaTire { params }),
             TireModel::FialaCoupled => Arc::new(fiala_coupled::FialaCoupledTire { params }),
+            // `Simulator::new` requires `vehicle.magic_formula` for this model.
+            TireModel::Pacejka => match &vehicle.magic_formula {
+                Some(formula) => Arc::new(pacejka::PacejkaTire { formula: formula.clone() }),
+                None => Arc::new(linear::LinearTire { params }),
+            },
         }
     }
 }
