@@ -7,7 +7,9 @@
 //! is the figure of merit (goal: within 1.5x). `lanekeeping` is the same run
 //! closed loop on a 60 m circle (projection onto the path every evaluation,
 //! lookahead lanekeeping with the Fiala feedforward): lanekeeping/framework is
-//! the cost of the path and the controller.
+//! the cost of the path and the controller. `pacejka` is the framework run
+//! with the Magic Formula tires of `examples/tires/sedan-245-40R18.tir`:
+//! pacejka/framework is the Magic Formula's cost over Fiala's (goal: under 3x).
 
 use divan::{Bencher, black_box};
 use vdsim::{Driver, History, Initial, Simulation, Simulator, StepSteer, TireModel, Vehicle};
@@ -34,6 +36,32 @@ fn lanekeeping_simulator() -> Simulator {
     };
     let law = vdsim::Lanekeeping::new(vdsim::Lanekeeping::K_LK, vdsim::Lanekeeping::X_LA, vdsim::Feedforward::Fiala);
     Simulator::new(Vehicle::handout(), simulation, Driver::steering(law), Initial::default()).expect("valid parameters")
+}
+
+/// The sample property file's numbers by key (the bench reads it without
+/// `vdsim-io`: `KEY = number` lines, `$` comments).
+fn sample_formula() -> vdsim::tire::pacejka::MagicFormula {
+    let text = include_str!("../../../examples/tires/sedan-245-40R18.tir");
+    let values: std::collections::HashMap<String, f64> = text
+        .lines()
+        .filter_map(|l| {
+            let (k, v) = l.split('$').next()?.split_once('=')?;
+            Some((k.trim().to_string(), v.trim().parse().ok()?))
+        })
+        .collect();
+    vdsim::tire::pacejka::MagicFormula::from_keys(&|k| values.get(k).copied()).expect("the sample file").0
+}
+
+fn pacejka_simulator() -> Simulator {
+    let formula = std::sync::Arc::new(sample_formula());
+    let vehicle = Vehicle {
+        magic_formula: Some(vdsim::PerWheel([formula.clone(), formula.clone(), formula.clone(), formula])),
+        ..Vehicle::handout()
+    };
+    let simulation =
+        Simulation { tmodel: TireModel::Pacejka, dt: DT, t_end: STEPS as f64 * DT, ..Simulation::default() };
+    let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: DELTAF, steertime: STEERTIME });
+    Simulator::new(vehicle, simulation, driver, Initial::default()).expect("valid parameters")
 }
 
 fn framework_run(sim: &Simulator) -> History {
@@ -119,5 +147,11 @@ fn straight_line(bencher: Bencher) {
 #[divan::bench(sample_count = 30)]
 fn lanekeeping(bencher: Bencher) {
     let sim = lanekeeping_simulator();
+    bencher.bench_local(|| black_box(framework_run(black_box(&sim))));
+}
+
+#[divan::bench(sample_count = 30)]
+fn pacejka(bencher: Bencher) {
+    let sim = pacejka_simulator();
     bencher.bench_local(|| black_box(framework_run(black_box(&sim))));
 }
