@@ -171,6 +171,29 @@ pub enum Command {
         #[command(flatten)]
         set: SetArgs,
     },
+    /// A tire property file (`.tir`, Magic Formula 5.2): its curves Fy(alpha)
+    /// and Fx(kappa) at chosen loads with figures and curves.csv, or its
+    /// forces at given points.
+    Tire {
+        /// The `.tir` file.
+        file: PathBuf,
+        /// Normal loads of the curves, N, comma separated [default: 0.5, 1
+        /// and 1.5 times the file's FNOMIN].
+        #[arg(long, value_delimiter = ',')]
+        fz: Vec<f64>,
+        /// Evaluate at the rows of this CSV (columns alpha in rad, kappa, Fz in N)
+        /// instead; `--out` is then the CSV written, with Fx and Fy (N) added.
+        #[arg(long)]
+        points: Option<PathBuf>,
+        /// Output folder (curves) or file (points) [default: vdsim-out/<file stem>-tire].
+        #[arg(long, short)]
+        out: Option<PathBuf>,
+        /// Figures to write into the output folder.
+        #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+        plot: PlotFormat,
+        #[command(flatten)]
+        figures: FigureArgs,
+    },
     /// Explain a block, model, tire model, steer mode, integrator or analysis:
     /// its call, equations, parameters and units. Without a name, list them all.
     Explain {

@@ -10,6 +10,7 @@ mod run;
 mod stability;
 mod standard_test;
 mod sweep;
+mod tire;
 
 use crate::Failure;
 use crate::args::{Command, PlotFormat};
@@ -43,6 +44,9 @@ pub fn dispatch(command: Command) -> Result<(), Failure> {
         Command::Test { test } => standard_test::test(test),
         Command::Check { config, set } => check::check(config.as_deref(), &set.set),
         Command::Explain { topic } => explain::explain(topic.as_deref()),
+        Command::Tire { file, fz, points, out, plot, figures } => {
+            tire::tire(&file, &fz, points.as_deref(), out.as_deref(), plot, &figures)
+        }
     }
 }
 

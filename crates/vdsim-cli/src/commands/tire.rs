@@ -1,0 +1,157 @@
+//! `vdsim tire FILE.tir`: a property file's Magic Formula curves at chosen
+//! loads (curves.csv and figures), or its forces at the rows of a CSV.
+
+use super::{discard_if_created, figure_format, make_output_folder, write_figures};
+use crate::Failure;
+use crate::args::{FigureArgs, PlotFormat};
+use anyhow::{Context, anyhow};
+use std::path::{Path, PathBuf};
+use vdsim::tire::pacejka::MagicFormula;
+use vdsim_io::write_atomic;
+use vdsim_plot::{Figure, NamedFigure, Panel, Series, Stroke, style::palette};
+
+/// Slip angles of the curves, rad: -0.5 to 0.5 (about +-29 deg).
+const ALPHA_MAX: f64 = 0.5;
+/// Slip ratios of the curves: -1 to 1.
+const KAPPA_MAX: f64 = 1.0;
+/// Points per curve.
+const POINTS: usize = 401;
+
+pub fn tire(
+    file: &Path,
+    fz: &[f64],
+    points: Option<&Path>,
+    out: Option<&Path>,
+    plot: PlotFormat,
+    figures: &FigureArgs,
+) -> Result<(), Failure> {
+    let tir = vdsim_io::tir::read_tir(file).map_err(Failure::input)?;
+    let (mf, defaulted) = tir.magic_formula().map_err(Failure::input)?;
+    let stem = file.file_stem().map_or("tire".into(), |s| s.to_string_lossy().into_owned());
+    if let Some(points) = points {
+        let out = out.map_or_else(|| PathBuf::from("vdsim-out").join(format!("{stem}-forces.csv")), Path::to_path_buf);
+        return forces_at_points(&mf, points, &out);
+    }
+    let loads: Vec<f64> =
+        if fz.is_empty() { [0.5, 1.0, 1.5].iter().map(|f| f * mf.fnomin).collect() } else { fz.to_vec() };
+    if loads.len() > 20 || loads.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
+        return Err(Failure::input(anyhow!("`--fz`: 1 to 20 loads, each finite and > 0 N")));
+    }
+    let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out").join(format!("{stem}-tire")), Path::to_path_buf);
+    let created = make_output_folder(&out_dir)?;
+    let written = write_curves(&mf, &loads, &out_dir).and_then(|()| {
+        let Some(format) = figure_format(plot) else { return Ok(()) };
+        write_figures(&out_dir, &curve_figures(&mf, &loads), format, figures.size).map(|_| ())
+    });
+    if let Err(e) = written {
+        discard_if_created(&out_dir, created);
+        return Err(Failure::run(e));
+    }
+    println!("{}: Magic Formula 5.2, FNOMIN = {} N", file.display(), mf.fnomin);
+    for &f in &loads {
+        let peak = (0..POINTS).map(|i| mf.fy0(alpha(i), f).abs()).fold(0.0f64, f64::max);
+        println!(
+            "  Fz = {f} N: cornering stiffness {:.1} N/rad, slip stiffness {:.1} N, peak |Fy| {:.1} N (mu {:.4})",
+            -mf.cornering_stiffness(f),
+            mf.slip_stiffness(f),
+            peak,
+            peak / f
+        );
+    }
+    if !defaulted.is_empty() {
+        println!("  defaulted (not in the file): {}", defaulted.join(", "));
+    }
+    println!("wrote {}", out_dir.join("curves.csv").display());
+    Ok(())
+}
+
+fn alpha(i: usize) -> f64 {
+    -ALPHA_MAX + 2.0 * ALPHA_MAX * i as f64 / (POINTS - 1) as f64
+}
+
+fn kappa(i: usize) -> f64 {
+    -KAPPA_MAX + 2.0 * KAPPA_MAX * i as f64 / (POINTS - 1) as f64
+}
+
+/// `curves.csv`: for each load, Fy0(alpha) and Fx0(kappa) on the same index.
+fn write_curves(mf: &MagicFormula, loads: &[f64], dir: &Path) -> anyhow::Result<()> {
+    let mut text = String::from("Fz,alpha,Fy,kappa,Fx\n");
+    for &f in loads {
+        for i in 0..POINTS {
+            let (a, k) = (alpha(i), kappa(i));
+            text.push_str(&format!("{f},{a},{},{k},{}\n", mf.fy0(a, f), mf.fx0(k, f)));
+        }
+    }
+    write_atomic(&dir.join("curves.csv"), |w| w.write_all(text.as_bytes())).map_err(anyhow::Error::from)
+}
+
+/// Fy(alpha) and Fx(kappa) per load, and the combined-slip curves (Fx, Fy)
+/// at fixed slip angles as kappa runs, at the middle load.
+fn curve_figures(mf: &MagicFormula, loads: &[f64]) -> Vec<NamedFigure> {
+    let line = |label: String, x: Vec<f64>, y: Vec<f64>, i: usize| Series {
+        label,
+        x,
+        y,
+        color: palette(i),
+        stroke: Stroke::Solid,
+    };
+    let alphas: Vec<f64> = (0..POINTS).map(alpha).collect();
+    let kappas: Vec<f64> = (0..POINTS).map(kappa).collect();
+    let lateral = loads
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| {
+            line(
+                format!("Fz = {f} N"),
+                alphas.iter().map(|a| a.to_degrees()).collect(),
+                alphas.iter().map(|&a| mf.fy0(a, f)).collect(),
+                i,
+            )
+        })
+        .collect();
+    let longitudinal = loads
+        .iter()
+        .enumerate()
+        .map(|(i, &f)| line(format!("Fz = {f} N"), kappas.clone(), kappas.iter().map(|&k| mf.fx0(k, f)).collect(), i))
+        .collect();
+    let f = loads[loads.len() / 2];
+    let combined = [0.0f64, 2.0, 4.0, 8.0]
+        .iter()
+        .enumerate()
+        .map(|(i, &deg)| {
+            let (fx, fy): (Vec<f64>, Vec<f64>) = kappas.iter().map(|&k| mf.forces(deg.to_radians(), k, f)).unzip();
+            line(format!("alpha = {deg} deg"), fx, fy, i)
+        })
+        .collect();
+    let figure = |name, title: String, x_label: &str, y_label: &str, series| NamedFigure {
+        name,
+        figure: Figure {
+            title,
+            x_label: x_label.into(),
+            panels: vec![Panel { y_label: y_label.into(), series, ..Panel::default() }],
+        },
+    };
+    vec![
+        figure("lateral", "Pure-slip lateral force Fy(alpha)".into(), "alpha [deg]", "Fy [N]", lateral),
+        figure("longitudinal", "Pure-slip longitudinal force Fx(kappa)".into(), "kappa [-]", "Fx [N]", longitudinal),
+        figure("combined", format!("Combined slip at Fz = {f} N, kappa from -1 to 1"), "Fx [N]", "Fy [N]", combined),
+    ]
+}
+
+/// Fx and Fy (N) at each row (alpha in rad, kappa, Fz in N) of `points`.
+fn forces_at_points(mf: &MagicFormula, points: &Path, out: &Path) -> Result<(), Failure> {
+    let cols = vdsim_io::read_columns(points, &["alpha", "kappa", "Fz"]).map_err(Failure::input)?;
+    let mut text = String::from("alpha,kappa,Fz,Fx,Fy\n");
+    for ((a, k), f) in cols[0].iter().zip(&cols[1]).zip(&cols[2]) {
+        let (fx, fy) = mf.forces(*a, *k, *f);
+        text.push_str(&format!("{a},{k},{f},{fx},{fy}\n"));
+    }
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create {}", dir.display()))
+            .map_err(Failure::run)?;
+    }
+    write_atomic(out, |w| w.write_all(text.as_bytes())).map_err(Failure::run)?;
+    println!("wrote {} ({} rows)", out.display(), cols[0].len());
+    Ok(())
+}

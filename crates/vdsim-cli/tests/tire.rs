@@ -1,0 +1,62 @@
+//! `vdsim tire`: a property file's curves and its forces at given points.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use std::path::{Path, PathBuf};
+
+fn vdsim() -> Command {
+    Command::cargo_bin("vdsim").unwrap()
+}
+
+fn sample() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/tires/sedan-245-40R18.tir")
+}
+
+#[test]
+fn curves_at_chosen_loads_with_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tire");
+    vdsim()
+        .arg("tire")
+        .arg(sample())
+        .args(["--fz", "2000,4850,8000", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("Fz = 4850 N: cornering stiffness 85019.0 N/rad"));
+    let csv = std::fs::read_to_string(out.join("curves.csv")).unwrap();
+    assert_eq!(csv.lines().next(), Some("Fz,alpha,Fy,kappa,Fx"));
+    assert_eq!(csv.lines().count(), 1 + 3 * 401);
+    for f in ["lateral.png", "longitudinal.png", "combined.png"] {
+        assert!(out.join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn forces_at_the_rows_of_a_csv() {
+    let dir = tempfile::tempdir().unwrap();
+    let points = dir.path().join("points.csv");
+    std::fs::write(&points, "alpha,kappa,Fz\n0.05,0,4850\n0.08,0.05,4850\n0.1,0.1,0\n").unwrap();
+    let out = dir.path().join("forces.csv");
+    vdsim().arg("tire").arg(sample()).arg("--points").arg(&points).arg("--out").arg(&out).assert().success();
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<&str> = text.lines().collect();
+    assert_eq!(rows[0], "alpha,kappa,Fz,Fx,Fy");
+    assert_eq!(rows[1], "0.05,0,4850,0,-3419.885905403496");
+    assert_eq!(rows[2], "0.08,0.05,4850,2792.352811459237,-4093.1972778507634");
+    assert_eq!(rows[3], "0.1,0.1,0,0,0", "no load, no force");
+}
+
+#[test]
+fn a_bad_property_file_is_bad_input_with_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.tir");
+    std::fs::write(&bad, "[UNITS]\nLENGTH = 'mm'\n").unwrap();
+    vdsim()
+        .arg("tire")
+        .arg(&bad)
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("bad.tir line 2: [UNITS] LENGTH = 'mm'"));
+    vdsim().arg("tire").arg(dir.path().join("none.tir")).assert().code(2).stderr(predicate::str::contains("none.tir"));
+}
