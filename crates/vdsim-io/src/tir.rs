@@ -196,20 +196,21 @@ impl TirFile {
     /// The Magic Formula 5.2 of the file's coefficients, and the optional
     /// keys it did not have (taken at their neutral value).
     pub fn magic_formula(&self) -> Result<(MagicFormula, Vec<&'static str>), TirError> {
-        // A coefficient given as text is an error naming its line.
-        for (key, (value, _, _)) in &self.entries {
-            if matches!(value, TirValue::Text(_))
-                && key.len() >= 4
-                && key.chars().nth(1).is_some_and(|c| c.is_ascii_uppercase())
-            {
-                let known = ["P", "R", "L", "Q", "S"].iter().any(|p| key.starts_with(p));
-                if known && key.chars().last().is_some_and(|c| c.is_ascii_digit()) {
-                    self.number(key)?;
-                }
+        // A coefficient the formula reads that is not a number is an error
+        // naming its line (not a missing key, nor a silent default).
+        let bad = std::cell::RefCell::new(None);
+        let get = |key: &str| match self.number(key) {
+            Ok(value) => value,
+            Err(e) => {
+                bad.borrow_mut().get_or_insert(e);
+                None
             }
+        };
+        let formula = MagicFormula::from_keys(&get);
+        if let Some(e) = bad.into_inner() {
+            return Err(e);
         }
-        let get = |key: &str| self.number(key).ok().flatten();
-        MagicFormula::from_keys(&get).map_err(|source| TirError::Formula { path: self.path.clone(), source })
+        formula.map_err(|source| TirError::Formula { path: self.path.clone(), source })
     }
 }
 

@@ -101,10 +101,7 @@ fn load(source: &str, kind: &str, set: Vec<String>, base_dir: &str) -> PyResult<
         "path" => {
             let path = Path::new(source);
             let text = vdsim_io::read_text(path).map_err(|e| config_error(source, &e))?;
-            let base = path.parent().map_or(PathBuf::from("."), |p| {
-                if p.as_os_str().is_empty() { PathBuf::from(".") } else { p.to_path_buf() }
-            });
-            let name = path.file_stem().map_or("config".into(), |s| s.to_string_lossy().into_owned());
+            let (base, name) = Config::base_and_name(path);
             (text, source.to_string(), base, name)
         }
         "text" => (source.to_string(), "the config text".into(), PathBuf::from(base_dir), "config".into()),

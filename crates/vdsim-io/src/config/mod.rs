@@ -135,8 +135,7 @@ impl Config {
         let (text, origin, base, name) = match path {
             Some(path) => {
                 let text = crate::input::read_text(path).map_err(ConfigError::Read)?;
-                let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
-                let name = path.file_stem().map_or("config".into(), |s| s.to_string_lossy().into_owned());
+                let (base, name) = Config::base_and_name(path);
                 (text, path.display().to_string(), base, name)
             }
             None => (BUILTIN_TOML.to_string(), "the built-in config".into(), PathBuf::from("."), "default".into()),
@@ -144,6 +143,14 @@ impl Config {
         let mut config = Config::parse_with(&text, &origin, &base, &name, overrides)?;
         config.source = path.map(Path::to_path_buf);
         Ok(config)
+    }
+
+    /// The folder the files named in the config file at `path` are relative
+    /// to, and the config's short name (the file stem).
+    pub fn base_and_name(path: &Path) -> (PathBuf, String) {
+        let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+        let name = path.file_stem().map_or("config".into(), |s| s.to_string_lossy().into_owned());
+        (base, name)
     }
 
     /// Checks the configuration `text` with `overrides` applied first (see
