@@ -122,13 +122,21 @@ pub fn check_cases(
     cases: &[Vec<Override>],
     threads: Option<usize>,
 ) -> Result<Option<BadCase>, rayon::ThreadPoolBuildError> {
-    use rayon::prelude::*;
-    Ok(pool(threads)?.install(|| {
-        cases.par_iter().enumerate().find_map_first(|(index, case)| {
-            load_case(base, fixed, case).err().map(|error| BadCase { index, case: case.clone(), error })
-        })
-    }))
+    Ok(pool(threads)?.install(|| first_bad(&|case| load_case(base, fixed, case), cases)))
 }
+
+/// The first case (in case order) whose config `load` refuses, loading them
+/// in parallel on the current pool.
+fn first_bad(load: &LoadCase<'_>, cases: &[Vec<Override>]) -> Option<BadCase> {
+    use rayon::prelude::*;
+    cases
+        .par_iter()
+        .enumerate()
+        .find_map_first(|(index, case)| load(case).err().map(|error| BadCase { index, case: case.clone(), error }))
+}
+
+/// A case's config from its overrides.
+type LoadCase<'a> = dyn Fn(&[Override]) -> Result<Config, vdsim_io::ConfigError> + Sync + 'a;
 
 /// Runs the config `load` gives for each case, in parallel: first every
 /// case is loaded (checked), and the first bad one (in case order) is
@@ -136,17 +144,13 @@ pub fn check_cases(
 /// guard and is reduced to its figures. For callers that hold the config as
 /// text (the Python bindings, a remote worker).
 pub fn sweep_with(
-    load: &(dyn Fn(&[Override]) -> Result<Config, vdsim_io::ConfigError> + Sync),
+    load: &LoadCase<'_>,
     cases: &[Vec<Override>],
     options: SweepOptions,
 ) -> Result<Result<Vec<RunResult>, Box<BadCase>>, rayon::ThreadPoolBuildError> {
     use rayon::prelude::*;
     Ok(pool(options.threads)?.install(|| {
-        let bad = cases
-            .par_iter()
-            .enumerate()
-            .find_map_first(|(index, case)| load(case).err().map(|error| BadCase { index, case: case.clone(), error }));
-        if let Some(bad) = bad {
+        if let Some(bad) = first_bad(load, cases) {
             return Err(Box::new(bad));
         }
         Ok(cases
