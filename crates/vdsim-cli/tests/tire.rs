@@ -60,3 +60,44 @@ fn a_bad_property_file_is_bad_input_with_its_line() {
         .stderr(predicate::str::contains("bad.tir line 2: [UNITS] LENGTH = 'mm'"));
     vdsim().arg("tire").arg(dir.path().join("none.tir")).assert().code(2).stderr(predicate::str::contains("none.tir"));
 }
+
+fn pacejka_example() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sedan-pacejka.toml")
+}
+
+#[test]
+fn relaxation_takes_the_files_lengths_or_asks_for_the_vehicles() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    vdsim()
+        .arg("run")
+        .arg(pacejka_example())
+        .args(["--set", "simulation.relaxation=true", "--plot", "none", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    for name in ["alpha_lf", "alpha_kin_lf", "alpha_t_rr"] {
+        assert!(header.contains(&name), "{name} in {header:?}");
+    }
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("\"relaxation\": true"), "{summary}");
+    // Fiala tires have no lengths of their own.
+    vdsim()
+        .arg("run")
+        .arg(pacejka_example())
+        .args(["--set", "simulation.relaxation=true", "--set", "simulation.tmodel=fiala", "--plot", "none", "--out"])
+        .arg(dir.path().join("fiala"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("`vehicle.sigma_alpha` is needed by simulation.relaxation = true"));
+    vdsim()
+        .arg("run")
+        .arg(pacejka_example())
+        .args(["--set", "simulation.relaxation=true", "--set", "vehicle.sigma_alpha=-1", "--plot", "none", "--out"])
+        .arg(dir.path().join("negative"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("vehicle.sigma_alpha[lf]"));
+}

@@ -224,6 +224,44 @@ mod tests {
         parse_tir(SAMPLE, Path::new("sedan.tir")).unwrap().magic_formula().unwrap().0
     }
 
+    /// The relaxation lengths of the PAC2002 equations (camber 0), computed
+    /// separately in Python from the file's PTY1 = 2.1439, PTY2 = 1.9829,
+    /// PTX1..3 = 2.3657, 1.4112, 0.56626, R0 = 0.344 m, FNOMIN = 4850 N:
+    /// sigma_alpha = PTY1 sin(2 atan(Fz/(PTY2 Fz0))) R0,
+    /// sigma_kappa = Fz (PTX1 + PTX2 dfz) exp(-PTX3 dfz) R0 / Fz0.
+    #[test]
+    fn the_sample_file_gives_its_relaxation_lengths() {
+        let mf = sample();
+        let close = |got: Option<f64>, want: f64| {
+            let got = got.unwrap();
+            assert!((got - want).abs() <= 1e-12 * want, "{got} against {want}");
+        };
+        for (fz, alpha, kappa) in [
+            (4850.0, 0.5930348033038294, 0.8138008),
+            (3000.0, 0.41931686935721335, 0.48259098077311013),
+            (7000.0, 0.7018012425561774, 1.1554592794767418),
+        ] {
+            let (a, k) = mf.relaxation_lengths(fz);
+            close(a, alpha);
+            close(k, kappa);
+        }
+        // At no load, the lengths of a tenth of the nominal load.
+        assert_eq!(mf.relaxation_lengths(0.0), mf.relaxation_lengths(485.0));
+        // Without the coefficients (or the radius), none.
+        let without = parse_tir(&SAMPLE.replace("PTY1 ", "XPTY1 ").replace("PTX1 ", "XPTX1 "), Path::new("x.tir"))
+            .unwrap()
+            .magic_formula()
+            .unwrap()
+            .0;
+        assert_eq!(without.relaxation_lengths(4850.0), (None, None));
+        let no_radius = parse_tir(&SAMPLE.replace("UNLOADED_RADIUS", "XRADIUS"), Path::new("x.tir"))
+            .unwrap()
+            .magic_formula()
+            .unwrap()
+            .0;
+        assert_eq!(no_radius.relaxation_lengths(4850.0), (None, None));
+    }
+
     /// Expected values from an independent evaluation of the same equations
     /// (MF 5.2 / PAC2002, gamma = 0; `vdsim::tire::pacejka`'s module docs)
     /// written separately in Python from the file's text.

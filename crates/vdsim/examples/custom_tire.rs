@@ -41,7 +41,7 @@ fn step(deg: f64, tire: Option<Arc<dyn Tire>>, model: TireModel) -> Result<(f64,
     let simulation = Simulation { tmodel: model, ..Simulation::default() };
     let mut sim = Simulator::new(Vehicle::handout(), simulation, driver, Initial::default())?;
     if let Some(tire) = tire {
-        sim = sim.with_tire(tire);
+        sim = sim.with_tire(tire)?;
     }
     let mut history = History::new();
     sim.run(&mut history)?;

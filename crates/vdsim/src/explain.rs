@@ -66,12 +66,13 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 31] = [
+const STATIC: [(&str, TopicKind, &str); 32] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
     ("slips", TopicKind::Block, include_str!("help/slips.md")),
     ("loads", TopicKind::Block, include_str!("help/loads.md")),
+    ("relaxation", TopicKind::Block, include_str!("help/relaxation.md")),
     ("tireforces", TopicKind::Block, include_str!("help/tireforces.md")),
     ("derivs", TopicKind::Block, include_str!("help/derivs.md")),
     ("integrate", TopicKind::Block, include_str!("help/integrate.md")),

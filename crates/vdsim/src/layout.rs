@@ -17,7 +17,8 @@ use crate::params::{Driver, Initial, ParamError, Simulation, Vehicle};
 use crate::quantity::Quantity;
 use crate::signals::{OWN_SLOTS, Signals};
 use crate::slot;
-use crate::state::{Derivatives, State};
+use crate::state::{Derivatives, Slip, State};
+use crate::tire::relaxation::SlipRates;
 use crate::wheel::{PerWheel, Wheel};
 use std::ops::Range;
 
@@ -49,6 +50,11 @@ pub enum StateRole {
     PathE,
     /// Heading error dpsi, rad (`simulation.path_states`).
     PathDpsi,
+    /// The slip angle a wheel's tire sees, rad (`simulation.relaxation`).
+    SlipAngle(Wheel),
+    /// The slip ratio a wheel's tire sees (`simulation.relaxation` with
+    /// longitudinal states).
+    SlipRatio(Wheel),
 }
 
 /// One state of the table.
@@ -82,6 +88,9 @@ struct StateIndex {
     psi: usize,
     /// s, e, dpsi as states (`simulation.path_states`).
     path: Option<[usize; 3]>,
+    /// The lagged slip angles and slip ratios (`simulation.relaxation`).
+    slip_angle: Option<PerWheel<usize>>,
+    slip_ratio: Option<PerWheel<usize>>,
 }
 
 /// Where the controllers' own values are: states in the state vector, and
@@ -136,6 +145,18 @@ fn vehicle_states(simulation: &Simulation) -> Vec<StateEntry> {
         states.push(entry(StateRole::PathE, "e", "m", "lateral error from the path, positive left of it"));
         states.push(entry(StateRole::PathDpsi, "dpsi", "rad", "heading error, psi - psi_path"));
     }
+    if simulation.relaxation {
+        let what = "lagged slip angle, following alpha_kin over sigma_alpha";
+        for (q, w) in Quantity::per_wheel("alpha_t", "rad", what).into_iter().zip(Wheel::ALL) {
+            states.push(StateEntry { quantity: q, role: StateRole::SlipAngle(w) });
+        }
+        if simulation.longitudinal {
+            let what = "lagged slip ratio, following kappa_kin over sigma_kappa";
+            for (q, w) in Quantity::per_wheel("kappa_t", "1", what).into_iter().zip(Wheel::ALL) {
+                states.push(StateEntry { quantity: q, role: StateRole::SlipRatio(w) });
+            }
+        }
+    }
     states
 }
 
@@ -155,7 +176,8 @@ fn vehicle_columns(simulation: &Simulation) -> Vec<Column> {
     scalar(&mut cols, "Uy", "m/s", "lateral velocity in the body frame, positive left", slot!(state.uy));
     scalar(&mut cols, "r", "rad/s", "yaw rate, positive counter-clockwise from above", slot!(state.r));
     per_wheel(&mut cols, "delta", "rad", "road-wheel steer angle", slot!(delta));
-    per_wheel(&mut cols, "alpha", "rad", "tire slip angle", slot!(alpha));
+    let alpha_meaning = if simulation.relaxation { "slip angle the tire sees (lagged)" } else { "tire slip angle" };
+    per_wheel(&mut cols, "alpha", "rad", alpha_meaning, slot!(alpha));
     per_wheel(&mut cols, "Fz", "N", "normal load", slot!(fz));
     per_wheel(&mut cols, "Fy", "N", "lateral tire force in the wheel frame", slot!(fy));
     let ux_meaning = if simulation.longitudinal { "forward velocity (state)" } else { "forward velocity (input)" };
@@ -169,7 +191,9 @@ fn vehicle_columns(simulation: &Simulation) -> Vec<Column> {
     scalar(&mut cols, "psi", "rad", "heading, counter-clockwise from the E axis", slot!(state.psi));
     if simulation.longitudinal {
         per_wheel(&mut cols, "omega", "rad/s", "wheel spin rate", slot!(state.omega));
-        per_wheel(&mut cols, "kappa", "1", "longitudinal slip ratio", slot!(kappa));
+        let kappa_meaning =
+            if simulation.relaxation { "slip ratio the tire sees (lagged)" } else { "longitudinal slip ratio" };
+        per_wheel(&mut cols, "kappa", "1", kappa_meaning, slot!(kappa));
         per_wheel(&mut cols, "T", "N m", "wheel torque, positive driving", slot!(torque));
         per_wheel(&mut cols, "Fx", "N", "longitudinal tire force in the wheel frame", slot!(fx));
         scalar(&mut cols, "dUx_dt", "m/s^2", "time derivative of Ux", slot!(derivs.dux));
@@ -180,6 +204,14 @@ fn vehicle_columns(simulation: &Simulation) -> Vec<Column> {
         scalar(&mut cols, "e", "m", "lateral error from the path, positive left of it", slot!(path.e));
         scalar(&mut cols, "dpsi", "rad", "heading error, psi - psi_path", slot!(path.dpsi));
         scalar(&mut cols, "K", "1/m", "the path's curvature at s", slot!(path.kappa));
+    }
+    if simulation.relaxation {
+        per_wheel(&mut cols, "alpha_kin", "rad", "kinematic slip angle (the slips block's)", slot!(alpha_kin));
+        per_wheel(&mut cols, "alpha_t", "rad", "lagged slip angle (state)", slot!(alpha_t));
+        if simulation.longitudinal {
+            per_wheel(&mut cols, "kappa_kin", "1", "kinematic slip ratio (the slips block's)", slot!(kappa_kin));
+            per_wheel(&mut cols, "kappa_t", "1", "lagged slip ratio (state)", slot!(kappa_t));
+        }
     }
     cols
 }
@@ -246,7 +278,9 @@ impl Layout {
         }
         let find = |role| states.iter().position(|s| s.role == role);
         let required = |role| find(role).expect("every model has Uy, r, E, N and psi");
-        let omega = find(StateRole::Omega(Wheel::Lf)).map(|_| PerWheel::from_fn(|w| required(StateRole::Omega(w))));
+        let per_wheel =
+            |role: fn(Wheel) -> StateRole| find(role(Wheel::Lf)).map(|_| PerWheel::from_fn(|w| required(role(w))));
+        let omega = per_wheel(StateRole::Omega);
         let index = StateIndex {
             uy: required(StateRole::Uy),
             r: required(StateRole::R),
@@ -259,6 +293,8 @@ impl Layout {
                 (Some(s), Some(e), Some(d)) => Some([s, e, d]),
                 _ => None,
             },
+            slip_angle: per_wheel(StateRole::SlipAngle),
+            slip_ratio: per_wheel(StateRole::SlipRatio),
         };
         Ok(Layout {
             state_quantities: states.iter().map(|s| s.quantity.clone()).collect(),
@@ -339,6 +375,46 @@ impl Layout {
     pub fn write_path_rates(&self, rates: (f64, f64, f64), dxdt: &mut [f64]) {
         if let Some([s, e, d]) = self.index.path {
             (dxdt[s], dxdt[e], dxdt[d]) = rates;
+        }
+    }
+
+    /// The slips the tires see, held as states (`simulation.relaxation`):
+    /// alpha_t (rad) and kappa_t per wheel (kappa_t 0 without longitudinal
+    /// states); None when the tires see the kinematic slips.
+    #[inline(always)]
+    pub fn lagged_slips(&self, x: &[f64]) -> Option<Slip> {
+        let alpha = self.index.slip_angle?;
+        let kappa = self.index.slip_ratio.map_or(PerWheel::splat(0.0), |k| k.map(|_, i| x[i]));
+        Some(Slip { alpha: alpha.map(|_, i| x[i]), kappa })
+    }
+
+    /// Writes the lagged slips' rates into `dxdt` (`simulation.relaxation`).
+    #[inline(always)]
+    pub fn write_slip_rates(&self, rates: &SlipRates, dxdt: &mut [f64]) {
+        if let Some(a) = self.index.slip_angle {
+            for w in Wheel::ALL {
+                dxdt[a[w]] = rates.alpha[w];
+            }
+        }
+        if let Some(k) = self.index.slip_ratio {
+            for w in Wheel::ALL {
+                dxdt[k[w]] = rates.kappa[w];
+            }
+        }
+    }
+
+    /// Sets the lagged slips in `x` to `slip` (a run starts with the tires
+    /// at their kinematic slips).
+    pub fn set_lagged_slips(&self, slip: &Slip, x: &mut [f64]) {
+        if let Some(a) = self.index.slip_angle {
+            for w in Wheel::ALL {
+                x[a[w]] = slip.alpha[w];
+            }
+        }
+        if let Some(k) = self.index.slip_ratio {
+            for w in Wheel::ALL {
+                x[k[w]] = slip.kappa[w];
+            }
         }
     }
 
@@ -428,6 +504,7 @@ impl Layout {
                 StateRole::PathS => coords.s,
                 StateRole::PathE => coords.e,
                 StateRole::PathDpsi => coords.dpsi,
+                StateRole::SlipAngle(_) | StateRole::SlipRatio(_) => 0.0, // then the kinematic slips
                 StateRole::Steering(_) | StateRole::Torque(_) => 0.0,
             };
         }
@@ -498,7 +575,7 @@ impl Layout {
             (!parts.is_empty()).then(|| format!("              own: {}", parts.join(", ")))
         };
         let mut lines: Vec<String> = Vec::new();
-        for line in signals.trace().lines() {
+        for line in signals.trace(self.index.slip_angle.is_some()).lines() {
             lines.push(line.to_string());
             let block = match line.split_whitespace().next() {
                 Some("steering") => Block::Steering,
@@ -551,7 +628,7 @@ pub fn known_quantity(name: &str) -> Option<Quantity> {
         return Some(Quantity::new("t", "s", "time"));
     }
     let path = crate::path::Path::straight(1.0).ok().map(std::sync::Arc::new);
-    let widest = Simulation { longitudinal: true, path, ..Simulation::default() };
+    let widest = Simulation { longitudinal: true, path, relaxation: true, ..Simulation::default() };
     let law = crate::Lanekeeping::new(0.05, 10.0, crate::Feedforward::Fiala).with_limits(None, Some(1.0));
     let speed = crate::SpeedControl { k_speed: 1.0, drive: crate::Drive::Rear, brake_front: 0.5 };
     use crate::control::{SteeringController, TorqueController};

@@ -91,7 +91,8 @@ pub use steering::{
     DataSteer, Feedforward, Lanekeeping, RampSteer, SineDwell, SineSteer, StepSteer, front_wheels, steering,
 };
 pub use table::{Table1D, TableError};
-pub use tire::{Tire, TireModel, TireParams};
+pub use tire::relaxation::relaxation;
+pub use tire::{RelaxationLengths, Tire, TireModel, TireParams};
 pub use tireforces::tireforces;
 pub use torques::{ConstantTorque, DataTorque, Drive, NoTorque, SpeedControl, StepTorque, split_torque, torques};
 pub use vehicle_model::VehicleModel;

@@ -130,6 +130,9 @@ pub enum Block {
     Slips,
     /// `loads`: normal load per wheel.
     Loads,
+    /// `relaxation`: the slips each tire sees, lagging the kinematic ones
+    /// (`simulation.relaxation`).
+    Relaxation,
     /// `tireforces`: tire force per wheel.
     Tireforces,
     /// `derivs`: state derivatives and accelerations.
@@ -146,6 +149,7 @@ impl Block {
             Block::Torques => "torques",
             Block::Slips => "slips",
             Block::Loads => "loads",
+            Block::Relaxation => "relaxation",
             Block::Tireforces => "tireforces",
             Block::Derivs => "derivs",
         }

@@ -29,6 +29,18 @@ pub struct Signals {
     pub alpha: PerWheel<f64>,
     /// Slip ratio per wheel, dimensionless.
     pub kappa: PerWheel<f64>,
+    /// Kinematic slip angle per wheel, rad, the `slips` block's (equal to
+    /// `alpha` without `simulation.relaxation`).
+    pub alpha_kin: PerWheel<f64>,
+    /// Kinematic slip ratio per wheel, the `slips` block's (equal to
+    /// `kappa` without `simulation.relaxation`).
+    pub kappa_kin: PerWheel<f64>,
+    /// Lagged slip angle per wheel (a state with `simulation.relaxation`;
+    /// else the kinematic one), rad.
+    pub alpha_t: PerWheel<f64>,
+    /// Lagged slip ratio per wheel (a state with `simulation.relaxation`
+    /// and longitudinal states; else the kinematic one).
+    pub kappa_t: PerWheel<f64>,
     /// Normal load per wheel, N.
     pub fz: PerWheel<f64>,
     /// Longitudinal tire force per wheel (wheel frame), N.
@@ -83,13 +95,15 @@ impl Signals {
     }
 
     /// The step's blocks in loop order, each with its inputs and outputs and
-    /// their units, one line each (the `--trace` view of one evaluation).
-    pub fn trace(&self) -> String {
+    /// their units, one line each (the `--trace` view of one evaluation);
+    /// with `relaxation`, the slips block's kinematic slips and the
+    /// relaxation block's lagged ones.
+    pub fn trace(&self, relaxation: bool) -> String {
         let wheels = |v: &PerWheel<f64>| {
             Wheel::ALL.iter().map(|&w| format!("{} {:.6e}", w.name(), v[w])).collect::<Vec<_>>().join(", ")
         };
         let s = &self.state;
-        [
+        let mut lines = vec![
             format!(
                 "  state       Ux = {:.6e} m/s, Uy = {:.6e} m/s, r = {:.6e} rad/s, omega [rad/s]: {}",
                 s.ux,
@@ -99,19 +113,40 @@ impl Signals {
             ),
             format!("  steering    (t, state) -> delta [rad]: {}", wheels(&self.delta)),
             format!("  torques     (t, state) -> T [N m]: {}", wheels(&self.torque)),
-            format!(
+        ];
+        if relaxation {
+            lines.push(format!(
+                "  slips       (state, delta) -> alpha_kin [rad]: {}; kappa_kin: {}",
+                wheels(&self.alpha_kin),
+                wheels(&self.kappa_kin)
+            ));
+        } else {
+            lines.push(format!(
                 "  slips       (state, delta) -> alpha [rad]: {}; kappa: {}",
                 wheels(&self.alpha),
                 wheels(&self.kappa)
-            ),
-            format!("  loads       (previous ax, ay) -> Fz [N]: {}", wheels(&self.fz)),
-            format!("  tireforces  (alpha, kappa, Fz) -> Fx [N]: {}; Fy [N]: {}", wheels(&self.fx), wheels(&self.fy)),
-            format!(
-                "  derivs      (state, Fx, Fy, delta, T) -> dUx/dt = {:.6e} m/s^2, dUy/dt = {:.6e} m/s^2, dr/dt = {:.6e} rad/s^2; ax = {:.6e}, ay = {:.6e} m/s^2, beta = {:.6e} rad",
-                self.derivs.dux, self.derivs.duy, self.derivs.dr, self.ax, self.ay, self.beta
-            ),
-        ]
-        .join("\n")
+            ));
+        }
+        lines.push(format!("  loads       (previous ax, ay) -> Fz [N]: {}", wheels(&self.fz)));
+        if relaxation {
+            lines.push(format!(
+                "  relaxation  (alpha_kin, kappa_kin, Fz; states alpha_t [rad]: {}; kappa_t: {}) -> alpha [rad]: {}; kappa: {}",
+                wheels(&self.alpha_t),
+                wheels(&self.kappa_t),
+                wheels(&self.alpha),
+                wheels(&self.kappa)
+            ));
+        }
+        lines.push(format!(
+            "  tireforces  (alpha, kappa, Fz) -> Fx [N]: {}; Fy [N]: {}",
+            wheels(&self.fx),
+            wheels(&self.fy)
+        ));
+        lines.push(format!(
+            "  derivs      (state, Fx, Fy, delta, T) -> dUx/dt = {:.6e} m/s^2, dUy/dt = {:.6e} m/s^2, dr/dt = {:.6e} rad/s^2; ax = {:.6e}, ay = {:.6e} m/s^2, beta = {:.6e} rad",
+            self.derivs.dux, self.derivs.duy, self.derivs.dr, self.ax, self.ay, self.beta
+        ));
+        lines.join("\n")
     }
 
     /// Whether the first `used` slots of [`Signals::flat`] are all finite:
@@ -138,15 +173,19 @@ impl Signals {
             check_scalar(Block::Integrate, name, v)?;
         }
         check_wheels(Block::Integrate, "omega", &s.omega)?;
+        check_wheels(Block::Integrate, "alpha_t", &self.alpha_t)?;
+        check_wheels(Block::Integrate, "kappa_t", &self.kappa_t)?;
         let p = &self.path;
         for (name, v) in [("s", p.s), ("e", p.e), ("dpsi", p.dpsi), ("K", p.kappa)] {
             check_scalar(Block::Path, name, v)?;
         }
         check_wheels(Block::Steering, "delta", &self.delta)?;
         check_wheels(Block::Torques, "T", &self.torque)?;
-        check_wheels(Block::Slips, "alpha", &self.alpha)?;
-        check_wheels(Block::Slips, "kappa", &self.kappa)?;
+        check_wheels(Block::Slips, "alpha_kin", &self.alpha_kin)?;
+        check_wheels(Block::Slips, "kappa_kin", &self.kappa_kin)?;
         check_wheels(Block::Loads, "Fz", &self.fz)?;
+        check_wheels(Block::Relaxation, "alpha", &self.alpha)?;
+        check_wheels(Block::Relaxation, "kappa", &self.kappa)?;
         check_wheels(Block::Tireforces, "Fx", &self.fx)?;
         check_wheels(Block::Tireforces, "Fy", &self.fy)?;
         let d = &self.derivs;

@@ -18,9 +18,10 @@ use crate::run::{RunStats, SimError, TimeGrid, simulate, simulate_adaptive};
 use crate::signals::{OWN_SLOTS, Signals};
 use crate::state::State;
 use crate::tire::Tire;
+use crate::tire::relaxation::Relaxation;
 use crate::vehicle_model::VehicleModel;
 use crate::wheel::PerWheel;
-use crate::{derivs, loads, slips, steering, tireforces, torques};
+use crate::{derivs, loads, relaxation, slips, steering, tireforces, torques};
 use std::sync::Arc;
 
 /// The sane envelope of the state: beyond it the simulation has gone wayward
@@ -66,6 +67,8 @@ pub struct Simulator {
     envelope: Envelope,
     /// Each wheel's friction limit (mu_peak) if every tire saturates.
     friction: Option<PerWheel<f64>>,
+    /// The tires' relaxation (`simulation.relaxation`).
+    relaxation: Option<Relaxation>,
 }
 
 /// Each wheel's [`Tire::friction_limit`], if every wheel has one.
@@ -165,16 +168,19 @@ impl Simulator {
         let envelope = Envelope::of(&vehicle, &simulation, &initial);
         let tire = simulation.tmodel.build(&vehicle);
         let friction = friction_of(&*tire);
-        Ok(Simulator { vehicle, simulation, driver, initial, layout, tire, envelope, friction })
+        let relaxation = Relaxation::new(&vehicle, &simulation, &*tire)?;
+        Ok(Simulator { vehicle, simulation, driver, initial, layout, tire, envelope, friction, relaxation })
     }
 
     /// The same simulation with the tire model `tire` on every wheel instead
     /// of `simulation.tmodel` (a user's own model, or a built-in one with
-    /// other parameters).
-    pub fn with_tire(mut self, tire: Arc<dyn Tire>) -> Self {
+    /// other parameters). Fails, with `simulation.relaxation`, if the new
+    /// tire has no relaxation lengths of its own and the vehicle gives none.
+    pub fn with_tire(mut self, tire: Arc<dyn Tire>) -> Result<Self, ParamError> {
+        self.relaxation = Relaxation::new(&self.vehicle, &self.simulation, &*tire)?;
         self.friction = friction_of(&*tire);
         self.tire = tire;
-        self
+        Ok(self)
     }
 
     /// The `vehicle` structure.
@@ -283,6 +289,15 @@ impl Simulator {
         Ok(())
     }
 
+    /// The memory at the start of a run from `x`: no accelerations yet, and
+    /// the path coordinate of the position in `x` (searched over the whole
+    /// path).
+    fn memory_at(&self, x: &[f64]) -> Memory {
+        let state = self.layout.state(x, self.simulation.speed.initial());
+        let s = self.simulation.path.as_ref().map_or(0.0, |p| p.nearest_global(state.east, state.north));
+        Memory { accel: [0.0, 0.0], s }
+    }
+
     /// The output grid t_k = k dt, k = 0..=N, N = round(t_end/dt).
     pub fn grid(&self) -> TimeGrid {
         TimeGrid { dt: self.simulation.dt, steps: self.simulation.steps() }
@@ -349,8 +364,18 @@ impl Model for Simulator {
         self.layout.column_quantities()
     }
 
+    /// The initial state; with relaxation, each tire starts at its
+    /// kinematic slips at t = 0 (a run from a steady state starts steady).
     fn initial_state(&self, x: &mut [f64]) {
         self.layout.initial_state(&self.initial, &self.simulation, &self.vehicle, &self.driver, x);
+        if self.relaxation.is_some() {
+            let mut dxdt = vec![0.0; x.len()];
+            let mut out = Signals::default();
+            if self.eval_into(0.0, x, &self.memory_at(x), &mut dxdt, &mut out).is_ok() {
+                let kinematic = crate::state::Slip { alpha: out.alpha_kin, kappa: out.kappa_kin };
+                self.layout.set_lagged_slips(&kinematic, x);
+            }
+        }
     }
 
     /// One pass of the handout's loop at time `t` (s), state `x` and the
@@ -369,8 +394,10 @@ impl Model for Simulator {
         let (steer_own, torque_own) = lay.controller_parts(x, dxdt, &mut own);
         let delta = steering(drv, &input, steer_own); // rad per wheel
         let torque = torques(drv, &input, torque_own); // N m per wheel
-        let slip = slips(sim, veh, &state, &delta); // alpha (rad), kappa
+        let kinematic = slips(sim, veh, &state, &delta); // alpha (rad), kappa
         let fz = loads(sim, veh, memory.accel); // N per wheel
+        let relaxed = relaxation(self.relaxation.as_ref(), lay, x, &kinematic, &state, &fz, &*self.tire, dxdt);
+        let slip = relaxed.seen; // what the tires see: lagged, or kinematic
         let forces = tireforces(&*self.tire, &slip, &fz); // Fx, Fy (N) per wheel
         let d = derivs(sim, veh, &state, &forces, &delta, &torque);
         lay.write_derivatives(&d, dxdt);
@@ -384,6 +411,10 @@ impl Model for Simulator {
         out.torque = torque;
         out.alpha = slip.alpha;
         out.kappa = slip.kappa;
+        out.alpha_kin = kinematic.alpha;
+        out.kappa_kin = kinematic.kappa;
+        out.alpha_t = relaxed.lagged.alpha;
+        out.kappa_t = relaxed.lagged.kappa;
         out.fz = fz;
         out.fx = forces.fx;
         out.fy = forces.fy;
@@ -435,10 +466,8 @@ impl Model for Simulator {
     /// initial position (searched over the whole path).
     fn initial_memory(&self) -> Memory {
         let mut x = vec![0.0; self.layout.len()];
-        self.initial_state(&mut x);
-        let state = self.layout.state(&x, self.simulation.speed.initial());
-        let s = self.simulation.path.as_ref().map_or(0.0, |p| p.nearest_global(state.east, state.north));
-        Memory { accel: [0.0, 0.0], s }
+        self.layout.initial_state(&self.initial, &self.simulation, &self.vehicle, &self.driver, &mut x);
+        self.memory_at(&x)
     }
 
     fn has_memory(&self) -> bool {

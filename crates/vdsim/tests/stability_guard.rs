@@ -113,7 +113,7 @@ impl Tire for Liar {
 
 #[test]
 fn accelerations_beyond_the_tires_friction_limit_fail_the_run() {
-    let sim = simulator(TireModel::Linear, IntegratorKind::Euler, 1e-3).with_tire(Arc::new(Liar));
+    let sim = simulator(TireModel::Linear, IntegratorKind::Euler, 1e-3).with_tire(Arc::new(Liar)).unwrap();
     let err = sim.run(&mut History::new()).unwrap_err();
     let text = err.to_string();
     assert!(text.contains("ay (beyond the tires' friction limit)"), "{text}");

@@ -38,7 +38,7 @@ use vdsim::{
 pub const BUILTIN_TOML: &str = include_str!("default.toml");
 
 const SECTIONS: [&str; 5] = ["vehicle", "simulation", "initial", "driver", "path"];
-const VEHICLE_KEYS: [&str; 23] = [
+const VEHICLE_KEYS: [&str; 25] = [
     "m",
     "Ca",
     "Cx",
@@ -62,8 +62,10 @@ const VEHICLE_KEYS: [&str; 23] = [
     "tir",
     "tir_front",
     "tir_rear",
+    "sigma_alpha",
+    "sigma_kappa",
 ];
-const SIMULATION_KEYS: [&str; 13] = [
+const SIMULATION_KEYS: [&str; 14] = [
     "vmodel",
     "tmodel",
     "speed",
@@ -77,6 +79,7 @@ const SIMULATION_KEYS: [&str; 13] = [
     "longitudinal",
     "loads",
     "path_states",
+    "relaxation",
 ];
 /// Keys only the adaptive integrator uses.
 const ADAPTIVE_KEYS: [&str; 4] = ["rtol", "atol", "h_max", "h_init"];
@@ -303,6 +306,8 @@ fn read_vehicle(table: &Table, base_dir: &Path) -> Result<(Vehicle, Table, Vec<T
         front_overhang: s.opt_f64("front_overhang")?,
         steering_ratio: s.opt_f64("steering_ratio")?,
         magic_formula,
+        sigma_alpha: s.opt_per_wheel("sigma_alpha")?,
+        sigma_kappa: s.opt_per_wheel("sigma_kappa")?,
     };
     Ok((vehicle, s.finish(&VEHICLE_KEYS, &[], "")?, tire_files))
 }
@@ -373,6 +378,7 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table,
     let longitudinal = s.bool_or("longitudinal", false)?;
     let loads = s.choice("loads", "load model", &LoadModel::CHOICES, Some("static"), LoadModel::name)?;
     let path_states = s.bool_or("path_states", false)?;
+    let relaxation = s.bool_or("relaxation", false)?;
     let simulation = Simulation {
         vmodel,
         tmodel,
@@ -389,6 +395,7 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table,
         loads,
         path: None,
         path_states,
+        relaxation,
     };
     let adaptive_only: Vec<(&str, &str)> =
         ADAPTIVE_KEYS.iter().map(|&k| (k, "simulation.integrator = \"dopri5\"")).collect();

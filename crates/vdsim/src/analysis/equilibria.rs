@@ -395,6 +395,8 @@ pub fn fixed_steer_model(
         loads: LoadModel::Static,
         integrator: IntegratorKind::Rk4,
         dt: 0.002,
+        // Equilibria of the lagged tires are those of the kinematic ones.
+        relaxation: false,
         ..simulation.experiment(Speed::Constant(simulation.speed.initial()), t_end)
     };
     let driver = Driver::steering(StepSteer { delta0: delta, deltaf: delta, steertime: 0.0 });

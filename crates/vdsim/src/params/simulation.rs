@@ -116,6 +116,13 @@ pub struct Simulation {
     /// curvilinear kinematics, instead of projections of the position.
     /// Default: false.
     pub path_states: bool,
+    /// `relaxation`: each tire's slip angle (and, with longitudinal states,
+    /// slip ratio) follows the kinematic one through a first-order lag over
+    /// its relaxation length, d(alpha_t)/dt = (max(|Vx|, v_low) / sigma_alpha)
+    /// (alpha - alpha_t), as per-wheel states (see
+    /// [`Relaxation`](crate::tire::relaxation::Relaxation)). Default: false
+    /// (the tire sees the kinematic slips).
+    pub relaxation: bool,
 }
 
 impl Default for Simulation {
@@ -138,6 +145,7 @@ impl Default for Simulation {
             loads: crate::loads::LoadModel::Static,
             path: None,
             path_states: false,
+            relaxation: false,
         }
     }
 }

@@ -54,6 +54,16 @@ pub struct Vehicle {
     /// coefficients from a `.tir` property file. Needed by `tmodel =
     /// "pacejka"`.
     pub magic_formula: Option<PerWheel<std::sync::Arc<crate::tire::pacejka::MagicFormula>>>,
+    /// `sigma_alpha`: each wheel's lateral relaxation length, m: the rolling
+    /// distance over which its slip angle follows the kinematic one
+    /// (`simulation.relaxation`). Default: the tire model's own (a `.tir`
+    /// file's PTY1, PTY2), else needed by relaxation.
+    pub sigma_alpha: Option<PerWheel<f64>>,
+    /// `sigma_kappa`: each wheel's longitudinal relaxation length, m, the
+    /// same for the slip ratio (relaxation with longitudinal states).
+    /// Default: the tire model's own (a `.tir` file's PTX1..PTX3), else
+    /// needed by relaxation with longitudinal states.
+    pub sigma_kappa: Option<PerWheel<f64>>,
 }
 
 impl Vehicle {
@@ -79,6 +89,13 @@ impl Vehicle {
         if let Some(jw) = self.jw {
             for w in Wheel::ALL {
                 positive(&format!("vehicle.Jw[{}]", w.name()), jw[w], "finite and > 0 (kg m^2)")?;
+            }
+        }
+        for (key, sigma) in [("sigma_alpha", self.sigma_alpha), ("sigma_kappa", self.sigma_kappa)] {
+            if let Some(sigma) = sigma {
+                for w in Wheel::ALL {
+                    positive(&format!("vehicle.{key}[{}]", w.name()), sigma[w], "finite and > 0 (m)")?;
+                }
             }
         }
         if let Some(h) = self.h {
@@ -125,6 +142,8 @@ impl Vehicle {
             front_overhang: None,
             steering_ratio: None,
             magic_formula: None,
+            sigma_alpha: None,
+            sigma_kappa: None,
         }
     }
 

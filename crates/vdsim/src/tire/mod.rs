@@ -8,6 +8,7 @@ pub mod fiala;
 pub mod fiala_coupled;
 pub mod linear;
 pub mod pacejka;
+pub mod relaxation;
 
 use crate::params::Vehicle;
 use crate::state::{Slip, TireForces};
@@ -122,6 +123,25 @@ pub trait Tire: Send + Sync + fmt::Debug {
     fn friction_limit(&self, _wheel: Wheel) -> Option<f64> {
         None
     }
+
+    /// `wheel`'s relaxation lengths at load `fz` (N), if the model has its
+    /// own (a `.tir` file's PTY and PTX coefficients): what
+    /// `simulation.relaxation` lags the slips over where `vehicle.sigma_alpha`
+    /// and `sigma_kappa` are not given. Default: none.
+    fn relaxation_lengths(&self, _wheel: Wheel, _fz: f64) -> RelaxationLengths {
+        RelaxationLengths::default()
+    }
+}
+
+/// A tire's relaxation lengths at one load, m: the rolling distance over
+/// which its slip angle (`alpha`) and slip ratio (`kappa`) follow the
+/// kinematic ones; None where the model has none.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RelaxationLengths {
+    /// Lateral relaxation length sigma_alpha, m.
+    pub alpha: Option<f64>,
+    /// Longitudinal relaxation length sigma_kappa, m.
+    pub kappa: Option<f64>,
 }
 
 /// Each wheel's [`Tire::forces`], axle by axle; where both tires of an axle

@@ -34,7 +34,7 @@
 //! positive alpha: the handout's Fy = -Ca alpha with Ca = -Ky. At Fz <= 0 the
 //! tire gives no force.
 
-use super::Tire;
+use super::{RelaxationLengths, Tire};
 use crate::wheel::{Axle, PerWheel, Wheel};
 use std::sync::Arc;
 
@@ -107,6 +107,15 @@ pub struct MagicFormula {
     pub rvy4: f64,
     pub rvy5: f64,
     pub rvy6: f64,
+    /// Unloaded radius R0 (`UNLOADED_RADIUS`), m; 0 when absent.
+    pub unloaded_radius: f64,
+    pub lsgal: f64,
+    pub lsgkp: f64,
+    pub pty1: f64,
+    pub pty2: f64,
+    pub ptx1: f64,
+    pub ptx2: f64,
+    pub ptx3: f64,
 }
 
 /// A coefficient the formula needs, absent from the file, or a set that
@@ -229,6 +238,14 @@ impl MagicFormula {
             rvy4: v("RVY4"),
             rvy5: v("RVY5"),
             rvy6: v("RVY6"),
+            unloaded_radius: v("UNLOADED_RADIUS"),
+            lsgal: v("LSGAL"),
+            lsgkp: v("LSGKP"),
+            pty1: v("PTY1"),
+            pty2: v("PTY2"),
+            ptx1: v("PTX1"),
+            ptx2: v("PTX2"),
+            ptx3: v("PTX3"),
         };
         // Combined-slip weights default to "no reduction" when their
         // coefficients are absent (B = 0 makes G = 1).
@@ -286,6 +303,33 @@ impl MagicFormula {
     pub fn slip_stiffness(&self, fz: f64) -> f64 {
         let dfz = (fz - self.fz0()) / self.fz0();
         fz * (self.pkx1 + self.pkx2 * dfz) * (self.pkx3 * dfz).exp() * self.lkx
+    }
+
+    /// The relaxation lengths (sigma_alpha, sigma_kappa) in m at load `fz`
+    /// (N), each None where the file lacks its coefficients (PTY1 and PTY2,
+    /// or PTX1, with UNLOADED_RADIUS R0), camber 0:
+    ///
+    /// ```text
+    /// sigma_alpha = PTY1 sin(2 atan(Fz / (PTY2 Fz0'))) R0 LFZO LSGAL
+    /// sigma_kappa = Fz (PTX1 + PTX2 dfz) exp(-PTX3 dfz) (R0 / FNOMIN) LSGKP
+    /// ```
+    ///
+    /// Below a tenth of the nominal load the lengths of that load are used
+    /// (both formulas go to 0 with Fz, which would make a lightly loaded
+    /// tire's lag arbitrarily stiff while it gives almost no force).
+    pub fn relaxation_lengths(&self, fz: f64) -> (Option<f64>, Option<f64>) {
+        let r0 = self.unloaded_radius;
+        if r0.is_nan() || r0 <= 0.0 {
+            return (None, None);
+        }
+        let fz = fz.max(0.1 * self.fz0());
+        let dfz = (fz - self.fz0()) / self.fz0();
+        let lateral = (self.pty1 != 0.0 && self.pty2 != 0.0)
+            .then(|| self.pty1 * (2.0 * (fz / (self.pty2 * self.fz0())).atan()).sin() * r0 * self.lfzo * self.lsgal);
+        let longitudinal = (self.ptx1 != 0.0)
+            .then(|| fz * (self.ptx1 + self.ptx2 * dfz) * (-self.ptx3 * dfz).exp() * (r0 / self.fnomin) * self.lsgkp);
+        let usable = |s: Option<f64>| s.filter(|s| s.is_finite() && *s > 0.0);
+        (usable(lateral), usable(longitudinal))
     }
 
     /// Pure-slip longitudinal force Fx0 (N) at slip ratio `kappa` and load
@@ -387,5 +431,12 @@ impl Tire for PacejkaTire {
         let longitudinal = (f.pdx1.abs() + f.pdx2.abs()) * f.lmux.abs();
         let induced = lateral * (f.rvy1.abs() + f.rvy2.abs());
         Some(lateral.max(longitudinal) * 1.05 + f.pvy1.abs() + f.pvy2.abs() + induced)
+    }
+
+    /// The file's relaxation lengths ([`MagicFormula::relaxation_lengths`]).
+    #[inline]
+    fn relaxation_lengths(&self, wheel: Wheel, fz: f64) -> RelaxationLengths {
+        let (alpha, kappa) = self.formula[wheel].relaxation_lengths(fz);
+        RelaxationLengths { alpha, kappa }
     }
 }
