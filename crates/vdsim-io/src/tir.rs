@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 use vdsim::display::clip;
-use vdsim::tire::pacejka::{MagicFormula, MagicFormulaError};
+use vdsim::tire::pacejka::{MagicFormula, MagicFormulaError, Version};
 
 /// A property file that cannot be used.
 #[derive(Debug, Error)]
@@ -48,6 +48,19 @@ pub enum TirError {
         /// What is missing or wrong.
         #[source]
         source: MagicFormulaError,
+    },
+    /// A `FITTYP` vdsim does not read.
+    #[error(
+        "{} line {line}: FITTYP = {value}: vdsim reads Magic Formula 5.2 / PAC2002 (FITTYP = 6), MF 6.1 (61) and MF 6.2 (62) files",
+        path.display()
+    )]
+    Version {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// The file's FITTYP.
+        value: String,
     },
     /// A coefficient that is not a number.
     #[error("{} line {line}: `{key}` = {value}: not a number", path.display())]
@@ -193,9 +206,23 @@ impl TirFile {
         }
     }
 
-    /// The Magic Formula 5.2 of the file's coefficients, and the optional
-    /// keys it did not have (taken at their neutral value).
+    /// The formula the file is for: its `FITTYP` (6: MF 5.2 / PAC2002, 61:
+    /// MF 6.1, 62: MF 6.2), and whether it was absent (then MF 5.2).
+    pub fn version(&self) -> Result<(Version, bool), TirError> {
+        let Some(fittyp) = self.number("FITTYP")? else { return Ok((Version::Mf52, true)) };
+        let line = self.entries.get("FITTYP").map_or(0, |(_, _, line)| *line);
+        Version::from_fittyp(fittyp).map(|v| (v, false)).ok_or_else(|| TirError::Version {
+            path: self.path.clone(),
+            line,
+            value: vdsim::display::short(fittyp),
+        })
+    }
+
+    /// The Magic Formula of the file's coefficients (MF 5.2 or 6.x by its
+    /// `FITTYP`), and the optional keys it did not have (taken at their
+    /// neutral value; `FITTYP` itself when absent).
     pub fn magic_formula(&self) -> Result<(MagicFormula, Vec<&'static str>), TirError> {
+        let (version, no_fittyp) = self.version()?;
         // A coefficient the formula reads that is not a number is an error
         // naming its line (not a missing key, nor a silent default).
         let bad = std::cell::RefCell::new(None);
@@ -206,11 +233,16 @@ impl TirFile {
                 None
             }
         };
-        let formula = MagicFormula::from_keys(&get);
+        let formula = MagicFormula::from_keys(&get, version);
         if let Some(e) = bad.into_inner() {
             return Err(e);
         }
-        formula.map_err(|source| TirError::Formula { path: self.path.clone(), source })
+        let (formula, mut defaulted) =
+            formula.map_err(|source| TirError::Formula { path: self.path.clone(), source })?;
+        if no_fittyp {
+            defaulted.insert(0, "FITTYP");
+        }
+        Ok((formula, defaulted))
     }
 }
 
@@ -260,6 +292,82 @@ mod tests {
             .unwrap()
             .0;
         assert_eq!(no_radius.relaxation_lengths(4850.0), (None, None));
+    }
+
+    /// The sample's coefficients as an MF 6.1 file (`FITTYP = 61`) with
+    /// PKY4, inflation-pressure terms at 250 kPa against 220 kPa, friction
+    /// scalings other than 1 and carcass stiffnesses.
+    fn mf61_text() -> String {
+        let text = SAMPLE
+            .replace("FITTYP                   = 6", "FITTYP                   = 61")
+            .replace("LMUX                     = 1 ", "LMUX                     = 1.1 ")
+            .replace("LMUY                     = 1 ", "LMUY                     = 0.9 ");
+        text + "[MF61_TERMS]\nPKY4 = 1.9\nNOMPRES = 220000\nINFLPRES = 250000\nPPX1 = -0.3\nPPX2 = 0.2\nPPX3 = -0.2\n\
+                PPX4 = 0.1\nPPY1 = 0.3\nPPY2 = 0.5\nPPY3 = -0.1\nPPY4 = 0.05\nLATERAL_STIFFNESS = 150000\n\
+                LONGITUDINAL_STIFFNESS = 300000\nPCFY1 = 0.1\nPCFX1 = 0.05\n"
+    }
+
+    /// Expected values from an independent evaluation of the MF 6.1
+    /// equations at camber 0 (Pacejka 2012, sec. 4.3.2 with the pressure
+    /// terms; LMU' = 10 LMU / (1 + 9 LMU) in SVx, SVy), written separately
+    /// in Python from the file's text and the added keys.
+    #[test]
+    fn an_mf61_file_gives_the_hand_computed_forces() {
+        let file = parse_tir(&mf61_text(), Path::new("mf61.tir")).unwrap();
+        let (mf, defaulted) = file.magic_formula().unwrap();
+        assert_eq!(mf.version, Version::Mf61);
+        assert!(!defaulted.contains(&"PKY4") && !defaulted.contains(&"PPX1"), "{defaulted:?}");
+        let close = |got: f64, want: f64| assert!((got - want).abs() <= 1e-9 * want.abs(), "{got} against {want}");
+        close(mf.forces(0.05, 0.0, 4850.0).1, -3177.982445582658);
+        close(mf.forces(-0.2, 0.0, 8000.0).1, 6865.865259275006);
+        close(mf.fx0(0.05, 4850.0), 4280.962823362907);
+        let (fx, fy) = mf.forces(0.08, 0.05, 4850.0);
+        close(fx, 2805.637966837256);
+        close(fy, -3723.6700892413523);
+        let (fx, fy) = mf.forces(-0.05, -0.08, 6500.0);
+        close(fx, -6324.184834691866);
+        close(fy, 3240.5884772514873);
+        close(mf.cornering_stiffness(4850.0), -81762.25595302596);
+        close(mf.slip_stiffness(4850.0), 104146.71549586777);
+        // Relaxation lengths from the carcass stiffnesses: |K| / Cf.
+        for (fz, alpha, kappa) in
+            [(4850.0, 0.5450817063535064, 0.3471557183195592), (3000.0, 0.3911612422363454, 0.20017610851304676)]
+        {
+            let (a, k) = mf.relaxation_lengths(fz);
+            close(a.unwrap(), alpha);
+            close(k.unwrap(), kappa);
+        }
+        // FITTYP 62 shares the force equations at camber 0.
+        let mf62 =
+            parse_tir(&mf61_text().replace("= 61", "= 62"), Path::new("mf62.tir")).unwrap().magic_formula().unwrap().0;
+        assert_eq!(mf62.version, Version::Mf62);
+        assert_eq!(mf62.forces(0.08, 0.05, 4850.0), mf.forces(0.08, 0.05, 4850.0));
+    }
+
+    #[test]
+    fn an_mf61_file_at_its_nominal_pressure_with_neutral_terms_is_the_mf52_formula() {
+        // PKY4 = 2, dpi = 0 and LMU = 1: the MF 6.1 equations reduce to MF 5.2's.
+        let text = SAMPLE.replace("FITTYP                   = 6", "FITTYP                   = 61")
+            + "[MF61_TERMS]\nPKY4 = 2\nNOMPRES = 220000\nINFLPRES = 220000\nPPY1 = 0.3\nPPX3 = 0.2\n";
+        let mf61 = parse_tir(&text, Path::new("mf61.tir")).unwrap().magic_formula().unwrap().0;
+        let mf52 = sample();
+        for (alpha, kappa, fz) in [(0.05, 0.0, 4850.0), (0.1, -0.05, 3000.0), (-0.3, 0.2, 7000.0)] {
+            assert_eq!(mf61.forces(alpha, kappa, fz), mf52.forces(alpha, kappa, fz));
+        }
+    }
+
+    #[test]
+    fn a_fittyp_vdsim_does_not_read_is_refused_with_its_line() {
+        let text = SAMPLE.replace("FITTYP                   = 6", "FITTYP                   = 5");
+        let err = parse_tir(&text, Path::new("old.tir")).unwrap().magic_formula().unwrap_err().to_string();
+        assert_eq!(
+            err,
+            "old.tir line 18: FITTYP = 5: vdsim reads Magic Formula 5.2 / PAC2002 (FITTYP = 6), MF 6.1 (61) and MF 6.2 (62) files"
+        );
+        // Without FITTYP: MF 5.2, and said so.
+        let text = SAMPLE.replace("FITTYP                   = 6", "");
+        let (_, defaulted) = parse_tir(&text, Path::new("x.tir")).unwrap().magic_formula().unwrap();
+        assert_eq!(defaulted.first(), Some(&"FITTYP"));
     }
 
     /// Expected values from an independent evaluation of the same equations

@@ -49,7 +49,8 @@ fn sample_formula() -> vdsim::tire::pacejka::MagicFormula {
             Some((k.trim().to_string(), v.trim().parse().ok()?))
         })
         .collect();
-    vdsim::tire::pacejka::MagicFormula::from_keys(&|k| values.get(k).copied()).expect("the sample file").0
+    let version = vdsim::tire::pacejka::Version::Mf52;
+    vdsim::tire::pacejka::MagicFormula::from_keys(&|k| values.get(k).copied(), version).expect("the sample file").0
 }
 
 fn pacejka_simulator() -> Simulator {

@@ -30,6 +30,13 @@
 //!   Fy = Gyk Fy0 + SVyk
 //! ```
 //!
+//! MF 6.1 and 6.2 files (`FITTYP` 61, 62) use the same equations at camber
+//! 0 with PKY4 for the 2 in Ky, the inflation-pressure factors at the file's
+//! dpi = (INFLPRES - NOMPRES) / NOMPRES (mux and muy times 1 + PP3 dpi +
+//! PP4 dpi^2, Kx times 1 + PPX1 dpi + PPX2 dpi^2, Ky's PKY1 times
+//! 1 + PPY1 dpi and PKY2 times 1 + PPY2 dpi), and the degressive
+//! LMU' = 10 LMU / (1 + 9 LMU) in the vertical shifts SVx, SVy ([`Version`]).
+//!
 //! The `.tir` sign convention (PKY1 < 0) gives Fy = Ky alpha < 0 for a small
 //! positive alpha: the handout's Fy = -Ca alpha with Ca = -Ky. At Fz <= 0 the
 //! tire gives no force.
@@ -116,6 +123,68 @@ pub struct MagicFormula {
     pub ptx1: f64,
     pub ptx2: f64,
     pub ptx3: f64,
+    /// The file's formula (`FITTYP`).
+    pub version: Version,
+    /// MF 6.x's exponent in Ky's load dependence (2 in MF 5.2).
+    pub pky4: f64,
+    pub ppx1: f64,
+    pub ppx2: f64,
+    pub ppx3: f64,
+    pub ppx4: f64,
+    pub ppy1: f64,
+    pub ppy2: f64,
+    pub ppy3: f64,
+    pub ppy4: f64,
+    /// MF 6.x's normalised inflation pressure (INFLPRES - NOMPRES) / NOMPRES
+    /// (0 without both, and in MF 5.2).
+    pub dpi: f64,
+    /// MF 6.x's carcass stiffnesses (`LATERAL_STIFFNESS`,
+    /// `LONGITUDINAL_STIFFNESS`), N/m; 0 when absent.
+    pub lateral_stiffness: f64,
+    pub longitudinal_stiffness: f64,
+    pub pcfy1: f64,
+    pub pcfy2: f64,
+    pub pcfy3: f64,
+    pub pcfx1: f64,
+    pub pcfx2: f64,
+    pub pcfx3: f64,
+}
+
+/// The formula a property file is for (`FITTYP`). At camber 0 and without
+/// turn slip, MF 6.1 and 6.2 have the same force equations; they differ
+/// from MF 5.2 by PKY4 (for the 2 of 5.2), the inflation-pressure terms
+/// (PPX1..4, PPY1..4 with dpi = (INFLPRES - NOMPRES) / NOMPRES), the
+/// degressive friction scaling of the vertical shifts,
+/// LMU' = 10 LMU / (1 + 9 LMU), and relaxation lengths from the carcass
+/// stiffnesses (sigma = |K| / Cf).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Version {
+    /// `FITTYP = 6`: Magic Formula 5.2 / PAC2002.
+    Mf52,
+    /// `FITTYP = 61`: MF 6.1.
+    Mf61,
+    /// `FITTYP = 62`: MF 6.2.
+    Mf62,
+}
+
+impl Version {
+    /// The accepted `FITTYP` values, with the formula each names.
+    pub const FITTYPS: [(u8, Version); 3] = [(6, Version::Mf52), (61, Version::Mf61), (62, Version::Mf62)];
+
+    /// The formula of `FITTYP = fittyp`, if vdsim reads it.
+    pub fn from_fittyp(fittyp: f64) -> Option<Self> {
+        Self::FITTYPS.iter().find(|(f, _)| f64::from(*f) == fittyp).map(|&(_, v)| v)
+    }
+
+    /// Its `FITTYP`.
+    pub fn fittyp(self) -> u8 {
+        Self::FITTYPS.iter().find(|(_, v)| *v == self).map_or(0, |&(f, _)| f)
+    }
+
+    /// Whether it is one of the MF 6.x formulas.
+    pub fn is_mf6(self) -> bool {
+        self != Version::Mf52
+    }
 }
 
 /// A coefficient the formula needs, absent from the file, or a set that
@@ -156,13 +225,41 @@ const REQUIRED: [(&str, &str); 8] = [
     ("PKY2", "the load at the cornering stiffness's maximum per nominal load"),
 ];
 
+/// The keys only MF 6.x reads; in MF 5.2 they take their neutral value
+/// without being listed as defaulted.
+const MF6_ONLY: [&str; 19] = [
+    "PKY4",
+    "PPX1",
+    "PPX2",
+    "PPX3",
+    "PPX4",
+    "PPY1",
+    "PPY2",
+    "PPY3",
+    "PPY4",
+    "NOMPRES",
+    "INFLPRES",
+    "LATERAL_STIFFNESS",
+    "LONGITUDINAL_STIFFNESS",
+    "PCFY1",
+    "PCFY2",
+    "PCFY3",
+    "PCFX1",
+    "PCFX2",
+    "PCFX3",
+];
+
 impl MagicFormula {
-    /// The coefficients from `get` (a `.tir` key in upper case -> its value),
-    /// and the optional keys that were absent and took their neutral value
-    /// (1 for scaling factors `L...`, 0 otherwise). Fails on a missing
-    /// required key, or a set whose peak forces at the nominal load are not
-    /// positive.
-    pub fn from_keys(get: &dyn Fn(&str) -> Option<f64>) -> Result<(Self, Vec<&'static str>), MagicFormulaError> {
+    /// The coefficients of the formula `version` from `get` (a `.tir` key in
+    /// upper case -> its value), and the optional keys that were absent and
+    /// took their neutral value (1 for scaling factors `L...`, 2 for PKY4, 0
+    /// otherwise; MF 6.x's keys are read only for MF 6.x). Fails on a
+    /// missing required key, or a set whose peak forces at the nominal load
+    /// are not positive.
+    pub fn from_keys(
+        get: &dyn Fn(&str) -> Option<f64>,
+        version: Version,
+    ) -> Result<(Self, Vec<&'static str>), MagicFormulaError> {
         for (key, what) in REQUIRED {
             if get(key).is_none() {
                 return Err(MagicFormulaError::Missing { key, what });
@@ -170,9 +267,18 @@ impl MagicFormula {
         }
         let mut defaulted = Vec::new();
         let mut v = |key: &'static str| -> f64 {
+            if !version.is_mf6() && MF6_ONLY.contains(&key) {
+                return if key == "PKY4" { 2.0 } else { 0.0 };
+            }
             get(key).unwrap_or_else(|| {
                 defaulted.push(key);
-                if key.starts_with('L') { 1.0 } else { 0.0 }
+                if key == "PKY4" {
+                    2.0
+                } else if key.starts_with('L') && !key.ends_with("_STIFFNESS") {
+                    1.0
+                } else {
+                    0.0
+                }
             })
         };
         let mf = MagicFormula {
@@ -246,6 +352,28 @@ impl MagicFormula {
             ptx1: v("PTX1"),
             ptx2: v("PTX2"),
             ptx3: v("PTX3"),
+            version,
+            pky4: v("PKY4"),
+            ppx1: v("PPX1"),
+            ppx2: v("PPX2"),
+            ppx3: v("PPX3"),
+            ppx4: v("PPX4"),
+            ppy1: v("PPY1"),
+            ppy2: v("PPY2"),
+            ppy3: v("PPY3"),
+            ppy4: v("PPY4"),
+            dpi: {
+                let (nominal, inflation) = (v("NOMPRES"), v("INFLPRES"));
+                if nominal > 0.0 && inflation > 0.0 { (inflation - nominal) / nominal } else { 0.0 }
+            },
+            lateral_stiffness: v("LATERAL_STIFFNESS"),
+            longitudinal_stiffness: v("LONGITUDINAL_STIFFNESS"),
+            pcfy1: v("PCFY1"),
+            pcfy2: v("PCFY2"),
+            pcfy3: v("PCFY3"),
+            pcfx1: v("PCFX1"),
+            pcfx2: v("PCFX2"),
+            pcfx3: v("PCFX3"),
         };
         // Combined-slip weights default to "no reduction" when their
         // coefficients are absent (B = 0 makes G = 1).
@@ -280,55 +408,101 @@ impl MagicFormula {
         self.lfzo * self.fnomin
     }
 
+    /// The longitudinal friction coefficient mux at dfz (MF 6.x: with the
+    /// pressure factor 1 + PPX3 dpi + PPX4 dpi^2).
+    #[inline]
+    fn mux(&self, dfz: f64) -> f64 {
+        let pressure = 1.0 + self.ppx3 * self.dpi + self.ppx4 * self.dpi * self.dpi;
+        (self.pdx1 + self.pdx2 * dfz) * pressure * self.lmux
+    }
+
+    /// The lateral friction coefficient muy at dfz (MF 6.x: with the
+    /// pressure factor 1 + PPY3 dpi + PPY4 dpi^2).
+    #[inline]
+    fn muy(&self, dfz: f64) -> f64 {
+        let pressure = 1.0 + self.ppy3 * self.dpi + self.ppy4 * self.dpi * self.dpi;
+        (self.pdy1 + self.pdy2 * dfz) * pressure * self.lmuy
+    }
+
     #[inline]
     fn dx(&self, fz: f64, dfz: f64) -> f64 {
-        (self.pdx1 + self.pdx2 * dfz) * self.lmux * fz
+        self.mux(dfz) * fz
     }
 
     #[inline]
     fn dy(&self, fz: f64, dfz: f64) -> f64 {
-        (self.pdy1 + self.pdy2 * dfz) * self.lmuy * fz
+        self.muy(dfz) * fz
+    }
+
+    /// The friction scaling of the vertical shifts: LMU in MF 5.2, the
+    /// degressive LMU' = 10 LMU / (1 + 9 LMU) in MF 6.x.
+    #[inline]
+    fn shift_scale(&self, lmu: f64) -> f64 {
+        if self.version.is_mf6() { 10.0 * lmu / (1.0 + 9.0 * lmu) } else { lmu }
     }
 
     /// The cornering stiffness dFy/dalpha at alpha = 0 of the pure-slip
     /// formula, N/rad (negative, as the file's PKY1):
-    /// Ky = PKY1 Fz0' sin(2 atan(Fz / (PKY2 Fz0'))) LKY.
+    /// Ky = PKY1 Fz0' sin(2 atan(Fz / (PKY2 Fz0'))) LKY in MF 5.2;
+    /// Ky = PKY1 Fz0' (1 + PPY1 dpi) sin(PKY4 atan(Fz / (PKY2 (1 + PPY2 dpi) Fz0'))) LKY
+    /// in MF 6.x.
     pub fn cornering_stiffness(&self, fz: f64) -> f64 {
         let fz0 = self.fz0();
-        self.pky1 * fz0 * (2.0 * (fz / (self.pky2 * fz0)).atan()).sin() * self.lky
+        let (p1, p2) = (1.0 + self.ppy1 * self.dpi, 1.0 + self.ppy2 * self.dpi);
+        self.pky1 * fz0 * p1 * (self.pky4 * (fz / (self.pky2 * p2 * fz0)).atan()).sin() * self.lky
     }
 
     /// The longitudinal slip stiffness dFx/dkappa at kappa = 0, N:
-    /// Kx = Fz (PKX1 + PKX2 dfz) exp(PKX3 dfz) LKX.
+    /// Kx = Fz (PKX1 + PKX2 dfz) exp(PKX3 dfz) LKX (MF 6.x: times
+    /// 1 + PPX1 dpi + PPX2 dpi^2).
     pub fn slip_stiffness(&self, fz: f64) -> f64 {
         let dfz = (fz - self.fz0()) / self.fz0();
-        fz * (self.pkx1 + self.pkx2 * dfz) * (self.pkx3 * dfz).exp() * self.lkx
+        let pressure = 1.0 + self.ppx1 * self.dpi + self.ppx2 * self.dpi * self.dpi;
+        fz * (self.pkx1 + self.pkx2 * dfz) * (self.pkx3 * dfz).exp() * pressure * self.lkx
     }
 
     /// The relaxation lengths (sigma_alpha, sigma_kappa) in m at load `fz`
-    /// (N), each None where the file lacks its coefficients (PTY1 and PTY2,
-    /// or PTX1, with UNLOADED_RADIUS R0), camber 0:
+    /// (N), each None where the file lacks its coefficients, camber 0. MF
+    /// 5.2 (PTY1 and PTY2, or PTX1, with UNLOADED_RADIUS R0):
     ///
     /// ```text
     /// sigma_alpha = PTY1 sin(2 atan(Fz / (PTY2 Fz0'))) R0 LFZO LSGAL
     /// sigma_kappa = Fz (PTX1 + PTX2 dfz) exp(-PTX3 dfz) (R0 / FNOMIN) LSGKP
     /// ```
     ///
+    /// MF 6.x (LATERAL_STIFFNESS, LONGITUDINAL_STIFFNESS): the slip
+    /// stiffness over the carcass stiffness,
+    ///
+    /// ```text
+    /// sigma_alpha = |Ky| / Cfy,  Cfy = LATERAL_STIFFNESS (1 + PCFY1 dfz + PCFY2 dfz^2)(1 + PCFY3 dpi)
+    /// sigma_kappa = Kx / Cfx,    Cfx = LONGITUDINAL_STIFFNESS (1 + PCFX1 dfz + PCFX2 dfz^2)(1 + PCFX3 dpi)
+    /// ```
+    ///
     /// Below a tenth of the nominal load the lengths of that load are used
-    /// (both formulas go to 0 with Fz, which would make a lightly loaded
+    /// (the formulas go to 0 with Fz, which would make a lightly loaded
     /// tire's lag arbitrarily stiff while it gives almost no force).
     pub fn relaxation_lengths(&self, fz: f64) -> (Option<f64>, Option<f64>) {
+        let usable = |s: Option<f64>| s.filter(|s| s.is_finite() && *s > 0.0);
+        let fz = fz.max(0.1 * self.fz0());
+        let dfz = (fz - self.fz0()) / self.fz0();
+        if self.version.is_mf6() {
+            let carcass = |stiffness: f64, c1: f64, c2: f64, c3: f64| {
+                (stiffness > 0.0).then_some(stiffness * (1.0 + c1 * dfz + c2 * dfz * dfz) * (1.0 + c3 * self.dpi))
+            };
+            let lateral = carcass(self.lateral_stiffness, self.pcfy1, self.pcfy2, self.pcfy3)
+                .map(|c| self.cornering_stiffness(fz).abs() / c);
+            let longitudinal = carcass(self.longitudinal_stiffness, self.pcfx1, self.pcfx2, self.pcfx3)
+                .map(|c| self.slip_stiffness(fz) / c);
+            return (usable(lateral), usable(longitudinal));
+        }
         let r0 = self.unloaded_radius;
         if r0.is_nan() || r0 <= 0.0 {
             return (None, None);
         }
-        let fz = fz.max(0.1 * self.fz0());
-        let dfz = (fz - self.fz0()) / self.fz0();
         let lateral = (self.pty1 != 0.0 && self.pty2 != 0.0)
             .then(|| self.pty1 * (2.0 * (fz / (self.pty2 * self.fz0())).atan()).sin() * r0 * self.lfzo * self.lsgal);
         let longitudinal = (self.ptx1 != 0.0)
             .then(|| fz * (self.ptx1 + self.ptx2 * dfz) * (-self.ptx3 * dfz).exp() * (r0 / self.fnomin) * self.lsgkp);
-        let usable = |s: Option<f64>| s.filter(|s| s.is_finite() && *s > 0.0);
         (usable(lateral), usable(longitudinal))
     }
 
@@ -342,7 +516,7 @@ impl MagicFormula {
         let ex = ((self.pex1 + self.pex2 * dfz + self.pex3 * dfz * dfz) * (1.0 - self.pex4 * kx.signum()) * self.lex)
             .min(1.0);
         let bx = self.slip_stiffness(fz) / (cx * dx);
-        let svx = fz * (self.pvx1 + self.pvx2 * dfz) * self.lvx * self.lmux;
+        let svx = fz * (self.pvx1 + self.pvx2 * dfz) * self.lvx * self.shift_scale(self.lmux);
         dx * (cx * (bx * kx - ex * (bx * kx - (bx * kx).atan())).atan()).sin() + svx
     }
 
@@ -352,11 +526,11 @@ impl MagicFormula {
         let dfz = (fz - self.fz0()) / self.fz0();
         let ay = tan_alpha + (self.phy1 + self.phy2 * dfz) * self.lhy;
         let cy = self.pcy1 * self.lcy;
-        let muy = (self.pdy1 + self.pdy2 * dfz) * self.lmuy;
+        let muy = self.muy(dfz);
         let dy = muy * fz;
         let ey = ((self.pey1 + self.pey2 * dfz) * (1.0 - self.pey3 * ay.signum()) * self.ley).min(1.0);
         let by = self.cornering_stiffness(fz) / (cy * dy);
-        let svy = fz * (self.pvy1 + self.pvy2 * dfz) * self.lvy * self.lmuy;
+        let svy = fz * (self.pvy1 + self.pvy2 * dfz) * self.lvy * self.shift_scale(self.lmuy);
         (dy * (cy * (by * ay - ey * (by * ay - (by * ay).atan())).atan()).sin() + svy, muy)
     }
 
@@ -427,8 +601,9 @@ impl Tire for PacejkaTire {
     /// (the friction guard's bound; generous, never below the peak).
     fn friction_limit(&self, wheel: Wheel) -> Option<f64> {
         let f = &self.formula[wheel];
-        let lateral = (f.pdy1.abs() + f.pdy2.abs()) * f.lmuy.abs();
-        let longitudinal = (f.pdx1.abs() + f.pdx2.abs()) * f.lmux.abs();
+        let pressure = |c3: f64, c4: f64| (1.0 + c3 * f.dpi + c4 * f.dpi * f.dpi).abs();
+        let lateral = (f.pdy1.abs() + f.pdy2.abs()) * f.lmuy.abs() * pressure(f.ppy3, f.ppy4);
+        let longitudinal = (f.pdx1.abs() + f.pdx2.abs()) * f.lmux.abs() * pressure(f.ppx3, f.ppx4);
         let induced = lateral * (f.rvy1.abs() + f.rvy2.abs());
         Some(lateral.max(longitudinal) * 1.05 + f.pvy1.abs() + f.pvy2.abs() + induced)
     }
