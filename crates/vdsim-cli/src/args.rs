@@ -185,6 +185,11 @@ pub enum Command {
         /// instead; `--out` is then the CSV written, with Fx and Fy (N) added.
         #[arg(long)]
         points: Option<PathBuf>,
+        /// Fit the Fiala tire (Ca, mu_peak, mu_slide) to the file's pure-slip
+        /// Fy(alpha) at each load, alpha from -0.5 to 0.5 rad: prints the
+        /// table, writes fiala_fit.csv and the figure fiala_fit (both curves).
+        #[arg(long, conflicts_with = "points")]
+        fit_fiala: bool,
         /// Output folder (curves) or file (points) [default: vdsim-out/<file stem>-tire].
         #[arg(long, short)]
         out: Option<PathBuf>,

@@ -101,3 +101,33 @@ fn relaxation_takes_the_files_lengths_or_asks_for_the_vehicles() {
         .code(2)
         .stderr(predicate::str::contains("vehicle.sigma_alpha[lf]"));
 }
+
+#[test]
+fn the_closest_fiala_tire_at_each_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("fit");
+    vdsim()
+        .arg("tire")
+        .arg(sample())
+        .args(["--fit-fiala", "--fz", "2000,4850", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("the Fiala tire closest to Fy0(alpha)"));
+    let csv = std::fs::read_to_string(out.join("fiala_fit.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(lines.next(), Some("Fz,Ca,mu_peak,mu_slide,fiala_peak_mu,rms_Fy,max_error_Fy,mf_Ca,mf_peak_mu"));
+    for line in lines {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        let (fz, ca, mu_peak, mu_slide, peak, rms, mf_ca, mf_peak) = (v[0], v[1], v[2], v[3], v[4], v[5], v[7], v[8]);
+        // Close to the file: the stiffness within 15%, the peak within 10%,
+        // the curve within 5% of the peak force on average.
+        assert!((ca / mf_ca - 1.0).abs() < 0.15, "{line}");
+        assert!((peak / mf_peak - 1.0).abs() < 0.1, "{line}");
+        assert!(rms < 0.05 * mf_peak * fz, "{line}");
+        assert!(mu_slide < mu_peak && peak <= mu_peak, "{line}");
+    }
+    assert!(out.join("fiala_fit.png").exists());
+    // --points and --fit-fiala are two different jobs.
+    vdsim().arg("tire").arg(sample()).args(["--fit-fiala", "--points", "p.csv"]).assert().code(2);
+}

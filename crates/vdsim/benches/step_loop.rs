@@ -10,6 +10,8 @@
 //! the cost of the path and the controller. `pacejka` is the framework run
 //! with the Magic Formula tires of `examples/tires/sedan-245-40R18.tir`:
 //! pacejka/framework is the Magic Formula's cost over Fiala's (goal: under 3x).
+//! `relaxation` is the framework run with `simulation.relaxation` (four more
+//! states, sigma_alpha = 0.5 m): relaxation/framework is the lag's cost.
 
 use divan::{Bencher, black_box};
 use vdsim::{Driver, History, Initial, Simulation, Simulator, StepSteer, TireModel, Vehicle};
@@ -61,6 +63,19 @@ fn pacejka_simulator() -> Simulator {
     };
     let simulation =
         Simulation { tmodel: TireModel::Pacejka, dt: DT, t_end: STEPS as f64 * DT, ..Simulation::default() };
+    let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: DELTAF, steertime: STEERTIME });
+    Simulator::new(vehicle, simulation, driver, Initial::default()).expect("valid parameters")
+}
+
+fn relaxation_simulator() -> Simulator {
+    let vehicle = Vehicle { sigma_alpha: Some(vdsim::PerWheel::splat(0.5)), ..Vehicle::handout() };
+    let simulation = Simulation {
+        tmodel: TireModel::Fiala,
+        dt: DT,
+        t_end: STEPS as f64 * DT,
+        relaxation: true,
+        ..Simulation::default()
+    };
     let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: DELTAF, steertime: STEERTIME });
     Simulator::new(vehicle, simulation, driver, Initial::default()).expect("valid parameters")
 }
@@ -154,5 +169,11 @@ fn lanekeeping(bencher: Bencher) {
 #[divan::bench(sample_count = 30)]
 fn pacejka(bencher: Bencher) {
     let sim = pacejka_simulator();
+    bencher.bench_local(|| black_box(framework_run(black_box(&sim))));
+}
+
+#[divan::bench(sample_count = 30)]
+fn relaxation(bencher: Bencher) {
+    let sim = relaxation_simulator();
     bencher.bench_local(|| black_box(framework_run(black_box(&sim))));
 }

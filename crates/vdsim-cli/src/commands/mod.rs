@@ -44,8 +44,13 @@ pub fn dispatch(command: Command) -> Result<(), Failure> {
         Command::Test { test } => standard_test::test(test),
         Command::Check { config, set } => check::check(config.as_deref(), &set.set),
         Command::Explain { topic } => explain::explain(topic.as_deref()),
-        Command::Tire { file, fz, points, out, plot, figures } => {
-            tire::tire(&file, &fz, points.as_deref(), out.as_deref(), plot, &figures)
+        Command::Tire { file, fz, points, fit_fiala, out, plot, figures } => {
+            let job = match points {
+                Some(points) => tire::Job::Points(points),
+                None if fit_fiala => tire::Job::FitFiala,
+                None => tire::Job::Curves,
+            };
+            tire::tire(&file, &fz, job, out.as_deref(), plot, &figures)
         }
     }
 }

@@ -1,12 +1,13 @@
 //! `vdsim tire FILE.tir`: a property file's Magic Formula curves at chosen
-//! loads (curves.csv and figures), or its forces at the rows of a CSV.
+//! loads (curves.csv and figures), its forces at the rows of a CSV, or the
+//! Fiala tire closest to it at each load (`--fit-fiala`).
 
 use super::{discard_if_created, figure_format, make_output_folder, write_figures};
 use crate::Failure;
 use crate::args::{FigureArgs, PlotFormat};
 use anyhow::{Context, anyhow};
 use std::path::{Path, PathBuf};
-use vdsim::tire::pacejka::MagicFormula;
+use vdsim::tire::pacejka::{MagicFormula, Version};
 use vdsim_io::write_atomic;
 use vdsim_plot::{Figure, NamedFigure, Panel, Series, Stroke, style::palette};
 
@@ -17,10 +18,20 @@ const KAPPA_MAX: f64 = 1.0;
 /// Points per curve.
 const POINTS: usize = 401;
 
+/// What `vdsim tire` does with the file.
+pub enum Job {
+    /// Curves at the loads (curves.csv and figures).
+    Curves,
+    /// Forces at the rows of this CSV.
+    Points(PathBuf),
+    /// The Fiala tire closest at each load.
+    FitFiala,
+}
+
 pub fn tire(
     file: &Path,
     fz: &[f64],
-    points: Option<&Path>,
+    job: Job,
     out: Option<&Path>,
     plot: PlotFormat,
     figures: &FigureArgs,
@@ -28,7 +39,7 @@ pub fn tire(
     let tir = vdsim_io::tir::read_tir(file).map_err(Failure::input)?;
     let (mf, defaulted) = tir.magic_formula().map_err(Failure::input)?;
     let stem = file.file_stem().map_or("tire".into(), |s| s.to_string_lossy().into_owned());
-    if let Some(points) = points {
+    if let Job::Points(points) = &job {
         let out = out.map_or_else(|| PathBuf::from("vdsim-out").join(format!("{stem}-forces.csv")), Path::to_path_buf);
         return forces_at_points(&mf, points, &out);
     }
@@ -38,6 +49,9 @@ pub fn tire(
         return Err(Failure::input(anyhow!("`--fz`: 1 to 20 loads, each finite and > 0 N")));
     }
     let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out").join(format!("{stem}-tire")), Path::to_path_buf);
+    if let Job::FitFiala = job {
+        return fit_fiala(&mf, file, &loads, &out_dir, plot, figures);
+    }
     let created = make_output_folder(&out_dir)?;
     let written = write_curves(&mf, &loads, &out_dir).and_then(|()| {
         let Some(format) = figure_format(plot) else { return Ok(()) };
@@ -47,7 +61,7 @@ pub fn tire(
         discard_if_created(&out_dir, created);
         return Err(Failure::run(e));
     }
-    println!("{}: Magic Formula 5.2, FNOMIN = {} N", file.display(), mf.fnomin);
+    println!("{}: {}, FNOMIN = {} N", file.display(), formula_name(&mf), mf.fnomin);
     for &f in &loads {
         let peak = (0..POINTS).map(|i| mf.fy0(alpha(i), f).abs()).fold(0.0f64, f64::max);
         println!(
@@ -63,6 +77,123 @@ pub fn tire(
     }
     println!("wrote {}", out_dir.join("curves.csv").display());
     Ok(())
+}
+
+/// "Magic Formula 5.2" (or 6.1, 6.2) by the file's FITTYP.
+fn formula_name(mf: &MagicFormula) -> &'static str {
+    match mf.version {
+        Version::Mf52 => "Magic Formula 5.2",
+        Version::Mf61 => "Magic Formula 6.1",
+        Version::Mf62 => "Magic Formula 6.2",
+    }
+}
+
+/// `--fit-fiala`: at each load, the Fiala tire closest to the file's
+/// pure-slip Fy0(alpha) on the curves' slip angles; the table, fiala_fit.csv
+/// and the figure of both curves.
+fn fit_fiala(
+    mf: &MagicFormula,
+    file: &Path,
+    loads: &[f64],
+    out_dir: &Path,
+    plot: PlotFormat,
+    figures: &FigureArgs,
+) -> Result<(), Failure> {
+    let alphas: Vec<f64> = (0..POINTS).map(alpha).collect();
+    let mut fits = Vec::new();
+    for &f in loads {
+        let fy: Vec<f64> = alphas.iter().map(|&a| mf.fy0(a, f)).collect();
+        fits.push(vdsim::tire::fit::fit_fiala(&alphas, &fy, f).map_err(|e| Failure::run(anyhow!(e)))?);
+    }
+    // Fz, Ca, mu_peak, mu_slide, the Fiala peak, rms, max error, the file's -Ky and peak.
+    let rows: Vec<[f64; 9]> = fits
+        .iter()
+        .map(|fit| {
+            let (ca, mu) = (-mf.cornering_stiffness(fit.fz), peak_mu(mf, fit.fz));
+            [fit.fz, fit.ca, fit.mu_peak, fit.mu_slide, fiala_peak_mu(fit), fit.rms, fit.max_error, ca, mu]
+        })
+        .collect();
+    let created = make_output_folder(out_dir)?;
+    let mut text = String::from("Fz,Ca,mu_peak,mu_slide,fiala_peak_mu,rms_Fy,max_error_Fy,mf_Ca,mf_peak_mu\n");
+    for row in &rows {
+        text.push_str(&row.map(|v| v.to_string()).join(","));
+        text.push('\n');
+    }
+    let written = write_atomic(&out_dir.join("fiala_fit.csv"), |w| w.write_all(text.as_bytes()))
+        .map_err(anyhow::Error::from)
+        .and_then(|()| {
+            let Some(format) = figure_format(plot) else { return Ok(()) };
+            write_figures(out_dir, &[fit_figure(mf, &fits)], format, figures.size).map(|_| ())
+        });
+    if let Err(e) = written {
+        discard_if_created(out_dir, created);
+        return Err(Failure::run(e));
+    }
+    println!(
+        "{}: {}; the Fiala tire closest to Fy0(alpha), alpha from -{ALPHA_MAX} to {ALPHA_MAX} rad ({POINTS} points)",
+        file.display(),
+        formula_name(mf)
+    );
+    println!(
+        "  {:>9} {:>12} {:>8} {:>8} {:>8} {:>9} {:>9}   {:>12} {:>8}",
+        "Fz [N]", "Ca [N/rad]", "mu_peak", "mu_slide", "peak", "rms [N]", "max [N]", "file's -Ky", "peak"
+    );
+    for [fz, ca, mu_peak, mu_slide, peak, rms, max, file_ca, file_peak] in &rows {
+        println!(
+            "  {fz:>9.1} {ca:>12.1} {mu_peak:>8.4} {mu_slide:>8.4} {peak:>8.4} {rms:>9.1} {max:>9.1}   {file_ca:>12.1} {file_peak:>8.4}"
+        );
+    }
+    println!(
+        "  (peak: the largest |Fy| / Fz of each curve; the Fiala tire peaks below mu_peak Fz when mu_slide < mu_peak)"
+    );
+    println!("wrote {}", out_dir.join("fiala_fit.csv").display());
+    Ok(())
+}
+
+/// The fitted Fiala tire's peak |Fy| / Fz over the curves' slip angles.
+fn fiala_peak_mu(fit: &vdsim::tire::fit::FialaFit) -> f64 {
+    let fy = |a| vdsim::tire::fiala::lateral_force(fit.ca, fit.mu_peak, fit.mu_slide, a, fit.fz);
+    (0..POINTS).map(|i| fy(alpha(i)).abs()).fold(0.0f64, f64::max) / fit.fz
+}
+
+/// The file's peak |Fy0| / Fz over the curves' slip angles.
+fn peak_mu(mf: &MagicFormula, fz: f64) -> f64 {
+    (0..POINTS).map(|i| mf.fy0(alpha(i), fz).abs()).fold(0.0f64, f64::max) / fz
+}
+
+/// Fy(alpha) of the file (solid) and of its fitted Fiala tire (dashed), one
+/// colour per load.
+fn fit_figure(mf: &MagicFormula, fits: &[vdsim::tire::fit::FialaFit]) -> NamedFigure {
+    let alphas: Vec<f64> = (0..POINTS).map(alpha).collect();
+    let degrees: Vec<f64> = alphas.iter().map(|a| a.to_degrees()).collect();
+    let mut series = Vec::new();
+    for (i, fit) in fits.iter().enumerate() {
+        series.push(Series {
+            label: format!("{} at {} N", formula_name(mf), fit.fz),
+            x: degrees.clone(),
+            y: alphas.iter().map(|&a| mf.fy0(a, fit.fz)).collect(),
+            color: palette(i),
+            stroke: Stroke::Solid,
+        });
+        series.push(Series {
+            label: format!("Fiala Ca = {:.0} N/rad, mu {:.3} / {:.3}", fit.ca, fit.mu_peak, fit.mu_slide),
+            x: degrees.clone(),
+            y: alphas
+                .iter()
+                .map(|&a| vdsim::tire::fiala::lateral_force(fit.ca, fit.mu_peak, fit.mu_slide, a, fit.fz))
+                .collect(),
+            color: palette(i),
+            stroke: Stroke::Dashed,
+        });
+    }
+    NamedFigure {
+        name: "fiala_fit",
+        figure: Figure {
+            title: "Pure-slip Fy(alpha): the property file and its closest Fiala tire".into(),
+            x_label: "alpha [deg]".into(),
+            panels: vec![Panel { y_label: "Fy [N]".into(), series, ..Panel::default() }],
+        },
+    }
 }
 
 fn alpha(i: usize) -> f64 {

@@ -6,6 +6,7 @@
 
 pub mod fiala;
 pub mod fiala_coupled;
+pub mod fit;
 pub mod linear;
 pub mod pacejka;
 pub mod relaxation;
