@@ -14,30 +14,69 @@ use vdsim::{History, Quantity};
 pub fn write_history_to(history: &History, w: &mut dyn Write) -> std::io::Result<()> {
     let names: Vec<&str> = history.columns().iter().map(|q| q.name.as_str()).collect();
     writeln!(w, "{}", names.join(","))?;
-    let mut buf = ryu::Buffer::new();
     let columns: Vec<&[f64]> = (0..names.len()).map(|i| history.column_at(i)).collect();
-    for k in 0..history.len() {
-        for (i, col) in columns.iter().enumerate() {
-            if i > 0 {
-                w.write_all(b",")?;
+    write_rows(&columns, 0..history.len(), w)
+}
+
+/// Rows formatted into the buffer between writes.
+const BLOCK_ROWS: usize = 4096;
+
+/// Writes rows `rows` of `columns` (each indexed by row) to `w`, as
+/// [`write_history_to`] does after its header: formatted block by block into
+/// one reused buffer (zmij's shortest round-trip digits), each block one
+/// write. One thread: on this project's 2-core machine, formatting blocks
+/// on both cores took longer than on one (0.25 s against 0.16 s for the
+/// whole standard run), the cores contending for the memory the rows stream
+/// through.
+pub fn write_rows(columns: &[&[f64]], rows: std::ops::Range<usize>, w: &mut dyn Write) -> std::io::Result<()> {
+    let mut buffer = Vec::with_capacity(BLOCK_ROWS * columns.len() * 24);
+    let mut number = zmij::Buffer::new();
+    let mut start = rows.start;
+    while start < rows.end {
+        let end = (start + BLOCK_ROWS).min(rows.end);
+        buffer.clear();
+        for k in start..end {
+            for (i, column) in columns.iter().enumerate() {
+                if i > 0 {
+                    buffer.push(b',');
+                }
+                push_number(&mut number, column[k], &mut buffer);
             }
-            w.write_all(format_number(&mut buf, col[k]).as_bytes())?;
+            buffer.push(b'\n');
         }
-        w.write_all(b"\n")?;
+        w.write_all(&buffer)?;
+        start = end;
     }
     Ok(())
 }
 
-fn format_number(buf: &mut ryu::Buffer, x: f64) -> &str {
-    if x.is_nan() {
-        "NaN"
-    } else if x.is_infinite() {
-        if x > 0.0 { "inf" } else { "-inf" }
-    } else {
-        let s = buf.format_finite(x);
-        // "1.0" -> "1": shorter, and reads back the same.
-        s.strip_suffix(".0").unwrap_or(s)
+/// Appends `x` to `out` in shortest round-trip form: `1` for 1.0, `1e17`
+/// (not `1e+17`), `NaN`, `inf`, `-inf`.
+#[inline]
+fn push_number(buf: &mut zmij::Buffer, x: f64, out: &mut Vec<u8>) {
+    if !x.is_finite() {
+        out.extend_from_slice(if x.is_nan() {
+            b"NaN"
+        } else if x > 0.0 {
+            b"inf"
+        } else {
+            b"-inf"
+        });
+        return;
     }
+    let s = buf.format_finite(x).as_bytes();
+    // zmij writes a positive exponent (`1e+16`) only from 1e16 up; the `+`
+    // goes, as it did with ryu. Searching every number for it would cost
+    // more than formatting it.
+    if x.abs() >= 1e16 {
+        if let Some(e) = s.iter().position(|&c| c == b'+') {
+            out.extend_from_slice(&s[..e]);
+            out.extend_from_slice(&s[e + 1..]);
+            return;
+        }
+    }
+    // "1.0" -> "1": shorter, and reads back the same.
+    out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
 }
 
 /// Reads a `history.csv` (or any CSV of numeric columns with a header) back
@@ -78,13 +117,60 @@ mod tests {
     use proptest::prelude::*;
     use vdsim::Sink;
 
+    fn formatted(x: f64) -> String {
+        let mut out = Vec::new();
+        push_number(&mut zmij::Buffer::new(), x, &mut out);
+        String::from_utf8(out).unwrap()
+    }
+
+    /// What the writer wrote before it formatted with zmij: ryu's shortest
+    /// round-trip form without a trailing ".0".
+    fn ryu_form(x: f64) -> String {
+        let mut buf = ryu::Buffer::new();
+        let s = buf.format_finite(x);
+        s.strip_suffix(".0").unwrap_or(s).to_string()
+    }
+
     proptest! {
         #[test]
-        fn numbers_read_back_bit_for_bit(x in any::<f64>().prop_filter("finite", |x| x.is_finite())) {
-            let mut buf = ryu::Buffer::new();
-            let s = format_number(&mut buf, x).to_string();
+        fn numbers_read_back_bit_for_bit_in_the_same_bytes_as_before(
+            x in any::<f64>().prop_filter("finite", |x| x.is_finite())
+        ) {
+            let s = formatted(x);
             prop_assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits());
+            prop_assert_eq!(s, ryu_form(x));
         }
+    }
+
+    #[test]
+    fn special_values_and_exponents() {
+        for (x, text) in [
+            (1.0, "1"),
+            (-0.0, "-0"),
+            (1e17, "1e17"),
+            (1.2345678901234568e17, "1.2345678901234568e17"),
+            (5e-324, "5e-324"),
+            (f64::NAN, "NaN"),
+            (f64::INFINITY, "inf"),
+            (f64::NEG_INFINITY, "-inf"),
+        ] {
+            assert_eq!(formatted(x), text);
+        }
+    }
+
+    #[test]
+    fn rows_come_out_in_order_across_blocks() {
+        let n = 3 * BLOCK_ROWS + 17;
+        let a: Vec<f64> = (0..n).map(|k| k as f64 * 0.1).collect();
+        let b: Vec<f64> = (0..n).map(|k| -(k as f64) / 3.0).collect();
+        let mut out = Vec::new();
+        write_rows(&[&a, &b], 0..n, &mut out).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let expected: String = (0..n).map(|k| format!("{},{}\n", ryu_form(a[k]), ryu_form(b[k]))).collect();
+        assert_eq!(text, expected);
+        let mut part = Vec::new();
+        write_rows(&[&a, &b], 5..9, &mut part).unwrap();
+        assert_eq!(String::from_utf8(part).unwrap().lines().count(), 4);
     }
 
     #[test]

@@ -13,6 +13,9 @@ pub struct History {
     flat: Vec<f64>,
     capacity: usize,
     len: usize,
+    /// [`History::stats`] once computed, with the number of points it was
+    /// computed over (a point recorded since makes it stale).
+    stats: std::sync::OnceLock<(usize, Vec<ColumnStats>)>,
 }
 
 impl History {
@@ -28,7 +31,7 @@ impl History {
         if columns.len() != data.len() || data.iter().any(|c| c.len() != n) {
             return None;
         }
-        Some(History { columns, flat: data.concat(), capacity: n, len: n })
+        Some(History { columns, flat: data.concat(), capacity: n, len: n, stats: Default::default() })
     }
 
     /// A history of only the columns named in `names` (in this history's order;
@@ -87,13 +90,20 @@ impl History {
     }
 
     /// Min, max, final value and the times of min and max of every column but
-    /// `t`, in column order; `None` for an empty history.
+    /// `t`, in column order; `None` for an empty history. Computed once (the
+    /// summary, the printed table and the key figures all ask for them) and
+    /// kept until another point is recorded.
     pub fn stats(&self) -> Option<Vec<(&Quantity, ColumnStats)>> {
         if self.len == 0 || self.columns.is_empty() {
             return None;
         }
-        let t = self.column_at(0);
-        Some(self.columns.iter().enumerate().skip(1).map(|(i, q)| (q, ColumnStats::of(t, self.column_at(i)))).collect())
+        let compute = || -> Vec<ColumnStats> {
+            let t = self.column_at(0);
+            (1..self.columns.len()).map(|i| ColumnStats::of(t, self.column_at(i))).collect()
+        };
+        let cached = self.stats.get_or_init(|| (self.len, compute()));
+        let stats = if cached.0 == self.len { cached.1.clone() } else { compute() };
+        Some(self.columns.iter().skip(1).zip(stats).collect())
     }
 
     /// Doubles the room per column, keeping what was recorded.
@@ -115,6 +125,7 @@ impl Sink for History {
         self.capacity = points.max(1);
         self.flat = vec![0.0; self.columns.len() * self.capacity];
         self.len = 0;
+        self.stats = Default::default();
     }
 
     #[inline]
@@ -155,6 +166,7 @@ mod tests {
         assert_eq!(stats[1].1.min, -2.0);
         assert_eq!(stats[1].1.t_min, 2.0);
         h.record(&[3.0, 6.0, -3.0]);
+        assert_eq!(h.stats().unwrap()[1].1.min, -3.0, "a point recorded after the statistics counts");
         assert_eq!(h.column("v"), Some(&[0.0, -1.0, -2.0, -3.0][..]));
         assert_eq!(h.tail(2).column("t"), Some(&[2.0, 3.0][..]));
         assert_eq!(h.select(&["t", "v"]).columns().len(), 2);

@@ -194,8 +194,12 @@ mod tests {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
         #[test]
         fn any_fiala_tire_is_recovered_from_its_curve(
-            ca in 2.0e4f64..3.0e5, mu_peak in 0.3f64..1.5, ratio in 0.3f64..0.97, fz in 1000.0f64..9000.0
+            alpha_sl in 0.03f64..0.45, mu_peak in 0.3f64..1.5, ratio in 0.3f64..0.97, fz in 1000.0f64..9000.0
         ) {
+            // Any tire whose sliding angle atan(3 mu_peak Fz / Ca) spans at
+            // least a dozen of the curve's points (0.0025 rad apart): one
+            // that slides within a sample or two has no measurable Ca.
+            let ca = 3.0 * mu_peak * fz / alpha_sl.tan();
             let (alpha, fy) = samples(ca, mu_peak, ratio * mu_peak, fz);
             let fit = fit_fiala(&alpha, &fy, fz).unwrap();
             let close = |got: f64, want: f64| (got - want).abs() <= 1e-7 * want;
