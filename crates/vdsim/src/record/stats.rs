@@ -15,25 +15,27 @@ pub struct ColumnStats {
 
 impl ColumnStats {
     /// Figures of `values` sampled at times `t` (s); both non-empty, same length.
+    /// NaN values are passed over (they are neither the min nor the max).
     pub fn of(t: &[f64], values: &[f64]) -> Self {
-        let mut s = ColumnStats {
-            min: values[0],
-            t_min: t[0],
-            max: values[0],
-            t_max: t[0],
-            final_value: values[values.len() - 1],
-        };
-        for (&ti, &v) in t.iter().zip(values) {
-            if v < s.min {
-                s.min = v;
-                s.t_min = ti;
-            }
-            if v > s.max {
-                s.max = v;
-                s.t_max = ti;
-            }
+        // Two passes: the extremes by a branch-free fold that vectorises, then
+        // the first point that holds each.
+        let (mut min, mut max) = (values[0], values[0]);
+        for &v in values {
+            min = if v < min { v } else { min };
+            max = if v > max { v } else { max };
         }
-        s
+        let first = |target: f64| values.iter().position(|&v| v == target).map_or(t[0], |k| t[k]);
+        let (t_min, t_max) = if min.is_nan() {
+            // values[0] is NaN: the comparisons above never took a value.
+            let finite = values.iter().copied().filter(|v| !v.is_nan());
+            let lo = finite.clone().fold(f64::NAN, f64::min);
+            let hi = finite.fold(f64::NAN, f64::max);
+            (min, max) = (if lo.is_nan() { values[0] } else { lo }, if hi.is_nan() { values[0] } else { hi });
+            (if lo.is_nan() { t[0] } else { first(min) }, if hi.is_nan() { t[0] } else { first(max) })
+        } else {
+            (first(min), first(max))
+        };
+        ColumnStats { min, t_min, max, t_max, final_value: values[values.len() - 1] }
     }
 
     /// The value of largest magnitude (min or max), e.g. the peak yaw rate.
@@ -44,5 +46,47 @@ impl ColumnStats {
     /// The time of [`ColumnStats::peak`], s.
     pub fn t_peak(&self) -> f64 {
         if self.max.abs() >= self.min.abs() { self.t_max } else { self.t_min }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The one-pass definition: the first occurrence of a strictly smaller
+    /// (larger) value, NaNs never taken.
+    fn reference(t: &[f64], values: &[f64]) -> ColumnStats {
+        let mut s =
+            ColumnStats { min: values[0], t_min: t[0], max: values[0], t_max: t[0], final_value: values[values.len() - 1] };
+        for (&ti, &v) in t.iter().zip(values) {
+            if v < s.min || (s.min.is_nan() && !v.is_nan()) {
+                s.min = v;
+                s.t_min = ti;
+            }
+            if v > s.max || (s.max.is_nan() && !v.is_nan()) {
+                s.max = v;
+                s.t_max = ti;
+            }
+        }
+        s
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn the_two_pass_figures_are_the_one_pass_ones(
+            values in proptest::collection::vec(
+                proptest::prop_oneof![-5.0f64..5.0, proptest::strategy::Just(f64::NAN), proptest::strategy::Just(1.0)],
+                1..60,
+            )
+        ) {
+            let t: Vec<f64> = (0..values.len()).map(|k| k as f64 * 0.1).collect();
+            let (got, want) = (ColumnStats::of(&t, &values), reference(&t, &values));
+            let same = |a: f64, b: f64| a == b || (a.is_nan() && b.is_nan());
+            proptest::prop_assert!(
+                same(got.min, want.min) && same(got.max, want.max) && got.t_min == want.t_min
+                    && got.t_max == want.t_max && same(got.final_value, want.final_value),
+                "{:?} against {:?}", got, want
+            );
+        }
     }
 }
