@@ -50,6 +50,44 @@ pub struct SetArgs {
     pub set: Vec<String>,
 }
 
+/// The history's file format.
+#[derive(Debug, Clone, clap::Args)]
+pub struct OutputArgs {
+    /// The history's file format: history.csv, history.parquet (float64
+    /// columns with units in their metadata) or both [default: the config's
+    /// simulation.output_format, else csv]. Same as
+    /// `--set simulation.output_format=FORMAT`.
+    #[arg(long, value_enum)]
+    pub format: Option<HistoryFormat>,
+}
+
+/// `--format`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum HistoryFormat {
+    /// history.csv
+    Csv,
+    /// history.parquet
+    Parquet,
+    /// both
+    Both,
+}
+
+impl OutputArgs {
+    /// The `--set` overrides with `--format` as the override it stands for.
+    pub fn overrides(&self, set: &[String]) -> Vec<String> {
+        let mut all = set.to_vec();
+        if let Some(f) = self.format {
+            let name = match f {
+                HistoryFormat::Csv => "csv",
+                HistoryFormat::Parquet => "parquet",
+                HistoryFormat::Both => "both",
+            };
+            all.push(format!("simulation.output_format={name}"));
+        }
+        all
+    }
+}
+
 /// The stability guard of runs.
 #[derive(Debug, Clone, clap::Args)]
 pub struct GuardArgs {
@@ -83,6 +121,8 @@ pub enum Command {
         #[command(flatten)]
         figures: FigureArgs,
         #[command(flatten)]
+        output: OutputArgs,
+        #[command(flatten)]
         set: SetArgs,
         #[command(flatten)]
         guard: GuardArgs,
@@ -103,6 +143,8 @@ pub enum Command {
         plot: PlotFormat,
         #[command(flatten)]
         figures: FigureArgs,
+        #[command(flatten)]
+        output: OutputArgs,
         #[command(flatten)]
         set: SetArgs,
         #[command(flatten)]
@@ -134,7 +176,7 @@ pub enum Command {
     },
     /// Plot chosen columns of one or more history.csv files (several overlay).
     Plot {
-        /// history.csv files.
+        /// History files: history.csv, or history.parquet (by the extension).
         #[arg(required = true)]
         files: Vec<PathBuf>,
         /// Columns to plot, comma separated (columns with the same unit share a panel).

@@ -96,6 +96,15 @@ pub fn remove_stale_temporaries(dir: &Path) -> usize {
 /// then renaming it into place. On any error the temporary file is removed;
 /// while it is written, a signal handler can remove it ([`remove_pending`]).
 pub fn write_atomic(path: &Path, fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<(), WriteError> {
+    write_atomic_file(path, |w| fill(w))
+}
+
+/// [`write_atomic`] with the writer as it is, a `BufWriter<File>` (`Send`,
+/// for writers that need to own or move it, such as Parquet's).
+pub fn write_atomic_file(
+    path: &Path,
+    fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
+) -> Result<(), WriteError> {
     let tmp = temporary_name(path);
     let _registered = pending(&tmp);
     let result = (|| {

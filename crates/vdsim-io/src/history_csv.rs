@@ -80,9 +80,13 @@ fn push_number(buf: &mut zmij::Buffer, x: f64, out: &mut Vec<u8>) {
 }
 
 /// Reads a `history.csv` (or any CSV of numeric columns with a header) back
-/// into a [`History`]. Units come from the models' column lists where the name
-/// is known, and are empty otherwise.
+/// into a [`History`]; a `.parquet` file through
+/// [`read_history_parquet`](crate::read_history_parquet). Units come from the
+/// models' column lists where the name is known, and are empty otherwise.
 pub fn read_history(path: &Path) -> Result<History, CsvError> {
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")) {
+        return crate::history_parquet::read_history_parquet(path);
+    }
     parse_history(&crate::input::read_text(path)?, path)
 }
 

@@ -22,6 +22,14 @@ pub enum CsvError {
         /// What the CSV reader said.
         message: String,
     },
+    /// A history file in Parquet that cannot be read as one.
+    #[error("{}: {message}", path.display())]
+    Parquet {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A requested column is not in the header.
     #[error("{} has no column `{column}`; its columns are: {available}", path.display())]
     MissingColumn {

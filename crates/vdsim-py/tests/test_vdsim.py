@@ -50,6 +50,34 @@ def test_history_equals_the_clis_history_csv_bit_for_bit(tmp_path, name):
         assert np.array_equal(values.view(np.uint64), expected.view(np.uint64)), column
 
 
+@pytest.mark.parametrize("name", ["hw1-fiala", "braking-lock"])
+def test_the_clis_parquet_history_reads_back_in_pandas_bit_for_bit(tmp_path, name):
+    pandas = pytest.importorskip("pandas")
+    pyarrow = pytest.importorskip("pyarrow.parquet")
+    config = EXAMPLES / f"{name}.toml"
+    out = tmp_path / "both"
+    subprocess.run(
+        [cli(), "run", str(config), "--plot", "none", "--format", "both", "--out", str(out)],
+        check=True,
+        capture_output=True,
+    )
+    frame = pandas.read_parquet(out / "history.parquet")
+    with open(out / "history.csv") as f:
+        rows = list(csv.reader(f))
+    assert list(frame.columns) == rows[0]
+    for j, column in enumerate(rows[0]):
+        values = frame[column].to_numpy()
+        expected = np.array([float(r[j]) for r in rows[1:]])
+        assert values.dtype == np.float64
+        assert np.array_equal(values.view(np.uint64), expected.view(np.uint64)), column
+    # Units and descriptions in each column's metadata.
+    schema = pyarrow.read_schema(out / "history.parquet")
+    r = schema.field("r")
+    assert r.metadata[b"unit"] == b"rad/s"
+    assert b"yaw rate" in r.metadata[b"description"]
+    assert schema.field("t").metadata[b"unit"] == b"s"
+
+
 def test_overrides_dicts_and_toml_text_are_the_same_config(tmp_path):
     path = EXAMPLES / "hw1-fiala.toml"
     a = vdsim.run(str(path), set={"driver.deltaf_deg": 4})

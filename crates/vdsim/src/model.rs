@@ -82,6 +82,12 @@ pub trait Model {
     /// load transfer from its accelerations. Default: nothing.
     fn accept(&self, _signals: &Self::Signals, _memory: &mut Self::Memory) {}
 
+    /// Which of the computed points and columns a run records. Default:
+    /// every point, every column.
+    fn recording(&self) -> crate::record::Recording {
+        crate::record::Recording::default()
+    }
+
     /// Whether [`Model::accept`] changes later evaluations (so an evaluation
     /// made before it, such as a first-same-as-last stage, must be redone).
     /// Default: false.

@@ -217,7 +217,10 @@ impl SimError {
 /// The columns a sink gets: `t`, the model's, and `h` for steps output.
 pub fn output_columns<M: Model>(model: &M, mode: OutputMode) -> Vec<Quantity> {
     let mut s = vec![Quantity::new("t", "s", "time")];
-    s.extend(model.columns().iter().cloned());
+    match model.recording().columns {
+        Some(chosen) => s.extend(chosen.iter().map(|&i| model.columns()[i].clone())),
+        None => s.extend(model.columns().iter().cloned()),
+    }
     if mode == OutputMode::Steps {
         s.push(Quantity::new("h", "s", "the step that ended at this point"));
     }
@@ -228,19 +231,68 @@ pub fn output_columns<M: Model>(model: &M, mode: OutputMode) -> Vec<Quantity> {
 struct Recorder<'a, M: Model, S: Sink> {
     model: &'a M,
     sink: &'a mut S,
+    /// Every column of one point (t, the model's columns, h).
     row: Vec<f64>,
     mode: OutputMode,
     stats: RunStats,
     start: Instant,
+    /// Fewer points or columns than computed: what is kept, and the
+    /// statistics over every point.
+    thinned: Option<Thinned>,
+}
+
+/// The recorder's state when it records fewer points or columns than the run
+/// computes.
+struct Thinned {
+    every: usize,
+    /// Positions in `row` of the recorded columns (t first, h last in steps
+    /// mode).
+    keep: Vec<usize>,
+    /// The recorded columns' values of the current point.
+    out: Vec<f64>,
+    /// Points computed so far.
+    computed: usize,
+    /// Whether the last computed point was recorded.
+    last_recorded: bool,
+    running: crate::record::RunningStats,
 }
 
 impl<'a, M: Model, S: Sink> Recorder<'a, M, S> {
     /// Announces the columns and about `points` points to `sink`; starts the
     /// clock of the step loop.
     fn begin(model: &'a M, sink: &'a mut S, mode: OutputMode, points: usize) -> Self {
-        let columns = output_columns(model, mode);
-        sink.begin(&columns, points);
-        Recorder { model, sink, row: vec![0.0; columns.len()], mode, stats: RunStats::default(), start: Instant::now() }
+        let recording = model.recording();
+        let n = model.columns().len();
+        let width = n + 1 + usize::from(mode == OutputMode::Steps);
+        let thinned = (!recording.is_all()).then(|| {
+            let mut keep = vec![0];
+            match &recording.columns {
+                Some(chosen) => keep.extend(chosen.iter().map(|&i| i + 1)),
+                None => keep.extend(1..=n),
+            }
+            if mode == OutputMode::Steps {
+                keep.push(n + 1);
+            }
+            Thinned {
+                every: recording.every.max(1),
+                out: vec![0.0; keep.len()],
+                keep,
+                computed: 0,
+                last_recorded: true,
+                running: Default::default(),
+            }
+        });
+        let every = thinned.as_ref().map_or(1, |t| t.every);
+        sink.begin(&output_columns(model, mode), if every == 1 { points } else { points.div_ceil(every) + 1 });
+        Recorder {
+            model,
+            sink,
+            row: vec![0.0; width],
+            mode,
+            stats: RunStats::default(),
+            start: Instant::now(),
+            thinned,
+        }
     }
 
     #[inline(always)]
@@ -251,8 +303,24 @@ impl<'a, M: Model, S: Sink> Recorder<'a, M, S> {
         if self.mode == OutputMode::Steps {
             self.row[n + 1] = h;
         }
-        self.sink.record(&self.row);
-        self.stats.points += 1;
+        match &mut self.thinned {
+            None => {
+                self.sink.record(&self.row);
+                self.stats.points += 1;
+            }
+            Some(thin) => {
+                for (o, &i) in thin.out.iter_mut().zip(&thin.keep) {
+                    *o = self.row[i];
+                }
+                thin.running.add(t, &thin.out[1..]);
+                thin.last_recorded = thin.computed % thin.every == 0;
+                if thin.last_recorded {
+                    self.sink.record(&thin.out);
+                    self.stats.points += 1;
+                }
+                thin.computed += 1;
+            }
+        }
     }
 
     fn fail(&mut self, t: f64, fault: Fault, counts: &StepCounts) -> SimError {
@@ -265,11 +333,22 @@ impl<'a, M: Model, S: Sink> Recorder<'a, M, S> {
         make(self.stats)
     }
 
+    /// Counts, the clock, and the sink's end: the last computed point if
+    /// thinning skipped it, the statistics over every point, `finish`.
     fn finish(&mut self, counts: &StepCounts) {
         self.stats.steps = counts.accepted;
         self.stats.rejected = counts.rejected;
         self.stats.evaluations += counts.evaluations;
         self.stats.loop_seconds = self.start.elapsed().as_secs_f64();
+        if let Some(thin) = &mut self.thinned {
+            if !thin.last_recorded && thin.computed > 0 {
+                self.sink.record(&thin.out);
+                self.stats.points += 1;
+                thin.last_recorded = true;
+            }
+            self.sink.every_point_stats(thin.running.stats());
+        }
+        self.sink.finish();
     }
 }
 

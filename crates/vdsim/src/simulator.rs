@@ -13,7 +13,7 @@ use crate::model::{Block, Fault, Model};
 use crate::params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
 use crate::path::PathCoords;
 use crate::quantity::Quantity;
-use crate::record::Sink;
+use crate::record::{Recording, Sink};
 use crate::run::{RunStats, SimError, TimeGrid, simulate, simulate_adaptive};
 use crate::signals::{OWN_SLOTS, Signals};
 use crate::state::State;
@@ -69,6 +69,8 @@ pub struct Simulator {
     friction: Option<PerWheel<f64>>,
     /// The tires' relaxation (`simulation.relaxation`).
     relaxation: Option<Relaxation>,
+    /// What a run records (`simulation.record_every`, `simulation.record`).
+    recording: Recording,
 }
 
 /// Each wheel's [`Tire::friction_limit`], if every wheel has one.
@@ -107,6 +109,42 @@ fn check_model_needs(vehicle: &Vehicle, simulation: &Simulation) -> Result<(), P
         needs(vehicle.d.is_some(), "vehicle.d", by, "track widths [front, rear], m")?;
     }
     Ok(())
+}
+
+/// The points and columns a run of `simulation` records, with the names of
+/// `simulation.record` looked up in the table. Fails on a name the model
+/// does not record.
+fn recording_of(simulation: &Simulation, layout: &Layout) -> Result<Recording, ParamError> {
+    let columns = match &simulation.record {
+        None => None,
+        Some(names) => {
+            let all = layout.column_quantities();
+            let mut chosen = Vec::new();
+            for name in names {
+                if name == "t" {
+                    continue; // always recorded
+                }
+                let Some(i) = all.iter().position(|q| &q.name == name) else {
+                    let lower = name.to_ascii_lowercase();
+                    let near = all
+                        .iter()
+                        .find(|q| q.name.to_ascii_lowercase() == lower)
+                        .or_else(|| all.iter().find(|q| q.name.starts_with(name.as_str())));
+                    return Err(ParamError::UnknownColumn {
+                        key: "simulation.record",
+                        name: name.clone(),
+                        hint: near.map_or(String::new(), |q| format!(" (did you mean `{}`?)", q.name)),
+                        available: all.iter().map(|q| q.name.as_str()).collect::<Vec<_>>().join(", "),
+                    });
+                };
+                chosen.push(i);
+            }
+            chosen.sort_unstable();
+            chosen.dedup();
+            Some(chosen)
+        }
+    };
+    Ok(Recording { every: simulation.record_every, columns })
 }
 
 impl Envelope {
@@ -169,7 +207,8 @@ impl Simulator {
         let tire = simulation.tmodel.build(&vehicle);
         let friction = friction_of(&*tire);
         let relaxation = Relaxation::new(&vehicle, &simulation, &*tire)?;
-        Ok(Simulator { vehicle, simulation, driver, initial, layout, tire, envelope, friction, relaxation })
+        let recording = recording_of(&simulation, &layout)?;
+        Ok(Simulator { vehicle, simulation, driver, initial, layout, tire, envelope, friction, relaxation, recording })
     }
 
     /// The same simulation with the tire model `tire` on every wheel instead
@@ -472,5 +511,9 @@ impl Model for Simulator {
 
     fn has_memory(&self) -> bool {
         self.simulation.loads == LoadModel::Transfer
+    }
+
+    fn recording(&self) -> Recording {
+        self.recording.clone()
     }
 }

@@ -24,11 +24,13 @@ use vdsim_plot::{Format, NamedFigure, Size};
 /// Runs `command`.
 pub fn dispatch(command: Command) -> Result<(), Failure> {
     match command {
-        Command::Run { config, out, plot, trace, figures, set, guard } => {
-            run::run(config.as_deref(), out.as_deref(), plot, trace, &figures, &set.set, guard.allow_unstable)
+        Command::Run { config, out, plot, trace, figures, output, set, guard } => {
+            let set = output.overrides(&set.set);
+            run::run(config.as_deref(), out.as_deref(), plot, trace, &figures, &set, guard.allow_unstable)
         }
-        Command::Compare { configs, vary, out, plot, figures, set, guard } => {
-            compare::compare(&configs, &vary, out.as_deref(), plot, &figures, &set.set, guard.allow_unstable)
+        Command::Compare { configs, vary, out, plot, figures, output, set, guard } => {
+            let set = output.overrides(&set.set);
+            compare::compare(&configs, &vary, out.as_deref(), plot, &figures, &set, guard.allow_unstable)
         }
         Command::Plot { files, y, x, out, figures } => plot::plot(&files, &y, &x, &out, &figures),
         Command::Sweep { config, vary, out, keep_histories, threads, set, guard } => sweep::sweep(
@@ -118,7 +120,7 @@ pub fn simulate(config: &Config, label: &str, allow_unstable: bool) -> Outcome {
 
 /// The message of a failed run: the error, where its history is, and for a
 /// step outside the stability region how to run anyway.
-pub fn failure_message(error: &SimError, outcome: &Outcome, dir: &Path) -> String {
+pub fn failure_message(error: &SimError, outcome: &Outcome, dir: &Path, config: &Config) -> String {
     let mut text = error.to_string();
     if matches!(error, SimError::Unstable { .. }) {
         text.push_str(" (or pass --allow-unstable to run anyway)");
@@ -126,7 +128,7 @@ pub fn failure_message(error: &SimError, outcome: &Outcome, dir: &Path) -> Strin
     if !outcome.history.is_empty() {
         text.push_str(&format!(
             "; the history up to there is in {}, its last {FAILURE_POINTS} points in {}",
-            dir.join("history.csv").display(),
+            history_paths(dir, config),
             dir.join("failure.csv").display()
         ));
     }
@@ -136,25 +138,33 @@ pub fn failure_message(error: &SimError, outcome: &Outcome, dir: &Path) -> Strin
 /// Points of a failed run kept in `failure.csv`.
 pub const FAILURE_POINTS: usize = 50;
 
-/// Writes `history.csv` and `summary.json` of a run into `dir` (which exists),
-/// and for a run that went wayward `failure.csv`, its last 50 points. A run
-/// that never started (the stability guard at t = 0) writes only
-/// `summary.json`; files of an earlier run in `dir` that no longer apply are
-/// removed.
+/// Writes the history (`history.csv`, `history.parquet` or both, by the
+/// config's output format) and `summary.json` of a run into `dir` (which
+/// exists), and for a run that went wayward `failure.csv`, its last 50
+/// points. A run that never started (the stability guard at t = 0) writes
+/// only `summary.json`; files of an earlier run in `dir` that no longer
+/// apply are removed.
 pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow::Result<()> {
-    let (history, failure) = (dir.join("history.csv"), dir.join("failure.csv"));
+    let (csv, parquet, failure) = (dir.join("history.csv"), dir.join("history.parquet"), dir.join("failure.csv"));
     let remove_stale = |path: &Path| -> anyhow::Result<()> {
         if path.exists() {
             std::fs::remove_file(path).with_context(|| format!("cannot remove {}", path.display()))?;
         }
         Ok(())
     };
-    if outcome.history.is_empty() {
-        remove_stale(&history)?;
+    let format = config.output_format;
+    let has_rows = !outcome.history.is_empty();
+    if has_rows && format.csv() {
+        write_history(&outcome.history, &csv)?;
     } else {
-        write_history(&outcome.history, &history)?;
+        remove_stale(&csv)?;
     }
-    if outcome.error.is_some() && !outcome.history.is_empty() {
+    if has_rows && format.parquet() {
+        vdsim_io::write_history_parquet(&outcome.history, &parquet)?;
+    } else {
+        remove_stale(&parquet)?;
+    }
+    if outcome.error.is_some() && has_rows {
         write_history(&outcome.history.tail(FAILURE_POINTS), &failure)?;
     } else {
         remove_stale(&failure)?;
@@ -163,6 +173,25 @@ pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow
     let summary = run_summary(config, &outcome.history, &outcome.stats, message.as_deref(), &outcome.stability);
     write_json(&summary, &dir.join("summary.json"))?;
     Ok(())
+}
+
+/// The history file(s) of a run of `config` in `dir`: `dir/history.csv`,
+/// `dir/history.parquet` or `dir/{history.csv, history.parquet}`.
+pub fn history_paths(dir: &Path, config: &Config) -> String {
+    match config.output_format {
+        vdsim_io::OutputFormat::Both => format!("{}/{{{}}}", dir.display(), history_files(config)),
+        _ => dir.join(history_files(config)).display().to_string(),
+    }
+}
+
+/// The history files a run of `config` writes: `history.csv`,
+/// `history.parquet` or both.
+pub fn history_files(config: &Config) -> &'static str {
+    match config.output_format {
+        vdsim_io::OutputFormat::Csv => "history.csv",
+        vdsim_io::OutputFormat::Parquet => "history.parquet",
+        vdsim_io::OutputFormat::Both => "history.csv, history.parquet",
+    }
 }
 
 /// The figure format for `--plot`, or None for no figures.
@@ -244,7 +273,7 @@ pub fn check_plots_folder(dir: &Path) -> Result<(), Failure> {
 /// Removes the files a run writes into `dir` (after an output step failed,
 /// so that nothing complete-looking is left).
 pub fn remove_run_files(dir: &Path) {
-    for name in ["history.csv", "failure.csv", "summary.json"] {
+    for name in ["history.csv", "history.parquet", "failure.csv", "summary.json"] {
         let _ = std::fs::remove_file(dir.join(name));
     }
 }

@@ -1,4 +1,4 @@
-//! `vdsim run`: simulate, write history.csv, summary.json and plots/, print a
+//! `vdsim run`: simulate, write history.csv (or .parquet), summary.json and plots/, print a
 //! summary.
 
 use super::{
@@ -60,7 +60,7 @@ pub fn run(
             }
             Ok(())
         }
-        Some(e) => Err(Failure::run(anyhow!(super::failure_message(e, &outcome, &out_dir)))),
+        Some(e) => Err(Failure::run(anyhow!(super::failure_message(e, &outcome, &out_dir, &config)))),
     }
 }
 
@@ -96,7 +96,7 @@ fn print_summary(config: &Config, outcome: &Outcome, out_dir: &Path) {
             s.t_peak()
         );
     }
-    println!("wrote {}/{{history.csv, summary.json}}", out_dir.display());
+    println!("wrote {}/{{{}, summary.json}}", out_dir.display(), super::history_files(config));
 }
 
 /// Every recorded point with t in `window`: the blocks' inputs and outputs in

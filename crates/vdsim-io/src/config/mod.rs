@@ -65,7 +65,7 @@ const VEHICLE_KEYS: [&str; 25] = [
     "sigma_alpha",
     "sigma_kappa",
 ];
-const SIMULATION_KEYS: [&str; 14] = [
+const SIMULATION_KEYS: [&str; 17] = [
     "vmodel",
     "tmodel",
     "speed",
@@ -80,6 +80,9 @@ const SIMULATION_KEYS: [&str; 14] = [
     "loads",
     "path_states",
     "relaxation",
+    "output_format",
+    "record_every",
+    "record",
 ];
 /// Keys only the adaptive integrator uses.
 const ADAPTIVE_KEYS: [&str; 4] = ["rtol", "atol", "h_max", "h_init"];
@@ -104,6 +107,9 @@ pub struct Config {
     /// `tir_rear`): key, file, and the optional coefficients the file did
     /// not have (taken at their neutral value).
     pub tire_files: Vec<TireFile>,
+    /// `simulation.output_format`: the history's file format(s) (a
+    /// command's `--format` overrides it).
+    pub output_format: crate::OutputFormat,
 }
 
 /// A `.tir` property file a config read.
@@ -203,7 +209,7 @@ impl Config {
             why: "the [driver] section with steer_mode and its parameters is required".into(),
         })?;
         let (vehicle, vehicle_res, tire_files) = read_vehicle(vehicle_table, base_dir)?;
-        let (mut simulation, simulation_res, profile) =
+        let (mut simulation, simulation_res, profile, output_format) =
             read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
         let path_res = match section("path") {
             Some(table) => {
@@ -232,7 +238,15 @@ impl Config {
         if let Some(p) = path_res {
             resolved.insert("path".into(), Value::Table(p));
         }
-        Ok(Config { simulator, resolved, name: name.to_string(), source: None, overrides: Vec::new(), tire_files })
+        Ok(Config {
+            simulator,
+            resolved,
+            name: name.to_string(),
+            source: None,
+            overrides: Vec::new(),
+            tire_files,
+            output_format,
+        })
     }
 
     /// The resolved configuration as TOML text.
@@ -353,7 +367,11 @@ fn read_tolerances(s: &mut Section, integrator: IntegratorKind) -> Result<Tolera
     Ok(tolerances)
 }
 
-fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table, Option<ProfileLimits>), ConfigError> {
+/// `[simulation]`: the structure, its resolved table, the speed profile's
+/// limits (`speed = "profile"`) and the history's format.
+type SimulationRead = (Simulation, Table, Option<ProfileLimits>, crate::OutputFormat);
+
+fn read_simulation(table: &Table, base_dir: &Path) -> Result<SimulationRead, ConfigError> {
     let d = Simulation::default();
     let mut s = Section::new("simulation", table);
     let vmodel = s.choice("vmodel", "vehicle model", &VehicleModel::CHOICES, Some("bike"), VehicleModel::name)?;
@@ -379,6 +397,11 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table,
     let loads = s.choice("loads", "load model", &LoadModel::CHOICES, Some("static"), LoadModel::name)?;
     let path_states = s.bool_or("path_states", false)?;
     let relaxation = s.bool_or("relaxation", false)?;
+    let formats = crate::OutputFormat::CHOICES;
+    let output_format =
+        s.choice("output_format", "history format", &formats, Some("csv"), crate::OutputFormat::name)?;
+    let record_every = s.count_or("record_every", 1)?;
+    let record = s.opt_strings("record")?;
     let simulation = Simulation {
         vmodel,
         tmodel,
@@ -396,6 +419,8 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table,
         path: None,
         path_states,
         relaxation,
+        record_every,
+        record,
     };
     let adaptive_only: Vec<(&str, &str)> =
         ADAPTIVE_KEYS.iter().map(|&k| (k, "simulation.integrator = \"dopri5\"")).collect();
@@ -410,7 +435,7 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<(Simulation, Table,
     } else {
         others.extend(PROFILE_KEYS.iter().map(|&k| (k, "simulation.speed = \"profile\"")));
     }
-    Ok((simulation, s.finish(&known, &others, &mode)?, profile))
+    Ok((simulation, s.finish(&known, &others, &mode)?, profile, output_format))
 }
 
 /// `simulation.speed`: a number, a table over t or over s, or `"profile"`

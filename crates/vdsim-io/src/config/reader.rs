@@ -275,6 +275,39 @@ impl<'a> Section<'a> {
         }
     }
 
+    /// A whole number >= 1 with a default.
+    pub(crate) fn count_or(&mut self, key: &str, default: usize) -> Result<usize, ConfigError> {
+        let n = match self.take(key) {
+            None => default,
+            Some(Value::Integer(n)) if *n >= 1 => *n as usize,
+            Some(other) => {
+                return Err(ConfigError::Type {
+                    key: self.key(key),
+                    expected: "a whole number >= 1",
+                    found: describe(other),
+                });
+            }
+        };
+        self.resolved.insert(key.to_string(), Value::Integer(n as i64));
+        Ok(n)
+    }
+
+    /// An optional list of strings.
+    pub(crate) fn opt_strings(&mut self, key: &str) -> Result<Option<Vec<String>>, ConfigError> {
+        let Some(v) = self.take(key) else { return Ok(None) };
+        let err = |found| ConfigError::Type { key: self.key(key), expected: "a list of column names", found };
+        let Value::Array(items) = v else { return Err(err(describe(v))) };
+        let mut names = Vec::new();
+        for item in items {
+            match item {
+                Value::String(s) => names.push(s.clone()),
+                other => return Err(err(describe(other))),
+            }
+        }
+        self.resolved.insert(key.to_string(), Value::Array(names.iter().cloned().map(Value::String).collect()));
+        Ok(Some(names))
+    }
+
     /// A string with a default.
     pub(crate) fn string_or(&mut self, key: &str, default: &str) -> Result<String, ConfigError> {
         let s = self.opt_string(key)?.unwrap_or_else(|| default.to_string());

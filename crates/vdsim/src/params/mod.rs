@@ -120,6 +120,18 @@ pub enum ParamError {
     /// A controller's own states and signals do not fit the model.
     #[error("{0}")]
     Controller(String),
+    /// A column asked for that the model does not record.
+    #[error("`{key}`: the model has no column `{name}`{hint}; its columns are: {available}")]
+    UnknownColumn {
+        /// Dotted configuration key.
+        key: &'static str,
+        /// The name given.
+        name: String,
+        /// ", did you mean `...`?" or empty.
+        hint: String,
+        /// The model's columns, comma separated.
+        available: String,
+    },
     /// A tabulated input is malformed.
     #[error("`{key}`: {source}")]
     Table {

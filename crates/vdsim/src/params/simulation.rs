@@ -123,6 +123,14 @@ pub struct Simulation {
     /// [`Relaxation`](crate::tire::relaxation::Relaxation)). Default: false
     /// (the tire sees the kinematic slips).
     pub relaxation: bool,
+    /// `record_every`: record every N-th computed point (and the last one);
+    /// the summary's statistics are still over every point. Does not change
+    /// the integration. Default: 1 (every point).
+    pub record_every: usize,
+    /// `record`: record only these columns (with `t`, in the model's order);
+    /// the summary's statistics are of these columns over every point. Does
+    /// not change the integration. Default: None (every column).
+    pub record: Option<Vec<String>>,
 }
 
 impl Default for Simulation {
@@ -146,6 +154,8 @@ impl Default for Simulation {
             path: None,
             path_states: false,
             relaxation: false,
+            record_every: 1,
+            record: None,
         }
     }
 }
@@ -188,6 +198,13 @@ impl Simulation {
         positive("simulation.g", self.g, "finite and > 0 (m/s^2)")?;
         positive("simulation.dt", self.dt, "finite and > 0 (s)")?;
         positive("simulation.t_end", self.t_end, "finite and > 0 (s)")?;
+        if self.record_every == 0 {
+            return Err(ParamError::OutOfRange {
+                key: "simulation.record_every".into(),
+                value: 0.0,
+                requirement: "a whole number >= 1 (record every N-th point)",
+            });
+        }
         if self.t_end < self.dt {
             return Err(ParamError::Duration { t_end: self.t_end, dt: self.dt });
         }

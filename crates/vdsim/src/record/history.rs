@@ -16,6 +16,9 @@ pub struct History {
     /// [`History::stats`] once computed, with the number of points it was
     /// computed over (a point recorded since makes it stale).
     stats: std::sync::OnceLock<(usize, Vec<ColumnStats>)>,
+    /// The statistics over every computed point of a run that recorded fewer
+    /// ([`Sink::every_point_stats`]), with the number of points recorded then.
+    every_point: Option<(usize, Vec<ColumnStats>)>,
 }
 
 impl History {
@@ -31,7 +34,7 @@ impl History {
         if columns.len() != data.len() || data.iter().any(|c| c.len() != n) {
             return None;
         }
-        Some(History { columns, flat: data.concat(), capacity: n, len: n, stats: Default::default() })
+        Some(History { columns, flat: data.concat(), capacity: n, len: n, ..History::default() })
     }
 
     /// A history of only the columns named in `names` (in this history's order;
@@ -92,10 +95,16 @@ impl History {
     /// Min, max, final value and the times of min and max of every column but
     /// `t`, in column order; `None` for an empty history. Computed once (the
     /// summary, the printed table and the key figures all ask for them) and
-    /// kept until another point is recorded.
+    /// kept until another point is recorded. For a run that recorded every
+    /// N-th point, the statistics over every point it computed.
     pub fn stats(&self) -> Option<Vec<(&Quantity, ColumnStats)>> {
         if self.len == 0 || self.columns.is_empty() {
             return None;
+        }
+        if let Some((len, every)) = &self.every_point {
+            if *len == self.len && every.len() + 1 == self.columns.len() {
+                return Some(self.columns.iter().skip(1).zip(every.iter().copied()).collect());
+            }
         }
         let compute = || -> Vec<ColumnStats> {
             let t = self.column_at(0);
@@ -126,6 +135,7 @@ impl Sink for History {
         self.flat = vec![0.0; self.columns.len() * self.capacity];
         self.len = 0;
         self.stats = Default::default();
+        self.every_point = None;
     }
 
     #[inline]
@@ -139,6 +149,10 @@ impl Sink for History {
             column[k] = v;
         }
         self.len += 1;
+    }
+
+    fn every_point_stats(&mut self, stats: &[ColumnStats]) {
+        self.every_point = Some((self.len, stats.to_vec()));
     }
 }
 

@@ -2,9 +2,11 @@
 //! [`History`] keeps every signal of every point, by column, preallocated.
 
 mod history;
+mod recording;
 mod stats;
 
 pub use history::History;
+pub use recording::{Recording, RunningStats};
 pub use stats::ColumnStats;
 
 use crate::quantity::Quantity;
@@ -17,4 +19,14 @@ pub trait Sink {
 
     /// One point: a value per column, in the order given to [`Sink::begin`].
     fn record(&mut self, row: &[f64]);
+
+    /// Called once after the last point, whether the run ended or failed
+    /// (a streaming sink flushes here). Default: nothing.
+    fn finish(&mut self) {}
+
+    /// When the run recorded fewer points than it computed
+    /// (`simulation.record_every`) or fewer columns (`simulation.record`):
+    /// the statistics of each recorded column but `t` over every computed
+    /// point, called before [`Sink::finish`]. Default: ignored.
+    fn every_point_stats(&mut self, _stats: &[ColumnStats]) {}
 }

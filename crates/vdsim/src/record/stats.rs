@@ -53,22 +53,15 @@ impl ColumnStats {
 mod tests {
     use super::*;
 
-    /// The one-pass definition: the first occurrence of a strictly smaller
-    /// (larger) value, NaNs never taken.
+    /// The one-pass definition, as a run accumulates it
+    /// ([`RunningStats`](crate::record::RunningStats)): the first occurrence
+    /// of a strictly smaller (larger) value, NaNs never taken.
     fn reference(t: &[f64], values: &[f64]) -> ColumnStats {
-        let mut s =
-            ColumnStats { min: values[0], t_min: t[0], max: values[0], t_max: t[0], final_value: values[values.len() - 1] };
+        let mut running = crate::record::RunningStats::default();
         for (&ti, &v) in t.iter().zip(values) {
-            if v < s.min || (s.min.is_nan() && !v.is_nan()) {
-                s.min = v;
-                s.t_min = ti;
-            }
-            if v > s.max || (s.max.is_nan() && !v.is_nan()) {
-                s.max = v;
-                s.t_max = ti;
-            }
+            running.add(ti, &[v]);
         }
-        s
+        running.stats()[0]
     }
 
     proptest::proptest! {
