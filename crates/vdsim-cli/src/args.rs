@@ -118,6 +118,11 @@ pub enum Command {
         /// recorded point with T0 <= t <= T1 (s).
         #[arg(long, value_name = "T0:T1", value_parser = parse_window)]
         trace: Option<(f64, f64)>,
+        /// With --plot none: write the rows to the history file(s) in blocks
+        /// as the run goes, keeping one block in memory (automatic when the
+        /// whole history would take more than 256 MB).
+        #[arg(long)]
+        stream: bool,
         #[command(flatten)]
         figures: FigureArgs,
         #[command(flatten)]

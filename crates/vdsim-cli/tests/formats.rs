@@ -99,3 +99,64 @@ fn compare_writes_each_runs_history_in_the_format() {
         assert!(!out.join(run).join("history.csv").exists(), "{run}");
     }
 }
+
+fn run_to(out: &Path, extra: &[&str]) -> assert_cmd::assert::Assert {
+    vdsim()
+        .arg("run")
+        .arg(example("braking-lock.toml"))
+        .args(["--plot", "none", "--format", "both", "--out"])
+        .arg(out)
+        .args(extra)
+        .assert()
+}
+
+#[test]
+fn a_streamed_run_writes_the_same_files_as_one_kept_in_memory() {
+    let dir = tempfile::tempdir().unwrap();
+    let (memory, streamed) = (dir.path().join("memory"), dir.path().join("streamed"));
+    run_to(&memory, &[]).success();
+    run_to(&streamed, &["--stream"]).success();
+    let read = |d: &Path, f: &str| std::fs::read(d.join(f)).unwrap();
+    assert_eq!(read(&memory, "history.csv"), read(&streamed, "history.csv"), "history.csv byte for byte");
+    let (a, b) = (
+        vdsim_io::read_history(&memory.join("history.parquet")).unwrap(),
+        vdsim_io::read_history(&streamed.join("history.parquet")).unwrap(),
+    );
+    for q in a.columns() {
+        assert_eq!(bits(&a, &q.name), bits(&b, &q.name), "{}", q.name);
+    }
+    let summary = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
+    };
+    let (sa, sb) = (summary(&memory), summary(&streamed));
+    assert_eq!(sa["signals"], sb["signals"], "statistics over every row");
+    assert_eq!(sa["points"], sb["points"]);
+    assert_eq!(sb["streamed"]["rows"], sa["points"]);
+}
+
+#[test]
+fn a_streamed_run_that_fails_keeps_its_rows_up_to_the_failure() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("failed");
+    // Forward Euler far outside its stability region on the exactly linear
+    // model (the built-in default at 1 m/s), run anyway: it leaves the sane
+    // envelope after a few hundred steps.
+    let sets = ["simulation.speed=1.0", "simulation.dt=0.01", "simulation.t_end=20.0", "simulation.small_angle=true"];
+    let mut cmd = vdsim();
+    cmd.arg("run").args(["--plot", "none", "--format", "both", "--allow-unstable", "--stream", "--out"]).arg(&out);
+    for s in sets {
+        cmd.args(["--set", s]);
+    }
+    cmd.assert().code(1).stderr(predicate::str::contains("went wayward").and(predicate::str::contains("failure.csv")));
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let rows = csv.lines().count() - 1;
+    assert!(rows > 5 && rows < 2001, "{rows} rows");
+    let failure = std::fs::read_to_string(out.join("failure.csv")).unwrap();
+    assert_eq!(failure.lines().count() - 1, rows.min(50));
+    assert_eq!(failure.lines().last(), csv.lines().last());
+    let parquet = vdsim_io::read_history(&out.join("history.parquet")).unwrap();
+    assert_eq!(parquet.len(), rows);
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert!(!names.iter().any(|n| n.contains(".tmp")), "no temporary file left: {names:?}");
+}

@@ -92,6 +92,11 @@ impl<W: Write + Send> ParquetRows<W> {
     pub fn finish(self) -> std::io::Result<()> {
         self.writer.close().map(|_| ()).map_err(std::io::Error::other)
     }
+
+    /// Writes the footer and returns the writer (to flush and sync it).
+    pub fn into_inner(self) -> std::io::Result<W> {
+        self.writer.into_inner().map_err(std::io::Error::other)
+    }
 }
 
 /// Writes `history` as Parquet to `w`.
@@ -124,6 +129,22 @@ pub fn read_history_parquet(path: &Path) -> Result<History, CsvError> {
 /// The [`History`] of the Parquet file's `bytes` (see
 /// [`read_history_parquet`]); `path` names it in messages.
 pub fn parse_history_parquet(bytes: Vec<u8>, path: &Path) -> Result<History, CsvError> {
+    // The parquet crate can panic on malformed pages (found by fuzzing: a
+    // page that names a dictionary the file does not have); a malformed file
+    // is bad input, not a crash. Its panic message is kept off the terminal.
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let result = std::panic::catch_unwind(|| decode(bytes, path));
+    std::panic::set_hook(hook);
+    result.unwrap_or_else(|_| {
+        Err(CsvError::Parquet {
+            path: path.to_path_buf(),
+            message: "malformed Parquet data (the reader gave up)".into(),
+        })
+    })
+}
+
+fn decode(bytes: Vec<u8>, path: &Path) -> Result<History, CsvError> {
     let bad = |message: String| CsvError::Parquet { path: path.to_path_buf(), message };
     let bytes = bytes::Bytes::from(bytes);
     let builder = ParquetRecordBatchReaderBuilder::try_new(bytes)
@@ -177,6 +198,14 @@ mod tests {
         let field = builder.schema().field(1).clone();
         assert_eq!(field.metadata().get("unit").map(String::as_str), Some("rad/s"));
         assert_eq!(field.metadata().get("description").map(String::as_str), Some("yaw rate"));
+    }
+
+    #[test]
+    fn a_malformed_file_the_parquet_reader_panics_on_is_an_error() {
+        // Found by fuzzing: a page that names a dictionary the file lacks.
+        let bytes = include_bytes!("../../../fuzz/corpus/parquet/regression-dictionary-page").to_vec();
+        let err = parse_history_parquet(bytes, Path::new("bad.parquet")).unwrap_err().to_string();
+        assert!(err.starts_with("bad.parquet: "), "{err}");
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub mod atomic_file;
 pub mod config;
 pub mod history_csv;
 pub mod history_parquet;
+pub mod history_stream;
 pub mod input;
 pub mod report;
 pub mod summary;
@@ -21,9 +22,10 @@ pub use history_csv::{parse_history, read_history, write_history, write_history_
 pub use history_parquet::{
     parse_history_parquet, read_history_parquet, write_history_parquet, write_history_parquet_to,
 };
+pub use history_stream::HistoryStream;
 pub use input::{InputError, MAX_INPUT_BYTES, read_bytes, read_text};
 pub use report::Report;
-pub use summary::{run_summary, summary_json, write_json};
+pub use summary::{run_summary, streamed_summary, summary_json, write_json};
 pub use table_csv::{CsvError, parse_columns, read_columns};
 
 /// The TOML crate this one reads configs with (for tables built elsewhere).

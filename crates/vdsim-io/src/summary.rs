@@ -19,6 +19,33 @@ pub fn run_summary(
     error: Option<&str>,
     checks: &[StabilityCheck],
 ) -> Value {
+    summary_of(config, history, stats, error, checks, None)
+}
+
+/// [`run_summary`] of a run whose rows were streamed to its files
+/// ([`HistoryStream`](crate::HistoryStream)): `tail` holds the last rows and
+/// the statistics over every row. Without the whole history the step
+/// response and the path tracking are not computed; `streamed` says so,
+/// with the number of rows.
+pub fn streamed_summary(
+    config: &Config,
+    tail: &History,
+    rows: usize,
+    stats: &RunStats,
+    error: Option<&str>,
+    checks: &[StabilityCheck],
+) -> Value {
+    summary_of(config, tail, stats, error, checks, Some(rows))
+}
+
+fn summary_of(
+    config: &Config,
+    history: &History,
+    stats: &RunStats,
+    error: Option<&str>,
+    checks: &[StabilityCheck],
+    streamed_rows: Option<usize>,
+) -> Value {
     let sim = config.simulator.simulation();
     let output = match sim.output {
         vdsim::OutputMode::Grid => "grid",
@@ -26,11 +53,19 @@ pub fn run_summary(
     };
     let mut extras =
         vec![("integrator", integrator_json(sim.integrator, stats, output)), ("stability", stability_json(checks))];
-    if let Some(step) = step_response_json(&config.simulator, history) {
-        extras.push(("step_response", step));
-    }
-    if let Some(tracking) = path_tracking_json(&config.simulator, history, error.is_none()) {
-        extras.push(("path_tracking", tracking));
+    match streamed_rows {
+        None => {
+            if let Some(step) = step_response_json(&config.simulator, history) {
+                extras.push(("step_response", step));
+            }
+            if let Some(tracking) = path_tracking_json(&config.simulator, history, error.is_none()) {
+                extras.push(("path_tracking", tracking));
+            }
+        }
+        Some(rows) => extras.push((
+            "streamed",
+            json!({ "rows": rows, "note": "rows streamed to the history file; no step_response or path_tracking" }),
+        )),
     }
     if !config.tire_files.is_empty() {
         let files: Vec<Value> = config

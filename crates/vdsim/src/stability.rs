@@ -283,6 +283,19 @@ pub struct CheckedRun {
 /// point's time, unless the run had failed earlier for another reason). With
 /// `allow_unstable` the checks are still made and returned, but fail nothing.
 pub fn run_checked(sim: &Simulator, history: &mut History, allow_unstable: bool) -> CheckedRun {
+    run_checked_into(sim, history, allow_unstable, |h| h)
+}
+
+/// [`run_checked`] into any sink; `states` gives the recorded states the
+/// checks along the run look at (a history with `t` and the state columns,
+/// every point or a sample of them; a sink that streams its rows keeps such a
+/// sample).
+pub fn run_checked_into<S: crate::Sink>(
+    sim: &Simulator,
+    sink: &mut S,
+    allow_unstable: bool,
+    states: impl Fn(&S) -> &History,
+) -> CheckedRun {
     let initial = check_before_run(sim);
     if let Some(failure) = initial.as_ref().and_then(|c| c.failure(RunStats::default())) {
         if !allow_unstable {
@@ -293,13 +306,13 @@ pub fn run_checked(sim: &Simulator, history: &mut History, allow_unstable: bool)
             };
         }
     }
-    let (stats, mut error) = match sim.run(history) {
+    let (stats, mut error) = match sim.run(sink) {
         Ok(stats) => (stats, None),
         Err(e) => (*e.stats(), Some(e)),
     };
     let s = sim.simulation();
     let checks = if s.integrator.stability_function().is_some() {
-        checks_along_run(sim, history, s.integrator, s.dt)
+        checks_along_run(sim, states(sink), s.integrator, s.dt)
     } else {
         Vec::new()
     };

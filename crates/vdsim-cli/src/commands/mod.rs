@@ -24,9 +24,10 @@ use vdsim_plot::{Format, NamedFigure, Size};
 /// Runs `command`.
 pub fn dispatch(command: Command) -> Result<(), Failure> {
     match command {
-        Command::Run { config, out, plot, trace, figures, output, set, guard } => {
+        Command::Run { config, out, plot, trace, stream, figures, output, set, guard } => {
             let set = output.overrides(&set.set);
-            run::run(config.as_deref(), out.as_deref(), plot, trace, &figures, &set, guard.allow_unstable)
+            let outputs = run::Outputs { plot, trace, stream };
+            run::run(config.as_deref(), out.as_deref(), outputs, &figures, &set, guard.allow_unstable)
         }
         Command::Compare { configs, vary, out, plot, figures, output, set, guard } => {
             let set = output.overrides(&set.set);

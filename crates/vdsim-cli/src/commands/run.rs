@@ -13,19 +13,38 @@ use vdsim::Model;
 use vdsim_io::Config;
 use vdsim_plot::{FigureOptions, run_figures};
 
+/// What a run writes besides its summary: figures, a trace, and whether the
+/// rows stream to the history files.
+pub struct Outputs {
+    /// `--plot`.
+    pub plot: PlotFormat,
+    /// `--trace T0:T1`.
+    pub trace: Option<(f64, f64)>,
+    /// `--stream`.
+    pub stream: bool,
+}
+
+/// A history above this size streams to its files (with `--plot none`).
+const STREAM_ABOVE_BYTES: f64 = 256.0 * 1024.0 * 1024.0;
+
 pub fn run(
     config_path: Option<&Path>,
     out: Option<&Path>,
-    plot: PlotFormat,
-    trace: Option<(f64, f64)>,
+    outputs: Outputs,
     figures: &FigureArgs,
     set: &[String],
     allow_unstable: bool,
 ) -> Result<(), Failure> {
+    let Outputs { plot, trace, stream } = outputs;
     let config = load_config(config_path, &parse_overrides(set)?)?;
     let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out").join(&config.name), Path::to_path_buf);
     check_plots_folder(&out_dir)?;
     let created = make_output_folder(&out_dir)?;
+    let sim = config.simulator.simulation();
+    let bytes = (sim.steps() / sim.record_every + 2) as f64 * (config.simulator.columns().len() + 2) as f64 * 8.0;
+    if plot == PlotFormat::None && trace.is_none() && (stream || bytes > STREAM_ABOVE_BYTES) {
+        return run_streamed(&config, &out_dir, created, allow_unstable);
+    }
     let outcome = simulate(&config, "", allow_unstable);
     if let Some(window) = trace {
         print_trace(&config, &outcome.history, window);
@@ -61,6 +80,59 @@ pub fn run(
             Ok(())
         }
         Some(e) => Err(Failure::run(anyhow!(super::failure_message(e, &outcome, &out_dir, &config)))),
+    }
+}
+
+/// A run whose rows go to the history files block by block
+/// ([`vdsim_io::HistoryStream`]): memory for one block, whatever the run's
+/// length. The stability checks along the run look at a sample of the
+/// states; the summary has the statistics over every row, without the step
+/// response and path tracking (which need the whole history).
+fn run_streamed(config: &Config, out_dir: &Path, created: bool, allow_unstable: bool) -> Result<(), Failure> {
+    let states = config.simulator.states().to_vec();
+    let mut stream = vdsim_io::HistoryStream::new(out_dir, config.output_format, super::FAILURE_POINTS, &states);
+    let run = vdsim::stability::run_checked_into(&config.simulator, &mut stream, allow_unstable, |s| s.state_samples());
+    if allow_unstable {
+        for w in run.checks.iter().filter_map(super::stability::warning) {
+            eprintln!("{w}");
+        }
+    }
+    let rows = stream.rows();
+    let written = stream.commit().map_err(anyhow::Error::from).and_then(|tail| {
+        let failure = out_dir.join("failure.csv");
+        if run.error.is_some() && !tail.is_empty() {
+            vdsim_io::write_history(&tail, &failure)?;
+        } else if failure.exists() {
+            std::fs::remove_file(&failure)?;
+        }
+        for (name, wanted) in
+            [("history.csv", config.output_format.csv()), ("history.parquet", config.output_format.parquet())]
+        {
+            let path = out_dir.join(name);
+            if (!wanted || rows == 0) && path.exists() {
+                std::fs::remove_file(&path)?;
+            }
+        }
+        let message = run.error.as_ref().map(ToString::to_string);
+        let summary = vdsim_io::streamed_summary(config, &tail, rows, &run.stats, message.as_deref(), &run.checks);
+        vdsim_io::write_json(&summary, &out_dir.join("summary.json"))?;
+        replace_plots(&out_dir.join("plots"), &[], None, Default::default())?;
+        Ok(Outcome { history: tail, stats: run.stats, error: run.error, stability: run.checks })
+    });
+    let outcome = match written {
+        Ok(o) => o,
+        Err(e) => {
+            remove_run_files(out_dir);
+            discard_if_created(out_dir, created);
+            return Err(Failure::run(e));
+        }
+    };
+    match &outcome.error {
+        None => {
+            print_summary(config, &outcome, out_dir);
+            Ok(())
+        }
+        Some(e) => Err(Failure::run(anyhow!(super::failure_message(e, &outcome, out_dir, config)))),
     }
 }
 

@@ -38,6 +38,25 @@ impl ColumnStats {
         ColumnStats { min, t_min, max, t_max, final_value: values[values.len() - 1] }
     }
 
+    /// The figures of a column from those of its first part (`self`) and of
+    /// the part that follows (`later`): the smaller min and larger max, the
+    /// first time each occurs, the later final value. NaN extremes (a part
+    /// all NaN) give way to numbers.
+    pub fn merge(self, later: ColumnStats) -> ColumnStats {
+        let takes = |earlier: f64, next: f64, better: bool| (earlier.is_nan() && !next.is_nan()) || better;
+        let (min, t_min) = if takes(self.min, later.min, later.min < self.min) {
+            (later.min, later.t_min)
+        } else {
+            (self.min, self.t_min)
+        };
+        let (max, t_max) = if takes(self.max, later.max, later.max > self.max) {
+            (later.max, later.t_max)
+        } else {
+            (self.max, self.t_max)
+        };
+        ColumnStats { min, t_min, max, t_max, final_value: later.final_value }
+    }
+
     /// The value of largest magnitude (min or max), e.g. the peak yaw rate.
     pub fn peak(&self) -> f64 {
         if self.max.abs() >= self.min.abs() { self.max } else { self.min }
@@ -65,6 +84,26 @@ mod tests {
     }
 
     proptest::proptest! {
+        #[test]
+        fn figures_merged_part_by_part_are_those_of_the_whole(
+            values in proptest::collection::vec(
+                proptest::prop_oneof![-5.0f64..5.0, proptest::strategy::Just(f64::NAN), proptest::strategy::Just(1.0)],
+                2..60,
+            ),
+            cut in 1usize..59,
+        ) {
+            let cut = cut.min(values.len() - 1);
+            let t: Vec<f64> = (0..values.len()).map(|k| k as f64 * 0.1).collect();
+            let whole = reference(&t, &values);
+            let merged = ColumnStats::of(&t[..cut], &values[..cut]).merge(ColumnStats::of(&t[cut..], &values[cut..]));
+            let same = |a: f64, b: f64| a == b || (a.is_nan() && b.is_nan());
+            proptest::prop_assert!(
+                same(merged.min, whole.min) && same(merged.max, whole.max) && merged.t_min == whole.t_min
+                    && merged.t_max == whole.t_max && same(merged.final_value, whole.final_value),
+                "{:?} against {:?}", merged, whole
+            );
+        }
+
         #[test]
         fn the_two_pass_figures_are_the_one_pass_ones(
             values in proptest::collection::vec(
