@@ -160,3 +160,19 @@ fn a_streamed_run_that_fails_keeps_its_rows_up_to_the_failure() {
         std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
     assert!(!names.iter().any(|n| n.contains(".tmp")), "no temporary file left: {names:?}");
 }
+
+#[test]
+fn a_streamed_run_the_guard_stops_at_the_start_writes_only_its_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("guarded");
+    vdsim()
+        .arg("run")
+        .args(["--plot", "none", "--stream", "--set", "simulation.dt=0.1", "--out"])
+        .arg(&out)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("unstable at t = 0 s"));
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    assert_eq!(names, ["summary.json"]);
+}
