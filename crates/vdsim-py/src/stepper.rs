@@ -205,7 +205,10 @@ impl Stepper {
         let mut driver = base.driver().clone();
         driver.steer = Arc::new(ExternalSteer { held: steer.clone(), law: driver.steer.clone() });
         driver.torque = Arc::new(ExternalTorque { held: torque.clone(), law: driver.torque.clone() });
-        let sim = Simulator::new(base.vehicle().clone(), s.clone(), driver, *base.initial())
+        // Stepping observes every point and column: the config's
+        // record_every and record are for whole runs.
+        let every_point = vdsim::Simulation { record: None, record_every: 1, ..s.clone() };
+        let sim = Simulator::new(base.vehicle().clone(), every_point, driver, *base.initial())
             .map_err(|e| ConfigError::new_err(e.to_string()))?;
         let n = sim.states().len();
         let columns = vdsim::output_columns(&sim, vdsim::OutputMode::Grid);

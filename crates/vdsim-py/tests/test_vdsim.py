@@ -206,6 +206,16 @@ def test_stepping_with_a_step_steers_inputs_reproduces_the_run():
                 assert run.history[name][-1] == stepped.history[name][-1]
 
 
+def test_stepping_observes_every_column_whatever_the_config_records():
+    sets = {"simulation.record": ["r"], "simulation.record_every": 10}
+    path = str(EXAMPLES / "hw1-fiala.toml")
+    run = vdsim.run(path, set=sets)
+    assert [c.name for c in run.columns] == ["t", "r"]
+    sim = vdsim.Simulator(path, set=sets)
+    sim.step(steer=0.01)
+    assert "Uy" in sim.names() and len(sim.observation()) == len(sim.names())
+
+
 def test_stepping_follows_a_python_controller():
     # A proportional yaw-rate controller in Python: r settles near its target.
     sim = vdsim.Simulator(str(EXAMPLES / "hw1-fiala.toml"))
