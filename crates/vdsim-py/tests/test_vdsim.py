@@ -212,8 +212,9 @@ def test_stepping_observes_every_column_whatever_the_config_records():
     run = vdsim.run(path, set=sets)
     assert [c.name for c in run.columns] == ["t", "r"]
     sim = vdsim.Simulator(path, set=sets)
-    sim.step(steer=0.01)
-    assert "Uy" in sim.names() and len(sim.observation()) == len(sim.names())
+    obs = sim.step(steer=0.01)
+    assert "Uy" in sim.names and list(obs) == sim.names
+    assert len(sim.history().history["t"]) == 2, "stepping records every step"
 
 
 def test_stepping_follows_a_python_controller():
