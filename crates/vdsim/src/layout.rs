@@ -119,7 +119,8 @@ pub struct Layout {
     slots: Vec<usize>,
     index: StateIndex,
     own: OwnLayout,
-    /// Slots of [`Signals::flat`] in use: the vehicle's and the controllers'.
+    /// Slots of [`Signals::flat`] the finite check reads: the vehicle's and
+    /// the controllers' (and, with relaxation, every slot).
     used_slots: usize,
 }
 
@@ -303,7 +304,8 @@ impl Layout {
             states,
             columns,
             index,
-            used_slots: slot!(own) + own.names.len(),
+            // The relaxation's slips come after the controllers' slots.
+            used_slots: if simulation.relaxation { crate::signals::SLOTS } else { slot!(own) + own.names.len() },
             own,
         })
     }

@@ -29,18 +29,6 @@ pub struct Signals {
     pub alpha: PerWheel<f64>,
     /// Slip ratio per wheel, dimensionless.
     pub kappa: PerWheel<f64>,
-    /// Kinematic slip angle per wheel, rad, the `slips` block's (equal to
-    /// `alpha` without `simulation.relaxation`).
-    pub alpha_kin: PerWheel<f64>,
-    /// Kinematic slip ratio per wheel, the `slips` block's (equal to
-    /// `kappa` without `simulation.relaxation`).
-    pub kappa_kin: PerWheel<f64>,
-    /// Lagged slip angle per wheel (a state with `simulation.relaxation`;
-    /// else the kinematic one), rad.
-    pub alpha_t: PerWheel<f64>,
-    /// Lagged slip ratio per wheel (a state with `simulation.relaxation`
-    /// and longitudinal states; else the kinematic one).
-    pub kappa_t: PerWheel<f64>,
     /// Normal load per wheel, N.
     pub fz: PerWheel<f64>,
     /// Longitudinal tire force per wheel (wheel frame), N.
@@ -63,6 +51,20 @@ pub struct Signals {
     /// The controllers' own states and signals, in the units the
     /// [`Layout`](crate::Layout) lists for them (unused slots 0).
     pub own: [f64; OWN_SLOTS],
+    // Last: without relaxation these repeat `alpha` and `kappa`, and the
+    // finite check of each evaluation stops before them.
+    /// Kinematic slip angle per wheel, rad, the `slips` block's (equal to
+    /// `alpha` without `simulation.relaxation`).
+    pub alpha_kin: PerWheel<f64>,
+    /// Kinematic slip ratio per wheel, the `slips` block's (equal to
+    /// `kappa` without `simulation.relaxation`).
+    pub kappa_kin: PerWheel<f64>,
+    /// Lagged slip angle per wheel (a state with `simulation.relaxation`;
+    /// else the kinematic one), rad.
+    pub alpha_t: PerWheel<f64>,
+    /// Lagged slip ratio per wheel (a state with `simulation.relaxation`
+    /// and longitudinal states; else the kinematic one).
+    pub kappa_t: PerWheel<f64>,
 }
 
 /// Number of `f64` slots in [`Signals::flat`].

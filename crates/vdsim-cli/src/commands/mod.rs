@@ -106,17 +106,36 @@ pub struct Outcome {
 /// starts, unless `allow_unstable`; then each such check is a warning on
 /// stderr instead. `label` prefixes the warnings (for comparisons).
 pub fn simulate(config: &Config, label: &str, allow_unstable: bool) -> Outcome {
-    let warn = |w: String| {
-        if label.is_empty() { eprintln!("{w}") } else { eprintln!("{label}: {w}") }
-    };
     let mut history = History::new();
-    let run = vdsim::stability::run_checked(&config.simulator, &mut history, allow_unstable);
+    let run = simulate_into(config, label, allow_unstable, &mut history, |h| h);
+    Outcome { history, stats: run.stats, error: run.error, stability: run.checks }
+}
+
+/// [`simulate`] into any sink; `states` gives the recorded states the
+/// checks along the run look at ([`vdsim::stability::run_checked_into`]).
+pub fn simulate_into<S: vdsim::Sink>(
+    config: &Config,
+    label: &str,
+    allow_unstable: bool,
+    sink: &mut S,
+    states: impl Fn(&S) -> &History,
+) -> vdsim::stability::CheckedRun {
+    let run = vdsim::stability::run_checked_into(&config.simulator, sink, allow_unstable, states);
     if allow_unstable {
         for w in run.checks.iter().filter_map(stability::warning) {
-            warn(w);
+            if label.is_empty() { eprintln!("{w}") } else { eprintln!("{label}: {w}") }
         }
     }
-    Outcome { history, stats: run.stats, error: run.error, stability: run.checks }
+    run
+}
+
+/// Removes `path` if it exists (a file of an earlier run that no longer
+/// applies).
+pub fn remove_stale(path: &Path) -> anyhow::Result<()> {
+    if path.exists() {
+        std::fs::remove_file(path).with_context(|| format!("cannot remove {}", path.display()))?;
+    }
+    Ok(())
 }
 
 /// The message of a failed run: the error, where its history is, and for a
@@ -147,12 +166,6 @@ pub const FAILURE_POINTS: usize = 50;
 /// apply are removed.
 pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow::Result<()> {
     let (csv, parquet, failure) = (dir.join("history.csv"), dir.join("history.parquet"), dir.join("failure.csv"));
-    let remove_stale = |path: &Path| -> anyhow::Result<()> {
-        if path.exists() {
-            std::fs::remove_file(path).with_context(|| format!("cannot remove {}", path.display()))?;
-        }
-        Ok(())
-    };
     let format = config.output_format;
     let has_rows = !outcome.history.is_empty();
     if has_rows && format.csv() {

@@ -66,9 +66,20 @@ pub fn run(
             return Err(Failure::run(e));
         }
     };
+    report(&config, &outcome, &out_dir, plots)
+}
+
+/// The end of a run whose files are written: the printed summary (and the
+/// figures written), or the failure's message.
+fn report(
+    config: &Config,
+    outcome: &Outcome,
+    out_dir: &Path,
+    plots: Option<(Vec<PathBuf>, f64)>,
+) -> Result<(), Failure> {
     match &outcome.error {
         None => {
-            print_summary(&config, &outcome, &out_dir);
+            print_summary(config, outcome, out_dir);
             if let Some((files, seconds)) = plots {
                 println!(
                     "plots: {} figures in {:.0} ms -> {}",
@@ -79,7 +90,7 @@ pub fn run(
             }
             Ok(())
         }
-        Some(e) => Err(Failure::run(anyhow!(super::failure_message(e, &outcome, &out_dir, &config)))),
+        Some(e) => Err(Failure::run(anyhow!(super::failure_message(e, outcome, out_dir, config)))),
     }
 }
 
@@ -91,26 +102,20 @@ pub fn run(
 fn run_streamed(config: &Config, out_dir: &Path, created: bool, allow_unstable: bool) -> Result<(), Failure> {
     let states = config.simulator.states().to_vec();
     let mut stream = vdsim_io::HistoryStream::new(out_dir, config.output_format, super::FAILURE_POINTS, &states);
-    let run = vdsim::stability::run_checked_into(&config.simulator, &mut stream, allow_unstable, |s| s.state_samples());
-    if allow_unstable {
-        for w in run.checks.iter().filter_map(super::stability::warning) {
-            eprintln!("{w}");
-        }
-    }
+    let run = super::simulate_into(config, "", allow_unstable, &mut stream, |s| s.state_samples());
     let rows = stream.rows();
     let written = stream.commit().map_err(anyhow::Error::from).and_then(|tail| {
         let failure = out_dir.join("failure.csv");
         if run.error.is_some() && !tail.is_empty() {
             vdsim_io::write_history(&tail, &failure)?;
-        } else if failure.exists() {
-            std::fs::remove_file(&failure)?;
+        } else {
+            super::remove_stale(&failure)?;
         }
         for (name, wanted) in
             [("history.csv", config.output_format.csv()), ("history.parquet", config.output_format.parquet())]
         {
-            let path = out_dir.join(name);
-            if (!wanted || rows == 0) && path.exists() {
-                std::fs::remove_file(&path)?;
+            if !wanted || rows == 0 {
+                super::remove_stale(&out_dir.join(name))?;
             }
         }
         let message = run.error.as_ref().map(ToString::to_string);
@@ -127,13 +132,7 @@ fn run_streamed(config: &Config, out_dir: &Path, created: bool, allow_unstable: 
             return Err(Failure::run(e));
         }
     };
-    match &outcome.error {
-        None => {
-            print_summary(config, &outcome, out_dir);
-            Ok(())
-        }
-        Some(e) => Err(Failure::run(anyhow!(super::failure_message(e, &outcome, out_dir, config)))),
-    }
+    report(config, &outcome, out_dir, None)
 }
 
 fn print_summary(config: &Config, outcome: &Outcome, out_dir: &Path) {

@@ -176,11 +176,6 @@ impl Version {
         Self::FITTYPS.iter().find(|(f, _)| f64::from(*f) == fittyp).map(|&(_, v)| v)
     }
 
-    /// Its `FITTYP`.
-    pub fn fittyp(self) -> u8 {
-        Self::FITTYPS.iter().find(|(_, v)| *v == self).map_or(0, |&(f, _)| f)
-    }
-
     /// Whether it is one of the MF 6.x formulas.
     pub fn is_mf6(self) -> bool {
         self != Version::Mf52
