@@ -35,9 +35,26 @@ pub struct FigureArgs {
     /// Figure size in pixels, WIDTHxHEIGHT.
     #[arg(long, value_parser = parse_size, default_value = "1200x800")]
     pub size: Size,
-    /// Show angles (and angular rates) in degrees; the axes say so.
-    #[arg(long)]
+    /// Show angles (and angular rates) in degrees; the axes say so [default
+    /// for `analyze` figures].
+    #[arg(long, conflicts_with = "rad")]
     pub deg: bool,
+    /// Show angles (and angular rates) in radians [default for run figures].
+    #[arg(long)]
+    pub rad: bool,
+}
+
+impl FigureArgs {
+    /// Whether figures show degrees: `--deg`, `--rad`, or else `default`.
+    pub fn degrees(&self, default: bool) -> bool {
+        if self.deg {
+            true
+        } else if self.rad {
+            false
+        } else {
+            default
+        }
+    }
 }
 
 /// `--set` overrides.
@@ -174,6 +191,11 @@ pub enum Command {
         /// Worker threads [default: all cores].
         #[arg(long)]
         threads: Option<usize>,
+        /// Figures (each key figure against each varied key, plots/sweep_<metric>).
+        #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+        plot: PlotFormat,
+        #[command(flatten)]
+        figures: FigureArgs,
         #[command(flatten)]
         set: SetArgs,
         #[command(flatten)]
@@ -246,11 +268,16 @@ pub enum Command {
         #[command(flatten)]
         figures: FigureArgs,
     },
-    /// Explain a block, model, tire model, steer mode, integrator or analysis:
-    /// its call, equations, parameters and units. Without a name, list them all.
+    /// Explain a block, model, tire model, steer mode, integrator, analysis or
+    /// standard test: its call, equations, parameters, units, an example and
+    /// related topics. Without a name, list them all.
     Explain {
-        /// e.g. tireforces, slips, bike, fiala, step.
+        /// e.g. tireforces, slips, bike, fiala, step, dopri5, handling,
+        /// test-step-steer (other names such as ode45 or iso7401 work too).
         topic: Option<String>,
+        /// Print the topic's Markdown source instead of text for a terminal.
+        #[arg(long)]
+        markdown: bool,
     },
 }
 

@@ -164,6 +164,31 @@ fn explain_without_a_name_lists_everything() {
     vdsim().args(["explain", "pacejka"]).assert().success().stdout(predicate::str::contains("Magic Formula 5.2"));
 }
 
+#[test]
+fn explain_reads_as_text_points_other_names_to_topics_and_suggests() {
+    // Text for a terminal: code indented, no fences or backticks.
+    let out = vdsim().args(["explain", "relaxation"]).assert().success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(!text.contains("```") && !text.contains('`'), "{text}");
+    assert!(text.contains("\n    relaxation = true"), "{text}");
+    assert!(text.trim_end().ends_with("See also: slips, tireforces, pacejka."), "{text}");
+    // --markdown keeps the source.
+    vdsim()
+        .args(["explain", "relaxation", "--markdown"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("```toml"));
+    // MATLAB's name leads to the method.
+    vdsim()
+        .args(["explain", "ode45"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("vdsim's is dopri5"))
+        .stdout(predicate::str::contains("Dormand-Prince 5(4)"));
+    // A typo gets the closest topics.
+    vdsim().args(["explain", "tireforce"]).assert().code(2).stderr(predicate::str::contains("did you mean tireforces"));
+}
+
 fn write_config(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
     let text = std::fs::read_to_string(examples().join("hw1-linear.toml")).unwrap();
     let path = dir.join(name);
@@ -362,11 +387,16 @@ fn trace_prints_every_block_in_loop_order_for_the_window() {
     let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
     assert_eq!(text.matches("t = 0.1 s\n").count(), 1, "{text}");
     assert!(!text.contains("t = 0.099 s"), "outside the window");
-    let order = ["state", "steering", "torques", "slips", "loads", "tireforces", "derivs", "integrate"];
+    let order = ["state", "steering", "slips", "loads", "tireforces", "derivs", "integrate"];
     let positions: Vec<usize> = order.iter().map(|b| text.find(&format!("  {b} ")).unwrap()).collect();
     assert!(positions.windows(2).all(|w| w[0] < w[1]), "blocks out of loop order: {text}");
-    assert!(text.contains("delta [rad]: lf 3.490659e-2"), "{text}");
-    assert!(text.contains("(euler, h = 0.001 s) -> Uy = 7.230118e-3"), "{text}");
+    assert!(text.contains("delta [rad]: lf 0.0349066"), "{text}");
+    assert!(text.contains("(euler, h = 0.001 s) -> Uy = 0.00723012"), "{text}");
+    // Only the quantities a lateral model has: no torques, spins, slip
+    // ratios or longitudinal forces, and no exponent for a plain number.
+    for absent in ["torques", "omega", "kappa", "Fx", "dUx/dt", "e-", "e0", "e1"] {
+        assert!(!text.contains(absent), "the trace shows {absent}: {text}");
+    }
     vdsim().args(["run", "--trace", "1:0"]).assert().code(2).stderr(predicate::str::contains("T0 <= T1"));
 }
 
@@ -386,7 +416,24 @@ fn trace_replays_load_transfer_with_the_loads_the_run_used() {
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     let row: Vec<f64> = csv.lines().nth(1001).unwrap().split(',').map(|v| v.parse().unwrap()).collect();
     let fz_lf = row[header.iter().position(|h| *h == "Fz_lf").unwrap()];
-    assert!(text.contains(&format!("Fz [N]: lf {fz_lf:.6e}")), "trace Fz differs from the history's {fz_lf}: {text}");
+    let shown = vdsim::display::readable(fz_lf);
+    assert!(text.contains(&format!("Fz [N]: lf {shown}")), "trace Fz differs from the history's {fz_lf}: {text}");
+}
+
+#[test]
+fn a_longitudinal_runs_trace_shows_the_wheels() {
+    let dir = tempfile::tempdir().unwrap();
+    let output = vdsim()
+        .arg("run")
+        .arg(examples().join("braking-lock.toml"))
+        .args(["--plot", "none", "--trace", "0.5:0.5", "--out"])
+        .arg(dir.path().join("t"))
+        .assert()
+        .success();
+    let text = String::from_utf8(output.get_output().stdout.clone()).unwrap();
+    for present in ["t = 0.5 s", "torques", "omega [rad/s]", "kappa", "Fx [N]", "dUx/dt"] {
+        assert!(text.contains(present), "the trace lacks {present}: {text}");
+    }
 }
 
 #[test]

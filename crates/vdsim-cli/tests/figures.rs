@@ -160,6 +160,25 @@ fn a_bad_override_is_the_same_error_as_in_a_file() {
         }
     }
     assert!(!tmp.path().join("vdsim-out").exists());
+    // The error names the --set that gave the value, not the config file.
+    for set in ["vehicle.Izzz=3000", "vehicle.m=heavy", "vehicle.m=-5", "vehicle.a=3"] {
+        vdsim()
+            .arg("run")
+            .arg(example("hw1-linear.toml"))
+            .args(["--set", "simulation.dt=0.002", "--set", set])
+            .current_dir(tmp.path())
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(format!("error: `--set {set}`: ")));
+    }
+    vdsim()
+        .arg("run")
+        .arg(example("hw1-linear.toml"))
+        .args(["--set", "simulation.dt=0.002", "--set", "vehicle.L=3"])
+        .current_dir(tmp.path())
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("error: `--set vehicle.L=3`: `vehicle.a` + `vehicle.b`"));
     vdsim()
         .args(["check", "--set", "simulation.tmodel=fiala"])
         .assert()
@@ -308,11 +327,24 @@ fn longitudinal_runs_add_the_wheels_figure() {
         .assert()
         .success();
     let texts = svg_texts(&out.join("plots/wheels.svg"));
-    for t in ["T [N m]", "omega [rad/s]", "kappa", "Fx [N]"] {
+    for t in ["T [N m]", "omega [rad/s]", "kappa [-]", "Fx [N]"] {
         assert!(texts.iter().any(|x| x == t), "wheels.svg lacks {t:?}");
     }
     assert!(svg_texts(&out.join("plots/states.svg")).iter().any(|x| x == "Ux [m/s]"));
     assert!(svg_texts(&out.join("plots/accel.svg")).iter().any(|x| x == "ax [m/s^2]"));
+    // One legend per figure: the four wheels are named once, not per panel.
+    let wheels = svg_texts(&out.join("plots/wheels.svg"));
+    assert_eq!(wheels.iter().filter(|x| *x == "lf").count(), 1, "{wheels:?}");
+    // The tire figures of slip ratios.
+    for (name, texts) in [
+        ("tire_curves_x", &["Fx front [N]", "kappa front [-]", "kappa rear [-]"][..]),
+        ("friction_circle", &["Fx [N]", "Fy [N]", "lf: visited"][..]),
+    ] {
+        let found = svg_texts(&out.join(format!("plots/{name}.svg")));
+        for t in texts {
+            assert!(found.iter().any(|f| f == t), "{name}.svg lacks {t:?}: {found:?}");
+        }
+    }
 }
 
 #[test]

@@ -3,7 +3,7 @@
 //! portrait of the fixed-steer model with its equilibria. Each is drawn from
 //! the plain data of [`vdsim::analysis`].
 
-use crate::figure::{Figure, Panel, Series, Stroke};
+use crate::figure::{Figure, Note, Panel, Series, Stroke};
 use crate::run_figures::NamedFigure;
 use crate::style::{axis_label, display_unit, palette};
 use vdsim::Complex;
@@ -12,7 +12,9 @@ use vdsim::analysis::handling::HandlingStudy;
 use vdsim::analysis::linear::LinearStudy;
 
 /// Steer angle against lateral acceleration in the ramp, with the linear
-/// model's line delta = L ay/Ux^2 + K ay/g.
+/// model's line delta = L ay/Ux^2 + K ay/g, the line fitted on the linear
+/// part (over the range it was fitted on, between grey marks) and the peak
+/// lateral acceleration.
 pub fn handling_figure(study: &HandlingStudy, degrees: bool) -> NamedFigure {
     let (factor, unit) = display_unit("rad", degrees);
     let (ux, l, k, g) = (study.speed, study.wheelbase, study.linear_understeer_gradient, study.g);
@@ -26,103 +28,226 @@ pub fn handling_figure(study: &HandlingStudy, degrees: bool) -> NamedFigure {
         color: palette(i),
         stroke,
     };
+    let mut series = vec![
+        line("steer ramp", delta.clone(), 0, Stroke::Solid),
+        line("linear model L/R + K ay/g", linear, 1, Stroke::Dashed),
+    ];
+    let mut notes = Vec::new();
+    if let Some(fit) = &study.fit {
+        // The fitted line delta = L ay/Ux^2 + K_fit ay/g + c over the fit range.
+        let (lo, hi) = fit.ay_range;
+        let on_fit = |a: f64| (l * a / (ux * ux) + fit.understeer_gradient * a / g + fit.intercept) * factor;
+        let (k_shown, k_unit) =
+            if degrees { (fit.understeer_gradient.to_degrees(), "deg/g") } else { (fit.understeer_gradient, "rad/g") };
+        series.push(Series {
+            label: format!("fitted on {lo:.2} to {hi:.2} m/s^2: K = {k_shown:.4} {k_unit}"),
+            x: vec![lo, hi],
+            y: vec![on_fit(lo), on_fit(hi)],
+            color: palette(2),
+            stroke: Stroke::Solid,
+        });
+        let (y_lo, y_hi) = delta.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| (a.min(d), b.max(d)));
+        for (i, edge) in [lo, hi].into_iter().enumerate() {
+            series.push(Series {
+                label: if i == 0 { "fit range".into() } else { String::new() },
+                x: vec![edge, edge],
+                y: vec![y_lo, y_hi],
+                color: (150, 150, 150),
+                stroke: Stroke::Dashed,
+            });
+        }
+        // The peak: the ramp's point of largest |ay|.
+        if let Some(i) = (0..ay.len()).max_by(|&i, &j| ay[i].abs().total_cmp(&ay[j].abs())) {
+            series.push(Series {
+                label: format!("peak ay = {:.2} m/s^2 ({:.2} g)", fit.peak_ay, fit.peak_ay / g),
+                x: vec![ay[i]],
+                y: vec![delta[i]],
+                color: (0, 0, 0),
+                stroke: Stroke::Points,
+            });
+            notes.push(Note { x: ay[i], y: delta[i], text: "peak".into(), color: (0, 0, 0) });
+        }
+    }
     NamedFigure {
-        name: "handling",
+        name: "handling".into(),
         figure: Figure {
             title: format!("Handling diagram at Ux = {ux} m/s"),
             x_label: "ay [m/s^2]".into(),
-            panels: vec![Panel {
-                y_label: axis_label("delta", &unit),
-                series: vec![
-                    line("steer ramp", delta, 0, Stroke::Solid),
-                    line("linear model L/R + K ay/g", linear, 1, Stroke::Dashed),
-                ],
-                ..Panel::default()
-            }],
+            panels: vec![Panel { y_label: axis_label("delta", &unit), series, notes, ..Panel::default() }],
         },
     }
 }
 
-fn db(c: Complex) -> f64 {
-    20.0 * c.abs().log10()
+/// Speeds to label along a root locus: round values spread over `speeds`.
+fn labelled_speeds(speeds: &[f64], count: usize) -> Vec<f64> {
+    let (Some(&lo), Some(&hi)) = (speeds.first(), speeds.last()) else { return Vec::new() };
+    let (major, _) = crate::figure::linear_ticks((lo, hi), count);
+    major.into_iter().filter(|&v| v > 0.0).collect()
+}
+
+/// The index of the speed in `speeds` nearest `v`.
+fn nearest(speeds: &[f64], v: f64) -> usize {
+    (0..speeds.len()).min_by(|&i, &j| (speeds[i] - v).abs().total_cmp(&(speeds[j] - v).abs())).unwrap_or(0)
+}
+
+/// The range shown of a root locus: the poles of the speeds from a fifth of
+/// the top speed up (the low-speed poles run off towards -infinity as 1/Ux),
+/// the imaginary axis always. Returns the x and y ranges and the lowest
+/// speed whose poles lie inside.
+fn locus_window(study: &LinearStudy) -> ((f64, f64), (f64, f64), f64) {
+    let top = study.speeds.iter().fold(0.0f64, |m, &v| m.max(v));
+    let floor = 0.2 * top;
+    let shown: Vec<Complex> = study
+        .speeds
+        .iter()
+        .zip(&study.root_locus)
+        .filter(|(v, _)| **v >= floor)
+        .flat_map(|(_, p)| p.iter().copied())
+        .chain(study.eigenvalues)
+        .collect();
+    let re = shown.iter().fold((0.0f64, 0.0f64), |(a, b), p| (a.min(p.re), b.max(p.re)));
+    let im = shown.iter().fold(0.0f64, |m, p| m.max(p.im.abs())).max(0.1 * (re.1 - re.0));
+    let pad = 0.06 * (re.1 - re.0).max(1e-9);
+    ((re.0 - pad, re.1 + pad), (-1.15 * im, 1.15 * im), floor)
 }
 
 fn root_locus(study: &LinearStudy) -> Figure {
     let locus = &study.root_locus;
-    let branch = |i: usize, label: &str| Series {
-        label: label.into(),
-        x: locus.iter().map(|p| p[i].re).collect(),
-        y: locus.iter().map(|p| p[i].im).collect(),
-        color: palette(i),
+    let (xr, yr, floor) = locus_window(study);
+    let mut series = Vec::new();
+    let mut notes = Vec::new();
+    for i in 0..2 {
+        series.push(Series {
+            label: format!("eigenvalue {}", i + 1),
+            x: locus.iter().map(|p| p[i].re).collect(),
+            y: locus.iter().map(|p| p[i].im).collect(),
+            color: palette(i),
+            stroke: Stroke::Solid,
+        });
+    }
+    let (mut marked_x, mut marked_y) = (Vec::new(), Vec::new());
+    // Speeds along the branches, and arrows in the direction of rising speed.
+    for v in labelled_speeds(&study.speeds, 5) {
+        let k = nearest(&study.speeds, v);
+        for (i, p) in locus[k].iter().enumerate() {
+            let inside = p.re >= xr.0 && p.re <= xr.1 && p.im >= yr.0 && p.im <= yr.1;
+            // A complex pair: label the upper pole only.
+            if inside {
+                marked_x.push(p.re);
+                marked_y.push(p.im);
+            }
+            if inside && !(p.im < 0.0 && locus[k][1 - i].im > 0.0) && !(i == 1 && locus[k][0] == *p) {
+                notes.push(Note {
+                    x: p.re,
+                    y: p.im,
+                    text: format!("{} m/s", crate::figure::tick(v, v)),
+                    color: palette(i),
+                });
+            }
+        }
+        if k + 1 < locus.len() {
+            for (i, (a, b)) in locus[k].iter().zip(&locus[k + 1]).enumerate() {
+                series.push(Series {
+                    label: String::new(),
+                    x: vec![a.re, b.re],
+                    y: vec![a.im, b.im],
+                    color: palette(i),
+                    stroke: Stroke::Arrow,
+                });
+            }
+        }
+    }
+    series.push(Series {
+        label: "speeds labelled".into(),
+        x: marked_x,
+        y: marked_y,
+        color: (90, 90, 90),
         stroke: Stroke::Points,
-    };
+    });
     let here = study.eigenvalues;
+    series.push(Series {
+        label: format!("at Ux = {} m/s", study.speed),
+        x: here.iter().map(|e| e.re).collect(),
+        y: here.iter().map(|e| e.im).collect(),
+        color: (0, 0, 0),
+        stroke: Stroke::Points,
+    });
     let (first, last) = (study.speeds[0], study.speeds[study.speeds.len() - 1]);
+    let lowest = locus.iter().flatten().fold(0.0f64, |m, p| m.min(p.re));
+    if lowest < xr.0 {
+        notes.push(Note {
+            x: xr.0,
+            y: yr.0 + 0.02 * (yr.1 - yr.0),
+            text: format!("<- below {floor:.1} m/s the poles run off to Re = {lowest:.0} 1/s (not shown)"),
+            color: (90, 90, 90),
+        });
+    }
     Figure {
         title: format!("Root locus of the linear bicycle, Ux = {first:.1} to {last:.1} m/s"),
         x_label: "Re(lambda) [1/s]".into(),
         panels: vec![Panel {
             y_label: "Im(lambda) [1/s]".into(),
-            series: vec![
-                branch(0, "eigenvalue 1"),
-                branch(1, "eigenvalue 2"),
-                Series {
-                    label: format!("at Ux = {} m/s", study.speed),
-                    x: here.iter().map(|e| e.re).collect(),
-                    y: here.iter().map(|e| e.im).collect(),
-                    color: (0, 0, 0),
-                    stroke: Stroke::Points,
-                },
-            ],
+            series,
+            notes,
+            x_range: Some(xr),
+            y_range: Some(yr),
             ..Panel::default()
         }],
     }
 }
 
 fn yaw_rate_gain(study: &LinearStudy) -> Figure {
-    let mut series = vec![Series {
-        label: "r/delta".into(),
-        x: study.speeds.clone(),
-        y: study.yaw_rate_gain.clone(),
-        color: palette(0),
-        stroke: Stroke::Solid,
-    }];
-    if let Some(v) = study.model.characteristic_speed() {
+    // To 1.5 times the characteristic speed if the study's speeds stop short
+    // of it, so the marker lies on the curve.
+    let (first, last) = (study.speeds[0], study.speeds[study.speeds.len() - 1]);
+    let v_char = study.model.characteristic_speed();
+    let top = v_char.map_or(last, |v| last.max(1.5 * v));
+    let speeds: Vec<f64> = if top > last {
+        (0..=400).map(|i| first + (top - first) * i as f64 / 400.0).collect()
+    } else {
+        study.speeds.clone()
+    };
+    let gains: Vec<f64> = speeds.iter().map(|&u| study.model.steady_gains(u).yaw_rate).collect();
+    let mut series =
+        vec![Series { label: "r/delta".into(), x: speeds, y: gains, color: palette(0), stroke: Stroke::Solid }];
+    if let Some(v) = v_char {
         series.push(Series {
-            label: format!("characteristic speed {v:.1} m/s"),
+            label: format!("characteristic speed {v:.1} m/s (the largest gain)"),
             x: vec![v],
             y: vec![study.model.steady_gains(v).yaw_rate],
             color: (0, 0, 0),
             stroke: Stroke::Points,
         });
     }
+    let extended =
+        if top > last { format!(" (drawn to 1.5 x the characteristic speed, {top:.1} m/s)") } else { String::new() };
     Figure {
-        title: "Steady-state yaw-rate gain against speed".into(),
+        title: format!("Steady-state yaw-rate gain against speed{extended}"),
         x_label: "Ux [m/s]".into(),
         panels: vec![Panel { y_label: "r/delta [1/s]".into(), series, ..Panel::default() }],
     }
 }
 
 fn bode(study: &LinearStudy) -> Figure {
-    let logf: Vec<f64> = study.frequencies.iter().map(|f| f.log10()).collect();
     let line = |label: &str, f: &dyn Fn(&(Complex, Complex)) -> f64, i: usize| Series {
         label: label.into(),
-        x: logf.clone(),
+        x: study.frequencies.clone(),
         y: study.response.iter().map(f).collect(),
         color: palette(i),
         stroke: Stroke::Solid,
     };
-    let magnitude = vec![
-        line("r/delta (dB re 1 1/s)", &|(r, _)| db(*r), 0),
-        line("ay/delta (dB re 1 m/s^2/rad)", &|(_, a)| db(*a), 1),
-    ];
-    let phase = vec![line("r/delta", &|(r, _)| r.phase_deg(), 0), line("ay/delta", &|(_, a)| a.phase_deg(), 1)];
+    let panel =
+        |y_label: &str, series: Vec<Series>| Panel { y_label: y_label.into(), series, x_log: true, ..Panel::default() };
     Figure {
         title: format!("Frequency response to steer at Ux = {} m/s", study.speed),
-        x_label: "log10(f / 1 Hz)".into(),
+        x_label: "f [Hz]".into(),
         panels: vec![
-            Panel { y_label: "magnitude [dB]".into(), series: magnitude, ..Panel::default() },
-            Panel { y_label: "phase [deg]".into(), series: phase, ..Panel::default() },
+            panel("|r/delta| [1/s]", vec![line("r/delta", &|(r, _)| r.abs(), 0)]),
+            panel("|ay/delta| [m/s^2/rad]", vec![line("ay/delta", &|(_, a)| a.abs(), 1)]),
+            panel(
+                "phase [deg]",
+                vec![line("r/delta", &|(r, _)| r.phase_deg(), 0), line("ay/delta", &|(_, a)| a.phase_deg(), 1)],
+            ),
         ],
     }
 }
@@ -130,19 +255,18 @@ fn bode(study: &LinearStudy) -> Figure {
 /// The root locus, the yaw-rate gain against speed and the Bode plot.
 pub fn linear_figures(study: &LinearStudy) -> Vec<NamedFigure> {
     vec![
-        NamedFigure { name: "root_locus", figure: root_locus(study) },
-        NamedFigure { name: "yaw_rate_gain", figure: yaw_rate_gain(study) },
-        NamedFigure { name: "bode", figure: bode(study) },
+        NamedFigure { name: "root_locus".into(), figure: root_locus(study) },
+        NamedFigure { name: "yaw_rate_gain".into(), figure: yaw_rate_gain(study) },
+        NamedFigure { name: "bode".into(), figure: bode(study) },
     ]
 }
 
-/// The vector field: unit-length arrows on a 17 x 17 grid, gray, out of the
-/// legend, with a dot at each arrow's head. `rf` scales r for display.
+/// The vector field: arrows of equal length on a 17 x 17 grid, grey, out of
+/// the legend. `rf` scales r for display.
 fn vector_field(study: &EquilibriumStudy, rf: f64) -> Vec<Series> {
     let (uy_max, r_max) = study.window;
     let cells = 17;
     let mut series = Vec::new();
-    let (mut tips_x, mut tips_y) = (Vec::new(), Vec::new());
     for i in 0..cells {
         for k in 0..cells {
             let uy = -uy_max + 2.0 * uy_max * i as f64 / (cells - 1) as f64;
@@ -158,17 +282,32 @@ fn vector_field(study: &EquilibriumStudy, rf: f64) -> Vec<Series> {
             let (eu, er) = (du / len * cell * uy_max, dr / len * cell * r_max);
             series.push(Series {
                 label: String::new(),
-                x: vec![uy, uy + eu],
-                y: vec![r * rf, (r + er) * rf],
-                color: (170, 170, 170),
-                stroke: Stroke::Solid,
+                x: vec![uy - eu / 2.0, uy + eu / 2.0],
+                y: vec![(r - er / 2.0) * rf, (r + er / 2.0) * rf],
+                color: (175, 175, 175),
+                stroke: Stroke::Arrow,
             });
-            tips_x.push(uy + eu);
-            tips_y.push((r + er) * rf);
         }
     }
-    series.push(Series { label: String::new(), x: tips_x, y: tips_y, color: (120, 120, 120), stroke: Stroke::Points });
     series
+}
+
+/// An arrow along `(x, y)` at the point a `share` of the way along it (by
+/// points), for the direction of motion on a curve.
+fn direction_arrow(x: &[f64], y: &[f64], share: f64, color: (u8, u8, u8)) -> Option<Series> {
+    let n = x.len().min(y.len());
+    if n < 3 {
+        return None;
+    }
+    let k = ((n as f64 * share) as usize).clamp(1, n - 1);
+    let from = k.saturating_sub(3);
+    Some(Series {
+        label: String::new(),
+        x: x[from..=k].to_vec(),
+        y: y[from..=k].to_vec(),
+        color,
+        stroke: Stroke::Arrow,
+    })
 }
 
 /// One series per kind of equilibrium found.
@@ -197,22 +336,65 @@ fn equilibrium_points(study: &EquilibriumStudy, rf: f64) -> Vec<Series> {
     series
 }
 
-/// The phase portrait (Uy, r) of the fixed-steer model: the vector field,
-/// trajectories of 3 s from a 4 x 4 grid of initial states, and the
-/// equilibria by kind.
+/// The phase portrait (Uy, r) of the fixed-steer model: the vector field
+/// (arrows), trajectories of 3 s from a 4 x 4 grid of initial states (each
+/// start marked, an arrow along each), the saddles' stable manifolds (the
+/// separatrices between the regions of attraction) and unstable manifolds,
+/// and the equilibria by kind.
 pub fn phase_portrait(study: &EquilibriumStudy, degrees: bool) -> Result<NamedFigure, vdsim::ParamError> {
     let (rf, r_unit) = display_unit("rad/s", degrees);
     let mut series = vector_field(study, rf);
     let fractions = [-0.9, -0.3, 0.3, 0.9];
     let starts: Vec<(f64, f64)> = fractions.iter().flat_map(|&a| fractions.iter().map(move |&b| (a, b))).collect();
+    let (mut start_x, mut start_y) = (Vec::new(), Vec::new());
     for (i, (uy, r)) in study.trajectories(&starts, 3.0)?.into_iter().enumerate() {
+        let r: Vec<f64> = r.iter().map(|v| v * rf).collect();
+        if let (Some(&u0), Some(&r0)) = (uy.first(), r.first()) {
+            start_x.push(u0);
+            start_y.push(r0);
+        }
+        series.extend(direction_arrow(&uy, &r, 0.3, palette(0)));
         series.push(Series {
             label: if i == 0 { "trajectories (3 s)".into() } else { String::new() },
             x: uy,
-            y: r.iter().map(|v| v * rf).collect(),
+            y: r,
             color: palette(0),
             stroke: Stroke::Solid,
         });
+    }
+    series.push(Series {
+        label: "starts".into(),
+        x: start_x,
+        y: start_y,
+        color: (16, 60, 100),
+        stroke: Stroke::Points,
+    });
+    let manifolds = study.manifolds();
+    for stable in [true, false] {
+        let color = if stable { (0, 0, 0) } else { palette(3) };
+        for (i, m) in manifolds.iter().filter(|m| m.stable == stable).enumerate() {
+            let (u, r) = (&m.points.0, m.points.1.iter().map(|v| v * rf).collect::<Vec<_>>());
+            // Motion on a stable branch is towards the saddle (the branch was
+            // traced backward in time from it).
+            let (au, ar): (Vec<f64>, Vec<f64>) = if stable {
+                (u.iter().rev().copied().collect(), r.iter().rev().copied().collect())
+            } else {
+                (u.clone(), r.clone())
+            };
+            series.extend(direction_arrow(&au, &ar, 0.5, color));
+            let label = match (i, stable) {
+                (0, true) => "separatrices (stable manifolds)".into(),
+                (0, false) => "unstable manifolds".into(),
+                _ => String::new(),
+            };
+            series.push(Series {
+                label,
+                x: u.clone(),
+                y: r,
+                color,
+                stroke: if stable { Stroke::Solid } else { Stroke::Dashed },
+            });
+        }
     }
     for (i, c) in study.continua.iter().enumerate() {
         series.push(Series {
@@ -224,12 +406,19 @@ pub fn phase_portrait(study: &EquilibriumStudy, degrees: bool) -> Result<NamedFi
         });
     }
     series.extend(equilibrium_points(study, rf));
+    let (uy_max, r_max) = study.window;
     Ok(NamedFigure {
-        name: "phase_portrait",
+        name: "phase_portrait".into(),
         figure: Figure {
-            title: format!("Phase portrait at delta = {:.2} deg", study.delta.to_degrees()),
+            title: format!("Phase portrait at delta = {:.2} deg, Ux = {} m/s", study.delta.to_degrees(), study.speed),
             x_label: "Uy [m/s]".into(),
-            panels: vec![Panel { y_label: axis_label("r", &r_unit), series, ..Panel::default() }],
+            panels: vec![Panel {
+                y_label: axis_label("r", &r_unit),
+                series,
+                x_range: Some((-1.03 * uy_max, 1.03 * uy_max)),
+                y_range: Some((-1.03 * r_max * rf, 1.03 * r_max * rf)),
+                ..Panel::default()
+            }],
         },
     })
 }
@@ -297,13 +486,13 @@ pub fn lanekeeping_figures(study: &vdsim::analysis::lanekeeping::LanekeepingStud
     let root_locus = lanekeeping_root_locus(study, &speeds);
     vec![
         NamedFigure {
-            name: "lanekeeping",
+            name: "lanekeeping".into(),
             figure: Figure {
                 title: format!("Lanekeeping closed loop, k_LK = {} rad/m, x_LA = {} m", study.k_lk, study.x_la),
                 x_label: "Ux [m/s]".into(),
                 panels,
             },
         },
-        NamedFigure { name: "lanekeeping_root_locus", figure: root_locus },
+        NamedFigure { name: "lanekeeping_root_locus".into(), figure: root_locus },
     ]
 }

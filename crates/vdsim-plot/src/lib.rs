@@ -11,10 +11,11 @@ pub mod font;
 pub mod path_figures;
 pub mod run_figures;
 pub mod style;
+pub mod sweep_figures;
 pub mod tire_curves;
 
 pub use columns::columns_figure;
-pub use figure::{Figure, Panel, Series, Stroke};
+pub use figure::{Figure, Note, Panel, Series, Stroke};
 pub use run_figures::{FigureOptions, NamedFigure, Run, overlay_figures, run_figures};
 
 use thiserror::Error;

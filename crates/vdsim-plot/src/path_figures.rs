@@ -93,7 +93,7 @@ pub fn tracking_figure(history: &History, opts: FigureOptions) -> Option<NamedFi
         panels.push(Panel { y_label: axis_label("Ux", "m/s"), x_label: "t [s]".into(), series, ..Panel::default() });
     }
     Some(NamedFigure {
-        name: "tracking",
+        name: "tracking".into(),
         figure: Figure {
             title: "Path tracking: lateral and heading errors, steering".into(),
             x_label: String::new(),

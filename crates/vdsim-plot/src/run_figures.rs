@@ -9,7 +9,7 @@
 
 use crate::figure::{Figure, Panel, Series, Stroke};
 use crate::style::{axis_label, display_unit, palette, wheel_color};
-use crate::tire_curves::tire_curves;
+use crate::tire_curves::{friction_circle, longitudinal_curves, tire_curves};
 use vdsim::{History, Simulator, Wheel};
 
 /// Figure options. Default: angles in radians.
@@ -23,7 +23,7 @@ pub struct FigureOptions {
 #[derive(Clone, Debug)]
 pub struct NamedFigure {
     /// File stem.
-    pub name: &'static str,
+    pub name: String,
     /// The figure.
     pub figure: Figure,
 }
@@ -193,12 +193,25 @@ fn path_figure(runs: &[Run]) -> Option<NamedFigure> {
         stroke: Stroke::Points,
     };
     series.push(start);
+    // Each run's end, where its recorded path stops.
+    let ends: Vec<(f64, f64)> =
+        runs.iter().filter_map(|r| Some((*r.history.column("E")?.last()?, *r.history.column("N")?.last()?))).collect();
+    if !ends.is_empty() {
+        let (x, y) = ends.into_iter().unzip();
+        series.push(Series { label: "end".into(), x, y, color: (120, 120, 120), stroke: Stroke::Points });
+    }
     Some(NamedFigure {
-        name: "path",
+        name: "path".into(),
         figure: Figure {
             title: "Path of the CG in the world frame".into(),
             x_label: String::new(),
-            panels: vec![Panel { y_label: "N [m]".into(), x_label: "E [m]".into(), series, equal_axes: true }],
+            panels: vec![Panel {
+                y_label: "N [m]".into(),
+                x_label: "E [m]".into(),
+                series,
+                equal_axes: true,
+                ..Panel::default()
+            }],
         },
     })
 }
@@ -211,14 +224,19 @@ pub fn run_figures(history: &History, simulator: &Simulator, opts: FigureOptions
         .filter_map(|(name, title, contents)| {
             let panels: Vec<Panel> = contents.iter().filter_map(|c| single_panel(history, c, opts)).collect();
             (!panels.is_empty()).then(|| NamedFigure {
-                name,
+                name: name.into(),
                 figure: Figure { title: title.to_string(), x_label: "t [s]".into(), panels },
             })
         })
         .collect();
-    out.push(NamedFigure { name: "tire_curves", figure: tire_curves(&[run], opts) });
+    out.push(NamedFigure { name: "tire_curves".into(), figure: tire_curves(&[run], opts) });
+    out.extend(longitudinal_curves(&[run], opts).map(|figure| NamedFigure { name: "tire_curves_x".into(), figure }));
+    out.extend(friction_circle(&[run]).map(|figure| NamedFigure { name: "friction_circle".into(), figure }));
     out.extend(path_figure(&[run]));
     out.extend(crate::path_figures::tracking_figure(history, opts));
+    for f in &mut out {
+        f.figure.one_legend();
+    }
     out
 }
 
@@ -230,13 +248,17 @@ pub fn overlay_figures(runs: &[Run], opts: FigureOptions) -> Vec<NamedFigure> {
         .filter_map(|(name, title, contents)| {
             let panels: Vec<Panel> = contents.iter().flat_map(|c| overlay_panels(runs, c, opts)).collect();
             (!panels.is_empty()).then(|| NamedFigure {
-                name,
+                name: name.into(),
                 figure: Figure { title: title.to_string(), x_label: "t [s]".into(), panels },
             })
         })
         .collect();
-    out.push(NamedFigure { name: "tire_curves", figure: tire_curves(runs, opts) });
+    out.push(NamedFigure { name: "tire_curves".into(), figure: tire_curves(runs, opts) });
+    out.extend(longitudinal_curves(runs, opts).map(|figure| NamedFigure { name: "tire_curves_x".into(), figure }));
     out.extend(path_figure(runs));
+    for f in &mut out {
+        f.figure.one_legend();
+    }
     out
 }
 

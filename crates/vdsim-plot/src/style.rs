@@ -42,7 +42,12 @@ pub fn display_unit(unit: &str, degrees: bool) -> (f64, String) {
     }
 }
 
-/// An axis label `name [unit]`, or `name` for a dimensionless or unknown unit.
+/// An axis label `name [unit]`: `name [-]` for a dimensionless quantity
+/// (unit `1`), `name` alone for an unknown unit.
 pub fn axis_label(name: &str, unit: &str) -> String {
-    if unit.is_empty() || unit == "1" { name.to_string() } else { format!("{name} [{unit}]") }
+    match unit {
+        "" => name.to_string(),
+        "1" | "-" => format!("{name} [-]"),
+        _ => format!("{name} [{unit}]"),
+    }
 }

@@ -185,15 +185,21 @@ fn run<'py>(py: Python<'py>, config: &PyConfig, allow_unstable: bool) -> PyResul
     Ok((columns, PyArray1::from_vec(py, flat), capacity, len, summary.to_string(), failure))
 }
 
-/// The text of `vdsim explain TOPIC` (the list of topics without one).
+/// The Markdown text of `vdsim explain TOPIC --markdown` (the list of topics
+/// without one); other names (`ode45`) lead to their topic.
 #[pyfunction]
 #[pyo3(signature = (topic = None))]
 fn explain(topic: Option<&str>) -> PyResult<String> {
+    use vdsim::explain::Lookup;
     let Some(name) = topic else { return Ok(vdsim::explain::listing()) };
-    vdsim::explain::topic(name).map(|t| t.text).ok_or_else(|| {
-        let names: Vec<&str> = vdsim::explain::topics().iter().map(|t| t.name).collect();
-        ConfigError::new_err(format!("nothing called `{name}` to explain; known: {}", names.join(", ")))
-    })
+    match vdsim::explain::lookup(name) {
+        Lookup::Found(t) => Ok(t.text),
+        Lookup::Alias { note, topic } => Ok(format!("{note}.\n\n{}", topic.text)),
+        Lookup::Unknown { closest } => {
+            let hint = if closest.is_empty() { String::new() } else { format!("; did you mean {}?", closest.join(", ")) };
+            Err(ConfigError::new_err(format!("nothing called `{name}` to explain{hint} (explain() lists every topic)")))
+        }
+    }
 }
 
 /// `sweep.csv` of `config` run once per case (each a list of `KEY=VALUE`),

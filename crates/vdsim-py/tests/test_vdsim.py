@@ -163,10 +163,12 @@ def test_a_failed_run_raises_simulation_error_with_where_and_the_history():
 
 
 def test_explain_is_the_clis_text():
-    p = subprocess.run([cli(), "explain", "tireforces"], capture_output=True, text=True, check=True)
+    # Python gives the Markdown source (a notebook renders it).
+    p = subprocess.run([cli(), "explain", "tireforces", "--markdown"], capture_output=True, text=True, check=True)
     assert vdsim.explain("tireforces") == p.stdout
-    p = subprocess.run([cli(), "explain"], capture_output=True, text=True, check=True)
+    p = subprocess.run([cli(), "explain", "--markdown"], capture_output=True, text=True, check=True)
     assert vdsim.explain() == p.stdout
+    assert "dopri5" in vdsim.explain("ode45")
 
 
 def test_analyses_are_their_json_files(tmp_path):

@@ -24,6 +24,44 @@ pub fn short(x: f64) -> String {
     }
 }
 
+/// A time for messages, s: at most 9 decimals, trailing zeros dropped
+/// (`0.102`, not `0.10200000000000001`; `0.7`, not `0.7000000000000001`).
+pub fn time(t: f64) -> String {
+    if !t.is_finite() {
+        return format!("{t}");
+    }
+    let s = format!("{t:.9}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s.is_empty() || s == "-0" { "0".into() } else { s.to_string() }
+}
+
+/// `x` for a table a person reads (the trace): six significant digits,
+/// fixed notation for 1e-4 <= |x| < 1e7 with trailing zeros dropped
+/// (`20`, `0.0349066`, `-4846.5`), scientific outside it (`1.95e-167`),
+/// and `0` for either zero (no `-0`).
+pub fn readable(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    let magnitude = x.abs();
+    if (1e-4..1e7).contains(&magnitude) {
+        let decimals = (5 - magnitude.log10().floor() as i32).max(0) as usize;
+        let s = format!("{x:.decimals$}");
+        let s = if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s };
+        return if s == "-0" { "0".into() } else { s };
+    }
+    let s = format!("{x:.5e}");
+    match s.split_once('e') {
+        Some((mantissa, exponent)) if mantissa.contains('.') => {
+            format!("{}e{exponent}", mantissa.trim_end_matches('0').trim_end_matches('.'))
+        }
+        _ => s,
+    }
+}
+
 /// A complex number (an eigenvalue, 1/s) for messages, 4 significant digits
 /// per part: `-22.93` or `-11.4+8.21i`; a part below 1e-12 of the other is
 /// left out.
@@ -60,6 +98,26 @@ pub fn clip(text: &str, max: usize) -> String {
     let kept: String = escaped.chars().take(max).collect();
     let rest = text.chars().count().saturating_sub(max);
     format!("{kept}... ({rest} more characters)")
+}
+
+/// The names of `known` closest to `name` (Jaro-Winkler similarity of the
+/// lower-case names at least 0.7), best first, at most `n`: the "did you
+/// mean" of messages.
+pub fn closest_names<'k>(name: &str, known: &[&'k str], n: usize) -> Vec<&'k str> {
+    let lower = name.to_ascii_lowercase();
+    let mut scored: Vec<(&'k str, f64)> = known
+        .iter()
+        .map(|&k| (k, strsim::jaro_winkler(&lower, &k.to_ascii_lowercase())))
+        .filter(|&(_, score)| score >= 0.7)
+        .collect();
+    scored.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let mut out: Vec<&'k str> = Vec::new();
+    for (k, _) in scored {
+        if !out.contains(&k) && out.len() < n {
+            out.push(k);
+        }
+    }
+    out
 }
 
 #[cfg(test)]

@@ -66,7 +66,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 32] = [
+const STATIC: [(&str, TopicKind, &str); 34] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
@@ -94,6 +94,8 @@ const STATIC: [(&str, TopicKind, &str); 32] = [
     ("dopri5", TopicKind::Integrator, include_str!("help/dopri5.md")),
     ("linear_bicycle", TopicKind::Analysis, include_str!("help/linear_bicycle.md")),
     ("speed_profile", TopicKind::Analysis, include_str!("help/speed_profile.md")),
+    ("handling", TopicKind::Analysis, include_str!("help/handling.md")),
+    ("equilibria", TopicKind::Analysis, include_str!("help/equilibria.md")),
     ("test-sine-dwell", TopicKind::Test, include_str!("help/test_sine_dwell.md")),
     ("test-step-steer", TopicKind::Test, include_str!("help/test_step_steer.md")),
     ("test-constant-radius", TopicKind::Test, include_str!("help/test_constant_radius.md")),
@@ -101,8 +103,9 @@ const STATIC: [(&str, TopicKind, &str); 32] = [
     ("test-j-turn", TopicKind::Test, include_str!("help/test_j_turn.md")),
 ];
 
-/// Every topic, blocks first in loop order. A vehicle model's text ends with
-/// the table of its history columns (name, unit, meaning), taken from the model.
+/// Every topic, blocks first in loop order. Each ends with an example and a
+/// `See also:` line; a vehicle model's text has, before them, the table of
+/// its history columns (name, unit, meaning), taken from the model.
 pub fn topics() -> Vec<Topic> {
     STATIC
         .iter()
@@ -110,7 +113,9 @@ pub fn topics() -> Vec<Topic> {
             let mut text = text.to_string();
             if kind == TopicKind::VehicleModel {
                 if let Some(model) = VehicleModel::from_name(name) {
-                    text.push_str(&columns_table(model));
+                    // The table before the example and the see-also line.
+                    let at = text.find("\nExample:\n").unwrap_or(text.len());
+                    text.insert_str(at, &columns_table(model));
                 }
             }
             Topic { name, kind, text }
@@ -122,16 +127,63 @@ pub fn topics() -> Vec<Topic> {
 /// each with its summary.
 pub fn listing() -> String {
     let all = topics();
+    let width = all.iter().map(|t| t.name.len()).max().unwrap_or(0);
     let mut out = String::new();
     for kind in TopicKind::ALL {
         out.push_str(&format!("{}:\n", kind.heading()));
         for t in all.iter().filter(|t| t.kind == kind) {
-            out.push_str(&format!("  {:<11} {}\n", t.name, t.summary()));
+            out.push_str(&format!("  {:<width$} {}\n", t.name, t.summary()));
         }
         out.push('\n');
     }
     out.push_str("vdsim explain <name> shows one in full.\n");
     out
+}
+
+/// Other names users know topics by: MATLAB's solvers, the standards'
+/// numbers, the field's names for the models; each with what to say.
+const ALIASES: [(&str, &str, &str); 22] = [
+    ("ode45", "dopri5", "MATLAB's ode45 is the Dormand-Prince 5(4) method; vdsim's is `dopri5`"),
+    ("rk45", "dopri5", "the adaptive Runge-Kutta 4(5) method here is Dormand-Prince, `dopri5`"),
+    ("dormand-prince", "dopri5", "Dormand-Prince is `dopri5`"),
+    ("adaptive", "dopri5", "the adaptive method is `dopri5`"),
+    ("ode4", "rk4", "MATLAB's fixed-step ode4 is the classical Runge-Kutta method, `rk4`"),
+    ("runge-kutta", "rk4", "the classical Runge-Kutta method is `rk4`"),
+    ("ode1", "euler", "MATLAB's fixed-step ode1 is forward Euler, `euler`"),
+    ("forward-euler", "euler", "forward Euler is `euler`"),
+    ("trapezoid", "heun", "the explicit trapezoid rule is Heun's method, `heun`"),
+    ("magic-formula", "pacejka", "the Magic Formula is `pacejka`"),
+    ("mf", "pacejka", "the Magic Formula is `pacejka`"),
+    ("pac2002", "pacejka", "PAC2002 (MF 5.2) is `pacejka`"),
+    ("bicycle", "bike", "the bicycle model is `bike`"),
+    ("single-track", "bike", "the single-track model is `bike`"),
+    ("analyze-linear", "linear_bicycle", "`vdsim analyze linear` is `linear_bicycle`"),
+    ("handling-diagram", "handling", "the handling diagram is `handling`"),
+    ("phase-portrait", "equilibria", "the phase portrait is drawn by `equilibria`"),
+    ("fmvss126", "test-sine-dwell", "FMVSS 126 is `vdsim test sine-dwell`"),
+    ("iso7401", "test-step-steer", "ISO 7401 is `vdsim test step-steer`"),
+    ("iso4138", "test-constant-radius", "ISO 4138 is `vdsim test constant-radius`"),
+    ("iso3888", "test-lane-change", "ISO 3888 is `vdsim test lane-change`"),
+    ("load-transfer", "loads", "load transfer is the `loads` block"),
+];
+
+/// How a name was found.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Lookup {
+    /// A topic by its name (or a tire model's other name, `fialalat`).
+    Found(Topic),
+    /// Another name for a topic: the note says which, then the topic.
+    Alias {
+        /// What the name is (`MATLAB's ode45 is ...`).
+        note: &'static str,
+        /// The topic it points to.
+        topic: Topic,
+    },
+    /// No topic: the closest names, best first (perhaps none).
+    Unknown {
+        /// Topic names that look like the name asked for.
+        closest: Vec<&'static str>,
+    },
 }
 
 /// The topic called `name` (case-insensitive; tire and model aliases such as
@@ -140,6 +192,71 @@ pub fn topic(name: &str) -> Option<Topic> {
     let lower = name.to_ascii_lowercase();
     let canonical = crate::tire::TireModel::from_name(&lower).map_or(lower.as_str(), |m| m.name());
     topics().into_iter().find(|t| t.name == canonical)
+}
+
+/// Looks `name` up: a topic, another name for one (`ode45`,
+/// `iso7401`, ...; `test sine-dwell` and `sine-dwell` for the test), or the
+/// closest topic names.
+pub fn lookup(name: &str) -> Lookup {
+    if let Some(t) = topic(name) {
+        return Lookup::Found(t);
+    }
+    let key = name.trim().to_ascii_lowercase().replace([' ', '_'], "-");
+    let key = key.trim_start_matches("vdsim-").to_string();
+    if let Some(&(_, target, note)) =
+        ALIASES.iter().find(|a| a.0 == key || a.0.replace('-', "") == key.replace('-', ""))
+    {
+        if let Some(topic) = topic(target) {
+            return Lookup::Alias { note, topic };
+        }
+    }
+    // `test sine-dwell`, `sine-dwell` (when it is no steer mode) and the like.
+    for candidate in [key.clone(), format!("test-{key}"), key.replace('-', "_")] {
+        if let Some(t) = topic(&candidate) {
+            return Lookup::Found(t);
+        }
+    }
+    let names: Vec<&'static str> = STATIC.iter().map(|s| s.0).chain(ALIASES.iter().map(|a| a.1)).collect();
+    let mut closest = crate::display::closest_names(name, &names, 3);
+    closest.dedup();
+    Lookup::Unknown { closest }
+}
+
+/// `markdown` for a terminal: code blocks (```) indented four spaces without
+/// their fences, backticks and `**` dropped, `# ` headings as plain lines,
+/// links as `text (address)`.
+pub fn for_terminal(markdown: &str) -> String {
+    let mut out = String::with_capacity(markdown.len());
+    let mut code = false;
+    for line in markdown.lines() {
+        if line.trim_start().starts_with("```") {
+            code = !code;
+            continue;
+        }
+        if code {
+            out.push_str("    ");
+            out.push_str(line);
+        } else {
+            let text = line.trim_start_matches('#').trim_start();
+            let text = if line.starts_with('#') { text } else { line };
+            out.push_str(&plain(text));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+/// One line of Markdown prose as plain text: no backticks, no `**`, links
+/// `[text](address)` as `text (address)`.
+fn plain(line: &str) -> String {
+    let mut s = line.replace("**", "").replace('`', "");
+    while let Some(open) = s.find("](") {
+        let Some(start) = s[..open].rfind('[') else { break };
+        let Some(close) = s[open..].find(')').map(|c| open + c) else { break };
+        let (text, address) = (s[start + 1..open].to_string(), s[open + 2..close].to_string());
+        s.replace_range(start..=close, &format!("{text} ({address})"));
+    }
+    s
 }
 
 fn columns_table(_model: VehicleModel) -> String {
@@ -174,5 +291,61 @@ mod tests {
         assert!(topic("fialalat").unwrap().text.contains("alpha_sl"));
         assert!(topic("bike").unwrap().text.contains("alpha_lf"));
         assert!(topic("nonsense").is_none());
+    }
+
+    #[test]
+    fn every_topic_ends_with_see_also_naming_topics_and_most_with_an_example() {
+        let all = topics();
+        for t in &all {
+            let last = t.text.trim_end().lines().last().unwrap_or("");
+            let Some(list) = last.strip_prefix("See also: ") else {
+                panic!("{} does not end with `See also:`: {last}", t.name);
+            };
+            for name in list.trim_end_matches('.').split(", ") {
+                assert!(topic(name).is_some(), "{} sees also {name}, which is no topic", t.name);
+                assert_ne!(name, t.name, "{} sees also itself", t.name);
+            }
+            // Every topic but the column-listing vehicle models shows an
+            // example just before its see-also line.
+            assert!(t.text.contains("\nExample:\n"), "{} has no example", t.name);
+        }
+    }
+
+    #[test]
+    fn other_names_point_to_their_topic_and_typos_get_the_closest() {
+        match lookup("ode45") {
+            Lookup::Alias { note, topic } => {
+                assert_eq!(topic.name, "dopri5");
+                assert!(note.contains("ode45"));
+            }
+            other => panic!("{other:?}"),
+        }
+        for (asked, found) in
+            [("ISO7401", "test-step-steer"), ("test sine-dwell", "test-sine-dwell"), ("j-turn", "test-j-turn")]
+        {
+            let name = match lookup(asked) {
+                Lookup::Found(t) | Lookup::Alias { topic: t, .. } => t.name,
+                Lookup::Unknown { closest } => panic!("{asked}: {closest:?}"),
+            };
+            assert_eq!(name, found, "{asked}");
+        }
+        match lookup("tireforce") {
+            Lookup::Unknown { closest } => assert_eq!(closest.first(), Some(&"tireforces")),
+            other => panic!("{other:?}"),
+        }
+        match lookup("zzzzqqq") {
+            Lookup::Unknown { closest } => assert!(closest.is_empty(), "{closest:?}"),
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn terminal_text_has_no_markdown_marks() {
+        for t in topics() {
+            let text = for_terminal(&t.text);
+            assert!(!text.contains("```") && !text.contains('`') && !text.contains("**"), "{}:\n{text}", t.name);
+        }
+        let text = for_terminal("# Title\nSee `x` and [the paper](https://e.org).\n\n```toml\n[a]\nb = 1\n```\n");
+        assert_eq!(text, "Title\nSee x and the paper (https://e.org).\n\n    [a]\n    b = 1\n");
     }
 }

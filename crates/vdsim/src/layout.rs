@@ -571,13 +571,17 @@ impl Layout {
                 })
                 .map(|(k, _, name)| {
                     let unit = self.columns.iter().find(|c| &c.quantity.name == name).map_or("", |c| c.quantity.unit);
-                    format!("{name} = {:.6e} {unit}", signals.own[*k])
+                    format!("{name} = {} {unit}", crate::display::readable(signals.own[*k]))
                 })
                 .collect();
             (!parts.is_empty()).then(|| format!("              own: {}", parts.join(", ")))
         };
         let mut lines: Vec<String> = Vec::new();
-        for line in signals.trace(self.index.slip_angle.is_some()).lines() {
+        let shape = crate::signals::TraceShape {
+            longitudinal: self.columns.iter().any(|c| c.quantity.name == "kappa_lf"),
+            relaxation: self.index.slip_angle.is_some(),
+        };
+        for line in signals.trace(shape).lines() {
             lines.push(line.to_string());
             let block = match line.split_whitespace().next() {
                 Some("steering") => Block::Steering,

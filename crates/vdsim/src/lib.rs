@@ -83,7 +83,7 @@ pub use path::{LaneEdge, Path, PathCoords, PathError, PathPoint};
 pub use quantity::Quantity;
 pub use record::{ColumnStats, History, Sink};
 pub use run::{OutputMode, RunStats, SimError, TimeGrid, output_columns, simulate, simulate_adaptive};
-pub use signals::{OWN_SLOTS, SLOTS, Signals};
+pub use signals::{OWN_SLOTS, SLOTS, Signals, TraceShape};
 pub use simulator::{Envelope, Memory, Simulator, run_to_history};
 pub use slips::slips;
 pub use state::{Derivatives, Slip, State, TireForces};

@@ -30,19 +30,41 @@ macro_rules! eval_or_fail {
 }
 
 /// The output grid t_k = k dt, k = 0..=steps.
+///
+/// Times print as the decimals a person wrote: where dt is a short decimal
+/// m / 10^p (m an integer: `0.001`, `0.0025`, `1e-4`), t_k = (k m) / 10^p,
+/// one correctly rounded division, so t_102 = 0.102 and not
+/// 0.10200000000000001 (which k dt gives).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TimeGrid {
     /// Step, s.
     pub dt: f64,
     /// Number of steps N; the grid has N + 1 points.
     pub steps: usize,
+    /// dt = m / 10^p: (m, 10^p), if dt is such a decimal.
+    decimal: Option<(f64, f64)>,
 }
 
 impl TimeGrid {
-    /// Time of point `k`, s: k dt (computed from k, so no rounding drift).
+    /// The grid of `steps` steps of `dt` (s).
+    pub fn new(dt: f64, steps: usize) -> Self {
+        let decimal = (0..=15).find_map(|p| {
+            let scale = 10f64.powi(p);
+            let m = (dt * scale).round();
+            // m / 10^p must be dt itself, and k m exact for every k.
+            ((1.0..1e7).contains(&m) && m / scale == dt && (steps as f64) * m < 9.0e15).then_some((m, scale))
+        });
+        TimeGrid { dt, steps, decimal }
+    }
+
+    /// Time of point `k`, s: (k m) / 10^p for a decimal dt = m / 10^p, else
+    /// k dt (computed from k, so no rounding drift).
     #[inline]
     pub fn time(&self, k: usize) -> f64 {
-        k as f64 * self.dt
+        match self.decimal {
+            Some((m, scale)) => (k as f64 * m) / scale,
+            None => k as f64 * self.dt,
+        }
     }
 
     /// The last time, N dt, s.
@@ -184,12 +206,9 @@ fn floor_to(x: f64, digits: i32) -> f64 {
     if scale.is_finite() && scale > 0.0 { (x * scale).floor() / scale } else { x }
 }
 
-/// A time for messages: at most 9 decimals, trailing zeros dropped
-/// (`0.102`, not `0.10200000000000001`).
+/// A time for messages (see [`crate::display::time`]).
 fn short_time(t: f64) -> String {
-    let s = format!("{t:.9}");
-    let s = s.trim_end_matches('0').trim_end_matches('.');
-    if s.is_empty() || s == "-0" { "0".into() } else { s.to_string() }
+    crate::display::time(t)
 }
 
 impl SimError {

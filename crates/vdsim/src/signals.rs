@@ -85,6 +85,16 @@ macro_rules! slot {
     };
 }
 
+/// Which quantities a model has, for [`Signals::trace`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct TraceShape {
+    /// Ux, the wheel spins, torques, slip ratios and Fx are states and signals
+    /// (`simulation.longitudinal`).
+    pub longitudinal: bool,
+    /// The tires' slips lag (`simulation.relaxation`).
+    pub relaxation: bool,
+}
+
 impl Signals {
     /// Every value as one flat array of [`SLOTS`] numbers, in field order.
     #[inline(always)]
@@ -97,57 +107,75 @@ impl Signals {
     }
 
     /// The step's blocks in loop order, each with its inputs and outputs and
-    /// their units, one line each (the `--trace` view of one evaluation);
-    /// with `relaxation`, the slips block's kinematic slips and the
-    /// relaxation block's lagged ones.
-    pub fn trace(&self, relaxation: bool) -> String {
+    /// their units, one line each (the `--trace` view of one evaluation),
+    /// numbers in [`readable`](crate::display::readable) form. Only the
+    /// quantities the model has: with `shape.longitudinal` the wheel spins,
+    /// torques, slip ratios, Fx and dUx/dt (a lateral model has none, and
+    /// the torques block does not run); with `shape.relaxation`, the slips
+    /// block's kinematic slips and the relaxation block's lagged ones.
+    pub fn trace(&self, shape: TraceShape) -> String {
+        use crate::display::readable;
         let wheels = |v: &PerWheel<f64>| {
-            Wheel::ALL.iter().map(|&w| format!("{} {:.6e}", w.name(), v[w])).collect::<Vec<_>>().join(", ")
+            Wheel::ALL.iter().map(|&w| format!("{} {}", w.name(), readable(v[w]))).collect::<Vec<_>>().join(", ")
         };
         let s = &self.state;
-        let mut lines = vec![
+        let TraceShape { longitudinal, relaxation } = shape;
+        let mut lines = Vec::new();
+        let (uy, r) = (readable(s.uy), readable(s.r));
+        lines.push(if longitudinal {
             format!(
-                "  state       Ux = {:.6e} m/s, Uy = {:.6e} m/s, r = {:.6e} rad/s, omega [rad/s]: {}",
-                s.ux,
-                s.uy,
-                s.r,
+                "  state       Ux = {} m/s, Uy = {uy} m/s, r = {r} rad/s, omega [rad/s]: {}",
+                readable(s.ux),
                 wheels(&s.omega)
-            ),
-            format!("  steering    (t, state) -> delta [rad]: {}", wheels(&self.delta)),
-            format!("  torques     (t, state) -> T [N m]: {}", wheels(&self.torque)),
-        ];
+            )
+        } else {
+            format!("  state       Uy = {uy} m/s, r = {r} rad/s (Ux = {} m/s, an input)", readable(s.ux))
+        });
+        lines.push(format!("  steering    (t, state) -> delta [rad]: {}", wheels(&self.delta)));
+        if longitudinal {
+            lines.push(format!("  torques     (t, state) -> T [N m]: {}", wheels(&self.torque)));
+        }
+        let kappa = |k: &PerWheel<f64>, name: &str| {
+            if longitudinal { format!("; {name}: {}", wheels(k)) } else { String::new() }
+        };
         if relaxation {
             lines.push(format!(
-                "  slips       (state, delta) -> alpha_kin [rad]: {}; kappa_kin: {}",
+                "  slips       (state, delta) -> alpha_kin [rad]: {}{}",
                 wheels(&self.alpha_kin),
-                wheels(&self.kappa_kin)
+                kappa(&self.kappa_kin, "kappa_kin")
             ));
         } else {
             lines.push(format!(
-                "  slips       (state, delta) -> alpha [rad]: {}; kappa: {}",
+                "  slips       (state, delta) -> alpha [rad]: {}{}",
                 wheels(&self.alpha),
-                wheels(&self.kappa)
+                kappa(&self.kappa, "kappa")
             ));
         }
         lines.push(format!("  loads       (previous ax, ay) -> Fz [N]: {}", wheels(&self.fz)));
         if relaxation {
             lines.push(format!(
-                "  relaxation  (alpha_kin, kappa_kin, Fz; states alpha_t [rad]: {}; kappa_t: {}) -> alpha [rad]: {}; kappa: {}",
+                "  relaxation  (alpha_kin{}, Fz; states alpha_t [rad]: {}{}) -> alpha [rad]: {}{}",
+                if longitudinal { ", kappa_kin" } else { "" },
                 wheels(&self.alpha_t),
-                wheels(&self.kappa_t),
+                kappa(&self.kappa_t, "kappa_t"),
                 wheels(&self.alpha),
-                wheels(&self.kappa)
+                kappa(&self.kappa, "kappa")
             ));
         }
-        lines.push(format!(
-            "  tireforces  (alpha, kappa, Fz) -> Fx [N]: {}; Fy [N]: {}",
-            wheels(&self.fx),
-            wheels(&self.fy)
-        ));
-        lines.push(format!(
-            "  derivs      (state, Fx, Fy, delta, T) -> dUx/dt = {:.6e} m/s^2, dUy/dt = {:.6e} m/s^2, dr/dt = {:.6e} rad/s^2; ax = {:.6e}, ay = {:.6e} m/s^2, beta = {:.6e} rad",
-            self.derivs.dux, self.derivs.duy, self.derivs.dr, self.ax, self.ay, self.beta
-        ));
+        let slip_in = if longitudinal { "alpha, kappa, Fz" } else { "alpha, Fz" };
+        let fx = if longitudinal { format!("Fx [N]: {}; ", wheels(&self.fx)) } else { String::new() };
+        lines.push(format!("  tireforces  ({slip_in}) -> {fx}Fy [N]: {}", wheels(&self.fy)));
+        let d = &self.derivs;
+        let (duy, dr, ay, beta) = (readable(d.duy), readable(d.dr), readable(self.ay), readable(self.beta));
+        lines.push(if longitudinal {
+            format!(
+                "  derivs      (state, Fx, Fy, delta, T) -> dUx/dt = {} m/s^2, dUy/dt = {duy} m/s^2, dr/dt = {dr} rad/s^2; ax = {} m/s^2, ay = {ay} m/s^2, beta = {beta} rad",
+                readable(d.dux),
+                readable(self.ax)
+            )
+        } else {
+            format!("  derivs      (state, Fy, delta) -> dUy/dt = {duy} m/s^2, dr/dt = {dr} rad/s^2; ay = {ay} m/s^2, beta = {beta} rad")
+        });
         lines.join("\n")
     }
 

@@ -339,7 +339,7 @@ impl Simulator {
 
     /// The output grid t_k = k dt, k = 0..=N, N = round(t_end/dt).
     pub fn grid(&self) -> TimeGrid {
-        TimeGrid { dt: self.simulation.dt, steps: self.simulation.steps() }
+        TimeGrid::new(self.simulation.dt, self.simulation.steps())
     }
 
     /// Runs the whole simulation with `simulation.integrator`, handing every

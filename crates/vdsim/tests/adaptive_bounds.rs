@@ -49,7 +49,7 @@ impl Model for Scalar {
 }
 
 fn run(model: &Scalar, t_end: f64) -> Result<vdsim::RunStats, SimError> {
-    let grid = TimeGrid { dt: t_end / 10.0, steps: 10 };
+    let grid = TimeGrid::new(t_end / 10.0, 10);
     let mut method = Dopri5::new(1, Tolerances::default());
     simulate_adaptive(model, &mut method, &grid, OutputMode::Grid, &mut History::new())
 }

@@ -99,7 +99,7 @@ fn a_controller_state_is_integrated_and_recorded_in_the_table() {
     let lines: Vec<&str> = trace.lines().collect();
     let steering = lines.iter().position(|l| l.trim_start().starts_with("steering")).unwrap();
     assert!(
-        lines[steering + 1].contains("own: delta_c = ") && lines[steering + 1].contains("delta_cmd = 2.000000e-2 rad"),
+        lines[steering + 1].contains("own: delta_c = ") && lines[steering + 1].contains("delta_cmd = 0.02 rad"),
         "{trace}"
     );
 }

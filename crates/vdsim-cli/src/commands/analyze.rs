@@ -56,7 +56,8 @@ fn lanekeeping(args: &LanekeepingArgs) -> Result<(), Failure> {
     });
     let out_dir = out_folder(args.out.as_deref(), &config, "lanekeeping");
     let figs = || Ok(lanekeeping_figures(&study));
-    write_analysis(&out_dir, "lanekeeping.json", &json, |_| Ok(()), args.plot, &args.figures, figs)?;
+    let files =
+        write_analysis(&out_dir, "lanekeeping.json", &json, |_| Ok(Vec::new()), args.plot, &args.figures, figs)?;
     println!("lanekeeping closed loop (k_LK = {k} rad/m, x_LA = {x} m) on a straight path:");
     match study.stable_range() {
         Some((lo, hi)) => println!("  stable from {lo:.2} to {hi:.2} m/s (of the speeds studied)"),
@@ -70,7 +71,7 @@ fn lanekeeping(args: &LanekeepingArgs) -> Result<(), Failure> {
             c.damping_ratio()
         );
     }
-    println!("wrote {}", out_dir.join("lanekeeping.json").display());
+    super::print_written(&out_dir, &files);
     Ok(())
 }
 
@@ -85,24 +86,28 @@ fn write_analysis(
     out_dir: &Path,
     file: &str,
     json: &Value,
-    extra: impl FnOnce(&Path) -> anyhow::Result<()>,
+    extra: impl FnOnce(&Path) -> anyhow::Result<Vec<PathBuf>>,
     plot: PlotFormat,
     figures: &FigureArgs,
     make_figures: impl FnOnce() -> anyhow::Result<Vec<NamedFigure>>,
-) -> Result<(), Failure> {
+) -> Result<Vec<PathBuf>, Failure> {
     let created = make_output_folder(out_dir)?;
-    let written = write_json(json, &out_dir.join(file))
-        .map_err(anyhow::Error::from)
-        .and_then(|()| extra(out_dir))
-        .and_then(|()| {
-            let Some(format) = figure_format(plot) else { return Ok(()) };
-            write_figures(out_dir, &make_figures()?, format, figures.size).map(|_| ())
-        });
-    if let Err(e) = written {
-        discard_if_created(out_dir, created);
-        return Err(Failure::run(e.context(format!("writing {file}"))));
+    let json_path = out_dir.join(file);
+    let written = write_json(json, &json_path).map_err(anyhow::Error::from).and_then(|()| {
+        let mut files = vec![json_path.clone()];
+        files.extend(extra(out_dir)?);
+        if let Some(format) = figure_format(plot) {
+            files.extend(write_figures(out_dir, &make_figures()?, format, figures.size)?.0);
+        }
+        Ok(files)
+    });
+    match written {
+        Ok(files) => Ok(files),
+        Err(e) => {
+            discard_if_created(out_dir, created);
+            Err(Failure::run(e.context(format!("writing {file}"))))
+        }
     }
-    Ok(())
 }
 
 fn out_folder(given: Option<&Path>, config: &Config, what: &str) -> PathBuf {
@@ -123,9 +128,12 @@ fn handling(args: &HandlingArgs) -> Result<(), Failure> {
     let (fit, k_lin, ux, g) = (study.fit, study.linear_understeer_gradient, study.speed, study.g);
     let json = handling_json(&study, &config);
     let out_dir = out_folder(args.out.as_deref(), &config, "handling");
-    let history = |dir: &Path| write_history(&study.history, &dir.join("history.csv")).map_err(anyhow::Error::from);
-    let figs = || Ok(vec![handling_figure(&study, args.figures.deg)]);
-    write_analysis(&out_dir, "handling.json", &json, history, args.plot, &args.figures, figs)?;
+    let history = |dir: &Path| {
+        let path = dir.join("history.csv");
+        write_history(&study.history, &path).map_err(anyhow::Error::from).map(|()| vec![path])
+    };
+    let figs = || Ok(vec![handling_figure(&study, args.figures.degrees(true))]);
+    let files = write_analysis(&out_dir, "handling.json", &json, history, args.plot, &args.figures, figs)?;
     println!(
         "handling diagram at Ux = {ux} m/s ({} tires), steer ramp {} deg/s:",
         base.tire().name(),
@@ -142,7 +150,7 @@ fn handling(args: &HandlingArgs) -> Result<(), Failure> {
         ),
         None => println!("  no point on the linear part to fit"),
     }
-    println!("wrote {}", out_dir.join("handling.json").display());
+    super::print_written(&out_dir, &files);
     match &study.error {
         None => Ok(()),
         Some(e) => Err(Failure::run(anyhow::anyhow!("the ramp run stopped early: {e}"))),
@@ -163,7 +171,15 @@ fn linear(
     let study = LinearStudy::new(config.simulator.vehicle(), sim.g, ux, &speeds.0);
     let out_dir = out_folder(out, &config, "linear");
     let json = linear_json(&study, &config);
-    write_analysis(&out_dir, "linear.json", &json, |_| Ok(()), plot, figures, || Ok(linear_figures(&study)))?;
+    let files = write_analysis(
+        &out_dir,
+        "linear.json",
+        &json,
+        |_| Ok(Vec::new()),
+        plot,
+        figures,
+        || Ok(linear_figures(&study)),
+    )?;
     let (lin, k, gains) = (&study.model, study.model.understeer_gradient(), &study.gains);
     let speed_line = match (lin.characteristic_speed(), lin.critical_speed()) {
         (Some(v), _) => format!("characteristic speed {v:.3} m/s (understeer)"),
@@ -184,7 +200,7 @@ fn linear(
         ),
         None => println!("  eigenvalues [{eig_text}] 1/s: unstable"),
     }
-    println!("wrote {}", out_dir.join("linear.json").display());
+    super::print_written(&out_dir, &files);
     Ok(())
 }
 
@@ -199,8 +215,8 @@ fn equilibria(args: &EquilibriaArgs) -> Result<(), Failure> {
     let sim = study.model.simulation();
     let json = equilibria_json(&study, &config);
     let out_dir = out_folder(args.out.as_deref(), &config, "equilibria");
-    let figs = || Ok(vec![phase_portrait(&study, args.figures.deg)?]);
-    write_analysis(&out_dir, "equilibria.json", &json, |_| Ok(()), args.plot, &args.figures, figs)?;
+    let figs = || Ok(vec![phase_portrait(&study, args.figures.degrees(true))?]);
+    let files = write_analysis(&out_dir, "equilibria.json", &json, |_| Ok(Vec::new()), args.plot, &args.figures, figs)?;
     println!(
         "equilibria at Ux = {} m/s, delta = {} deg ({} tires{}):",
         study.speed,
@@ -230,6 +246,6 @@ fn equilibria(args: &EquilibriaArgs) -> Result<(), Failure> {
     if study.equilibria.is_empty() && study.continua.is_empty() {
         println!("  none found in |Uy| <= {:.2} m/s, |r| <= {:.2} rad/s", study.window.0, study.window.1);
     }
-    println!("wrote {}", out_dir.join("equilibria.json").display());
+    super::print_written(&out_dir, &files);
     Ok(())
 }

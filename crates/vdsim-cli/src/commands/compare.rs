@@ -168,7 +168,7 @@ fn write_all(
         .zip(&histories)
         .map(|(m, h)| Run { label: &m.label, history: h, simulator: &m.config.simulator })
         .collect();
-    let figs = overlay_figures(&runs, FigureOptions { degrees: figures.deg });
+    let figs = overlay_figures(&runs, FigureOptions { degrees: figures.degrees(false) });
     replace_plots(&out_dir.join("plots"), &figs, Some(format), figures.size)
 }
 

@@ -1,22 +1,32 @@
 //! `vdsim explain`: the handout's `help <function>`.
 
 use crate::Failure;
-use vdsim::explain::{listing, topic, topics};
+use vdsim::explain::{Lookup, for_terminal, listing, lookup};
 
-pub fn explain(name: Option<&str>) -> Result<(), Failure> {
-    let all = topics();
+pub fn explain(name: Option<&str>, markdown: bool) -> Result<(), Failure> {
+    let show = |text: &str| if markdown { text.to_string() } else { for_terminal(text) };
     let Some(name) = name else {
-        print!("{}", listing());
+        print!("{}", show(&listing()));
         return Ok(());
     };
-    match topic(name) {
-        Some(t) => {
-            print!("{}", t.text);
+    match lookup(name) {
+        Lookup::Found(t) => {
+            print!("{}", show(&t.text));
             Ok(())
         }
-        None => {
-            let names: Vec<&str> = all.iter().map(|t| t.name).collect();
-            Err(Failure::input(anyhow::anyhow!("nothing called `{name}` to explain; known: {}", names.join(", "))))
+        Lookup::Alias { note, topic } => {
+            println!("{}.\n", show(note).trim_end());
+            print!("{}", show(&topic.text));
+            Ok(())
+        }
+        Lookup::Unknown { closest } => {
+            let hint = match closest.as_slice() {
+                [] => String::new(),
+                names => format!("; did you mean {}?", names.join(", ")),
+            };
+            Err(Failure::input(anyhow::anyhow!(
+                "nothing called `{name}` to explain{hint} (`vdsim explain` lists every topic)"
+            )))
         }
     }
 }

@@ -34,19 +34,23 @@ pub fn dispatch(command: Command) -> Result<(), Failure> {
             compare::compare(&configs, &vary, out.as_deref(), plot, &figures, &set, guard.allow_unstable)
         }
         Command::Plot { files, y, x, out, figures } => plot::plot(&files, &y, &x, &out, &figures),
-        Command::Sweep { config, vary, out, keep_histories, threads, set, guard } => sweep::sweep(
-            config.as_deref(),
-            &vary,
-            out.as_deref(),
-            keep_histories,
-            threads,
-            &set.set,
-            guard.allow_unstable,
-        ),
+        Command::Sweep { config, vary, out, keep_histories, threads, plot, figures, set, guard } => {
+            sweep::sweep(&sweep::SweepArgs {
+                config: config.as_deref(),
+                vary: &vary,
+                out: out.as_deref(),
+                keep_histories,
+                threads,
+                plot,
+                figures: &figures,
+                set: &set.set,
+                allow_unstable: guard.allow_unstable,
+            })
+        }
         Command::Analyze { analysis } => analyze::analyze(analysis),
         Command::Test { test } => standard_test::test(test),
         Command::Check { config, set } => check::check(config.as_deref(), &set.set),
-        Command::Explain { topic } => explain::explain(topic.as_deref()),
+        Command::Explain { topic, markdown } => explain::explain(topic.as_deref(), markdown),
         Command::Tire { file, fz, points, fit_fiala, out, plot, figures } => {
             let job = match points {
                 Some(points) => tire::Job::Points(points),
@@ -63,10 +67,27 @@ pub fn parse_overrides(set: &[String]) -> Result<Vec<Override>, Failure> {
     set.iter().map(|s| Override::parse(s).map_err(Failure::input)).collect()
 }
 
-/// The config at `path` (or the built-in one) with `overrides`; errors are bad input.
+/// The config at `path` (or the built-in one) with `overrides`; errors are
+/// bad input, named by what gave the value: the `--set` whose key the error
+/// is about, else the file (or the built-in config).
 pub fn load_config(path: Option<&Path>, overrides: &[Override]) -> Result<Config, Failure> {
-    let what = path.map_or_else(|| "the built-in config".to_string(), |p| p.display().to_string());
-    Config::load_with(path, overrides).with_context(|| what).map_err(Failure::input)
+    Config::load_with(path, overrides).map_err(|e| {
+        let what = blame(&e, path, overrides);
+        Failure::input(anyhow::Error::new(e).context(what))
+    })
+}
+
+/// What gave the value a config error is about: the last `--set` of one of
+/// its keys (or of a table holding it, or a key within it), else the file.
+pub fn blame(e: &vdsim_io::ConfigError, path: Option<&Path>, overrides: &[Override]) -> String {
+    let keys = e.keys();
+    let within = |a: &str, b: &str| a == b || a.starts_with(&format!("{b}.")) || b.starts_with(&format!("{a}."));
+    let set = overrides.iter().rev().find(|o| keys.iter().any(|k| within(k, &o.key)));
+    match (set, path) {
+        (Some(o), _) => format!("`--set {}`", o.text),
+        (None, Some(p)) => p.display().to_string(),
+        (None, None) => "the built-in config".to_string(),
+    }
 }
 
 /// Creates the output folder `dir` (bad input if it cannot be made). Returns
@@ -214,6 +235,17 @@ pub fn figure_format(plot: PlotFormat) -> Option<Format> {
         PlotFormat::Png => Some(Format::Png),
         PlotFormat::Svg => Some(Format::Svg),
         PlotFormat::None => None,
+    }
+}
+
+/// Prints what a command wrote: `wrote DIR/{a.json, b.png, ...}` (paths
+/// inside `dir` by their names relative to it).
+pub fn print_written(dir: &Path, files: &[PathBuf]) {
+    let names: Vec<String> = files.iter().map(|f| f.strip_prefix(dir).unwrap_or(f).display().to_string()).collect();
+    match names.as_slice() {
+        [] => {}
+        [one] => println!("wrote {}", dir.join(one).display()),
+        _ => println!("wrote {}/{{{}}}", dir.display(), names.join(", ")),
     }
 }
 

@@ -44,7 +44,7 @@ pub fn plot(files: &[PathBuf], y: &[String], x: &str, out: &Path, figures: &Figu
         histories.push((file_label(path), h));
     }
     let refs: Vec<(String, &History)> = histories.iter().map(|(l, h)| (l.clone(), h)).collect();
-    let figure = columns_figure(&refs, &columns, x, FigureOptions { degrees: figures.deg });
+    let figure = columns_figure(&refs, &columns, x, FigureOptions { degrees: figures.degrees(false) });
     let bytes = figure.render(format, figures.size).map_err(Failure::run)?;
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)

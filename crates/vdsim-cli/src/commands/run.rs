@@ -53,7 +53,9 @@ pub fn run(
         // No figures of a run that never started; none of an earlier run either.
         let format = figure_format(plot).filter(|_| !outcome.history.is_empty());
         let figs = match format {
-            Some(_) => run_figures(&outcome.history, &config.simulator, FigureOptions { degrees: figures.deg }),
+            Some(_) => {
+                run_figures(&outcome.history, &config.simulator, FigureOptions { degrees: figures.degrees(false) })
+            }
             None => Vec::new(),
         };
         replace_plots(&out_dir.join("plots"), &figs, format, figures.size)
@@ -189,20 +191,23 @@ fn print_trace(config: &Config, history: &vdsim::History, (t0, t1): (f64, f64)) 
         if t[k] < t0 - 1e-12 {
             continue;
         }
-        println!("t = {} s", t[k]);
+        println!("t = {} s", vdsim::display::time(t[k]));
         match evaluation {
             Ok(signals) => println!("{}", sim.layout().trace(&signals)),
             Err(fault) => println!("  {fault}"),
         }
         if k + 1 < t.len() {
-            let next: Vec<String> =
-                names.iter().zip(&columns).map(|(n, c)| format!("{n} = {:.6e}", c[k + 1])).collect();
+            let next: Vec<String> = names
+                .iter()
+                .zip(&columns)
+                .map(|(n, c)| format!("{n} = {}", vdsim::display::readable(c[k + 1])))
+                .collect();
             println!(
                 "  integrate   ({}, h = {} s) -> {} at t = {} s",
                 sim.simulation().integrator.name(),
                 trim(format!("{:.9}", t[k + 1] - t[k])),
                 next.join(", "),
-                t[k + 1]
+                vdsim::display::time(t[k + 1])
             );
         }
         shown += 1;

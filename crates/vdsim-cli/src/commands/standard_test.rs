@@ -149,8 +149,8 @@ fn figures(result: &SineDwellResult) -> Vec<NamedFigure> {
             panels: vec![Panel { y_label: "ay [m/s^2]".into(), series, ..Panel::default() }],
         })
     })();
-    let mut out = vec![NamedFigure { name: "yaw_rate", figure: yaw }];
-    out.extend(ramp.map(|figure| NamedFigure { name: "slowly_increasing_steer", figure }));
+    let mut out = vec![NamedFigure { name: "yaw_rate".into(), figure: yaw }];
+    out.extend(ramp.map(|figure| NamedFigure { name: "slowly_increasing_steer".into(), figure }));
     out
 }
 
@@ -234,7 +234,7 @@ fn sine_dwell(args: &SineDwellArgs) -> Result<(), Failure> {
         })?;
     let out_dir = out_folder(&args.test, &config, "sine-dwell");
     let figs = figures(&result);
-    write_test(
+    let files = write_test(
         &out_dir,
         &test_json(&result, &config),
         report(&result, &config, &figs),
@@ -243,7 +243,7 @@ fn sine_dwell(args: &SineDwellArgs) -> Result<(), Failure> {
         args.test.figures.size,
     )?;
     print_table(&result);
-    println!("wrote {}/{{test.json, report.html}}", out_dir.display());
+    super::print_written(&out_dir, &files);
     Ok(())
 }
 
@@ -270,27 +270,35 @@ fn write_test(
     figs: &[NamedFigure],
     plot: crate::args::PlotFormat,
     size: Size,
-) -> Result<(), Failure> {
+) -> Result<Vec<std::path::PathBuf>, Failure> {
     let created = make_output_folder(out_dir)?;
     let written = write_json(json, &out_dir.join("test.json"))
         .map_err(anyhow::Error::from)
         .and(report)
         .and_then(|r| r.write(&out_dir.join("report.html")).map_err(anyhow::Error::from))
-        .and_then(|()| match figure_format(plot) {
-            Some(format) => write_figures(out_dir, figs, format, size).map(|_| ()),
-            None => Ok(()),
+        .and_then(|()| {
+            let mut files = vec![out_dir.join("test.json"), out_dir.join("report.html")];
+            if let Some(format) = figure_format(plot) {
+                files.extend(write_figures(out_dir, figs, format, size)?.0);
+            }
+            Ok(files)
         });
-    if let Err(e) = written {
+    written.map_err(|e| {
         discard_if_created(out_dir, created);
-        return Err(Failure::run(e.context("writing the test")));
-    }
-    Ok(())
+        Failure::run(e.context("writing the test"))
+    })
 }
 
+/// The figures as SVG for the report: the first carries the embedded font,
+/// whose `@font-face` serves the whole page, the others none.
 fn svg_figures(figures: &[NamedFigure]) -> anyhow::Result<Vec<(String, String)>> {
     figures
         .iter()
-        .map(|f| Ok((f.figure.title.clone(), String::from_utf8(f.figure.render(Format::Svg, Size::default())?)?)))
+        .enumerate()
+        .map(|(i, f)| {
+            let svg = String::from_utf8(f.figure.render(Format::Svg, Size::default())?)?;
+            Ok((f.figure.title.clone(), if i == 0 { svg } else { vdsim_plot::font::without_embedded_font(&svg) }))
+        })
         .collect()
 }
 
@@ -363,7 +371,7 @@ fn step_steer_figures(result: &StepSteerResult) -> Vec<NamedFigure> {
     let panels: Vec<Panel> =
         [panel("delta_lf", "rad", 0), panel("r", "rad/s", 1), panel("ay", "m/s^2", 2)].into_iter().flatten().collect();
     vec![NamedFigure {
-        name: "step_response",
+        name: "step_response".into(),
         figure: Figure { title: "ISO 7401 step steer".into(), x_label: "t [s]".into(), panels },
     }]
 }
@@ -416,7 +424,7 @@ fn step_steer(args: &StepSteerArgs) -> Result<(), Failure> {
     let figs = step_steer_figures(&result);
     let report = step_steer_report(&result, &config, &figs);
     let out_dir = out_folder(&args.test, &config, "step-steer");
-    write_test(&out_dir, &json, report, &figs, args.test.plot, args.test.figures.size)?;
+    let files = write_test(&out_dir, &json, report, &figs, args.test.plot, args.test.figures.size)?;
     println!(
         "ISO 7401 step steer at {:.1} km/h: {:.3} deg road-wheel for ay = {:.3} m/s^2",
         settings.speed * 3.6,
@@ -427,7 +435,7 @@ fn step_steer(args: &StepSteerArgs) -> Result<(), Failure> {
     for r in step_steer_rows(&result) {
         println!("  {:<32} {:>10} {:>10} {:>10} {:>8}  {}", r[0], r[1], r[2], r[3], r[4], r[6]);
     }
-    println!("wrote {}/{{test.json, report.html}}", out_dir.display());
+    super::print_written(&out_dir, &files);
     match &result.error {
         None => Ok(()),
         Some(e) => Err(Failure::run(anyhow::anyhow!("the step-steer run failed: {e}"))),
@@ -484,7 +492,7 @@ fn constant_radius_figure(runs: &[CircleRun], radius: f64, l: f64, g: f64) -> Na
     }
     let panel = Panel { y_label: "|delta_lf| [deg]".into(), series, ..Panel::default() };
     NamedFigure {
-        name: "steer_vs_ay",
+        name: "steer_vs_ay".into(),
         figure: Figure {
             title: format!("ISO 4138 constant radius, R = {radius} m"),
             x_label: "|ay| [m/s^2]".into(),
@@ -544,13 +552,13 @@ fn constant_radius(args: &ConstantRadiusArgs) -> Result<(), Failure> {
         figures: svgs,
     });
     let out_dir = out_folder(&args.test, &config, "constant-radius");
-    write_test(&out_dir, &json, report, &figs, args.test.plot, args.test.figures.size)?;
+    let files = write_test(&out_dir, &json, report, &figs, args.test.plot, args.test.figures.size)?;
     println!("ISO 4138 constant radius, R = {} m:", settings.radius);
     println!("  {:<6} {:>10} {:>12} {:>10}", "", "K [deg/g]", "handling", "peak ay");
     for r in rows {
         println!("  {:<6} {:>10} {:>12} {:>10}  {}", r[0], r[1], r[2], r[3], r[5]);
     }
-    println!("wrote {}/{{test.json, report.html}}", out_dir.display());
+    super::print_written(&out_dir, &files);
     Ok(())
 }
 
@@ -581,7 +589,7 @@ fn lane_change_figure(result: &LaneChangeResult, config: &Config) -> Option<Name
     }
     let panel = Panel { y_label: "N [m]".into(), x_label: "E [m]".into(), series, ..Panel::default() };
     Some(NamedFigure {
-        name: "course",
+        name: "course".into(),
         figure: Figure {
             title: format!("ISO {} course", &result.course.name()[3..]),
             x_label: String::new(),
@@ -651,13 +659,13 @@ fn lane_change(args: &LaneChangeArgs) -> Result<(), Failure> {
         figures: svgs,
     });
     let out_dir = out_folder(&args.test, &config, "lane-change");
-    write_test(&out_dir, &json, report, &figs, args.test.plot, args.test.figures.size)?;
+    let files = write_test(&out_dir, &json, report, &figs, args.test.plot, args.test.figures.size)?;
     println!("{title}: {summary}");
     println!("  {:>10} {:>6} {:>10}  result", "v [km/h]", "cones", "max|e| [m]");
     for r in rows {
         println!("  {:>10} {:>6} {:>10}  {}", r[0], r[1], r[2], r[5]);
     }
-    println!("wrote {}/{{test.json, report.html}}", out_dir.display());
+    super::print_written(&out_dir, &files);
     Ok(())
 }
 
@@ -694,7 +702,7 @@ fn j_turn_figure(result: &JTurnResult) -> NamedFigure {
         }
     }
     NamedFigure {
-        name: "j_turn",
+        name: "j_turn".into(),
         figure: Figure {
             title: "J-turn: normal loads, lateral acceleration, sideslip".into(),
             x_label: "t [s]".into(),
@@ -785,7 +793,7 @@ fn j_turn(args: &TestArgs) -> Result<(), Failure> {
     ]];
     let report = j_turn_report(&result, &config, &figs, &rows, &lift);
     let out_dir = out_folder(args, &config, "j-turn");
-    write_test(&out_dir, &json, report, &figs, args.plot, args.figures.size)?;
+    let files = write_test(&out_dir, &json, report, &figs, args.plot, args.figures.size)?;
     println!(
         "J-turn at {:.1} km/h, {:.2} deg road-wheel: first wheel lift {}; peak ay {:.2} m/s^2, peak beta {:.2} deg  {}",
         speed * 3.6,
@@ -795,6 +803,6 @@ fn j_turn(args: &TestArgs) -> Result<(), Failure> {
         result.peak_beta.to_degrees(),
         rows[0][6]
     );
-    println!("wrote {}/{{test.json, report.html}}", out_dir.display());
+    super::print_written(&out_dir, &files);
     Ok(())
 }

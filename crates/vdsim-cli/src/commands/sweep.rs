@@ -1,13 +1,15 @@
 //! `vdsim sweep`: every combination of the --vary values, in parallel.
 
-use super::{load_config, make_output_folder, parse_overrides};
+use super::{figure_format, load_config, make_output_folder, parse_overrides, replace_plots};
 use crate::Failure;
+use crate::args::{FigureArgs, PlotFormat};
 use anyhow::{Context, anyhow};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vdsim_io::{Override, write_atomic, write_history};
+use vdsim_plot::sweep_figures::{SweepMetric, SweepTable, sweep_figures};
 use vdsim_sweep::{SweepOptions, check_cases, combinations, count_combinations, csv_text, sweep as run_sweep};
 
 /// A progress bar on a terminal; hidden otherwise.
@@ -46,15 +48,49 @@ fn write_results(
     Ok(())
 }
 
-pub fn sweep(
-    config_path: Option<&Path>,
-    vary: &[String],
-    out: Option<&Path>,
-    keep_histories: bool,
-    threads: Option<usize>,
-    set: &[String],
-    allow_unstable: bool,
-) -> Result<(), Failure> {
+/// What `vdsim sweep` was asked.
+pub struct SweepArgs<'a> {
+    pub config: Option<&'a Path>,
+    pub vary: &'a [String],
+    pub out: Option<&'a Path>,
+    pub keep_histories: bool,
+    pub threads: Option<usize>,
+    pub plot: PlotFormat,
+    pub figures: &'a FigureArgs,
+    pub set: &'a [String],
+    pub allow_unstable: bool,
+}
+
+/// The sweep's key figures per run, for its figures.
+fn sweep_table(keys: &[String], results: &[vdsim_sweep::RunResult]) -> SweepTable {
+    let metric =
+        |name: &str, unit: &str, meaning: &str, f: &dyn Fn(&vdsim::analysis::key_figures::Metrics) -> Option<f64>| {
+            SweepMetric {
+                name: name.into(),
+                unit: unit.into(),
+                meaning: meaning.into(),
+                values: results.iter().map(|r| r.metrics.as_ref().and_then(f)).collect(),
+            }
+        };
+    let step = |m: &vdsim::analysis::key_figures::Metrics| m.step.iter().find(|(n, _)| *n == "r").map(|(_, s)| *s);
+    SweepTable {
+        keys: keys.to_vec(),
+        cases: results.iter().map(|r| r.case.iter().map(|o| o.value_text()).collect()).collect(),
+        metrics: vec![
+            metric("steady_r", "rad/s", "Final yaw rate", &|m| m.steady_r),
+            metric("peak_r", "rad/s", "Peak yaw rate", &|m| m.peak_r),
+            metric("peak_ay", "m/s^2", "Peak lateral acceleration", &|m| m.peak_ay),
+            metric("final_Uy", "m/s", "Final lateral velocity", &|m| m.final_uy),
+            metric("r_rise_time", "s", "Yaw-rate rise time (10 to 90%)", &|m| step(m)?.rise_time),
+            metric("r_overshoot_percent", "%", "Yaw-rate overshoot", &|m| step(m).map(|s| s.overshoot_percent)),
+            metric("r_settling_time", "s", "Yaw-rate settling time (2%)", &|m| step(m).map(|s| s.settling_time)),
+        ],
+    }
+}
+
+pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
+    let SweepArgs { config: config_path, vary, out, keep_histories, threads, plot, figures, set, allow_unstable } =
+        *args;
     let fixed = parse_overrides(set)?;
     let lists: Vec<Vec<Override>> =
         vary.iter().map(|v| Override::parse_list(v).map_err(Failure::input)).collect::<Result<_, _>>()?;
@@ -91,6 +127,9 @@ pub fn sweep(
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
     write_results(&out_dir, &keys, &results, keep_histories).map_err(Failure::run)?;
+    let figs = sweep_figures(&sweep_table(&keys, &results));
+    let plots =
+        replace_plots(&out_dir.join("plots"), &figs, figure_format(plot), figures.size).map_err(Failure::run)?;
     let failed = results.iter().filter(|r| r.error.is_some()).count();
     println!(
         "sweep: {} runs ({}) in {:.2} s, {:.1} runs/s; {} failed",
@@ -100,7 +139,9 @@ pub fn sweep(
         results.len() as f64 / seconds.max(1e-9),
         failed
     );
-    println!("wrote {}", out_dir.join("sweep.csv").display());
+    let mut files = vec![out_dir.join("sweep.csv")];
+    files.extend(plots.map(|(f, _)| f).unwrap_or_default());
+    super::print_written(&out_dir, &files);
     if failed > 0 {
         let first = results.iter().find_map(|r| r.error.as_deref()).unwrap_or("");
         return Err(Failure::run(anyhow!(

@@ -54,13 +54,19 @@ pub fn tire(
     }
     let created = make_output_folder(&out_dir)?;
     let written = write_curves(&mf, &loads, &out_dir).and_then(|()| {
-        let Some(format) = figure_format(plot) else { return Ok(()) };
-        write_figures(&out_dir, &curve_figures(&mf, &loads), format, figures.size).map(|_| ())
+        let mut files = vec![out_dir.join("curves.csv")];
+        if let Some(format) = figure_format(plot) {
+            files.extend(write_figures(&out_dir, &curve_figures(&mf, &loads), format, figures.size)?.0);
+        }
+        Ok(files)
     });
-    if let Err(e) = written {
-        discard_if_created(&out_dir, created);
-        return Err(Failure::run(e));
-    }
+    let files = match written {
+        Ok(files) => files,
+        Err(e) => {
+            discard_if_created(&out_dir, created);
+            return Err(Failure::run(e));
+        }
+    };
     println!("{}: {}, FNOMIN = {} N", file.display(), formula_name(&mf), mf.fnomin);
     for &f in &loads {
         let peak = (0..POINTS).map(|i| mf.fy0(alpha(i), f).abs()).fold(0.0f64, f64::max);
@@ -75,7 +81,7 @@ pub fn tire(
     if !defaulted.is_empty() {
         println!("  defaulted (not in the file): {}", defaulted.join(", "));
     }
-    println!("wrote {}", out_dir.join("curves.csv").display());
+    super::print_written(&out_dir, &files);
     Ok(())
 }
 
@@ -122,13 +128,19 @@ fn fit_fiala(
     let written = write_atomic(&out_dir.join("fiala_fit.csv"), |w| w.write_all(text.as_bytes()))
         .map_err(anyhow::Error::from)
         .and_then(|()| {
-            let Some(format) = figure_format(plot) else { return Ok(()) };
-            write_figures(out_dir, &[fit_figure(mf, &fits)], format, figures.size).map(|_| ())
+            let mut files = vec![out_dir.join("fiala_fit.csv")];
+            if let Some(format) = figure_format(plot) {
+                files.extend(write_figures(out_dir, &[fit_figure(mf, &fits)], format, figures.size)?.0);
+            }
+            Ok(files)
         });
-    if let Err(e) = written {
-        discard_if_created(out_dir, created);
-        return Err(Failure::run(e));
-    }
+    let files = match written {
+        Ok(files) => files,
+        Err(e) => {
+            discard_if_created(out_dir, created);
+            return Err(Failure::run(e));
+        }
+    };
     println!(
         "{}: {}; the Fiala tire closest to Fy0(alpha), alpha from -{ALPHA_MAX} to {ALPHA_MAX} rad ({POINTS} points)",
         file.display(),
@@ -146,7 +158,7 @@ fn fit_fiala(
     println!(
         "  (peak: the largest |Fy| / Fz of each curve; the Fiala tire peaks below mu_peak Fz when mu_slide < mu_peak)"
     );
-    println!("wrote {}", out_dir.join("fiala_fit.csv").display());
+    super::print_written(out_dir, &files);
     Ok(())
 }
 
@@ -187,7 +199,7 @@ fn fit_figure(mf: &MagicFormula, fits: &[vdsim::tire::fit::FialaFit]) -> NamedFi
         });
     }
     NamedFigure {
-        name: "fiala_fit",
+        name: "fiala_fit".into(),
         figure: Figure {
             title: "Pure-slip Fy(alpha): the property file and its closest Fiala tire".into(),
             x_label: "alpha [deg]".into(),
@@ -254,8 +266,8 @@ fn curve_figures(mf: &MagicFormula, loads: &[f64]) -> Vec<NamedFigure> {
             line(format!("alpha = {deg} deg"), fx, fy, i)
         })
         .collect();
-    let figure = |name, title: String, x_label: &str, y_label: &str, series| NamedFigure {
-        name,
+    let figure = |name: &str, title: String, x_label: &str, y_label: &str, series| NamedFigure {
+        name: name.into(),
         figure: Figure {
             title,
             x_label: x_label.into(),

@@ -150,6 +150,31 @@ pub enum ConfigError {
     Param(#[from] ParamError),
 }
 
+impl ConfigError {
+    /// The dotted keys the error is about (none for a file that cannot be
+    /// read or parsed), so that a caller can say which of its inputs (a
+    /// file, a `--set`) gave them.
+    pub fn keys(&self) -> Vec<String> {
+        match self {
+            ConfigError::Read(_) | ConfigError::Syntax { .. } | ConfigError::Override { .. } => Vec::new(),
+            ConfigError::UnknownKey { key, .. }
+            | ConfigError::WrongMode { key, .. }
+            | ConfigError::UnknownName { key, .. }
+            | ConfigError::Missing { key, .. }
+            | ConfigError::NotFinite { key, .. }
+            | ConfigError::Tire { key, .. }
+            | ConfigError::Type { key, .. }
+            | ConfigError::PerWheelLength { key, .. }
+            | ConfigError::Table { key, .. }
+            | ConfigError::Csv { key, .. }
+            | ConfigError::Path { key, .. } => vec![key.clone()],
+            ConfigError::BothAngleUnits { key } => vec![key.clone(), format!("{key}_deg")],
+            ConfigError::Conflict { first, second, .. } => vec![first.clone(), second.clone()],
+            ConfigError::Param(p) => p.keys(),
+        }
+    }
+}
+
 /// `cannot read config file PATH: why` for a file that cannot be opened, the
 /// input's own message otherwise (a FIFO, too large, not UTF-8).
 fn read_message(e: &crate::input::InputError) -> String {

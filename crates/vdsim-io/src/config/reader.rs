@@ -30,13 +30,9 @@ fn describe(v: &Value) -> String {
 
 /// The closest of `known` to `key`, if it is close enough to be a likely typo.
 pub(crate) fn closest<'k>(key: &str, known: impl IntoIterator<Item = &'k str>) -> Option<&'k str> {
-    let lower = key.to_ascii_lowercase();
-    known
-        .into_iter()
-        .map(|k| (k, strsim::jaro_winkler(&lower, &k.to_ascii_lowercase())))
-        .filter(|&(_, score)| score >= 0.8)
-        .max_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(k, _)| k)
+    let known: Vec<&'k str> = known.into_iter().collect();
+    let best = *vdsim::display::closest_names(key, &known, 1).first()?;
+    (strsim::jaro_winkler(&key.to_ascii_lowercase(), &best.to_ascii_lowercase()) >= 0.8).then_some(best)
 }
 
 /// The hint of an unknown-key error: a suggestion and the allowed keys.

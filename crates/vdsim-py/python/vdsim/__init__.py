@@ -193,8 +193,10 @@ def check(config: ConfigLike = None, set: Optional[Mapping[str, Any]] = None) ->
 
 
 def explain(topic: Optional[str] = None) -> str:
-    """The text `vdsim explain TOPIC` prints: a block's call, its equations,
-    parameters and units (the handout's `help`); without a topic, the list."""
+    """The Markdown text `vdsim explain TOPIC --markdown` prints: a block's
+    call, its equations, parameters, units, an example and related topics
+    (the handout's `help`); without a topic, the list. Other names lead to
+    their topic (`ode45` to `dopri5`)."""
     return _vdsim.explain(topic)
 
 

@@ -406,6 +406,100 @@ pub fn fixed_steer_model(
 /// A trajectory in the (Uy, r) plane: Uy (m/s) and r (rad/s) at each point.
 pub type Trajectory = (Vec<f64>, Vec<f64>);
 
+/// One branch of a saddle's stable or unstable manifold: the curve that
+/// leaves the saddle along an eigenvector (unstable: forward in time) or
+/// reaches it along one (stable: traced backward in time). The stable
+/// branches are the separatrices, the borders of the regions of
+/// attraction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Manifold {
+    /// Whether the states on it tend to the saddle (stable) or away from it.
+    pub stable: bool,
+    /// The points, the saddle first: Uy (m/s) and r (rad/s).
+    pub points: Trajectory,
+}
+
+/// The eigenvector of the real eigenvalue `lambda` of the 2x2 matrix `j`,
+/// of unit length.
+fn eigenvector(j: [[f64; 2]; 2], lambda: f64) -> Option<[f64; 2]> {
+    // (J - lambda I) v = 0: v is orthogonal to the larger row of J - lambda I.
+    let rows = [[j[0][0] - lambda, j[0][1]], [j[1][0], j[1][1] - lambda]];
+    let row = if norm(rows[0]) >= norm(rows[1]) { rows[0] } else { rows[1] };
+    let v = if norm(row) > 0.0 { [-row[1], row[0]] } else { [1.0, 0.0] };
+    let n = norm(v);
+    (n > 0.0 && n.is_finite()).then(|| [v[0] / n, v[1] / n])
+}
+
+/// The four branches of the stable and unstable manifolds of the saddle at
+/// `x0` of the field `f`: each starts 1e-4 of the window's size (`span`:
+/// the window's half-widths) from the saddle along an eigenvector of the
+/// Jacobian, and follows the field (the stable ones backward in time) with
+/// RK4 steps of at most 1/100 of the window and 1/20 of the saddle's
+/// fastest time scale 1/max|lambda|, until it leaves the window, comes to
+/// rest (an equilibrium: the scaled speed falls below 1e-6 of the window
+/// per second) or has taken 20,000 steps or `t_max` seconds.
+pub fn saddle_manifolds(
+    f: &dyn Fn([f64; 2]) -> Option<[f64; 2]>,
+    x0: [f64; 2],
+    span: [f64; 2],
+    t_max: f64,
+) -> Vec<Manifold> {
+    let Some(j) = jacobian(f, x0) else { return Vec::new() };
+    let l = eigenvalues(j);
+    if l[0].im != 0.0 || l[1].im != 0.0 || l[0].re * l[1].re >= 0.0 {
+        return Vec::new(); // not a saddle
+    }
+    let scaled = |v: [f64; 2]| [v[0] / span[0], v[1] / span[1]];
+    let h_max = 0.05 / l[0].re.abs().max(l[1].re.abs());
+    let mut out = Vec::new();
+    for lambda in [l[0].re, l[1].re] {
+        let Some(v) = eigenvector(j, lambda) else { continue };
+        // The direction in scaled units, so that the start is equally near in
+        // both axes' terms.
+        let vs = scaled(v);
+        let vs_n = norm(vs);
+        let stable = lambda < 0.0;
+        let sign_t = if stable { -1.0 } else { 1.0 };
+        for side in [1.0, -1.0] {
+            let eps = 1e-4 / vs_n;
+            let mut x = [x0[0] + side * eps * v[0], x0[1] + side * eps * v[1]];
+            let (mut us, mut rs) = (vec![x0[0], x[0]], vec![x0[1], x[1]]);
+            let mut t = 0.0;
+            let g = |x: [f64; 2]| f(x).map(|d| [sign_t * d[0], sign_t * d[1]]);
+            for _ in 0..20_000 {
+                let Some(d) = g(x) else { break };
+                let speed = norm(scaled(d));
+                if speed.is_nan() || speed <= 1e-6 || t >= t_max {
+                    break;
+                }
+                // A step of 1/100 of the window in scaled units, and at most
+                // 1/20 of the saddle's fastest time scale (RK4 stays accurate).
+                let h = (0.01 / speed).min(h_max).min(t_max - t).max(1e-12);
+                let step = |x: [f64; 2], k: [f64; 2], c: f64| [x[0] + c * h * k[0], x[1] + c * h * k[1]];
+                let k1 = d;
+                let Some(k2) = g(step(x, k1, 0.5)) else { break };
+                let Some(k3) = g(step(x, k2, 0.5)) else { break };
+                let Some(k4) = g(step(x, k3, 1.0)) else { break };
+                x = [
+                    x[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]),
+                    x[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1]),
+                ];
+                t += h;
+                if !(x[0].is_finite() && x[1].is_finite()) {
+                    break;
+                }
+                us.push(x[0]);
+                rs.push(x[1]);
+                if x[0].abs() > span[0] * (1.0 + 1e-9) || x[1].abs() > span[1] * (1.0 + 1e-9) {
+                    break;
+                }
+            }
+            out.push(Manifold { stable, points: (us, rs) });
+        }
+    }
+    out
+}
+
 /// The equilibria of the lateral model at a fixed steer, and what is needed
 /// to draw its phase portrait.
 #[derive(Clone, Debug)]
@@ -463,6 +557,19 @@ impl EquilibriumStudy {
         Some([d[index("Uy")?], d[index("r")?]])
     }
 
+    /// The stable and unstable manifolds of every saddle found
+    /// ([`saddle_manifolds`], up to 10 s each way): the stable ones are the
+    /// separatrices of the phase portrait.
+    pub fn manifolds(&self) -> Vec<Manifold> {
+        let f = |x: [f64; 2]| self.field(x);
+        let span = [self.window.0, self.window.1];
+        self.equilibria
+            .iter()
+            .filter(|e| e.kind == EquilibriumType::Saddle)
+            .flat_map(|e| saddle_manifolds(&f, [e.uy, e.r], span, 10.0))
+            .collect()
+    }
+
     /// Trajectories (Uy in m/s, r in rad/s) of `t_end` s from each start
     /// (fractions of the window), each cut where it leaves the window (or
     /// the envelope).
@@ -494,6 +601,44 @@ mod tests {
         assert_eq!(EquilibriumType::classify([c(-1.0, 0.0), c(2.0, 0.0)]), EquilibriumType::Saddle);
         assert_eq!(EquilibriumType::classify([c(-1.0, -3.0), c(-1.0, 3.0)]), EquilibriumType::StableFocus);
         assert_eq!(EquilibriumType::classify([c(1.0, -3.0), c(1.0, 3.0)]), EquilibriumType::UnstableFocus);
+    }
+
+    #[test]
+    fn a_saddles_manifolds_follow_the_field_to_where_they_must() {
+        // x' = y, y' = x - x^3 - y: the saddle at 0 has eigenvalues
+        // (-1 +- sqrt 5)/2; its unstable branches end in the stable foci at
+        // (+-1, 0), its stable branches come from beyond the window.
+        let f = |x: [f64; 2]| Some([x[1], x[0] - x[0].powi(3) - x[1]]);
+        let m = saddle_manifolds(&f, [0.0, 0.0], [2.0, 2.0], 40.0);
+        assert_eq!(m.len(), 4);
+        let unstable: Vec<&Manifold> = m.iter().filter(|b| !b.stable).collect();
+        assert_eq!(unstable.len(), 2);
+        let mut ends: Vec<f64> = unstable.iter().map(|b| *b.points.0.last().unwrap()).collect();
+        ends.sort_by(f64::total_cmp);
+        assert!((ends[0] + 1.0).abs() < 1e-3 && (ends[1] - 1.0).abs() < 1e-3, "{ends:?}");
+        // Each branch leaves along its eigenvector: lambda+ = (sqrt 5 - 1)/2
+        // has v = (1, lambda+), so the first step's slope is lambda+.
+        let lp = (5f64.sqrt() - 1.0) / 2.0;
+        let b = unstable[0];
+        assert!((b.points.1[1] / b.points.0[1] - lp).abs() < 1e-6);
+        // The stable branches leave the window (|x| or |y| reaches 2), and the
+        // field is tangent to every branch: each chord is parallel to the
+        // field at its midpoint to within the step's curvature.
+        for b in m.iter().filter(|b| b.stable) {
+            let (x, y) = (b.points.0.last().unwrap(), b.points.1.last().unwrap());
+            assert!(x.abs() >= 2.0 || y.abs() >= 2.0, "ends inside at ({x}, {y})");
+        }
+        for b in &m {
+            let (xs, ys) = &b.points;
+            for k in 1..xs.len() - 1 {
+                let chord = [xs[k + 1] - xs[k], ys[k + 1] - ys[k]];
+                let d = f([(xs[k] + xs[k + 1]) / 2.0, (ys[k] + ys[k + 1]) / 2.0]).unwrap();
+                let cross = (chord[0] * d[1] - chord[1] * d[0]) / (norm(chord) * norm(d));
+                assert!(cross.abs() < 1e-3, "off the field by {cross} at point {k}");
+            }
+        }
+        // A node has no manifolds.
+        assert!(saddle_manifolds(&f, [1.0, 0.0], [2.0, 2.0], 10.0).is_empty());
     }
 
     #[test]

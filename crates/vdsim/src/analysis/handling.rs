@@ -16,6 +16,11 @@ pub struct HandlingFit {
     pub peak_ay: f64,
     /// Points used in the fit.
     pub points: usize,
+    /// The fitted line's intercept c, rad: delta - L r/Ux = K ay/g + c (the
+    /// ramp's constant lag behind steady state).
+    pub intercept: f64,
+    /// The smallest and largest ay of the points fitted, m/s^2.
+    pub ay_range: (f64, f64),
 }
 
 /// Fits K as the least-squares slope of (delta_f - L r/Ux) against ay/g, over
@@ -50,7 +55,12 @@ pub fn fit_understeer(
     let (mx, my) = (samples.iter().map(|s| s.0).sum::<f64>() / n, samples.iter().map(|s| s.1).sum::<f64>() / n);
     let sxy: f64 = samples.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
     let sxx: f64 = samples.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
-    (sxx > 0.0).then(|| HandlingFit { understeer_gradient: sxy / sxx, peak_ay, points: samples.len() })
+    let ay_range =
+        samples.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| (lo.min(s.0 * g), hi.max(s.0 * g)));
+    (sxx > 0.0).then(|| {
+        let k = sxy / sxx;
+        HandlingFit { understeer_gradient: k, peak_ay, points: samples.len(), intercept: my - k * mx, ay_range }
+    })
 }
 
 /// When the ramp of [`steer_ramp`] starts, s.

@@ -143,6 +143,27 @@ pub enum ParamError {
     },
 }
 
+impl ParamError {
+    /// The configuration keys the error is about (`vehicle.Ca` for
+    /// `vehicle.Ca[lr]`; several for a rule between keys), so that a caller
+    /// can say which of its inputs gave them.
+    pub fn keys(&self) -> Vec<String> {
+        let base = |k: &str| k.split('[').next().unwrap_or(k).to_string();
+        match self {
+            ParamError::OutOfRange { key, .. } | ParamError::Table { key, .. } => vec![base(key)],
+            ParamError::Wheelbase { .. } => ["vehicle.a", "vehicle.b", "vehicle.L"].map(String::from).to_vec(),
+            ParamError::Friction { .. } => ["vehicle.mu_slide", "vehicle.mu_peak"].map(String::from).to_vec(),
+            ParamError::Duration { .. } | ParamError::TooManySteps { .. } => {
+                ["simulation.t_end", "simulation.dt"].map(String::from).to_vec()
+            }
+            ParamError::BelowMinimumSpeed { .. } => ["simulation.speed", "simulation.v_low"].map(String::from).to_vec(),
+            ParamError::Aliased { key, .. } => vec![base(key), "simulation.dt".into()],
+            ParamError::Missing { key, .. } | ParamError::UnknownColumn { key, .. } => vec![base(key)],
+            ParamError::Controller(_) => Vec::new(),
+        }
+    }
+}
+
 use crate::display::short;
 
 /// Requires `value` finite and strictly positive.

@@ -185,10 +185,12 @@ impl Simulation {
         (self.t_end / self.dt).round() as usize
     }
 
-    /// Time of grid point `k`, s: t_k = k dt.
+    /// Time of grid point `k`, s: t_k = k dt, as the run's
+    /// [`TimeGrid`](crate::TimeGrid) computes it (the decimal a person
+    /// wrote: 0.102, not 0.10200000000000001).
     #[inline]
     pub fn time(&self, k: usize) -> f64 {
-        k as f64 * self.dt
+        crate::TimeGrid::new(self.dt, self.steps()).time(k)
     }
 
     /// Checks g, dt, t_end, v_low and speed: finite and positive, t_end >= dt,
