@@ -421,6 +421,24 @@ fn trace_replays_load_transfer_with_the_loads_the_run_used() {
 }
 
 #[test]
+fn grid_times_are_the_decimals_a_person_wrote() {
+    // k dt gives 0.10200000000000001 at k = 102; the grid gives 0.102.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t");
+    vdsim().args(["run", "--plot", "none", "--out"]).arg(&out).assert().success();
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let times: Vec<&str> = csv.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    assert_eq!(times[102], "0.102");
+    assert_eq!(times[700], "0.7");
+    for (k, t) in times.iter().enumerate() {
+        assert!(t.len() <= 5, "t_{k} = {t}");
+        assert_eq!(t.parse::<f64>().unwrap(), k as f64 / 1000.0);
+    }
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(!summary.contains("0000000000"), "{summary}");
+}
+
+#[test]
 fn a_longitudinal_runs_trace_shows_the_wheels() {
     let dir = tempfile::tempdir().unwrap();
     let output = vdsim()

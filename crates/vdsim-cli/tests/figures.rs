@@ -81,6 +81,12 @@ fn svg_figures_carry_titles_and_axis_labels_with_units() {
         for t in texts {
             assert!(found.iter().any(|f| f == t), "{name}.svg lacks {t:?}");
         }
+        // The text's font is inside the file: one family, declared by an
+        // @font-face whose source is data in the file.
+        let families: std::collections::BTreeSet<&str> =
+            svg.split("font-family=\"").skip(1).filter_map(|s| s.split('"').next()).collect();
+        assert_eq!(families.into_iter().collect::<Vec<_>>(), ["DejaVu Sans"], "{name}");
+        assert!(svg.contains("@font-face { font-family: \"DejaVu Sans\"") && svg.contains("base64,AAEAAA"), "{name}");
     }
 }
 

@@ -116,8 +116,8 @@ fn load(source: &str, kind: &str, set: Vec<String>, base_dir: &str) -> PyResult<
         }
         other => return Err(PyValueError::new_err(format!("unknown config kind `{other}`"))),
     };
-    let mut inner =
-        Config::parse_with(&text, &origin, &base, &name, &overrides).map_err(|e| config_error(&origin, &e))?;
+    let mut inner = Config::parse_with(&text, &origin, &base, &name, &overrides)
+        .map_err(|e| config_error(&vdsim_io::config::blame(&e, &origin, &overrides), &e))?;
     if kind == "path" {
         inner.source = Some(PathBuf::from(source));
     }
@@ -196,7 +196,8 @@ fn explain(topic: Option<&str>) -> PyResult<String> {
         Lookup::Found(t) => Ok(t.text),
         Lookup::Alias { note, topic } => Ok(format!("{note}.\n\n{}", topic.text)),
         Lookup::Unknown { closest } => {
-            let hint = if closest.is_empty() { String::new() } else { format!("; did you mean {}?", closest.join(", ")) };
+            let hint =
+                if closest.is_empty() { String::new() } else { format!("; did you mean {}?", closest.join(", ")) };
             Err(ConfigError::new_err(format!("nothing called `{name}` to explain{hint} (explain() lists every topic)")))
         }
     }

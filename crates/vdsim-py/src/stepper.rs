@@ -160,7 +160,7 @@ pub struct Stepper {
 
 impl Stepper {
     fn time(&self) -> f64 {
-        self.k as f64 * self.sim.simulation().dt
+        self.sim.simulation().time(self.k)
     }
 
     /// Evaluates at the current point into `dxdt` and `last`.

@@ -655,3 +655,22 @@ pub fn simulate_adaptive<M: Model, A: AdaptiveIntegrator, S: Sink>(
     run.rec.finish(&run.counts);
     Ok(run.rec.stats)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_times_are_decimals_where_dt_is_one() {
+        let g = TimeGrid::new(0.001, 3000);
+        assert_eq!(g.time(102), 0.102);
+        assert_ne!(102.0 * 0.001, 0.102, "k dt is not the decimal");
+        assert_eq!(g.time(3000), 3.0);
+        let g = TimeGrid::new(0.0025, 400);
+        assert_eq!(g.time(41), 0.1025);
+        assert_eq!(format!("{}", TimeGrid::new(1e-4, 100_000).time(12_345)), "1.2345");
+        // A dt that is no short decimal keeps k dt.
+        let dt = std::f64::consts::PI / 1000.0;
+        assert_eq!(TimeGrid::new(dt, 10).time(7), 7.0 * dt);
+    }
+}

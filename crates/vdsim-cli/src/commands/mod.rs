@@ -72,22 +72,10 @@ pub fn parse_overrides(set: &[String]) -> Result<Vec<Override>, Failure> {
 /// is about, else the file (or the built-in config).
 pub fn load_config(path: Option<&Path>, overrides: &[Override]) -> Result<Config, Failure> {
     Config::load_with(path, overrides).map_err(|e| {
-        let what = blame(&e, path, overrides);
+        let origin = path.map_or_else(|| "the built-in config".to_string(), |p| p.display().to_string());
+        let what = vdsim_io::config::blame(&e, &origin, overrides);
         Failure::input(anyhow::Error::new(e).context(what))
     })
-}
-
-/// What gave the value a config error is about: the last `--set` of one of
-/// its keys (or of a table holding it, or a key within it), else the file.
-pub fn blame(e: &vdsim_io::ConfigError, path: Option<&Path>, overrides: &[Override]) -> String {
-    let keys = e.keys();
-    let within = |a: &str, b: &str| a == b || a.starts_with(&format!("{b}.")) || b.starts_with(&format!("{a}."));
-    let set = overrides.iter().rev().find(|o| keys.iter().any(|k| within(k, &o.key)));
-    match (set, path) {
-        (Some(o), _) => format!("`--set {}`", o.text),
-        (None, Some(p)) => p.display().to_string(),
-        (None, None) => "the built-in config".to_string(),
-    }
 }
 
 /// Creates the output folder `dir` (bad input if it cannot be made). Returns

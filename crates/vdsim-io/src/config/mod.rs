@@ -123,6 +123,19 @@ pub struct TireFile {
     pub defaulted: Vec<&'static str>,
 }
 
+/// What gave the value a config error is about, for its message: the last
+/// `--set` of one of the error's keys (or of a table holding it, or of a key
+/// within it) as `` `--set KEY=VALUE` ``, else `origin` (the file's name, or
+/// `the built-in config`).
+pub fn blame(e: &ConfigError, origin: &str, overrides: &[Override]) -> String {
+    let keys = e.keys();
+    let within = |a: &str, b: &str| a == b || a.starts_with(&format!("{b}.")) || b.starts_with(&format!("{a}."));
+    match overrides.iter().rev().find(|o| keys.iter().any(|k| within(k, &o.key))) {
+        Some(o) => format!("`--set {}`", o.text),
+        None => origin.to_string(),
+    }
+}
+
 impl Config {
     /// The text of the built-in configuration (the handout's Simulation #1).
     pub const BUILTIN_TOML: &'static str = BUILTIN_TOML;

@@ -22,7 +22,7 @@ pub struct StepMetrics {
     /// it does not).
     pub overshoot_percent: f64,
     /// Time after the step from which the signal stays within 2% of the
-    /// change around the steady state, s.
+    /// change around the steady state, s (to 1e-9 s).
     pub settling_time: f64,
 }
 
@@ -59,11 +59,14 @@ pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64) -> Option<StepMetrics> {
     let k_peak = (first..n).max_by(|&a, &b| frac(a).total_cmp(&frac(b))).unwrap_or(first);
     let overshoot_percent = ((frac(k_peak) - 1.0) * 100.0).max(0.0);
     let outside = (first..n).rev().find(|&k| (frac(k) - 1.0).abs() > 0.02);
+    // A difference of two grid times, rounded to 1e-9 s so that it prints as
+    // the decimal it is (0.173, not 0.17300000000000001).
     let settling_time = match outside {
         None => 0.0,
         Some(k) if k + 1 < n => t[k + 1] - t_step,
         Some(_) => t[n - 1] - t_step,
     };
+    let settling_time = (settling_time * 1e9).round() / 1e9;
     Some(StepMetrics {
         initial,
         steady_state,
