@@ -268,6 +268,12 @@ pub enum Command {
         #[command(flatten)]
         figures: FigureArgs,
     },
+    /// Fit config parameters to measured drives: Levenberg-Marquardt on the
+    /// weighted errors of the target channels (the config's [log] maps the
+    /// log's columns), the Jacobian's runs in parallel; fit.json with the
+    /// values, standard errors, correlations and the RMS errors before and
+    /// after, and figures.
+    Fit(FitArgs),
     /// Explain a block, model, tire model, steer mode, integrator, analysis or
     /// standard test: its call, equations, parameters, units, an example and
     /// related topics. Without a name, list them all.
@@ -279,6 +285,39 @@ pub enum Command {
         #[arg(long)]
         markdown: bool,
     },
+}
+
+/// The arguments of `vdsim fit`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct FitArgs {
+    /// Config file (TOML) with a [log] section (file, columns, compare).
+    pub config: PathBuf,
+    /// A log to fit on (a CSV with the [log] section's columns); repeatable
+    /// [default: the config's log.file].
+    #[arg(long = "log", value_name = "FILE")]
+    pub logs: Vec<PathBuf>,
+    /// A parameter: any scalar config key (`vehicle.Izz`), or `KEY.front` /
+    /// `KEY.rear` of a per-wheel key (`vehicle.Ca.front`); `KEY=LO:HI` bounds
+    /// it. Repeatable.
+    #[arg(long = "param", value_name = "KEY[=LO:HI]", required = true)]
+    pub params: Vec<String>,
+    /// A target channel: a history column the [log] compares (`r`, `ay`).
+    /// Repeatable.
+    #[arg(long = "target", value_name = "COLUMN", required = true)]
+    pub targets: Vec<String>,
+    /// A log to report on but not fit on (over-fitting shows there). Repeatable.
+    #[arg(long, value_name = "FILE")]
+    pub holdout: Vec<PathBuf>,
+    /// Output folder [default: vdsim-out/<config stem>-fit].
+    #[arg(long, short)]
+    pub out: Option<PathBuf>,
+    /// Figures to write into the output folder.
+    #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+    pub plot: PlotFormat,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+    #[command(flatten)]
+    pub set: SetArgs,
 }
 
 /// The analyses.

@@ -51,8 +51,11 @@ fn summary_of(
         vdsim::OutputMode::Grid => "grid",
         vdsim::OutputMode::Steps => "steps",
     };
-    let mut extras =
-        vec![("integrator", integrator_json(sim.integrator, stats, output)), ("stability", stability_json(checks))];
+    let mut extras = vec![
+        ("integrator", integrator_json(sim.integrator, stats, output)),
+        ("stability", stability_json(checks)),
+        ("warnings", json!(config.simulator.warnings())),
+    ];
     match streamed_rows {
         None => {
             if let Some(step) = step_response_json(&config.simulator, history) {
@@ -60,6 +63,9 @@ fn summary_of(
             }
             if let Some(tracking) = path_tracking_json(&config.simulator, history, error.is_none()) {
                 extras.push(("path_tracking", tracking));
+            }
+            if let Some(log) = &config.log {
+                extras.push(("replay", replay_json(log, history)));
             }
         }
         Some(rows) => extras.push((
@@ -76,6 +82,36 @@ fn summary_of(
         extras.push(("tire_files", Value::Array(files)));
     }
     summary_json(&config.resolved, &config.overrides, history, stats, error, extras)
+}
+
+/// `summary.json`'s `replay`, for a run with a `[log]`: the log file, the
+/// least speed compared, and for each compared channel (by history column)
+/// the log's column, the unit, the RMS and largest error (simulated -
+/// measured), when the largest occurs, the measured RMS and the samples
+/// compared.
+pub fn replay_json(log: &crate::config::LogReplay, history: &History) -> Value {
+    let mut channels = Map::new();
+    for e in log.drive.errors(history) {
+        let unit = history.columns().iter().find(|q| q.name == e.column).map_or("", |q| q.unit);
+        channels.insert(
+            e.column.clone(),
+            json!({
+                "measured_column": e.measured_column,
+                "unit": unit,
+                "rms": e.rms,
+                "max": e.max_abs,
+                "t_max": e.t_max,
+                "measured_rms": e.measured_rms,
+                "samples": e.samples,
+            }),
+        );
+    }
+    json!({
+        "file": log.file.display().to_string(),
+        "min_speed": log.drive.min_speed,
+        "samples": log.drive.t.len(),
+        "channels": channels,
+    })
 }
 
 /// `summary.json`'s `path_tracking`, for a run with a path.

@@ -78,6 +78,14 @@ pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvErr
     parse_columns(&crate::input::read_text(path)?, path, names)
 }
 
+/// The column names of the CSV file at `path` (its header).
+pub fn read_header(path: &Path) -> Result<Vec<String>, CsvError> {
+    let text = crate::input::read_text(path)?;
+    let mut reader = reader(&text);
+    let headers = reader.headers().map_err(|e| malformed(path, e))?;
+    Ok(headers.iter().map(str::to_string).collect())
+}
+
 /// The columns named `names` of the CSV `text` (see [`read_columns`]);
 /// `path` names it in messages.
 pub fn parse_columns(text: &str, path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvError> {

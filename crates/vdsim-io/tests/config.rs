@@ -507,3 +507,104 @@ fn initial_longitudinal_state() {
         &["`initial.omega[lf]` = -1: must be finite and >= 0"],
     );
 }
+
+#[test]
+fn a_key_only_a_model_uses_is_needed_only_by_that_model() {
+    // A lateral bicycle runs without Cx: its slip ratios are 0.
+    let config = with(&[("vehicle.Cx", None)]).expect("a lateral run needs no Cx");
+    let mut h = History::new();
+    config.simulator.run(&mut h).unwrap();
+    let with_cx = with(&[]).unwrap();
+    let mut h2 = History::new();
+    with_cx.simulator.run(&mut h2).unwrap();
+    assert_eq!(h.column("r"), h2.column("r"), "Cx changes nothing without slip ratios");
+    // Slip ratios need it, and the message says who needs it.
+    let longitudinal = [
+        ("vehicle.Cx", None),
+        ("simulation.longitudinal", Some("true")),
+        ("vehicle.Re", Some("0.31")),
+        ("vehicle.Jw", Some("1.2")),
+    ];
+    assert_contains(
+        &err(&longitudinal),
+        &["`vehicle.Cx` is needed by simulation.longitudinal = true", "N per unit slip"],
+    );
+}
+
+#[test]
+fn a_speed_table_with_longitudinal_states_must_be_followed_by_a_speed_controller() {
+    let table = Some("{ t = [0.0, 2.0, 4.0], Ux = [22.0, 20.0, 18.0] }");
+    let base = [
+        ("simulation.speed", table),
+        ("simulation.longitudinal", Some("true")),
+        ("vehicle.Re", Some("0.31")),
+        ("vehicle.Jw", Some("1.2")),
+    ];
+    assert_contains(
+        &err(&base),
+        &[
+            "`simulation.longitudinal` and `simulation.speed` do not go together",
+            "coast",
+            "torque_mode = \"speed_control\"",
+        ],
+    );
+    let mut followed = base.to_vec();
+    followed.push(("driver.torque_mode", Some("\"speed_control\"")));
+    followed.push(("simulation.t_end", Some("4.0")));
+    let config = with(&followed).expect("a speed controller follows the table");
+    let mut h = History::new();
+    config.simulator.run(&mut h).unwrap();
+    let ux = h.column("Ux").unwrap();
+    assert!((ux[ux.len() - 1] - 18.0).abs() < 0.3, "Ux ends at {}", ux[ux.len() - 1]);
+}
+
+#[test]
+fn a_run_may_start_and_end_with_its_data() {
+    // A log that starts at 5.34 s, sampled every 5 ms, replayed as it is.
+    let steer = [
+        ("driver.steer_mode", Some("\"data\"")),
+        ("driver.deltaf_deg", None),
+        ("driver.delta0", None),
+        ("driver.steertime", None),
+        ("driver.t_exp", Some("[5.34, 5.5, 6.0, 7.34]")),
+        ("driver.delta_exp", Some("[0.0, 0.02, 0.02, 0.0]")),
+        ("simulation.dt", Some("0.005")),
+    ];
+    let mut edits = steer.to_vec();
+    edits.extend([("simulation.t_start", Some("\"data\"")), ("simulation.t_end", Some("\"data\""))]);
+    let config = with(&edits).unwrap();
+    let sim = config.simulator.simulation();
+    assert_eq!((sim.t_start, sim.t_end), (5.34, 7.34));
+    assert_eq!(config.resolved["simulation"]["t_start"].as_float(), Some(5.34));
+    assert!(config.simulator.warnings().is_empty());
+    let mut h = History::new();
+    config.simulator.run(&mut h).unwrap();
+    let t = h.column("t").unwrap();
+    assert_eq!((t[0], t[1], t.len(), t[t.len() - 1]), (5.34, 5.345, 401, 7.34));
+    // The steer starts where the data do: 0 at 5.34, 0.02 from 5.5.
+    let delta = h.column("delta_lf").unwrap();
+    assert_eq!(delta[0], 0.0);
+    assert_eq!(delta[32], 0.02);
+    // The same numbers given as numbers.
+    let mut numbers = steer.to_vec();
+    numbers.extend([("simulation.t_start", Some("5.34")), ("simulation.t_end", Some("7.34"))]);
+    let mut h2 = History::new();
+    with(&numbers).unwrap().simulator.run(&mut h2).unwrap();
+    assert_eq!(h.column("r"), h2.column("r"));
+    // Past the end of the data: a warning that says for how long the last value is held.
+    let mut past = steer.to_vec();
+    past.extend([("simulation.t_start", Some("5.34")), ("simulation.t_end", Some("8.0"))]);
+    let warnings = with(&past).unwrap().simulator.warnings();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert_contains(&warnings[0], &["simulation.t_end = 8 s is past the end of", "7.34 s", "held for the last 0.66 s"]);
+    // "data" needs a table, and only "data" is a word t_start takes.
+    assert_contains(
+        &err(&[("simulation.t_start", Some("\"data\""))]),
+        &["`simulation.t_start`", "steer_mode = \"step\" has no table"],
+    );
+    assert_contains(&err(&[("simulation.t_end", Some("\"end\""))]), &["`simulation.t_end`", "\"data\"", "\"end\""]);
+    assert_contains(
+        &err(&[("simulation.t_start", Some("2.0")), ("simulation.t_end", Some("2.0005"))]),
+        &["`simulation.t_end` - `simulation.t_start`", "at least one step long"],
+    );
+}

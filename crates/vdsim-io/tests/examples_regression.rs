@@ -13,6 +13,12 @@
 //! (`simulation.v_low`): they differed from the old ones only in the rows
 //! where Ux < 1 m/s, where the old ones held the defect (slip angles of
 //! +-2.4 rad and 3.9 kN of side force on a car at rest, with dopri5).
+//! `data-steer-dopri5` was recorded again when dopri5 began to step over the
+//! knots of dense tables (issue 17: its steer table has a knot every 20 ms,
+//! closer than the steps the error control wants): it moved by at most 3e-5
+//! of each state's largest value (2e-4 of dUy/dt's), the difference between
+//! stopping at every kink of the interpolated table and treating it as the
+//! smooth signal it samples.
 
 use std::path::{Path, PathBuf};
 use vdsim::History;

@@ -7,6 +7,7 @@
 pub mod analysis_figures;
 pub mod columns;
 pub mod figure;
+pub mod fit_figures;
 pub mod font;
 pub mod path_figures;
 pub mod run_figures;

@@ -240,6 +240,52 @@ pub fn run_figures(history: &History, simulator: &Simulator, opts: FigureOptions
     out
 }
 
+/// For a run that replays a measured drive: each compared channel against
+/// t, simulated (a line) and measured (the log's samples, dashed), with the
+/// RMS error over the samples compared in the legend; None without
+/// channels the history has.
+pub fn replay_figure(
+    history: &History,
+    drive: &vdsim::analysis::replay::MeasuredDrive,
+    opts: FigureOptions,
+) -> Option<NamedFigure> {
+    let errors = drive.errors(history);
+    let t = time(history);
+    let panels: Vec<Panel> = drive
+        .channels
+        .iter()
+        .filter_map(|ch| {
+            let (y, unit) = column(history, &ch.column, opts)?;
+            let q = history.columns().iter().find(|q| q.name == ch.column)?;
+            let (factor, _) = display_unit(q.unit, opts.degrees);
+            let measured: Vec<f64> = ch.values.iter().map(|v| v * factor).collect();
+            let rms = errors.iter().find(|e| e.column == ch.column).map_or(f64::NAN, |e| e.rms * factor);
+            Some(Panel {
+                y_label: axis_label(&ch.column, &unit),
+                series: vec![
+                    Series::reduced(
+                        format!("measured ({})", ch.measured_column),
+                        &drive.t,
+                        &measured,
+                        (0, 0, 0),
+                        Stroke::Dashed,
+                    ),
+                    Series::reduced(format!("simulated (RMS error {rms:.4} {unit})"), t, &y, palette(1), Stroke::Solid),
+                ],
+                ..Panel::default()
+            })
+        })
+        .collect();
+    (!panels.is_empty()).then(|| NamedFigure {
+        name: "replay".into(),
+        figure: Figure {
+            title: format!("Replay of the measured drive (samples below {} m/s not compared)", drive.min_speed),
+            x_label: "t [s]".into(),
+            panels,
+        },
+    })
+}
+
 /// The standard figures with several runs overlaid, one line per run, each
 /// labelled by its run's label.
 pub fn overlay_figures(runs: &[Run], opts: FigureOptions) -> Vec<NamedFigure> {

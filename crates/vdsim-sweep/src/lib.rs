@@ -1,8 +1,12 @@
 //! Parameter sweeps: a configuration run once for every combination of the
 //! values of some of its keys, the runs spread over all cores (rayon), each
-//! reduced to its key figures and step-response metrics.
+//! reduced to its key figures and step-response metrics; and fits of a
+//! config's parameters to measured drives ([`fit`]), whose runs go in
+//! parallel the same way.
 
 #![warn(missing_docs)]
+
+pub mod fit;
 
 use std::path::Path;
 use vdsim::History;

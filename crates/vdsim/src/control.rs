@@ -109,6 +109,14 @@ pub trait SteeringController: Any + Send + Sync + fmt::Debug {
     fn frequency(&self) -> Option<(&'static str, f64)> {
         None
     }
+
+    /// For a law that replays a table (a recorded steer angle): its key and
+    /// the table's first and last time, s, so that a run can start and end
+    /// with the data (`t_start = "data"`) and say when it runs past them.
+    /// Default: None.
+    fn data_span(&self) -> Option<(&'static str, f64, f64)> {
+        None
+    }
 }
 
 /// The `torques` block's law: the drive (positive) or brake (negative) torque
@@ -149,6 +157,12 @@ pub trait TorqueController: Any + Send + Sync + fmt::Debug {
     /// Whether the law needs the longitudinal model (Ux and the wheel spins
     /// as states) to act on. Default: false.
     fn needs_longitudinal(&self) -> bool {
+        false
+    }
+
+    /// Whether the law makes Ux follow `simulation.speed` (so a speed table
+    /// means something with longitudinal states). Default: false.
+    fn follows_speed(&self) -> bool {
         false
     }
 

@@ -66,7 +66,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 34] = [
+const STATIC: [(&str, TopicKind, &str); 36] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
@@ -96,6 +96,8 @@ const STATIC: [(&str, TopicKind, &str); 34] = [
     ("speed_profile", TopicKind::Analysis, include_str!("help/speed_profile.md")),
     ("handling", TopicKind::Analysis, include_str!("help/handling.md")),
     ("equilibria", TopicKind::Analysis, include_str!("help/equilibria.md")),
+    ("log", TopicKind::Analysis, include_str!("help/log.md")),
+    ("fit", TopicKind::Analysis, include_str!("help/fit.md")),
     ("test-sine-dwell", TopicKind::Test, include_str!("help/test_sine_dwell.md")),
     ("test-step-steer", TopicKind::Test, include_str!("help/test_step_steer.md")),
     ("test-constant-radius", TopicKind::Test, include_str!("help/test_constant_radius.md")),
@@ -142,7 +144,7 @@ pub fn listing() -> String {
 
 /// Other names users know topics by: MATLAB's solvers, the standards'
 /// numbers, the field's names for the models; each with what to say.
-const ALIASES: [(&str, &str, &str); 22] = [
+const ALIASES: [(&str, &str, &str); 24] = [
     ("ode45", "dopri5", "MATLAB's ode45 is the Dormand-Prince 5(4) method; vdsim's is `dopri5`"),
     ("rk45", "dopri5", "the adaptive Runge-Kutta 4(5) method here is Dormand-Prince, `dopri5`"),
     ("dormand-prince", "dopri5", "Dormand-Prince is `dopri5`"),
@@ -165,6 +167,8 @@ const ALIASES: [(&str, &str, &str); 22] = [
     ("iso4138", "test-constant-radius", "ISO 4138 is `vdsim test constant-radius`"),
     ("iso3888", "test-lane-change", "ISO 3888 is `vdsim test lane-change`"),
     ("load-transfer", "loads", "load transfer is the `loads` block"),
+    ("replay", "log", "a measured drive is replayed through `[log]`"),
+    ("identification", "fit", "parameter identification from measured drives is `vdsim fit`"),
 ];
 
 /// How a name was found.

@@ -486,7 +486,7 @@ impl Layout {
         driver: &Driver,
         x: &mut [f64],
     ) {
-        let ux = initial.ux.unwrap_or_else(|| simulation.speed.initial());
+        let ux = initial.ux.unwrap_or_else(|| simulation.speed.value(simulation.t_start, 0.0));
         let rolling = ux.max(0.0) / vehicle.re.unwrap_or(1.0);
         let start = simulation.path.as_ref().map_or((0.0, 0.0, 0.0), |p| p.start());
         let pose = (initial.east.unwrap_or(start.0), initial.north.unwrap_or(start.1), initial.psi.unwrap_or(start.2));

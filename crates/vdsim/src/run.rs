@@ -41,33 +41,54 @@ pub struct TimeGrid {
     pub dt: f64,
     /// Number of steps N; the grid has N + 1 points.
     pub steps: usize,
-    /// dt = m / 10^p: (m, 10^p), if dt is such a decimal.
-    decimal: Option<(f64, f64)>,
+    /// The first time t_0, s (`simulation.t_start`; 0 unless set).
+    start: f64,
+    /// dt = m / 10^p and t_0 = a / 10^p: (a, m, 10^p), if both are such
+    /// decimals.
+    decimal: Option<(f64, f64, f64)>,
 }
 
 impl TimeGrid {
-    /// The grid of `steps` steps of `dt` (s).
+    /// The grid of `steps` steps of `dt` (s) from t = 0.
     pub fn new(dt: f64, steps: usize) -> Self {
-        let decimal = (0..=15).find_map(|p| {
-            let scale = 10f64.powi(p);
-            let m = (dt * scale).round();
-            // m / 10^p must be dt itself, and k m exact for every k.
-            ((1.0..1e7).contains(&m) && m / scale == dt && (steps as f64) * m < 9.0e15).then_some((m, scale))
-        });
-        TimeGrid { dt, steps, decimal }
+        TimeGrid { dt, steps, start: 0.0, decimal: None }.with_decimal()
     }
 
-    /// Time of point `k`, s: (k m) / 10^p for a decimal dt = m / 10^p, else
-    /// k dt (computed from k, so no rounding drift).
+    /// The same grid starting at `t0` (s) instead.
+    pub fn starting_at(self, t0: f64) -> Self {
+        TimeGrid { start: t0, ..self }.with_decimal()
+    }
+
+    /// The first time t_0, s.
+    pub fn start(&self) -> f64 {
+        self.start
+    }
+
+    fn with_decimal(self) -> Self {
+        let (dt, t0, steps) = (self.dt, self.start, self.steps);
+        let decimal = (0..=15).find_map(|p| {
+            let scale = 10f64.powi(p);
+            let (m, a) = ((dt * scale).round(), (t0 * scale).round());
+            // m / 10^p must be dt itself, a / 10^p t_0 itself, and a + k m
+            // exact for every k.
+            let exact = (a.abs() + steps as f64 * m) < 9.0e15;
+            ((1.0..1e7).contains(&m) && m / scale == dt && a / scale == t0 && exact).then_some((a, m, scale))
+        });
+        TimeGrid { decimal, ..self }
+    }
+
+    /// Time of point `k`, s: (a + k m) / 10^p where dt = m / 10^p and
+    /// t_0 = a / 10^p are decimals, else t_0 + k dt (computed from k, so no
+    /// rounding drift).
     #[inline]
     pub fn time(&self, k: usize) -> f64 {
         match self.decimal {
-            Some((m, scale)) => (k as f64 * m) / scale,
-            None => k as f64 * self.dt,
+            Some((a, m, scale)) => (a + k as f64 * m) / scale,
+            None => self.start + k as f64 * self.dt,
         }
     }
 
-    /// The last time, N dt, s.
+    /// The last time, t_0 + N dt, s.
     pub fn end(&self) -> f64 {
         self.time(self.steps)
     }
@@ -75,8 +96,8 @@ impl TimeGrid {
     /// Whether `t` is within a hair of a grid point (so a breakpoint there
     /// needs no step of its own).
     fn near_point(&self, t: f64) -> bool {
-        let k = (t / self.dt).round();
-        (t - k * self.dt).abs() <= 1e-9 * self.dt
+        let k = ((t - self.start) / self.dt).round();
+        (t - self.start - k * self.dt).abs() <= 1e-9 * self.dt
     }
 }
 
@@ -393,12 +414,13 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
     let (mut x, mut dxdt) = (vec![0.0; n], vec![0.0; n]);
     model.initial_state(&mut x);
     let mut memory = model.initial_memory();
+    let t0 = grid.start();
     let breakpoints: Vec<f64> =
-        model.breakpoints().into_iter().filter(|&b| b > 0.0 && b < grid.end() && !grid.near_point(b)).collect();
+        model.breakpoints().into_iter().filter(|&b| b > t0 && b < grid.end() && !grid.near_point(b)).collect();
     let points = grid.steps + 1 + if mode == OutputMode::Steps { breakpoints.len() } else { 0 };
     let mut rec = Recorder::begin(model, sink, mode, points);
     let mut counts = StepCounts::default();
-    let mut t = 0.0;
+    let mut t = grid.time(0);
     let mut s = M::Signals::default();
     eval_or_fail!(rec, model, t, &x, &memory, &mut dxdt, &counts => &mut s);
     model.accept(&s, &mut memory);
@@ -485,21 +507,40 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
         Ok(s)
     }
 
-    /// A fresh first step from the current point, up to the next stop.
+    /// A fresh first step from the current point, up to the next stop (past
+    /// knots it would cross two or more of, see [`Self::pass_dense_knots`]).
     fn fresh_step(&mut self) -> Result<f64, SimError> {
-        let limit = self.h_max.min(self.stop() - self.t);
         let t = self.t;
+        let limit = self.h_max.min(self.grid.end() - t);
         let frozen = Frozen { model: self.model, memory: &self.memory };
-        self.method
+        let h = self
+            .method
             .initial_step(&frozen, t, &self.x, limit, &mut self.counts)
-            .map_err(|f| self.rec.fail(t, f, &self.counts))
+            .map_err(|f| self.rec.fail(t, f, &self.counts))?;
+        self.pass_dense_knots(h);
+        Ok(h.min(self.stop() - t))
+    }
+
+    /// Dense tables: if a step of `h` from here would cross two or more
+    /// breakpoints (a table whose knots are closer than the step the error
+    /// control wants, as a logged signal's), the input is smooth on the
+    /// step's scale: the step goes over those knots instead of stopping at
+    /// each (their kinks are below the error control's notice). A single
+    /// breakpoint ahead (a step input, a sparse table's knot) is still
+    /// landed on exactly.
+    fn pass_dense_knots(&mut self, h: f64) {
+        let reach = self.t + h;
+        let ahead = self.breakpoints[self.next_bp..].iter().take_while(|&&b| b <= reach).count();
+        if ahead >= 2 {
+            self.next_bp += ahead;
+        }
     }
 
     /// Trial steps until one is accepted. A stage that goes wayward inside a
     /// trial step means the step is too long, not that the run failed:
     /// reject it, unless the step is already as short as it can be.
     fn accepted_step(&mut self) -> Result<Accepted<M::Signals>, SimError> {
-        let h_min = H_MIN_FRACTION * self.grid.end();
+        let h_min = H_MIN_FRACTION * self.grid.end().abs().max(self.grid.end() - self.grid.start());
         loop {
             if self.counts.accepted + self.counts.rejected >= MAX_ADAPTIVE_STEPS {
                 let (t, t_end, settings) = (self.t, self.grid.end(), self.method.settings());
@@ -513,6 +554,7 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
                     stats,
                 }));
             }
+            self.pass_dense_knots(self.h.min(self.h_max));
             let t_stop = self.stop();
             // End exactly on the next breakpoint (or the end) when close to it.
             let mut h_try = self.h.min(self.h_max);
@@ -610,7 +652,9 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
 /// Runs `model` with an adaptive `method` from 0 to `grid.end()`.
 ///
 /// Steps are chosen by the error control and end exactly on every breakpoint
-/// (where the method restarts, evaluating f on the new side of the jump).
+/// (where the method restarts, evaluating f on the new side of the jump),
+/// except the knots of dense tables, where a step would cross two or more
+/// of them: those it steps over, the input being smooth on its scale.
 /// With [`OutputMode::Grid`], the state at each grid time inside an accepted
 /// step comes from the dense output, and the signals there are evaluated from
 /// it by the same blocks; with [`OutputMode::Steps`], each accepted step's end
@@ -626,9 +670,11 @@ pub fn simulate_adaptive<M: Model, A: AdaptiveIntegrator, S: Sink>(
     let t_final = grid.end();
     let mut x = vec![0.0; n];
     model.initial_state(&mut x);
-    let breakpoints: Vec<f64> = model.breakpoints().into_iter().filter(|&b| b > 0.0 && b < t_final).collect();
+    let t0 = grid.start();
+    let breakpoints: Vec<f64> = model.breakpoints().into_iter().filter(|&b| b > t0 && b < t_final).collect();
     let points = if mode == OutputMode::Grid { grid.steps + 1 } else { (grid.steps + 1).min(1 << 16) };
-    let h_max = method.h_max().unwrap_or(t_final).min(t_final);
+    let length = t_final - t0;
+    let h_max = method.h_max().unwrap_or(length).min(length);
     let mut run = Adaptive {
         model,
         method,
@@ -641,13 +687,13 @@ pub fn simulate_adaptive<M: Model, A: AdaptiveIntegrator, S: Sink>(
         scratch: vec![0.0; n],
         breakpoints,
         next_bp: 0,
-        t: 0.0,
+        t: t0,
         h: 0.0,
         h_max,
         k: 1,
     };
     let s = run.restart_here()?;
-    run.rec.record(0.0, &s, 0.0);
+    run.rec.record(t0, &s, 0.0);
     run.h = run.fresh_step()?;
     while run.t < t_final {
         run.advance(mode)?;
@@ -659,6 +705,14 @@ pub fn simulate_adaptive<M: Model, A: AdaptiveIntegrator, S: Sink>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_grid_may_start_where_a_recorded_drive_starts() {
+        let g = TimeGrid::new(0.005, 100).starting_at(5.34);
+        assert_eq!((g.time(0), g.time(1), g.time(100)), (5.34, 5.345, 5.84));
+        assert_eq!(g.end(), 5.84);
+        assert!(g.near_point(5.355) && !g.near_point(5.3575));
+    }
 
     #[test]
     fn grid_times_are_decimals_where_dt_is_one() {

@@ -101,6 +101,8 @@ fn check_model_needs(vehicle: &Vehicle, simulation: &Simulation) -> Result<(), P
     if simulation.longitudinal {
         let by = "simulation.longitudinal = true";
         needs(vehicle.re.is_some(), "vehicle.Re", by, "the effective rolling radius, m")?;
+        let what = "each wheel's longitudinal slip stiffness, N per unit slip (a number or [lf, rf, lr, rr])";
+        needs(vehicle.cx.is_some(), "vehicle.Cx", by, what)?;
         needs(vehicle.jw.is_some(), "vehicle.Jw", by, "each wheel's spin inertia, kg m^2")?;
     }
     if simulation.loads == LoadModel::Transfer {
@@ -188,6 +190,15 @@ impl Simulator {
                 what: "the path the speed is given along",
             });
         }
+        if simulation.longitudinal && matches!(simulation.speed, Speed::Table(_)) && !driver.torque.follows_speed() {
+            return Err(ParamError::Incompatible {
+                keys: ["simulation.longitudinal", "simulation.speed"],
+                why: format!(
+                    "with longitudinal = true Ux is a state, so a speed table (Ux over t) would only set Ux at t = 0 and the car would coast (torque_mode = \"{}\"); to follow the table, drive with driver.torque_mode = \"speed_control\" (it tracks simulation.speed), or replay it with longitudinal = false (Ux the table itself)",
+                    driver.torque.name()
+                ),
+            });
+        }
         if driver.torque.needs_longitudinal() && !simulation.longitudinal {
             return Err(ParamError::Missing {
                 key: "simulation.longitudinal",
@@ -220,6 +231,43 @@ impl Simulator {
         self.friction = friction_of(&*tire);
         self.tire = tire;
         Ok(self)
+    }
+
+    /// What the user should know before trusting the run, one sentence each:
+    /// a run that starts before or ends after a table it replays (the steer
+    /// data, a speed table), whose end values are then held.
+    pub fn warnings(&self) -> Vec<String> {
+        let sim = &self.simulation;
+        let mut spans = Vec::new();
+        spans.extend(self.driver.steer.data_span());
+        if let Speed::Table(table) = &sim.speed {
+            let t = table.times();
+            if let (Some(&a), Some(&b)) = (t.first(), t.last()) {
+                spans.push(("simulation.speed (a table over t)", a, b));
+            }
+        }
+        let show = crate::display::time;
+        let mut out = Vec::new();
+        let hair = 0.5 * sim.dt;
+        for (what, first, last) in spans {
+            if sim.t_end > last + hair {
+                out.push(format!(
+                    "simulation.t_end = {} s is past the end of {what} at {} s: its last value is held for the last {} s",
+                    show(sim.t_end),
+                    show(last),
+                    show(sim.t_end - last)
+                ));
+            }
+            if sim.t_start < first - hair {
+                out.push(format!(
+                    "simulation.t_start = {} s is before the start of {what} at {} s: its first value is held for the first {} s",
+                    show(sim.t_start),
+                    show(first),
+                    show(first - sim.t_start)
+                ));
+            }
+        }
+        out
     }
 
     /// The `vehicle` structure.
@@ -332,14 +380,15 @@ impl Simulator {
     /// the path coordinate of the position in `x` (searched over the whole
     /// path).
     fn memory_at(&self, x: &[f64]) -> Memory {
-        let state = self.layout.state(x, self.simulation.speed.initial());
+        let state = self.layout.state(x, self.simulation.speed.value(self.simulation.t_start, 0.0));
         let s = self.simulation.path.as_ref().map_or(0.0, |p| p.nearest_global(state.east, state.north));
         Memory { accel: [0.0, 0.0], s }
     }
 
-    /// The output grid t_k = k dt, k = 0..=N, N = round(t_end/dt).
+    /// The output grid t_k = t_start + k dt, k = 0..=N,
+    /// N = round((t_end - t_start) / dt).
     pub fn grid(&self) -> TimeGrid {
-        TimeGrid::new(self.simulation.dt, self.simulation.steps())
+        self.simulation.grid()
     }
 
     /// Runs the whole simulation with `simulation.integrator`, handing every
@@ -410,7 +459,8 @@ impl Model for Simulator {
         if self.relaxation.is_some() {
             let mut dxdt = vec![0.0; x.len()];
             let mut out = Signals::default();
-            if self.eval_into(0.0, x, &self.memory_at(x), &mut dxdt, &mut out).is_ok() {
+            let t0 = self.simulation.t_start;
+            if self.eval_into(t0, x, &self.memory_at(x), &mut dxdt, &mut out).is_ok() {
                 let kinematic = crate::state::Slip { alpha: out.alpha_kin, kappa: out.kappa_kin };
                 self.layout.set_lagged_slips(&kinematic, x);
             }

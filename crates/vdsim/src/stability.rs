@@ -259,7 +259,7 @@ pub fn check_before_run(sim: &Simulator) -> Option<StabilityCheck> {
     s.integrator.stability_function()?;
     let mut x = vec![0.0; sim.states().len()];
     sim.initial_state(&mut x);
-    let lin = linearize(sim, 0.0, &x, &sim.initial_memory()).ok()?;
+    let lin = linearize(sim, s.t_start, &x, &sim.initial_memory()).ok()?;
     Some(StabilityCheck::new(lin, s.integrator, s.dt))
 }
 

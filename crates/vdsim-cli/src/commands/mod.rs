@@ -5,6 +5,7 @@ mod analyze;
 mod check;
 mod compare;
 mod explain;
+mod fit;
 mod plot;
 mod run;
 mod stability;
@@ -50,6 +51,7 @@ pub fn dispatch(command: Command) -> Result<(), Failure> {
         Command::Analyze { analysis } => analyze::analyze(analysis),
         Command::Test { test } => standard_test::test(test),
         Command::Check { config, set } => check::check(config.as_deref(), &set.set),
+        Command::Fit(args) => fit::fit(&args),
         Command::Explain { topic, markdown } => explain::explain(topic.as_deref(), markdown),
         Command::Tire { file, fz, points, fit_fiala, out, plot, figures } => {
             let job = match points {

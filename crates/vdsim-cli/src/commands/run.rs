@@ -52,9 +52,14 @@ pub fn run(
     let written = write_run_files(&out_dir, &config, &outcome).and_then(|()| {
         // No figures of a run that never started; none of an earlier run either.
         let format = figure_format(plot).filter(|_| !outcome.history.is_empty());
+        let opts = FigureOptions { degrees: figures.degrees(false) };
         let figs = match format {
             Some(_) => {
-                run_figures(&outcome.history, &config.simulator, FigureOptions { degrees: figures.degrees(false) })
+                let mut figs = run_figures(&outcome.history, &config.simulator, opts);
+                if let Some(log) = &config.log {
+                    figs.extend(vdsim_plot::run_figures::replay_figure(&outcome.history, &log.drive, opts));
+                }
+                figs
             }
             None => Vec::new(),
         };
@@ -79,9 +84,13 @@ fn report(
     out_dir: &Path,
     plots: Option<(Vec<PathBuf>, f64)>,
 ) -> Result<(), Failure> {
+    for w in config.simulator.warnings() {
+        eprintln!("warning: {w}");
+    }
     match &outcome.error {
         None => {
             print_summary(config, outcome, out_dir);
+            print_replay(config, &outcome.history);
             if let Some((files, seconds)) = plots {
                 println!(
                     "plots: {} figures in {:.0} ms -> {}",
@@ -170,6 +179,26 @@ fn print_summary(config: &Config, outcome: &Outcome, out_dir: &Path) {
         );
     }
     println!("wrote {}/{{{}, summary.json}}", out_dir.display(), super::history_files(config));
+}
+
+/// For a run with a `[log]`: each compared channel's error against the log.
+fn print_replay(config: &Config, history: &vdsim::History) {
+    let Some(log) = &config.log else { return };
+    let errors = log.drive.errors(history);
+    println!("replay of {} (samples at >= {} m/s):", log.file.display(), log.drive.min_speed);
+    for e in errors {
+        let unit = history.columns().iter().find(|q| q.name == e.column).map_or("", |q| q.unit);
+        println!(
+            "  {:<6} against {}: RMS error {} {unit} (measured RMS {}), max {} at t = {} s, {} samples",
+            e.column,
+            e.measured_column,
+            vdsim::display::readable(e.rms),
+            vdsim::display::readable(e.measured_rms),
+            vdsim::display::readable(e.max_abs),
+            vdsim::display::time(e.t_max),
+            e.samples
+        );
+    }
 }
 
 /// Every recorded point with t in `window`: the blocks' inputs and outputs in

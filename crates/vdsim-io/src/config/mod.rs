@@ -14,11 +14,13 @@
 
 mod driver;
 mod error;
+pub mod log;
 mod overrides;
 mod path;
 mod reader;
 
 pub use error::ConfigError;
+pub use log::LogReplay;
 pub use overrides::Override;
 
 use crate::table_csv::read_columns;
@@ -37,7 +39,7 @@ use vdsim::{
 /// The built-in configuration: the handout's Simulation #1.
 pub const BUILTIN_TOML: &str = include_str!("default.toml");
 
-const SECTIONS: [&str; 5] = ["vehicle", "simulation", "initial", "driver", "path"];
+const SECTIONS: [&str; 6] = ["vehicle", "simulation", "initial", "driver", "path", "log"];
 const VEHICLE_KEYS: [&str; 25] = [
     "m",
     "Ca",
@@ -65,12 +67,13 @@ const VEHICLE_KEYS: [&str; 25] = [
     "sigma_alpha",
     "sigma_kappa",
 ];
-const SIMULATION_KEYS: [&str; 17] = [
+const SIMULATION_KEYS: [&str; 18] = [
     "vmodel",
     "tmodel",
     "speed",
     "g",
     "dt",
+    "t_start",
     "t_end",
     "integrator",
     "small_angle",
@@ -110,6 +113,8 @@ pub struct Config {
     /// `simulation.output_format`: the history's file format(s) (a
     /// command's `--format` overrides it).
     pub output_format: crate::OutputFormat,
+    /// `[log]`: the measured drive the run replays and is compared with.
+    pub log: Option<log::LogReplay>,
 }
 
 /// A `.tir` property file a config read.
@@ -211,6 +216,10 @@ impl Config {
                 });
             }
         }
+        // [log] names the steer and speed inputs it gives in the sections.
+        let mut with_log = root.clone();
+        let log = log::apply_log(&mut with_log, base_dir)?;
+        let root = &with_log;
         let empty = Table::new();
         let section = |name: &str| root.get(name).and_then(Value::as_table);
         let vehicle_table = section("vehicle").ok_or_else(|| ConfigError::Missing {
@@ -222,7 +231,7 @@ impl Config {
             why: "the [driver] section with steer_mode and its parameters is required".into(),
         })?;
         let (vehicle, vehicle_res, tire_files) = read_vehicle(vehicle_table, base_dir)?;
-        let (mut simulation, simulation_res, profile, output_format) =
+        let (mut simulation, mut simulation_res, profile, output_format, from_data) =
             read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
         let path_res = match section("path") {
             Some(table) => {
@@ -242,6 +251,7 @@ impl Config {
         }
         let (initial, initial_res) = read_initial(section("initial").unwrap_or(&empty), simulation.longitudinal)?;
         let (driver, driver_res) = driver::read_driver(driver_table, base_dir)?;
+        times_from_data(&mut simulation, &mut simulation_res, from_data, &driver)?;
         let simulator = Simulator::new(vehicle, simulation, driver, initial)?;
         let mut resolved = Table::new();
         resolved.insert("vehicle".into(), Value::Table(vehicle_res));
@@ -251,6 +261,10 @@ impl Config {
         if let Some(p) = path_res {
             resolved.insert("path".into(), Value::Table(p));
         }
+        let log = log.map(|(replay, table)| {
+            resolved.insert("log".into(), Value::Table(table));
+            replay
+        });
         Ok(Config {
             simulator,
             resolved,
@@ -258,6 +272,7 @@ impl Config {
             source: None,
             overrides: Vec::new(),
             tire_files,
+            log,
             output_format,
         })
     }
@@ -314,7 +329,7 @@ fn read_vehicle(table: &Table, base_dir: &Path) -> Result<(Vehicle, Table, Vec<T
     let vehicle = Vehicle {
         m: s.f64("m", "vehicle mass, kg")?,
         ca: s.per_wheel("Ca", "cornering stiffness per wheel [lf, rf, lr, rr], N/rad")?,
-        cx: s.per_wheel("Cx", "longitudinal stiffness per wheel [lf, rf, lr, rr], N per unit slip")?,
+        cx: s.opt_per_wheel("Cx")?,
         izz: s.f64("Izz", "yaw moment of inertia, kg m^2")?,
         l: s.f64("L", "wheelbase, m")?,
         a: s.f64("a", "CG to front axle, m")?,
@@ -382,7 +397,7 @@ fn read_tolerances(s: &mut Section, integrator: IntegratorKind) -> Result<Tolera
 
 /// `[simulation]`: the structure, its resolved table, the speed profile's
 /// limits (`speed = "profile"`) and the history's format.
-type SimulationRead = (Simulation, Table, Option<ProfileLimits>, crate::OutputFormat);
+type SimulationRead = (Simulation, Table, Option<ProfileLimits>, crate::OutputFormat, FromData);
 
 fn read_simulation(table: &Table, base_dir: &Path) -> Result<SimulationRead, ConfigError> {
     let d = Simulation::default();
@@ -395,7 +410,8 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<SimulationRead, Con
     let speed = speed.unwrap_or(Speed::Constant(1.0));
     let g = s.f64_or("g", d.g)?;
     let dt = s.f64_or("dt", d.dt)?;
-    let t_end = s.f64_or("t_end", d.t_end)?;
+    let (t_start, start_from_data) = time_or_data(&mut s, "t_start", d.t_start)?;
+    let (t_end, end_from_data) = time_or_data(&mut s, "t_end", d.t_end)?;
     let integrator =
         s.choice("integrator", "integrator", &IntegratorKind::CHOICES, Some("euler"), IntegratorKind::name)?;
     let small_angle = s.bool_or("small_angle", d.small_angle)?;
@@ -421,6 +437,7 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<SimulationRead, Con
         speed,
         g,
         dt,
+        t_start,
         t_end,
         integrator,
         small_angle,
@@ -448,7 +465,68 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<SimulationRead, Con
     } else {
         others.extend(PROFILE_KEYS.iter().map(|&k| (k, "simulation.speed = \"profile\"")));
     }
-    Ok((simulation, s.finish(&known, &others, &mode)?, profile, output_format))
+    let from_data = FromData { start: start_from_data, end: end_from_data };
+    Ok((simulation, s.finish(&known, &others, &mode)?, profile, output_format, from_data))
+}
+
+/// Which of `t_start`, `t_end` are `"data"`: the steer table's first and
+/// last time, known once the driver is read.
+#[derive(Clone, Copy, Debug, Default)]
+struct FromData {
+    start: bool,
+    end: bool,
+}
+
+/// `key` (s) as a number, or `"data"` (returned as `default` and true).
+fn time_or_data(s: &mut Section, key: &str, default: f64) -> Result<(f64, bool), ConfigError> {
+    match s.peek(key) {
+        Some(Value::String(word)) => {
+            let word = word.clone();
+            s.raw(key);
+            if word == "data" {
+                return Ok((default, true));
+            }
+            Err(ConfigError::Type {
+                key: s.key(key),
+                expected: "a number (s) or \"data\" (the steer table's first or last time)",
+                found: format!("the string \"{word}\""),
+            })
+        }
+        // A number, absent (the default), or the number reader's type error.
+        _ => Ok((s.f64_or(key, default)?, false)),
+    }
+}
+
+/// Sets the `"data"` times of `simulation` from the steer table of
+/// `driver`, in `simulation` and its resolved table.
+fn times_from_data(
+    simulation: &mut Simulation,
+    resolved: &mut Table,
+    from_data: FromData,
+    driver: &vdsim::Driver,
+) -> Result<(), ConfigError> {
+    if !(from_data.start || from_data.end) {
+        return Ok(());
+    }
+    let key = if from_data.start { "simulation.t_start" } else { "simulation.t_end" };
+    let Some((_, first, last)) = driver.steer.data_span() else {
+        return Err(ConfigError::Missing {
+            key: key.into(),
+            why: format!(
+                "\"data\" is the steer table's first or last time, and driver.steer_mode = \"{}\" has no table: give a number (s) or steer_mode = \"data\"",
+                driver.steer.name()
+            ),
+        });
+    };
+    if from_data.start {
+        simulation.t_start = first;
+        resolved.insert("t_start".into(), Value::Float(first));
+    }
+    if from_data.end {
+        simulation.t_end = last;
+        resolved.insert("t_end".into(), Value::Float(last));
+    }
+    Ok(())
 }
 
 /// `simulation.speed`: a number, a table over t or over s, or `"profile"`

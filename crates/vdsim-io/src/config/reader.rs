@@ -84,6 +84,11 @@ impl<'a> Section<'a> {
         v
     }
 
+    /// The value of `key`, if present, without using it.
+    pub(crate) fn peek(&self, key: &str) -> Option<&'a Value> {
+        self.table.get(key)
+    }
+
     /// Whether `key` is present (without using it).
     pub(crate) fn has(&self, key: &str) -> bool {
         self.table.contains_key(key)

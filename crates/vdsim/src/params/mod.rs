@@ -58,10 +58,10 @@ pub enum ParamError {
         mu_slide: f64,
     },
     /// Run shorter than one step.
-    #[error(
-        "`simulation.t_end` = {} s is less than `simulation.dt` = {} s; the run must be at least one step long", short(*.t_end), short(*.dt)
-    )]
+    #[error("{}; the run must be at least one step long", duration_text(*.t_start, *.t_end, *.dt))]
     Duration {
+        /// Start time, s.
+        t_start: f64,
         /// End time, s.
         t_end: f64,
         /// Step, s.
@@ -120,6 +120,14 @@ pub enum ParamError {
     /// A controller's own states and signals do not fit the model.
     #[error("{0}")]
     Controller(String),
+    /// Two settings that do not go together.
+    #[error("`{}` and `{}` do not go together: {why}", .keys[0], .keys[1])]
+    Incompatible {
+        /// The two dotted keys.
+        keys: [&'static str; 2],
+        /// Why, and what to use instead.
+        why: String,
+    },
     /// A column asked for that the model does not record.
     #[error("`{key}`: the model has no column `{name}`{hint}; its columns are: {available}")]
     UnknownColumn {
@@ -154,17 +162,32 @@ impl ParamError {
             ParamError::Wheelbase { .. } => ["vehicle.a", "vehicle.b", "vehicle.L"].map(String::from).to_vec(),
             ParamError::Friction { .. } => ["vehicle.mu_slide", "vehicle.mu_peak"].map(String::from).to_vec(),
             ParamError::Duration { .. } | ParamError::TooManySteps { .. } => {
-                ["simulation.t_end", "simulation.dt"].map(String::from).to_vec()
+                ["simulation.t_end", "simulation.dt", "simulation.t_start"].map(String::from).to_vec()
             }
             ParamError::BelowMinimumSpeed { .. } => ["simulation.speed", "simulation.v_low"].map(String::from).to_vec(),
             ParamError::Aliased { key, .. } => vec![base(key), "simulation.dt".into()],
             ParamError::Missing { key, .. } | ParamError::UnknownColumn { key, .. } => vec![base(key)],
             ParamError::Controller(_) => Vec::new(),
+            ParamError::Incompatible { keys, .. } => keys.iter().map(|k| k.to_string()).collect(),
         }
     }
 }
 
 use crate::display::short;
+
+/// `t_end` (less `t_start`, where the run does not start at 0) against `dt`.
+fn duration_text(t_start: f64, t_end: f64, dt: f64) -> String {
+    if t_start == 0.0 {
+        format!("`simulation.t_end` = {} s is less than `simulation.dt` = {} s", short(t_end), short(dt))
+    } else {
+        format!(
+            "`simulation.t_end` - `simulation.t_start` = {} s - {} s is less than `simulation.dt` = {} s",
+            short(t_end),
+            short(t_start),
+            short(dt)
+        )
+    }
+}
 
 /// Requires `value` finite and strictly positive.
 pub(crate) fn positive(key: &str, value: f64, unit_hint: &'static str) -> Result<(), ParamError> {

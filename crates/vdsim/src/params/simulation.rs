@@ -1,4 +1,4 @@
-use super::{ParamError, positive};
+use super::{ParamError, finite, positive};
 use crate::integrate::{IntegratorKind, Tolerances};
 use crate::run::OutputMode;
 use crate::table::Table1D;
@@ -82,9 +82,13 @@ pub struct Simulation {
     pub speed: Speed,
     /// `g`: gravitational acceleration, m/s^2. Default: 9.81.
     pub g: f64,
-    /// `dt`: time step of the output grid t_k = k dt, s. Default: 0.001.
+    /// `dt`: time step of the output grid t_k = t_start + k dt, s. Default: 0.001.
     pub dt: f64,
-    /// `t_end`: end time, s; the run has N = round(t_end / dt) steps. Default: 3.
+    /// `t_start`: start time, s (a recorded drive's first time, so that its
+    /// tables need no shifting). Default: 0.
+    pub t_start: f64,
+    /// `t_end`: end time, s; the run has N = round((t_end - t_start) / dt)
+    /// steps. Default: 3.
     pub t_end: f64,
     /// `integrator`: the integration method. Default: `euler`.
     pub integrator: IntegratorKind,
@@ -143,6 +147,7 @@ impl Default for Simulation {
             speed: Speed::Constant(20.0),
             g: 9.81,
             dt: 0.001,
+            t_start: 0.0,
             t_end: 3.0,
             integrator: IntegratorKind::Euler,
             small_angle: false,
@@ -167,11 +172,13 @@ impl Simulation {
 
     /// The same models and numerics for an experiment of the analyses and
     /// standard tests: the lateral model (Ux the input `speed`, no wheel
-    /// spin) for `t_end` s, recording the grid, without the config's path.
+    /// spin) from t = 0 to `t_end` s, recording the grid, without the
+    /// config's path.
     pub fn experiment(&self, speed: Speed, t_end: f64) -> Simulation {
         Simulation {
             longitudinal: false,
             speed,
+            t_start: 0.0,
             t_end,
             output: OutputMode::Grid,
             path: None,
@@ -180,17 +187,28 @@ impl Simulation {
         }
     }
 
-    /// Number of steps N = round(t_end / dt); the grid has N + 1 points t_k = k dt.
+    /// Number of steps N = round((t_end - t_start) / dt); the grid has N + 1
+    /// points t_k = t_start + k dt.
     pub fn steps(&self) -> usize {
-        (self.t_end / self.dt).round() as usize
+        ((self.t_end - self.t_start) / self.dt).round().max(0.0) as usize
     }
 
-    /// Time of grid point `k`, s: t_k = k dt, as the run's
+    /// The run's length t_end - t_start, s.
+    pub fn duration(&self) -> f64 {
+        self.t_end - self.t_start
+    }
+
+    /// Time of grid point `k`, s: t_k = t_start + k dt, as the run's
     /// [`TimeGrid`](crate::TimeGrid) computes it (the decimal a person
     /// wrote: 0.102, not 0.10200000000000001).
     #[inline]
     pub fn time(&self, k: usize) -> f64 {
-        crate::TimeGrid::new(self.dt, self.steps()).time(k)
+        self.grid().time(k)
+    }
+
+    /// The output grid t_k = t_start + k dt, k = 0..=N.
+    pub fn grid(&self) -> crate::TimeGrid {
+        crate::TimeGrid::new(self.dt, self.steps()).starting_at(self.t_start)
     }
 
     /// Checks g, dt, t_end, v_low and speed: finite and positive, t_end >= dt,
@@ -199,7 +217,11 @@ impl Simulation {
     pub fn validate(&self) -> Result<(), ParamError> {
         positive("simulation.g", self.g, "finite and > 0 (m/s^2)")?;
         positive("simulation.dt", self.dt, "finite and > 0 (s)")?;
-        positive("simulation.t_end", self.t_end, "finite and > 0 (s)")?;
+        finite("simulation.t_start", self.t_start, "finite (s)")?;
+        finite("simulation.t_end", self.t_end, "finite (s)")?;
+        if self.t_start == 0.0 {
+            positive("simulation.t_end", self.t_end, "finite and > 0 (s)")?;
+        }
         if self.record_every == 0 {
             return Err(ParamError::OutOfRange {
                 key: "simulation.record_every".into(),
@@ -207,8 +229,8 @@ impl Simulation {
                 requirement: "a whole number >= 1 (record every N-th point)",
             });
         }
-        if self.t_end < self.dt {
-            return Err(ParamError::Duration { t_end: self.t_end, dt: self.dt });
+        if self.t_end - self.t_start < self.dt {
+            return Err(ParamError::Duration { t_start: self.t_start, t_end: self.t_end, dt: self.dt });
         }
         let tol = &self.tolerances;
         let at_least = |key: &str, value: f64, min: f64, requirement: &'static str| {
@@ -223,7 +245,7 @@ impl Simulation {
         at_least("simulation.atol", tol.atol, 1e-20, "finite and >= 1e-20 (in the states' units)")?;
         if let Some(h) = tol.h_max {
             positive("simulation.h_max", h, "finite and > 0 (s)")?;
-            let steps = (self.t_end / h).ceil();
+            let steps = (self.duration() / h).ceil();
             if steps > Self::MAX_STEPS {
                 return Err(ParamError::OutOfRange {
                     key: "simulation.h_max".into(),
@@ -235,7 +257,7 @@ impl Simulation {
         if let Some(h) = tol.h_init {
             positive("simulation.h_init", h, "finite and > 0 (s)")?;
         }
-        let steps = (self.t_end / self.dt).round();
+        let steps = (self.duration() / self.dt).round();
         if steps > Self::MAX_STEPS {
             return Err(ParamError::TooManySteps { steps, t_end: self.t_end, dt: self.dt, max: Self::MAX_STEPS });
         }

@@ -9,8 +9,10 @@ pub struct Vehicle {
     pub m: f64,
     /// `Ca`: cornering stiffness of each wheel, N/rad (the tire's `-dFy/dalpha` at zero slip).
     pub ca: PerWheel<f64>,
-    /// `Cx`: longitudinal slip stiffness of each wheel, N per unit slip ratio.
-    pub cx: PerWheel<f64>,
+    /// `Cx`: longitudinal slip stiffness of each wheel, N per unit slip
+    /// ratio. Needed only with slip ratios (`simulation.longitudinal`): a
+    /// lateral run's slip ratios are 0, and so is its Fx.
+    pub cx: Option<PerWheel<f64>>,
     /// `Izz`: yaw moment of inertia about the CG, kg m^2.
     pub izz: f64,
     /// `L`: wheelbase, m; must equal `a + b`.
@@ -123,7 +125,7 @@ impl Vehicle {
         Vehicle {
             m: 1737.0,
             ca: PerWheel([180000.0, 180000.0, 216000.0, 216000.0]),
-            cx: PerWheel::splat(40000.0),
+            cx: Some(PerWheel::splat(40000.0)),
             izz: 3600.0,
             l: 2.709,
             a: 1.168,
@@ -172,7 +174,9 @@ impl Vehicle {
         for w in Wheel::ALL {
             let key = |k: &str| format!("vehicle.{k}[{}]", w.name());
             positive(&key("Ca"), self.ca[w], "finite and > 0 (N/rad)")?;
-            positive(&key("Cx"), self.cx[w], "finite and > 0 (N per unit slip)")?;
+            if let Some(cx) = &self.cx {
+                positive(&key("Cx"), cx[w], "finite and > 0 (N per unit slip)")?;
+            }
             positive(&key("mu_peak"), self.mu_peak[w], "finite and > 0")?;
             finite(&key("mu_slide"), self.mu_slide[w], "finite and >= 0")?;
             if self.mu_slide[w] < 0.0 {

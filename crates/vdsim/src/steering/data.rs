@@ -22,6 +22,11 @@ impl OpenLoopSteer for DataSteer {
         self.table.times().to_vec()
     }
 
+    fn data_span(&self) -> Option<(&'static str, f64, f64)> {
+        let t = self.table.times();
+        Some(("driver (steer_mode = \"data\")", *t.first()?, *t.last()?))
+    }
+
     fn mirror(&self) -> Self {
         DataSteer { table: self.table.negated() }
     }

@@ -46,6 +46,11 @@ pub trait OpenLoopSteer: Clone + Send + Sync + std::fmt::Debug + 'static {
     fn frequency(&self) -> Option<(&'static str, f64)> {
         None
     }
+
+    /// See [`SteeringController::data_span`]. Default: None.
+    fn data_span(&self) -> Option<(&'static str, f64, f64)> {
+        None
+    }
 }
 
 impl<T: OpenLoopSteer> SteeringController for T {
@@ -72,6 +77,10 @@ impl<T: OpenLoopSteer> SteeringController for T {
 
     fn frequency(&self) -> Option<(&'static str, f64)> {
         OpenLoopSteer::frequency(self)
+    }
+
+    fn data_span(&self) -> Option<(&'static str, f64, f64)> {
+        OpenLoopSteer::data_span(self)
     }
 }
 

@@ -184,7 +184,8 @@ impl TireParams {
     pub fn of(vehicle: &Vehicle, wheel: Wheel) -> Self {
         TireParams {
             ca: vehicle.ca[wheel],
-            cx: vehicle.cx[wheel],
+            // Without `Cx` the run has no slip ratios (kappa = 0): no Fx.
+            cx: vehicle.cx.map_or(0.0, |c| c[wheel]),
             mu_peak: vehicle.mu_peak[wheel],
             mu_slide: vehicle.mu_slide[wheel],
         }

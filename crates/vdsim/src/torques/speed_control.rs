@@ -103,6 +103,10 @@ impl TorqueController for SpeedControl {
         Some(Arc::new(*self))
     }
 
+    fn follows_speed(&self) -> bool {
+        true
+    }
+
     fn needs_longitudinal(&self) -> bool {
         true
     }

@@ -1,0 +1,223 @@
+//! `vdsim fit`: known parameters recovered from logs vdsim made itself.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+
+fn vdsim() -> Command {
+    Command::cargo_bin("vdsim").unwrap()
+}
+
+/// The handout's vehicle; Ca is what the fits look for.
+fn vehicle(ca: [f64; 2]) -> String {
+    format!(
+        "[vehicle]\nm = 1737.0\nCa = [{f}, {f}, {r}, {r}]\nIzz = 3600.0\nL = 2.709\na = 1.168\nb = 1.541\n\
+         mu_peak = 1.2\nmu_slide = 0.8\n",
+        f = ca[0],
+        r = ca[1]
+    )
+}
+
+/// A drive by vdsim with cornering stiffnesses `ca`: 20 m/s, a 0.6 Hz sine
+/// steer of `amplitude` rad, `extra` config lines; written as a log with
+/// its own column names, Gaussian noise of `noise` (r in rad/s, ay in m/s^2)
+/// added to the measured channels.
+fn make_log(dir: &Path, name: &str, ca: [f64; 2], amplitude: f64, noise: [f64; 2], extra: &str) -> PathBuf {
+    let cfg = dir.join(format!("{name}.toml"));
+    std::fs::write(
+        &cfg,
+        format!(
+            "{}[simulation]\ntmodel = \"fiala\"\ndt = 0.005\nt_end = 6.0\n{extra}\n[driver]\nsteer_mode = \"sine\"\n\
+             amplitude = {amplitude}\nfrequency = 0.6\n",
+            vehicle(ca)
+        ),
+    )
+    .unwrap();
+    let out = dir.join(name);
+    vdsim().arg("run").arg(&cfg).args(["--plot", "none", "--out"]).arg(&out).assert().success();
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (t, d, u, r, ay) = (col("t"), col("delta_lf"), col("Ux"), col("r"), col("ay"));
+    // A fixed-seed generator: the same noise every run of the test.
+    let mut state: u64 = 0x2545_f491_4f6c_dd1d;
+    let mut uniform = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut gauss = || {
+        let (u1, u2) = (uniform().max(1e-300), uniform());
+        (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+    };
+    let mut log = String::from("time,steer,speed,yaw_rate,lat_acc\n");
+    for line in csv.lines().skip(1) {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        log.push_str(&format!(
+            "{},{},{},{},{}\n",
+            v[t],
+            v[d],
+            v[u],
+            v[r] + noise[0] * gauss(),
+            v[ay] + noise[1] * gauss()
+        ));
+    }
+    let path = dir.join(format!("{name}.csv"));
+    std::fs::write(&path, log).unwrap();
+    path
+}
+
+/// The fit's config: the handout's Ca (the start), the log's columns.
+fn fit_config(dir: &Path, log: &Path, extra: &str) -> PathBuf {
+    let cfg = dir.join("fit.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "{}[simulation]\ntmodel = \"fiala\"\ndt = 0.005\nt_start = \"data\"\nt_end = \"data\"\n{extra}\n\
+             [log]\nfile = \"{}\"\nt_column = \"time\"\ndelta_column = \"steer\"\nUx_column = \"speed\"\n\
+             compare = {{ r = \"yaw_rate\", ay = \"lat_acc\" }}\n",
+            vehicle([180000.0, 216000.0]),
+            log.file_name().unwrap().to_string_lossy()
+        ),
+    )
+    .unwrap();
+    cfg
+}
+
+fn fit_json(out: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(out.join("fit.json")).unwrap()).unwrap()
+}
+
+const TRUE: [f64; 2] = [150000.0, 240000.0];
+
+#[test]
+fn known_cornering_stiffnesses_come_back_from_a_clean_log() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = make_log(tmp.path(), "clean", TRUE, 0.04, [0.0, 0.0], "");
+    let cfg = fit_config(tmp.path(), &log, "");
+    let out = tmp.path().join("fit");
+    vdsim()
+        .arg("fit")
+        .arg(&cfg)
+        .args(["--param", "vehicle.Ca.front", "--param", "vehicle.Ca.rear", "--target", "r", "--target", "ay"])
+        .arg("--out")
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("vehicle.Ca.front"));
+    let j = fit_json(&out);
+    for (name, truth) in [("vehicle.Ca.front", TRUE[0]), ("vehicle.Ca.rear", TRUE[1])] {
+        let p = &j["params"][name];
+        let value = p["value"].as_f64().unwrap();
+        assert!((value / truth - 1.0).abs() < 0.01, "{name}: {value} against {truth}");
+        assert!(p["determined"].as_bool().unwrap(), "{p}");
+        assert_eq!(p["start"].as_f64().unwrap(), if name.ends_with("front") { 180000.0 } else { 216000.0 });
+    }
+    // Before: the handout's Ca; after: (nearly) none.
+    for r in j["rms"].as_array().unwrap() {
+        assert!(r["after"].as_f64().unwrap() < 0.01 * r["before"].as_f64().unwrap(), "{r}");
+    }
+    assert_eq!(j["correlation"].as_array().unwrap().len(), 2);
+    assert!(j["runs"].as_u64().unwrap() > 3);
+    for f in ["fit_1.png", "fit_residuals.png"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+}
+
+#[test]
+fn with_noise_the_error_lies_within_the_reported_standard_error_and_far_starts_converge() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = make_log(tmp.path(), "noisy", TRUE, 0.04, [0.005, 0.1], "");
+    let cfg = fit_config(tmp.path(), &log, "");
+    for (start, out) in [(None, "near"), (Some(["vehicle.Ca=[60000, 60000, 500000, 500000]"]), "far")] {
+        let out = tmp.path().join(out);
+        let mut cmd = vdsim();
+        cmd.arg("fit").arg(&cfg);
+        if let Some(set) = start {
+            cmd.args(["--set", set[0]]);
+        }
+        cmd.args(["--param", "vehicle.Ca.front=20000:600000", "--param", "vehicle.Ca.rear=20000:800000"])
+            .args(["--target", "r", "--target", "ay", "--out"])
+            .arg(&out)
+            .assert()
+            .success();
+        let j = fit_json(&out);
+        for (name, truth) in [("vehicle.Ca.front", TRUE[0]), ("vehicle.Ca.rear", TRUE[1])] {
+            let p = &j["params"][name];
+            let (value, se) = (p["value"].as_f64().unwrap(), p["std_error"].as_f64().unwrap());
+            // Three standard errors: a 99.7% interval for the error of the fit.
+            assert!((value - truth).abs() < 3.0 * se, "{name}: {value} +- {se} against {truth}");
+            assert!(se < 0.02 * truth, "{name}: std error {se}");
+        }
+    }
+}
+
+#[test]
+fn a_parameter_the_data_cannot_see_is_poorly_determined() {
+    // A steady turn from its steady state: the yaw inertia changes nothing.
+    let tmp = tempfile::tempdir().unwrap();
+    // The steady state of a 0.02 rad step, taken from a long run.
+    let cfg = tmp.path().join("settle.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "{}[simulation]\ntmodel = \"fiala\"\ndt = 0.005\nt_end = 20.0\n[driver]\nsteer_mode = \"step\"\ndeltaf = 0.02\n",
+            vehicle(TRUE)
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("settle");
+    vdsim().arg("run").arg(&cfg).args(["--plot", "none", "--out"]).arg(&out).assert().success();
+    let s: Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let (uy, r) = (s["signals"]["Uy"]["final"].as_f64().unwrap(), s["signals"]["r"]["final"].as_f64().unwrap());
+    let initial = format!("[initial]\nUy = {uy}\nr = {r}\n");
+    // A log of that steady turn: constant steer from the steady state.
+    let log = tmp.path().join("steady.csv");
+    let mut text = String::from("time,steer,speed,yaw_rate,lat_acc\n");
+    for k in 0..=600 {
+        text.push_str(&format!("{},0.02,20,{r},{}\n", k as f64 * 0.005, r * 20.0));
+    }
+    std::fs::write(&log, text).unwrap();
+    let cfg = fit_config(tmp.path(), &log, &initial);
+    let fit_out = tmp.path().join("fit");
+    vdsim()
+        .arg("fit")
+        .arg(&cfg)
+        .args(["--set", "vehicle.Ca=[150000, 150000, 240000, 240000]"])
+        .args(["--param", "vehicle.Izz", "--param", "vehicle.Ca.front", "--target", "r", "--target", "ay", "--out"])
+        .arg(&fit_out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("poorly determined"));
+    let j = fit_json(&fit_out);
+    let izz = &j["params"]["vehicle.Izz"];
+    assert_eq!(izz["determined"], false, "{izz}");
+    assert!(izz["std_error"].is_null(), "{izz}");
+    // The front stiffness the steady turn does see.
+    assert_eq!(j["params"]["vehicle.Ca.front"]["determined"], true, "{j}");
+}
+
+#[test]
+fn bad_fits_are_refused_with_the_reason() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = make_log(tmp.path(), "clean", TRUE, 0.04, [0.0, 0.0], "");
+    let cfg = fit_config(tmp.path(), &log, "");
+    for (args, message) in [
+        (vec!["--param", "vehicle.Caa", "--target", "r"], "the config has no key `vehicle.Caa`"),
+        (vec!["--param", "vehicle.Ca", "--target", "r"], "fit `vehicle.Ca.front` and `vehicle.Ca.rear`"),
+        (vec!["--param", "vehicle.Izz=5000:1000", "--target", "r"], "must be below the upper"),
+        (vec!["--param", "vehicle.Izz", "--target", "beta"], "[log] compare has no `beta`"),
+    ] {
+        vdsim()
+            .arg("fit")
+            .arg(&cfg)
+            .args(&args)
+            .args(["--out"])
+            .arg(tmp.path().join("x"))
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(message));
+    }
+}

@@ -1,0 +1,647 @@
+//! Fitting a config's parameters to measured drives: `vdsim fit`.
+//!
+//! The problem: parameters p (any scalar config key; `KEY.front` /
+//! `KEY.rear` for both wheels of an axle of a per-wheel key) and logs
+//! (each a run of the config with `log.file` set to it, see
+//! [`vdsim_io::config::LogReplay`]). The residuals are, for every log, every
+//! target channel j (a history column the log's `compare` maps) and every
+//! sample that counts (inside the run, at least `log.min_speed`):
+//!
+//! ```text
+//! r = w_j (simulated_j(t_i; p) - measured_j(t_i)),   w_j = 1 / RMS(measured_j)
+//! ```
+//!
+//! so that channels of different units count alike. Levenberg-Marquardt
+//! (the `levenberg-marquardt` crate) minimises sum r^2; the Jacobian is by
+//! forward differences, its columns' runs in parallel (rayon). A bounded
+//! parameter `lo:hi` is searched as x with p = lo + (hi - lo)(1 + sin x)/2,
+//! so the search never leaves the bounds; an unbounded one as
+//! p = p0 + s x, s = max(|p0|, 1e-3).
+//!
+//! At the optimum, the covariance is s^2 (J^T J)^-1 with
+//! s^2 = sum r^2 / (m - n) (m residuals, n parameters) and J in the
+//! parameters' own units: the standard errors are the square roots of its
+//! diagonal, the correlation its normalised form. A parameter the data
+//! cannot see (its column of J nearly zero, or J^T J singular along it) is
+//! reported as poorly determined, with no standard error.
+
+use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
+use nalgebra::{DMatrix, DVector, Dyn, Owned};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use toml::Value;
+use vdsim_io::{Config, ConfigError, Override};
+
+/// A fit that cannot be set up or did not converge.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum FitError {
+    /// A `--param` that names no usable key, or bad bounds.
+    #[error("`--param {spec}`: {why}")]
+    Param {
+        /// The parameter as given.
+        spec: String,
+        /// What is wrong, and what is allowed.
+        why: String,
+    },
+    /// A `--target` the logs do not compare.
+    #[error("`--target {target}`: {why}")]
+    Target {
+        /// The target as given.
+        target: String,
+        /// What is wrong.
+        why: String,
+    },
+    /// A config (with a log or parameter value) that cannot be used.
+    #[error("{what}: {source}")]
+    Config {
+        /// Which run: the log and the parameter values.
+        what: String,
+        /// Why.
+        #[source]
+        source: Box<ConfigError>,
+    },
+    /// A run the fit needs failed at the start values.
+    #[error("the run of {log} at the start values failed: {why}")]
+    StartRun {
+        /// The log.
+        log: String,
+        /// The run's error.
+        why: String,
+    },
+    /// Nothing to fit, or no log to fit to.
+    #[error("{0}")]
+    Setup(String),
+    /// The runs at the fitted parameters failed.
+    #[error("{0}")]
+    Failed(String),
+}
+
+/// How a parameter maps to config keys.
+#[derive(Clone, Debug, PartialEq)]
+enum Target {
+    /// A scalar key.
+    Scalar(String),
+    /// Both wheels of one axle of a per-wheel key: the key, the indices
+    /// (0, 1 front; 2, 3 rear) and the other wheels' values.
+    Axle { key: String, wheels: [usize; 2], base: [f64; 4] },
+}
+
+/// A parameter to fit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FitParam {
+    /// Its name as given (`vehicle.Ca.front`).
+    pub name: String,
+    /// The config's value, the fit's start.
+    pub start: f64,
+    /// Bounds (lo, hi), if given.
+    pub bounds: Option<(f64, f64)>,
+    target: Target,
+}
+
+/// A number of a resolved config value.
+fn as_number(v: &Value) -> Option<f64> {
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+}
+
+/// The resolved value at the dotted `key` of `config`.
+fn resolved<'a>(config: &'a Config, key: &str) -> Option<&'a Value> {
+    let mut parts = key.split('.');
+    let mut v = config.resolved.get(parts.next()?)?;
+    for p in parts {
+        v = v.as_table()?.get(p)?;
+    }
+    Some(v)
+}
+
+impl FitParam {
+    /// Parses `KEY` or `KEY=LO:HI` against the base `config`: a scalar key,
+    /// or `KEY.front` / `KEY.rear` of a per-wheel key (both wheels of the
+    /// axle, starting from the left wheel's value).
+    pub fn parse(spec: &str, config: &Config) -> Result<FitParam, FitError> {
+        let bad = |why: String| FitError::Param { spec: spec.to_string(), why };
+        let (name, bounds) = match spec.split_once('=') {
+            None => (spec.trim().to_string(), None),
+            Some((name, range)) => {
+                let (lo, hi) = range
+                    .split_once(':')
+                    .ok_or_else(|| bad(format!("bounds are LO:HI (`{}=0.5:1.5`), not `{range}`", name.trim())))?;
+                let parse = |s: &str| s.trim().parse::<f64>().ok().filter(|x| x.is_finite());
+                let (Some(lo), Some(hi)) = (parse(lo), parse(hi)) else {
+                    return Err(bad(format!("bounds must be finite numbers, not `{range}`")));
+                };
+                if lo >= hi {
+                    return Err(bad(format!("the lower bound {lo} must be below the upper {hi}")));
+                }
+                (name.trim().to_string(), Some((lo, hi)))
+            }
+        };
+        let (target, start) = if let Some(key) = name.strip_suffix(".front").or_else(|| name.strip_suffix(".rear")) {
+            let wheels = if name.ends_with(".front") { [0, 1] } else { [2, 3] };
+            let v = resolved(config, key).ok_or_else(|| bad(format!("the config has no key `{key}`")))?;
+            let values: Vec<f64> = v.as_array().map(|a| a.iter().filter_map(as_number).collect()).unwrap_or_default();
+            let base: [f64; 4] = values.try_into().map_err(|_| {
+                bad(format!("`{key}` is not a per-wheel value [lf, rf, lr, rr]; `.front` and `.rear` are for those"))
+            })?;
+            (Target::Axle { key: key.to_string(), wheels, base }, base[wheels[0]])
+        } else {
+            let v = resolved(config, &name).ok_or_else(|| bad(format!("the config has no key `{name}`")))?;
+            let start = match v {
+                Value::Array(a) => {
+                    return Err(bad(format!(
+                        "`{name}` is per wheel ({} values): fit `{name}.front` and `{name}.rear`",
+                        a.len()
+                    )));
+                }
+                other => as_number(other).ok_or_else(|| bad(format!("`{name}` is not a number")))?,
+            };
+            (Target::Scalar(name.clone()), start)
+        };
+        if let Some((lo, hi)) = bounds {
+            if !(start >= lo && start <= hi) {
+                return Err(bad(format!("the start value {start} lies outside the bounds {lo}:{hi}")));
+            }
+        }
+        Ok(FitParam { name, start, bounds, target })
+    }
+
+    /// The value at search coordinate `x`, and dvalue/dx.
+    fn value(&self, x: f64) -> (f64, f64) {
+        match self.bounds {
+            Some((lo, hi)) => (lo + (hi - lo) * (1.0 + x.sin()) / 2.0, (hi - lo) * x.cos() / 2.0),
+            None => {
+                let s = self.start.abs().max(1e-3);
+                (self.start + s * x, s)
+            }
+        }
+    }
+
+    /// The search coordinate of the start value.
+    fn x_start(&self) -> f64 {
+        match self.bounds {
+            Some((lo, hi)) => (2.0 * (self.start - lo) / (hi - lo) - 1.0).clamp(-1.0, 1.0).asin(),
+            None => 0.0,
+        }
+    }
+}
+
+/// The overrides that set `params` to `values`: one per scalar key, and one
+/// per per-wheel key holding every axle of it that is fitted (so that
+/// `Ca.front` and `Ca.rear` make one `vehicle.Ca`).
+pub fn overrides_for(params: &[FitParam], values: &[f64]) -> Vec<Override> {
+    let mut out: Vec<Override> = Vec::new();
+    let mut arrays: Vec<(String, [f64; 4])> = Vec::new();
+    for (p, &value) in params.iter().zip(values) {
+        match &p.target {
+            Target::Scalar(key) => {
+                out.push(Override { key: key.clone(), value: Value::Float(value), text: format!("{key}={value}") })
+            }
+            Target::Axle { key, wheels, base } => {
+                let i = match arrays.iter().position(|(k, _)| k == key) {
+                    Some(i) => i,
+                    None => {
+                        arrays.push((key.clone(), *base));
+                        arrays.len() - 1
+                    }
+                };
+                arrays[i].1[wheels[0]] = value;
+                arrays[i].1[wheels[1]] = value;
+            }
+        }
+    }
+    for (key, v) in arrays {
+        let text = format!("{key}=[{}, {}, {}, {}]", v[0], v[1], v[2], v[3]);
+        out.push(Override { key, value: Value::Array(v.iter().map(|&x| Value::Float(x)).collect()), text });
+    }
+    out
+}
+
+/// What to fit: the base config and its fixed overrides, the logs, the
+/// parameters and the target channels.
+#[derive(Clone, Debug)]
+pub struct FitSetup {
+    /// The config file (None: the built-in one).
+    pub config: Option<PathBuf>,
+    /// `--set` overrides applied to every run.
+    pub fixed: Vec<Override>,
+    /// The logs fitted on (empty: the config's own `log.file`).
+    pub logs: Vec<PathBuf>,
+    /// Logs only reported on (`--holdout`).
+    pub holdout: Vec<PathBuf>,
+    /// The parameters.
+    pub params: Vec<FitParam>,
+    /// The target channels (history columns the logs compare).
+    pub targets: Vec<String>,
+}
+
+/// One log's error on one target, before and after.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TargetRms {
+    /// The log file.
+    pub log: String,
+    /// Whether it was held out of the fit.
+    pub holdout: bool,
+    /// The target (history column).
+    pub target: String,
+    /// Its unit.
+    pub unit: String,
+    /// RMS error at the start values, the unit.
+    pub before: f64,
+    /// RMS error at the fitted values, the unit.
+    pub after: f64,
+    /// Samples compared.
+    pub samples: usize,
+}
+
+/// A fitted parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FittedParam {
+    /// Its name (`vehicle.Ca.front`).
+    pub name: String,
+    /// The start value.
+    pub start: f64,
+    /// The fitted value.
+    pub value: f64,
+    /// Its standard error, in its unit; None where the data do not
+    /// determine it.
+    pub std_error: Option<f64>,
+    /// Whether the data determine it (see the module docs).
+    pub determined: bool,
+}
+
+/// What a fit found.
+#[derive(Clone, Debug)]
+pub struct FitResult {
+    /// The parameters, in the order given.
+    pub params: Vec<FittedParam>,
+    /// Their correlation matrix (None entries where a parameter is not
+    /// determined).
+    pub correlation: Vec<Vec<Option<f64>>>,
+    /// Every log's RMS error per target, before and after.
+    pub rms: Vec<TargetRms>,
+    /// The weights 1 / RMS(measured) of the targets, in their order.
+    pub weights: Vec<f64>,
+    /// Runs made (each log at each parameter vector tried).
+    pub runs: usize,
+    /// Levenberg-Marquardt's evaluations of the residuals.
+    pub evaluations: usize,
+    /// Why the optimiser stopped.
+    pub termination: String,
+    /// Whether that counts as converged.
+    pub converged: bool,
+    /// The fitted configs' overrides (for the figures and a replay).
+    pub overrides: Vec<Override>,
+}
+
+/// The override that makes a run replay `log` (`log.file` = its path).
+pub fn log_override(log: &Path) -> Override {
+    let path = log.display().to_string();
+    Override { key: "log.file".into(), value: Value::String(path.clone()), text: format!("log.file={path}") }
+}
+
+/// Loads the config for `log` (or the config's own log) with `params` set.
+fn load(setup: &FitSetup, log: Option<&Path>, params: &[Override]) -> Result<Config, FitError> {
+    let mut overrides = setup.fixed.clone();
+    overrides.extend(log.map(log_override));
+    overrides.extend(params.iter().cloned());
+    Config::load_with(setup.config.as_deref(), &overrides).map_err(|source| FitError::Config {
+        what: format!(
+            "the run of {}{}",
+            log.map_or("the config's log".to_string(), |l| l.display().to_string()),
+            if params.is_empty() {
+                String::new()
+            } else {
+                format!(" with {}", params.iter().map(|o| o.text.as_str()).collect::<Vec<_>>().join(", "))
+            }
+        ),
+        source: Box::new(source),
+    })
+}
+
+/// One run of a log: its history (None if it failed) and its config.
+fn run(config: &Config) -> Option<vdsim::History> {
+    let mut h = vdsim::History::new();
+    config.simulator.run(&mut h).ok()?;
+    Some(h)
+}
+
+/// The residuals of one log's run: for each target, each sample of
+/// `counting` (fixed by the start run: inside the run's times and at speed,
+/// so every run has the same residuals), w (simulated - measured); a failed
+/// run (or a sample it did not reach) gives a large constant there.
+fn log_residuals(
+    config: &Config,
+    history: Option<&vdsim::History>,
+    counting: &[bool],
+    targets: &[String],
+    weights: &[f64],
+    out: &mut Vec<f64>,
+) {
+    let Some(log) = &config.log else { return };
+    const PENALTY: f64 = 1e3;
+    for (target, w) in targets.iter().zip(weights) {
+        let Some(ch) = log.drive.channels.iter().find(|c| &c.column == target) else { continue };
+        let sim = history.and_then(|h| log.drive.simulated(h, target));
+        for (i, (&m, &c)) in ch.values.iter().zip(counting).enumerate() {
+            if !c || !m.is_finite() {
+                continue;
+            }
+            let r = match sim.as_ref().and_then(|s| s[i]) {
+                Some(s) if s.is_finite() => w * (s - m),
+                _ => PENALTY,
+            };
+            out.push(r);
+        }
+    }
+}
+
+/// The least-squares problem in the search coordinates x.
+struct Problem<'a> {
+    setup: &'a FitSetup,
+    /// Each log fitted on and its counting samples.
+    logs: Vec<(Option<PathBuf>, Vec<bool>)>,
+    weights: Vec<f64>,
+    x: DVector<f64>,
+    residuals: Option<DVector<f64>>,
+    runs: &'a AtomicUsize,
+}
+
+impl Problem<'_> {
+    /// The parameters' overrides at x.
+    fn overrides(&self, x: &DVector<f64>) -> Vec<Override> {
+        let values: Vec<f64> = self.setup.params.iter().zip(x.iter()).map(|(p, &xi)| p.value(xi).0).collect();
+        overrides_for(&self.setup.params, &values)
+    }
+
+    /// The residual vector at x: every log's, in order (logs run in parallel).
+    fn residuals_at(&self, x: &DVector<f64>) -> Option<DVector<f64>> {
+        let overrides = self.overrides(x);
+        let parts: Vec<Option<Vec<f64>>> = self
+            .logs
+            .par_iter()
+            .map(|(log, counting)| {
+                let config = load(self.setup, log.as_deref(), &overrides).ok()?;
+                self.runs.fetch_add(1, Ordering::Relaxed);
+                let h = run(&config);
+                let mut r = Vec::new();
+                log_residuals(&config, h.as_ref(), counting, &self.setup.targets, &self.weights, &mut r);
+                Some(r)
+            })
+            .collect();
+        let all: Vec<f64> = parts.into_iter().collect::<Option<Vec<_>>>()?.concat();
+        Some(DVector::from_vec(all))
+    }
+}
+
+impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+
+    fn set_params(&mut self, x: &DVector<f64>) {
+        self.x = x.clone();
+        self.residuals = self.residuals_at(x);
+    }
+
+    fn params(&self) -> DVector<f64> {
+        self.x.clone()
+    }
+
+    fn residuals(&self) -> Option<DVector<f64>> {
+        self.residuals.clone()
+    }
+
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        let r0 = self.residuals.as_ref()?;
+        let n = self.x.len();
+        // Forward differences, each column's runs in parallel.
+        let columns: Vec<Option<DVector<f64>>> = (0..n)
+            .into_par_iter()
+            .map(|k| {
+                let h = 1e-6 * (1.0 + self.x[k].abs());
+                let mut up = self.x.clone();
+                up[k] += h;
+                let r = self.residuals_at(&up)?;
+                (r.len() == r0.len()).then(|| (r - r0) / h)
+            })
+            .collect();
+        let mut j = DMatrix::zeros(r0.len(), n);
+        for (k, c) in columns.into_iter().enumerate() {
+            j.set_column(k, &c?);
+        }
+        Some(j)
+    }
+}
+
+/// A target's (name, unit, RMS error, samples) in one run.
+type TargetError = (String, String, f64, usize);
+
+/// The RMS error of each target of one log's run (NaN where the run failed).
+fn rms_of(config: &Config, history: Option<&vdsim::History>, targets: &[String]) -> Vec<TargetError> {
+    let Some(log) = &config.log else { return Vec::new() };
+    let errors = history.map(|h| log.drive.errors(h)).unwrap_or_default();
+    targets
+        .iter()
+        .map(|t| {
+            let unit = history
+                .and_then(|h| h.columns().iter().find(|q| &q.name == t).map(|q| q.unit.to_string()))
+                .unwrap_or_default();
+            match errors.iter().find(|e| &e.column == t) {
+                Some(e) => (t.clone(), unit, e.rms, e.samples),
+                None => (t.clone(), unit, f64::NAN, 0),
+            }
+        })
+        .collect()
+}
+
+/// Fits `setup` (see the module docs).
+pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
+    if setup.params.is_empty() {
+        return Err(FitError::Setup("nothing to fit: give at least one --param".into()));
+    }
+    if setup.targets.is_empty() {
+        return Err(FitError::Setup(
+            "nothing to fit to: give at least one --target (a channel the log compares)".into(),
+        ));
+    }
+    let logs: Vec<Option<PathBuf>> =
+        if setup.logs.is_empty() { vec![None] } else { setup.logs.iter().cloned().map(Some).collect() };
+    let runs = AtomicUsize::new(0);
+    // The start: every log's config and run, the targets checked, the weights.
+    let mut measured2 = vec![(0.0, 0usize); setup.targets.len()];
+    let mut start_runs = Vec::new();
+    let every: Vec<Option<PathBuf>> = logs.iter().cloned().chain(setup.holdout.iter().cloned().map(Some)).collect();
+    for log in &every {
+        let config = load(setup, log.as_deref(), &[])?;
+        let name = log.as_ref().map_or("the config's log".to_string(), |l| l.display().to_string());
+        let Some(replay) = &config.log else {
+            return Err(FitError::Setup(format!(
+                "{name}: the config has no [log] section (file, its columns and `compare`): a fit needs one"
+            )));
+        };
+        for t in &setup.targets {
+            if !replay.drive.channels.iter().any(|c| &c.column == t) {
+                let known: Vec<&str> = replay.drive.channels.iter().map(|c| c.column.as_str()).collect();
+                return Err(FitError::Target {
+                    target: t.clone(),
+                    why: format!(
+                        "[log] compare has no `{t}` (it compares {}); add `{t} = \"COLUMN\"` to log.compare",
+                        if known.is_empty() { "nothing".to_string() } else { known.join(", ") }
+                    ),
+                });
+            }
+        }
+        runs.fetch_add(1, Ordering::Relaxed);
+        let h = run(&config);
+        if h.is_none() {
+            let mut probe = vdsim::History::new();
+            let why = config.simulator.run(&mut probe).err().map_or("failed".to_string(), |e| e.to_string());
+            return Err(FitError::StartRun { log: name, why });
+        }
+        let is_holdout = start_runs.len() >= logs.len();
+        if !is_holdout {
+            if let (Some(h), Some(replay)) = (&h, &config.log) {
+                for e in replay.drive.errors(h) {
+                    if let Some(j) = setup.targets.iter().position(|t| *t == e.column) {
+                        measured2[j].0 += e.measured_rms * e.measured_rms * e.samples as f64;
+                        measured2[j].1 += e.samples;
+                    }
+                }
+            }
+        }
+        start_runs.push((name, is_holdout, config, h));
+    }
+    let weights: Vec<f64> = measured2
+        .iter()
+        .map(|&(s, n)| {
+            let rms = (s / n.max(1) as f64).sqrt();
+            if rms > 0.0 && rms.is_finite() { 1.0 / rms } else { 1.0 }
+        })
+        .collect();
+    let x0 = DVector::from_iterator(setup.params.len(), setup.params.iter().map(FitParam::x_start));
+    let fitted_logs: Vec<(Option<PathBuf>, Vec<bool>)> = start_runs
+        .iter()
+        .zip(&every)
+        .filter(|((_, holdout, _, _), _)| !holdout)
+        .map(|((_, _, config, h), log)| {
+            let counting = match (&config.log, h) {
+                (Some(l), Some(h)) => l.drive.counting(h),
+                _ => Vec::new(),
+            };
+            (log.clone(), counting)
+        })
+        .collect();
+    let mut problem =
+        Problem { setup, logs: fitted_logs, weights: weights.clone(), x: x0.clone(), residuals: None, runs: &runs };
+    problem.set_params(&x0);
+    let (problem, report) = LevenbergMarquardt::new().with_patience(50).minimize(problem);
+    let x = problem.x.clone();
+    let r =
+        problem.residuals.clone().ok_or_else(|| FitError::Failed("the runs at the fitted parameters failed".into()))?;
+    // Standard errors and correlations in the parameters' own units.
+    let j_x =
+        problem.jacobian().ok_or_else(|| FitError::Failed("the runs of the Jacobian at the optimum failed".into()))?;
+    let n = x.len();
+    let mut j = j_x.clone();
+    let mut values = Vec::with_capacity(n);
+    for (k, p) in setup.params.iter().enumerate() {
+        let (v, dv) = p.value(x[k]);
+        values.push(v);
+        if dv != 0.0 {
+            let col = j.column(k) / dv;
+            j.set_column(k, &col);
+        }
+    }
+    let m = r.len();
+    let s2 = r.norm_squared() / (m.saturating_sub(n)).max(1) as f64;
+    let jtj = j.transpose() * &j;
+    let largest = (0..n).map(|k| jtj[(k, k)]).fold(0.0f64, f64::max);
+    // A parameter the data do not see: a column that is (relatively) zero,
+    // or J^T J singular along it.
+    let mut determined: Vec<bool> = (0..n).map(|k| jtj[(k, k)] > 1e-14 * largest && jtj[(k, k)] > 0.0).collect();
+    let mut cov: Option<DMatrix<f64>> = None;
+    let idx: Vec<usize> = (0..n).filter(|&k| determined[k]).collect();
+    if !idx.is_empty() {
+        let sub = DMatrix::from_fn(idx.len(), idx.len(), |a, b| jtj[(idx[a], idx[b])]);
+        // Scale to unit diagonal so the condition number means something.
+        let d: Vec<f64> = (0..idx.len()).map(|a| sub[(a, a)].sqrt()).collect();
+        let scaled = DMatrix::from_fn(idx.len(), idx.len(), |a, b| sub[(a, b)] / (d[a] * d[b]));
+        let svd = scaled.clone().svd(false, false);
+        let (smax, smin) = (svd.singular_values.max(), svd.singular_values.min());
+        if smin > 1e-10 * smax {
+            if let Some(inv) = scaled.try_inverse() {
+                let mut full = DMatrix::from_element(n, n, f64::NAN);
+                for (a, &ka) in idx.iter().enumerate() {
+                    for (b, &kb) in idx.iter().enumerate() {
+                        full[(ka, kb)] = s2 * inv[(a, b)] / (d[a] * d[b]);
+                    }
+                }
+                cov = Some(full);
+            }
+        } else {
+            for &k in &idx {
+                determined[k] = false;
+            }
+        }
+    }
+    let std_error = |k: usize| cov.as_ref().map(|c| c[(k, k)].sqrt()).filter(|v| v.is_finite() && determined[k]);
+    let params: Vec<FittedParam> = setup
+        .params
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let se = std_error(k);
+            // Worse than 100% of its value, or no error at all: not determined.
+            let seen = determined[k] && se.is_some_and(|e| e <= values[k].abs().max(1e-12));
+            FittedParam {
+                name: p.name.clone(),
+                start: p.start,
+                value: values[k],
+                std_error: se.filter(|_| seen),
+                determined: seen,
+            }
+        })
+        .collect();
+    let correlation: Vec<Vec<Option<f64>>> = (0..n)
+        .map(|a| {
+            (0..n)
+                .map(|b| {
+                    let c = cov.as_ref()?;
+                    let v = c[(a, b)] / (c[(a, a)] * c[(b, b)]).sqrt();
+                    (v.is_finite() && params[a].determined && params[b].determined).then_some(v)
+                })
+                .collect()
+        })
+        .collect();
+    // Before and after, every log (the held-out ones too).
+    let fitted = overrides_for(&setup.params, &values);
+    let mut rms = Vec::new();
+    let after_runs: Vec<(Vec<TargetError>, usize)> = start_runs
+        .par_iter()
+        .zip(&every)
+        .map(|(_, log)| {
+            let Ok(config) = load(setup, log.as_deref(), &fitted) else { return (Vec::new(), 0) };
+            let h = run(&config);
+            (rms_of(&config, h.as_ref(), &setup.targets), 1)
+        })
+        .collect();
+    for ((name, holdout, config, h), (after, count)) in start_runs.iter().zip(after_runs) {
+        runs.fetch_add(count, Ordering::Relaxed);
+        let before = rms_of(config, h.as_ref(), &setup.targets);
+        for ((target, unit, b, samples), (_, _, a, _)) in before.into_iter().zip(after) {
+            rms.push(TargetRms { log: name.clone(), holdout: *holdout, target, unit, before: b, after: a, samples });
+        }
+    }
+    Ok(FitResult {
+        params,
+        correlation,
+        rms,
+        weights,
+        runs: runs.load(Ordering::Relaxed),
+        evaluations: report.number_of_evaluations,
+        termination: format!("{:?}", report.termination),
+        converged: report.termination.was_successful(),
+        overrides: fitted,
+    })
+}
