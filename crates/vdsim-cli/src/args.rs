@@ -299,12 +299,19 @@ pub struct FitArgs {
     /// A parameter: any scalar config key (`vehicle.Izz`), or `KEY.front` /
     /// `KEY.rear` of a per-wheel key (`vehicle.Ca.front`); `KEY=LO:HI` bounds
     /// it. Repeatable.
-    #[arg(long = "param", value_name = "KEY[=LO:HI]", required = true)]
+    #[arg(long = "param", value_name = "KEY[=LO:HI]", required_unless_present = "steady")]
     pub params: Vec<String>,
     /// A target channel: a history column the [log] compares (`r`, `ay`).
     /// Repeatable.
-    #[arg(long = "target", value_name = "COLUMN", required = true)]
+    #[arg(long = "target", value_name = "COLUMN", required_unless_present = "steady")]
     pub targets: Vec<String>,
+    /// Steady-state identification instead (ISO 4138's constant-radius
+    /// method): the logs' steady segments (speed and yaw rate nearly
+    /// constant) and, regressed on them, the understeer gradient (and with a
+    /// measured sideslip, `compare.beta`, each axle's cornering stiffness),
+    /// with 95% confidence intervals. Needs `compare.r` and `compare.ay`.
+    #[arg(long, conflicts_with_all = ["params", "targets", "holdout"])]
+    pub steady: bool,
     /// A log to report on but not fit on (over-fitting shows there). Repeatable.
     #[arg(long, value_name = "FILE")]
     pub holdout: Vec<PathBuf>,

@@ -221,3 +221,72 @@ fn bad_fits_are_refused_with_the_reason() {
             .stderr(predicate::str::contains(message));
     }
 }
+
+#[test]
+fn steady_segments_give_the_understeer_gradient_and_with_sideslip_the_stiffnesses() {
+    // Linear tires and small angles at 20 m/s, the steer held on five
+    // plateaus of 3 s: each plateau's steady state is the linear bicycle's,
+    // whose K is known. (With the full kinematics, atan slips and cos(delta),
+    // K comes out 0.4% higher, as `analyze handling` finds too.)
+    let tmp = tempfile::tempdir().unwrap();
+    let (mut t, mut d) = (vec![0.0], vec![0.0]);
+    for level in 1..=5 {
+        let start = *t.last().unwrap();
+        t.extend([start + 1.0, start + 4.0]);
+        d.extend([0.008 * level as f64; 2]);
+    }
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x}")).collect::<Vec<_>>().join(", ");
+    let cfg = tmp.path().join("plateaus.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "{}[simulation]\ndt = 0.005\nsmall_angle = true\nt_end = {}\n[driver]\nsteer_mode = \"data\"\nt_exp = [{}]\ndelta_exp = [{}]\n",
+            vehicle([180000.0, 216000.0]),
+            t.last().unwrap(),
+            list(&t),
+            list(&d)
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("plateaus");
+    vdsim().arg("run").arg(&cfg).args(["--plot", "none", "--out"]).arg(&out).assert().success();
+    let csv = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let mut log = String::from("time,steer,speed,yaw_rate,lat_acc,sideslip\n");
+    for line in csv.lines().skip(1) {
+        let v: Vec<&str> = line.split(',').collect();
+        let f = |n: &str| v[col(n)];
+        log.push_str(&format!("{},{},{},{},{},{}\n", f("t"), f("delta_lf"), f("Ux"), f("r"), f("ay"), f("beta")));
+    }
+    let log_path = tmp.path().join("plateaus.csv");
+    std::fs::write(&log_path, log).unwrap();
+    let fit_cfg = fit_config(tmp.path(), &log_path, "");
+    let text = std::fs::read_to_string(&fit_cfg).unwrap().replace(
+        "compare = { r = \"yaw_rate\", ay = \"lat_acc\" }",
+        "compare = { r = \"yaw_rate\", ay = \"lat_acc\", beta = \"sideslip\" }",
+    );
+    std::fs::write(&fit_cfg, text.replace("tmodel = \"fiala\"\n", "small_angle = true\n")).unwrap();
+    let steady_out = tmp.path().join("steady");
+    vdsim()
+        .arg("fit")
+        .arg(&fit_cfg)
+        .args(["--steady", "--out"])
+        .arg(&steady_out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("understeer gradient K ="));
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(steady_out.join("steady.json")).unwrap()).unwrap();
+    assert_eq!(j["segments"].as_array().unwrap().len(), 5, "{j}");
+    let (k, ci, lin) = (
+        j["understeer_gradient"]["value"].as_f64().unwrap(),
+        j["understeer_gradient"]["ci95"].as_f64().unwrap(),
+        j["config_understeer_gradient"].as_f64().unwrap(),
+    );
+    assert!((k - lin).abs() <= ci.max(1e-4 * lin.abs()), "K {k} +- {ci} against {lin}");
+    for (axle, truth) in [("front", 180000.0), ("rear", 216000.0)] {
+        let c = j["cornering_stiffness"][axle]["value"].as_f64().unwrap();
+        assert!((c / truth - 1.0).abs() < 0.01, "{axle}: {c} against {truth}");
+    }
+    assert!(steady_out.join("steady.png").is_file());
+}

@@ -30,6 +30,9 @@ fn fit_failure(e: FitError) -> Failure {
 pub fn fit(args: &FitArgs) -> Result<(), Failure> {
     let fixed = parse_overrides(&args.set.set)?;
     let base = load_config(Some(&args.config), &fixed)?;
+    if args.steady {
+        return steady(args, &base, &fixed);
+    }
     let params: Vec<FitParam> =
         args.params.iter().map(|p| FitParam::parse(p, &base).map_err(fit_failure)).collect::<Result<_, _>>()?;
     let logs = args.logs.iter().map(|l| absolute(l)).collect::<Result<Vec<_>, _>>()?;
@@ -174,5 +177,127 @@ fn print_table(setup: &FitSetup, result: &FitResult, seconds: f64) {
         let log = Path::new(&r.log).file_name().map_or(r.log.clone(), |n| n.to_string_lossy().into_owned());
         let name = if r.holdout { format!("{log} (held out)") } else { log };
         println!("  {:<28} {:<6} {:>14.6} {:>14.6} {}", name, r.target, r.before, r.after, r.unit);
+    }
+}
+
+/// `vdsim fit --steady`: the steady segments of every log and the
+/// regressions on them (`vdsim::analysis::steady_state`).
+fn steady(args: &FitArgs, base: &Config, fixed: &[vdsim_io::Override]) -> Result<(), Failure> {
+    use vdsim::analysis::steady_state::{Steadiness, SteadyInput, fit_steady, steady_segments};
+    let logs: Vec<Option<PathBuf>> = if args.logs.is_empty() {
+        vec![None]
+    } else {
+        args.logs.iter().map(|l| absolute(l).map(Some)).collect::<Result<_, _>>()?
+    };
+    let mut segments = Vec::new();
+    let mut points = Vec::new();
+    for log in &logs {
+        let mut overrides = fixed.to_vec();
+        overrides.extend(log.as_deref().map(log_override));
+        let config = load_config(Some(&args.config), &overrides)?;
+        let name = log_label(log.as_deref());
+        let Some(replay) = &config.log else {
+            return Err(Failure::input(anyhow!("{name}: the config has no [log] section: --steady reads the log")));
+        };
+        let channel =
+            |column: &str| replay.drive.channels.iter().find(|c| c.column == column).map(|c| c.values.as_slice());
+        let (Some(r), Some(ay)) = (channel("r"), channel("ay")) else {
+            return Err(Failure::input(anyhow!(
+                "{name}: --steady needs the measured yaw rate and lateral acceleration: log.compare with r and ay"
+            )));
+        };
+        let (Some(ux), Some(delta)) = (replay.drive.speed.as_deref(), replay.steer.as_deref()) else {
+            return Err(Failure::input(anyhow!(
+                "{name}: --steady needs the log's Ux and delta columns (log.Ux_column, log.delta_column)"
+            )));
+        };
+        let input = SteadyInput { t: &replay.drive.t, ux, r, delta, ay, beta: channel("beta") };
+        let rules = Steadiness { min_speed: replay.drive.min_speed, ..Steadiness::default() };
+        let found = steady_segments(&input, &rules);
+        points.push((name, found.len()));
+        segments.extend(found);
+    }
+    let v = base.simulator.vehicle();
+    let g = base.simulator.simulation().g;
+    let n = segments.len();
+    let Some(fit) = fit_steady(segments, v.m, v.a, v.b, g) else {
+        return Err(Failure::run(anyhow!(
+            "{n} steady segment(s) found (speed within 0.3 m/s and yaw rate within 3% for at least 1 s, |ay| >= 0.3 m/s^2): the regression needs at least 3 at different ay"
+        )));
+    };
+    let k = fit.understeer_gradient;
+    let lin = vdsim::analysis::linear::LinearBicycle::new(v, g).understeer_gradient();
+    let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-steady", base.name)));
+    make_output_folder(&out_dir)?;
+    let est = |e: &vdsim::analysis::steady_state::Estimate| json!({ "value": e.value, "std_error": e.std_error, "ci95": e.ci95 });
+    let json = json!({
+        "understeer_gradient": est(&k),
+        "understeer_gradient_deg_per_g": k.value.to_degrees(),
+        "intercept": fit.intercept,
+        "config_understeer_gradient": lin,
+        "cornering_stiffness": fit.cornering_stiffness.as_ref().map(|(f, r)| json!({ "front": est(f), "rear": est(r) })),
+        "segments": fit.segments.iter().map(|s| json!({
+            "t": [s.t.0, s.t.1], "samples": s.samples, "Ux": s.ux, "r": s.r, "delta": s.delta, "ay": s.ay, "beta": s.beta,
+        })).collect::<Vec<_>>(),
+        "logs": points.iter().map(|(n, c)| json!({ "log": n, "segments": c })).collect::<Vec<_>>(),
+    });
+    let mut files = vec![out_dir.join("steady.json")];
+    write_json(&json, &files[0]).map_err(|e| Failure::run(anyhow!(e)))?;
+    if let Some(format) = figure_format(args.plot) {
+        let fig = steady_figure(&fit, v.a + v.b, g);
+        files.extend(write_figures(&out_dir, &[fig], format, args.figures.size).map_err(Failure::run)?.0);
+    }
+    println!(
+        "steady-state identification (ISO 4138 constant-radius method) on {} segment(s) of {} log(s):",
+        fit.segments.len(),
+        logs.len()
+    );
+    println!(
+        "  understeer gradient K = {:.6} +- {:.6} rad/g (95%) = {:.4} +- {:.4} deg/g; the config's linear bicycle {:.6} rad/g",
+        k.value,
+        k.ci95,
+        k.value.to_degrees(),
+        k.ci95.to_degrees(),
+        lin
+    );
+    match &fit.cornering_stiffness {
+        Some((f, r)) => println!(
+            "  cornering stiffness per wheel: front {:.0} +- {:.0} N/rad, rear {:.0} +- {:.0} N/rad (95%)",
+            f.value, f.ci95, r.value, r.ci95
+        ),
+        None => println!("  (each axle's cornering stiffness needs the measured sideslip: log.compare.beta)"),
+    }
+    print_written(&out_dir, &files);
+    Ok(())
+}
+
+/// delta - L r/Ux against ay/g at each steady segment, with the regression line.
+fn steady_figure(fit: &vdsim::analysis::steady_state::SteadyFit, l: f64, g: f64) -> vdsim_plot::NamedFigure {
+    use vdsim_plot::{Figure, Panel, Series, Stroke};
+    let x: Vec<f64> = fit.segments.iter().map(|s| s.ay / g).collect();
+    let y: Vec<f64> = fit.segments.iter().map(|s| (s.delta - l * s.r / s.ux).to_degrees()).collect();
+    let (lo, hi) = x.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
+    let k = fit.understeer_gradient;
+    let line = |a: f64| (fit.intercept + k.value * a).to_degrees();
+    vdsim_plot::NamedFigure {
+        name: "steady".into(),
+        figure: Figure {
+            title: "Steady-state segments: delta - L r/Ux against ay/g".into(),
+            x_label: "ay/g [-]".into(),
+            panels: vec![Panel {
+                y_label: "delta - L r/Ux [deg]".into(),
+                series: vec![
+                    Series { label: "steady segments".into(), x, y, color: (0, 0, 0), stroke: Stroke::Points },
+                    Series {
+                        label: format!("K = {:.4} +- {:.4} deg/g (95%)", k.value.to_degrees(), k.ci95.to_degrees()),
+                        x: vec![lo, hi],
+                        y: vec![line(lo), line(hi)],
+                        color: vdsim_plot::style::palette(1),
+                        stroke: Stroke::Solid,
+                    },
+                ],
+                ..Panel::default()
+            }],
+        },
     }
 }

@@ -34,6 +34,9 @@ pub struct LogReplay {
     pub file: PathBuf,
     /// Its samples, speed and the channels to compare.
     pub drive: MeasuredDrive,
+    /// The measured road-wheel steer at the samples, rad (its delta column,
+    /// if it has one).
+    pub steer: Option<Vec<f64>>,
 }
 
 /// What `[log]` adds to the config before it is read: the steer and speed
@@ -129,6 +132,10 @@ pub(crate) fn apply_log(root: &mut Table, base_dir: &Path) -> Result<Option<(Log
     if with_speed {
         names.push(&ux_col);
     }
+    let with_steer = has(&delta_col);
+    if with_steer {
+        names.push(&delta_col);
+    }
     for (_, measured) in &compare {
         if !has(measured) {
             return Err(missing(
@@ -144,11 +151,12 @@ pub(crate) fn apply_log(root: &mut Table, base_dir: &Path) -> Result<Option<(Log
     vdsim::Table1D::new(t.clone(), vec![0.0; t.len()])
         .map_err(|source| ConfigError::Table { key: "log.t_column".into(), source })?;
     let speed = if with_speed { columns.next() } else { None };
+    let steer = if with_steer { columns.next() } else { None };
     let channels = compare
         .into_iter()
         .zip(columns)
         .map(|((column, measured_column), values)| MeasuredChannel { column, measured_column, values })
         .collect();
     let drive = MeasuredDrive { t, speed, channels, min_speed };
-    Ok(Some((LogReplay { file: path, drive }, resolved)))
+    Ok(Some((LogReplay { file: path, drive, steer }, resolved)))
 }

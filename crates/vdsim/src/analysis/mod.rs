@@ -9,4 +9,5 @@ pub mod linear;
 pub mod path_tracking;
 pub mod replay;
 pub mod speed_profile;
+pub mod steady_state;
 pub mod step_response;
