@@ -290,3 +290,33 @@ fn steady_segments_give_the_understeer_gradient_and_with_sideslip_the_stiffnesse
     }
     assert!(steady_out.join("steady.png").is_file());
 }
+
+#[test]
+fn a_held_out_log_is_reported_before_and_after_but_not_fitted_on() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = make_log(tmp.path(), "a", TRUE, 0.04, [0.0, 0.0], "");
+    let b = make_log(tmp.path(), "b", TRUE, 0.02, [0.0, 0.0], "");
+    let cfg = fit_config(tmp.path(), &a, "");
+    let out = tmp.path().join("fit");
+    vdsim()
+        .arg("fit")
+        .arg(&cfg)
+        .arg("--log")
+        .arg(&a)
+        .arg("--holdout")
+        .arg(&b)
+        .args(["--param", "vehicle.Ca.front", "--param", "vehicle.Ca.rear", "--target", "r", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("b.csv (held out)"));
+    let j = fit_json(&out);
+    let rms = j["rms"].as_array().unwrap();
+    assert_eq!(rms.len(), 2, "{j}");
+    let held: Vec<&Value> = rms.iter().filter(|r| r["holdout"] == true).collect();
+    assert_eq!(held.len(), 1);
+    assert!(held[0]["log"].as_str().unwrap().ends_with("b.csv"));
+    // The same car: what fits a fits b.
+    assert!(held[0]["after"].as_f64().unwrap() < 0.01 * held[0]["before"].as_f64().unwrap(), "{}", held[0]);
+    assert!(out.join("fit_2.png").is_file(), "the held-out log's figure");
+}
