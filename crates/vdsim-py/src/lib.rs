@@ -264,6 +264,44 @@ fn analyze_linear(config: &PyConfig, speeds: Option<Vec<f64>>) -> PyResult<Strin
     Ok(vdsim_io::analysis_json::linear_json(&study, &config.inner).to_string())
 }
 
+/// `fit.json` of fitting the config file at `path` (with `set` applied) to
+/// its [log] (or `logs`), as `vdsim fit` writes it; the runs in parallel
+/// with the GIL released.
+#[pyfunction]
+#[pyo3(signature = (path, params, targets, logs = Vec::new(), holdout = Vec::new(), set = Vec::new()))]
+fn fit(
+    py: Python<'_>,
+    path: &str,
+    params: Vec<String>,
+    targets: Vec<String>,
+    logs: Vec<String>,
+    holdout: Vec<String>,
+    set: Vec<String>,
+) -> PyResult<String> {
+    use vdsim_sweep::fit::{FitError, FitParam, FitSetup, fit_json};
+    let fixed = parse_overrides(&set)?;
+    let config = Config::load_with(Some(Path::new(path)), &fixed)
+        .map_err(|e| config_error(&vdsim_io::config::blame(&e, path, &fixed), &e))?;
+    let bad = |e: FitError| match e {
+        FitError::StartRun { .. } | FitError::Failed(_) => SimulationError::new_err(e.to_string()),
+        other => ConfigError::new_err(other.to_string()),
+    };
+    let params: Vec<FitParam> =
+        params.iter().map(|p| FitParam::parse(p, &config).map_err(bad)).collect::<PyResult<_>>()?;
+    let absolute = |l: &String| std::path::absolute(l).map_err(|e| ConfigError::new_err(format!("{l}: {e}")));
+    let setup = FitSetup {
+        config: Some(PathBuf::from(path)),
+        fixed,
+        logs: logs.iter().map(absolute).collect::<PyResult<_>>()?,
+        holdout: holdout.iter().map(absolute).collect::<PyResult<_>>()?,
+        params,
+        targets,
+    };
+    let start = std::time::Instant::now();
+    let result = py.detach(|| vdsim_sweep::fit::fit(&setup)).map_err(bad)?;
+    Ok(fit_json(&setup, &result, start.elapsed().as_secs_f64()).to_string())
+}
+
 /// `handling.json` of `config`: the steer ramp at `steer_rate_deg` (deg/s).
 #[pyfunction]
 #[pyo3(signature = (config, steer_rate_deg = 2.0))]
@@ -307,6 +345,7 @@ fn _vdsim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(explain, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(fit, m)?)?;
     m.add_function(wrap_pyfunction!(analyze_linear, m)?)?;
     m.add_function(wrap_pyfunction!(analyze_handling, m)?)?;
     m.add_function(wrap_pyfunction!(analyze_equilibria, m)?)?;

@@ -261,3 +261,35 @@ def test_monte_carlo_is_reproducible(client):
     assert a.equals(b)
     rng = np.random.default_rng(7)
     assert np.allclose(a["vehicle.m"], rng.normal(1737, 80, 12))
+
+
+def test_fit_recovers_known_cornering_stiffnesses(tmp_path):
+    vehicle = (
+        "[vehicle]\nm = 1737.0\nCa = [{f}, {f}, {r}, {r}]\nIzz = 3600.0\nL = 2.709\na = 1.168\nb = 1.541\n"
+        "mu_peak = 1.2\nmu_slide = 0.8\n"
+    )
+    drive = vehicle.format(f=150000.0, r=240000.0) + (
+        '[simulation]\ntmodel = "fiala"\ndt = 0.005\nt_end = 6.0\n'
+        '[driver]\nsteer_mode = "sine"\namplitude = 0.04\nfrequency = 0.6\n'
+    )
+    h = vdsim.run(drive).history
+    import pandas as pd
+
+    pd.DataFrame(
+        {"time": h["t"], "steer": h["delta_lf"], "speed": h["Ux"], "yaw_rate": h["r"], "lat_acc": h["ay"]}
+    ).to_csv(tmp_path / "log.csv", index=False, float_format="%.17g")
+    cfg = tmp_path / "fit.toml"
+    cfg.write_text(
+        vehicle.format(f=180000.0, r=216000.0)
+        + '[simulation]\ntmodel = "fiala"\ndt = 0.005\nt_start = "data"\nt_end = "data"\n'
+        + '[log]\nfile = "log.csv"\nt_column = "time"\ndelta_column = "steer"\nUx_column = "speed"\n'
+        + 'compare = { r = "yaw_rate", ay = "lat_acc" }\n'
+    )
+    result = vdsim.fit(cfg, ["vehicle.Ca.front", "vehicle.Ca.rear"], ["r", "ay"])
+    for name, truth in [("vehicle.Ca.front", 150000.0), ("vehicle.Ca.rear", 240000.0)]:
+        p = result["params"][name]
+        assert abs(p["value"] / truth - 1) < 0.01, p
+        assert p["determined"]
+    assert result["runs"] > 3
+    with pytest.raises(vdsim.ConfigError, match="no key `vehicle.Caa`"):
+        vdsim.fit(cfg, ["vehicle.Caa"], ["r"])

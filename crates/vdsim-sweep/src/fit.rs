@@ -28,6 +28,7 @@
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use rayon::prelude::*;
+use serde_json::{Map, json};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use toml::Value;
@@ -643,5 +644,42 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
         termination: format!("{:?}", report.termination),
         converged: report.termination.was_successful(),
         overrides: fitted,
+    })
+}
+
+/// fit.json: `params` (by name: start, value, std_error, determined),
+/// `correlation` (in the order of params), `rms` (per log and target:
+/// before, after, unit, samples, holdout), `weights`, `runs`, `seconds`,
+/// `termination`, `converged`.
+pub fn fit_json(setup: &FitSetup, result: &FitResult, seconds: f64) -> serde_json::Value {
+    let mut params = Map::new();
+    for p in &result.params {
+        params.insert(
+            p.name.clone(),
+            json!({ "start": p.start, "value": p.value, "std_error": p.std_error, "determined": p.determined }),
+        );
+    }
+    let rms: Vec<serde_json::Value> = result
+        .rms
+        .iter()
+        .map(|r| {
+            json!({ "log": r.log, "holdout": r.holdout, "target": r.target, "unit": r.unit,
+                    "before": r.before, "after": r.after, "samples": r.samples })
+        })
+        .collect();
+    let weights: Map<String, serde_json::Value> =
+        setup.targets.iter().zip(&result.weights).map(|(t, w)| (t.clone(), json!(w))).collect();
+    json!({
+        "params": params,
+        "param_order": result.params.iter().map(|p| p.name.clone()).collect::<Vec<_>>(),
+        "correlation": result.correlation,
+        "rms": rms,
+        "weights": weights,
+        "runs": result.runs,
+        "evaluations": result.evaluations,
+        "seconds": seconds,
+        "termination": result.termination,
+        "converged": result.converged,
+        "config": setup.config.as_ref().map(|c| c.display().to_string()),
     })
 }

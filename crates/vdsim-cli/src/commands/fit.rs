@@ -6,12 +6,12 @@ use super::{figure_format, load_config, make_output_folder, parse_overrides, pri
 use crate::Failure;
 use crate::args::FitArgs;
 use anyhow::anyhow;
-use serde_json::{Map, Value, json};
+use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vdsim_io::{Config, write_json};
 use vdsim_plot::fit_figures::{fit_figure, residuals_figure};
-use vdsim_sweep::fit::{FitError, FitParam, FitResult, FitSetup, fit as run_fit, log_override};
+use vdsim_sweep::fit::{FitError, FitParam, FitResult, FitSetup, fit as run_fit, fit_json, log_override};
 
 /// `path` as an absolute path (the log's override must not depend on the
 /// config's folder).
@@ -109,43 +109,6 @@ fn figures(
         after_runs.iter().map(|(l, d, h)| (l.clone(), d, h)).collect();
     figs.push(residuals_figure(&refs, &setup.targets));
     Ok(figs)
-}
-
-/// fit.json: `params` (by name: start, value, std_error, determined),
-/// `correlation` (in the order of params), `rms` (per log and target:
-/// before, after, unit, samples, holdout), `weights`, `runs`, `seconds`,
-/// `termination`, `converged`.
-fn fit_json(setup: &FitSetup, result: &FitResult, seconds: f64) -> Value {
-    let mut params = Map::new();
-    for p in &result.params {
-        params.insert(
-            p.name.clone(),
-            json!({ "start": p.start, "value": p.value, "std_error": p.std_error, "determined": p.determined }),
-        );
-    }
-    let rms: Vec<Value> = result
-        .rms
-        .iter()
-        .map(|r| {
-            json!({ "log": r.log, "holdout": r.holdout, "target": r.target, "unit": r.unit,
-                    "before": r.before, "after": r.after, "samples": r.samples })
-        })
-        .collect();
-    let weights: Map<String, Value> =
-        setup.targets.iter().zip(&result.weights).map(|(t, w)| (t.clone(), json!(w))).collect();
-    json!({
-        "params": params,
-        "param_order": result.params.iter().map(|p| p.name.clone()).collect::<Vec<_>>(),
-        "correlation": result.correlation,
-        "rms": rms,
-        "weights": weights,
-        "runs": result.runs,
-        "evaluations": result.evaluations,
-        "seconds": seconds,
-        "termination": result.termination,
-        "converged": result.converged,
-        "config": setup.config.as_ref().map(|c| c.display().to_string()),
-    })
 }
 
 fn print_table(setup: &FitSetup, result: &FitResult, seconds: f64) {

@@ -35,6 +35,7 @@ __all__ = [
     "load",
     "run",
     "sweep",
+    "fit",
     "check",
     "explain",
     "analyze",
@@ -185,6 +186,31 @@ def sweep(
     cfg = load(config, set)
     text = _vdsim.sweep(cfg, list(vary.keys()), _cases(vary), threads, allow_unstable)
     return _sweep_frame(text)
+
+
+def fit(
+    config: Union[str, "os.PathLike[str]"],
+    params: Sequence[str],
+    targets: Sequence[str],
+    logs: Optional[Sequence[Union[str, "os.PathLike[str]"]]] = None,
+    holdout: Optional[Sequence[Union[str, "os.PathLike[str]"]]] = None,
+    set: Optional[Mapping[str, Any]] = None,
+) -> Dict[str, Any]:
+    """Fits `params` (`"vehicle.Ca.front"`, `"vehicle.mu_peak=0.5:1.5"`) of the
+    config file `config` to its [log] (or each of `logs`, CSVs with the same
+    columns) on the channels `targets` (`["r", "ay"]`), as `vdsim fit` does:
+    returns the content of fit.json (params with start, value, std_error and
+    determined; correlation; rms per log before and after; runs; seconds).
+    The runs go in parallel in Rust with the GIL released."""
+    text = _vdsim.fit(
+        os.fspath(config),
+        list(params),
+        list(targets),
+        [os.fspath(p) for p in (logs or [])],
+        [os.fspath(p) for p in (holdout or [])],
+        _set_texts(set),
+    )
+    return json.loads(text)
 
 
 def check(config: ConfigLike = None, set: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
