@@ -67,6 +67,10 @@ pub struct Simulator {
     envelope: Envelope,
     /// Each wheel's friction limit (mu_peak) if every tire saturates.
     friction: Option<PerWheel<f64>>,
+    /// With static loads, the friction-limited acceleration
+    /// (sum mu_i Fz_i) / m (m/s^2) of the physics guard, the same at every
+    /// evaluation: computed once.
+    static_grip: Option<f64>,
     /// The tires' relaxation (`simulation.relaxation`).
     relaxation: Option<Relaxation>,
     /// What a run records (`simulation.record_every`, `simulation.record`).
@@ -77,6 +81,19 @@ pub struct Simulator {
 fn friction_of(tire: &dyn Tire) -> Option<PerWheel<f64>> {
     let mu = PerWheel::from_fn(|w| tire.friction_limit(w));
     if mu.0.iter().all(|m| m.is_some_and(f64::is_finite)) { Some(mu.map(|_, m| m.unwrap_or(0.0))) } else { None }
+}
+
+/// (sum mu_i max(Fz_i, 0)) / m, m/s^2: the friction-limited acceleration
+/// of tires with limits `mu` under loads `fz` on a vehicle of mass `m`.
+#[inline]
+fn grip(mu: &PerWheel<f64>, fz: &PerWheel<f64>, m: f64) -> f64 {
+    crate::Wheel::ALL.iter().map(|&w| mu[w] * fz[w].max(0.0)).sum::<f64>() / m
+}
+
+/// [`grip`] at the static loads, for a run whose loads are static.
+fn static_grip_of(mu: Option<&PerWheel<f64>>, vehicle: &Vehicle, simulation: &Simulation) -> Option<f64> {
+    let mu = mu?;
+    (simulation.loads == LoadModel::Static).then(|| grip(mu, &loads(simulation, vehicle, [0.0, 0.0]), vehicle.m))
 }
 
 /// The physics guard's margin on the friction-limited acceleration: 2% and
@@ -219,7 +236,20 @@ impl Simulator {
         let friction = friction_of(&*tire);
         let relaxation = Relaxation::new(&vehicle, &simulation, &*tire)?;
         let recording = recording_of(&simulation, &layout)?;
-        Ok(Simulator { vehicle, simulation, driver, initial, layout, tire, envelope, friction, relaxation, recording })
+        let static_grip = static_grip_of(friction.as_ref(), &vehicle, &simulation);
+        Ok(Simulator {
+            vehicle,
+            simulation,
+            driver,
+            initial,
+            layout,
+            tire,
+            envelope,
+            friction,
+            static_grip,
+            relaxation,
+            recording,
+        })
     }
 
     /// The same simulation with the tire model `tire` on every wheel instead
@@ -229,6 +259,7 @@ impl Simulator {
     pub fn with_tire(mut self, tire: Arc<dyn Tire>) -> Result<Self, ParamError> {
         self.relaxation = Relaxation::new(&self.vehicle, &self.simulation, &*tire)?;
         self.friction = friction_of(&*tire);
+        self.static_grip = static_grip_of(self.friction.as_ref(), &self.vehicle, &self.simulation);
         self.tire = tire;
         Ok(self)
     }
@@ -308,7 +339,7 @@ impl Simulator {
     /// The `path` block: the vehicle's coordinates along the path (None
     /// without a path), the projection seeded by the last accepted s. Fails
     /// if the car is further than `driver.e_abort` from the path.
-    #[inline]
+    #[inline(always)]
     fn path_coordinates(&self, x: &[f64], memory: &Memory) -> Result<Option<PathCoords>, Fault> {
         let Some(path) = &self.simulation.path else { return Ok(None) };
         let coords = match self.layout.path_states(x) {
@@ -358,7 +389,7 @@ impl Simulator {
     #[inline]
     fn check_friction(&self, mu: &PerWheel<f64>, s: &Signals) -> Result<(), Fault> {
         let veh = &self.vehicle;
-        let grip: f64 = crate::Wheel::ALL.iter().map(|&w| mu[w] * s.fz[w].max(0.0)).sum::<f64>() / veh.m;
+        let grip = self.static_grip.unwrap_or_else(|| grip(mu, &s.fz, veh.m));
         let limit = FRICTION_MARGIN.0 * grip + FRICTION_MARGIN.1;
         let fault = |quantity: &str, value: f64, limit: f64| {
             Err(Fault { block: Block::Derivs, quantity: quantity.into(), wheel: None, value, limit: Some(limit) })
