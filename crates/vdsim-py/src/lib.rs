@@ -278,25 +278,15 @@ fn fit(
     holdout: Vec<String>,
     set: Vec<String>,
 ) -> PyResult<String> {
-    use vdsim_sweep::fit::{FitError, FitParam, FitSetup, fit_json};
-    let fixed = parse_overrides(&set)?;
-    let config = Config::load_with(Some(Path::new(path)), &fixed)
-        .map_err(|e| config_error(&vdsim_io::config::blame(&e, path, &fixed), &e))?;
+    use vdsim_sweep::fit::{FitError, FitSetup, fit_json};
     let bad = |e: FitError| match e {
         FitError::StartRun { .. } | FitError::Failed(_) => SimulationError::new_err(e.to_string()),
         other => ConfigError::new_err(other.to_string()),
     };
-    let params: Vec<FitParam> =
-        params.iter().map(|p| FitParam::parse(p, &config).map_err(bad)).collect::<PyResult<_>>()?;
-    let absolute = |l: &String| std::path::absolute(l).map_err(|e| ConfigError::new_err(format!("{l}: {e}")));
-    let setup = FitSetup {
-        config: Some(PathBuf::from(path)),
-        fixed,
-        logs: logs.iter().map(absolute).collect::<PyResult<_>>()?,
-        holdout: holdout.iter().map(absolute).collect::<PyResult<_>>()?,
-        params,
-        targets,
-    };
+    let paths = |v: &[String]| v.iter().map(PathBuf::from).collect::<Vec<_>>();
+    let setup =
+        FitSetup::new(Path::new(path), parse_overrides(&set)?, &params, targets, &paths(&logs), &paths(&holdout))
+            .map_err(bad)?;
     let start = std::time::Instant::now();
     let result = py.detach(|| vdsim_sweep::fit::fit(&setup)).map_err(bad)?;
     Ok(fit_json(&setup, &result, start.elapsed().as_secs_f64()).to_string())

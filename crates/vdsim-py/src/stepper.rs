@@ -153,6 +153,8 @@ pub struct Stepper {
     dxdt: Vec<f64>,
     memory: Memory,
     k: usize,
+    /// The run's grid (its times t_k, decimals as written).
+    grid: vdsim::TimeGrid,
     history: History,
     row: Vec<f64>,
     last: Signals,
@@ -160,7 +162,7 @@ pub struct Stepper {
 
 impl Stepper {
     fn time(&self) -> f64 {
-        self.sim.simulation().time(self.k)
+        self.grid.time(self.k)
     }
 
     /// Evaluates at the current point into `dxdt` and `last`.
@@ -220,6 +222,7 @@ impl Stepper {
             dxdt: vec![0.0; n],
             memory: Memory::default(),
             k: 0,
+            grid: sim.grid(),
             history: History::new(),
             row: vec![0.0; columns.len()],
             last: Signals::default(),

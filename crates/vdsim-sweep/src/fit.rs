@@ -301,8 +301,51 @@ pub fn log_override(log: &Path) -> Override {
     Override { key: "log.file".into(), value: Value::String(path.clone()), text: format!("log.file={path}") }
 }
 
+impl FitSetup {
+    /// The setup of fitting the parameters `params` (`KEY` or `KEY=LO:HI`,
+    /// see [`FitParam::parse`]) of the config file `config` with `fixed`
+    /// overrides to `logs` (empty: the config's own log) on `targets`, with
+    /// `holdout` logs reported on. Log paths are made absolute, so that the
+    /// `log.file` they set does not depend on the config's folder.
+    pub fn new(
+        config: &Path,
+        fixed: Vec<Override>,
+        params: &[String],
+        targets: Vec<String>,
+        logs: &[PathBuf],
+        holdout: &[PathBuf],
+    ) -> Result<FitSetup, FitError> {
+        let base = Config::load_with(Some(config), &fixed).map_err(|source| FitError::Config {
+            what: vdsim_io::config::blame(&source, &config.display().to_string(), &fixed),
+            source: Box::new(source),
+        })?;
+        let params = params.iter().map(|p| FitParam::parse(p, &base)).collect::<Result<_, _>>()?;
+        let absolute =
+            |l: &PathBuf| std::path::absolute(l).map_err(|e| FitError::Setup(format!("{}: {e}", l.display())));
+        Ok(FitSetup {
+            config: Some(config.to_path_buf()),
+            fixed,
+            logs: logs.iter().map(absolute).collect::<Result<_, _>>()?,
+            holdout: holdout.iter().map(absolute).collect::<Result<_, _>>()?,
+            params,
+            targets,
+        })
+    }
+
+    /// Every log of the fit in order, the fitted ones (None: the config's
+    /// own) then the held-out ones, each with whether it is held out.
+    pub fn every_log(&self) -> Vec<(Option<PathBuf>, bool)> {
+        let fitted: Vec<(Option<PathBuf>, bool)> = if self.logs.is_empty() {
+            vec![(None, false)]
+        } else {
+            self.logs.iter().cloned().map(|l| (Some(l), false)).collect()
+        };
+        fitted.into_iter().chain(self.holdout.iter().cloned().map(|l| (Some(l), true))).collect()
+    }
+}
+
 /// Loads the config for `log` (or the config's own log) with `params` set.
-fn load(setup: &FitSetup, log: Option<&Path>, params: &[Override]) -> Result<Config, FitError> {
+pub fn load(setup: &FitSetup, log: Option<&Path>, params: &[Override]) -> Result<Config, FitError> {
     let mut overrides = setup.fixed.clone();
     overrides.extend(log.map(log_override));
     overrides.extend(params.iter().cloned());
@@ -320,11 +363,11 @@ fn load(setup: &FitSetup, log: Option<&Path>, params: &[Override]) -> Result<Con
     })
 }
 
-/// One run of a log: its history (None if it failed) and its config.
-fn run(config: &Config) -> Option<vdsim::History> {
+/// One run of a log's config: its history, or why it failed.
+pub fn run(config: &Config) -> Result<vdsim::History, vdsim::SimError> {
     let mut h = vdsim::History::new();
-    config.simulator.run(&mut h).ok()?;
-    Some(h)
+    config.simulator.run(&mut h)?;
+    Ok(h)
 }
 
 /// The residuals of one log's run: for each target, each sample of
@@ -384,7 +427,7 @@ impl Problem<'_> {
             .map(|(log, counting)| {
                 let config = load(self.setup, log.as_deref(), &overrides).ok()?;
                 self.runs.fetch_add(1, Ordering::Relaxed);
-                let h = run(&config);
+                let h = run(&config).ok();
                 let mut r = Vec::new();
                 log_residuals(&config, h.as_ref(), counting, &self.setup.targets, &self.weights, &mut r);
                 Some(r)
@@ -466,14 +509,12 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
             "nothing to fit to: give at least one --target (a channel the log compares)".into(),
         ));
     }
-    let logs: Vec<Option<PathBuf>> =
-        if setup.logs.is_empty() { vec![None] } else { setup.logs.iter().cloned().map(Some).collect() };
     let runs = AtomicUsize::new(0);
     // The start: every log's config and run, the targets checked, the weights.
     let mut measured2 = vec![(0.0, 0usize); setup.targets.len()];
     let mut start_runs = Vec::new();
-    let every: Vec<Option<PathBuf>> = logs.iter().cloned().chain(setup.holdout.iter().cloned().map(Some)).collect();
-    for log in &every {
+    let every = setup.every_log();
+    for (log, is_holdout) in &every {
         let config = load(setup, log.as_deref(), &[])?;
         let name = log.as_ref().map_or("the config's log".to_string(), |l| l.display().to_string());
         let Some(replay) = &config.log else {
@@ -494,15 +535,11 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
             }
         }
         runs.fetch_add(1, Ordering::Relaxed);
-        let h = run(&config);
-        if h.is_none() {
-            let mut probe = vdsim::History::new();
-            let why = config.simulator.run(&mut probe).err().map_or("failed".to_string(), |e| e.to_string());
-            return Err(FitError::StartRun { log: name, why });
-        }
-        let is_holdout = start_runs.len() >= logs.len();
+        let h = run(&config).map_err(|e| FitError::StartRun { log: name.clone(), why: e.to_string() })?;
+        let is_holdout = *is_holdout;
         if !is_holdout {
-            if let (Some(h), Some(replay)) = (&h, &config.log) {
+            if let Some(replay) = &config.log {
+                let h = &h;
                 for e in replay.drive.errors(h) {
                     if let Some(j) = setup.targets.iter().position(|t| *t == e.column) {
                         measured2[j].0 += e.measured_rms * e.measured_rms * e.samples as f64;
@@ -525,11 +562,8 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
         .iter()
         .zip(&every)
         .filter(|((_, holdout, _, _), _)| !holdout)
-        .map(|((_, _, config, h), log)| {
-            let counting = match (&config.log, h) {
-                (Some(l), Some(h)) => l.drive.counting(h),
-                _ => Vec::new(),
-            };
+        .map(|((_, _, config, h), (log, _))| {
+            let counting = config.log.as_ref().map_or_else(Vec::new, |l| l.drive.counting(h));
             (log.clone(), counting)
         })
         .collect();
@@ -621,15 +655,15 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
     let after_runs: Vec<(Vec<TargetError>, usize)> = start_runs
         .par_iter()
         .zip(&every)
-        .map(|(_, log)| {
+        .map(|(_, (log, _))| {
             let Ok(config) = load(setup, log.as_deref(), &fitted) else { return (Vec::new(), 0) };
-            let h = run(&config);
+            let h = run(&config).ok();
             (rms_of(&config, h.as_ref(), &setup.targets), 1)
         })
         .collect();
     for ((name, holdout, config, h), (after, count)) in start_runs.iter().zip(after_runs) {
         runs.fetch_add(count, Ordering::Relaxed);
-        let before = rms_of(config, h.as_ref(), &setup.targets);
+        let before = rms_of(config, Some(h), &setup.targets);
         for ((target, unit, b, samples), (_, _, a, _)) in before.into_iter().zip(after) {
             rms.push(TargetRms { log: name.clone(), holdout: *holdout, target, unit, before: b, after: a, samples });
         }

@@ -11,13 +11,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use vdsim_io::{Config, write_json};
 use vdsim_plot::fit_figures::{fit_figure, residuals_figure};
-use vdsim_sweep::fit::{FitError, FitParam, FitResult, FitSetup, fit as run_fit, fit_json, log_override};
-
-/// `path` as an absolute path (the log's override must not depend on the
-/// config's folder).
-fn absolute(path: &Path) -> Result<PathBuf, Failure> {
-    std::path::absolute(path).map_err(|e| Failure::input(anyhow!("{}: {e}", path.display())))
-}
+use vdsim_sweep::fit::{FitError, FitResult, FitSetup, fit as run_fit, fit_json};
 
 /// Bad input is exit 2; runs that fail are exit 1.
 fn fit_failure(e: FitError) -> Failure {
@@ -33,18 +27,8 @@ pub fn fit(args: &FitArgs) -> Result<(), Failure> {
     if args.steady {
         return steady(args, &base, &fixed);
     }
-    let params: Vec<FitParam> =
-        args.params.iter().map(|p| FitParam::parse(p, &base).map_err(fit_failure)).collect::<Result<_, _>>()?;
-    let logs = args.logs.iter().map(|l| absolute(l)).collect::<Result<Vec<_>, _>>()?;
-    let holdout = args.holdout.iter().map(|l| absolute(l)).collect::<Result<Vec<_>, _>>()?;
-    let setup = FitSetup {
-        config: Some(args.config.clone()),
-        fixed: fixed.clone(),
-        logs,
-        holdout,
-        params,
-        targets: args.targets.clone(),
-    };
+    let setup = FitSetup::new(&args.config, fixed, &args.params, args.targets.clone(), &args.logs, &args.holdout)
+        .map_err(fit_failure)?;
     let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-fit", base.name)));
     let start = Instant::now();
     let result = run_fit(&setup).map_err(fit_failure)?;
@@ -53,7 +37,7 @@ pub fn fit(args: &FitArgs) -> Result<(), Failure> {
     let mut files = vec![out_dir.join("fit.json")];
     write_json(&fit_json(&setup, &result, seconds), &files[0]).map_err(|e| Failure::run(anyhow!(e)))?;
     if let Some(format) = figure_format(args.plot) {
-        let figs = figures(&setup, &result, &fixed)?;
+        let figs = figures(&setup, &result)?;
         files.extend(write_figures(&out_dir, &figs, format, args.figures.size).map_err(Failure::run)?.0);
     }
     print_table(&setup, &result, seconds);
@@ -70,23 +54,11 @@ fn log_label(log: Option<&Path>) -> String {
 }
 
 /// Each log's figure (before, after, measured) and the residuals.
-fn figures(
-    setup: &FitSetup,
-    result: &FitResult,
-    fixed: &[vdsim_io::Override],
-) -> Result<Vec<vdsim_plot::NamedFigure>, Failure> {
-    let logs: Vec<(Option<PathBuf>, bool)> = if setup.logs.is_empty() {
-        vec![(None, false)]
-    } else {
-        setup.logs.iter().cloned().map(|l| (Some(l), false)).collect()
-    };
-    let logs: Vec<(Option<PathBuf>, bool)> =
-        logs.into_iter().chain(setup.holdout.iter().cloned().map(|l| (Some(l), true))).collect();
+fn figures(setup: &FitSetup, result: &FitResult) -> Result<Vec<vdsim_plot::NamedFigure>, Failure> {
+    let logs = setup.every_log();
+    // A failed run draws what it computed (up to its failure).
     let load = |log: Option<&Path>, params: &[vdsim_io::Override]| -> Result<(Config, vdsim::History), Failure> {
-        let mut overrides = fixed.to_vec();
-        overrides.extend(log.map(log_override));
-        overrides.extend(params.iter().cloned());
-        let config = load_config(setup.config.as_deref(), &overrides)?;
+        let config = vdsim_sweep::fit::load(setup, log, params).map_err(fit_failure)?;
         let mut h = vdsim::History::new();
         let _ = config.simulator.run(&mut h);
         Ok((config, h))
@@ -147,17 +119,12 @@ fn print_table(setup: &FitSetup, result: &FitResult, seconds: f64) {
 /// regressions on them (`vdsim::analysis::steady_state`).
 fn steady(args: &FitArgs, base: &Config, fixed: &[vdsim_io::Override]) -> Result<(), Failure> {
     use vdsim::analysis::steady_state::{Steadiness, SteadyInput, fit_steady, steady_segments};
-    let logs: Vec<Option<PathBuf>> = if args.logs.is_empty() {
-        vec![None]
-    } else {
-        args.logs.iter().map(|l| absolute(l).map(Some)).collect::<Result<_, _>>()?
-    };
+    let setup = FitSetup::new(&args.config, fixed.to_vec(), &[], Vec::new(), &args.logs, &[]).map_err(fit_failure)?;
+    let logs = setup.every_log();
     let mut segments = Vec::new();
     let mut points = Vec::new();
-    for log in &logs {
-        let mut overrides = fixed.to_vec();
-        overrides.extend(log.as_deref().map(log_override));
-        let config = load_config(Some(&args.config), &overrides)?;
+    for (log, _) in &logs {
+        let config = vdsim_sweep::fit::load(&setup, log.as_deref(), &[]).map_err(fit_failure)?;
         let name = log_label(log.as_deref());
         let Some(replay) = &config.log else {
             return Err(Failure::input(anyhow!("{name}: the config has no [log] section: --steady reads the log")));
