@@ -29,18 +29,37 @@ const BLOCK_ROWS: usize = 4096;
 /// whole standard run), the cores contending for the memory the rows stream
 /// through.
 pub fn write_rows(columns: &[&[f64]], rows: std::ops::Range<usize>, w: &mut dyn Write) -> std::io::Result<()> {
-    let mut buffer = Vec::with_capacity(BLOCK_ROWS * columns.len() * 24);
+    write_rows_with(columns.len(), rows, |k, c| columns[c][k], w)
+}
+
+/// Writes the rows of a row-major block (`width` values per row, the
+/// columns in order) to `w`, as [`write_rows`] does.
+pub fn write_row_major(values: &[f64], width: usize, w: &mut dyn Write) -> std::io::Result<()> {
+    let rows = values.len().checked_div(width).unwrap_or(0);
+    write_rows_with(width, 0..rows, |k, c| values[k * width + c], w)
+}
+
+/// The rows `rows` of `width` columns, `value(k, c)` the value of row k
+/// in column c, formatted block by block (see [`write_rows`]).
+#[inline]
+fn write_rows_with(
+    width: usize,
+    rows: std::ops::Range<usize>,
+    value: impl Fn(usize, usize) -> f64,
+    w: &mut dyn Write,
+) -> std::io::Result<()> {
+    let mut buffer = Vec::with_capacity(BLOCK_ROWS * width * 24);
     let mut number = zmij::Buffer::new();
     let mut start = rows.start;
     while start < rows.end {
         let end = (start + BLOCK_ROWS).min(rows.end);
         buffer.clear();
         for k in start..end {
-            for (i, column) in columns.iter().enumerate() {
-                if i > 0 {
+            for c in 0..width {
+                if c > 0 {
                     buffer.push(b',');
                 }
-                push_number(&mut number, column[k], &mut buffer);
+                push_number(&mut number, value(k, c), &mut buffer);
             }
             buffer.push(b'\n');
         }
@@ -175,6 +194,10 @@ mod tests {
         let mut part = Vec::new();
         write_rows(&[&a, &b], 5..9, &mut part).unwrap();
         assert_eq!(String::from_utf8(part).unwrap().lines().count(), 4);
+        let row_major: Vec<f64> = (0..n).flat_map(|k| [a[k], b[k]]).collect();
+        let mut same = Vec::new();
+        write_row_major(&row_major, 2, &mut same).unwrap();
+        assert_eq!(String::from_utf8(same).unwrap(), expected, "row-major rows format as the columns do");
     }
 
     #[test]

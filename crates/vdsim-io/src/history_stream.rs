@@ -1,9 +1,15 @@
 //! [`HistoryStream`]: a [`Sink`] that writes a run's rows to `history.csv`
-//! and/or `history.parquet` in blocks as they come, instead of keeping the
-//! whole history, so a long run needs memory for a few blocks only. A
-//! writer thread formats and writes each full block while the run computes
-//! the next; it also merges the summary's statistics block by block and
-//! keeps the last rows for `failure.csv`.
+//! and/or `history.parquet` in blocks as they come. A writer thread formats
+//! and writes each full block while the run computes the next, so the files
+//! are written on the second core while the step loop runs on the first.
+//!
+//! Two uses. A streamed run ([`HistoryStream::new`]) keeps no history: a
+//! long run needs memory for a few blocks only, and the writer also merges
+//! the summary's statistics block by block and keeps the last rows for
+//! `failure.csv`. A run that keeps its whole history too
+//! ([`HistoryStream::keeping_whole`], for its summary and figures) hands the
+//! writer its recorded rows in place ([`History::shared_rows`]): no copy,
+//! no memory besides the history's own.
 //!
 //! The files are written under temporary names (`history.csv.tmp<PID>`) and
 //! renamed into place by [`HistoryStream::commit`], which a run that failed
@@ -11,24 +17,42 @@
 
 use crate::OutputFormat;
 use crate::atomic_file::{PendingGuard, WriteError, pending, temporary_name};
-use crate::history_csv::write_rows;
+use crate::history_csv::{write_row_major, write_rows};
 use crate::history_parquet::ParquetRows;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
-use vdsim::{ColumnStats, History, Quantity, Sink};
+use vdsim::{ColumnStats, History, Quantity, SharedRows, Sink};
 
-/// Rows of one block: 65,536 (14 MB for the bicycle's 27 columns; a run
-/// holds three: one filling, one being written, one spare).
-pub const BLOCK_ROWS: usize = 1 << 16;
+/// Rows of one block: 8,192 (1.8 MB for the bicycle's 27 columns). Small
+/// enough that the writer starts early and finishes soon after the run;
+/// the Parquet file's row groups gather several.
+pub const BLOCK_ROWS: usize = 1 << 13;
+
+/// Blocks a streamed run holds at most: one filling, one being written, one
+/// waiting.
+const STREAM_BLOCKS: usize = 3;
+
+/// The largest Parquet row group, bytes of values (about 16 MB); a row group
+/// is also at most a sixteenth of the run's rows (rounded up to whole
+/// blocks), so that the writer's last row group is short.
+const GROUP_BYTES: usize = 16 << 20;
 
 /// Rows of the sample of the states kept for the stability checks.
 pub const SAMPLES: usize = 4096;
 
-/// A block of rows, column by column (`block[c]` holds column c's rows).
-type Block = Vec<Vec<f64>>;
+/// A block of rows, row by row: `width` values per row, the columns in order.
+type Block = Vec<f64>;
+
+/// What the writer thread is handed.
+enum Rows {
+    /// A streamed run's block (given back emptied).
+    Block(Block),
+    /// Rows of a kept history, read where they are.
+    Shared(SharedRows),
+}
 
 /// One output file being written.
 struct Output<W> {
@@ -49,8 +73,16 @@ struct Writer {
     tmps: Vec<PathBuf>,
     width: usize,
     keep_last: usize,
+    /// Whether to merge the statistics of the rows written.
+    stats: bool,
     /// The statistics of every row so far, merged block by block.
     running: Option<Vec<ColumnStats>>,
+    /// The rows of the Parquet row group being gathered, column by column
+    /// (from blocks), or in place (from a kept history).
+    group: Vec<Vec<f64>>,
+    shared_group: Option<SharedRows>,
+    /// Rows per Parquet row group.
+    group_rows: usize,
     /// The last `keep_last` rows, a ring of whole rows (`ring_len` of them,
     /// the next written at `ring_next`).
     ring: Vec<f64>,
@@ -60,18 +92,33 @@ struct Writer {
     committed: bool,
 }
 
+/// What the writer keeps besides the files: the last `keep_last` rows and,
+/// with `stats`, the statistics over every row.
+#[derive(Clone, Copy)]
+struct Keeps {
+    keep_last: usize,
+    stats: bool,
+}
+
 impl Writer {
     /// Opens the temporary files of `format` in `dir` and writes the CSV
-    /// header.
-    fn open(dir: &Path, format: OutputFormat, columns: &[Quantity], keep_last: usize) -> Writer {
+    /// header; Parquet row groups sized for about `points` rows.
+    fn open(dir: &Path, format: OutputFormat, columns: &[Quantity], keeps: Keeps, points: usize) -> Writer {
+        let width = columns.len();
+        let most = (GROUP_BYTES / (8 * width.max(1)) / BLOCK_ROWS).max(1) * BLOCK_ROWS;
+        let group_rows = points.div_ceil(16).next_multiple_of(BLOCK_ROWS).clamp(BLOCK_ROWS, most);
         let mut w = Writer {
             csv: None,
             parquet: None,
             tmps: Vec::new(),
-            width: columns.len(),
-            keep_last,
+            width,
+            keep_last: keeps.keep_last,
+            stats: keeps.stats,
             running: None,
-            ring: vec![0.0; keep_last * columns.len()],
+            group: vec![Vec::new(); width],
+            shared_group: None,
+            group_rows,
+            ring: vec![0.0; keeps.keep_last * width],
             ring_next: 0,
             ring_len: 0,
             error: None,
@@ -112,50 +159,101 @@ impl Writer {
         }
     }
 
-    /// Merges the block's statistics, keeps its last rows, writes it.
-    fn write_block(&mut self, block: &Block) {
-        let n = block.first().map_or(0, Vec::len);
+    /// Merges the block's statistics, keeps its last rows, writes it: the
+    /// CSV rows at once, the Parquet rows into the row group being gathered
+    /// (written when full).
+    fn write_block(&mut self, block: &[f64]) {
+        let width = self.width;
+        let n = block.len() / width.max(1);
         if n == 0 {
             return;
         }
-        let t = &block[0];
-        let part: Vec<ColumnStats> = block[1..].iter().map(|c| ColumnStats::of(t, c)).collect();
+        let gathered = self.group[0].len();
+        for (c, column) in self.group.iter_mut().enumerate() {
+            column.extend(block[c..].iter().step_by(width));
+        }
+        if self.stats {
+            let t = &self.group[0][gathered..];
+            let part = self.group[1..].iter().map(|c| ColumnStats::of(t, &c[gathered..])).collect();
+            self.merge_stats(part);
+        }
+        for row in block.chunks_exact(width).skip(n.saturating_sub(self.keep_last)) {
+            let at = self.ring_next * width;
+            self.ring[at..at + width].copy_from_slice(row);
+            self.ring_next = (self.ring_next + 1) % self.keep_last;
+            self.ring_len = (self.ring_len + 1).min(self.keep_last);
+        }
+        if self.error.is_none() {
+            if let Some(out) = &mut self.csv {
+                if let Err(e) = write_row_major(block, width, &mut out.writer) {
+                    let path = out.path.clone();
+                    self.fail(&path, e);
+                }
+            }
+        }
+        if self.parquet.is_none() {
+            self.group.iter_mut().for_each(Vec::clear);
+        } else if self.group[0].len() >= self.group_rows {
+            self.write_group();
+        }
+    }
+
+    /// Merges the statistics `part` of the rows that follow those so far.
+    fn merge_stats(&mut self, part: Vec<ColumnStats>) {
         self.running = Some(match self.running.take() {
             None => part,
             Some(before) => before.into_iter().zip(part).map(|(a, b)| a.merge(b)).collect(),
         });
-        if self.keep_last > 0 {
-            for k in n.saturating_sub(self.keep_last)..n {
-                let at = self.ring_next * self.width;
-                for (c, column) in block.iter().enumerate() {
-                    self.ring[at + c] = column[k];
-                }
-                self.ring_next = (self.ring_next + 1) % self.keep_last;
-                self.ring_len = (self.ring_len + 1).min(self.keep_last);
-            }
-        }
-        if self.error.is_some() {
+    }
+
+    /// Writes the gathered Parquet rows as one row group.
+    fn write_group(&mut self) {
+        let shared = self.shared_group.take();
+        let columns: Vec<&[f64]> = match &shared {
+            Some(rows) => rows.columns(),
+            None => self.group.iter().map(Vec::as_slice).collect(),
+        };
+        if columns.first().is_none_or(|c| c.is_empty()) {
             return;
         }
-        let columns: Vec<&[f64]> = block.iter().map(Vec::as_slice).collect();
-        let mut failed = None;
-        if let Some(out) = &mut self.csv {
-            if let Err(e) = write_rows(&columns, 0..n, &mut out.writer) {
-                failed = Some((out.path.clone(), e));
-            }
-        }
-        if let Some(out) = &mut self.parquet {
+        if let (None, Some(out)) = (&self.error, &mut self.parquet) {
             if let Err(e) = out.writer.write(&columns) {
-                failed.get_or_insert((out.path.clone(), e));
+                let path = out.path.clone();
+                self.fail(&path, e);
             }
         }
-        if let Some((path, e)) = failed {
-            self.fail(&path, e);
+        self.group.iter_mut().for_each(Vec::clear);
+    }
+
+    /// Writes rows of a kept history: the CSV rows at once, the Parquet
+    /// rows joined to the row group being gathered (written when full).
+    fn write_shared(&mut self, rows: SharedRows) {
+        if rows.is_empty() {
+            return;
+        }
+        if self.error.is_none() {
+            if let Some(out) = &mut self.csv {
+                if let Err(e) = write_rows(&rows.columns(), 0..rows.len(), &mut out.writer) {
+                    let path = out.path.clone();
+                    self.fail(&path, e);
+                }
+            }
+        }
+        if self.parquet.is_none() {
+            return;
+        }
+        let joined = self.shared_group.as_mut().is_some_and(|group| group.join(&rows));
+        if !joined {
+            self.write_group();
+            self.shared_group = Some(rows);
+        }
+        if self.shared_group.as_ref().is_some_and(|g| g.len() >= self.group_rows) {
+            self.write_group();
         }
     }
 
     /// The last rows, oldest first, column by column.
-    fn last_rows(&self) -> Block {
+    fn last_rows(&self) -> Vec<Vec<f64>> {
         let ring = self.keep_last.max(1);
         let first = (self.ring_next + ring - self.ring_len) % ring;
         (0..self.width)
@@ -163,22 +261,21 @@ impl Writer {
             .collect()
     }
 
-    /// Finishes the files and renames them into place; on any error removes
-    /// them and returns it.
+    /// Finishes the files (the last row group, the Parquet footer) and
+    /// renames them into place (not forced to disk, as
+    /// [`crate::atomic_file::write_atomic`]); on any error removes them and
+    /// returns it.
     fn commit(&mut self) -> Result<(), WriteError> {
+        self.write_group();
         let mut renames = Vec::new();
         if let Some(out) = self.csv.take() {
-            match out.writer.into_inner().map_err(|e| e.into_error()).and_then(|f| f.sync_all()) {
+            match out.writer.into_inner().map_err(|e| e.into_error()).map(drop) {
                 Ok(()) => renames.push((out.tmp, out.path)),
                 Err(e) => self.fail(&out.path, e),
             }
         }
         if let Some(out) = self.parquet.take() {
-            let done = out
-                .writer
-                .into_inner()
-                .and_then(|w| w.into_inner().map_err(|e| e.into_error()))
-                .and_then(|f| f.sync_all());
+            let done = out.writer.into_inner().and_then(|w| w.into_inner().map_err(|e| e.into_error())).map(drop);
             match done {
                 Ok(()) => renames.push((out.tmp, out.path)),
                 Err(e) => self.fail(&out.path, e),
@@ -188,7 +285,7 @@ impl Writer {
             return Err(e);
         }
         for (tmp, path) in &renames {
-            std::fs::rename(tmp, path).map_err(|source| WriteError { path: path.clone(), source })?;
+            crate::atomic_file::replace(tmp, path).map_err(|source| WriteError { path: path.clone(), source })?;
         }
         self.committed = true;
         Ok(())
@@ -209,12 +306,13 @@ impl Drop for Writer {
 /// The writer thread and its two channels: full blocks in, emptied blocks
 /// back.
 struct Worker {
-    full: SyncSender<Block>,
+    full: Option<SyncSender<Rows>>,
     empty: Receiver<Block>,
     handle: JoinHandle<Writer>,
 }
 
-/// A sink that streams rows to the history files (see the module docs).
+/// A sink that writes rows to the history files as they come (see the
+/// module docs).
 pub struct HistoryStream {
     dir: PathBuf,
     format: OutputFormat,
@@ -222,11 +320,18 @@ pub struct HistoryStream {
     columns: Vec<Quantity>,
     /// The block being filled.
     block: Block,
+    /// Blocks made so far (at most [`STREAM_BLOCKS`]).
+    blocks: usize,
     rows: usize,
+    /// Rows handed to the writer so far.
+    handed: usize,
+    /// Every row, when the run keeps its whole history.
+    whole: Option<History>,
     /// Set by [`Sink::every_point_stats`] when the run thinned its rows.
     every_point: Option<Vec<ColumnStats>>,
     /// `t` and the model's states at every `sample_every`-th row (at most
-    /// about [`SAMPLES`] rows): what the stability checks along the run read.
+    /// about [`SAMPLES`] rows): what the stability checks along the run
+    /// read, when no whole history is kept.
     samples: History,
     state_names: Vec<String>,
     state_at: Vec<usize>,
@@ -240,8 +345,9 @@ pub struct HistoryStream {
 }
 
 impl HistoryStream {
-    /// A stream into `dir` in `format`, keeping the last `keep_last` rows
-    /// and a sample of the columns named `states` (the model's states).
+    /// A stream into `dir` in `format` that keeps no history: the last
+    /// `keep_last` rows and a sample of the columns named `states` (the
+    /// model's states).
     pub fn new(dir: &Path, format: OutputFormat, keep_last: usize, states: &[Quantity]) -> Self {
         HistoryStream {
             dir: dir.to_path_buf(),
@@ -249,7 +355,10 @@ impl HistoryStream {
             keep_last,
             columns: Vec::new(),
             block: Vec::new(),
+            blocks: 0,
             rows: 0,
+            handed: 0,
+            whole: None,
             every_point: None,
             samples: History::new(),
             state_names: states.iter().map(|q| q.name.clone()).collect(),
@@ -262,26 +371,62 @@ impl HistoryStream {
         }
     }
 
-    /// Hands the full block to the writer thread and takes an empty one
-    /// back (a new one only while fewer than three exist).
-    fn flush_block(&mut self) {
-        if self.block.first().is_none_or(Vec::is_empty) {
-            return;
-        }
+    /// A stream into `dir` in `format` that also keeps every row in a
+    /// [`History`] ([`HistoryStream::history`]): the files are written
+    /// while the run goes on, and the history is there for the summary and
+    /// the figures after it.
+    pub fn keeping_whole(dir: &Path, format: OutputFormat) -> Self {
+        let mut stream = HistoryStream::new(dir, format, 0, &[]);
+        stream.whole = Some(History::new());
+        stream
+    }
+
+    /// The whole history, for a stream that keeps it.
+    pub fn history(&self) -> Option<&History> {
+        self.whole.as_ref()
+    }
+
+    /// Hands what is recorded since the last hand-over to the writer
+    /// thread: a kept history's rows in place, or the full block (then takes
+    /// an empty one: one the writer gave back, a new one while fewer than
+    /// [`STREAM_BLOCKS`] exist, or else waits for the writer).
+    fn hand_over(&mut self) {
         let Some(worker) = &self.worker else { return };
-        let next = worker.empty.try_recv().unwrap_or_else(|_| vec![Vec::with_capacity(BLOCK_ROWS); self.columns.len()]);
-        let full = std::mem::replace(&mut self.block, next);
-        if worker.full.send(full).is_err() {
+        let rows = match &self.whole {
+            Some(whole) if self.handed < self.rows => Rows::Shared(whole.shared_rows(self.handed..self.rows)),
+            Some(_) => return,
+            None if self.block.is_empty() => return,
+            None => {
+                let next = match worker.empty.try_recv() {
+                    Ok(b) => b,
+                    Err(_) if self.blocks < STREAM_BLOCKS => {
+                        self.blocks += 1;
+                        Vec::with_capacity(BLOCK_ROWS * self.columns.len().max(1))
+                    }
+                    Err(_) => worker.empty.recv().unwrap_or_default(),
+                };
+                Rows::Block(std::mem::replace(&mut self.block, next))
+            }
+        };
+        self.handed = self.rows;
+        if worker.full.as_ref().is_none_or(|f| f.send(rows).is_err()) {
             // The thread is gone (it panicked): nothing more is written.
             self.worker = None;
         }
     }
 
+    /// Hands the last rows over and tells the writer no more come.
+    fn close(&mut self) {
+        self.hand_over();
+        if let Some(worker) = &mut self.worker {
+            worker.full = None;
+        }
+    }
+
     /// Ends the writer thread after the last block.
     fn join(&mut self) {
-        self.flush_block();
+        self.close();
         if let Some(worker) = self.worker.take() {
-            drop(worker.full);
             self.done = worker.handle.join().ok();
         }
     }
@@ -292,17 +437,19 @@ impl HistoryStream {
     }
 
     /// `t` and the states at a sample of the rows (every row for short
-    /// runs, about [`SAMPLES`] rows for long ones), and the last row.
+    /// runs, about [`SAMPLES`] rows for long ones), and the last row; every
+    /// row of a kept history.
     pub fn state_samples(&self) -> &History {
-        &self.samples
+        self.whole.as_ref().unwrap_or(&self.samples)
     }
 
     /// Finishes the files (the footer of the Parquet file) and renames them
     /// into place, with the rows written so far (all of them after a
-    /// finished run, those up to the failure after a failed one). Returns a
-    /// [`History`] of the last rows, whose [`History::stats`] are the
-    /// statistics over every row; or the first write error (then no file is
-    /// left under its final name, nor under its temporary one).
+    /// finished run, those up to the failure after a failed one). Returns
+    /// the whole history if the stream kept it, or else a [`History`] of the
+    /// last rows whose [`History::stats`] are the statistics over every
+    /// row; or the first write error (then no file is left under its final
+    /// name, nor under its temporary one).
     pub fn commit(mut self) -> Result<History, WriteError> {
         if self.columns.is_empty() {
             return Ok(History::new()); // the run never started: nothing to write
@@ -315,6 +462,9 @@ impl HistoryStream {
             });
         };
         writer.commit()?;
+        if let Some(whole) = self.whole.take() {
+            return Ok(whole);
+        }
         let mut tail = History::from_columns(self.columns.clone(), writer.last_rows()).unwrap_or_default();
         let stats = self.every_point.take().or_else(|| writer.running.take()).unwrap_or_default();
         if !tail.is_empty() {
@@ -335,34 +485,55 @@ impl Drop for HistoryStream {
 impl Sink for HistoryStream {
     fn begin(&mut self, columns: &[Quantity], points: usize) {
         self.columns = columns.to_vec();
-        self.state_at = std::iter::once(0)
-            .chain(self.state_names.iter().filter_map(|n| columns.iter().position(|q| &q.name == n)))
-            .collect();
-        let sampled: Vec<Quantity> = self.state_at.iter().map(|&i| columns[i].clone()).collect();
-        self.sample_every = points.div_ceil(SAMPLES).max(1);
-        self.samples.begin(&sampled, points.div_ceil(self.sample_every) + 1);
-        self.sample_row = vec![0.0; sampled.len()];
-        self.last_row = vec![0.0; columns.len()];
-        self.block = vec![Vec::with_capacity(BLOCK_ROWS); columns.len()];
-        let (full, full_rx) = sync_channel::<Block>(1);
-        let (empty_tx, empty) = sync_channel::<Block>(2);
-        let (dir, format, keep_last, cols) = (self.dir.clone(), self.format, self.keep_last, self.columns.clone());
+        let width = columns.len().max(1);
+        if let Some(whole) = &mut self.whole {
+            whole.begin(columns, points);
+        } else {
+            self.state_at = std::iter::once(0)
+                .chain(self.state_names.iter().filter_map(|n| columns.iter().position(|q| &q.name == n)))
+                .collect();
+            let sampled: Vec<Quantity> = self.state_at.iter().map(|&i| columns[i].clone()).collect();
+            self.sample_every = points.div_ceil(SAMPLES).max(1);
+            self.samples.begin(&sampled, points.div_ceil(self.sample_every) + 1);
+            self.sample_row = vec![0.0; sampled.len()];
+            self.last_row = vec![0.0; columns.len()];
+        }
+        if self.whole.is_none() {
+            self.block = Vec::with_capacity(BLOCK_ROWS * width);
+            self.blocks = 1;
+        }
+        // A kept history's hand-overs never wait: as many as the run has.
+        let queue = if self.whole.is_some() { points.div_ceil(BLOCK_ROWS) + 2 } else { STREAM_BLOCKS };
+        let (full, full_rx) = sync_channel::<Rows>(queue);
+        let (empty_tx, empty) = sync_channel::<Block>(STREAM_BLOCKS);
+        let keeps = Keeps { keep_last: self.keep_last, stats: self.whole.is_none() };
+        let (dir, format, cols) = (self.dir.clone(), self.format, self.columns.clone());
         let handle = std::thread::spawn(move || {
-            let mut writer = Writer::open(&dir, format, &cols, keep_last);
-            for mut block in full_rx {
-                writer.write_block(&block);
-                block.iter_mut().for_each(Vec::clear);
-                let _ = empty_tx.try_send(block);
+            let mut writer = Writer::open(&dir, format, &cols, keeps, points);
+            for rows in full_rx {
+                match rows {
+                    Rows::Shared(rows) => writer.write_shared(rows),
+                    Rows::Block(mut block) => {
+                        writer.write_block(&block);
+                        block.clear();
+                        let _ = empty_tx.try_send(block);
+                    }
+                }
             }
             writer
         });
-        self.worker = Some(Worker { full, empty, handle });
+        self.worker = Some(Worker { full: Some(full), empty, handle });
     }
 
     #[inline]
     fn record(&mut self, row: &[f64]) {
-        for (column, &v) in self.block.iter_mut().zip(row) {
-            column.push(v);
+        if let Some(whole) = &mut self.whole {
+            whole.record(row);
+            self.rows += 1;
+            if self.rows - self.handed == BLOCK_ROWS {
+                self.hand_over();
+            }
+            return;
         }
         if self.rows % self.sample_every == 0 {
             for (o, &i) in self.sample_row.iter_mut().zip(&self.state_at) {
@@ -371,31 +542,40 @@ impl Sink for HistoryStream {
             self.samples.record(&self.sample_row);
         }
         self.rows += 1;
-        if self.block[0].len() == BLOCK_ROWS {
+        self.block.extend_from_slice(row);
+        if self.block.len() == BLOCK_ROWS * row.len() {
             self.last_row.copy_from_slice(row);
-            self.flush_block();
+            self.hand_over();
         }
     }
 
     fn every_point_stats(&mut self, stats: &[ColumnStats]) {
-        self.every_point = Some(stats.to_vec());
+        match &mut self.whole {
+            Some(whole) => whole.every_point_stats(stats),
+            None => self.every_point = Some(stats.to_vec()),
+        }
     }
 
-    /// Writes the last block; the last row joins the state sample (the checks
-    /// look at the end).
+    /// Hands the last block over (the writer finishes it while the caller
+    /// goes on; [`HistoryStream::commit`] waits for it); the last row joins
+    /// the state sample (the checks look at the end).
     fn finish(&mut self) {
-        if let Some(last) = self.block.first().filter(|c| !c.is_empty()).map(|c| c.len() - 1) {
-            for (o, c) in self.last_row.iter_mut().zip(&self.block) {
-                *o = c[last];
+        if let Some(whole) = &mut self.whole {
+            whole.finish();
+        } else {
+            let width = self.columns.len().max(1);
+            if self.block.len() >= width {
+                let last = &self.block[self.block.len() - width..];
+                self.last_row.copy_from_slice(last);
+            }
+            if self.rows > 0 && (self.rows - 1) % self.sample_every != 0 {
+                for (o, &i) in self.sample_row.iter_mut().zip(&self.state_at) {
+                    *o = self.last_row[i];
+                }
+                self.samples.record(&self.sample_row);
             }
         }
-        if self.rows > 0 && (self.rows - 1) % self.sample_every != 0 {
-            for (o, &i) in self.sample_row.iter_mut().zip(&self.state_at) {
-                *o = self.last_row[i];
-            }
-            self.samples.record(&self.sample_row);
-        }
-        self.join();
+        self.close();
     }
 }
 
@@ -449,5 +629,35 @@ mod tests {
         stream.record(&row(0));
         drop(stream);
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn a_kept_history_is_written_while_recorded_and_returned_whole() {
+        let n = 3 * BLOCK_ROWS + 77;
+        let mut whole = History::new();
+        whole.begin(&columns(), n);
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("history.csv"), "an earlier run's\n").unwrap();
+        let mut stream = HistoryStream::keeping_whole(dir.path(), OutputFormat::Both);
+        stream.begin(&columns(), n / 2); // fewer than come: the history grows
+        for k in 0..n {
+            whole.record(&row(k));
+            stream.record(&row(k));
+        }
+        stream.finish();
+        assert_eq!(stream.history().map(History::len), Some(n));
+        let kept = stream.commit().unwrap();
+        assert_eq!(kept.column("x"), whole.column("x"));
+        assert_eq!(kept.stats(), whole.stats());
+        let mut expected = Vec::new();
+        crate::write_history_to(&whole, &mut expected).unwrap();
+        assert_eq!(std::fs::read(dir.path().join("history.csv")).unwrap(), expected, "replaced, bit for bit");
+        let back = crate::read_history_parquet(&dir.path().join("history.parquet")).unwrap();
+        for name in ["t", "x", "v"] {
+            assert_eq!(back.column(name), whole.column(name), "{name}");
+        }
+        let names: Vec<String> =
+            std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        assert!(!names.iter().any(|n| n.contains(".tmp")), "{names:?}");
     }
 }

@@ -176,27 +176,46 @@ pub const FAILURE_POINTS: usize = 50;
 /// only `summary.json`; files of an earlier run in `dir` that no longer
 /// apply are removed.
 pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow::Result<()> {
-    let (csv, parquet, failure) = (dir.join("history.csv"), dir.join("history.parquet"), dir.join("failure.csv"));
     let format = config.output_format;
-    let has_rows = !outcome.history.is_empty();
-    if has_rows && format.csv() {
-        write_history(&outcome.history, &csv)?;
-    } else {
-        remove_stale(&csv)?;
+    if !outcome.history.is_empty() && format.csv() {
+        write_history(&outcome.history, &dir.join("history.csv"))?;
     }
-    if has_rows && format.parquet() {
-        vdsim_io::write_history_parquet(&outcome.history, &parquet)?;
-    } else {
-        remove_stale(&parquet)?;
+    if !outcome.history.is_empty() && format.parquet() {
+        vdsim_io::write_history_parquet(&outcome.history, &dir.join("history.parquet"))?;
     }
+    let summary = run_summary_of(config, outcome);
+    write_run_rest(dir, config, outcome, &summary)
+}
+
+/// The `summary.json` of `outcome`, a run of `config`.
+pub fn run_summary_of(config: &Config, outcome: &Outcome) -> serde_json::Value {
+    let message = outcome.error.as_ref().map(ToString::to_string);
+    run_summary(config, &outcome.history, &outcome.stats, message.as_deref(), &outcome.stability)
+}
+
+/// What a run writes besides its history files, once they are written:
+/// `failure.csv` (the last points of a failed run) and `summary.json` into
+/// `dir`; history files of a format not asked for, or of a run without
+/// rows, and files of an earlier run that no longer apply are removed.
+pub fn write_run_rest(
+    dir: &Path,
+    config: &Config,
+    outcome: &Outcome,
+    summary: &serde_json::Value,
+) -> anyhow::Result<()> {
+    let (format, has_rows) = (config.output_format, !outcome.history.is_empty());
+    for (name, wanted) in [("history.csv", format.csv()), ("history.parquet", format.parquet())] {
+        if !(wanted && has_rows) {
+            remove_stale(&dir.join(name))?;
+        }
+    }
+    let failure = dir.join("failure.csv");
     if outcome.error.is_some() && has_rows {
         write_history(&outcome.history.tail(FAILURE_POINTS), &failure)?;
     } else {
         remove_stale(&failure)?;
     }
-    let message = outcome.error.as_ref().map(ToString::to_string);
-    let summary = run_summary(config, &outcome.history, &outcome.stats, message.as_deref(), &outcome.stability);
-    write_json(&summary, &dir.join("summary.json"))?;
+    write_json(summary, &dir.join("summary.json"))?;
     Ok(())
 }
 

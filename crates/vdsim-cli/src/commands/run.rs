@@ -3,7 +3,7 @@
 
 use super::{
     Outcome, check_plots_folder, discard_if_created, figure_format, load_config, make_output_folder, parse_overrides,
-    remove_run_files, replace_plots, simulate, write_run_files,
+    remove_run_files, replace_plots, run_summary_of, write_run_rest,
 };
 use crate::Failure;
 use crate::args::{FigureArgs, PlotFormat};
@@ -45,11 +45,18 @@ pub fn run(
     if plot == PlotFormat::None && trace.is_none() && (stream || bytes > STREAM_ABOVE_BYTES) {
         return run_streamed(&config, &out_dir, created, allow_unstable);
     }
-    let outcome = simulate(&config, "", allow_unstable);
+    let (outcome, summary) = match simulate_writing(&config, &out_dir, allow_unstable) {
+        Ok(done) => done,
+        Err(e) => {
+            remove_run_files(&out_dir);
+            discard_if_created(&out_dir, created);
+            return Err(Failure::run(e));
+        }
+    };
     if let Some(window) = trace {
         print_trace(&config, &outcome.history, window);
     }
-    let written = write_run_files(&out_dir, &config, &outcome).and_then(|()| {
+    let written = write_run_rest(&out_dir, &config, &outcome, &summary).and_then(|()| {
         // No figures of a run that never started; none of an earlier run either.
         let format = figure_format(plot).filter(|_| !outcome.history.is_empty());
         let opts = FigureOptions { degrees: figures.degrees(false) };
@@ -74,6 +81,28 @@ pub fn run(
         }
     };
     report(&config, &outcome, &out_dir, plots)
+}
+
+/// Runs `config`, its history written to the files in `out_dir` while the
+/// run goes on ([`vdsim_io::HistoryStream::keeping_whole`]) and kept for
+/// the summary and the figures: the outcome and its summary (computed
+/// while the writer finishes), once the history files are in place.
+fn simulate_writing(
+    config: &Config,
+    out_dir: &Path,
+    allow_unstable: bool,
+) -> anyhow::Result<(super::Outcome, serde_json::Value)> {
+    let mut stream = vdsim_io::HistoryStream::keeping_whole(out_dir, config.output_format);
+    let run = super::simulate_into(config, "", allow_unstable, &mut stream, |s| s.state_samples());
+    let mut outcome =
+        super::Outcome { history: vdsim::History::new(), stats: run.stats, error: run.error, stability: run.checks };
+    let summary = stream.history().map(|history| {
+        let message = outcome.error.as_ref().map(ToString::to_string);
+        vdsim_io::run_summary(config, history, &outcome.stats, message.as_deref(), &outcome.stability)
+    });
+    outcome.history = stream.commit()?;
+    let summary = summary.unwrap_or_else(|| run_summary_of(config, &outcome));
+    Ok((outcome, summary))
 }
 
 /// The end of a run whose files are written: the printed summary (and the

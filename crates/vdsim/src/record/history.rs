@@ -1,16 +1,21 @@
+use super::shared::{SharedRows, Values};
 use super::{ColumnStats, Sink};
 use crate::quantity::Quantity;
+use std::sync::Arc;
 
 /// Every recorded point of a run, stored by column: `t`, then the model's
 /// columns. [`Sink::begin`] allocates every column for the whole run in one
 /// block (column c occupies `[c * capacity, (c + 1) * capacity)`), so
 /// recording a point is one store per column and never allocates; a run that
 /// records more points than announced (an adaptive method's steps) doubles
-/// the block.
-#[derive(Clone, Debug, Default)]
+/// the block. Recorded rows can be read on another thread while the run
+/// records more ([`History::shared_rows`]).
+#[derive(Debug, Default)]
 pub struct History {
     columns: Vec<Quantity>,
-    flat: Vec<f64>,
+    /// The block: column c at `[c * capacity, (c + 1) * capacity)`; written
+    /// only by this history, at the row `len` (see [`Values`]).
+    values: Arc<Values>,
     capacity: usize,
     len: usize,
     /// [`History::stats`] once computed, with the number of points it was
@@ -19,6 +24,25 @@ pub struct History {
     /// The statistics over every computed point of a run that recorded fewer
     /// ([`Sink::every_point_stats`]), with the number of points recorded then.
     every_point: Option<(usize, Vec<ColumnStats>)>,
+}
+
+impl Clone for History {
+    /// A history with its own copy of the values (a clone never writes into
+    /// the block this one writes).
+    fn clone(&self) -> Self {
+        let mut flat = vec![0.0; self.columns.len() * self.capacity];
+        for i in 0..self.columns.len() {
+            flat[i * self.capacity..i * self.capacity + self.len].copy_from_slice(self.column_at(i));
+        }
+        History {
+            columns: self.columns.clone(),
+            values: Arc::new(Values::from_vec(flat)),
+            capacity: self.capacity,
+            len: self.len,
+            stats: self.stats.clone(),
+            every_point: self.every_point.clone(),
+        }
+    }
 }
 
 impl History {
@@ -34,7 +58,13 @@ impl History {
         if columns.len() != data.len() || data.iter().any(|c| c.len() != n) {
             return None;
         }
-        Some(History { columns, flat: data.concat(), capacity: n, len: n, ..History::default() })
+        Some(History {
+            columns,
+            values: Arc::new(Values::from_vec(data.concat())),
+            capacity: n,
+            len: n,
+            ..History::default()
+        })
     }
 
     /// A history of only the columns named in `names` (in this history's order;
@@ -52,7 +82,21 @@ impl History {
     /// the capacity and the number of points. For handing the values on
     /// (to numpy) as they are.
     pub fn into_parts(self) -> (Vec<Quantity>, Vec<f64>, usize, usize) {
-        (self.columns, self.flat, self.capacity, self.len)
+        let flat = match Arc::try_unwrap(self.values) {
+            Ok(values) => values.into_vec(),
+            // Rows still shared: a copy (the readers keep theirs).
+            // SAFETY: every row below `len` is recorded.
+            Err(shared) => unsafe { shared.slice(0, shared.len()) }.to_vec(),
+        };
+        (self.columns, flat, self.capacity, self.len)
+    }
+
+    /// Rows `rows` (clipped to the recorded ones) of every column, to be
+    /// read on another thread while this history records more: a writer
+    /// puts a run's rows into its files as the run goes.
+    pub fn shared_rows(&self, rows: std::ops::Range<usize>) -> SharedRows {
+        let end = rows.end.min(self.len);
+        SharedRows::new(self.values.clone(), self.capacity, self.columns.len(), rows.start.min(end)..end)
     }
 
     /// The last `n` points (all of them if there are fewer).
@@ -84,12 +128,15 @@ impl History {
 
     /// The values of column number `i` (0 is `t`).
     pub fn column_at(&self, i: usize) -> &[f64] {
-        &self.flat[i * self.capacity..i * self.capacity + self.len]
+        assert!(i < self.columns.len(), "column {i} of {}", self.columns.len());
+        // SAFETY: recorded rows are not written again; `&self` excludes this
+        // history's own writes while the slice lives.
+        unsafe { self.values.slice(i * self.capacity, self.len) }
     }
 
     /// Row `k`: the values of every column at point k.
     pub fn row(&self, k: usize) -> impl Iterator<Item = f64> + '_ {
-        (0..self.columns.len()).map(move |i| self.flat[i * self.capacity + k])
+        (0..self.columns.len()).map(move |i| self.column_at(i)[k])
     }
 
     /// Min, max, final value and the times of min and max of every column but
@@ -123,23 +170,51 @@ impl History {
         for i in 0..self.columns.len() {
             flat[i * new_capacity..i * new_capacity + self.len].copy_from_slice(self.column_at(i));
         }
-        self.flat = flat;
+        // Readers of the old block keep it; this history writes the new one.
+        self.values = Arc::new(Values::from_vec(flat));
         self.capacity = new_capacity;
     }
 }
 
-/// Prepares a fresh block for the run: touches each 4 KB page once, so that
-/// the run's first writes find their memory already there instead of
-/// faulting it in inside the step loop (the recorder starts the loop's clock
-/// after this). Asking Linux for transparent huge pages (`madvise`) was
-/// tried and left out: on this project's machine it made repeated runs
-/// slower (synchronous compaction), and a single run no faster overall.
-fn prepare(flat: &mut [f64]) {
-    for chunk in flat.chunks_mut(512) {
+/// Prepares a fresh block for the run: asks Linux to back it with
+/// transparent huge pages ([`advise_huge_pages`]) and touches each 4 KB page
+/// once, so that the run's first writes find their memory already there
+/// instead of faulting it in inside the step loop (the recorder starts the
+/// loop's clock after this).
+fn prepare(values: &Values) {
+    advise_huge_pages(values.ptr(), values.len() * 8);
+    for i in (0..values.len()).step_by(512) {
         // A volatile write per page: the compiler cannot drop it as a store
         // of the zero already there.
-        // SAFETY: `chunk` is a valid, exclusive, non-empty slice.
-        unsafe { std::ptr::write_volatile(chunk.as_mut_ptr(), 0.0) };
+        // SAFETY: in bounds; a fresh block no one else has seen.
+        unsafe { std::ptr::write_volatile(values.ptr().add(i), 0.0) };
+    }
+}
+
+/// Blocks smaller than this (bytes) are left in ordinary pages.
+const HUGE_PAGE_MIN_BYTES: usize = 4 << 20;
+
+/// `madvise(MADV_HUGEPAGE)` on the 2 MB-aligned part of the `bytes` bytes
+/// from `ptr` (Linux; a
+/// request the kernel may decline, and nothing elsewhere). Measured on this
+/// project's 2-core VM, a 22 MB block (the standard run's history) is faulted
+/// in in about 2 ms in huge pages against about 14 ms in 4 KB pages, and
+/// released in 0.1 ms against 2 ms; the step loop's stores into 28 columns
+/// also miss the TLB less.
+fn advise_huge_pages(ptr: *mut f64, bytes: usize) {
+    if bytes < HUGE_PAGE_MIN_BYTES {
+        return;
+    }
+    #[cfg(target_os = "linux")]
+    {
+        const HUGE: usize = 2 << 20;
+        let start = ptr as usize;
+        let (first, end) = (start.next_multiple_of(HUGE), (start + bytes) / HUGE * HUGE);
+        if end > first {
+            // SAFETY: [first, end) lies inside the allocation, and
+            // MADV_HUGEPAGE changes no contents (only how pages are backed).
+            unsafe { libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE) };
+        }
     }
 }
 
@@ -147,8 +222,8 @@ impl Sink for History {
     fn begin(&mut self, columns: &[Quantity], points: usize) {
         self.columns = columns.to_vec();
         self.capacity = points.max(1);
-        self.flat = vec![0.0; self.columns.len() * self.capacity];
-        prepare(&mut self.flat);
+        self.values = Arc::new(Values::zeroed(self.columns.len() * self.capacity));
+        prepare(&self.values);
         self.len = 0;
         self.stats = Default::default();
         self.every_point = None;
@@ -161,8 +236,10 @@ impl Sink for History {
         }
         let (k, cap) = (self.len, self.capacity);
         // Point k of column c lives at c * cap + k.
-        for (column, &v) in self.flat.chunks_exact_mut(cap).zip(row) {
-            column[k] = v;
+        for (c, &v) in row.iter().enumerate().take(self.columns.len()) {
+            // SAFETY: in bounds (c < columns, k < capacity); row k is not
+            // recorded yet, so no shared rows cover it.
+            unsafe { self.values.write(c * cap + k, v) };
         }
         self.len += 1;
     }
@@ -185,11 +262,11 @@ mod tests {
             Quantity::new("v", "m/s", "velocity"),
         ];
         h.begin(&columns, 3);
-        let block = h.flat.as_ptr();
+        let block = h.values.ptr();
         for k in 0..3 {
             h.record(&[k as f64, 2.0 * k as f64, -(k as f64)]);
         }
-        assert_eq!(block, h.flat.as_ptr(), "no reallocation within the announced points");
+        assert_eq!(block, h.values.ptr(), "no reallocation within the announced points");
         assert_eq!(h.column("x"), Some(&[0.0, 2.0, 4.0][..]));
         assert_eq!(h.row(1).collect::<Vec<_>>(), vec![1.0, 2.0, -1.0]);
         let stats = h.stats().unwrap();
@@ -200,5 +277,55 @@ mod tests {
         assert_eq!(h.column("v"), Some(&[0.0, -1.0, -2.0, -3.0][..]));
         assert_eq!(h.tail(2).column("t"), Some(&[2.0, 3.0][..]));
         assert_eq!(h.select(&["t", "v"]).columns().len(), 2);
+    }
+
+    #[test]
+    fn shared_rows_read_on_another_thread_while_recording_goes_on_and_grows() {
+        let columns = [Quantity::new("t", "s", "time"), Quantity::new("x", "m", "position")];
+        let mut h = History::new();
+        h.begin(&columns, 100); // grows twice below
+        let (tx, rx) = std::sync::mpsc::channel::<SharedRows>();
+        let reader = std::thread::spawn(move || {
+            let mut seen = Vec::new();
+            for rows in rx {
+                assert_eq!(rows.width(), 2);
+                for (k, (&t, &x)) in rows.rows().zip(rows.column(0).iter().zip(rows.column(1))) {
+                    assert_eq!((t, x), (k as f64, -(k as f64)), "row {k}");
+                }
+                seen.push(rows.rows());
+            }
+            seen
+        });
+        let mut handed = 0;
+        for k in 0..350 {
+            h.record(&[k as f64, -(k as f64)]);
+            if (k + 1) % 64 == 0 {
+                tx.send(h.shared_rows(handed..k + 1)).unwrap();
+                handed = k + 1;
+            }
+        }
+        tx.send(h.shared_rows(handed..1000)).unwrap(); // clipped to the recorded rows
+        drop(tx);
+        let seen = reader.join().unwrap();
+        assert_eq!(seen.first(), Some(&(0..64)));
+        assert_eq!(seen.last(), Some(&(320..350)));
+        assert_eq!(seen.iter().map(|r| r.len()).sum::<usize>(), 350, "every row once");
+        assert_eq!(h.column("x").unwrap()[349], -349.0);
+        let mut a = h.shared_rows(0..10);
+        assert!(a.join(&h.shared_rows(10..20)), "consecutive rows of one block join");
+        assert_eq!(a.rows(), 0..20);
+        assert!(!a.join(&h.shared_rows(30..40)), "a gap does not");
+    }
+
+    #[test]
+    fn a_clone_writes_its_own_block() {
+        let columns = [Quantity::new("t", "s", "time")];
+        let mut h = History::new();
+        h.begin(&columns, 4);
+        h.record(&[1.0]);
+        let mut c = h.clone();
+        c.record(&[2.0]);
+        h.record(&[3.0]);
+        assert_eq!((h.column("t").unwrap(), c.column("t").unwrap()), (&[1.0, 3.0][..], &[1.0, 2.0][..]));
     }
 }

@@ -3,10 +3,12 @@
 
 mod history;
 mod recording;
+mod shared;
 mod stats;
 
 pub use history::History;
 pub use recording::{Recording, RunningStats};
+pub use shared::SharedRows;
 pub use stats::ColumnStats;
 
 use crate::quantity::Quantity;

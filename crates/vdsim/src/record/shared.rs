@@ -1,0 +1,165 @@
+//! The history's block of values, and [`SharedRows`]: recorded rows that
+//! another thread reads while the run records later ones (a writer that puts
+//! a run's rows into its files as the run goes).
+
+use std::cell::UnsafeCell;
+use std::ops::Range;
+use std::sync::Arc;
+
+/// A block of `f64`s that one [`History`](crate::History) writes and any
+/// number of [`SharedRows`] read.
+///
+/// The invariant that makes sharing sound: a value is written only by the
+/// one history that owns the block, only at a row it has not recorded yet
+/// (the row at its length), and rows are handed out as [`SharedRows`] only
+/// once recorded. So no value is ever written while a [`SharedRows`] can
+/// read it, and readers only read.
+pub(crate) struct Values {
+    cells: Box<[UnsafeCell<f64>]>,
+}
+
+impl Default for Values {
+    fn default() -> Self {
+        Values::from_vec(Vec::new())
+    }
+}
+
+impl std::fmt::Debug for Values {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Values({} f64)", self.len())
+    }
+}
+
+// SAFETY: see the invariant above: the cells a reader on another thread
+// reads are never written again, and the owner's writes go to other cells.
+unsafe impl Sync for Values {}
+
+impl Values {
+    /// `n` zeros (memory the system gives zeroed: its pages are touched
+    /// only when first written).
+    pub(crate) fn zeroed(n: usize) -> Self {
+        Values::from_vec(vec![0.0; n])
+    }
+
+    /// The values of `v`, moved.
+    pub(crate) fn from_vec(v: Vec<f64>) -> Self {
+        let raw = Box::into_raw(v.into_boxed_slice()) as *mut [UnsafeCell<f64>];
+        // SAFETY: UnsafeCell<f64> has the layout of f64 (repr(transparent)),
+        // and the box is the allocation `into_raw` gave up.
+        Values { cells: unsafe { Box::from_raw(raw) } }
+    }
+
+    /// The values as a vector, moved.
+    pub(crate) fn into_vec(self) -> Vec<f64> {
+        let raw = Box::into_raw(self.cells) as *mut [f64];
+        // SAFETY: the inverse of `from_vec`.
+        unsafe { Box::from_raw(raw) }.into_vec()
+    }
+
+    /// Number of values.
+    pub(crate) fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// The first value's address, for writes.
+    pub(crate) fn ptr(&self) -> *mut f64 {
+        UnsafeCell::raw_get(self.cells.as_ptr())
+    }
+
+    /// Values `start..start + n`.
+    ///
+    /// # Safety
+    /// No value of the range may be written while the slice lives (the
+    /// invariant above: the range is of recorded rows).
+    pub(crate) unsafe fn slice(&self, start: usize, n: usize) -> &[f64] {
+        assert!(start + n <= self.len(), "values {start}..{} of {}", start + n, self.len());
+        // SAFETY: in bounds (checked); not written meanwhile (the caller).
+        unsafe { std::slice::from_raw_parts(self.ptr().add(start), n) }
+    }
+
+    /// Writes `v` at `i`.
+    ///
+    /// # Safety
+    /// No [`SharedRows`] may cover `i` (the invariant above), and only the
+    /// owning history writes.
+    #[inline(always)]
+    pub(crate) unsafe fn write(&self, i: usize, v: f64) {
+        debug_assert!(i < self.len());
+        // SAFETY: in bounds; no reader of this cell (the caller).
+        unsafe { *self.ptr().add(i) = v };
+    }
+}
+
+/// Rows `rows()` of a history's columns, readable on any thread while the
+/// history goes on recording later rows: what [`History::shared_rows`]
+/// hands out. The rows stay readable (and their memory alive) as long as
+/// the `SharedRows` lives, whatever the history does meanwhile (it may grow
+/// into a new block or be dropped).
+///
+/// [`History::shared_rows`]: crate::History::shared_rows
+#[derive(Clone)]
+pub struct SharedRows {
+    values: Arc<Values>,
+    capacity: usize,
+    width: usize,
+    rows: Range<usize>,
+}
+
+impl SharedRows {
+    /// Rows `rows` of a block of `width` columns of `capacity` rows each;
+    /// every row in `rows` recorded.
+    pub(crate) fn new(values: Arc<Values>, capacity: usize, width: usize, rows: Range<usize>) -> Self {
+        assert!(rows.end <= capacity && width * capacity <= values.len());
+        SharedRows { values, capacity, width, rows }
+    }
+
+    /// The rows, as row numbers of the history.
+    pub fn rows(&self) -> Range<usize> {
+        self.rows.clone()
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// True if there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// Number of columns (`t` first, as in the history).
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Column `c`'s values at these rows.
+    pub fn column(&self, c: usize) -> &[f64] {
+        assert!(c < self.width, "column {c} of {}", self.width);
+        // SAFETY: the rows were recorded before this was made, and a history
+        // never writes a recorded row again (the invariant of `Values`).
+        unsafe { self.values.slice(c * self.capacity + self.rows.start, self.rows.len()) }
+    }
+
+    /// Every column's values at these rows.
+    pub fn columns(&self) -> Vec<&[f64]> {
+        (0..self.width).map(|c| self.column(c)).collect()
+    }
+
+    /// Takes in `next` if it continues these rows in the same block
+    /// (returns whether it did): consecutive hand-outs of one history join
+    /// into one run of rows.
+    pub fn join(&mut self, next: &SharedRows) -> bool {
+        let same = Arc::ptr_eq(&self.values, &next.values) && next.rows.start == self.rows.end;
+        if same {
+            self.rows.end = next.rows.end;
+        }
+        same
+    }
+}
+
+impl std::fmt::Debug for SharedRows {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SharedRows").field("rows", &self.rows).field("width", &self.width).finish()
+    }
+}
