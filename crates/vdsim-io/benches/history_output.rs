@@ -3,9 +3,15 @@
 //! simulated (`step_loop`), then its history written as CSV (`csv`) or
 //! Parquet (`parquet`) into memory, and its summary statistics (`stats`).
 //!
+//! `run_to_csv` and `run_to_parquet` are the run as `vdsim run --plot none`
+//! makes it: the history written to its file in a temporary folder while
+//! the run goes (a writer thread reading the recorded rows in place), the
+//! file renamed into place at the end.
+//!
 //! `cargo bench -p vdsim-io --bench history_output`; the figures of merit
-//! are csv/step_loop and parquet/step_loop (the file system's share of a
-//! real run comes on top).
+//! are run_to_csv/step_loop and run_to_parquet/step_loop (the whole run
+//! with its file against the run alone), and csv/step_loop and
+//! parquet/step_loop (the writing alone, into memory).
 
 use divan::{Bencher, black_box};
 use vdsim::{Driver, History, Initial, Simulation, Simulator, StepSteer, TireModel, Vehicle};
@@ -34,6 +40,25 @@ fn step_loop(bencher: Bencher) {
         sim.run(&mut h).expect("finite run");
         black_box(h)
     });
+}
+
+/// The run with its history written to `format` while it goes, into `dir`.
+fn run_to_files(sim: &Simulator, dir: &std::path::Path, format: vdsim_io::OutputFormat) -> History {
+    let mut stream = vdsim_io::HistoryStream::keeping_whole(dir, format);
+    sim.run(&mut stream).expect("finite run");
+    stream.commit().expect("written")
+}
+
+#[divan::bench(sample_count = 20)]
+fn run_to_csv(bencher: Bencher) {
+    let (sim, dir) = (simulator(), tempfile::tempdir().expect("a temporary folder"));
+    bencher.bench_local(|| black_box(run_to_files(&sim, dir.path(), vdsim_io::OutputFormat::Csv)));
+}
+
+#[divan::bench(sample_count = 20)]
+fn run_to_parquet(bencher: Bencher) {
+    let (sim, dir) = (simulator(), tempfile::tempdir().expect("a temporary folder"));
+    bencher.bench_local(|| black_box(run_to_files(&sim, dir.path(), vdsim_io::OutputFormat::Parquet)));
 }
 
 #[divan::bench(sample_count = 20)]

@@ -102,7 +102,11 @@ struct Keeps {
 
 impl Writer {
     /// Opens the temporary files of `format` in `dir` and writes the CSV
-    /// header; Parquet row groups sized for about `points` rows.
+    /// header; Parquet row groups sized for about `points` rows. An earlier
+    /// run's history files there are removed now, on this thread while the
+    /// run goes, rather than when the new ones are renamed into place
+    /// (removing a large file takes milliseconds, see
+    /// [`crate::atomic_file::replace`]).
     fn open(dir: &Path, format: OutputFormat, columns: &[Quantity], keeps: Keeps, points: usize) -> Writer {
         let width = columns.len();
         let most = (GROUP_BYTES / (8 * width.max(1)) / BLOCK_ROWS).max(1) * BLOCK_ROWS;
@@ -127,6 +131,7 @@ impl Writer {
         let names: Vec<&str> = columns.iter().map(|q| q.name.as_str()).collect();
         if format.csv() {
             let path = dir.join("history.csv");
+            let _ = std::fs::remove_file(&path);
             let tmp = temporary_name(&path);
             let guard = pending(&tmp);
             w.tmps.push(tmp.clone());
@@ -141,6 +146,7 @@ impl Writer {
         }
         if format.parquet() {
             let path = dir.join("history.parquet");
+            let _ = std::fs::remove_file(&path);
             let tmp = temporary_name(&path);
             let guard = pending(&tmp);
             w.tmps.push(tmp.clone());
