@@ -49,24 +49,48 @@ fn write_rows_with(
     w: &mut dyn Write,
 ) -> std::io::Result<()> {
     let mut buffer = Vec::with_capacity(BLOCK_ROWS * width * 24);
-    let mut number = zmij::Buffer::new();
     let mut start = rows.start;
     while start < rows.end {
         let end = (start + BLOCK_ROWS).min(rows.end);
         buffer.clear();
-        for k in start..end {
-            for c in 0..width {
-                if c > 0 {
-                    buffer.push(b',');
-                }
-                push_number(&mut number, value(k, c), &mut buffer);
-            }
-            buffer.push(b'\n');
-        }
+        format_rows_with(width, start..end, &value, &mut buffer);
         w.write_all(&buffer)?;
         start = end;
     }
     Ok(())
+}
+
+/// Appends the CSV lines of rows `rows` of `columns` to `out` (as
+/// [`write_rows`] writes them).
+pub(crate) fn format_rows(columns: &[&[f64]], rows: std::ops::Range<usize>, out: &mut Vec<u8>) {
+    format_rows_with(columns.len(), rows, &|k, c| columns[c][k], out);
+}
+
+/// Appends the CSV lines of rows `rows` of a row-major block (`width`
+/// values per row) to `out`.
+pub(crate) fn format_row_major(values: &[f64], width: usize, rows: std::ops::Range<usize>, out: &mut Vec<u8>) {
+    format_rows_with(width, rows, &|k, c| values[k * width + c], out);
+}
+
+/// Appends the CSV lines of rows `rows`, `value(k, c)` the value of row k in
+/// column c, to `out`.
+#[inline]
+fn format_rows_with(
+    width: usize,
+    rows: std::ops::Range<usize>,
+    value: &impl Fn(usize, usize) -> f64,
+    out: &mut Vec<u8>,
+) {
+    let mut number = zmij::Buffer::new();
+    for k in rows {
+        for c in 0..width {
+            if c > 0 {
+                out.push(b',');
+            }
+            push_number(&mut number, value(k, c), out);
+        }
+        out.push(b'\n');
+    }
 }
 
 /// Appends `x` to `out` in shortest round-trip form: `1` for 1.0, `1e17`

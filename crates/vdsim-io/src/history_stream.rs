@@ -17,11 +17,12 @@
 
 use crate::OutputFormat;
 use crate::atomic_file::{PendingGuard, WriteError, pending, temporary_name};
-use crate::history_csv::{write_row_major, write_rows};
+use crate::csv_helper::{CsvHelper, RowMajor, RowSource};
 use crate::history_parquet::ParquetRows;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
 use vdsim::{ColumnStats, History, Quantity, SharedRows, Sink};
@@ -68,6 +69,8 @@ struct Output<W> {
 /// rows, the first error.
 struct Writer {
     csv: Option<Output<BufWriter<File>>>,
+    /// The CSV lines' second formatting thread.
+    csv_helper: Option<CsvHelper>,
     parquet: Option<Output<ParquetRows<BufWriter<File>>>>,
     /// The temporary files, removed unless committed.
     tmps: Vec<PathBuf>,
@@ -113,6 +116,7 @@ impl Writer {
         let group_rows = points.div_ceil(16).next_multiple_of(BLOCK_ROWS).clamp(BLOCK_ROWS, most);
         let mut w = Writer {
             csv: None,
+            csv_helper: format.csv().then(CsvHelper::new),
             parquet: None,
             tmps: Vec::new(),
             width,
@@ -167,12 +171,12 @@ impl Writer {
 
     /// Merges the block's statistics, keeps its last rows, writes it: the
     /// CSV rows at once, the Parquet rows into the row group being gathered
-    /// (written when full).
-    fn write_block(&mut self, block: &[f64]) {
+    /// (written when full). Gives the block back.
+    fn write_block(&mut self, block: Block) -> Block {
         let width = self.width;
         let n = block.len() / width.max(1);
         if n == 0 {
-            return;
+            return block;
         }
         let gathered = self.group[0].len();
         for (c, column) in self.group.iter_mut().enumerate() {
@@ -189,18 +193,28 @@ impl Writer {
             self.ring_next = (self.ring_next + 1) % self.keep_last;
             self.ring_len = (self.ring_len + 1).min(self.keep_last);
         }
-        if self.error.is_none() {
-            if let Some(out) = &mut self.csv {
-                if let Err(e) = write_row_major(block, width, &mut out.writer) {
-                    let path = out.path.clone();
-                    self.fail(&path, e);
-                }
-            }
-        }
         if self.parquet.is_none() {
             self.group.iter_mut().for_each(Vec::clear);
         } else if self.group[0].len() >= self.group_rows {
             self.write_group();
+        }
+        let source = Arc::new(RowMajor { values: block, width });
+        self.write_csv(source.clone());
+        // The helper has let go of it once its pieces are written.
+        Arc::try_unwrap(source).map(|b| b.values).unwrap_or_default()
+    }
+
+    /// Writes the rows of `source` to the CSV file, formatted on this thread
+    /// and the helper.
+    fn write_csv(&mut self, source: Arc<dyn RowSource>) {
+        if self.error.is_some() {
+            return;
+        }
+        if let (Some(out), Some(helper)) = (&mut self.csv, &self.csv_helper) {
+            if let Err(e) = helper.write(source, &mut out.writer) {
+                let path = out.path.clone();
+                self.fail(&path, e);
+            }
         }
     }
 
@@ -237,14 +251,7 @@ impl Writer {
         if rows.is_empty() {
             return;
         }
-        if self.error.is_none() {
-            if let Some(out) = &mut self.csv {
-                if let Err(e) = write_rows(&rows.columns(), 0..rows.len(), &mut out.writer) {
-                    let path = out.path.clone();
-                    self.fail(&path, e);
-                }
-            }
-        }
+        self.write_csv(Arc::new(rows.clone()));
         if self.parquet.is_none() {
             return;
         }
@@ -519,8 +526,8 @@ impl Sink for HistoryStream {
             for rows in full_rx {
                 match rows {
                     Rows::Shared(rows) => writer.write_shared(rows),
-                    Rows::Block(mut block) => {
-                        writer.write_block(&block);
+                    Rows::Block(block) => {
+                        let mut block = writer.write_block(block);
                         block.clear();
                         let _ = empty_tx.try_send(block);
                     }

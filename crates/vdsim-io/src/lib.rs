@@ -7,6 +7,7 @@
 pub mod analysis_json;
 pub mod atomic_file;
 pub mod config;
+mod csv_helper;
 pub mod history_csv;
 pub mod history_parquet;
 pub mod history_stream;

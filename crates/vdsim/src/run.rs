@@ -426,13 +426,14 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
     model.accept(&s, &mut memory);
     rec.record(t, &s, 0.0);
     let (mut next_bp, mut k) = (0, 1);
+    let mut t_last_grid = t; // t_{k-1}
     while k <= grid.steps {
         let t_grid = grid.time(k);
         let on_bp = next_bp < breakpoints.len() && breakpoints[next_bp] < t_grid;
         let t_end = if on_bp { breakpoints[next_bp] } else { t_grid };
         // A whole grid step is exactly dt (the handout's x(k+1) = x(k) + dt f);
         // a step split by a breakpoint covers what is left.
-        let whole = t == grid.time(k - 1) && !on_bp;
+        let whole = t == t_last_grid && !on_bp;
         let h = if whole { grid.dt } else { t_end - t };
         integrator
             .step(&Frozen { model, memory: &memory }, t, h, &mut x, &dxdt, &mut counts)
@@ -449,6 +450,7 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
             }
         } else {
             rec.record(t, &s, h);
+            t_last_grid = t;
             k += 1;
         }
     }
