@@ -236,11 +236,9 @@ impl Sink for History {
         }
         let (k, cap) = (self.len, self.capacity);
         // Point k of column c lives at c * cap + k.
-        for (c, &v) in row.iter().enumerate().take(self.columns.len()) {
-            // SAFETY: in bounds (c < columns, k < capacity); row k is not
-            // recorded yet, so no shared rows cover it.
-            unsafe { self.values.write(c * cap + k, v) };
-        }
+        let row = &row[..row.len().min(self.columns.len())];
+        // SAFETY: row k is not recorded yet, so no shared rows cover it.
+        unsafe { self.values.write_row(k, cap, row) };
         self.len += 1;
     }
 

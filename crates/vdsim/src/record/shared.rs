@@ -77,16 +77,23 @@ impl Values {
         unsafe { std::slice::from_raw_parts(self.ptr().add(start), n) }
     }
 
-    /// Writes `v` at `i`.
+    /// Writes `row[c]` at `c * stride + k` for every c: one row of a block
+    /// of columns `stride` values apart.
     ///
     /// # Safety
-    /// No [`SharedRows`] may cover `i` (the invariant above), and only the
-    /// owning history writes.
+    /// No [`SharedRows`] may cover these cells (the invariant above), and
+    /// only the owning history writes.
     #[inline(always)]
-    pub(crate) unsafe fn write(&self, i: usize, v: f64) {
-        debug_assert!(i < self.len());
-        // SAFETY: in bounds; no reader of this cell (the caller).
-        unsafe { *self.ptr().add(i) = v };
+    pub(crate) unsafe fn write_row(&self, k: usize, stride: usize, row: &[f64]) {
+        assert!(row.is_empty() || (row.len() - 1) * stride + k < self.len(), "a row past the block");
+        // The address once: a store through it could, for all the compiler
+        // knows, change the pointer it was read from.
+        let base = self.ptr();
+        for (c, &v) in row.iter().enumerate() {
+            // SAFETY: in bounds (checked above); no reader of these cells
+            // (the caller).
+            unsafe { base.add(c * stride + k).write(v) };
+        }
     }
 }
 
