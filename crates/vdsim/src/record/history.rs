@@ -83,10 +83,17 @@ impl History {
     /// (to numpy) as they are.
     pub fn into_parts(self) -> (Vec<Quantity>, Vec<f64>, usize, usize) {
         let flat = match Arc::try_unwrap(self.values) {
-            Ok(values) => values.into_vec(),
+            Ok(values) => values.into_vec(self.capacity, self.len),
             // Rows still shared: a copy (the readers keep theirs).
-            // SAFETY: every row below `len` is recorded.
-            Err(shared) => unsafe { shared.slice(0, shared.len()) }.to_vec(),
+            Err(shared) => {
+                let mut flat = vec![0.0; shared.len()];
+                for c in 0..self.columns.len() {
+                    let at = c * self.capacity;
+                    // SAFETY: rows below `len` are recorded.
+                    flat[at..at + self.len].copy_from_slice(unsafe { shared.slice(at, self.len) });
+                }
+                flat
+            }
         };
         (self.columns, flat, self.capacity, self.len)
     }
@@ -222,7 +229,7 @@ impl Sink for History {
     fn begin(&mut self, columns: &[Quantity], points: usize) {
         self.columns = columns.to_vec();
         self.capacity = points.max(1);
-        self.values = Arc::new(Values::zeroed(self.columns.len() * self.capacity));
+        self.values = Arc::new(Values::uninit(self.columns.len() * self.capacity));
         prepare(&self.values);
         self.len = 0;
         self.stats = Default::default();
@@ -325,5 +332,24 @@ mod tests {
         c.record(&[2.0]);
         h.record(&[3.0]);
         assert_eq!((h.column("t").unwrap(), c.column("t").unwrap()), (&[1.0, 3.0][..], &[1.0, 2.0][..]));
+    }
+
+    #[test]
+    fn into_parts_gives_the_recorded_rows_and_zeros_after_them() {
+        let columns = [Quantity::new("t", "s", "time"), Quantity::new("x", "m", "position")];
+        for shared in [false, true] {
+            let mut h = History::new();
+            h.begin(&columns, 5);
+            for k in 0..3 {
+                h.record(&[k as f64, 10.0 + k as f64]);
+            }
+            let lent = shared.then(|| h.shared_rows(0..3));
+            let (_, flat, capacity, len) = h.into_parts();
+            assert_eq!((capacity, len), (5, 3));
+            assert_eq!(flat, [0.0, 1.0, 2.0, 0.0, 0.0, 10.0, 11.0, 12.0, 0.0, 0.0], "shared: {shared}");
+            if let Some(rows) = lent {
+                assert_eq!(rows.column(1), &[10.0, 11.0, 12.0], "the lent rows outlive the history");
+            }
+        }
     }
 }

@@ -3,6 +3,7 @@
 //! a run's rows into its files as the run goes).
 
 use std::cell::UnsafeCell;
+use std::mem::MaybeUninit;
 use std::ops::Range;
 use std::sync::Arc;
 
@@ -13,9 +14,10 @@ use std::sync::Arc;
 /// one history that owns the block, only at a row it has not recorded yet
 /// (the row at its length), and rows are handed out as [`SharedRows`] only
 /// once recorded. So no value is ever written while a [`SharedRows`] can
-/// read it, and readers only read.
+/// read it, and readers only read. A fresh block is not zeroed: a value is
+/// read only once its row is recorded.
 pub(crate) struct Values {
-    cells: Box<[UnsafeCell<f64>]>,
+    cells: Box<[UnsafeCell<MaybeUninit<f64>>]>,
 }
 
 impl Default for Values {
@@ -35,24 +37,42 @@ impl std::fmt::Debug for Values {
 unsafe impl Sync for Values {}
 
 impl Values {
-    /// `n` zeros (memory the system gives zeroed: its pages are touched
-    /// only when first written).
-    pub(crate) fn zeroed(n: usize) -> Self {
-        Values::from_vec(vec![0.0; n])
+    /// Room for `n` values, not written yet (no pass over the memory to
+    /// zero it: a run in a process that ran before would otherwise clear
+    /// its whole history block first).
+    pub(crate) fn uninit(n: usize) -> Self {
+        let raw = Box::into_raw(Box::<[f64]>::new_uninit_slice(n)) as *mut [UnsafeCell<MaybeUninit<f64>>];
+        // SAFETY: UnsafeCell<T> has the layout of T (repr(transparent)), and
+        // the box is the allocation `into_raw` gave up.
+        Values { cells: unsafe { Box::from_raw(raw) } }
     }
 
     /// The values of `v`, moved.
     pub(crate) fn from_vec(v: Vec<f64>) -> Self {
-        let raw = Box::into_raw(v.into_boxed_slice()) as *mut [UnsafeCell<f64>];
-        // SAFETY: UnsafeCell<f64> has the layout of f64 (repr(transparent)),
-        // and the box is the allocation `into_raw` gave up.
+        let raw = Box::into_raw(v.into_boxed_slice()) as *mut [UnsafeCell<MaybeUninit<f64>>];
+        // SAFETY: UnsafeCell<MaybeUninit<f64>> has the layout of f64, and the
+        // box is the allocation `into_raw` gave up.
         Values { cells: unsafe { Box::from_raw(raw) } }
     }
 
-    /// The values as a vector, moved.
-    pub(crate) fn into_vec(self) -> Vec<f64> {
+    /// The values as a vector, moved, for a block of columns `stride`
+    /// values apart whose first `len` rows are written: the rest is set to
+    /// zero first.
+    pub(crate) fn into_vec(self, stride: usize, len: usize) -> Vec<f64> {
+        let (base, n) = (self.ptr(), self.len());
+        let mut start = 0;
+        while start < n {
+            // The unwritten rows of the column from `start`, or (no columns) all.
+            let first = if stride == 0 { start } else { start + len.min(stride) };
+            let end = if stride == 0 { n } else { (start + stride).min(n) };
+            for i in first.min(end)..end {
+                // SAFETY: in bounds; the block is owned (moved in).
+                unsafe { base.add(i).write(0.0) };
+            }
+            start = end;
+        }
         let raw = Box::into_raw(self.cells) as *mut [f64];
-        // SAFETY: the inverse of `from_vec`.
+        // SAFETY: every value is written now; the layout is f64's.
         unsafe { Box::from_raw(raw) }.into_vec()
     }
 
@@ -63,14 +83,15 @@ impl Values {
 
     /// The first value's address, for writes.
     pub(crate) fn ptr(&self) -> *mut f64 {
-        UnsafeCell::raw_get(self.cells.as_ptr())
+        UnsafeCell::raw_get(self.cells.as_ptr()).cast()
     }
 
     /// Values `start..start + n`.
     ///
     /// # Safety
-    /// No value of the range may be written while the slice lives (the
-    /// invariant above: the range is of recorded rows).
+    /// Every value of the range must be written, and none may be written
+    /// while the slice lives (the invariant above: the range is of recorded
+    /// rows).
     pub(crate) unsafe fn slice(&self, start: usize, n: usize) -> &[f64] {
         assert!(start + n <= self.len(), "values {start}..{} of {}", start + n, self.len());
         // SAFETY: in bounds (checked); not written meanwhile (the caller).
