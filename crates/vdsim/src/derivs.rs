@@ -5,7 +5,7 @@ use crate::state::{Derivatives, State, TireForces};
 use crate::wheel::PerWheel;
 
 #[doc = include_str!("help/derivs.md")]
-#[inline]
+#[inline(always)]
 pub fn derivs(
     simulation: &Simulation,
     vehicle: &Vehicle,

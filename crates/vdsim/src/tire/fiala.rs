@@ -17,7 +17,7 @@ impl Tire for FialaTire {
         "fiala"
     }
 
-    #[inline]
+    #[inline(always)]
     fn forces(&self, wheel: Wheel, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
         combined(&self.params[wheel], alpha, kappa, fz)
     }

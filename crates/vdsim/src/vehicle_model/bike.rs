@@ -15,7 +15,7 @@ pub fn wheel_positions(vehicle: &Vehicle) -> PerWheel<(f64, f64)> {
 /// Bicycle slips: alpha_lf,rf = atan((Uy + a r)/Ux) - delta_lf,rf,
 /// alpha_lr,rr = atan((Uy - b r)/Ux) - delta_lr,rr (rad; with `small_angle`
 /// without the atan); slip ratios as in `slips`.
-#[inline]
+#[inline(always)]
 pub fn slips(sim: &Simulation, vehicle: &Vehicle, state: &State, delta: &PerWheel<f64>) -> Slip {
     slips_at(sim, vehicle, state, &wheel_positions(vehicle), delta)
 }
@@ -25,7 +25,7 @@ pub fn slips(sim: &Simulation, vehicle: &Vehicle, state: &State, delta: &PerWhee
 /// Fyf = Fy_b,lf + Fy_b,rf and Fyr = Fy_b,lr + Fy_b,rr (N):
 /// dUy/dt = (Fyf + Fyr)/m - r Ux (m/s^2), dr/dt = (a Fyf - b Fyr)/Izz (rad/s^2),
 /// and the longitudinal, wheel-spin and world-frame derivatives (see `derivs`).
-#[inline]
+#[inline(always)]
 pub fn derivatives(
     sim: &Simulation,
     vehicle: &Vehicle,

@@ -22,7 +22,7 @@ use crate::wheel::{PerWheel, Wheel};
 /// the steer, and stays continuous through a standstill. Driving backwards
 /// (den <= -v_low) gives atan(num/|den|) + delta, the slip angle of a
 /// reversing wheel.
-#[inline]
+#[inline(always)]
 fn slip_angle(num: f64, den: f64, small_angle: bool, v_low: f64) -> (f64, f64) {
     if den >= v_low {
         return (if small_angle { num / den } else { (num / den).atan() }, 1.0);
@@ -36,7 +36,7 @@ fn slip_angle(num: f64, den: f64, small_angle: bool, v_low: f64) -> (f64, f64) {
 /// positions (x_i, y_i) (m, x forward, y left), where the forward velocity
 /// Ux - y_i r is at least `simulation.v_low`; below it, the low-speed
 /// treatment of [`slip_angle`].
-#[inline]
+#[inline(always)]
 pub(crate) fn slip_angles(
     sim: &Simulation,
     state: &State,
@@ -55,7 +55,7 @@ pub(crate) fn slip_angles(
 /// run has no wheel spin. Below `simulation.v_low` the denominator is held,
 /// so near standstill kappa stays finite and goes to 0 with the slip
 /// velocity instead of dividing by zero.
-#[inline]
+#[inline(always)]
 pub(crate) fn slip_ratios(
     sim: &Simulation,
     vehicle: &Vehicle,
@@ -77,7 +77,7 @@ pub(crate) fn slip_ratios(
 
 /// Slip angles and slip ratios of wheels at positions `pos` (the `slips`
 /// block of every model).
-#[inline]
+#[inline(always)]
 pub(crate) fn slips_at(
     sim: &Simulation,
     vehicle: &Vehicle,
@@ -91,7 +91,7 @@ pub(crate) fn slips_at(
 /// Tire forces turned from each wheel's frame into the body frame by its
 /// steer angle: Fx_b = Fx cos(delta) - Fy sin(delta),
 /// Fy_b = Fy cos(delta) + Fx sin(delta) (N). With `small_angle`, no rotation.
-#[inline]
+#[inline(always)]
 pub(crate) fn body_forces(
     sim: &Simulation,
     forces: &TireForces,
@@ -118,7 +118,7 @@ pub(crate) fn body_forces(
 /// Jw domega/dt = T - Re Fx per wheel, held at 0 for a locked wheel that the
 /// torque would turn backwards; dE/dt = Ux cos(psi) - Uy sin(psi),
 /// dN/dt = Ux sin(psi) + Uy cos(psi), dpsi/dt = r.
-#[inline]
+#[inline(always)]
 pub(crate) fn shared_derivatives(
     sim: &Simulation,
     vehicle: &Vehicle,

@@ -47,7 +47,7 @@ impl VehicleModel {
     }
 
     /// The `slips` block's equations for this model.
-    #[inline]
+    #[inline(always)]
     pub fn slips(self, sim: &Simulation, vehicle: &Vehicle, state: &State, delta: &PerWheel<f64>) -> Slip {
         match self {
             VehicleModel::Bike => bike::slips(sim, vehicle, state, delta),
@@ -56,7 +56,7 @@ impl VehicleModel {
     }
 
     /// The `derivs` block's equations for this model.
-    #[inline]
+    #[inline(always)]
     pub fn derivatives(
         self,
         sim: &Simulation,
