@@ -4,7 +4,7 @@
 //! included).
 //!
 //! `cargo bench -p vdsim --bench step_loop`; the ratio framework/straight_line
-//! is the figure of merit (goal: within 1.5x). `lanekeeping` is the same run
+//! is the figure of merit (goal: within 1.2x). `lanekeeping` is the same run
 //! closed loop on a 60 m circle (projection onto the path every evaluation,
 //! lookahead lanekeeping with the Fiala feedforward): lanekeeping/framework is
 //! the cost of the path and the controller. `pacejka` is the framework run
