@@ -32,13 +32,6 @@ pub fn write_rows(columns: &[&[f64]], rows: std::ops::Range<usize>, w: &mut dyn 
     write_rows_with(columns.len(), rows, |k, c| columns[c][k], w)
 }
 
-/// Writes the rows of a row-major block (`width` values per row, the
-/// columns in order) to `w`, as [`write_rows`] does.
-pub fn write_row_major(values: &[f64], width: usize, w: &mut dyn Write) -> std::io::Result<()> {
-    let rows = values.len().checked_div(width).unwrap_or(0);
-    write_rows_with(width, 0..rows, |k, c| values[k * width + c], w)
-}
-
 /// The rows `rows` of `width` columns, `value(k, c)` the value of row k
 /// in column c, formatted block by block (see [`write_rows`]).
 #[inline]
@@ -220,7 +213,7 @@ mod tests {
         assert_eq!(String::from_utf8(part).unwrap().lines().count(), 4);
         let row_major: Vec<f64> = (0..n).flat_map(|k| [a[k], b[k]]).collect();
         let mut same = Vec::new();
-        write_row_major(&row_major, 2, &mut same).unwrap();
+        format_row_major(&row_major, 2, 0..n, &mut same);
         assert_eq!(String::from_utf8(same).unwrap(), expected, "row-major rows format as the columns do");
     }
 
