@@ -555,6 +555,9 @@ impl Sink for HistoryStream {
             self.samples.record(&self.sample_row);
         }
         self.rows += 1;
+        if self.worker.is_none() {
+            return; // the writer is gone: nothing more is written, nor kept
+        }
         self.block.extend_from_slice(row);
         if self.block.len() == BLOCK_ROWS * row.len() {
             self.last_row.copy_from_slice(row);
