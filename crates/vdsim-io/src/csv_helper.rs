@@ -150,11 +150,12 @@ impl CsvHelper {
         self.state.wake.notify_all();
         let mut written = 0;
         let result = loop {
-            if let Some(buffer) = job.done.get_mut(written).and_then(Option::take) {
+            if let Some(mut buffer) = job.done.get_mut(written).and_then(Option::take) {
                 drop(job);
                 let wrote = w.write_all(&buffer);
+                buffer.clear();
                 job = self.state.lock();
-                job.free.push(recycled(buffer));
+                job.free.push(buffer);
                 if let Err(e) = wrote {
                     break Err(e);
                 }
@@ -179,12 +180,6 @@ impl CsvHelper {
         job.done.clear();
         result
     }
-}
-
-/// An emptied buffer, for reuse.
-fn recycled(mut buffer: Vec<u8>) -> Vec<u8> {
-    buffer.clear();
-    buffer
 }
 
 /// The helper's loop: takes pieces of the current job, formats them, hands

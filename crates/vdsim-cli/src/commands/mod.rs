@@ -183,14 +183,9 @@ pub fn write_run_files(dir: &Path, config: &Config, outcome: &Outcome) -> anyhow
     if !outcome.history.is_empty() && format.parquet() {
         vdsim_io::write_history_parquet(&outcome.history, &dir.join("history.parquet"))?;
     }
-    let summary = run_summary_of(config, outcome);
-    write_run_rest(dir, config, outcome, &summary)
-}
-
-/// The `summary.json` of `outcome`, a run of `config`.
-pub fn run_summary_of(config: &Config, outcome: &Outcome) -> serde_json::Value {
     let message = outcome.error.as_ref().map(ToString::to_string);
-    run_summary(config, &outcome.history, &outcome.stats, message.as_deref(), &outcome.stability)
+    let summary = run_summary(config, &outcome.history, &outcome.stats, message.as_deref(), &outcome.stability);
+    write_run_rest(dir, config, outcome, &summary)
 }
 
 /// What a run writes besides its history files, once they are written:

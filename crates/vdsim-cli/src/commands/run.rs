@@ -3,7 +3,7 @@
 
 use super::{
     Outcome, check_plots_folder, discard_if_created, figure_format, load_config, make_output_folder, parse_overrides,
-    remove_run_files, replace_plots, run_summary_of, write_run_rest,
+    remove_run_files, replace_plots, write_run_rest,
 };
 use crate::Failure;
 use crate::args::{FigureArgs, PlotFormat};
@@ -94,14 +94,11 @@ fn simulate_writing(
 ) -> anyhow::Result<(super::Outcome, serde_json::Value)> {
     let mut stream = vdsim_io::HistoryStream::keeping_whole(out_dir, config.output_format);
     let run = super::simulate_into(config, "", allow_unstable, &mut stream, |s| s.state_samples());
-    let mut outcome =
-        super::Outcome { history: vdsim::History::new(), stats: run.stats, error: run.error, stability: run.checks };
-    let summary = stream.history().map(|history| {
-        let message = outcome.error.as_ref().map(ToString::to_string);
-        vdsim_io::run_summary(config, history, &outcome.stats, message.as_deref(), &outcome.stability)
-    });
-    outcome.history = stream.commit()?;
-    let summary = summary.unwrap_or_else(|| run_summary_of(config, &outcome));
+    // The summary while the writer finishes: the kept history is every row.
+    let message = run.error.as_ref().map(ToString::to_string);
+    let summary = vdsim_io::run_summary(config, stream.state_samples(), &run.stats, message.as_deref(), &run.checks);
+    let history = stream.commit()?;
+    let outcome = super::Outcome { history, stats: run.stats, error: run.error, stability: run.checks };
     Ok((outcome, summary))
 }
 
