@@ -297,6 +297,7 @@ impl Layout {
             slip_angle: per_wheel(StateRole::SlipAngle),
             slip_ratio: per_wheel(StateRole::SlipRatio),
         };
+        assert!(columns.iter().all(|c| c.slot < crate::signals::SLOTS), "a column slot past Signals");
         Ok(Layout {
             state_quantities: states.iter().map(|s| s.quantity.clone()).collect(),
             column_quantities: columns.iter().map(|c| c.quantity.clone()).collect(),
@@ -521,7 +522,7 @@ impl Layout {
     /// (Uy, r, Ux, omega) that have decayed below [`REST`] are snapped to 0,
     /// so that a car at rest is at rest, not at 1e-167 m/s with every later
     /// step on denormal numbers.
-    #[inline]
+    #[inline(always)]
     pub fn project(&self, x: &mut [f64]) {
         let snap = |v: &mut f64| {
             if v.abs() < REST {
@@ -553,7 +554,8 @@ impl Layout {
     pub fn write_row(&self, signals: &Signals, out: &mut [f64]) {
         let flat = signals.flat();
         for (o, &s) in out.iter_mut().zip(&self.slots) {
-            *o = flat[s];
+            // SAFETY: every slot is below SLOTS (asserted in `Layout::new`).
+            *o = unsafe { *flat.get_unchecked(s) };
         }
     }
 

@@ -386,7 +386,7 @@ impl Simulator {
     /// deceleration, exceeds (sum mu_i Fz_i) / m (with a margin of 2% and
     /// 0.05 m/s^2): an acceleration no such tires can give is an artefact of
     /// the integration, not the vehicle's.
-    #[inline]
+    #[inline(always)]
     fn check_friction(&self, mu: &PerWheel<f64>, s: &Signals) -> Result<(), Fault> {
         let veh = &self.vehicle;
         let grip = self.static_grip.unwrap_or_else(|| grip(mu, &s.fz, veh.m));
@@ -567,7 +567,7 @@ impl Model for Simulator {
         self.layout.write_row(signals, out);
     }
 
-    #[inline]
+    #[inline(always)]
     fn project(&self, x: &mut [f64]) {
         self.layout.project(x);
     }

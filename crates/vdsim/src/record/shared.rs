@@ -115,8 +115,25 @@ impl Values {
             // (the caller).
             unsafe { base.add(c * stride + k).write(v) };
         }
+        // Once per cache line of each column (eight rows), the line
+        // PREFETCH_AHEAD rows on is fetched: a row's stores go to as many
+        // streams as there are columns, more than the hardware prefetcher
+        // follows, and a store that misses the cache holds up every store
+        // after it. (About 4% of the step loop bench.)
+        #[cfg(target_arch = "x86_64")]
+        if k % 8 == 0 {
+            for c in 0..row.len() {
+                let p = base.wrapping_add(c * stride + k + PREFETCH_AHEAD) as *const i8;
+                // SAFETY: a prefetch never faults, whatever the address.
+                unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p) };
+            }
+        }
     }
 }
+
+/// How many rows ahead of the one it writes [`Values::write_row`] fetches
+/// each column's cache line.
+const PREFETCH_AHEAD: usize = 64;
 
 /// Rows `rows()` of a history's columns, readable on any thread while the
 /// history goes on recording later rows: what [`History::shared_rows`]
