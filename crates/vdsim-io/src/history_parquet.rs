@@ -40,6 +40,11 @@ pub fn schema(columns: &[Quantity]) -> Arc<Schema> {
     Arc::new(Schema::new_with_metadata(fields, file))
 }
 
+/// Bytes of values per data page (the writer's default is 1 MB): the
+/// writer copies each page once more to add its header, and a smaller page
+/// is copied within the cache (1e7 streamed rows: 4.4 s against 4.9 s).
+const PAGE_BYTES: usize = 128 << 10;
+
 /// The writer's settings: uncompressed PLAIN pages, no dictionaries
 /// (floats rarely repeat), no min/max statistics (vdsim's summary has them;
 /// they cost as much as the rest of the writing).
@@ -48,6 +53,7 @@ fn properties() -> WriterProperties {
         .set_compression(Compression::UNCOMPRESSED)
         .set_dictionary_enabled(false)
         .set_statistics_enabled(EnabledStatistics::None)
+        .set_data_page_size_limit(PAGE_BYTES)
         .build()
 }
 

@@ -36,10 +36,18 @@ pub const BLOCK_ROWS: usize = 1 << 13;
 /// waiting.
 const STREAM_BLOCKS: usize = 3;
 
-/// The largest Parquet row group, bytes of values (about 16 MB); a row group
-/// is also at most a sixteenth of the run's rows (rounded up to whole
-/// blocks), so that the writer's last row group is short.
-const GROUP_BYTES: usize = 16 << 20;
+/// The largest Parquet row group, bytes of values (2 MB: one block of the
+/// bicycle's rows); a row group is also at most a sixteenth of the run's
+/// rows (rounded up to whole blocks), so that the writer's last row group
+/// is short. Measured on 1e7 streamed rows: 4.4 s with 2 MB groups against
+/// 5.0 s with 4 MB and 5.9 s with 16 MB, the row group gathered, read for the
+/// statistics and encoded while it is in the cache. A reader pays a little
+/// (pyarrow read two of its columns in 0.95 s against 0.78 s with 4 MB).
+const GROUP_BYTES: usize = 2 << 20;
+
+/// Rows of a streamed block moved into the row group's columns at a time
+/// (14 KB of the bicycle's 27 columns).
+const TILE_ROWS: usize = 64;
 
 /// Rows of the sample of the states kept for the stability checks.
 pub const SAMPLES: usize = 4096;
@@ -179,8 +187,13 @@ impl Writer {
             return block;
         }
         let gathered = self.group[0].len();
-        for (c, column) in self.group.iter_mut().enumerate() {
-            column.extend(block[c..].iter().step_by(width));
+        // Column by column within tiles of rows that stay in the L1 cache
+        // (4.7 s against 5.3 s for 1e7 rows): the block is read once, not
+        // once per column.
+        for tile in block.chunks(TILE_ROWS * width) {
+            for (c, column) in self.group.iter_mut().enumerate() {
+                column.extend(tile.chunks_exact(width).map(|row| row[c]));
+            }
         }
         if self.stats {
             let t = &self.group[0][gathered..];
