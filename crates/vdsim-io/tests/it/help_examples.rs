@@ -37,7 +37,7 @@ fn toml_blocks(text: &str) -> Vec<String> {
 
 #[test]
 fn every_toml_example_of_every_topic_loads_over_the_default() {
-    let default: Table = include_str!("../src/config/default.toml").parse().unwrap();
+    let default: Table = include_str!("../../src/config/default.toml").parse().unwrap();
     // The log the `[log]` example names, with the columns it maps.
     let dir = tempfile::tempdir().unwrap();
     let mut log = String::from("time_s,deltaRoadwheels_rad,vx_mps,r_radps,ay_mps2\n");

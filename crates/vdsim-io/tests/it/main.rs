@@ -1,0 +1,12 @@
+//! The integration tests of `vdsim-io`, a module per file: the file formats:
+//! configurations and their every bad input, the examples' regression
+//! references, the help texts' examples, random configurations.
+//!
+//! One test binary, not one per file: each binary compiled and linked the
+//! crate's generic code again. Building the three crates' integration tests
+//! in the release profile took 125 s of CPU as 27 binaries and 33 s as three.
+
+mod config;
+mod examples_regression;
+mod help_examples;
+mod random_configs;
