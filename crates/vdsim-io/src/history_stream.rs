@@ -29,8 +29,8 @@ use vdsim::{ColumnStats, History, Quantity, SharedRows, Sink};
 
 /// Rows of one block: 8,192 (1.8 MB for the bicycle's 27 columns). Small
 /// enough that the writer starts early and finishes soon after the run;
-/// a Parquet row group is one block, or several of a narrow history (see
-/// [`GROUP_BYTES`]).
+/// a Parquet row group is one block, or several of a history of few
+/// columns (at most 2 MB of values).
 pub const BLOCK_ROWS: usize = 1 << 13;
 
 /// Blocks a streamed run holds at most: one filling, one being written, one
@@ -40,10 +40,12 @@ const STREAM_BLOCKS: usize = 3;
 /// The largest Parquet row group, bytes of values, in whole blocks (and at
 /// least one: a row group of the bicycle's 27 columns is one block, 1.8 MB);
 /// a row group is also at most a sixteenth of the run's rows (rounded up to
-/// whole blocks), so that the writer's last row group is short. Measured on 1e7 streamed rows: 4.4 s with 2 MB groups against
-/// 5.0 s with 4 MB and 5.9 s with 16 MB, the row group gathered, read for the
-/// statistics and encoded while it is in the cache. A reader pays a little
-/// (pyarrow read two of its columns in 0.95 s against 0.78 s with 4 MB).
+/// whole blocks), so that the writer's last row group is short. The writer
+/// gathers a row group, reads it for the statistics and encodes it while it
+/// is in the cache: 1e7 streamed rows took 4.4 s with 2 MB groups against
+/// 5.0 s with 4 MB (128 KB pages), and 4.9 s against 5.9 s with 16 MB (1 MB
+/// pages). A reader pays a little: pyarrow read two columns of the 2 MB
+/// groups' file in 0.95 s, of the 4 MB groups' in 0.78 s.
 const GROUP_BYTES: usize = 2 << 20;
 
 /// Rows of a streamed block moved into the row group's columns at a time
