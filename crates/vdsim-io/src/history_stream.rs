@@ -25,7 +25,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
-use vdsim::{ColumnStats, History, Quantity, SharedRows, Sink};
+use vdsim::{ColumnStats, Gathered, History, Quantity, SharedRows, Sink};
 
 /// Rows of one block: 8,192 (1.8 MB for the bicycle's 27 columns). Small
 /// enough that the writer starts early and finishes soon after the run;
@@ -415,6 +415,16 @@ impl HistoryStream {
         self.whole.as_ref()
     }
 
+    /// Counts a row the kept history took, and hands a block's worth of
+    /// them over when there are.
+    #[inline]
+    fn kept_one_more(&mut self) {
+        self.rows += 1;
+        if self.rows - self.handed == BLOCK_ROWS {
+            self.hand_over();
+        }
+    }
+
     /// Hands what is recorded since the last hand-over to the writer
     /// thread: a kept history's rows in place, or the full block (then takes
     /// an empty one: one the writer gave back, a new one while fewer than
@@ -558,11 +568,7 @@ impl Sink for HistoryStream {
     fn record(&mut self, row: &[f64]) {
         if let Some(whole) = &mut self.whole {
             whole.record(row);
-            self.rows += 1;
-            if self.rows - self.handed == BLOCK_ROWS {
-                self.hand_over();
-            }
-            return;
+            return self.kept_one_more();
         }
         if self.rows % self.sample_every == 0 {
             for (o, &i) in self.sample_row.iter_mut().zip(&self.state_at) {
@@ -579,6 +585,19 @@ impl Sink for HistoryStream {
             self.last_row.copy_from_slice(row);
             self.hand_over();
         }
+    }
+
+    /// A kept history takes each value straight into its column; a streamed
+    /// run's block takes the row.
+    #[inline]
+    fn record_gathered(&mut self, row: &Gathered<'_>, scratch: &mut [f64]) {
+        if let Some(whole) = &mut self.whole {
+            whole.record_gathered(row, scratch);
+            return self.kept_one_more();
+        }
+        let width = row.width();
+        row.write(scratch);
+        self.record(&scratch[..width]);
     }
 
     fn every_point_stats(&mut self, stats: &[ColumnStats]) {

@@ -116,7 +116,7 @@ pub struct Layout {
     state_quantities: Vec<Quantity>,
     columns: Vec<Column>,
     column_quantities: Vec<Quantity>,
-    slots: Vec<usize>,
+    slots: crate::Slots,
     index: StateIndex,
     own: OwnLayout,
     /// Slots of [`Signals::flat`] the finite check reads: the vehicle's and
@@ -297,11 +297,12 @@ impl Layout {
             slip_angle: per_wheel(StateRole::SlipAngle),
             slip_ratio: per_wheel(StateRole::SlipRatio),
         };
-        assert!(columns.iter().all(|c| c.slot < crate::signals::SLOTS), "a column slot past Signals");
+        let slots = crate::Slots::new(columns.iter().map(|c| c.slot).collect(), crate::signals::SLOTS)
+            .expect("every column's slot inside Signals");
         Ok(Layout {
             state_quantities: states.iter().map(|s| s.quantity.clone()).collect(),
             column_quantities: columns.iter().map(|c| c.quantity.clone()).collect(),
-            slots: columns.iter().map(|c| c.slot).collect(),
+            slots,
             states,
             columns,
             index,
@@ -447,9 +448,11 @@ impl Layout {
         dxdt[ix.psi] = d.dpsi;
     }
 
-    /// The controllers' parts of one evaluation: copies their states from
-    /// `x` into `own` (to be recorded) and hands each controller its states,
-    /// derivatives and signal slots.
+    /// The controllers' parts of one evaluation: clears the slots of `own`
+    /// the controllers use, copies their states from `x` into theirs (to be
+    /// recorded) and hands each controller its states, derivatives and
+    /// signal slots. Slots no controller uses are left as they are (0 in a
+    /// [`Signals::default`], and no evaluation writes them).
     #[inline(always)]
     pub fn controller_parts<'a>(
         &self,
@@ -458,6 +461,7 @@ impl Layout {
         own: &'a mut [f64; OWN_SLOTS],
     ) -> (Own<'a>, Own<'a>) {
         let o = &self.own;
+        own[..o.names.len()].fill(0.0);
         own[o.steer_states.clone()].copy_from_slice(&x[o.steer_x.clone()]);
         own[o.torque_states.clone()].copy_from_slice(&x[o.torque_x.clone()]);
         let (d_steer, d_torque) = dxdt.split_at_mut(o.torque_x.start);
@@ -552,11 +556,12 @@ impl Layout {
     /// Writes the values of [`Layout::columns`] for `signals` into `out`.
     #[inline(always)]
     pub fn write_row(&self, signals: &Signals, out: &mut [f64]) {
-        let flat = signals.flat();
-        for (o, &s) in out.iter_mut().zip(&self.slots) {
-            // SAFETY: every slot is below SLOTS (asserted in `Layout::new`).
-            *o = unsafe { *flat.get_unchecked(s) };
-        }
+        self.slots.gather(signals.flat(), out);
+    }
+
+    /// The slot of [`Signals::flat`] each column reads, in column order.
+    pub fn column_slots(&self) -> &crate::Slots {
+        &self.slots
     }
 
     /// The `--trace` view of one evaluation: [`Signals::trace`], with each

@@ -59,6 +59,16 @@ pub trait Model {
     /// Writes the values of [`Model::columns`] for one evaluation into `out`.
     fn signal_values(&self, signals: &Self::Signals, out: &mut [f64]);
 
+    /// Where [`Model::signal_values`] takes each column's value from, if the
+    /// columns are slots of one flat array: the array for `signals`, and the
+    /// slot of each column in order. The recorder then hands the sink a
+    /// [`Gathered`](crate::Gathered) row, which a sink that keeps columns
+    /// writes in one pass. Default: None (the recorder gathers the row with
+    /// `signal_values`).
+    fn column_slots<'a>(&'a self, _signals: &'a Self::Signals) -> Option<(&'a [f64], &'a crate::Slots)> {
+        None
+    }
+
     /// Times (s), sorted, where an input jumps or kinks (a step's time, a
     /// table's knots): integrators end a step exactly there rather than step
     /// across. Default: none.

@@ -5,7 +5,7 @@ use crate::display::short;
 use crate::integrate::{AdaptiveIntegrator, Integrator, StepCounts};
 use crate::model::{Fault, Frozen, Model};
 use crate::quantity::Quantity;
-use crate::record::Sink;
+use crate::record::{Gathered, Sink};
 use std::time::Instant;
 use thiserror::Error;
 
@@ -337,6 +337,14 @@ impl<'a, M: Model, S: Sink> Recorder<'a, M, S> {
 
     #[inline(always)]
     fn record(&mut self, t: f64, signals: &M::Signals, h: f64) {
+        if self.thinned.is_none() {
+            if let Some((values, slots)) = self.model.column_slots(signals) {
+                let h = (self.mode == OutputMode::Steps).then_some(h);
+                self.sink.record_gathered(&Gathered::new(t, values, slots, h), &mut self.row);
+                self.stats.points += 1;
+                return;
+            }
+        }
         let n = self.model.columns().len();
         self.row[0] = t;
         self.model.signal_values(signals, &mut self.row[1..=n]);

@@ -179,16 +179,25 @@ impl Signals {
         lines.join("\n")
     }
 
-    /// Whether the first `used` slots of [`Signals::flat`] are all finite:
-    /// one independent comparison per slot, or-ed together (no dependency
-    /// chain, so it vectorises).
+    /// Whether the first `used` slots of [`Signals::flat`] are all finite.
+    ///
+    /// Their sum is finite only if every value is (a NaN or an infinity
+    /// makes any sum that contains it NaN or infinite), so a finite sum
+    /// answers at one addition per value, in four independent lanes (no
+    /// dependency chain; it vectorises). Finite values can still add up to
+    /// an overflow, so a sum that is not finite is checked value by value.
     #[inline]
     pub(crate) fn all_finite(&self, used: usize) -> bool {
-        let mut bad = false;
-        for &x in &self.flat()[..used] {
-            bad |= !x.is_finite();
+        let values = &self.flat()[..used];
+        let mut lanes = [0.0f64; 4];
+        let chunks = values.chunks_exact(4);
+        let rest: f64 = chunks.remainder().iter().sum();
+        for c in chunks {
+            for (lane, &x) in lanes.iter_mut().zip(c) {
+                *lane += x;
+            }
         }
-        !bad
+        (lanes[0] + lanes[1] + lanes[2] + lanes[3] + rest).is_finite() || values.iter().all(|x| x.is_finite())
     }
 
     /// The first non-finite value of the vehicle's blocks, checked in the
@@ -250,5 +259,47 @@ pub(crate) fn check_scalar(block: Block, name: &str, value: f64) -> Result<(), F
         Ok(())
     } else {
         Err(Fault { block, quantity: name.to_string(), wheel: None, value, limit: None })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{SLOTS, Signals};
+    use proptest::prelude::*;
+
+    /// A Signals whose flat slots are `values` (the rest 0).
+    fn with_slots(values: &[(usize, f64)]) -> Signals {
+        let mut flat = [0.0; SLOTS];
+        for &(i, v) in values {
+            flat[i] = v;
+        }
+        // SAFETY: Signals has the layout of [f64; SLOTS] (see `flat`).
+        unsafe { std::mem::transmute::<[f64; SLOTS], Signals>(flat) }
+    }
+
+    #[test]
+    fn finite_values_whose_sum_overflows_are_finite() {
+        let s = with_slots(&[(0, f64::MAX), (4, f64::MAX), (9, f64::MAX), (13, -f64::MAX)]);
+        assert!(s.all_finite(SLOTS));
+    }
+
+    #[test]
+    fn an_infinity_and_its_opposite_are_caught() {
+        let s = with_slots(&[(1, f64::INFINITY), (2, f64::NEG_INFINITY)]);
+        assert!(!s.all_finite(SLOTS));
+    }
+
+    proptest! {
+        #[test]
+        fn one_non_finite_value_in_the_used_slots_is_caught_and_none_beyond(
+            at in 0..SLOTS,
+            bad in prop::sample::select(vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY]),
+            used in 0..=SLOTS,
+            fill in prop::collection::vec(-1e300f64..1e300, SLOTS),
+        ) {
+            let mut values: Vec<(usize, f64)> = fill.into_iter().enumerate().collect();
+            values[at].1 = bad;
+            prop_assert_eq!(with_slots(&values).all_finite(used), at >= used);
+        }
     }
 }

@@ -15,7 +15,7 @@ use crate::path::PathCoords;
 use crate::quantity::Quantity;
 use crate::record::{Recording, Sink};
 use crate::run::{RunStats, SimError, TimeGrid, simulate, simulate_adaptive};
-use crate::signals::{OWN_SLOTS, Signals};
+use crate::signals::Signals;
 use crate::state::State;
 use crate::tire::Tire;
 use crate::tire::relaxation::Relaxation;
@@ -510,8 +510,7 @@ impl Model for Simulator {
         }
         let input =
             ControlInput { t, state: &state, path: coords.as_ref(), tire: &*self.tire, vehicle: veh, simulation: sim };
-        let mut own = [0.0; OWN_SLOTS];
-        let (steer_own, torque_own) = lay.controller_parts(x, dxdt, &mut own);
+        let (steer_own, torque_own) = lay.controller_parts(x, dxdt, &mut out.own);
         let delta = steering(drv, &input, steer_own); // rad per wheel
         let torque = torques(drv, &input, torque_own); // N m per wheel
         let kinematic = slips(sim, veh, &state, &delta); // alpha (rad), kappa
@@ -544,7 +543,6 @@ impl Model for Simulator {
         out.beta = (state.uy / state.ux.abs().max(sim.v_low)).atan(); // held at standstill, as alpha
         out.delta_sw = delta[crate::Wheel::Lf] * veh.steering_ratio.unwrap_or(0.0);
         out.path = coords.unwrap_or_default();
-        out.own = own;
         lay.check(out)?;
         if let Some(mu) = &self.friction {
             self.check_friction(mu, out)?;
@@ -565,6 +563,11 @@ impl Model for Simulator {
     #[inline(always)]
     fn signal_values(&self, signals: &Signals, out: &mut [f64]) {
         self.layout.write_row(signals, out);
+    }
+
+    #[inline(always)]
+    fn column_slots<'a>(&'a self, signals: &'a Signals) -> Option<(&'a [f64], &'a crate::Slots)> {
+        Some((signals.flat(), self.layout.column_slots()))
     }
 
     #[inline(always)]

@@ -1,5 +1,5 @@
 use super::shared::{SharedRows, Values};
-use super::{ColumnStats, Sink};
+use super::{ColumnStats, Gathered, Sink};
 use crate::quantity::Quantity;
 use std::sync::Arc;
 
@@ -246,6 +246,23 @@ impl Sink for History {
         let row = &row[..row.len().min(self.columns.len())];
         // SAFETY: row k is not recorded yet, so no shared rows cover it.
         unsafe { self.values.write_row(k, cap, row) };
+        self.len += 1;
+    }
+
+    /// Each value straight from the signals into its column (one pass).
+    #[inline]
+    fn record_gathered(&mut self, row: &Gathered<'_>, scratch: &mut [f64]) {
+        if row.width() != self.columns.len() {
+            // Not the row `begin` announced: as `record` does with it.
+            let width = row.width();
+            row.write(scratch);
+            return self.record(&scratch[..width]);
+        }
+        if self.len == self.capacity {
+            self.grow();
+        }
+        // SAFETY: row k is not recorded yet, so no shared rows cover it.
+        unsafe { self.values.write_gathered(self.len, self.capacity, row) };
         self.len += 1;
     }
 

@@ -1,11 +1,13 @@
 //! Recorders: where the points of a run go. [`Sink`] is the output trait;
 //! [`History`] keeps every signal of every point, by column, preallocated.
 
+mod gathered;
 mod history;
 mod recording;
 mod shared;
 mod stats;
 
+pub use gathered::{Gathered, Slots};
 pub use history::History;
 pub use recording::{Recording, RunningStats};
 pub use shared::SharedRows;
@@ -21,6 +23,19 @@ pub trait Sink {
 
     /// One point: a value per column, in the order given to [`Sink::begin`].
     fn record(&mut self, row: &[f64]);
+
+    /// One point given by where its values are ([`Gathered`]): the same
+    /// point as [`Sink::record`] of the row [`Gathered::write`] makes. A sink
+    /// that keeps columns can take each value straight to its place, in one
+    /// pass instead of two. `scratch` is a buffer of at least
+    /// [`Gathered::width`] values the caller lends. Default: writes the row
+    /// into `scratch` and records it.
+    #[inline(always)]
+    fn record_gathered(&mut self, row: &Gathered<'_>, scratch: &mut [f64]) {
+        let width = row.width();
+        row.write(scratch);
+        self.record(&scratch[..width]);
+    }
 
     /// Called once after the last point, whether the run ended or failed
     /// (a streaming sink flushes here). Default: nothing.

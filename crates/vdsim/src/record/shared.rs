@@ -7,6 +7,8 @@ use std::mem::MaybeUninit;
 use std::ops::Range;
 use std::sync::Arc;
 
+use super::Gathered;
+
 /// A block of `f64`s that one [`History`](crate::History) writes and any
 /// number of [`SharedRows`] read.
 ///
@@ -115,19 +117,51 @@ impl Values {
             // (the caller).
             unsafe { base.add(c * stride + k).write(v) };
         }
-        // Once per cache line of each column (eight rows), the line
-        // PREFETCH_AHEAD rows on is fetched: a row's stores go to as many
-        // streams as there are columns, more than the hardware prefetcher
-        // follows, and a store that misses the cache holds up every store
-        // after it. (About 4% of the step loop bench.)
+        self.prefetch_ahead(base, k, stride, row.len());
+    }
+
+    /// Writes the values of `row` ([`Gathered::write`]'s row) at
+    /// `c * stride + k` for every column c, each taken straight from where
+    /// the row names it.
+    ///
+    /// # Safety
+    /// As [`Values::write_row`].
+    #[inline(always)]
+    pub(crate) unsafe fn write_gathered(&self, k: usize, stride: usize, row: &Gathered<'_>) {
+        let width = row.width();
+        assert!((width - 1) * stride + k < self.len(), "a row past the block");
+        let base = self.ptr();
+        // SAFETY (all three): in bounds (checked above); no reader of these
+        // cells (the caller).
+        unsafe { base.add(k).write(row.t()) };
+        let mut at = base.wrapping_add(stride + k);
+        for v in row.columns() {
+            unsafe { at.write(v) };
+            at = at.wrapping_add(stride);
+        }
+        if let Some(h) = row.h() {
+            unsafe { at.write(h) };
+        }
+        self.prefetch_ahead(base, k, stride, width);
+    }
+
+    /// Once per cache line of each column (eight rows), the line
+    /// PREFETCH_AHEAD rows on is fetched: a row's stores go to as many
+    /// streams as there are columns, more than the hardware prefetcher
+    /// follows, and a store that misses the cache holds up every store
+    /// after it. (About 4% of the step loop bench.)
+    #[inline(always)]
+    fn prefetch_ahead(&self, base: *mut f64, k: usize, stride: usize, width: usize) {
         #[cfg(target_arch = "x86_64")]
         if k % 8 == 0 {
-            for c in 0..row.len() {
+            for c in 0..width {
                 let p = base.wrapping_add(c * stride + k + PREFETCH_AHEAD) as *const i8;
                 // SAFETY: a prefetch never faults, whatever the address.
                 unsafe { std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p) };
             }
         }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = (base, k, stride, width);
     }
 }
 

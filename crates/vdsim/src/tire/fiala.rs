@@ -1,7 +1,7 @@
 //! `tmodel = "fiala"`: the lateral Fiala brush model in Hindiyeh and Gerdes'
 //! form, with peak friction `mu_peak` and sliding friction `mu_slide`.
 
-use super::{Tire, TireParams};
+use super::{SameOnAxle, Tire, TireParams};
 use crate::wheel::{Axle, PerWheel, Wheel};
 
 /// The Fiala tire of every wheel: [`lateral_force`] in pure side slip,
@@ -10,6 +10,17 @@ use crate::wheel::{Axle, PerWheel, Wheel};
 pub struct FialaTire {
     /// Each wheel's parameters.
     pub params: PerWheel<TireParams>,
+    /// Each wheel's brush, its factors computed once ([`Brush::of`]).
+    brush: PerWheel<Brush>,
+    /// Whether each axle's two wheels have the same parameters.
+    same: SameOnAxle,
+}
+
+impl FialaTire {
+    /// The Fiala tires of wheels with parameters `params`.
+    pub fn new(params: PerWheel<TireParams>) -> Self {
+        FialaTire { params, brush: params.map(|_, p| Brush::of(&p)), same: SameOnAxle::of(&params) }
+    }
 }
 
 impl Tire for FialaTire {
@@ -19,11 +30,11 @@ impl Tire for FialaTire {
 
     #[inline(always)]
     fn forces(&self, wheel: Wheel, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
-        combined(&self.params[wheel], alpha, kappa, fz)
+        self.brush[wheel].combined(alpha, kappa, fz)
     }
 
     fn identical_on_axle(&self, axle: Axle) -> bool {
-        TireParams::same_on_axle(&self.params, axle)
+        self.same.get(axle)
     }
 
     fn sliding_slip_angle(&self, wheel: Wheel, fz: f64) -> Option<f64> {
@@ -59,19 +70,7 @@ impl Tire for FialaTire {
 /// (Fz <= 0) gives no force.
 #[inline]
 pub fn lateral_force(ca: f64, mu_peak: f64, mu_slide: f64, alpha: f64, fz: f64) -> f64 {
-    if fz <= 0.0 {
-        return 0.0;
-    }
-    let z = alpha.tan();
-    let mu_fz = mu_peak * fz;
-    let z_sl = 3.0 * mu_fz / ca;
-    if alpha.abs() < std::f64::consts::FRAC_PI_2 && z.abs() < z_sl {
-        let c2 = ca * ca / (3.0 * mu_fz) * (2.0 - mu_slide / mu_peak);
-        let c3 = ca * ca * ca / (9.0 * mu_fz * mu_fz) * (1.0 - 2.0 * mu_slide / (3.0 * mu_peak));
-        -ca * z + c2 * z.abs() * z - c3 * z * z * z
-    } else {
-        -mu_slide * fz * alpha.signum()
-    }
+    Brush::new(ca, 0.0, mu_peak, mu_slide).lateral(alpha, fz)
 }
 
 /// Combined-slip Fiala (brush form), `(Fx, Fy)` in N:
@@ -86,30 +85,101 @@ pub fn lateral_force(ca: f64, mu_peak: f64, mu_slide: f64, alpha: f64, fz: f64) 
 /// the slip direction. |(Fx, Fy)| never exceeds mu_peak Fz.
 #[inline]
 pub fn combined(p: &TireParams, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
-    if kappa == 0.0 {
-        return (0.0, lateral_force(p.ca, p.mu_peak, p.mu_slide, alpha, fz));
+    Brush::of(p).combined(alpha, kappa, fz)
+}
+
+/// One tire's Fiala brush: its parameters and the factors of the force
+/// polynomial that do not depend on the load, computed once:
+/// Ca^2 (N^2/rad^2), Ca^3 (N^3/rad^3), 2 - mu_slide/mu_peak and
+/// 1 - 2 mu_slide/(3 mu_peak) (dimensionless). An evaluation then divides
+/// three times instead of five; every force is the same to the bit as the
+/// formulas of [`lateral_force`] and [`combined`] written out (the same
+/// operations in the same order).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Brush {
+    /// Cornering stiffness Ca, N/rad.
+    pub ca: f64,
+    /// Longitudinal slip stiffness Cx, N per unit slip ratio.
+    pub cx: f64,
+    /// Peak friction coefficient, dimensionless.
+    pub mu_peak: f64,
+    /// Sliding friction coefficient, dimensionless.
+    pub mu_slide: f64,
+    ca2: f64,
+    ca3: f64,
+    k2: f64,
+    k3: f64,
+}
+
+impl Brush {
+    /// The brush of a tire with cornering stiffness `ca` (N/rad), slip
+    /// stiffness `cx` (N) and friction coefficients `mu_peak`, `mu_slide`.
+    pub fn new(ca: f64, cx: f64, mu_peak: f64, mu_slide: f64) -> Self {
+        Brush {
+            ca,
+            cx,
+            mu_peak,
+            mu_slide,
+            ca2: ca * ca,
+            ca3: ca * ca * ca,
+            k2: 2.0 - mu_slide / mu_peak,
+            k3: 1.0 - 2.0 * mu_slide / (3.0 * mu_peak),
+        }
     }
-    if fz <= 0.0 {
-        return (0.0, 0.0);
+
+    /// The brush of a wheel's parameters.
+    pub fn of(p: &TireParams) -> Self {
+        Brush::new(p.ca, p.cx, p.mu_peak, p.mu_slide)
     }
-    let (mp, ms) = (p.mu_peak, p.mu_slide);
-    let one_k = 1.0 + kappa;
-    // Slip components over (1 + kappa); at lock (1 + kappa -> 0) only the
-    // direction matters, taken from kappa and tan(alpha).
-    let (sx, sy) =
-        if one_k.abs() > 1e-9 { (kappa / one_k, alpha.tan() / one_k) } else { (kappa * 1e9, alpha.tan() * 1e9) };
-    let (gx, gy) = (p.cx * sx, p.ca * sy);
-    let f = gx.hypot(gy);
-    if f == 0.0 {
-        return (0.0, 0.0);
+
+    /// [`lateral_force`] of this tire at slip angle `alpha` (rad) and load
+    /// `fz` (N), N.
+    #[inline]
+    pub fn lateral(&self, alpha: f64, fz: f64) -> f64 {
+        if fz <= 0.0 {
+            return 0.0;
+        }
+        let Brush { ca, mu_slide, .. } = *self;
+        let z = alpha.tan();
+        let mu_fz = self.mu_peak * fz;
+        let z_sl = 3.0 * mu_fz / ca;
+        if alpha.abs() < std::f64::consts::FRAC_PI_2 && z.abs() < z_sl {
+            let c2 = self.ca2 / (3.0 * mu_fz) * self.k2;
+            let c3 = self.ca3 / (9.0 * mu_fz * mu_fz) * self.k3;
+            -ca * z + c2 * z.abs() * z - c3 * z * z * z
+        } else {
+            -mu_slide * fz * alpha.signum()
+        }
     }
-    let mu_fz = mp * fz;
-    let force = if f <= 3.0 * mu_fz {
-        f - (2.0 - ms / mp) * f * f / (3.0 * mu_fz) + (1.0 - 2.0 * ms / (3.0 * mp)) * f * f * f / (9.0 * mu_fz * mu_fz)
-    } else {
-        ms * fz
-    };
-    (gx * force / f, -gy * force / f)
+
+    /// [`combined`] of this tire at slip angle `alpha` (rad), slip ratio
+    /// `kappa` and load `fz` (N): `(Fx, Fy)` in N.
+    #[inline]
+    pub fn combined(&self, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
+        if kappa == 0.0 {
+            return (0.0, self.lateral(alpha, fz));
+        }
+        if fz <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let one_k = 1.0 + kappa;
+        // Slip components over (1 + kappa); at lock (1 + kappa -> 0) only the
+        // direction matters, taken from kappa and tan(alpha).
+        let (sx, sy) =
+            if one_k.abs() > 1e-9 { (kappa / one_k, alpha.tan() / one_k) } else { (kappa * 1e9, alpha.tan() * 1e9) };
+        let (gx, gy) = (self.cx * sx, self.ca * sy);
+        let f = gx.hypot(gy);
+        if f == 0.0 {
+            return (0.0, 0.0);
+        }
+        let mu_fz = self.mu_peak * fz;
+        let force = if f <= 3.0 * mu_fz {
+            f - self.k2 * f * f / (3.0 * mu_fz) + self.k3 * f * f * f / (9.0 * mu_fz * mu_fz)
+        } else {
+            self.mu_slide * fz
+        };
+        (gx * force / f, -gy * force / f)
+    }
 }
 
 /// The sliding slip angle alpha_sl = atan(3 mu_peak Fz / Ca), rad: beyond it the
@@ -167,6 +237,37 @@ mod tests {
 
     fn params(ca: f64, mu_peak: f64, mu_slide: f64) -> crate::tire::TireParams {
         crate::tire::TireParams { ca, cx: 40000.0, mu_peak, mu_slide }
+    }
+
+    /// The lateral force's formula written out, five divisions.
+    fn lateral_written_out(ca: f64, mu_peak: f64, mu_slide: f64, alpha: f64, fz: f64) -> f64 {
+        if fz <= 0.0 {
+            return 0.0;
+        }
+        let z = alpha.tan();
+        let mu_fz = mu_peak * fz;
+        if alpha.abs() < std::f64::consts::FRAC_PI_2 && z.abs() < 3.0 * mu_fz / ca {
+            let c2 = ca * ca / (3.0 * mu_fz) * (2.0 - mu_slide / mu_peak);
+            let c3 = ca * ca * ca / (9.0 * mu_fz * mu_fz) * (1.0 - 2.0 * mu_slide / (3.0 * mu_peak));
+            -ca * z + c2 * z.abs() * z - c3 * z * z * z
+        } else {
+            -mu_slide * fz * alpha.signum()
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn the_brush_gives_the_written_out_formula_to_the_bit(
+            alpha in -1.6f64..1.6,
+            ca in 1e4f64..5e5,
+            fz in -100.0f64..2e4,
+            mu_peak in 0.1f64..2.0,
+            ratio in 0.0f64..=1.0,
+        ) {
+            let mu_slide = mu_peak * ratio;
+            let brush = Brush::new(ca, 40000.0, mu_peak, mu_slide);
+            prop_assert_eq!(brush.lateral(alpha, fz).to_bits(), lateral_written_out(ca, mu_peak, mu_slide, alpha, fz).to_bits());
+        }
     }
 
     proptest! {

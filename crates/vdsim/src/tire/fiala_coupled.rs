@@ -2,7 +2,7 @@
 //! circle for the longitudinal force the wheel's slip demands.
 
 use super::fiala::{lateral_force, sliding_slip_angle};
-use super::{Tire, TireParams};
+use super::{SameOnAxle, Tire, TireParams};
 use crate::wheel::{Axle, PerWheel, Wheel};
 
 /// The friction-circle-coupled Fiala tire of every wheel ([`forces`]).
@@ -10,6 +10,15 @@ use crate::wheel::{Axle, PerWheel, Wheel};
 pub struct FialaCoupledTire {
     /// Each wheel's parameters.
     pub params: PerWheel<TireParams>,
+    /// Whether each axle's two wheels have the same parameters.
+    same: SameOnAxle,
+}
+
+impl FialaCoupledTire {
+    /// The friction-circle-coupled Fiala tires of wheels with parameters `params`.
+    pub fn new(params: PerWheel<TireParams>) -> Self {
+        FialaCoupledTire { params, same: SameOnAxle::of(&params) }
+    }
 }
 
 impl Tire for FialaCoupledTire {
@@ -23,7 +32,7 @@ impl Tire for FialaCoupledTire {
     }
 
     fn identical_on_axle(&self, axle: Axle) -> bool {
-        TireParams::same_on_axle(&self.params, axle)
+        self.same.get(axle)
     }
 
     fn sliding_slip_angle(&self, wheel: Wheel, fz: f64) -> Option<f64> {

@@ -1,6 +1,6 @@
 //! `tmodel = "linear"`: the linear tire, `Fy = -Ca alpha`, `Fx = Cx kappa`.
 
-use super::{Tire, TireParams};
+use super::{SameOnAxle, Tire, TireParams};
 use crate::wheel::{Axle, PerWheel, Wheel};
 
 /// The linear tire of every wheel: `Fx = Cx kappa`, `Fy = -Ca alpha` (N).
@@ -8,6 +8,15 @@ use crate::wheel::{Axle, PerWheel, Wheel};
 pub struct LinearTire {
     /// Each wheel's parameters (only `ca` and `cx` are used).
     pub params: PerWheel<TireParams>,
+    /// Whether each axle's two wheels have the same parameters.
+    same: SameOnAxle,
+}
+
+impl LinearTire {
+    /// The linear tires of wheels with parameters `params`.
+    pub fn new(params: PerWheel<TireParams>) -> Self {
+        LinearTire { params, same: SameOnAxle::of(&params) }
+    }
 }
 
 impl Tire for LinearTire {
@@ -22,7 +31,7 @@ impl Tire for LinearTire {
     }
 
     fn identical_on_axle(&self, axle: Axle) -> bool {
-        TireParams::same_on_axle(&self.params, axle)
+        self.same.get(axle)
     }
 }
 

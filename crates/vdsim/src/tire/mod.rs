@@ -66,13 +66,13 @@ impl TireModel {
     pub fn build(self, vehicle: &Vehicle) -> Arc<dyn Tire> {
         let params = TireParams::per_wheel(vehicle);
         match self {
-            TireModel::Linear => Arc::new(linear::LinearTire { params }),
-            TireModel::Fiala => Arc::new(fiala::FialaTire { params }),
-            TireModel::FialaCoupled => Arc::new(fiala_coupled::FialaCoupledTire { params }),
+            TireModel::Linear => Arc::new(linear::LinearTire::new(params)),
+            TireModel::Fiala => Arc::new(fiala::FialaTire::new(params)),
+            TireModel::FialaCoupled => Arc::new(fiala_coupled::FialaCoupledTire::new(params)),
             // `Simulator::new` requires `vehicle.magic_formula` for this model.
             TireModel::Pacejka => match &vehicle.magic_formula {
                 Some(formula) => Arc::new(pacejka::PacejkaTire { formula: formula.clone() }),
-                None => Arc::new(linear::LinearTire { params }),
+                None => Arc::new(linear::LinearTire::new(params)),
             },
         }
     }
@@ -200,5 +200,25 @@ impl TireParams {
     pub fn same_on_axle(params: &PerWheel<TireParams>, axle: Axle) -> bool {
         let [l, r] = axle.wheels();
         params[l] == params[r]
+    }
+}
+
+/// For the front and the rear axle, whether its two wheels have the same
+/// parameters ([`TireParams::same_on_axle`]): the built-in models' answer to
+/// [`Tire::identical_on_axle`], found once when the tire is built rather than
+/// compared at every evaluation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SameOnAxle([bool; 2]);
+
+impl SameOnAxle {
+    /// Each axle's answer for wheels with parameters `params`.
+    pub fn of(params: &PerWheel<TireParams>) -> Self {
+        SameOnAxle([Axle::Front, Axle::Rear].map(|a| TireParams::same_on_axle(params, a)))
+    }
+
+    /// Whether both wheels of `axle` have the same parameters.
+    #[inline(always)]
+    pub fn get(self, axle: Axle) -> bool {
+        self.0[axle as usize]
     }
 }
