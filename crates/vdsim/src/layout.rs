@@ -461,6 +461,11 @@ impl Layout {
         own: &'a mut [f64; OWN_SLOTS],
     ) -> (Own<'a>, Own<'a>) {
         let o = &self.own;
+        if o.names.is_empty() {
+            // Controllers without states or signals (most of them): nothing to cut.
+            let none = || Own { x: &[], dxdt: &mut [], signals: &mut [] };
+            return (none(), none());
+        }
         own[..o.names.len()].fill(0.0);
         own[o.steer_states.clone()].copy_from_slice(&x[o.steer_x.clone()]);
         own[o.torque_states.clone()].copy_from_slice(&x[o.torque_x.clone()]);

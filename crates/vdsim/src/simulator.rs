@@ -364,21 +364,21 @@ impl Simulator {
     }
 
     /// Fails if the state is outside the sane envelope.
-    #[inline]
+    #[inline(always)]
     fn check_envelope(&self, state: &State) -> Result<(), Fault> {
         let e = &self.envelope;
-        for (name, value, limit) in [("Uy", state.uy, e.uy_max), ("r", state.r, e.r_max)] {
-            if value.abs() > limit {
-                return Err(Fault {
-                    block: Block::Integrate,
-                    quantity: name.into(),
-                    wheel: None,
-                    value,
-                    limit: Some(limit),
-                });
-            }
-        }
-        Ok(())
+        // One test for both (a NaN fails neither: the finite check has it).
+        if state.uy.abs() > e.uy_max || state.r.abs() > e.r_max { Err(self.envelope_fault(state)) } else { Ok(()) }
+    }
+
+    /// The fault of a state outside the envelope: the first quantity beyond
+    /// its limit.
+    #[cold]
+    fn envelope_fault(&self, state: &State) -> Fault {
+        let e = &self.envelope;
+        let (name, value, limit) =
+            if state.uy.abs() > e.uy_max { ("Uy", state.uy, e.uy_max) } else { ("r", state.r, e.r_max) };
+        Fault { block: Block::Integrate, quantity: name.into(), wheel: None, value, limit: Some(limit) }
     }
 
     /// The physics guard, for tires that saturate: fails if |ay|, or in a
@@ -516,8 +516,8 @@ impl Model for Simulator {
         let kinematic = slips(sim, veh, &state, &delta); // alpha (rad), kappa
         let fz = loads(sim, veh, memory.accel); // N per wheel
         let relaxed = relaxation(self.relaxation.as_ref(), lay, x, &kinematic, &state, &fz, &*self.tire, dxdt);
-        let slip = relaxed.seen; // what the tires see: lagged, or kinematic
-        let forces = tireforces(&*self.tire, &slip, &fz); // Fx, Fy (N) per wheel
+        let slip = relaxed.as_ref().map_or(&kinematic, |r| &r.seen); // what the tires see: lagged, or kinematic
+        let forces = tireforces(&*self.tire, slip, &fz); // Fx, Fy (N) per wheel
         let d = derivs(sim, veh, &state, &forces, &delta, &torque);
         lay.write_derivatives(&d, dxdt);
         if let Some(c) = &coords {
@@ -532,8 +532,9 @@ impl Model for Simulator {
         out.kappa = slip.kappa;
         out.alpha_kin = kinematic.alpha;
         out.kappa_kin = kinematic.kappa;
-        out.alpha_t = relaxed.lagged.alpha;
-        out.kappa_t = relaxed.lagged.kappa;
+        let lagged = relaxed.as_ref().map_or(&kinematic, |r| &r.lagged);
+        out.alpha_t = lagged.alpha;
+        out.kappa_t = lagged.kappa;
         out.fz = fz;
         out.fx = forces.fx;
         out.fy = forces.fy;

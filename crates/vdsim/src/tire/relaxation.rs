@@ -164,7 +164,8 @@ impl Relaxation {
 }
 
 /// The output of the `relaxation` block: the slips the tires see, and the
-/// lagged slips (the states; the kinematic slips without relaxation).
+/// lagged slips (the states). Without relaxation the block gives none, and
+/// both are the kinematic slips.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Relaxed {
     /// The slips the `tireforces` block evaluates: alpha (rad), kappa.
@@ -185,13 +186,9 @@ pub fn relaxation(
     fz: &PerWheel<f64>,
     tire: &dyn Tire,
     dxdt: &mut [f64],
-) -> Relaxed {
-    match (relaxation, layout.lagged_slips(x)) {
-        (Some(r), Some(lagged)) => {
-            let (seen, rates) = r.relax(tire, &lagged, kinematic, state, fz);
-            layout.write_slip_rates(&rates, dxdt);
-            Relaxed { seen, lagged }
-        }
-        _ => Relaxed { seen: *kinematic, lagged: *kinematic },
-    }
+) -> Option<Relaxed> {
+    let (r, lagged) = (relaxation?, layout.lagged_slips(x)?);
+    let (seen, rates) = r.relax(tire, &lagged, kinematic, state, fz);
+    layout.write_slip_rates(&rates, dxdt);
+    Some(Relaxed { seen, lagged })
 }
