@@ -435,9 +435,15 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
     rec.record(t, &s, 0.0);
     let (mut next_bp, mut k) = (0, 1);
     let mut t_last_grid = t; // t_{k-1}
+    // t_k, computed a step ahead: the division behind a decimal grid's time
+    // (TimeGrid::time) then never holds up the step that needs it.
+    let mut t_next = grid.time(k);
     while k <= grid.steps {
-        let t_grid = grid.time(k);
+        let t_grid = t_next;
         let on_bp = next_bp < breakpoints.len() && breakpoints[next_bp] < t_grid;
+        if !on_bp {
+            t_next = grid.time(k + 1); // for the next step
+        }
         let t_end = if on_bp { breakpoints[next_bp] } else { t_grid };
         // A whole grid step is exactly dt (the handout's x(k+1) = x(k) + dt f);
         // a step split by a breakpoint covers what is left.
