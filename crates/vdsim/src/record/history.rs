@@ -302,6 +302,41 @@ mod tests {
     }
 
     #[test]
+    fn a_gathered_row_is_recorded_as_its_written_row_also_past_the_capacity() {
+        let columns = [
+            Quantity::new("t", "s", "time"),
+            Quantity::new("x", "m", "position"),
+            Quantity::new("v", "m/s", "velocity"),
+            Quantity::new("h", "s", "step"),
+        ];
+        let slots = crate::Slots::new(vec![2, 0], 3).unwrap();
+        let (mut gathered, mut plain) = (History::new(), History::new());
+        gathered.begin(&columns, 2);
+        plain.begin(&columns, 2);
+        let mut scratch = [0.0; 4];
+        for k in 0..5 {
+            let values = [k as f64, -1.0, 10.0 * k as f64];
+            let row = Gathered::new(0.1 * k as f64, &values, &slots, Some(1e-3));
+            gathered.record_gathered(&row, &mut scratch);
+            plain.record(&[0.1 * k as f64, 10.0 * k as f64, k as f64, 1e-3]);
+        }
+        assert_eq!(gathered.len(), 5);
+        for i in 0..columns.len() {
+            assert_eq!(gathered.column_at(i), plain.column_at(i), "column {i}");
+        }
+        // A row wider than `begin` announced goes the way of `record` (cut).
+        let wide = crate::Slots::new(vec![2, 0, 1], 3).unwrap();
+        let row = Gathered::new(9.0, &[1.0, 2.0, 3.0], &wide, Some(1e-3));
+        let mut scratch = [0.0; 5];
+        gathered.record_gathered(&row, &mut scratch);
+        plain.record(&[9.0, 3.0, 1.0, 2.0, 1e-3]);
+        assert_eq!(gathered.len(), 6);
+        for i in 0..columns.len() {
+            assert_eq!(gathered.column_at(i), plain.column_at(i), "column {i}");
+        }
+    }
+
+    #[test]
     fn shared_rows_read_on_another_thread_while_recording_goes_on_and_grows() {
         let columns = [Quantity::new("t", "s", "time"), Quantity::new("x", "m", "position")];
         let mut h = History::new();
