@@ -95,19 +95,26 @@ pub fn combined(p: &TireParams, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
 /// three times instead of five; every force is the same to the bit as the
 /// formulas of [`lateral_force`] and [`combined`] written out (the same
 /// operations in the same order).
+///
+/// The fields are private, so the factors always match the parameters
+/// ([`Brush::new`] is the one way to make a brush).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Brush {
     /// Cornering stiffness Ca, N/rad.
-    pub ca: f64,
+    ca: f64,
     /// Longitudinal slip stiffness Cx, N per unit slip ratio.
-    pub cx: f64,
+    cx: f64,
     /// Peak friction coefficient, dimensionless.
-    pub mu_peak: f64,
+    mu_peak: f64,
     /// Sliding friction coefficient, dimensionless.
-    pub mu_slide: f64,
+    mu_slide: f64,
+    /// Ca^2, N^2/rad^2.
     ca2: f64,
+    /// Ca^3, N^3/rad^3.
     ca3: f64,
+    /// 2 - mu_slide/mu_peak.
     k2: f64,
+    /// 1 - 2 mu_slide/(3 mu_peak).
     k3: f64,
 }
 
