@@ -63,8 +63,9 @@ pub trait Model {
     /// columns are slots of one flat array: the array for `signals`, and the
     /// slot of each column in order. The recorder then hands the sink a
     /// [`Gathered`](crate::Gathered) row, which a sink that keeps columns
-    /// writes in one pass. Default: None (the recorder gathers the row with
-    /// `signal_values`).
+    /// writes in one pass (when the run records every column of every
+    /// point; else it gathers the kept ones itself). Default: None (the
+    /// recorder gathers the row with `signal_values`).
     fn column_slots<'a>(&'a self, _signals: &'a Self::Signals) -> Option<(&'a [f64], &'a crate::Slots)> {
         None
     }
