@@ -595,9 +595,7 @@ impl Sink for HistoryStream {
             whole.record_gathered(row, scratch);
             return self.kept_one_more();
         }
-        let width = row.width();
-        row.write(scratch);
-        self.record(&scratch[..width]);
+        self.record(row.write(scratch));
     }
 
     fn every_point_stats(&mut self, stats: &[ColumnStats]) {

@@ -85,18 +85,6 @@ impl<'a> Gathered<'a> {
         1 + self.slots.len() + usize::from(self.h.is_some())
     }
 
-    /// Column `i`'s value (`i` counts the model's columns from 0, `t` not
-    /// included).
-    ///
-    /// # Panics
-    /// If `i` is not below the number of columns.
-    #[inline(always)]
-    pub fn column(&self, i: usize) -> f64 {
-        let s = self.slots.slots[i];
-        // SAFETY: s < bound <= values.len() (checked in `Slots::new` and `new`).
-        unsafe { *self.values.get_unchecked(s) }
-    }
-
     /// The model's columns' values in order, `t` and `h` not included.
     #[inline(always)]
     pub fn columns(&self) -> impl Iterator<Item = f64> + '_ {
@@ -104,12 +92,12 @@ impl<'a> Gathered<'a> {
         self.slots.slots.iter().map(|&s| unsafe { *self.values.get_unchecked(s) })
     }
 
-    /// Writes the whole row into `out[..self.width()]`.
+    /// Writes the whole row into `out[..self.width()]`, and gives that row.
     ///
     /// # Panics
     /// If `out` is shorter than [`Gathered::width`].
     #[inline(always)]
-    pub fn write(&self, out: &mut [f64]) {
+    pub fn write<'o>(&self, out: &'o mut [f64]) -> &'o [f64] {
         let n = self.slots.len();
         let out = &mut out[..self.width()];
         out[0] = self.t;
@@ -117,6 +105,7 @@ impl<'a> Gathered<'a> {
         if let Some(h) = self.h {
             out[n + 1] = h;
         }
+        out
     }
 }
 
@@ -136,11 +125,10 @@ mod tests {
         let slots = Slots::new(vec![3, 0, 2], 4).unwrap();
         let row = Gathered::new(0.5, &values, &slots, Some(1e-3));
         let mut out = [0.0; 6];
-        row.write(&mut out);
+        assert_eq!(row.write(&mut out), [0.5, 13.0, 10.0, 12.0, 1e-3]);
         assert_eq!(out, [0.5, 13.0, 10.0, 12.0, 1e-3, 0.0]);
         assert_eq!(row.width(), 5);
         assert_eq!(row.columns().collect::<Vec<_>>(), [13.0, 10.0, 12.0]);
-        assert_eq!(row.column(1), 10.0);
     }
 
     #[test]

@@ -254,9 +254,7 @@ impl Sink for History {
     fn record_gathered(&mut self, row: &Gathered<'_>, scratch: &mut [f64]) {
         if row.width() != self.columns.len() {
             // Not the row `begin` announced: as `record` does with it.
-            let width = row.width();
-            row.write(scratch);
-            return self.record(&scratch[..width]);
+            return self.record(row.write(scratch));
         }
         if self.len == self.capacity {
             self.grow();

@@ -32,9 +32,7 @@ pub trait Sink {
     /// into `scratch` and records it.
     #[inline(always)]
     fn record_gathered(&mut self, row: &Gathered<'_>, scratch: &mut [f64]) {
-        let width = row.width();
-        row.write(scratch);
-        self.record(&scratch[..width]);
+        self.record(row.write(scratch));
     }
 
     /// Called once after the last point, whether the run ended or failed
