@@ -8,17 +8,22 @@ use crate::atomic_file::{WriteError, write_atomic_file};
 use crate::table_csv::CsvError;
 use arrow_array::{Array, Float64Array};
 use arrow_schema::{DataType, Field, Schema};
+use bytes::Bytes;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use parquet::arrow::{ArrowSchemaConverter, add_encoded_arrow_schema_to_metadata};
-use parquet::basic::Compression;
-use parquet::data_type::DoubleType;
-use parquet::file::properties::{EnabledStatistics, WriterProperties};
-use parquet::file::writer::SerializedFileWriter;
+use parquet::basic::{Compression, Encoding};
+use parquet::column::page::{CompressedPage, Page, PageWriter};
+use parquet::file::metadata::{
+    ColumnChunkMetaData, FileMetaData, KeyValue, ParquetMetaDataBuilder, ParquetMetaDataWriter, RowGroupMetaData,
+};
+use parquet::file::properties::WriterProperties;
+use parquet::file::writer::{SerializedPageWriter, TrackedWrite};
+use parquet::schema::types::SchemaDescPtr;
 use std::collections::HashMap;
 use std::io::Write;
 use std::path::Path;
 use std::sync::Arc;
-use vdsim::{History, Quantity, known_quantity};
+use vdsim::{History, Quantity, SharedRows, known_quantity};
 
 /// Rows per row group of a whole history.
 const BATCH_ROWS: usize = 1 << 20;
@@ -40,80 +45,200 @@ pub fn schema(columns: &[Quantity]) -> Arc<Schema> {
     Arc::new(Schema::new_with_metadata(fields, file))
 }
 
-/// Bytes of values per data page (the writer's default is 1 MB): the
-/// writer copies each page once more to add its header, and a smaller page
-/// is copied within the cache (1e7 streamed rows: 4.4 s against 4.9 s).
-const PAGE_BYTES: usize = 128 << 10;
+/// Values per data page at most: 131,072 (1 MB, the Parquet writers'
+/// usual page size). A row group's column is one page or a few; the page
+/// is the column's values themselves, not a copy.
+const PAGE_VALUES: usize = 1 << 17;
 
-/// The writer's settings: uncompressed PLAIN pages, no dictionaries
-/// (floats rarely repeat), no min/max statistics (vdsim's summary has them;
-/// they cost as much as the rest of the writing).
-fn properties() -> WriterProperties {
-    WriterProperties::builder()
-        .set_compression(Compression::UNCOMPRESSED)
-        .set_dictionary_enabled(false)
-        .set_statistics_enabled(EnabledStatistics::None)
-        .set_data_page_size_limit(PAGE_BYTES)
-        .build()
+/// What the file says wrote it, as Parquet writers do: the parquet crate's
+/// name and version (its page and footer code writes the file).
+fn created_by() -> String {
+    WriterProperties::builder().build().created_by().to_string()
 }
 
-/// Writes Parquet rows: [`ParquetRows::begin`], then any number of
-/// [`ParquetRows::write`] of whole columns' slices (each one row group),
-/// then [`ParquetRows::finish`]. What both a whole history and a streamed
-/// run write through. The values go from the slices into the column writers
-/// as they are, without building Arrow arrays; the Arrow schema (with the
-/// columns' metadata) is stored in the file's metadata, as Arrow's own
-/// writer stores it, so Arrow readers see the units.
+/// Writes Parquet rows: [`ParquetRows::begin`], then any number of row
+/// groups ([`ParquetRows::write`] of whole columns' slices,
+/// [`ParquetRows::write_shared`] of a history's recorded rows), then
+/// [`ParquetRows::finish`]. What both a whole history and a streamed run
+/// write through.
+///
+/// Each column is stored as it is, PLAIN and uncompressed, without
+/// statistics or dictionary (floats rarely repeat; vdsim's summary has the
+/// statistics): a page is then its header and the column's values as
+/// little-endian bytes, so the values go from the history to the file with
+/// no copy but the kernel's. The page headers and the footer are the
+/// parquet crate's ([`SerializedPageWriter`], [`ParquetMetaDataWriter`]);
+/// its column writers would copy every value three times (into the
+/// encoder, into the page, into the buffered file), which cost as much as
+/// the run's step loop. The Arrow schema (with the columns' metadata) is
+/// stored in the file's metadata, as Arrow's own writer stores it, so Arrow
+/// readers see the units.
 pub struct ParquetRows<W: Write + Send> {
-    writer: SerializedFileWriter<W>,
+    sink: TrackedWrite<W>,
+    schema: SchemaDescPtr,
+    key_value: Option<Vec<KeyValue>>,
+    groups: Vec<RowGroupMetaData>,
 }
 
 impl<W: Write + Send> ParquetRows<W> {
-    /// A writer of histories with `columns` into `w`.
+    /// A writer of histories with `columns` into `w` (it writes the magic
+    /// number now).
     pub fn begin(columns: &[Quantity], w: W) -> std::io::Result<Self> {
         let arrow = schema(columns);
         let descriptor = ArrowSchemaConverter::new().convert(&arrow).map_err(std::io::Error::other)?;
-        let mut props = properties();
+        let mut props = WriterProperties::builder().build();
         add_encoded_arrow_schema_to_metadata(&arrow, &mut props);
-        let writer = SerializedFileWriter::new(w, descriptor.root_schema_ptr(), Arc::new(props))
-            .map_err(std::io::Error::other)?;
-        Ok(ParquetRows { writer })
+        let mut sink = TrackedWrite::new(w);
+        sink.write_all(b"PAR1")?;
+        Ok(ParquetRows {
+            sink,
+            schema: Arc::new(descriptor),
+            key_value: props.key_value_metadata().cloned(),
+            groups: Vec::new(),
+        })
     }
 
     /// Appends rows as one row group: one slice per column, all of one
-    /// length.
+    /// length (copied once, into the pages).
     pub fn write(&mut self, columns: &[&[f64]]) -> std::io::Result<()> {
-        let mut group = self.writer.next_row_group().map_err(std::io::Error::other)?;
-        for values in columns {
-            let Some(mut column) = group.next_column().map_err(std::io::Error::other)? else {
-                return Err(std::io::Error::other("more columns than the schema"));
-            };
-            column.typed::<DoubleType>().write_batch(values, None, None).map_err(std::io::Error::other)?;
-            column.close().map_err(std::io::Error::other)?;
+        let rows = columns.first().map_or(0, |c| c.len());
+        if columns.iter().any(|c| c.len() != rows) {
+            return Err(std::io::Error::other("columns of different lengths"));
         }
-        group.close().map(|_| ()).map_err(std::io::Error::other)
+        self.write_group(rows, columns.iter().map(|c| le_bytes(c)).collect())
     }
 
-    /// Writes the footer.
+    /// Appends a history's recorded `rows` as one row group; the pages are
+    /// the history's own values (on a little-endian machine), not copies.
+    pub fn write_shared(&mut self, rows: &SharedRows) -> std::io::Result<()> {
+        let columns = (0..rows.width())
+            .map(|c| {
+                if cfg!(target_endian = "little") {
+                    Bytes::from_owner(SharedColumn { rows: rows.clone(), column: c })
+                } else {
+                    le_bytes(rows.column(c))
+                }
+            })
+            .collect();
+        self.write_group(rows.len(), columns)
+    }
+
+    /// Writes one row group of `rows` rows: each column's PLAIN bytes as
+    /// pages of at most [`PAGE_VALUES`] values.
+    fn write_group(&mut self, rows: usize, columns: Vec<Bytes>) -> std::io::Result<()> {
+        let io = std::io::Error::other::<parquet::errors::ParquetError>;
+        if columns.len() != self.schema.num_columns() {
+            return Err(std::io::Error::other(format!(
+                "{} columns, not the schema's {}",
+                columns.len(),
+                self.schema.num_columns()
+            )));
+        }
+        if rows == 0 {
+            return Ok(());
+        }
+        let mut chunks = Vec::with_capacity(columns.len());
+        let mut group_bytes = 0;
+        for (c, bytes) in columns.into_iter().enumerate() {
+            let mut pages = SerializedPageWriter::new(&mut self.sink);
+            let (mut first, mut size) = (None, 0);
+            for start in (0..rows).step_by(PAGE_VALUES) {
+                let end = (start + PAGE_VALUES).min(rows);
+                let buf = bytes.slice(8 * start..8 * end);
+                let len = buf.len();
+                let page = Page::DataPage {
+                    buf,
+                    num_values: (end - start) as u32,
+                    encoding: Encoding::PLAIN,
+                    def_level_encoding: Encoding::RLE,
+                    rep_level_encoding: Encoding::RLE,
+                    statistics: None,
+                };
+                let spec = pages.write_page(CompressedPage::new(page, len)).map_err(io)?;
+                first.get_or_insert(spec.offset as i64);
+                size += spec.compressed_size as i64;
+            }
+            let first = first.unwrap_or_default();
+            let chunk = ColumnChunkMetaData::builder(self.schema.column(c))
+                .set_encodings(vec![Encoding::PLAIN, Encoding::RLE])
+                .set_compression(Compression::UNCOMPRESSED)
+                .set_num_values(rows as i64)
+                .set_data_page_offset(first)
+                .set_total_compressed_size(size)
+                .set_total_uncompressed_size(size)
+                .build()
+                .map_err(io)?;
+            chunks.push(chunk);
+            group_bytes += size;
+        }
+        let file_offset = chunks.first().map_or(0, |c| c.data_page_offset());
+        let group = RowGroupMetaData::builder(self.schema.clone())
+            .set_num_rows(rows as i64)
+            .set_total_byte_size(group_bytes)
+            .set_column_metadata(chunks)
+            .set_ordinal(self.groups.len() as i32)
+            .set_file_offset(file_offset)
+            .build()
+            .map_err(io)?;
+        self.groups.push(group);
+        Ok(())
+    }
+
+    /// Writes the footer: the schema, the row groups, the Arrow schema.
+    fn write_footer(&mut self) -> std::io::Result<()> {
+        let io = std::io::Error::other::<parquet::errors::ParquetError>;
+        let rows = self.groups.iter().map(RowGroupMetaData::num_rows).sum();
+        let file = FileMetaData::new(1, rows, Some(created_by()), self.key_value.clone(), self.schema.clone(), None);
+        let metadata = ParquetMetaDataBuilder::new(file).set_row_groups(std::mem::take(&mut self.groups)).build();
+        // Into memory first: the footer writer keeps its write errors to
+        // itself when it is dropped.
+        let mut footer = Vec::new();
+        ParquetMetaDataWriter::new(&mut footer, &metadata).finish().map_err(io)?;
+        self.sink.write_all(&footer)
+    }
+
+    /// Writes the footer and flushes.
     pub fn finish(self) -> std::io::Result<()> {
-        self.writer.close().map(|_| ()).map_err(std::io::Error::other)
+        self.into_inner().map(drop)
     }
 
     /// Writes the footer and returns the writer (to flush and sync it).
-    pub fn into_inner(self) -> std::io::Result<W> {
-        self.writer.into_inner().map_err(std::io::Error::other)
+    pub fn into_inner(mut self) -> std::io::Result<W> {
+        self.write_footer()?;
+        self.sink.into_inner().map_err(std::io::Error::other)
     }
 }
 
-/// Writes `history` as Parquet to `w`.
+/// Column `column` of a history's recorded rows, as the bytes a PLAIN
+/// float64 page stores (little-endian machines only: their own bytes).
+struct SharedColumn {
+    rows: SharedRows,
+    column: usize,
+}
+
+impl AsRef<[u8]> for SharedColumn {
+    fn as_ref(&self) -> &[u8] {
+        bytemuck::cast_slice(self.rows.column(self.column))
+    }
+}
+
+/// `values` as little-endian float64 bytes, copied.
+fn le_bytes(values: &[f64]) -> Bytes {
+    if cfg!(target_endian = "little") {
+        Bytes::copy_from_slice(bytemuck::cast_slice(values))
+    } else {
+        values.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>().into()
+    }
+}
+
+/// Writes `history` as Parquet to `w`: row groups of at most 1,048,576
+/// rows, whose pages are the history's own values.
 pub fn write_history_parquet_to<W: Write + Send>(history: &History, w: W) -> std::io::Result<()> {
     let mut rows = ParquetRows::begin(history.columns(), w)?;
-    let columns: Vec<&[f64]> = (0..history.columns().len()).map(|i| history.column_at(i)).collect();
     let mut start = 0;
     while start < history.len() {
         let end = (start + BATCH_ROWS).min(history.len());
-        let part: Vec<&[f64]> = columns.iter().map(|c| &c[start..end]).collect();
-        rows.write(&part)?;
+        rows.write_shared(&history.shared_rows(start..end))?;
         start = end;
     }
     rows.finish()
@@ -204,6 +329,80 @@ mod tests {
         let field = builder.schema().field(1).clone();
         assert_eq!(field.metadata().get("unit").map(String::as_str), Some("rad/s"));
         assert_eq!(field.metadata().get("description").map(String::as_str), Some("yaw rate"));
+    }
+
+    /// A history of `rows` rows: `t` and two columns whose values are
+    /// every kind of float (subnormal, ±0, ±inf, NaN with a payload, MAX).
+    fn varied(rows: usize) -> History {
+        let columns = [Quantity::new("t", "s", "time"), Quantity::new("a", "m", ""), Quantity::new("b", "1", "")];
+        let odd =
+            [5e-324, -0.0, 0.0, f64::INFINITY, f64::NEG_INFINITY, f64::from_bits(0x7ff8_dead_beef_0001), f64::MAX];
+        let mut h = History::new();
+        h.begin(&columns, rows);
+        for k in 0..rows {
+            h.record(&[k as f64 * 1e-4, odd[k % odd.len()], (k as f64).sin() * 1e-3]);
+        }
+        h
+    }
+
+    fn bits(values: &[f64]) -> Vec<u64> {
+        values.iter().map(|x| x.to_bits()).collect()
+    }
+
+    #[test]
+    fn columns_of_several_pages_and_row_groups_read_back_bit_for_bit() {
+        // 300,000 rows: three pages per column (at most 131,072 values each),
+        // written as three row groups, two from the history's own rows and
+        // one copied from slices.
+        let h = varied(300_000);
+        let mut file = Vec::new();
+        let mut rows = ParquetRows::begin(h.columns(), &mut file).unwrap();
+        rows.write_shared(&h.shared_rows(0..1)).unwrap();
+        rows.write_shared(&h.shared_rows(1..200_000)).unwrap();
+        let rest: Vec<&[f64]> = (0..3).map(|c| &h.column_at(c)[200_000..]).collect();
+        rows.write(&rest).unwrap();
+        rows.finish().unwrap();
+        let back = parse_history_parquet(file.clone(), Path::new("x.parquet")).unwrap();
+        for c in 0..3 {
+            assert_eq!(bits(back.column_at(c)), bits(h.column_at(c)), "column {c}");
+        }
+        let reader = parquet::file::serialized_reader::SerializedFileReader::new(bytes::Bytes::from(file)).unwrap();
+        let metadata = parquet::file::reader::FileReader::metadata(&reader);
+        let groups: Vec<i64> = metadata.row_groups().iter().map(|g| g.num_rows()).collect();
+        assert_eq!(groups, [1, 199_999, 100_000]);
+        assert_eq!(metadata.file_metadata().num_rows(), 300_000);
+        let column = metadata.row_group(1).column(2);
+        assert_eq!(column.num_values(), 199_999);
+        // Three pages of 8 bytes a value, each with a short header.
+        let values = 8 * 199_999;
+        assert!((values..values + 3 * 64).contains(&(column.compressed_size() as usize)), "{column:?}");
+    }
+
+    #[test]
+    fn a_whole_history_reads_back_bit_for_bit_with_the_magic_at_both_ends() {
+        let h = varied(1000);
+        let mut file = Vec::new();
+        write_history_parquet_to(&h, &mut file).unwrap();
+        let back = parse_history_parquet(file.clone(), Path::new("x.parquet")).unwrap();
+        for c in 0..3 {
+            assert_eq!(bits(back.column_at(c)), bits(h.column_at(c)), "column {c}");
+        }
+        assert_eq!(&file[..4], b"PAR1");
+        assert_eq!(&file[file.len() - 4..], b"PAR1");
+    }
+
+    #[test]
+    fn rows_that_do_not_match_the_schema_are_an_error() {
+        let h = varied(10);
+        let mut rows = ParquetRows::begin(h.columns(), Vec::new()).unwrap();
+        let err = rows.write(&[h.column_at(0), h.column_at(1)]).unwrap_err().to_string();
+        assert!(err.contains("2 columns, not the schema's 3"), "{err}");
+        let err = rows.write(&[h.column_at(0), h.column_at(1), &h.column_at(2)[..9]]).unwrap_err().to_string();
+        assert!(err.contains("different lengths"), "{err}");
+        // Nothing was written: the file is still whole.
+        rows.write_shared(&h.shared_rows(0..10)).unwrap();
+        let file = rows.into_inner().unwrap();
+        assert_eq!(parse_history_parquet(file, Path::new("x.parquet")).unwrap().len(), 10);
     }
 
     #[test]

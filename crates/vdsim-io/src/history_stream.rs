@@ -82,7 +82,7 @@ struct Writer {
     csv: Option<Output<BufWriter<File>>>,
     /// The CSV lines' second formatting thread.
     csv_helper: Option<CsvHelper>,
-    parquet: Option<Output<ParquetRows<BufWriter<File>>>>,
+    parquet: Option<Output<ParquetRows<File>>>,
     /// The temporary files, removed unless committed.
     tmps: Vec<PathBuf>,
     width: usize,
@@ -165,7 +165,7 @@ impl Writer {
             let tmp = temporary_name(&path);
             let guard = pending(&tmp);
             w.tmps.push(tmp.clone());
-            match File::create(&tmp).and_then(|f| ParquetRows::begin(columns, BufWriter::with_capacity(1 << 20, f))) {
+            match File::create(&tmp).and_then(|f| ParquetRows::begin(columns, f)) {
                 Ok(b) => w.parquet = Some(Output { path, tmp, writer: b, _pending: guard }),
                 Err(e) => w.fail(&path, e),
             }
@@ -245,15 +245,15 @@ impl Writer {
     /// Writes the gathered Parquet rows as one row group.
     fn write_group(&mut self) {
         let shared = self.shared_group.take();
-        let columns: Vec<&[f64]> = match &shared {
-            Some(rows) => rows.columns(),
-            None => self.group.iter().map(Vec::as_slice).collect(),
-        };
-        if columns.first().is_none_or(|c| c.is_empty()) {
+        if shared.as_ref().map_or(self.group.first().is_none_or(Vec::is_empty), SharedRows::is_empty) {
             return;
         }
         if let (None, Some(out)) = (&self.error, &mut self.parquet) {
-            if let Err(e) = out.writer.write(&columns) {
+            let written = match &shared {
+                Some(rows) => out.writer.write_shared(rows),
+                None => out.writer.write(&self.group.iter().map(Vec::as_slice).collect::<Vec<_>>()),
+            };
+            if let Err(e) = written {
                 let path = out.path.clone();
                 self.fail(&path, e);
             }
@@ -304,7 +304,7 @@ impl Writer {
             }
         }
         if let Some(out) = self.parquet.take() {
-            let done = out.writer.into_inner().and_then(|w| w.into_inner().map_err(|e| e.into_error())).map(drop);
+            let done = out.writer.into_inner().map(drop);
             match done {
                 Ok(()) => renames.push((out.tmp, out.path)),
                 Err(e) => self.fail(&out.path, e),
