@@ -267,6 +267,11 @@ impl Writer {
         if rows.is_empty() {
             return;
         }
+        if self.stats {
+            let t = rows.column(0);
+            let part = (1..rows.width()).map(|c| ColumnStats::of(t, rows.column(c))).collect();
+            self.merge_stats(part);
+        }
         self.write_csv(Arc::new(rows.clone()));
         if self.parquet.is_none() {
             return;
@@ -358,6 +363,9 @@ pub struct HistoryStream {
     whole: Option<History>,
     /// Set by [`Sink::every_point_stats`] when the run thinned its rows.
     every_point: Option<Vec<ColumnStats>>,
+    /// Whether the run thinned its rows (its statistics over every point
+    /// are given, not those of the rows).
+    thinned: bool,
     /// `t` and the model's states at every `sample_every`-th row (at most
     /// about [`SAMPLES`] rows): what the stability checks along the run
     /// read, when no whole history is kept.
@@ -389,6 +397,7 @@ impl HistoryStream {
             handed: 0,
             whole: None,
             every_point: None,
+            thinned: false,
             samples: History::new(),
             state_names: states.iter().map(|q| q.name.clone()).collect(),
             state_at: Vec::new(),
@@ -470,6 +479,20 @@ impl HistoryStream {
         }
     }
 
+    /// Waits until the writer has taken every row (the files are finished
+    /// by [`HistoryStream::commit`]). A kept history of every point then
+    /// takes the statistics the writer merged block by block while the run
+    /// went, so that [`History::stats`] need not compute them again after
+    /// the run: they are the same figures ([`ColumnStats::merge`] of
+    /// consecutive parts is exact).
+    pub fn settle(&mut self) {
+        self.join();
+        let (Some(whole), Some(writer), false) = (&mut self.whole, &mut self.done, self.thinned) else { return };
+        if let Some(stats) = writer.running.take().filter(|_| !whole.is_empty()) {
+            whole.every_point_stats(&stats);
+        }
+    }
+
     /// Rows streamed so far.
     pub fn rows(&self) -> usize {
         self.rows
@@ -545,7 +568,9 @@ impl Sink for HistoryStream {
         let queue = if self.whole.is_some() { points.div_ceil(BLOCK_ROWS) + 2 } else { STREAM_BLOCKS };
         let (full, full_rx) = sync_channel::<Rows>(queue);
         let (empty_tx, empty) = sync_channel::<Block>(STREAM_BLOCKS);
-        let keeps = Keeps { keep_last: self.keep_last, stats: self.whole.is_none() };
+        // A kept history's statistics too: the writer merges them block by
+        // block while the run goes (see `HistoryStream::settle`).
+        let keeps = Keeps { keep_last: self.keep_last, stats: true };
         let (dir, format, cols) = (self.dir.clone(), self.format, self.columns.clone());
         let handle = std::thread::spawn(move || {
             let mut writer = Writer::open(&dir, format, &cols, keeps, points);
@@ -599,6 +624,7 @@ impl Sink for HistoryStream {
     }
 
     fn every_point_stats(&mut self, stats: &[ColumnStats]) {
+        self.thinned = true;
         match &mut self.whole {
             Some(whole) => whole.every_point_stats(stats),
             None => self.every_point = Some(stats.to_vec()),
@@ -668,6 +694,52 @@ mod tests {
         let names: Vec<String> =
             std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
         assert!(!names.iter().any(|n| n.contains(".tmp")), "{names:?}");
+    }
+
+    #[test]
+    fn a_kept_history_takes_the_statistics_the_writer_merged_and_they_are_its_own() {
+        let n = 3 * BLOCK_ROWS + 77;
+        let mut whole = History::new();
+        whole.begin(&columns(), n);
+        let dir = tempfile::tempdir().unwrap();
+        let mut stream = HistoryStream::keeping_whole(dir.path(), OutputFormat::Parquet);
+        stream.begin(&columns(), n);
+        for k in 0..n {
+            // A NaN in the first block, the peak (row 100,003 is past n) moved
+            // into the third: merges across blocks decide both.
+            let mut r = row(k);
+            if k == 17 {
+                r[2] = f64::NAN;
+            }
+            if k == 2 * BLOCK_ROWS + 5 {
+                r[1] = 4e6;
+            }
+            whole.record(&r);
+            stream.record(&r);
+        }
+        stream.finish();
+        stream.settle();
+        assert!(stream.done.as_ref().is_some_and(|w| w.running.is_none()), "the writer's statistics handed over");
+        assert_eq!(stream.history().unwrap().stats(), whole.stats());
+        let kept = stream.commit().unwrap();
+        assert_eq!(kept.stats(), whole.stats());
+        assert_eq!(kept.stats().unwrap()[0].1.t_max, whole.column("t").unwrap()[2 * BLOCK_ROWS + 5]);
+    }
+
+    #[test]
+    fn a_thinned_runs_statistics_over_every_point_stay_those() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut stream = HistoryStream::keeping_whole(dir.path(), OutputFormat::Parquet);
+        stream.begin(&columns(), 10);
+        for k in 0..10 {
+            stream.record(&row(k));
+        }
+        let every = vec![ColumnStats { min: -9.0, t_min: 0.5, max: 9.0, t_max: 0.25, final_value: 1.0 }; 2];
+        stream.every_point_stats(&every);
+        stream.finish();
+        stream.settle();
+        let stats: Vec<ColumnStats> = stream.history().unwrap().stats().unwrap().into_iter().map(|s| s.1).collect();
+        assert_eq!(stats, every);
     }
 
     #[test]

@@ -85,8 +85,8 @@ pub fn run(
 
 /// Runs `config`, its history written to the files in `out_dir` while the
 /// run goes on ([`vdsim_io::HistoryStream::keeping_whole`]) and kept for
-/// the summary and the figures: the outcome and its summary (computed
-/// while the writer finishes), once the history files are in place.
+/// the summary and the figures: the outcome and its summary, once the
+/// history files are in place.
 fn simulate_writing(
     config: &Config,
     out_dir: &Path,
@@ -94,7 +94,9 @@ fn simulate_writing(
 ) -> anyhow::Result<(super::Outcome, serde_json::Value)> {
     let mut stream = vdsim_io::HistoryStream::keeping_whole(out_dir, config.output_format);
     let run = super::simulate_into(config, "", allow_unstable, &mut stream, |s| s.state_samples());
-    // The summary while the writer finishes: the kept history is every row.
+    // The writer has merged the statistics while the run went; the last
+    // row group and the footer are written after the summary.
+    stream.settle();
     let message = run.error.as_ref().map(ToString::to_string);
     let summary = vdsim_io::run_summary(config, stream.state_samples(), &run.stats, message.as_deref(), &run.checks);
     let history = stream.commit()?;
