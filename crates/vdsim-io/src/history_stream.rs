@@ -11,9 +11,10 @@
 //! writer its recorded rows in place ([`History::shared_rows`]): no copy,
 //! no memory besides the history's own.
 //!
-//! The files are written under temporary names (`history.csv.tmp<PID>`) and
-//! renamed into place by [`HistoryStream::commit`], which a run that failed
-//! calls too: its rows up to the failure are kept.
+//! The files are written under temporary names (`history.csv.tmp<PID>`),
+//! finished by the writer thread once the run ends, and renamed into place
+//! by [`HistoryStream::commit`], which a run that failed calls too: its rows
+//! up to the failure are kept.
 
 use crate::OutputFormat;
 use crate::atomic_file::{PendingGuard, WriteError, pending, temporary_name};
@@ -102,6 +103,9 @@ struct Writer {
     ring: Vec<f64>,
     ring_next: usize,
     ring_len: usize,
+    /// Files written to the end, waiting to be renamed into place: the
+    /// temporary name, the final one, and the temporary's registration.
+    finished: Vec<(PathBuf, PathBuf, PendingGuard)>,
     error: Option<WriteError>,
     committed: bool,
 }
@@ -140,6 +144,7 @@ impl Writer {
             ring: vec![0.0; keeps.keep_last * width],
             ring_next: 0,
             ring_len: 0,
+            finished: Vec::new(),
             error: None,
             committed: false,
         };
@@ -295,30 +300,35 @@ impl Writer {
             .collect()
     }
 
-    /// Finishes the files (the last row group, the Parquet footer) and
-    /// renames them into place (not forced to disk, as
-    /// [`crate::atomic_file::write_atomic`]); on any error removes them and
-    /// returns it.
-    fn commit(&mut self) -> Result<(), WriteError> {
+    /// Finishes the files: the last row group, the Parquet footer, the
+    /// buffers flushed and the files closed (under their temporary names).
+    /// The writer thread does this once the run's last rows are in, while
+    /// the run's caller goes on; [`Writer::commit`] if it has not.
+    fn finish_files(&mut self) {
         self.write_group();
-        let mut renames = Vec::new();
         if let Some(out) = self.csv.take() {
-            match out.writer.into_inner().map_err(|e| e.into_error()).map(drop) {
-                Ok(()) => renames.push((out.tmp, out.path)),
+            match out.writer.into_inner().map_err(|e| e.into_error()) {
+                Ok(_closed) => self.finished.push((out.tmp, out.path, out._pending)),
                 Err(e) => self.fail(&out.path, e),
             }
         }
         if let Some(out) = self.parquet.take() {
-            let done = out.writer.into_inner().map(drop);
-            match done {
-                Ok(()) => renames.push((out.tmp, out.path)),
+            match out.writer.into_inner() {
+                Ok(_closed) => self.finished.push((out.tmp, out.path, out._pending)),
                 Err(e) => self.fail(&out.path, e),
             }
         }
+    }
+
+    /// Finishes the files (if not yet) and renames them into place (not
+    /// forced to disk, as [`crate::atomic_file::write_atomic`]); on any
+    /// error removes them and returns it.
+    fn commit(&mut self) -> Result<(), WriteError> {
+        self.finish_files();
         if let Some(e) = self.error.take() {
             return Err(e);
         }
-        for (tmp, path) in &renames {
+        for (tmp, path, _pending) in &self.finished {
             crate::atomic_file::replace(tmp, path).map_err(|source| WriteError { path: path.clone(), source })?;
         }
         self.committed = true;
@@ -342,6 +352,9 @@ impl Drop for Writer {
 struct Worker {
     full: Option<SyncSender<Rows>>,
     empty: Receiver<Block>,
+    /// The statistics over every row, sent once the last rows are in
+    /// (before the files are finished).
+    stats: Receiver<Option<Vec<ColumnStats>>>,
     handle: JoinHandle<Writer>,
 }
 
@@ -366,6 +379,8 @@ pub struct HistoryStream {
     /// Whether the run thinned its rows (its statistics over every point
     /// are given, not those of the rows).
     thinned: bool,
+    /// Whether the kept history took the writer's statistics.
+    stats_from_writer: bool,
     /// `t` and the model's states at every `sample_every`-th row (at most
     /// about [`SAMPLES`] rows): what the stability checks along the run
     /// read, when no whole history is kept.
@@ -398,6 +413,7 @@ impl HistoryStream {
             whole: None,
             every_point: None,
             thinned: false,
+            stats_from_writer: false,
             samples: History::new(),
             state_names: states.iter().map(|q| q.name.clone()).collect(),
             state_at: Vec::new(),
@@ -486,10 +502,16 @@ impl HistoryStream {
     /// the run: they are the same figures ([`ColumnStats::merge`] of
     /// consecutive parts is exact).
     pub fn settle(&mut self) {
-        self.join();
-        let (Some(whole), Some(writer), false) = (&mut self.whole, &mut self.done, self.thinned) else { return };
-        if let Some(stats) = writer.running.take().filter(|_| !whole.is_empty()) {
+        self.close();
+        let stats = match (&self.worker, &self.done) {
+            (Some(worker), _) => worker.stats.recv().ok().flatten(),
+            (None, Some(writer)) => writer.running.clone(),
+            (None, None) => None,
+        };
+        let (Some(whole), Some(stats), false) = (&mut self.whole, stats, self.thinned) else { return };
+        if !whole.is_empty() {
             whole.every_point_stats(&stats);
+            self.stats_from_writer = true;
         }
     }
 
@@ -505,8 +527,9 @@ impl HistoryStream {
         self.whole.as_ref().unwrap_or(&self.samples)
     }
 
-    /// Finishes the files (the footer of the Parquet file) and renames them
-    /// into place, with the rows written so far (all of them after a
+    /// Waits for the writer thread to finish the files (it writes the last
+    /// rows and the Parquet footer as soon as the run has ended) and renames
+    /// them into place, with the rows written so far (all of them after a
     /// finished run, those up to the failure after a failed one). Returns
     /// the whole history if the stream kept it, or else a [`History`] of the
     /// last rows whose [`History::stats`] are the statistics over every
@@ -568,6 +591,7 @@ impl Sink for HistoryStream {
         let queue = if self.whole.is_some() { points.div_ceil(BLOCK_ROWS) + 2 } else { STREAM_BLOCKS };
         let (full, full_rx) = sync_channel::<Rows>(queue);
         let (empty_tx, empty) = sync_channel::<Block>(STREAM_BLOCKS);
+        let (stats_tx, stats) = sync_channel(1);
         // A kept history's statistics too: the writer merges them block by
         // block while the run goes (see `HistoryStream::settle`).
         let keeps = Keeps { keep_last: self.keep_last, stats: true };
@@ -584,9 +608,11 @@ impl Sink for HistoryStream {
                     }
                 }
             }
+            let _ = stats_tx.send(writer.running.clone());
+            writer.finish_files();
             writer
         });
-        self.worker = Some(Worker { full: Some(full), empty, handle });
+        self.worker = Some(Worker { full: Some(full), empty, stats, handle });
     }
 
     #[inline]
@@ -719,7 +745,7 @@ mod tests {
         }
         stream.finish();
         stream.settle();
-        assert!(stream.done.as_ref().is_some_and(|w| w.running.is_none()), "the writer's statistics handed over");
+        assert!(stream.stats_from_writer, "the writer's statistics handed over");
         assert_eq!(stream.history().unwrap().stats(), whole.stats());
         let kept = stream.commit().unwrap();
         assert_eq!(kept.stats(), whole.stats());
@@ -740,6 +766,7 @@ mod tests {
         stream.settle();
         let stats: Vec<ColumnStats> = stream.history().unwrap().stats().unwrap().into_iter().map(|s| s.1).collect();
         assert_eq!(stats, every);
+        assert!(!stream.stats_from_writer);
     }
 
     #[test]

@@ -51,12 +51,13 @@ pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64) -> Option<StepMetrics> {
             }
         })
     };
-    let rise_time = match (crossing(0.1), crossing(0.9)) {
+    let ninety = crossing(0.9);
+    let rise_time = match (crossing(0.1), ninety) {
         (Some(a), Some(b)) => Some(b - a),
         _ => None,
     };
-    let response_time = crossing(0.9).map(|b| b - t_step);
-    let k_peak = (first..n).max_by(|&a, &b| frac(a).total_cmp(&frac(b))).unwrap_or(first);
+    let response_time = ninety.map(|b| b - t_step);
+    let k_peak = last_largest(first..n, frac);
     let overshoot_percent = ((frac(k_peak) - 1.0) * 100.0).max(0.0);
     let outside = (first..n).rev().find(|&k| (frac(k) - 1.0).abs() > 0.02);
     // A difference of two grid times, rounded to 1e-9 s so that it prints as
@@ -79,9 +80,44 @@ pub fn step_metrics(t: &[f64], y: &[f64], t_step: f64) -> Option<StepMetrics> {
     })
 }
 
+/// The last `k` in `range` (non-empty) of the largest `f(k)` in
+/// [`f64::total_cmp`]'s order, as `range.max_by(|a, b| f(*a).total_cmp(&f(*b)))`
+/// picks it, with `f` evaluated once per point instead of twice.
+fn last_largest(mut range: std::ops::Range<usize>, f: impl Fn(usize) -> f64) -> usize {
+    let Some(start) = range.next() else { return range.start };
+    let (k, _) = range.fold((start, f(start)), |(k, best), j| {
+        let v = f(j);
+        if v.total_cmp(&best).is_ge() { (j, v) } else { (k, best) }
+    });
+    k
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    proptest::proptest! {
+        #[test]
+        fn the_peak_is_the_point_max_by_picks(
+            values in proptest::collection::vec(
+                proptest::prop_oneof![
+                    -3.0f64..3.0,
+                    proptest::strategy::Just(1.0),
+                    proptest::strategy::Just(f64::NAN),
+                    proptest::strategy::Just(-f64::NAN),
+                    proptest::strategy::Just(0.0),
+                    proptest::strategy::Just(-0.0),
+                ],
+                1..40,
+            ),
+            first in 0usize..39,
+        ) {
+            let first = first.min(values.len() - 1);
+            let f = |k: usize| values[k];
+            let want = (first..values.len()).max_by(|&a, &b| f(a).total_cmp(&f(b))).unwrap();
+            proptest::prop_assert_eq!(last_largest(first..values.len(), f), want);
+        }
+    }
 
     fn sampled(f: impl Fn(f64) -> f64, t_step: f64) -> (Vec<f64>, Vec<f64>) {
         let t: Vec<f64> = (0..=200_000).map(|k| k as f64 * 1e-4).collect();
