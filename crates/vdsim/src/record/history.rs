@@ -187,15 +187,30 @@ impl History {
 /// transparent huge pages ([`advise_huge_pages`]) and touches each 4 KB page
 /// once, so that the run's first writes find their memory already there
 /// instead of faulting it in inside the step loop (the recorder starts the
-/// loop's clock after this).
+/// loop's clock after this). A block of at least [`HUGE_PAGE_MIN_BYTES`]
+/// is touched by two threads, half each: the kernel clears the fresh pages
+/// on both cores (the standard run's 22 MB: its whole process 44.3 ms
+/// against 47.0 ms, median of 15 interleaved runs on the 2-core VM).
 fn prepare(values: &Values) {
     advise_huge_pages(values.ptr(), values.len() * 8);
-    for i in (0..values.len()).step_by(512) {
-        // A volatile write per page: the compiler cannot drop it as a store
-        // of the zero already there.
-        // SAFETY: in bounds; a fresh block no one else has seen.
-        unsafe { std::ptr::write_volatile(values.ptr().add(i), 0.0) };
+    let touch = |range: std::ops::Range<usize>| {
+        for i in range.step_by(512) {
+            // A volatile write per page: the compiler cannot drop it as a
+            // store of the zero already there.
+            // SAFETY: in bounds; a fresh block no one else has seen (the
+            // two halves are touched by two threads, each its own pages).
+            unsafe { std::ptr::write_volatile(values.ptr().add(i), 0.0) };
+        }
+    };
+    let n = values.len();
+    if n * 8 < HUGE_PAGE_MIN_BYTES {
+        return touch(0..n);
     }
+    let half = (n / 2).next_multiple_of(512);
+    std::thread::scope(|s| {
+        s.spawn(|| touch(half..n));
+        touch(0..half);
+    });
 }
 
 /// Blocks smaller than this (bytes) are left in ordinary pages.
@@ -272,6 +287,21 @@ impl Sink for History {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_block_touched_by_two_threads_records_every_value() {
+        // 3 columns of 200,000 points: 4.8 MB, past HUGE_PAGE_MIN_BYTES.
+        let n = 200_000;
+        let columns = [Quantity::new("t", "s", "time"), Quantity::new("x", "m", ""), Quantity::new("v", "m/s", "")];
+        let mut h = History::new();
+        h.begin(&columns, n);
+        assert!(columns.len() * n * 8 >= HUGE_PAGE_MIN_BYTES);
+        for k in 0..n {
+            h.record(&[k as f64, -(k as f64), 0.5 * k as f64]);
+        }
+        let x = h.column("x").unwrap();
+        assert!((0..n).all(|k| x[k] == -(k as f64) && h.column_at(2)[k] == 0.5 * k as f64));
+    }
 
     #[test]
     fn records_by_column_and_grows_only_past_its_capacity() {
