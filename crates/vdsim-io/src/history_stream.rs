@@ -53,6 +53,10 @@ const GROUP_BYTES: usize = 2 << 20;
 /// (14 KB of the bicycle's 27 columns).
 const TILE_ROWS: usize = 64;
 
+/// Bytes of the CSV file's buffer: the header and pieces of few columns
+/// gather in it; a larger piece is written from where it was formatted.
+const CSV_BUFFER_BYTES: usize = 64 << 10;
+
 /// Rows of the sample of the states kept for the stability checks.
 pub const SAMPLES: usize = 4096;
 
@@ -156,7 +160,10 @@ impl Writer {
             let guard = pending(&tmp);
             w.tmps.push(tmp.clone());
             match File::create(&tmp).and_then(|f| {
-                let mut b = BufWriter::with_capacity(1 << 20, f);
+                // The formatted pieces (about 1 MB of lines for the bicycle)
+                // are larger than the buffer, so they go to the file as they
+                // are rather than copied into it first.
+                let mut b = BufWriter::with_capacity(CSV_BUFFER_BYTES, f);
                 writeln!(b, "{}", names.join(","))?;
                 Ok(b)
             }) {
