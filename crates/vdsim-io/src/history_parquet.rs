@@ -123,6 +123,21 @@ impl<W: Write + Send> ParquetRows<W> {
         self.write_group(rows.len(), columns)
     }
 
+    /// Appends `columns` (one vector per column, all of one length) as one
+    /// row group; the pages are the vectors' own values (on a little-endian
+    /// machine), not copies.
+    pub fn write_owned(&mut self, columns: Vec<Vec<f64>>) -> std::io::Result<()> {
+        let rows = columns.first().map_or(0, Vec::len);
+        if columns.iter().any(|c| c.len() != rows) {
+            return Err(std::io::Error::other("columns of different lengths"));
+        }
+        let columns = columns
+            .into_iter()
+            .map(|c| if cfg!(target_endian = "little") { Bytes::from_owner(OwnedColumn(c)) } else { le_bytes(&c) })
+            .collect();
+        self.write_group(rows, columns)
+    }
+
     /// Writes one row group of `rows` rows: each column's PLAIN bytes as
     /// pages of at most [`PAGE_VALUES`] values.
     fn write_group(&mut self, rows: usize, columns: Vec<Bytes>) -> std::io::Result<()> {
@@ -219,6 +234,16 @@ struct SharedColumn {
 impl AsRef<[u8]> for SharedColumn {
     fn as_ref(&self) -> &[u8] {
         bytemuck::cast_slice(self.rows.column(self.column))
+    }
+}
+
+/// A column's values, as the bytes a PLAIN float64 page stores
+/// (little-endian machines only: their own bytes).
+struct OwnedColumn(Vec<f64>);
+
+impl AsRef<[u8]> for OwnedColumn {
+    fn as_ref(&self) -> &[u8] {
+        bytemuck::cast_slice(&self.0)
     }
 }
 
@@ -351,16 +376,17 @@ mod tests {
 
     #[test]
     fn columns_of_several_pages_and_row_groups_read_back_bit_for_bit() {
-        // 300,000 rows: three pages per column (at most 131,072 values each),
-        // written as three row groups, two from the history's own rows and
-        // one copied from slices.
+        // 300,000 rows: up to two pages per column of a row group (at most
+        // 131,072 values each), in four row groups: two from the history's
+        // own rows, one copied from slices, one from vectors.
         let h = varied(300_000);
         let mut file = Vec::new();
         let mut rows = ParquetRows::begin(h.columns(), &mut file).unwrap();
         rows.write_shared(&h.shared_rows(0..1)).unwrap();
         rows.write_shared(&h.shared_rows(1..200_000)).unwrap();
-        let rest: Vec<&[f64]> = (0..3).map(|c| &h.column_at(c)[200_000..]).collect();
+        let rest: Vec<&[f64]> = (0..3).map(|c| &h.column_at(c)[200_000..250_000]).collect();
         rows.write(&rest).unwrap();
+        rows.write_owned((0..3).map(|c| h.column_at(c)[250_000..].to_vec()).collect()).unwrap();
         rows.finish().unwrap();
         let back = parse_history_parquet(file.clone(), Path::new("x.parquet")).unwrap();
         for c in 0..3 {
@@ -369,13 +395,13 @@ mod tests {
         let reader = parquet::file::serialized_reader::SerializedFileReader::new(bytes::Bytes::from(file)).unwrap();
         let metadata = parquet::file::reader::FileReader::metadata(&reader);
         let groups: Vec<i64> = metadata.row_groups().iter().map(|g| g.num_rows()).collect();
-        assert_eq!(groups, [1, 199_999, 100_000]);
+        assert_eq!(groups, [1, 199_999, 50_000, 50_000]);
         assert_eq!(metadata.file_metadata().num_rows(), 300_000);
         let column = metadata.row_group(1).column(2);
         assert_eq!(column.num_values(), 199_999);
-        // Three pages of 8 bytes a value, each with a short header.
+        // Two pages of 8 bytes a value, each with a short header.
         let values = 8 * 199_999;
-        assert!((values..values + 3 * 64).contains(&(column.compressed_size() as usize)), "{column:?}");
+        assert!((values..values + 2 * 64).contains(&(column.compressed_size() as usize)), "{column:?}");
     }
 
     #[test]

@@ -263,7 +263,12 @@ impl Writer {
         if let (None, Some(out)) = (&self.error, &mut self.parquet) {
             let written = match &shared {
                 Some(rows) => out.writer.write_shared(rows),
-                None => out.writer.write(&self.group.iter().map(Vec::as_slice).collect::<Vec<_>>()),
+                None => {
+                    // The gathered columns become the pages; the next group
+                    // gathers into new ones.
+                    let fresh = (0..self.width).map(|_| Vec::with_capacity(self.group_rows)).collect();
+                    out.writer.write_owned(std::mem::replace(&mut self.group, fresh))
+                }
             };
             if let Err(e) = written {
                 let path = out.path.clone();
