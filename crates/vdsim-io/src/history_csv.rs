@@ -75,30 +75,62 @@ fn format_rows_with(
     out: &mut Vec<u8>,
 ) {
     let mut number = zmij::Buffer::new();
+    // Each column's last value and its text: a value equal to the one above
+    // it (a steady state, a constant load, a steer held) is copied, not
+    // formatted again. In the standard run 74% of the values are.
+    let mut last = vec![Formatted::default(); width];
     for k in rows {
-        for c in 0..width {
+        for (c, last) in last.iter_mut().enumerate() {
             if c > 0 {
                 out.push(b',');
             }
-            push_number(&mut number, value(k, c), out);
+            let x = value(k, c);
+            if x.to_bits() != last.bits || last.len == 0 {
+                last.bits = x.to_bits();
+                last.len = format_number(&mut number, x, &mut last.text) as u8;
+            }
+            // All the room, then cut to the text: a copy of a fixed size is
+            // a few moves, of a varying one a call to memcpy.
+            out.extend_from_slice(&last.text);
+            out.truncate(out.len() - (NUMBER_BYTES - usize::from(last.len)));
         }
         out.push(b'\n');
     }
 }
 
-/// Appends `x` to `out` in shortest round-trip form: `1` for 1.0, `1e17`
-/// (not `1e+17`), `NaN`, `inf`, `-inf`.
+/// A value and its shortest round-trip text ([`format_number`]); `len` 0
+/// for none yet.
+#[derive(Clone, Copy, Default)]
+struct Formatted {
+    bits: u64,
+    len: u8,
+    text: [u8; NUMBER_BYTES],
+}
+
+/// Room for the longest text of a float64 (24 bytes:
+/// `-2.2250738585072014e-308`).
+const NUMBER_BYTES: usize = 24;
+
+/// Writes `x` into `text` in shortest round-trip form and returns its
+/// length: `1` for 1.0, `1e17` (not `1e+17`), `NaN`, `inf`, `-inf`.
 #[inline]
-fn push_number(buf: &mut zmij::Buffer, x: f64, out: &mut Vec<u8>) {
+fn format_number(buf: &mut zmij::Buffer, x: f64, text: &mut [u8; NUMBER_BYTES]) -> usize {
+    let mut put = |parts: &[&[u8]]| {
+        let mut n = 0;
+        for part in parts {
+            text[n..n + part.len()].copy_from_slice(part);
+            n += part.len();
+        }
+        n
+    };
     if !x.is_finite() {
-        out.extend_from_slice(if x.is_nan() {
+        return put(&[if x.is_nan() {
             b"NaN"
         } else if x > 0.0 {
             b"inf"
         } else {
             b"-inf"
-        });
-        return;
+        }]);
     }
     let s = buf.format_finite(x).as_bytes();
     // zmij writes a positive exponent (`1e+16`) only from 1e16 up; the `+`
@@ -106,13 +138,19 @@ fn push_number(buf: &mut zmij::Buffer, x: f64, out: &mut Vec<u8>) {
     // more than formatting it.
     if x.abs() >= 1e16 {
         if let Some(e) = s.iter().position(|&c| c == b'+') {
-            out.extend_from_slice(&s[..e]);
-            out.extend_from_slice(&s[e + 1..]);
-            return;
+            return put(&[&s[..e], &s[e + 1..]]);
         }
     }
     // "1.0" -> "1": shorter, and reads back the same.
-    out.extend_from_slice(s.strip_suffix(b".0").unwrap_or(s));
+    put(&[s.strip_suffix(b".0").unwrap_or(s)])
+}
+
+/// Appends `x` to `out` in shortest round-trip form ([`format_number`]).
+#[cfg(test)]
+fn push_number(buf: &mut zmij::Buffer, x: f64, out: &mut Vec<u8>) {
+    let mut text = [0; NUMBER_BYTES];
+    let n = format_number(buf, x, &mut text);
+    out.extend_from_slice(&text[..n]);
 }
 
 /// Reads a `history.csv` (or any CSV of numeric columns with a header) back
@@ -179,6 +217,32 @@ mod tests {
             let s = formatted(x);
             prop_assert_eq!(s.parse::<f64>().unwrap().to_bits(), x.to_bits());
             prop_assert_eq!(s, ryu_form(x));
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn repeated_values_come_out_as_each_alone(
+            rows in proptest::collection::vec(
+                proptest::collection::vec(
+                    prop_oneof![
+                        Just(0.0), Just(-0.0), Just(f64::NAN), Just(f64::INFINITY), Just(1e17), Just(0.1),
+                        -1e3f64..1e3,
+                    ],
+                    3,
+                ),
+                1..40,
+            )
+        ) {
+            // Few distinct values, so most equal the one above them.
+            let row_major: Vec<f64> = rows.iter().flatten().copied().collect();
+            let mut out = Vec::new();
+            format_row_major(&row_major, 3, 0..rows.len(), &mut out);
+            let expected: String = rows
+                .iter()
+                .map(|r| format!("{}\n", r.iter().map(|&x| formatted(x)).collect::<Vec<_>>().join(",")))
+                .collect();
+            prop_assert_eq!(String::from_utf8(out).unwrap(), expected);
         }
     }
 
