@@ -108,6 +108,67 @@ pub fn replace(tmp: &Path, path: &Path) -> std::io::Result<()> {
     std::fs::rename(tmp, path)
 }
 
+/// Opens `tmp` to write the new content of `path`, in place of an earlier
+/// run's file there, which leaves the name `path` now (nothing is under it
+/// until [`replace`] moves `tmp` there).
+///
+/// If `path` is a regular file with one name that no other process has
+/// open, it is renamed to `tmp` and written over from its start: its pages
+/// are in memory already, and writing over them took half as long as writing
+/// new ones on this project's VM (22 MB: 5 ms against 9.5 ms), nor is the
+/// old file's memory released first. The writer then cuts the file to what
+/// it wrote ([`File::set_len`]). Otherwise (another name, another process
+/// reading it, or not Linux) `path` is removed, so that a reader keeps the
+/// old file whole, and `tmp` is created.
+pub fn reuse_or_create(path: &Path, tmp: &Path) -> std::io::Result<File> {
+    if let Some(file) = take_over(path, tmp) {
+        return Ok(file);
+    }
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(e),
+        _ => {}
+    }
+    File::create(tmp)
+}
+
+/// `path` renamed to `tmp` and opened for writing, if it is a regular file
+/// with one name that no other process has open: Linux grants a write lease
+/// only on a file no one else has open (or mapped). The lease is held while
+/// the file is renamed, then let go; were it broken meanwhile (someone
+/// opening the file), the kernel's notice is SIGURG, which a process ignores
+/// unless it asks for it, not the default SIGIO, which would end it.
+#[cfg(target_os = "linux")]
+fn take_over(path: &Path, tmp: &Path) -> Option<File> {
+    use std::os::fd::AsRawFd;
+    use std::os::unix::fs::MetadataExt;
+    let meta = std::fs::symlink_metadata(path).ok()?;
+    if !meta.file_type().is_file() || meta.nlink() != 1 {
+        return None;
+    }
+    // fcntl's F_SETSIG (<fcntl.h>, 10 on every Linux architecture; the libc
+    // crate does not name it for glibc).
+    const F_SETSIG: libc::c_int = 10;
+    let file = std::fs::OpenOptions::new().write(true).open(path).ok()?;
+    let fd = file.as_raw_fd();
+    // SAFETY: fcntl on a descriptor this function owns, with integer
+    // arguments only.
+    let leased = unsafe {
+        libc::fcntl(fd, F_SETSIG, libc::SIGURG) == 0 && libc::fcntl(fd, libc::F_SETLEASE, libc::F_WRLCK) == 0
+    };
+    if !leased {
+        return None;
+    }
+    let renamed = std::fs::rename(path, tmp).is_ok();
+    // SAFETY: as above.
+    unsafe { libc::fcntl(fd, libc::F_SETLEASE, libc::F_UNLCK) };
+    renamed.then_some(file)
+}
+
+#[cfg(not(target_os = "linux"))]
+fn take_over(_path: &Path, _tmp: &Path) -> Option<File> {
+    None
+}
+
 /// Writes `path` by calling `fill` on a buffered writer to `<path>.tmp<PID>`,
 /// then renaming it into place. On any error the temporary file is removed;
 /// while it is written, a signal handler can remove it ([`remove_pending`]).
@@ -140,4 +201,80 @@ pub fn write_atomic_file(
         let _ = std::fs::remove_file(&tmp);
         WriteError { path: path.to_path_buf(), source }
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::{Read, Seek};
+
+    /// Writes `text` through [`reuse_or_create`] as a history writer does:
+    /// over the file, cut to the end, renamed into place.
+    fn rewrite(path: &Path, text: &str) {
+        let tmp = temporary_name(path);
+        let mut f = reuse_or_create(path, &tmp).unwrap();
+        assert!(!path.exists(), "the name is free while the file is written");
+        f.write_all(text.as_bytes()).unwrap();
+        let end = f.stream_position().unwrap();
+        f.set_len(end).unwrap();
+        drop(f);
+        replace(&tmp, path).unwrap();
+    }
+
+    #[cfg(target_os = "linux")]
+    fn inode(path: &Path) -> u64 {
+        std::os::unix::fs::MetadataExt::ino(&std::fs::metadata(path).unwrap())
+    }
+
+    #[test]
+    fn an_earlier_file_no_one_else_has_is_written_over_and_cut() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("history.csv");
+        rewrite(&path, "a long first run\n");
+        #[cfg(target_os = "linux")]
+        let first = inode(&path);
+        rewrite(&path, "short\n");
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "short\n");
+        // (Unless leases are switched off: then a new file, as elsewhere.)
+        #[cfg(target_os = "linux")]
+        if std::fs::read_to_string("/proc/sys/fs/leases-enable").is_ok_and(|v| v.trim() != "0") {
+            assert_eq!(inode(&path), first, "the same file, written over");
+        }
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no temporary left");
+    }
+
+    #[test]
+    fn a_file_open_elsewhere_or_with_another_name_keeps_its_content() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("history.csv");
+        rewrite(&path, "old run\n");
+        // A reader that has the old file open reads it whole.
+        let mut reader = File::open(&path).unwrap();
+        rewrite(&path, "new run, longer\n");
+        let mut seen = String::new();
+        reader.read_to_string(&mut seen).unwrap();
+        assert_eq!(seen, "old run\n");
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "new run, longer\n");
+        drop(reader);
+        // A second name of the old file keeps the old content.
+        let other = dir.path().join("kept.csv");
+        std::fs::hard_link(&path, &other).unwrap();
+        rewrite(&path, "third\n");
+        assert_eq!(std::fs::read_to_string(&other).unwrap(), "new run, longer\n");
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "third\n");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symbolic_link_is_replaced_not_followed() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("elsewhere.csv");
+        std::fs::write(&target, "not ours\n").unwrap();
+        let path = dir.path().join("history.csv");
+        std::os::unix::fs::symlink(&target, &path).unwrap();
+        rewrite(&path, "ours\n");
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "not ours\n");
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "ours\n");
+        assert!(!std::fs::symlink_metadata(&path).unwrap().file_type().is_symlink());
+    }
 }

@@ -17,11 +17,11 @@
 //! up to the failure are kept.
 
 use crate::OutputFormat;
-use crate::atomic_file::{PendingGuard, WriteError, pending, temporary_name};
+use crate::atomic_file::{PendingGuard, WriteError, pending, reuse_or_create, temporary_name};
 use crate::csv_helper::{CsvHelper, RowMajor, RowSource};
 use crate::history_parquet::ParquetRows;
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
@@ -155,11 +155,10 @@ impl Writer {
         let names: Vec<&str> = columns.iter().map(|q| q.name.as_str()).collect();
         if format.csv() {
             let path = dir.join("history.csv");
-            let _ = std::fs::remove_file(&path);
             let tmp = temporary_name(&path);
             let guard = pending(&tmp);
             w.tmps.push(tmp.clone());
-            match File::create(&tmp).and_then(|f| {
+            match reuse_or_create(&path, &tmp).and_then(|f| {
                 // The formatted pieces (about 1 MB of lines for the bicycle)
                 // are larger than the buffer, so they go to the file as they
                 // are rather than copied into it first.
@@ -173,11 +172,10 @@ impl Writer {
         }
         if format.parquet() {
             let path = dir.join("history.parquet");
-            let _ = std::fs::remove_file(&path);
             let tmp = temporary_name(&path);
             let guard = pending(&tmp);
             w.tmps.push(tmp.clone());
-            match File::create(&tmp).and_then(|f| ParquetRows::begin(columns, f)) {
+            match reuse_or_create(&path, &tmp).and_then(|f| ParquetRows::begin(columns, f)) {
                 Ok(b) => w.parquet = Some(Output { path, tmp, writer: b, _pending: guard }),
                 Err(e) => w.fail(&path, e),
             }
@@ -318,15 +316,17 @@ impl Writer {
     /// the run's caller goes on; [`Writer::commit`] if it has not.
     fn finish_files(&mut self) {
         self.write_group();
+        // A file written over an earlier run's is cut to what was written.
+        let cut = |mut f: File| f.stream_position().and_then(|end| f.set_len(end));
         if let Some(out) = self.csv.take() {
-            match out.writer.into_inner().map_err(|e| e.into_error()) {
-                Ok(_closed) => self.finished.push((out.tmp, out.path, out._pending)),
+            match out.writer.into_inner().map_err(|e| e.into_error()).and_then(cut) {
+                Ok(()) => self.finished.push((out.tmp, out.path, out._pending)),
                 Err(e) => self.fail(&out.path, e),
             }
         }
         if let Some(out) = self.parquet.take() {
-            match out.writer.into_inner() {
-                Ok(_closed) => self.finished.push((out.tmp, out.path, out._pending)),
+            match out.writer.into_inner().and_then(cut) {
+                Ok(()) => self.finished.push((out.tmp, out.path, out._pending)),
                 Err(e) => self.fail(&out.path, e),
             }
         }
@@ -797,7 +797,9 @@ mod tests {
         let mut whole = History::new();
         whole.begin(&columns(), n);
         let dir = tempfile::tempdir().unwrap();
-        std::fs::write(dir.path().join("history.csv"), "an earlier run's\n").unwrap();
+        // An earlier run's files, longer than this run's: written over, cut.
+        std::fs::write(dir.path().join("history.csv"), "an earlier run's\n".repeat(200_000)).unwrap();
+        std::fs::write(dir.path().join("history.parquet"), vec![7u8; 3 << 20]).unwrap();
         let mut stream = HistoryStream::keeping_whole(dir.path(), OutputFormat::Both);
         stream.begin(&columns(), n / 2); // fewer than come: the history grows
         for k in 0..n {
