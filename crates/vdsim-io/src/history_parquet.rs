@@ -63,8 +63,8 @@ fn created_by() -> String {
 /// write through.
 ///
 /// Each column is stored as it is, PLAIN and uncompressed, without
-/// statistics or dictionary (floats rarely repeat; vdsim's summary has the
-/// statistics): a page is then its header and the column's values as
+/// statistics (vdsim's summary has them) or dictionary: a page is then its
+/// header and the column's values as
 /// little-endian bytes, so the values go from the history to the file with
 /// no copy but the kernel's. The page headers and the footer are the
 /// parquet crate's ([`SerializedPageWriter`], [`ParquetMetaDataWriter`]);
@@ -74,7 +74,7 @@ fn created_by() -> String {
 /// stored in the file's metadata, as Arrow's own writer stores it, so Arrow
 /// readers see the units.
 pub struct ParquetRows<W: Write + Send> {
-    sink: TrackedWrite<W>,
+    sink: TrackedWrite<Gathering<W>>,
     schema: SchemaDescPtr,
     key_value: Option<Vec<KeyValue>>,
     groups: Vec<RowGroupMetaData>,
@@ -88,7 +88,7 @@ impl<W: Write + Send> ParquetRows<W> {
         let descriptor = ArrowSchemaConverter::new().convert(&arrow).map_err(std::io::Error::other)?;
         let mut props = WriterProperties::builder().build();
         add_encoded_arrow_schema_to_metadata(&arrow, &mut props);
-        let mut sink = TrackedWrite::new(w);
+        let mut sink = TrackedWrite::new(Gathering { inner: w, small: Vec::new() });
         sink.write_all(b"PAR1")?;
         Ok(ParquetRows {
             sink,
@@ -220,7 +220,54 @@ impl<W: Write + Send> ParquetRows<W> {
     /// Writes the footer and returns the writer (to flush and sync it).
     pub fn into_inner(mut self) -> std::io::Result<W> {
         self.write_footer()?;
-        self.sink.into_inner().map_err(std::io::Error::other)
+        self.sink.into_inner().map_err(std::io::Error::other)?.into_inner()
+    }
+}
+
+/// Writes below this size (page headers, the footer) wait to go with the
+/// next large one.
+const GATHER_BYTES: usize = 16 << 10;
+
+/// A writer that holds small writes (a page's header) and sends them with
+/// the large write that follows (the page's values) in one vectored write:
+/// one system call per page, not two.
+struct Gathering<W: Write> {
+    inner: W,
+    small: Vec<u8>,
+}
+
+impl<W: Write> Gathering<W> {
+    /// Sends what is held and returns the writer.
+    fn into_inner(mut self) -> std::io::Result<W> {
+        self.inner.write_all(&self.small)?;
+        Ok(self.inner)
+    }
+}
+
+impl<W: Write> Write for Gathering<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        if self.small.len() + buf.len() <= GATHER_BYTES {
+            self.small.extend_from_slice(buf);
+            return Ok(buf.len());
+        }
+        let mut parts = [std::io::IoSlice::new(&self.small), std::io::IoSlice::new(buf)];
+        let mut left = &mut parts[..];
+        while !left.is_empty() {
+            match self.inner.write_vectored(left) {
+                Ok(0) => return Err(std::io::ErrorKind::WriteZero.into()),
+                Ok(n) => std::io::IoSlice::advance_slices(&mut left, n),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(e),
+            }
+        }
+        self.small.clear();
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.write_all(&self.small)?;
+        self.small.clear();
+        self.inner.flush()
     }
 }
 
@@ -415,6 +462,34 @@ mod tests {
         }
         assert_eq!(&file[..4], b"PAR1");
         assert_eq!(&file[file.len() - 4..], b"PAR1");
+    }
+
+    /// A writer that takes at most 7 bytes a call (and the first buffer of
+    /// a vectored write only): every write is partial.
+    struct Trickle(Vec<u8>);
+
+    impl Write for Trickle {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            let n = buf.len().min(7);
+            self.0.extend_from_slice(&buf[..n]);
+            Ok(n)
+        }
+
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn headers_and_values_sent_together_arrive_whole_through_partial_writes() {
+        let h = varied(20_000);
+        let mut whole = Vec::new();
+        write_history_parquet_to(&h, &mut whole).unwrap();
+        let mut trickled = Trickle(Vec::new());
+        write_history_parquet_to(&h, &mut trickled).unwrap();
+        assert_eq!(trickled.0, whole);
+        let back = parse_history_parquet(whole, Path::new("x.parquet")).unwrap();
+        assert_eq!(bits(back.column_at(1)), bits(h.column_at(1)));
     }
 
     #[test]

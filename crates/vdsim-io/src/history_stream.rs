@@ -507,8 +507,9 @@ impl HistoryStream {
         }
     }
 
-    /// Waits until the writer has taken every row (the files are finished
-    /// by [`HistoryStream::commit`]). A kept history of every point then
+    /// Waits until the writer has taken every row (it then finishes the
+    /// files while the caller goes on; [`HistoryStream::commit`] waits for
+    /// that and renames them). A kept history of every point then
     /// takes the statistics the writer merged block by block while the run
     /// went, so that [`History::stats`] need not compute them again after
     /// the run: they are the same figures ([`ColumnStats::merge`] of
