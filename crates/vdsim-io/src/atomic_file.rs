@@ -134,9 +134,10 @@ pub fn reuse_or_create(path: &Path, tmp: &Path) -> std::io::Result<File> {
 /// `path` renamed to `tmp` and opened for writing, if it is a regular file
 /// with one name that no other process has open: Linux grants a write lease
 /// only on a file no one else has open (or mapped). The lease is held while
-/// the file is renamed, then let go; were it broken meanwhile (someone
-/// opening the file), the kernel's notice is SIGURG, which a process ignores
-/// unless it asks for it, not the default SIGIO, which would end it.
+/// the file is renamed, then let go, and taken once more to be sure that no
+/// one opened the file meanwhile. Were it broken (someone opening the file),
+/// the kernel's notice is SIGURG, which a process ignores unless it asks for
+/// it, not the default SIGIO, which would end it.
 #[cfg(target_os = "linux")]
 fn take_over(path: &Path, tmp: &Path) -> Option<File> {
     use std::os::fd::AsRawFd;
@@ -152,16 +153,28 @@ fn take_over(path: &Path, tmp: &Path) -> Option<File> {
     let fd = file.as_raw_fd();
     // SAFETY: fcntl on a descriptor this function owns, with integer
     // arguments only.
-    let leased = unsafe {
-        libc::fcntl(fd, F_SETSIG, libc::SIGURG) == 0 && libc::fcntl(fd, libc::F_SETLEASE, libc::F_WRLCK) == 0
-    };
-    if !leased {
+    let lease = || unsafe { libc::fcntl(fd, libc::F_SETLEASE, libc::F_WRLCK) == 0 };
+    // SAFETY: as above.
+    let unlock = || unsafe { libc::fcntl(fd, libc::F_SETLEASE, libc::F_UNLCK) };
+    // SAFETY: as above.
+    if unsafe { libc::fcntl(fd, F_SETSIG, libc::SIGURG) } != 0 || !lease() {
         return None;
     }
     let renamed = std::fs::rename(path, tmp).is_ok();
-    // SAFETY: as above.
-    unsafe { libc::fcntl(fd, libc::F_SETLEASE, libc::F_UNLCK) };
-    renamed.then_some(file)
+    unlock();
+    if !renamed {
+        return None;
+    }
+    // One who opened the file while the lease was held (waiting for it) has
+    // it open now: the file is then left to them, its temporary name
+    // removed, and a new file made.
+    if !lease() {
+        drop(file);
+        let _ = std::fs::remove_file(tmp);
+        return None;
+    }
+    unlock();
+    Some(file)
 }
 
 #[cfg(not(target_os = "linux"))]
