@@ -189,11 +189,7 @@ pub fn checks_along_run<M: Model>(
     let range: Vec<f64> = columns
         .iter()
         .map(|c| {
-            // Compares rather than f64::min/max (the same extremes, NaNs
-            // passed over too), so that the fold vectorises.
-            let (lo, hi) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| {
-                (if v < l { v } else { l }, if v > h { v } else { h })
-            });
+            let (lo, hi) = c.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &v| (l.min(v), h.max(v)));
             (hi - lo).max(1e-12)
         })
         .collect();
