@@ -94,8 +94,8 @@ fn simulate_writing(
 ) -> anyhow::Result<(super::Outcome, serde_json::Value)> {
     let mut stream = vdsim_io::HistoryStream::keeping_whole(out_dir, config.output_format);
     let run = super::simulate_into(config, "", allow_unstable, &mut stream, |s| s.state_samples());
-    // The writer has merged the statistics while the run went; the last
-    // row group and the footer are written after the summary.
+    // The writer has merged the statistics while the run went; it finishes
+    // the files (the last row group, the footer) while the summary is made.
     stream.settle();
     let message = run.error.as_ref().map(ToString::to_string);
     let summary = vdsim_io::run_summary(config, stream.state_samples(), &run.stats, message.as_deref(), &run.checks);

@@ -208,8 +208,13 @@ fn prepare(values: &Values) {
     }
     let half = (n / 2).next_multiple_of(512);
     std::thread::scope(|s| {
-        s.spawn(|| touch(half..n));
+        // Without a second thread (the system has none to give), this one
+        // touches both halves.
+        let helper = std::thread::Builder::new().spawn_scoped(s, || touch(half..n));
         touch(0..half);
+        if helper.is_err() {
+            touch(half..n);
+        }
     });
 }
 
