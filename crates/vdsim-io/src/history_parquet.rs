@@ -102,9 +102,6 @@ impl<W: Write + Send> ParquetRows<W> {
     /// length (copied once, into the pages).
     pub fn write(&mut self, columns: &[&[f64]]) -> std::io::Result<()> {
         let rows = columns.first().map_or(0, |c| c.len());
-        if columns.iter().any(|c| c.len() != rows) {
-            return Err(std::io::Error::other("columns of different lengths"));
-        }
         self.write_group(rows, columns.iter().map(|c| le_bytes(c)).collect())
     }
 
@@ -128,9 +125,6 @@ impl<W: Write + Send> ParquetRows<W> {
     /// machine), not copies.
     pub fn write_owned(&mut self, columns: Vec<Vec<f64>>) -> std::io::Result<()> {
         let rows = columns.first().map_or(0, Vec::len);
-        if columns.iter().any(|c| c.len() != rows) {
-            return Err(std::io::Error::other("columns of different lengths"));
-        }
         let columns = columns
             .into_iter()
             .map(|c| if cfg!(target_endian = "little") { Bytes::from_owner(OwnedColumn(c)) } else { le_bytes(&c) })
@@ -138,8 +132,8 @@ impl<W: Write + Send> ParquetRows<W> {
         self.write_group(rows, columns)
     }
 
-    /// Writes one row group of `rows` rows: each column's PLAIN bytes as
-    /// pages of at most [`PAGE_VALUES`] values.
+    /// Writes one row group of `rows` rows: each column's PLAIN bytes (8
+    /// per value) as pages of at most [`PAGE_VALUES`] values.
     fn write_group(&mut self, rows: usize, columns: Vec<Bytes>) -> std::io::Result<()> {
         let io = std::io::Error::other::<parquet::errors::ParquetError>;
         if columns.len() != self.schema.num_columns() {
@@ -148,6 +142,9 @@ impl<W: Write + Send> ParquetRows<W> {
                 columns.len(),
                 self.schema.num_columns()
             )));
+        }
+        if columns.iter().any(|c| c.len() != 8 * rows) {
+            return Err(std::io::Error::other("columns of different lengths"));
         }
         if rows == 0 {
             return Ok(());
