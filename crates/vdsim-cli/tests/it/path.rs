@@ -140,6 +140,19 @@ fn bad_paths_are_refused_naming_the_key_or_file() {
     refused(d, &file("nan.csv"), "", "is not finite");
     refused(d, &file("cols.csv"), "", "has no column `E`");
     refused(d, &file("missing.csv"), "", "missing.csv");
+    // Out and back, and closed = true on ends 100 m apart (points, and s, K).
+    std::fs::write(d.join("cusp.csv"), "E,N\n0,0\n10,0\n20,0\n10,0.5\n0,0.5\n").unwrap();
+    refused(d, &file("cusp.csv"), "", "cusp.csv");
+    refused(d, &file("cusp.csv"), "", "point 2 (0-based, E = 20, N = 0 m) turns the path back on itself");
+    std::fs::write(d.join("line.csv"), "s,K\n0,0\n100,0\n").unwrap();
+    let closed = |name: &str| format!("[path]\nfile = \"{name}\"\nclosed = true\n");
+    refused(d, &closed("line.csv"), "", "closed = true, but the path's end (E = 100, N = 0 m");
+    let arc: String = (0..=31)
+        .map(|i| std::f64::consts::PI * i as f64 / 31.0)
+        .map(|p| format!("{},{}\n", 50.0 * p.sin(), 50.0 * (1.0 - p.cos())))
+        .collect();
+    std::fs::write(d.join("arc.csv"), format!("E,N\n{arc}")).unwrap();
+    refused(d, &closed("arc.csv"), "", "joins point 31 back to point 0 across 100 m");
     refused(d, "[path]\nshape = \"circle\"\nradius = 0.0\n", "", "`path.radius`: radius = 0");
     refused(d, "[path]\nshape = \"iso3888-2\"\n", "", "`vehicle.width`");
     refused(d, "", "", "`[path]` is needed by steer_mode = \"lanekeeping\"");

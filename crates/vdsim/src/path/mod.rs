@@ -28,6 +28,14 @@ pub const SAMPLE_SPACING: f64 = 0.05;
 /// Most samples a path may have (a 50 km path at the target spacing).
 pub const MAX_SAMPLES: usize = 1_000_001;
 
+/// The largest turn between a point's chords in and out, deg: more is a
+/// cusp (the path goes back the way it came).
+pub const MAX_POINT_TURN_DEG: f64 = 135.0;
+
+/// How far a closed path's end may miss its start: the larger of 1 m and
+/// 0.5% of its length, and 5 deg in heading.
+pub const CLOSURE_TOLERANCE: (f64, f64, f64) = (1.0, 0.005, 5.0);
+
 /// A path that cannot be built.
 #[derive(Debug, Clone, PartialEq, Error)]
 #[non_exhaustive]
@@ -67,6 +75,41 @@ pub enum PathError {
         value: f64,
         /// What is allowed.
         requirement: &'static str,
+    },
+    /// The points turn back on themselves: out and back, a cusp no car can
+    /// drive.
+    #[error(
+        "point {index} (0-based, E = {}, N = {} m) turns the path back on itself by {} deg \
+         (more than {} deg between the chords before and after it): a car cannot drive a cusp; \
+         give the points of the way it turns, or split the out and back into two paths",
+        short(*.east), short(*.north), (*.turn_deg * 10.0).round() / 10.0, short(MAX_POINT_TURN_DEG)
+    )]
+    Cusp {
+        /// 0-based index of the point.
+        index: usize,
+        /// Its east position, m.
+        east: f64,
+        /// Its north position, m.
+        north: f64,
+        /// The angle between the chords into and out of it, deg.
+        turn_deg: f64,
+    },
+    /// `closed = true` on a path whose end does not come back to its start.
+    #[error(
+        "closed = true, but the path's end (E = {}, N = {} m, heading {} deg) does not meet its start \
+         ({}: a closed path wraps around, so a car would jump there); make the path come back to its \
+         start or set closed = false",
+        short(*.east), short(*.north), short(*.psi_deg), .gap
+    )]
+    OpenEnds {
+        /// The end's east position, m.
+        east: f64,
+        /// The end's north position, m.
+        north: f64,
+        /// The end's heading, deg.
+        psi_deg: f64,
+        /// How the ends miss each other, in words.
+        gap: String,
     },
     /// The columns have different lengths.
     #[error("the columns have different lengths: {first} and {second}")]
@@ -205,7 +248,32 @@ impl Path {
             }
             path.push(e, nn, psi, kappa(i as f64 * ds));
         }
+        if closed {
+            path.check_closure()?;
+        }
         Ok(path)
+    }
+
+    /// For a closed path: that its end meets its start within
+    /// [`CLOSURE_TOLERANCE`] in position and heading (modulo a turn).
+    fn check_closure(&self) -> Result<(), PathError> {
+        let last = self.east.len() - 1;
+        let (e, n, psi) = (self.east[last], self.north[last], self.psi[last]);
+        let gap = (e - self.east[0]).hypot(n - self.north[0]);
+        let heading = wrap_angle(psi - self.psi[0]).abs().to_degrees();
+        let (metres, share, degrees) = CLOSURE_TOLERANCE;
+        let allowed = metres.max(share * self.length());
+        if gap <= allowed && heading <= degrees {
+            return Ok(());
+        }
+        let gap = format!(
+            "{} m from it and {} deg off its heading; at most {} m and {} deg",
+            short(gap),
+            short(heading),
+            short(allowed),
+            short(degrees)
+        );
+        Err(PathError::OpenEnds { east: e, north: n, psi_deg: psi.to_degrees(), gap })
     }
 
     /// A straight path `length` m long from the origin along the E axis.

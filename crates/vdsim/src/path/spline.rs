@@ -17,6 +17,7 @@
 //! from points 5 m apart: K within 0.1%, position within 1 mm).
 
 use super::{Path, PathError, sample_count};
+use crate::display::short;
 
 /// A cubic spline y(u) through (u_i, y_i): the knots, values and second
 /// derivatives.
@@ -136,6 +137,40 @@ fn check_points(east: &[f64], north: &[f64]) -> Result<(), PathError> {
     Ok(())
 }
 
+/// A cusp among the points (the path doubling back, see
+/// [`super::MAX_POINT_TURN_DEG`]), and for a closed path a closing chord
+/// that is no chord of the track: more than 3 times the longest other.
+fn check_shape(east: &[f64], north: &[f64], closed: bool) -> Result<(), PathError> {
+    let n = east.len();
+    let chord = |i: usize, j: usize| (east[j] - east[i], north[j] - north[i]);
+    let turns = if closed { 0..n } else { 1..n - 1 };
+    for i in turns {
+        let (a, b) = (chord((i + n - 1) % n, i), chord(i, (i + 1) % n));
+        let turn = (a.0 * b.1 - a.1 * b.0).atan2(a.0 * b.0 + a.1 * b.1).abs().to_degrees();
+        if turn > super::MAX_POINT_TURN_DEG {
+            return Err(PathError::Cusp { index: i, east: east[i], north: north[i], turn_deg: turn });
+        }
+    }
+    if closed {
+        let longest = (1..n).map(|i| chord(i - 1, i)).map(|(x, y)| x.hypot(y)).fold(0.0, f64::max);
+        let closing = chord(n - 1, 0).0.hypot(chord(n - 1, 0).1);
+        if closing > 3.0 * longest {
+            let gap = format!(
+                "closing it joins point {} back to point 0 across {} m, {} times the longest spacing of \
+                 the others ({} m)",
+                n - 1,
+                short(closing),
+                short(closing / longest),
+                short(longest)
+            );
+            let (x, y) = chord(n - 2, n - 1);
+            let psi = y.atan2(x).to_degrees();
+            return Err(PathError::OpenEnds { east: east[n - 1], north: north[n - 1], psi_deg: psi, gap });
+        }
+    }
+    Ok(())
+}
+
 /// 5-point Gauss-Legendre nodes and weights on [-1, 1].
 const GAUSS: [(f64, f64); 5] = [
     (0.0, 0.568_888_888_888_888_9),
@@ -149,6 +184,7 @@ const GAUSS: [(f64, f64); 5] = [
 /// closed path joins the last point back to the first (give each point once).
 pub fn through_points(east: &[f64], north: &[f64], closed: bool) -> Result<Path, PathError> {
     check_points(east, north)?;
+    check_shape(east, north, closed)?;
     let (mut ex, mut ny) = (east.to_vec(), north.to_vec());
     if closed {
         if (ex[0] - ex[ex.len() - 1]).hypot(ny[0] - ny[ny.len() - 1]) <= 1e-9 {

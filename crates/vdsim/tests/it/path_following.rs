@@ -6,7 +6,8 @@ use vdsim::analysis::lanekeeping::ClosedLoop;
 use vdsim::analysis::linear::LinearBicycle;
 use vdsim::path::spline::through_points;
 use vdsim::{
-    Driver, Feedforward, History, Initial, Lanekeeping, Path, Simulation, Simulator, Speed, TireModel, Vehicle,
+    Driver, Feedforward, History, Initial, Lanekeeping, Path, PathError, Simulation, Simulator, Speed, TireModel,
+    Vehicle,
 };
 
 fn run(simulation: Simulation, law: Lanekeeping, initial: Initial) -> History {
@@ -302,5 +303,50 @@ fn path_states_agree_with_projection() {
         let scale = a.iter().fold(1e-3f64, |m, v| m.max(v.abs()));
         let worst = a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
         assert!(worst < 1e-6 * scale, "{name}: differ by {worst} of {scale}");
+    }
+}
+
+#[test]
+fn an_out_and_back_path_is_refused_at_its_cusp() {
+    // Out along E to 20 m and back: the turn at point 2 is 180 deg.
+    let east = [0.0, 10.0, 20.0, 10.0, 0.0];
+    let north = [0.0, 0.0, 0.0, 0.5, 0.5];
+    match through_points(&east, &north, false) {
+        Err(PathError::Cusp { index, turn_deg, .. }) => {
+            assert_eq!(index, 2);
+            assert!(turn_deg > 170.0, "{turn_deg}");
+        }
+        other => panic!("expected a cusp at point 2, got {other:?}"),
+    }
+    // A square's 90-degree corners are no cusp.
+    assert!(through_points(&[0.0, 50.0, 50.0, 0.0], &[0.0, 0.0, 50.0, 50.0], true).is_ok());
+}
+
+#[test]
+fn closed_is_refused_on_a_path_whose_ends_do_not_meet() {
+    // A straight from curvature: its end is 100 m from its start.
+    match Path::from_curvature(100.0, |_| 0.0, (0.0, 0.0, 0.0), true) {
+        Err(e @ PathError::OpenEnds { .. }) => {
+            let text = e.to_string();
+            assert!(text.contains("E = 100") && text.contains("100 m from it"), "{text}");
+        }
+        other => panic!("expected open ends, got {other:?}"),
+    }
+    // Half a circle of radius 50 m: the heading closes a turn short of
+    // nothing, the position 100 m away.
+    assert!(matches!(
+        Path::from_curvature(std::f64::consts::PI * 50.0, |_| 0.02, (0.0, 0.0, 0.0), true),
+        Err(PathError::OpenEnds { .. })
+    ));
+    // A whole circle closes.
+    assert!(Path::from_curvature(std::f64::consts::TAU * 50.0, |_| 0.02, (0.0, 0.0, 0.0), true).is_ok());
+    // Points along half a circle, closed: the closing chord is 100 m
+    // against 5 m spacings.
+    let phi: Vec<f64> = (0..=31).map(|i| std::f64::consts::PI * i as f64 / 31.0).collect();
+    let east: Vec<f64> = phi.iter().map(|p| 50.0 * p.sin()).collect();
+    let north: Vec<f64> = phi.iter().map(|p| 50.0 * (1.0 - p.cos())).collect();
+    match through_points(&east, &north, true) {
+        Err(e @ PathError::OpenEnds { .. }) => assert!(e.to_string().contains("point 31 back to point 0"), "{e}"),
+        other => panic!("expected open ends, got {other:?}"),
     }
 }
