@@ -205,6 +205,15 @@ impl fmt::Display for Fault {
                 short(self.value.abs()),
                 short(limit)
             )?,
+            Some(limit) if self.block == Block::Steering => write!(
+                f,
+                "|{}| = {} rad ({} deg) is beyond {} deg, more than any road wheel steers: the steer commanded \
+                 is no angle (a driver gain far too large, or degrees read as radians); produced by block `steering`",
+                self.quantity,
+                short(self.value.abs()),
+                short(self.value.abs().to_degrees().round()),
+                short(limit.to_degrees().round())
+            )?,
             Some(limit) => write!(
                 f,
                 "|{}| = {} is beyond {}, more than the vehicle could physically reach; produced by block `{}`",

@@ -186,6 +186,41 @@ pub enum SimError {
         /// What the run did up to there.
         stats: RunStats,
     },
+    /// The adaptive method found its steps held by stability, not accuracy
+    /// (Hairer's stiffness test): the run would take a step per fastest
+    /// time constant to its end.
+    #[error(
+        "the run is stiff at t = {} s: dopri5's steps are held near {} s by stability, not accuracy (Hairer's test: h |lambda| = {} above 3.25 on 15 steps), so the {} s left would take about {} more steps (more than {}); {}. So fast a mode comes from a large gain or stiffness over a small mass, inertia or speed: check the parameters (or set simulation.stop_when_stiff = false to run on)",
+        short_time(*t),
+        short(floor_to(*h, 3)),
+        short(floor_to(*h_lambda, 3)),
+        short_time(*t_end - *t),
+        short(floor_to((*t_end - *t) / h.max(1e-300), 2)),
+        short(STIFF_STEP_BUDGET),
+        match fastest {
+            Some(m) => format!(
+                "the linearised model's fastest mode there is {} 1/s{}, on which dopri5 is stable up to h = {} s",
+                crate::display::complex(m.lambda),
+                if m.states.is_empty() { String::new() } else { format!(" (mostly {})", m.states.join(", ")) },
+                short(floor_to(m.max_step, 3))
+            ),
+            None => "the model could not be linearised there to name its fastest mode".into(),
+        }
+    )]
+    Stiff {
+        /// Time of the test that found it, s.
+        t: f64,
+        /// End of the run, s.
+        t_end: f64,
+        /// The step there, s.
+        h: f64,
+        /// The test's estimate of h |lambda|.
+        h_lambda: f64,
+        /// The fastest mode of the model linearised there.
+        fastest: Option<crate::stability::FastestMode>,
+        /// What the run did up to there.
+        stats: RunStats,
+    },
     /// The step lies outside the fixed-step method's stability region at a
     /// point of the run, or within the guard's margin of its edge (at t = 0:
     /// the run did not start): the integration amplifies, or barely damps, a
@@ -237,6 +272,7 @@ impl SimError {
     pub fn time(&self) -> f64 {
         match self {
             SimError::Wayward { t, .. }
+            | SimError::Stiff { t, .. }
             | SimError::Unstable { t, .. }
             | SimError::StepTooSmall { t, .. }
             | SimError::TooManySteps { t, .. } => *t,
@@ -247,6 +283,7 @@ impl SimError {
     pub fn stats(&self) -> &RunStats {
         match self {
             SimError::Wayward { stats, .. }
+            | SimError::Stiff { stats, .. }
             | SimError::Unstable { stats, .. }
             | SimError::StepTooSmall { stats, .. }
             | SimError::TooManySteps { stats, .. } => stats,
@@ -475,6 +512,11 @@ pub fn simulate<M: Model, I: Integrator, S: Sink>(
 /// The adaptive method's least step, as a fraction of the run's length.
 const H_MIN_FRACTION: f64 = 1e-12;
 
+/// A stiff run (see [`AdaptiveIntegrator::stiffness`]) stops when the rest of
+/// it would take more than this many steps at the step stability holds it to
+/// (several seconds of work); a shorter stiff stretch runs on.
+pub const STIFF_STEP_BUDGET: f64 = 4e6;
+
 /// The most steps (accepted and rejected) an adaptive run may take: the
 /// fixed-step grid's limit, [`crate::Simulation::MAX_STEPS`].
 pub const MAX_ADAPTIVE_STEPS: usize = crate::Simulation::MAX_STEPS as usize;
@@ -615,6 +657,20 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
         }
     }
 
+    /// The run stopped as stiff after a step of `h` (s): the fastest mode of
+    /// the model linearised at the current point, for the message.
+    fn stiff(&mut self, h: f64, h_lambda: f64) -> SimError {
+        let (t, t_end) = (self.t, self.grid.end());
+        let names: Vec<&str> = self.model.states().iter().map(|q| q.name.as_str()).collect();
+        let fastest =
+            match (crate::stability::linearize(self.model, t, &self.x, &self.memory), self.method.stability_function())
+            {
+                (Ok(lin), Some(r)) => crate::stability::fastest_mode(&lin, r, &names),
+                _ => None,
+            };
+        self.rec.stop(&self.counts, |stats| SimError::Stiff { t, t_end, h, h_lambda, fastest, stats })
+    }
+
     /// Records the grid points inside (t_old, t] of the step just accepted,
     /// their states from the dense output.
     fn record_grid(&mut self, t_old: f64, h: f64) -> Result<(), SimError> {
@@ -644,6 +700,11 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
         self.model.project(&mut self.x);
         self.model.accept(&step.last, &mut self.memory);
         self.t = if step.lands { self.stop() } else { self.t + step.h };
+        if let Some(h_lambda) = self.method.stiffness() {
+            if (self.grid.end() - self.t) / step.h > STIFF_STEP_BUDGET {
+                return Err(self.stiff(step.h, h_lambda));
+            }
+        }
         if mode == OutputMode::Grid {
             self.record_grid(step.t_old, step.h)?;
         }

@@ -101,6 +101,30 @@ fn static_grip_of(mu: Option<&PerWheel<f64>>, vehicle: &Vehicle, simulation: &Si
 /// body-frame projection.
 const FRICTION_MARGIN: (f64, f64) = (1.02, 0.05);
 
+/// The most a road wheel steers, rad: 90 deg. Beyond it a steer is no
+/// angle a wheel can take but a command gone wrong (a gain far too large, a
+/// steer in degrees read as radians), and the slips it gives mean nothing.
+pub const MAX_STEER: f64 = std::f64::consts::FRAC_PI_2;
+
+/// The `steering` block's check: fails if a wheel's steer is beyond
+/// [`MAX_STEER`] (a NaN passes: the finite check after the loop names the
+/// block that made it).
+#[inline(always)]
+fn check_steer(delta: &PerWheel<f64>) -> Result<(), Fault> {
+    let largest = delta.iter().fold(0.0f64, |m, (_, d)| m.max(d.abs()));
+    if largest <= MAX_STEER {
+        return Ok(());
+    }
+    let (wheel, value) = delta.iter().find(|(_, d)| d.abs() > MAX_STEER).unwrap_or((crate::Wheel::Lf, largest));
+    Err(Fault {
+        block: Block::Steering,
+        quantity: format!("delta_{}", wheel.name()),
+        wheel: Some(wheel),
+        value,
+        limit: Some(MAX_STEER),
+    })
+}
+
 fn needs(ok: bool, key: &'static str, needed_by: &str, what: &'static str) -> Result<(), ParamError> {
     if ok { Ok(()) } else { Err(ParamError::Missing { key, needed_by: needed_by.to_string(), what }) }
 }
@@ -566,6 +590,7 @@ impl Model for Simulator {
             ControlInput { t, state: &state, path: coords.as_ref(), tire: &*self.tire, vehicle: veh, simulation: sim };
         let (steer_own, torque_own) = lay.controller_parts(x, dxdt, &mut out.own);
         let delta = steering(drv, &input, steer_own); // rad per wheel
+        check_steer(&delta)?;
         let torque = torques(drv, &input, torque_own); // N m per wheel
         let kinematic = slips(sim, veh, &state, &delta); // alpha (rad), kappa
         let fz = loads(sim, veh, memory.accel); // N per wheel

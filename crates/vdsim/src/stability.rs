@@ -91,7 +91,11 @@ pub fn eigenvalues(matrix: nalgebra::DMatrix<f64>) -> Option<Vec<Complex>> {
 /// found by a scan and refined by bisection. None for modes that do not decay
 /// and for the adaptive method.
 pub fn max_stable_step(method: IntegratorKind, lambda: Complex) -> Option<f64> {
-    let r = method.stability_function()?;
+    max_stable_step_of(method.stability_function()?, lambda)
+}
+
+/// [`max_stable_step`] for the stability function `r` (|R| <= 1 stable).
+pub fn max_stable_step_of(r: fn(Complex) -> Complex, lambda: Complex) -> Option<f64> {
     let modulus = lambda.abs();
     if modulus == 0.0 || lambda.re >= -1e-9 * modulus {
         return None;
@@ -118,6 +122,63 @@ pub fn max_stable_step(method: IntegratorKind, lambda: Complex) -> Option<f64> {
         }
     }
     Some(lo)
+}
+
+/// The decaying mode that allows the shortest stable step of the method
+/// with stability function `r`: its eigenvalue (1/s), that step (s), and
+/// the states it moves most (those with at least a tenth of the largest
+/// component of its eigenvector, in the states' units, largest first).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FastestMode {
+    /// The eigenvalue, 1/s.
+    pub lambda: Complex,
+    /// The longest step the method is stable on it, s.
+    pub max_step: f64,
+    /// The states it moves most, largest first.
+    pub states: Vec<String>,
+}
+
+/// The [`FastestMode`] of `lin` for the stability function `r`, with the
+/// model's state `names`; None if no mode decays.
+pub fn fastest_mode(lin: &Linearization, r: fn(Complex) -> Complex, names: &[&str]) -> Option<FastestMode> {
+    let (lambda, max_step) = lin
+        .eigenvalues
+        .iter()
+        .filter_map(|&l| max_stable_step_of(r, l).map(|h| (l, h)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    let vector = eigenvector(&lin.jacobian, lambda);
+    let largest = vector.iter().copied().fold(0.0, f64::max);
+    let mut order: Vec<usize> = (0..vector.len()).filter(|&i| vector[i] >= 0.1 * largest && largest > 0.0).collect();
+    order.sort_by(|&a, &b| vector[b].total_cmp(&vector[a]));
+    let states = order.into_iter().filter_map(|i| names.get(i).map(|n| n.to_string())).collect();
+    Some(FastestMode { lambda, max_step, states })
+}
+
+/// The moduli of the components of the eigenvector of `jacobian` for its
+/// eigenvalue `lambda`, by three steps of inverse iteration on
+/// (J - mu I) v = v_old with mu a hair off lambda (complex LU); empty if
+/// the solve fails.
+fn eigenvector(jacobian: &[Vec<f64>], lambda: Complex) -> Vec<f64> {
+    use nalgebra::{Complex as C, DMatrix, DVector};
+    let n = jacobian.len();
+    let mu = C::new(lambda.re * (1.0 + 1e-9) + 1e-12, lambda.im * (1.0 + 1e-9));
+    let shifted =
+        DMatrix::from_fn(n, n, |i, j| C::new(jacobian[i][j], 0.0) - if i == j { mu } else { C::new(0.0, 0.0) });
+    let lu = shifted.lu();
+    let mut v = DVector::from_element(n, C::new(1.0, 0.0));
+    for _ in 0..3 {
+        match lu.solve(&v) {
+            Some(next) => {
+                let norm = next.norm();
+                if !(norm.is_finite() && norm > 0.0) {
+                    return Vec::new();
+                }
+                v = next.unscale(norm);
+            }
+            None => return Vec::new(),
+        }
+    }
+    v.iter().map(|c| c.norm()).collect()
 }
 
 /// A step size checked against the eigenvalues at one point.

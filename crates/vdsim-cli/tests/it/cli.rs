@@ -773,3 +773,44 @@ fn completions_and_the_man_page_come_from_the_same_definitions() {
     assert!(man.contains(".TH vdsim 1") && man.contains("vehicle"), "{}", &man[..200.min(man.len())]);
     vdsim().args(["completions", "tcsh"]).assert().code(2);
 }
+
+#[test]
+fn a_stiff_run_under_dopri5_stops_early_naming_its_fastest_mode() {
+    // Wheels of 1e-5 kg m^2: the wheel-spin modes are at -2.6e7 1/s, and
+    // dopri5 would need some 3e7 steps for the 4 s (stop_when_stiff = false:
+    // minutes). Hairer's test stops it within a tenth of a second of the run.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("stiff");
+    let started = std::time::Instant::now();
+    vdsim()
+        .arg("run")
+        .arg(examples().join("accel-out-of-corner.toml"))
+        .args(["--set", "vehicle.Jw=1e-5", "--set", "simulation.integrator=dopri5", "--plot", "none", "--out"])
+        .arg(&out)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("the run is stiff at t = 0.1"))
+        .stderr(predicate::str::contains("the linearised model's fastest mode there is -2562"))
+        .stderr(predicate::str::contains("(mostly omega_"));
+    // Not a timed test: a bound a hundred times what it takes, against the
+    // minutes it took before.
+    assert!(started.elapsed().as_secs() < 20);
+}
+
+#[test]
+fn a_steer_no_wheel_can_take_stops_the_run_at_once() {
+    // k_LK = 1e6 rad/m asks for 254845 rad of steer at t = 0: under dopri5
+    // this took 45 s and 33 M evaluations for 2.4 s before leaving the path.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("steer");
+    vdsim()
+        .arg("run")
+        .arg(examples().join("circle-lanekeeping.toml"))
+        .args(["--set", "driver.k_LK=1e6", "--set", "simulation.integrator=dopri5", "--plot", "none", "--out"])
+        .arg(&out)
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains(
+            "at t = 0 s: |delta_lf| = 254845.1644 rad (14601552 deg) is beyond 90 deg, more than any road wheel steers",
+        ));
+}

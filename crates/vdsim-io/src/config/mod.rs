@@ -88,7 +88,7 @@ const SIMULATION_KEYS: [&str; 18] = [
     "record",
 ];
 /// Keys only the adaptive integrator uses.
-const ADAPTIVE_KEYS: [&str; 4] = ["rtol", "atol", "h_max", "h_init"];
+const ADAPTIVE_KEYS: [&str; 5] = ["rtol", "atol", "h_max", "h_init", "stop_when_stiff"];
 const INITIAL_KEYS: [&str; 9] = ["Uy", "r", "r_deg", "Ux", "omega", "E", "N", "psi", "psi_deg"];
 
 /// A checked configuration, ready to run.
@@ -498,6 +498,7 @@ fn read_tolerances(s: &mut Section, integrator: IntegratorKind) -> Result<Tolera
         tolerances.atol = s.f64_or("atol", tolerances.atol)?;
         tolerances.h_max = s.opt_f64("h_max")?;
         tolerances.h_init = s.opt_f64("h_init")?;
+        tolerances.stop_when_stiff = s.bool_or("stop_when_stiff", true)?;
     }
     Ok(tolerances)
 }

@@ -16,11 +16,14 @@ pub struct Tolerances {
     pub h_max: Option<f64>,
     /// First step, s. Default: chosen from the derivatives (Hairer's rule).
     pub h_init: Option<f64>,
+    /// Whether a run stops when Hairer's stiffness test finds the step held
+    /// by stability, not accuracy ([`Dopri5::stiffness`]). Default true.
+    pub stop_when_stiff: bool,
 }
 
 impl Default for Tolerances {
     fn default() -> Self {
-        Tolerances { rtol: 1e-6, atol: 1e-9, h_max: None, h_init: None }
+        Tolerances { rtol: 1e-6, atol: 1e-9, h_max: None, h_init: None, stop_when_stiff: true }
     }
 }
 
@@ -69,6 +72,29 @@ const BETA: f64 = 0.04;
 const EXPO1: f64 = 0.2 - BETA * 0.75;
 const FAC_MIN: f64 = 0.2; // the step shrinks at most 5x
 const FAC_MAX: f64 = 10.0; // and grows at most 10x
+// Stiffness detection (Hairer's DOPRI5, section IV.2 of Hairer and Wanner,
+// Solving ODEs II): h |lambda| estimated on the accepted step by
+// ||k7 - k6|| / ||x_new - x_stage6||; above 3.25 (near where the stability
+// region meets the negative real axis, -3.31) the step is held by stability.
+// Tested every NSTIFF accepted steps, and on every step once one was stiff;
+// 15 stiff ones before 6 in a row that are not make the problem stiff.
+const STIFF_H_LAMBDA: f64 = 3.25;
+const NSTIFF: u64 = 1000;
+const STIFF_STEPS: u32 = 15;
+const NONSTIFF_RESET: u32 = 6;
+
+/// The stability function of the fifth-order solution of Dormand-Prince:
+/// R(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 + z^5/120 + z^6/600 (one step of
+/// x' = lambda x multiplies x by R(h lambda)).
+pub fn stability_function(z: super::Complex) -> super::Complex {
+    let mut sum = super::Complex::ONE;
+    let mut power = super::Complex::ONE;
+    for c in [1.0, 0.5, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 600.0] {
+        power = power * z;
+        sum = sum + power.scale(c);
+    }
+    sum
+}
 
 /// Dormand-Prince 5(4): seven stages (the last one reused as the first of the
 /// next step), an embedded fourth-order error estimate, a PI controller
@@ -84,6 +110,13 @@ pub struct Dopri5 {
     dense: [Vec<f64>; 5],
     err_prev: f64,
     rejected_last: bool,
+    /// Accepted steps, and the stiffness test's counts (stiff steps, and
+    /// non-stiff ones in a row since the last stiff one).
+    accepted: u64,
+    stiff_steps: u32,
+    nonstiff_run: u32,
+    /// h |lambda| of the last test, once the problem tested stiff.
+    stiff: Option<f64>,
 }
 
 impl Dopri5 {
@@ -98,6 +131,10 @@ impl Dopri5 {
             dense: [v(), v(), v(), v(), v()],
             err_prev: 1e-4,
             rejected_last: false,
+            accepted: 0,
+            stiff_steps: 0,
+            nonstiff_run: 0,
+            stiff: None,
         }
     }
 
@@ -108,6 +145,32 @@ impl Dopri5 {
 
     fn scale(&self, a: f64, b: f64) -> f64 {
         self.tol.atol + self.tol.rtol * a.abs().max(b.abs())
+    }
+
+    /// One stiffness test on the step of size `h` just accepted (x_new,
+    /// k7 and the sixth stage's state still in place).
+    fn test_stiffness(&mut self, h: f64) {
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in 0..self.x_new.len() {
+            num += (self.k[6][i] - self.k[5][i]).powi(2);
+            den += (self.x_new[i] - self.xs[i]).powi(2);
+        }
+        if den <= 0.0 {
+            return;
+        }
+        let h_lambda = h * (num / den).sqrt();
+        if h_lambda > STIFF_H_LAMBDA {
+            self.nonstiff_run = 0;
+            self.stiff_steps += 1;
+            if self.stiff_steps >= STIFF_STEPS {
+                self.stiff = Some(h_lambda);
+            }
+        } else {
+            self.nonstiff_run += 1;
+            if self.nonstiff_run >= NONSTIFF_RESET {
+                self.stiff_steps = 0;
+            }
+        }
     }
 
     fn norm(&self, v: &[f64], x: &[f64]) -> f64 {
@@ -231,9 +294,14 @@ impl AdaptiveIntegrator for Dopri5 {
         }
     }
 
-    /// After an accepted step `[t, t + h]` from `x`: prepares the interpolant,
-    /// moves x_new into `x` and k7 into k1 (first same as last).
+    /// After an accepted step `[t, t + h]` from `x`: the stiffness test
+    /// (see [`Dopri5::stiffness`]), the interpolant; moves x_new into `x` and
+    /// k7 into k1 (first same as last).
     fn accept(&mut self, h: f64, x: &mut [f64]) {
+        self.accepted += 1;
+        if self.accepted % NSTIFF == 0 || self.stiff_steps > 0 {
+            self.test_stiffness(h);
+        }
         for i in 0..x.len() {
             let k = &self.k;
             let dx = self.x_new[i] - x[i];
@@ -248,6 +316,19 @@ impl AdaptiveIntegrator for Dopri5 {
         x.copy_from_slice(&self.x_new);
         let (first, rest) = self.k.split_at_mut(1);
         first[0].copy_from_slice(&rest[5]);
+    }
+
+    /// h |lambda| once Hairer's test has found the problem stiff (and
+    /// [`Tolerances::stop_when_stiff`]): the dominant eigenvalue times the
+    /// step, estimated as h ||k7 - k6|| / ||x_new - x_6|| (k6 and k7 are f
+    /// at the same time t + h, at the sixth stage's state x_6 and at the new
+    /// state), above 3.25 on 15 tested steps with no 6 in a row below it.
+    fn stiffness(&self) -> Option<f64> {
+        if self.tol.stop_when_stiff { self.stiff } else { None }
+    }
+
+    fn stability_function(&self) -> Option<fn(super::Complex) -> super::Complex> {
+        Some(stability_function)
     }
 
     /// The state at fraction `theta` (0..=1) of the last accepted step, from

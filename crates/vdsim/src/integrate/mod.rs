@@ -19,7 +19,7 @@ mod euler;
 mod heun;
 mod rk4;
 
-pub use dopri5::{Dopri5, Tolerances};
+pub use dopri5::{Dopri5, Tolerances, stability_function as dopri5_stability_function};
 pub use euler::Euler;
 pub use heun::Heun;
 pub use rk4::Rk4;
@@ -217,6 +217,19 @@ pub trait AdaptiveIntegrator {
     /// The state at fraction `theta` (0..=1) of the last accepted step, into
     /// `out`.
     fn interpolate(&self, theta: f64, out: &mut [f64]);
+
+    /// Some(h |lambda|) when the method finds its steps held by stability
+    /// rather than accuracy (the problem is stiff for it) and the run should
+    /// stop. Default: never.
+    fn stiffness(&self) -> Option<f64> {
+        None
+    }
+
+    /// The method's stability function, if it has one, to say how long a
+    /// step a mode allows. Default: none.
+    fn stability_function(&self) -> Option<fn(Complex) -> Complex> {
+        None
+    }
 }
 
 /// The time of a stage at the end of a step `[t, t + h]`: just before `t + h`,

@@ -102,7 +102,7 @@ pub struct Simulation {
     /// fades in linearly. It is also the lowest constant `speed` of a run
     /// without longitudinal states. Default: 1 m/s.
     pub v_low: f64,
-    /// `rtol`, `atol`, `h_max`, `h_init`: the adaptive method's tolerances and
+    /// `rtol`, `atol`, `h_max`, `h_init`, `stop_when_stiff`: the adaptive method's tolerances and
     /// step limits (see [`Tolerances`] for the defaults).
     pub tolerances: Tolerances,
     /// `output`: record the grid t_k = k dt (default) or the accepted steps.

@@ -49,16 +49,22 @@ impl Model for Scalar {
 }
 
 fn run(model: &Scalar, t_end: f64) -> Result<vdsim::RunStats, SimError> {
+    run_with(model, t_end, Tolerances::default())
+}
+
+fn run_with(model: &Scalar, t_end: f64, tol: Tolerances) -> Result<vdsim::RunStats, SimError> {
     let grid = TimeGrid::new(t_end / 10.0, 10);
-    let mut method = Dopri5::new(1, Tolerances::default());
+    let mut method = Dopri5::new(1, tol);
     simulate_adaptive(model, &mut method, &grid, OutputMode::Grid, &mut History::new())
 }
 
 #[test]
 fn a_model_too_stiff_for_the_tolerances_stops_at_the_step_limit() {
     // x tracks sin(t) with lambda = -1e11 1/s: stable steps of about 3e-11 s,
-    // 3e10 of them for 1 s (no transient: x(0) = sin(0)).
-    let err = run(&Scalar::new(|t, x| -1e11 * (x - t.sin()), 0.0), 1.0).unwrap_err();
+    // 3e10 of them for 1 s (no transient: x(0) = sin(0)). The stiffness
+    // test off, the step limit stops it.
+    let tol = Tolerances { stop_when_stiff: false, ..Tolerances::default() };
+    let err = run_with(&Scalar::new(|t, x| -1e11 * (x - t.sin()), 0.0), 1.0, tol).unwrap_err();
     let SimError::TooManySteps { steps, .. } = &err else { panic!("{err}") };
     assert_eq!(*steps, MAX_ADAPTIVE_STEPS);
     let text = err.to_string();
@@ -80,4 +86,35 @@ fn a_solution_the_error_control_cannot_follow_stops_at_the_least_step() {
         SimError::Wayward { t, .. } => assert!((t - 1.0).abs() < 1e-3, "{text}"),
         other => panic!("{other}"),
     }
+}
+
+#[test]
+fn a_stiff_model_stops_at_hairers_test_naming_its_fastest_mode() {
+    // The same model with the test on (the default): dopri5's steps sit at
+    // its stability limit on the real axis, h |lambda| = 3.3066 (the root
+    // of |1 + z + ... + z^5/120 + z^6/600| = 1, computed apart from our
+    // code), and Hairer's test (h |lambda| > 3.25 on 15 steps, tested from
+    // the 1000th accepted step) stops the run at once.
+    let err = run(&Scalar::new(|t, x| -1e11 * (x - t.sin()), 0.0), 1.0).unwrap_err();
+    let text = err.to_string();
+    let SimError::Stiff { h_lambda, fastest: Some(mode), stats, h, .. } = &err else { panic!("{text}") };
+    assert!(*h_lambda > 3.25 && *h_lambda < 3.4, "{text}");
+    assert!(stats.steps >= 1000 && stats.steps < 1100, "{} steps", stats.steps);
+    assert!((mode.lambda.re + 1e11).abs() < 1e-6 * 1e11 && mode.lambda.im == 0.0, "{text}");
+    assert!((mode.max_step * 1e11 - 3.3066).abs() < 1e-4, "{}", mode.max_step);
+    assert_eq!(mode.states, ["x"]);
+    assert!(h * 1e11 > 3.0, "{h}");
+    assert!(text.contains("fastest mode there is -1e11 1/s (mostly x)"), "{text}");
+    assert!(text.contains("simulation.stop_when_stiff = false"), "{text}");
+}
+
+#[test]
+fn a_stiff_stretch_that_costs_little_runs_on() {
+    // lambda = -1e5 1/s for 1 s: stiff by the test, but 3e4 steps in all,
+    // fewer than the budget: the run finishes.
+    let stats = run(&Scalar::new(|t, x| -1e5 * (x - t.sin()), 0.0), 1.0).unwrap();
+    assert!(stats.steps > 20_000 && (stats.steps as f64) < vdsim::run::STIFF_STEP_BUDGET, "{}", stats.steps);
+    // And a model that is not stiff never trips it: x' = cos t.
+    let stats = run(&Scalar::new(|t, _| t.cos(), 0.0), 1e4).unwrap();
+    assert!(stats.steps > 1000, "{}", stats.steps);
 }
