@@ -152,6 +152,8 @@ fn write_all(
         std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
         write_run_files(&dir, &m.config, o)?;
     }
+    // The earlier comparison's figures go before its table is replaced.
+    super::retire_earlier(out_dir, &[], &["plots"])?;
     write_table(&out_dir.join("compare.csv"), members, outcomes)?;
     let Some(format) = figure_format(plot) else {
         return replace_plots(&out_dir.join("plots"), &[], None, figures.size);

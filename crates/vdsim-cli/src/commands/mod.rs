@@ -351,6 +351,26 @@ pub fn remove_run_files(dir: &Path) {
     }
 }
 
+/// Before a command writes its results into `dir`, a folder an earlier
+/// command left: removes the earlier `files` and `folders` this one writes
+/// again, so that if this one is interrupted the folder holds none of them
+/// rather than an earlier summary or figures of a run it no longer holds
+/// (a history file is taken over by the run's own, see
+/// [`vdsim_io::HistoryStream`]).
+pub fn retire_earlier(dir: &Path, files: &[&str], folders: &[&str]) -> anyhow::Result<()> {
+    for name in files {
+        remove_stale(&dir.join(name))?;
+    }
+    for name in folders {
+        let folder = dir.join(name);
+        if folder.is_dir() {
+            std::fs::remove_dir_all(&folder)
+                .with_context(|| format!("cannot remove the earlier {}", folder.display()))?;
+        }
+    }
+    Ok(())
+}
+
 /// Removes `dir` and everything in it if `created`, after a failed write.
 pub fn discard_if_created(dir: &Path, created: bool) {
     if created {

@@ -40,6 +40,26 @@ pub fn run(
     let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out").join(&config.name), Path::to_path_buf);
     check_plots_folder(&out_dir)?;
     let created = make_output_folder(&out_dir)?;
+    if !created {
+        // An earlier run's summary and figures go first: interrupted, this
+        // run leaves no description of a run the folder no longer holds.
+        let other_history = match (config.output_format.csv(), config.output_format.parquet()) {
+            (true, false) => vec!["history.parquet"],
+            (false, true) => vec!["history.csv"],
+            _ => Vec::new(),
+        };
+        let mut files = vec!["summary.json", "failure.csv"];
+        files.extend(other_history);
+        super::retire_earlier(&out_dir, &files, &["plots"]).map_err(Failure::run)?;
+    }
+    // The earlier history this run writes over goes too if this run is
+    // interrupted before its own is complete (registered until the end).
+    let _earlier_history: Vec<_> = ["history.csv", "history.parquet"]
+        .iter()
+        .map(|name| out_dir.join(name))
+        .filter(|path| !created && path.exists())
+        .map(|path| vdsim_io::atomic_file::pending(&path))
+        .collect();
     let sim = config.simulator.simulation();
     let bytes = (sim.steps() / sim.record_every + 2) as f64 * (config.simulator.columns().len() + 2) as f64 * 8.0;
     if plot == PlotFormat::None && trace.is_none() && (stream || bytes > STREAM_ABOVE_BYTES) {

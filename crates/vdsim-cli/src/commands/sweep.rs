@@ -130,6 +130,8 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
         .map_err(Failure::run)?;
     bar.finish_and_clear();
     let seconds = start.elapsed().as_secs_f64();
+    // The earlier sweep's figures go before its table is replaced.
+    super::retire_earlier(&out_dir, &[], &["plots"]).map_err(Failure::run)?;
     write_results(&out_dir, &keys, &results, keep_histories).map_err(Failure::run)?;
     let figs = sweep_figures(&sweep_table(&keys, &results));
     let plots =

@@ -92,3 +92,25 @@ fn a_later_run_cleans_what_a_killed_run_left() {
     assert!(live.exists(), "a running process's file kept");
     assert!(out.join("history.csv").exists() && out.join("plots").is_dir());
 }
+
+#[test]
+fn an_interrupted_rerun_leaves_no_earlier_summary_or_figures() {
+    // A finished run with figures, then a long rerun into its folder,
+    // interrupted: before, the earlier summary.json (status ok) and plots/
+    // stayed beside no history.
+    for delay_ms in [30, 300] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("out");
+        let status =
+            Command::new(vdsim_path()).args(["run", "--out"]).arg(&out).stdout(Stdio::null()).status().unwrap();
+        assert!(status.success() && out.join("summary.json").exists() && out.join("plots").is_dir());
+        let got = interrupted_run(&out, "INT", Duration::from_millis(delay_ms));
+        if got == Some(0) {
+            continue; // finished before the signal came
+        }
+        assert_eq!(got, Some(130));
+        let left: Vec<String> =
+            std::fs::read_dir(&out).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
+        assert!(left.is_empty(), "after {delay_ms} ms the folder still holds {left:?}");
+    }
+}
