@@ -10,7 +10,7 @@ use vdsim_plot::Size;
     name = "vdsim",
     version,
     about = "vdsim: a vehicle-dynamics simulator (the course handout's loop: steering, torques, slips, tireforces, derivs, integrate)",
-    after_help = "Examples:\n  vdsim run                                  the built-in default (handout Simulation #1)\n  vdsim run examples/hw1-fiala.toml --out out/fiala\n  vdsim run examples/hw1-linear.toml --set simulation.tmodel=fiala --set driver.deltaf_deg=4\n  vdsim compare examples/hw1-linear.toml examples/hw1-fiala.toml --out out/cmp\n  vdsim compare examples/hw1-linear.toml --vary simulation.tmodel=linear,fiala\n  vdsim plot vdsim-out/default/history.csv --y r,ay --out r_ay.png\n  vdsim sweep examples/hw1-fiala.toml --vary simulation.speed=10:5:40 --vary driver.deltaf_deg=1,2,4\n  vdsim analyze linear examples/hw1-linear.toml --speeds 1:40\n  vdsim analyze handling examples/hw1-fiala.toml\n  vdsim analyze equilibria examples/hw1-fiala.toml --delta-deg -10\n  vdsim check examples/hw1-fiala.toml\n  vdsim explain tireforces"
+    after_help = "Examples:\n  vdsim run                                  the built-in default (handout Simulation #1)\n  vdsim run examples/hw1-fiala.toml --out out/fiala\n  vdsim run examples/hw1-linear.toml --set simulation.tmodel=fiala --set driver.deltaf_deg=4\n  vdsim compare examples/hw1-linear.toml examples/hw1-fiala.toml --out out/cmp\n  vdsim compare examples/hw1-linear.toml --vary simulation.tmodel=linear,fiala\n  vdsim plot vdsim-out/default/history.csv --y r,ay --out r_ay.png\n  vdsim sweep examples/hw1-fiala.toml --vary simulation.speed=10:5:40 --vary driver.deltaf_deg=1,2,4\n  vdsim analyze linear examples/hw1-linear.toml --speeds 1:40\n  vdsim analyze handling examples/hw1-fiala.toml\n  vdsim analyze equilibria examples/hw1-fiala.toml --delta-deg -10\n  vdsim check examples/hw1-fiala.toml\n  vdsim convert examples/hw1-params.m\n  vdsim explain tireforces"
 )]
 pub struct Args {
     /// What to do.
@@ -277,6 +277,14 @@ pub enum Command {
     /// values, standard errors, correlations and the RMS errors before and
     /// after, and figures.
     Fit(FitArgs),
+    /// Convert the course's MATLAB parameter script (plain struct assignments,
+    /// `vehicle.m = 1737;`, numbers, 'strings', vectors [a b c] and arithmetic
+    /// such as 2*pi/180) into a config, printed: `vdsim convert params.m >
+    /// cfg.toml`. Any other line is refused with its number.
+    Convert {
+        /// The .m script.
+        script: PathBuf,
+    },
     /// Print a shell completion script, from the same definitions as the
     /// parsing and --help: `vdsim completions bash > ~/.local/share/bash-completion/completions/vdsim`.
     Completions {

@@ -12,6 +12,7 @@ pub mod history_csv;
 pub mod history_parquet;
 pub mod history_stream;
 pub mod input;
+pub mod matlab_params;
 pub mod report;
 pub mod standard_test;
 pub mod summary;

@@ -4,6 +4,7 @@
 mod analyze;
 mod check;
 mod compare;
+mod convert;
 mod explain;
 mod fit;
 mod plot;
@@ -53,6 +54,7 @@ pub fn dispatch(command: Command) -> Result<(), Failure> {
         Command::Check { config, set } => check::check(config.as_deref(), &set.set),
         Command::Fit(args) => fit::fit(&args),
         Command::Explain { topic, markdown } => explain::explain(topic.as_deref(), markdown),
+        Command::Convert { script } => convert::convert(&script),
         Command::Completions { shell } => {
             let mut command = <crate::args::Args as clap::CommandFactory>::command();
             clap_complete::generate(shell, &mut command, "vdsim", &mut std::io::stdout());

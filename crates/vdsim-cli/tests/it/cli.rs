@@ -814,3 +814,58 @@ fn a_steer_no_wheel_can_take_stops_the_run_at_once() {
             "at t = 0 s: |delta_lf| = 254845.1644 rad (14601552 deg) is beyond 90 deg, more than any road wheel steers",
         ));
 }
+
+#[test]
+fn the_courses_parameter_script_converts_to_a_config_that_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = vdsim().arg("convert").arg(examples().join("hw1-params.m")).assert().success();
+    let toml = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    assert!(out.get_output().stderr.is_empty(), "{}", String::from_utf8_lossy(&out.get_output().stderr));
+    assert!(toml.contains("L = 2.709  # m") && toml.contains("deltaf = 0.0349065850398866  # rad"), "{toml}");
+    let cfg = dir.path().join("hw1.toml");
+    std::fs::write(&cfg, &toml).unwrap();
+    let run = |config: &std::path::Path, name: &str| {
+        let out = dir.path().join(name);
+        vdsim().arg("run").arg(config).args(["--plot", "none", "--out"]).arg(&out).assert().success();
+        read_summary(&out)
+    };
+    // The run of examples/hw1-fiala.toml (which writes 2 deg as 0.0349066).
+    let (a, b) = (run(&cfg, "converted"), run(&examples().join("hw1-fiala.toml"), "listing"));
+    let (ra, rb) = (a["signals"]["r"]["final"].as_f64().unwrap(), b["signals"]["r"]["final"].as_f64().unwrap());
+    assert!((ra - rb).abs() < 1e-5 * rb.abs(), "{ra} against {rb}");
+}
+
+#[test]
+fn a_script_line_that_is_no_plain_assignment_is_refused_with_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    for (text, says) in [
+        ("vehicle.m = 1737;\nsimulation.tmodel = {'linear', 'fiala_lat'};\n", "p.m:2: a cell of 2 names"),
+        ("vehicle.m = 1737;\n\nfor i = 1:4\n", "p.m:3:"),
+        ("vehicle.m = m_car;\n", "p.m:1: `m_car` is not set on an earlier line"),
+        ("% only a comment\n", "sets no struct fields"),
+    ] {
+        let script = dir.path().join("p.m");
+        std::fs::write(&script, text).unwrap();
+        vdsim()
+            .current_dir(dir.path())
+            .args(["convert", "p.m"])
+            .assert()
+            .code(2)
+            .stdout(predicate::str::is_empty())
+            .stderr(predicate::str::contains(says));
+    }
+    vdsim().args(["convert", "no-such.m"]).assert().code(2).stderr(predicate::str::contains("cannot read no-such.m"));
+    // Converted, but vdsim would refuse a key: said at once, with the line.
+    let course = std::fs::read_to_string(examples().join("hw1-params.m")).unwrap();
+    let line = course.lines().count() + 1;
+    std::fs::write(dir.path().join("p.m"), format!("{course}vehicle.mass_kg = 3;\n")).unwrap();
+    vdsim()
+        .current_dir(dir.path())
+        .args(["convert", "p.m"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("mass_kg = 3"))
+        .stderr(
+            predicate::str::contains("vehicle.mass_kg").and(predicate::str::contains(format!("(set on p.m:{line})"))),
+        );
+}

@@ -391,7 +391,7 @@ fn matlab_hint(text: &str) -> Option<String> {
         };
         Some(format!(
             "line {} looks like MATLAB (`{code}`): in TOML write {write}, with no `;`, strings in double quotes, \
-             vectors as [a, b, c] and comments after `#`",
+             vectors as [a, b, c] and comments after `#` (or convert a whole parameter script: vdsim convert params.m > cfg.toml)",
             i + 1
         ))
     })
