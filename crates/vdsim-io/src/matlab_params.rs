@@ -446,46 +446,34 @@ impl Expression<'_> {
         Ok(values)
     }
 
+    fn sum(&mut self) -> Result<Operand, String> {
+        self.sum_of(false)
+    }
+
     /// An element of a vector: a sum whose `+` and `-` bind unless a space
     /// comes before them and none after (`[1 -2]` is two elements, `[1 - 2]`
     /// and `[1-2]` one), as MATLAB reads them.
     fn sum_in_bracket(&mut self) -> Result<Operand, String> {
+        self.sum_of(true)
+    }
+
+    fn sum_of(&mut self, in_bracket: bool) -> Result<Operand, String> {
         let mut left = self.product()?;
         loop {
             let spaced = matches!(self.peek(), Some(b' ' | b'\t'));
             let save = self.at;
             self.skip_spaces();
-            match self.peek() {
-                Some(op @ (b'+' | b'-')) => {
-                    let next_spaced = matches!(self.text.get(self.at + 1), Some(b' ' | b'\t'));
-                    if spaced && !next_spaced {
-                        self.at = save; // the next element, with its sign
-                        return Ok(left);
-                    }
-                    self.at += 1;
-                    let right = self.product()?;
-                    left = combine(left, right, op)?;
-                }
-                _ => {
-                    self.at = save;
-                    return Ok(left);
-                }
+            let Some(op @ (b'+' | b'-')) = self.peek() else {
+                self.at = save;
+                return Ok(left);
+            };
+            if in_bracket && spaced && !matches!(self.text.get(self.at + 1), Some(b' ' | b'\t')) {
+                self.at = save; // the next element, with its sign
+                return Ok(left);
             }
-        }
-    }
-
-    fn sum(&mut self) -> Result<Operand, String> {
-        let mut left = self.product()?;
-        loop {
-            self.skip_spaces();
-            match self.peek() {
-                Some(op @ (b'+' | b'-')) => {
-                    self.at += 1;
-                    let right = self.product()?;
-                    left = combine(left, right, op)?;
-                }
-                _ => return Ok(left),
-            }
+            self.at += 1;
+            let right = self.product()?;
+            left = combine(left, right, op)?;
         }
     }
 
@@ -513,17 +501,7 @@ impl Expression<'_> {
 
     /// A sign binds looser than `^`: -2^2 is -(2^2), as in MATLAB.
     fn unary(&mut self) -> Result<Operand, String> {
-        self.skip_spaces();
-        match self.peek() {
-            Some(sign @ (b'-' | b'+')) => {
-                self.at += 1;
-                self.depth_guard()?;
-                let x = self.unary()?;
-                self.depth -= 1;
-                Ok(if sign == b'-' { x.map(|v| -v) } else { x })
-            }
-            _ => self.power(),
-        }
+        self.signed(Self::power)
     }
 
     /// `a ^ b ^ c`, left to right (MATLAB: (a^b)^c); an exponent may carry
@@ -541,22 +519,23 @@ impl Expression<'_> {
                 return Ok(base);
             }
             self.at += 1;
-            let exponent = self.exponent()?;
+            let exponent = self.signed(Self::atom)?;
             base = combine(base, exponent, b'^')?;
         }
     }
 
-    fn exponent(&mut self) -> Result<Operand, String> {
+    /// Signs, then `then`.
+    fn signed(&mut self, then: fn(&mut Self) -> Result<Operand, String>) -> Result<Operand, String> {
         self.skip_spaces();
         match self.peek() {
             Some(sign @ (b'-' | b'+')) => {
                 self.at += 1;
                 self.depth_guard()?;
-                let x = self.exponent()?;
+                let x = self.signed(then)?;
                 self.depth -= 1;
                 Ok(if sign == b'-' { x.map(|v| -v) } else { x })
             }
-            _ => self.atom(),
+            _ => then(self),
         }
     }
 
