@@ -56,6 +56,9 @@ pub fn linear_json(study: &LinearStudy, config: &Config) -> Value {
         "damping_ratio": study.natural_frequency_and_damping.map(|(_, z)| z),
         "speeds": study.speeds,
         "root_locus": study.root_locus.iter().map(|p| pairs(p)).collect::<Vec<_>>(),
+        // Where the two real eigenvalues meet (null if they never do).
+        "breakaway_speed": study.breakaway.map(|(u, _)| u),
+        "breakaway_eigenvalue": study.breakaway.map(|(_, l)| l.re),
         "yaw_rate_gain_vs_speed": study.yaw_rate_gain,
         "frequency_response": {
             "f_hz": study.frequencies,

@@ -116,13 +116,29 @@ fn root_locus(study: &LinearStudy) -> Figure {
     let (xr, yr, floor) = locus_window(study);
     let mut series = Vec::new();
     let mut notes = Vec::new();
+    // Both branches pass through the breakaway point, where the two real
+    // eigenvalues meet (between two of the speeds, in general).
+    let split = study.breakaway.map(|(u, l)| (study.speeds.partition_point(|&v| v < u), l));
     for i in 0..2 {
+        let mut points: Vec<Complex> = locus.iter().map(|p| p[i]).collect();
+        if let Some((k, l)) = split {
+            points.insert(k, l);
+        }
         series.push(Series {
             label: format!("eigenvalue {}", i + 1),
-            x: locus.iter().map(|p| p[i].re).collect(),
-            y: locus.iter().map(|p| p[i].im).collect(),
+            x: points.iter().map(|p| p.re).collect(),
+            y: points.iter().map(|p| p.im).collect(),
             color: palette(i),
             stroke: Stroke::Solid,
+        });
+    }
+    if let Some((u, l)) = study.breakaway {
+        // Below the real axis, clear of the speed labels above it.
+        notes.push(Note {
+            x: l.re,
+            y: l.im - 0.05 * (yr.1 - yr.0),
+            text: format!("breakaway {u:.1} m/s"),
+            color: (90, 90, 90),
         });
     }
     let (mut marked_x, mut marked_y) = (Vec::new(), Vec::new());
@@ -228,6 +244,11 @@ fn yaw_rate_gain(study: &LinearStudy) -> Figure {
     }
 }
 
+/// A gain in decibels, 20 log10 |g|.
+fn decibels(g: f64) -> f64 {
+    20.0 * g.log10()
+}
+
 fn bode(study: &LinearStudy) -> Figure {
     let line = |label: &str, f: &dyn Fn(&(Complex, Complex)) -> f64, i: usize| Series {
         label: label.into(),
@@ -242,8 +263,9 @@ fn bode(study: &LinearStudy) -> Figure {
         title: format!("Frequency response to steer at Ux = {} m/s", study.speed),
         x_label: "f [Hz]".into(),
         panels: vec![
-            panel("|r/delta| [1/s]", vec![line("r/delta", &|(r, _)| r.abs(), 0)]),
-            panel("|ay/delta| [m/s^2/rad]", vec![line("ay/delta", &|(_, a)| a.abs(), 1)]),
+            // Magnitudes in decibels, 20 log10 |G|, as engineers read a Bode plot.
+            panel("|r/delta| [dB re 1 1/s]", vec![line("r/delta", &|(r, _)| decibels(r.abs()), 0)]),
+            panel("|ay/delta| [dB re 1 m/s^2/rad]", vec![line("ay/delta", &|(_, a)| decibels(a.abs()), 1)]),
             panel(
                 "phase [deg]",
                 vec![line("r/delta", &|(r, _)| r.phase_deg(), 0), line("ay/delta", &|(_, a)| a.phase_deg(), 1)],
@@ -443,6 +465,59 @@ fn lanekeeping_root_locus(study: &vdsim::analysis::lanekeeping::LanekeepingStudy
     }
 }
 
+/// The lookahead distance that gives the target damping at each speed, over
+/// the same speeds as the other panels, beside the config's x_LA; where no
+/// distance up to 100 m gives it, a note says so.
+fn lookahead_panel(
+    study: &vdsim::analysis::lanekeeping::LanekeepingStudy,
+    speeds: &[f64],
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+) -> Panel {
+    let (first, last) = (speeds[0], speeds[speeds.len() - 1]);
+    let mut notes = Vec::new();
+    let unreachable: Vec<f64> =
+        speeds.iter().zip(&study.lookahead).filter(|(_, l)| l.is_none()).map(|(&u, _)| u).collect();
+    if let (Some(&from), Some(&to)) = (unreachable.first(), unreachable.last()) {
+        // Upper left, above the curve (which rises with speed) and clear of
+        // the legend.
+        let (low, high) = ys.iter().fold((study.x_la, study.x_la), |(a, b), &v| (a.min(v), b.max(v)));
+        notes.push(Note {
+            x: first + 0.01 * (last - first),
+            y: low + 0.75 * (high - low),
+            text: format!(
+                "{} to {} m/s: no x_LA up to 100 m gives damping {}",
+                crate::figure::tick(from, from),
+                crate::figure::tick(to, to),
+                study.target_damping
+            ),
+            color: (90, 90, 90),
+        });
+    }
+    Panel {
+        y_label: format!("x_LA for damping {} [m]", study.target_damping),
+        series: vec![
+            Series {
+                label: format!("lookahead for damping {}", study.target_damping),
+                x: xs,
+                y: ys,
+                color: palette(2),
+                stroke: Stroke::Solid,
+            },
+            Series {
+                label: format!("the config's x_LA = {} m", study.x_la),
+                x: vec![first, last],
+                y: vec![study.x_la, study.x_la],
+                color: (90, 90, 90),
+                stroke: Stroke::Dashed,
+            },
+        ],
+        notes,
+        x_range: Some((first, last)),
+        ..Panel::default()
+    }
+}
+
 /// The lanekeeping closed loop against speed: decay rate, damping ratio and
 /// the lookahead distance for the target damping; and its root locus.
 pub fn lanekeeping_figures(study: &vdsim::analysis::lanekeeping::LanekeepingStudy) -> Vec<NamedFigure> {
@@ -454,6 +529,8 @@ pub fn lanekeeping_figures(study: &vdsim::analysis::lanekeeping::LanekeepingStud
         color: palette(i),
         stroke: Stroke::Solid,
     };
+    // One speed axis for the three panels.
+    let span = (speeds[0], speeds[speeds.len() - 1]);
     let (xs, ys): (Vec<f64>, Vec<f64>) =
         speeds.iter().zip(&study.lookahead).filter_map(|(&u, l)| l.map(|l| (u, l))).unzip();
     let panels = vec![
@@ -464,35 +541,86 @@ pub fn lanekeeping_figures(study: &vdsim::analysis::lanekeeping::LanekeepingStud
                 study.loops.iter().map(|c| c.decay_rate()).collect(),
                 0,
             )],
+            x_range: Some(span),
             ..Panel::default()
         },
         Panel {
             y_label: "damping ratio".into(),
             series: vec![line("least damped pair", study.loops.iter().map(|c| c.damping_ratio()).collect(), 1)],
+            x_range: Some(span),
             ..Panel::default()
         },
-        Panel {
-            y_label: "x_LA [m]".into(),
-            series: vec![Series {
-                label: format!("lookahead for damping {}", study.target_damping),
-                x: xs,
-                y: ys,
-                color: palette(2),
-                stroke: Stroke::Solid,
-            }],
-            ..Panel::default()
-        },
+        lookahead_panel(study, &speeds, xs, ys),
     ];
     let root_locus = lanekeeping_root_locus(study, &speeds);
     vec![
         NamedFigure {
             name: "lanekeeping".into(),
             figure: Figure {
-                title: format!("Lanekeeping closed loop, k_LK = {} rad/m, x_LA = {} m", study.k_lk, study.x_la),
+                title: format!(
+                    "Lanekeeping closed loop, k_LK = {} rad/m, x_LA = {} m (below: the x_LA for damping {})",
+                    study.k_lk, study.x_la, study.target_damping
+                ),
                 x_label: "Ux [m/s]".into(),
                 panels,
             },
         },
         NamedFigure { name: "lanekeeping_root_locus".into(), figure: root_locus },
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vdsim::Vehicle;
+    use vdsim::analysis::lanekeeping::LanekeepingStudy;
+
+    fn linear() -> LinearStudy {
+        let speeds: Vec<f64> = (1..=40).map(f64::from).collect();
+        LinearStudy::new(&Vehicle::handout(), 9.81, 20.0, &speeds)
+    }
+
+    #[test]
+    fn the_bode_magnitudes_are_in_decibels() {
+        let study = linear();
+        let figure = bode(&study);
+        assert_eq!(figure.panels[0].y_label, "|r/delta| [dB re 1 1/s]");
+        // At the first frequency, the closed-form |r/delta| in dB.
+        let (r, _) = study.model.frequency_response(20.0, study.frequencies[0]);
+        let want = 20.0 * r.abs().log10();
+        assert!((figure.panels[0].series[0].y[0] - want).abs() < 1e-12, "{want}");
+        // At 0.01 Hz, the textbook steady gain U / (L + K U^2 / g) in dB.
+        let m = &study.model;
+        let steady = 20.0 / (m.wheelbase() + m.understeer_gradient() * 400.0 / 9.81);
+        assert!((want - 20.0 * steady.log10()).abs() < 0.05, "{want} dB against {steady} 1/s");
+    }
+
+    #[test]
+    fn both_branches_of_the_root_locus_pass_through_one_breakaway_point() {
+        let study = linear();
+        let (u, lambda) = study.breakaway.unwrap();
+        assert!(u > 1.0 && u < 40.0 && study.speeds.iter().all(|&v| v != u), "between two speeds: {u}");
+        let figure = root_locus(&study);
+        let [one, two] = [&figure.panels[0].series[0], &figure.panels[0].series[1]];
+        let meets = |s: &Series| s.x.iter().zip(&s.y).any(|(&x, &y)| x == lambda.re && y == 0.0);
+        assert!(meets(one) && meets(two), "both branches through ({}, 0)", lambda.re);
+    }
+
+    #[test]
+    fn the_lookahead_panel_says_what_it_is_over_every_speed() {
+        let speeds: Vec<f64> = (0..=70).map(|i| 5.0 + 0.5 * i as f64).collect();
+        let study = LanekeepingStudy::new(&Vehicle::handout(), 9.81, &speeds, 0.0538, 14.2, 0.7);
+        let figures = lanekeeping_figures(&study);
+        let panels = &figures[0].figure.panels;
+        let lookahead = &panels[2];
+        assert_eq!(lookahead.y_label, "x_LA for damping 0.7 [m]");
+        // The same speed axis as the others, the config's x_LA beside it,
+        // and a note where no lookahead gives the damping.
+        assert!(panels.iter().all(|p| p.x_range == Some((5.0, 40.0))));
+        assert!(lookahead.series.iter().any(|s| s.label == "the config's x_LA = 14.2 m" && s.y == [14.2, 14.2]));
+        if study.lookahead.iter().any(Option::is_none) {
+            assert!(lookahead.notes.iter().any(|n| n.text.contains("no x_LA up to 100 m gives damping 0.7")));
+        }
+        assert!(figures[0].figure.title.contains("below: the x_LA for damping 0.7"));
+    }
 }

@@ -28,6 +28,9 @@ pub struct SweepMetric {
 pub struct SweepTable {
     /// The varied keys (`simulation.speed`).
     pub keys: Vec<String>,
+    /// Each key's unit (`m/s`; empty for a key without one, as a model
+    /// name), for the axes.
+    pub key_units: Vec<String>,
     /// Each run's values of the keys, as written (`20`, `"fiala"`).
     pub cases: Vec<Vec<String>>,
     /// The key figures.
@@ -102,7 +105,7 @@ fn panel(table: &SweepTable, metric: &SweepMetric, k: usize) -> Panel {
     };
     Panel {
         y_label: axis_label(&metric.name, &metric.unit),
-        x_label: table.keys[k].clone(),
+        x_label: axis_label(&table.keys[k], table.key_units.get(k).map_or("", String::as_str)),
         series,
         x_ticks,
         ..Panel::default()
@@ -147,6 +150,7 @@ mod tests {
         }
         SweepTable {
             keys: vec!["simulation.speed".into(), "simulation.tmodel".into()],
+            key_units: vec!["m/s".into(), String::new()],
             cases,
             metrics: vec![
                 SweepMetric { name: "peak_ay".into(), unit: "m/s^2".into(), meaning: "peak".into(), values },
@@ -168,6 +172,9 @@ mod tests {
         assert_eq!(figures[0].name, "sweep_peak_ay");
         let panels = &figures[0].figure.panels;
         assert_eq!(panels.len(), 2);
+        // Each axis carries its key's unit, where it has one.
+        assert_eq!(panels[0].x_label, "simulation.speed [m/s]");
+        assert_eq!(panels[1].x_label, "simulation.tmodel");
         // Against speed: a line per tire model, in speed order.
         let lines: Vec<&Series> = panels[0].series.iter().filter(|s| s.stroke == Stroke::Solid).collect();
         assert_eq!(lines.len(), 2);

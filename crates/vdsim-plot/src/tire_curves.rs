@@ -281,6 +281,8 @@ pub fn friction_circle(runs: &[Run]) -> Option<Figure> {
     let mut ellipses: Vec<Series> = Vec::new();
     // Each distinct ellipse once: (semi-axes, load) and the wheels sharing it.
     let mut drawn: Vec<Drawn> = Vec::new();
+    // The wheels whose visited forces are drawn, with those that share them.
+    let mut visited: Vec<(Vec<&str>, (&[f64], &[f64]))> = Vec::new();
     for w in Wheel::ALL {
         let color = wheel_color(w);
         let fzs = curve_loads(visited_loads(run, w));
@@ -318,9 +320,20 @@ pub fn friction_circle(runs: &[Run]) -> Option<Figure> {
         else {
             continue;
         };
+        // A wheel whose forces are another's (left and right in a straight
+        // line) shares its points and its legend entry: drawn over, one
+        // would hide the other.
+        if let Some(same) = visited.iter_mut().find(|(_, f)| f.0 == fy && f.1 == fx) {
+            same.0.push(w.name());
+            continue;
+        }
+        visited.push((vec![w.name()], (fy, fx)));
         let (x, y) = decimate(fy, fx, MAX_POINTS / 4).into_iter().unzip();
         let dark = (color.0 / 5 * 3, color.1 / 5 * 3, color.2 / 5 * 3);
         series.push(Series { label: format!("{}: visited", w.name()), x, y, color: dark, stroke: Stroke::Points });
+    }
+    for (s, (wheels, _)) in series.iter_mut().zip(&visited) {
+        s.label = format!("{}: visited", wheels.join(" = "));
     }
     for (_, i, wheels, load) in drawn.iter().filter(|d| d.2.len() > 1) {
         ellipses[*i].label = format!("{}: limit at {load}", wheels.join(", "));

@@ -79,6 +79,7 @@ fn sweep_table(keys: &[String], results: &[vdsim_sweep::RunResult]) -> SweepTabl
     };
     SweepTable {
         keys: keys.to_vec(),
+        key_units: keys.iter().map(|k| vdsim_io::config::units::unit_of(k).unwrap_or("").to_string()).collect(),
         cases: results.iter().map(|r| r.case.iter().map(|o| o.value_text()).collect()).collect(),
         metrics: vec![
             metric("steady_r", "rad/s", "Final yaw rate", &|m| m.steady_r),

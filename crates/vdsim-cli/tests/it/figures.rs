@@ -344,13 +344,18 @@ fn longitudinal_runs_add_the_wheels_figure() {
     // The tire figures of slip ratios.
     for (name, texts) in [
         ("tire_curves_x", &["Fx front [N]", "kappa front [-]", "kappa rear [-]"][..]),
-        ("friction_circle", &["Fx [N]", "Fy [N]", "lf: visited"][..]),
+        // Straight-line braking: left and right wheels use the same forces,
+        // one set of points each and one legend entry (drawn apart, rf and
+        // rr hid lf and lr while the legend listed all four).
+        ("friction_circle", &["Fx [N]", "Fy [N]", "lf = rf: visited", "lr = rr: visited"][..]),
     ] {
         let found = svg_texts(&out.join(format!("plots/{name}.svg")));
         for t in texts {
             assert!(found.iter().any(|f| f == t), "{name}.svg lacks {t:?}: {found:?}");
         }
     }
+    let found = svg_texts(&out.join("plots/friction_circle.svg"));
+    assert!(!found.iter().any(|f| f == "rf: visited" || f == "lf: visited"), "{found:?}");
 }
 
 #[test]

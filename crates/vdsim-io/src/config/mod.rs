@@ -18,6 +18,7 @@ pub mod log;
 mod overrides;
 mod path;
 mod reader;
+pub mod units;
 
 pub use error::ConfigError;
 pub use log::LogReplay;

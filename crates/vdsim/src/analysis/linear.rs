@@ -93,6 +93,28 @@ impl LinearBicycle {
         crate::analysis::equilibria::eigenvalues(self.matrices(ux).0)
     }
 
+    /// The breakaway point of the root locus: the speed (m/s) at which the
+    /// two real eigenvalues meet and become a complex pair, and that double
+    /// eigenvalue (1/s). With tr A = -k1 / U and det A = k2 / U^2 + k3
+    /// (k1 = (Cf + Cr) / m + (a^2 Cf + b^2 Cr) / Izz,
+    /// k2 = ((Cf + Cr)(a^2 Cf + b^2 Cr) - (b Cr - a Cf)^2) / (m Izz),
+    /// k3 = (b Cr - a Cf) / Izz), the discriminant (tr A / 2)^2 - det A is
+    /// zero at U^2 = (k1^2 / 4 - k2) / k3, where lambda = tr A / 2. None
+    /// when the eigenvalues stay real (k3 <= 0: neutral or oversteering) or
+    /// are never real.
+    pub fn breakaway(&self) -> Option<(f64, Complex)> {
+        let (m, izz, a, b, caf, car) = (self.m, self.izz, self.a, self.b, self.caf, self.car);
+        let k1 = (caf + car) / m + (a * a * caf + b * b * car) / izz;
+        let coupling = b * car - a * caf;
+        let k2 = ((caf + car) * (a * a * caf + b * b * car) - coupling * coupling) / (m * izz);
+        let k3 = coupling / izz;
+        let u2 = (k1 * k1 / 4.0 - k2) / k3;
+        (k3 > 0.0 && u2 > 0.0 && u2.is_finite()).then(|| {
+            let u = u2.sqrt();
+            (u, Complex::new(-k1 / (2.0 * u), 0.0))
+        })
+    }
+
     /// Undamped natural frequency sqrt(det A) (rad/s) and damping ratio
     /// -tr A / (2 sqrt(det A)) at `ux`; None if det A <= 0 (unstable).
     pub fn natural_frequency_and_damping(&self, ux: f64) -> Option<(f64, f64)> {
@@ -156,6 +178,9 @@ pub struct LinearStudy {
     pub speeds: Vec<f64>,
     /// Eigenvalues at each of `speeds`, 1/s.
     pub root_locus: Vec<[Complex; 2]>,
+    /// Where the two branches meet, if they do (see
+    /// [`LinearBicycle::breakaway`]): the speed (m/s) and the eigenvalue (1/s).
+    pub breakaway: Option<(f64, Complex)>,
     /// r/delta at each of `speeds`, 1/s.
     pub yaw_rate_gain: Vec<f64>,
     /// Frequencies of the response, Hz: 0.01 to 10, 201 logarithmically spaced.
@@ -176,6 +201,7 @@ impl LinearStudy {
             natural_frequency_and_damping: model.natural_frequency_and_damping(speed),
             speeds: speeds.to_vec(),
             root_locus: speeds.iter().map(|&u| model.eigenvalues(u)).collect(),
+            breakaway: model.breakaway(),
             yaw_rate_gain: speeds.iter().map(|&u| model.steady_gains(u).yaw_rate).collect(),
             response: frequencies.iter().map(|&f| model.frequency_response(speed, f)).collect(),
             frequencies,
@@ -217,6 +243,25 @@ mod tests {
             assert!((r0.re - g.yaw_rate).abs() < 1e-9 * g.yaw_rate && r0.im.abs() < 1e-6);
             assert!((ay0.re - g.lateral_acceleration).abs() < 1e-9 * g.lateral_acceleration);
         }
+    }
+
+    #[test]
+    fn the_branches_meet_at_the_breakaway_point() {
+        let model = LinearBicycle::new(&Vehicle::handout(), 9.81);
+        let (u, lambda) = model.breakaway().expect("an understeering car's locus breaks away");
+        // There the eigenvalues are one double root of the characteristic
+        // polynomial; just below two real ones, just above a complex pair.
+        let [p, q] = model.eigenvalues(u);
+        assert!((p.re - lambda.re).abs() < 1e-6 * lambda.re.abs() && (q.re - lambda.re).abs() < 1e-6 * lambda.re.abs());
+        assert!(p.im.abs() < 1e-6 * lambda.re.abs() && q.im.abs() < 1e-6 * lambda.re.abs(), "{p:?} {q:?}");
+        let [p, q] = model.eigenvalues(0.999 * u);
+        assert!(p.im == 0.0 && q.im == 0.0 && q.re - p.re > 1e-3, "{p:?} {q:?}");
+        let [p, _] = model.eigenvalues(1.001 * u);
+        assert!(p.im.abs() > 1e-3, "{p:?}");
+        // An oversteering car's eigenvalues stay real: no breakaway.
+        let mut over = Vehicle::handout();
+        over.ca = crate::PerWheel([60_000.0, 60_000.0, 30_000.0, 30_000.0]);
+        assert!(LinearBicycle::new(&over, 9.81).breakaway().is_none());
     }
 
     #[test]
