@@ -270,6 +270,9 @@ fn peak_force(tire: &dyn Tire, w: Wheel, fz: f64, slip: Slip) -> f64 {
 /// wheels it is the limit of and its load's text.
 type Drawn = ((f64, f64, f64), usize, Vec<&'static str>, String);
 
+/// The wheels that share one set of visited forces, and those forces (Fy, Fx).
+type Visited<'a> = (Vec<&'static str>, (&'a [f64], &'a [f64]));
+
 /// For runs with slip ratios, of the first run: Fx against Fy of each wheel
 /// (equal scales), inside each wheel's friction ellipse (semi-axes the
 /// tire's largest |Fx| and |Fy| at a load) at its least (dashed) and
@@ -282,7 +285,7 @@ pub fn friction_circle(runs: &[Run]) -> Option<Figure> {
     // Each distinct ellipse once: (semi-axes, load) and the wheels sharing it.
     let mut drawn: Vec<Drawn> = Vec::new();
     // The wheels whose visited forces are drawn, with those that share them.
-    let mut visited: Vec<(Vec<&str>, (&[f64], &[f64]))> = Vec::new();
+    let mut visited: Vec<Visited<'_>> = Vec::new();
     for w in Wheel::ALL {
         let color = wheel_color(w);
         let fzs = curve_loads(visited_loads(run, w));
