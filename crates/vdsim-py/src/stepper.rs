@@ -143,7 +143,7 @@ enum Method {
 }
 
 /// A simulation advanced one step at a time from Python.
-#[pyclass(name = "Stepper", module = "vdsim._vdsim", unsendable)]
+#[pyclass(name = "Stepper", module = "vdsim._vdsim")]
 pub struct Stepper {
     sim: Simulator,
     steer: Arc<Held>,

@@ -231,6 +231,36 @@ def test_stepping_follows_a_python_controller():
         vdsim.Simulator(str(EXAMPLES / "hw1-dopri5.toml"))
 
 
+def test_a_simulator_steps_from_any_thread():
+    # Made on one thread, stepped on others (a thread pool, an async
+    # server): before, a Rust panic "Stepper is unsendable" that escaped
+    # `except Exception`. The same steps give the same history.
+    import threading
+    from concurrent.futures import ThreadPoolExecutor
+
+    path = str(EXAMPLES / "hw1-fiala.toml")
+    here = vdsim.Simulator(path)
+    for _ in range(100):
+        here.step(steer=0.03)
+    there = vdsim.Simulator(path)
+    errors = []
+
+    def drive():
+        try:
+            for _ in range(100):
+                there.step(steer=0.03)
+        except BaseException as e:  # noqa: B902 (a panic is a BaseException)
+            errors.append(e)
+
+    worker = threading.Thread(target=drive)
+    worker.start()
+    worker.join()
+    assert errors == []
+    assert np.array_equal(here.history().history["r"], there.history().history["r"])
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        assert pool.submit(lambda: there.step(steer=0.03)["t"]).result() == pytest.approx(0.101)
+
+
 @pytest.fixture(scope="module")
 def client():
     distributed = pytest.importorskip("dask.distributed")
