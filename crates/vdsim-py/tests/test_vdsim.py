@@ -362,3 +362,22 @@ def test_the_package_shows_its_public_names_only():
         assert private not in names, names
     for public in ["run", "sweep", "fit", "test", "analyze", "Simulator", "ConfigError"]:
         assert public in names, names
+
+
+PUBLIC = [
+    "vdsim.load", "vdsim.run", "vdsim.sweep", "vdsim.fit", "vdsim.check", "vdsim.explain", "vdsim.Run.to_pandas",
+    "vdsim.Simulator", "vdsim.Simulator.reset", "vdsim.Simulator.step", "vdsim.Simulator.state",
+    "vdsim.Simulator.history", "vdsim.analyze.linear", "vdsim.analyze.handling", "vdsim.analyze.equilibria",
+    "vdsim.test.sine_dwell", "vdsim.test.step_steer", "vdsim.test.frequency_response", "vdsim.test.constant_radius",
+    "vdsim.test.lane_change", "vdsim.test.j_turn", "vdsim.distributed.sweep", "vdsim.distributed.monte_carlo",
+]
+
+
+@pytest.mark.parametrize("name", PUBLIC)
+def test_public_docstrings_are_numpydoc(name):
+    # Every parameter documented, none that is not one, a Returns section
+    # where the function returns, each with its type and a description.
+    validate = pytest.importorskip("numpydoc.validate")
+    errors = [(code, text) for code, text in validate.validate(name)["errors"]
+              if code in ("GL08", "PR01", "PR02", "PR07", "RT01", "RT03")]
+    assert errors == [], name

@@ -95,12 +95,33 @@ def _toml_value(value: Any) -> str:
 def load(
     config: ConfigLike = None, set: Optional[Mapping[str, Any]] = None, base_dir: str = ".", vehicle_only: bool = False
 ) -> "_vdsim.Config":
-    """The checked config: a path to a TOML file, a TOML string, a dict of
-    sections, or None (the built-in default), with the overrides `set`
-    (`{"simulation.tmodel": "fiala"}`) applied first. With `vehicle_only` a
-    config without `[driver]` is complete (the standard tests define their
-    own). Raises ConfigError with the message the CLI gives (the key, the
-    value and what is allowed)."""
+    """The checked config.
+
+    Parameters
+    ----------
+    config : str, os.PathLike, dict, vdsim Config or None
+        A path to a TOML file, TOML text, a dict of sections, or None for the
+        built-in default (the handout's Simulation #1).
+    set : dict, optional
+        Overrides applied first, ``{"simulation.tmodel": "fiala"}`` (as the
+        CLI's ``--set``).
+    base_dir : str, default "."
+        Where files a TOML text or dict names are looked up.
+    vehicle_only : bool, default False
+        A config without ``[driver]`` is complete (the standard tests define
+        their own).
+
+    Returns
+    -------
+    vdsim Config
+        The config, checked, with its resolved text.
+
+    Raises
+    ------
+    ConfigError
+        The config or an override is not valid: the message names the key,
+        the value and what is allowed, as the CLI's does.
+    """
     sets = _set_texts(set)
     if isinstance(config, _vdsim.Config):
         if not sets:
@@ -124,8 +145,20 @@ def _history(columns, flat, capacity, length) -> Dict[str, np.ndarray]:
 
 
 class Run:
-    """A finished run: `history` (numpy arrays by column name), `columns`
-    (names, units, descriptions), `summary` (the content of summary.json)."""
+    """A finished run.
+
+    Attributes
+    ----------
+    history : dict of str to numpy.ndarray
+        Each history column by name (read-only float64, the values of
+        history.csv).
+    columns : list of Column
+        The columns' names, units (SI, rad) and descriptions, in order.
+    summary : dict
+        The content of summary.json.
+    config : vdsim Config
+        The config that made it.
+    """
 
     def __init__(self, config, columns, flat, capacity, length, summary):
         self.config = config
@@ -140,20 +173,57 @@ class Run:
         return f"<vdsim.Run {self.config.name}: {len(self)} points, {len(self.columns)} columns, {self.summary.get('status')}>"
 
     def to_pandas(self):
-        """The history as a pandas DataFrame, one column per history column."""
+        """The history as a pandas DataFrame.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One column per history column, in order.
+
+        Raises
+        ------
+        ModuleNotFoundError
+            pandas is not installed (``pip install pandas``).
+        """
         pd = _pandas()
 
         return pd.DataFrame({c.name: self.history[c.name] for c in self.columns})
 
 
 def run(config: ConfigLike = None, set: Optional[Mapping[str, Any]] = None, allow_unstable: bool = False) -> Run:
-    """Runs the config (see `load`) to the end, in Rust with the GIL
-    released: the handout's loop steering -> torques -> slips -> loads ->
-    tireforces -> derivs -> integrate at every step, every intermediate value
-    kept. Behind the stability guard: a dt outside the method's stability
-    region raises SimulationError unless `allow_unstable`. A run that goes
-    wrong raises SimulationError with `t`, `block`, `quantity`, `wheel` and the
-    history up to there (`error.run`)."""
+    """Runs the config to the end, in Rust with the GIL released.
+
+    The handout's loop steering -> torques -> slips -> loads -> tireforces ->
+    derivs -> integrate at every step, every intermediate value kept, behind
+    the stability guard.
+
+    Parameters
+    ----------
+    config : str, os.PathLike, dict, vdsim Config or None
+        A path to a TOML file, TOML text, a dict of sections, or None for the
+        built-in default (the handout's Simulation #1).
+    set : dict, optional
+        Overrides applied first, ``{"simulation.tmodel": "fiala"}`` (as the
+        CLI's ``--set``).
+    allow_unstable : bool, default False
+        Run even where the step lies outside the method's stability region.
+
+    Returns
+    -------
+    Run
+        ``history`` (numpy arrays by column, the values of history.csv),
+        ``columns`` and ``summary`` (the content of summary.json).
+
+    Raises
+    ------
+    ConfigError
+        The config or an override is not valid: the message names the key,
+        the value and what is allowed, as the CLI's does.
+    SimulationError
+        The run went wrong (or, without `allow_unstable`, its step is
+        unstable): ``t``, ``block``, ``quantity``, ``wheel`` say where, and
+        ``run`` holds the history up to there.
+    """
     cfg = load(config, set)
     columns, flat, capacity, length, summary, failure = _vdsim.run(cfg, allow_unstable)
     result = Run(cfg, columns, flat, capacity, length, summary)
@@ -204,11 +274,41 @@ def sweep(
     threads: Optional[int] = None,
     allow_unstable: bool = False,
 ):
-    """Runs the config once for every combination of the `vary` values
-    (`{"simulation.speed": [10, 20, 30]}`), in parallel in Rust with the GIL
-    released, and returns a pandas DataFrame with the columns and values of
-    `sweep.csv`: the varied values, status, error, the key figures and the
-    step-response metrics. Bad input in any run raises ConfigError first."""
+    """Runs the config once for every combination of the `vary` values.
+
+    In parallel in Rust with the GIL released; the last key varies fastest,
+    as in the CLI.
+
+    Parameters
+    ----------
+    config : str, os.PathLike, dict, vdsim Config or None
+        A path to a TOML file, TOML text, a dict of sections, or None for the
+        built-in default (the handout's Simulation #1).
+    vary : dict of str to sequence
+        Keys and their values, ``{"simulation.speed": [10, 20, 30]}``.
+    set : dict, optional
+        Overrides applied first, ``{"simulation.tmodel": "fiala"}`` (as the
+        CLI's ``--set``).
+    threads : int, optional
+        Worker threads (default: every core).
+    allow_unstable : bool, default False
+        As for `run`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of sweep.csv: the varied values, status, error, warnings,
+        the key figures and the step-response metrics (empty where a run has
+        not settled).
+
+    Raises
+    ------
+    ConfigError
+        The config, an override or a value of any run is not valid: every
+        run's config is checked before any runs.
+    ModuleNotFoundError
+        pandas is not installed (``pip install pandas``).
+    """
     if not vary:
         raise ConfigError("`vary`: give at least one key and its values")
     cfg = load(config, set)
@@ -224,12 +324,41 @@ def fit(
     holdout: Optional[Sequence[Union[str, "os.PathLike[str]"]]] = None,
     set: Optional[Mapping[str, Any]] = None,
 ) -> Dict[str, Any]:
-    """Fits `params` (`"vehicle.Ca.front"`, `"vehicle.mu_peak=0.5:1.5"`) of the
-    config file `config` to its [log] (or each of `logs`, CSVs with the same
-    columns) on the channels `targets` (`["r", "ay"]`), as `vdsim fit` does:
-    returns the content of fit.json (params with start, value, std_error and
-    determined; correlation; rms per log before and after; runs; seconds).
-    The runs go in parallel in Rust with the GIL released."""
+    """Fits parameters of a config to its logged drive, as `vdsim fit` does.
+
+    Parameters
+    ----------
+    config : str or os.PathLike
+        A config file with a ``[log]``.
+    params : sequence of str
+        The parameters, ``"vehicle.Ca.front"`` or with bounds
+        ``"vehicle.mu_peak=0.5:1.5"``.
+    targets : sequence of str
+        The channels compared, ``["r", "ay"]``.
+    logs : sequence of path, optional
+        CSV logs with the same columns, fitted together (default: the
+        config's own).
+    holdout : sequence of path, optional
+        Logs only scored, not fitted.
+    set : dict, optional
+        Overrides applied first, ``{"simulation.tmodel": "fiala"}`` (as the
+        CLI's ``--set``).
+
+    Returns
+    -------
+    dict
+        The content of fit.json: each parameter's start, value, std_error
+        and whether it is determined; the correlation; the rms per log before
+        and after; runs and seconds.
+
+    Raises
+    ------
+    ConfigError
+        The config or an override is not valid: the message names the key,
+        the value and what is allowed, as the CLI's does.
+    SimulationError
+        A run of the fit went wrong.
+    """
     text = _vdsim.fit(
         os.fspath(config),
         list(params),
@@ -242,31 +371,78 @@ def fit(
 
 
 def check(config: ConfigLike = None, set: Optional[Mapping[str, Any]] = None) -> Dict[str, Any]:
-    """The resolved config as a dict (defaults filled in, angles in rad), or ConfigError."""
+    """The resolved config, as `vdsim check` prints it.
+
+    Parameters
+    ----------
+    config : str, os.PathLike, dict, vdsim Config or None
+        A path to a TOML file, TOML text, a dict of sections, or None for the
+        built-in default (the handout's Simulation #1).
+    set : dict, optional
+        Overrides applied first, ``{"simulation.tmodel": "fiala"}`` (as the
+        CLI's ``--set``).
+
+    Returns
+    -------
+    dict
+        Every section and key, defaults filled in, angles in rad.
+
+    Raises
+    ------
+    ConfigError
+        The config or an override is not valid: the message names the key,
+        the value and what is allowed, as the CLI's does.
+    """
     return json.loads(load(config, set).resolved_json())
 
 
 def explain(topic: Optional[str] = None) -> str:
-    """The Markdown text `vdsim explain TOPIC --markdown` prints: a block's
-    call, its equations, parameters, units, an example and related topics
-    (the handout's `help`); without a topic, the list. Other names lead to
-    their topic (`ode45` to `dopri5`)."""
+    """The handout's `help`: what `vdsim explain TOPIC --markdown` prints.
+
+    Parameters
+    ----------
+    topic : str, optional
+        A block, model, tire, steer mode, integrator, analysis or test
+        (``"tireforces"``; other names lead to their topic, ``"ode45"`` to
+        ``"dopri5"``). None lists them all.
+
+    Returns
+    -------
+    str
+        Markdown: the call, its equations, parameters, units, an example and
+        related topics.
+
+    Raises
+    ------
+    ConfigError
+        Nothing is called `topic` (the message names the closest topics).
+    """
     return _vdsim.explain(topic)
 
 
 class Simulator:
     """A simulation advanced one step at a time, for controllers written in
-    Python (gym style):
+    Python (gym style); usable from any thread.
 
-        sim = vdsim.Simulator("examples/hw1-fiala.toml")
-        obs = sim.reset()
-        while sim.t < 3.0:
-            obs = sim.step(steer=0.03)      # front road-wheel angle, rad, held for one dt
+    Parameters
+    ----------
+    config : str, os.PathLike, dict, vdsim Config or None
+        As for `run`; its integrator must be fixed-step (euler, heun, rk4).
+    set : dict, optional
+        Overrides applied first.
 
-    `step(steer=None, torque=None)` uses the config's own steering or torques
-    where an input is not given; `torque` is [lf, rf, lr, rr] in N m. The
-    integrator must be fixed-step (euler, heun, rk4). Observations are dicts
-    of t and every history column."""
+    Raises
+    ------
+    ConfigError
+        The config is not valid, or its integrator is adaptive.
+
+    Examples
+    --------
+    >>> sim = vdsim.Simulator("examples/hw1-fiala.toml")
+    >>> obs = sim.reset()
+    >>> while sim.t < 3.0:
+    ...     obs = sim.step(steer=0.03)  # front road-wheel angle, rad, held for one dt
+    """
 
     def __init__(self, config: ConfigLike = None, set: Optional[Mapping[str, Any]] = None):
         self.config = load(config, set)
@@ -292,21 +468,59 @@ class Simulator:
         return dict(zip(self._names, self._stepper.observation().tolist()))
 
     def reset(self) -> Dict[str, float]:
-        """Back to the initial state at t = 0; the first observation."""
+        """Back to the initial state at t = 0.
+
+        Returns
+        -------
+        dict of str to float
+            The first observation: t and every history column.
+        """
         self._stepper.reset()
         return self._observation()
 
     def step(self, steer: Optional[float] = None, torque: Optional[Sequence[float]] = None) -> Dict[str, float]:
-        """Advances one dt with the inputs held; the observation at the new time."""
+        """Advances one dt with the inputs held.
+
+        Parameters
+        ----------
+        steer : float, optional
+            The front road-wheel angle, rad (default: the config's steering).
+        torque : sequence of 4 float, optional
+            Wheel torques [lf, rf, lr, rr], N m (default: the config's).
+
+        Returns
+        -------
+        dict of str to float
+            The observation at the new time: t and every history column.
+
+        Raises
+        ------
+        SimulationError
+            The step went wrong (non-finite, or beyond the envelope), with
+            where.
+        """
         self._stepper.step(steer, None if torque is None else [float(v) for v in torque])
         return self._observation()
 
     def state(self) -> np.ndarray:
-        """The state vector (the model's states in order)."""
+        """The state vector.
+
+        Returns
+        -------
+        numpy.ndarray
+            The model's states in order (SI, rad), a copy.
+        """
         return self._stepper.state()
 
     def history(self) -> Run:
-        """The points stepped from, then the current one: what `run` records for the same inputs."""
+        """What the stepping has recorded.
+
+        Returns
+        -------
+        Run
+            The points stepped from, then the current one: what `run`
+            records for the same inputs.
+        """
         columns, flat, capacity, length = self._stepper.history()
         return Run(self.config, columns, flat, capacity, length, "{}")
 

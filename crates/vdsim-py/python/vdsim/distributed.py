@@ -45,9 +45,33 @@ def _run_cases(client, cfg, keys: List[str], cases: List[List[str]], chunk: int,
 
 def sweep(client, config=None, vary: Optional[Mapping[str, Sequence[Any]]] = None, chunk: int = 64,
           set: Optional[Mapping[str, Any]] = None, allow_unstable: bool = False):
-    """`vdsim.sweep` on the `dask.distributed.Client` `client`: the
-    combinations of `vary` in chunks of `chunk` runs per task. Returns the
-    same DataFrame (rows in the same order)."""
+    """`vdsim.sweep` on a Dask cluster.
+
+    Parameters
+    ----------
+    client : dask.distributed.Client
+        The cluster's client.
+    config : str, os.PathLike, dict, vdsim Config or None
+        As for `vdsim.run`.
+    vary : dict of str to sequence
+        Keys and their values, ``{"simulation.speed": [10, 20, 30]}``.
+    chunk : int, default 64
+        Runs per task.
+    set : dict, optional
+        Overrides applied first.
+    allow_unstable : bool, default False
+        As for `vdsim.run`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The frame `vdsim.sweep` gives, rows in the same order.
+
+    Raises
+    ------
+    ConfigError
+        The config, an override or a value is not valid.
+    """
     if not vary:
         raise ConfigError("`vary`: give at least one key and its values")
     cfg = load(config, set)
@@ -65,11 +89,39 @@ def _sample(rng: np.random.Generator, key: str, spec: Mapping[str, Any], n: int)
 
 def monte_carlo(client, config=None, distributions: Optional[Mapping[str, Mapping[str, Any]]] = None, n: int = 100,
                 seed: int = 0, chunk: int = 64, set: Optional[Mapping[str, Any]] = None, allow_unstable: bool = False):
-    """`n` runs with parameters drawn from `distributions`
-    (`{"vehicle.m": {"dist": "normal", "mean": 1737, "std": 50}, ...}`),
-    reproducibly from `seed` (numpy's PCG64, keys drawn in the order given),
-    on the Dask client `client`. Returns the sweep DataFrame, one row per
-    draw, the drawn values under their keys."""
+    """Runs with parameters drawn at random, on a Dask cluster.
+
+    Parameters
+    ----------
+    client : dask.distributed.Client
+        The cluster's client.
+    config : str, os.PathLike, dict, vdsim Config or None
+        As for `vdsim.run`.
+    distributions : dict of str to dict
+        Each key's distribution, ``{"vehicle.m": {"dist": "normal", "mean":
+        1737, "std": 50}}`` or ``{"dist": "uniform", "low": .., "high": ..}``.
+    n : int, default 100
+        Draws (runs).
+    seed : int, default 0
+        The seed of numpy's PCG64; keys are drawn in the order given, so the
+        draws are reproducible.
+    chunk : int, default 64
+        Runs per task.
+    set : dict, optional
+        Overrides applied first.
+    allow_unstable : bool, default False
+        As for `vdsim.run`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The sweep frame, one row per draw, the drawn values under their keys.
+
+    Raises
+    ------
+    ConfigError
+        The config, an override or a distribution is not valid.
+    """
     if not distributions:
         raise ConfigError("`distributions`: give at least one key and its distribution")
     if n < 1:
