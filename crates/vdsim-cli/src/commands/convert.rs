@@ -9,7 +9,9 @@ use vdsim_io::matlab_params::MatlabParams;
 
 pub fn convert(script: &Path) -> Result<(), Failure> {
     let name = script.display().to_string();
-    let text = std::fs::read_to_string(script).map_err(|e| Failure::input(anyhow!("cannot read {name}: {e}")))?;
+    // Regular files only, of a bounded size, UTF-8 (a FIFO or a device
+    // would block or grow without end).
+    let text = vdsim_io::input::read_text(script).map_err(|e| Failure::input(anyhow!("cannot read {name}: {e}")))?;
     let params = MatlabParams::parse(&text, &name).map_err(Failure::input)?;
     if params.fields.is_empty() {
         return Err(Failure::input(anyhow!(

@@ -855,6 +855,16 @@ fn a_script_line_that_is_no_plain_assignment_is_refused_with_its_line() {
             .stderr(predicate::str::contains(says));
     }
     vdsim().args(["convert", "no-such.m"]).assert().code(2).stderr(predicate::str::contains("cannot read no-such.m"));
+    // A device or a folder is no script: refused at once, not read for ever.
+    for path in ["/dev/zero", "."] {
+        vdsim()
+            .current_dir(dir.path())
+            .args(["convert", path])
+            .timeout(std::time::Duration::from_secs(20))
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(format!("cannot read {path}")));
+    }
     // Converted, but vdsim would refuse a key: said at once, with the line.
     let course = std::fs::read_to_string(examples().join("hw1-params.m")).unwrap();
     let line = course.lines().count() + 1;
