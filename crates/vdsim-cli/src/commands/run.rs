@@ -40,9 +40,19 @@ pub fn run(
     let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out").join(&config.name), Path::to_path_buf);
     check_plots_folder(&out_dir)?;
     let created = make_output_folder(&out_dir)?;
+    // A rerun into an earlier run's folder: everything that run left is
+    // registered first, so that an interrupt from here on removes it (and
+    // whatever this run has written under those names by then); then the
+    // summary, figures and the other format's history go. Interrupted,
+    // the folder is empty, or (before this point) the earlier run whole:
+    // never a summary or figures of a run it does not hold.
+    let _earlier: Vec<_> = ["summary.json", "failure.csv", "plots", "history.csv", "history.parquet"]
+        .iter()
+        .map(|name| out_dir.join(name))
+        .filter(|path| !created && path.exists())
+        .map(|path| vdsim_io::atomic_file::pending(&path))
+        .collect();
     if !created {
-        // An earlier run's summary and figures go first: interrupted, this
-        // run leaves no description of a run the folder no longer holds.
         let other_history = match (config.output_format.csv(), config.output_format.parquet()) {
             (true, false) => vec!["history.parquet"],
             (false, true) => vec!["history.csv"],
@@ -52,14 +62,6 @@ pub fn run(
         files.extend(other_history);
         super::retire_earlier(&out_dir, &files, &["plots"]).map_err(Failure::run)?;
     }
-    // The earlier history this run writes over goes too if this run is
-    // interrupted before its own is complete (registered until the end).
-    let _earlier_history: Vec<_> = ["history.csv", "history.parquet"]
-        .iter()
-        .map(|name| out_dir.join(name))
-        .filter(|path| !created && path.exists())
-        .map(|path| vdsim_io::atomic_file::pending(&path))
-        .collect();
     let sim = config.simulator.simulation();
     let bytes = (sim.steps() / sim.record_every + 2) as f64 * (config.simulator.columns().len() + 2) as f64 * 8.0;
     if plot == PlotFormat::None && trace.is_none() && (stream || bytes > STREAM_ABOVE_BYTES) {

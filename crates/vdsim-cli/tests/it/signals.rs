@@ -104,13 +104,20 @@ fn an_interrupted_rerun_leaves_no_earlier_summary_or_figures() {
         let status =
             Command::new(vdsim_path()).args(["run", "--out"]).arg(&out).stdout(Stdio::null()).status().unwrap();
         assert!(status.success() && out.join("summary.json").exists() && out.join("plots").is_dir());
+        let earlier = std::fs::read(out.join("summary.json")).unwrap();
         let got = interrupted_run(&out, "INT", Duration::from_millis(delay_ms));
         if got == Some(0) {
             continue; // finished before the signal came
         }
         assert_eq!(got, Some(130));
-        let left: Vec<String> =
+        let mut left: Vec<String> =
             std::fs::read_dir(&out).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
-        assert!(left.is_empty(), "after {delay_ms} ms the folder still holds {left:?}");
+        left.sort();
+        // Either the rerun had begun (nothing of the earlier run is left),
+        // or the signal came before it touched the folder (on a loaded
+        // machine, while the config loads): the earlier run whole, as it was.
+        let untouched = left == ["history.csv", "plots", "summary.json"]
+            && std::fs::read(out.join("summary.json")).unwrap() == earlier;
+        assert!(left.is_empty() || untouched, "after {delay_ms} ms the folder holds {left:?}");
     }
 }
