@@ -100,13 +100,18 @@ pub(crate) fn body_forces(
     if sim.small_angle {
         return (forces.fx, forces.fy);
     }
-    if !sim.longitudinal {
-        // No wheel spin, no Fx: only the cosine projection of Fy is left.
-        // cos(0) = 1 exactly: unsteered wheels need no call.
-        let cos = delta.map_per_axle(|_, d| if d == 0.0 { 1.0 } else { d.cos() });
-        return (PerWheel::splat(0.0), PerWheel::from_fn(|w| forces.fy[w] * cos[w]));
-    }
+    // sin, cos of each axle's steer; (0, 1) exactly for unsteered wheels,
+    // with no call.
     let trig = delta.map_per_axle(|_, d| if d == 0.0 { (0.0, 1.0) } else { d.sin_cos() });
+    if !sim.longitudinal {
+        // No wheel spin, no Fx: Fx_b = -Fy sin(delta), Fy_b = Fy cos(delta).
+        // The steered wheels' Fx_b is no force along the body a held speed
+        // would feel, but its moment -y_i Fx_b,i about the CG is part of
+        // the yaw equation, as with wheel spin.
+        let fxb = PerWheel::from_fn(|w| -forces.fy[w] * trig[w].0);
+        let fyb = PerWheel::from_fn(|w| forces.fy[w] * trig[w].1);
+        return (fxb, fyb);
+    }
     let fxb = PerWheel::from_fn(|w| forces.fx[w] * trig[w].1 - forces.fy[w] * trig[w].0);
     let fyb = PerWheel::from_fn(|w| forces.fy[w] * trig[w].1 + forces.fx[w] * trig[w].0);
     (fxb, fyb)

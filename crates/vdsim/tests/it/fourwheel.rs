@@ -198,3 +198,100 @@ fn dopri5_handles_the_stiff_wheel_spin() {
         );
     }
 }
+
+/// The model's derivatives and columns (by name) at state `values` (by name,
+/// the others 0) and time `t`.
+fn evaluate(sim: &Simulator, t: f64, values: &[(&str, f64)]) -> (Vec<(String, f64)>, Vec<(String, f64)>) {
+    use vdsim::Model;
+    let names: Vec<String> = sim.states().iter().map(|q| q.name.clone()).collect();
+    let x: Vec<f64> = names.iter().map(|n| values.iter().find(|(k, _)| k == n).map_or(0.0, |(_, v)| *v)).collect();
+    let mut dxdt = vec![0.0; x.len()];
+    let signals = sim.eval(t, &x, &sim.initial_memory(), &mut dxdt).unwrap();
+    let mut row = vec![0.0; sim.columns().len()];
+    sim.signal_values(&signals, &mut row);
+    let columns = sim.columns().iter().map(|q| q.name.clone()).zip(row).collect();
+    (names.into_iter().zip(dxdt).collect(), columns)
+}
+
+fn value(pairs: &[(String, f64)], name: &str) -> f64 {
+    pairs.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no {name}")).1
+}
+
+#[test]
+fn the_constant_speed_model_has_the_longitudinal_models_yaw_equation() {
+    // The same state, Ux held at 20 m/s and each wheel rolling free
+    // (kappa = 0, so Fx = 0): dUy/dt and dr/dt agree to 1e-12. Before, the
+    // constant-speed model left out the steered wheels' -y_i Fx_b,i.
+    let vehicle = Vehicle::handout_full();
+    let driver = || Driver::steering(step(0.05));
+    let constant = Simulation { vmodel: VehicleModel::FourWheel, tmodel: TireModel::Fiala, ..Simulation::default() };
+    let held = Simulator::new(vehicle.clone(), constant, driver(), Initial::default()).unwrap();
+    let free = Simulator::new(
+        vehicle.clone(),
+        longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-3, 3.0),
+        driver(),
+        Initial::default(),
+    )
+    .unwrap();
+    let state = [("Uy", 0.4), ("r", 0.25), ("psi", 0.3), ("Ux", 20.0)];
+    let (d_held, _) = evaluate(&held, 1.0, &state);
+    // Each wheel's speed for kappa = 0: omega / (1 + kappa) from a first guess.
+    let re = vehicle.re.unwrap();
+    let guess: Vec<(String, f64)> = Wheel::ALL.iter().map(|w| (format!("omega_{}", w.name()), 20.0 / re)).collect();
+    let with = |omegas: &[(String, f64)]| {
+        let mut all: Vec<(&str, f64)> = state.to_vec();
+        all.extend(omegas.iter().map(|(n, v)| (n.as_str(), *v)));
+        evaluate(&free, 1.0, &all)
+    };
+    let (_, cols) = with(&guess);
+    let rolling: Vec<(String, f64)> = guess
+        .iter()
+        .zip(Wheel::ALL)
+        .map(|((n, o), w)| (n.clone(), o / (1.0 + value(&cols, &format!("kappa_{}", w.name())))))
+        .collect();
+    let (d_free, cols) = with(&rolling);
+    for w in Wheel::ALL {
+        assert!(value(&cols, &format!("Fx_{}", w.name())).abs() < 1e-6, "Fx_{} rolls free", w.name());
+    }
+    for name in ["Uy", "r"] {
+        let (a, b) = (value(&d_held, name), value(&d_free, name));
+        assert!((a - b).abs() <= 1e-9 * a.abs().max(1.0), "d{name}/dt: constant speed {a}, longitudinal {b}");
+    }
+}
+
+#[test]
+fn the_yaw_equation_on_a_recorded_row_is_its_stated_formula() {
+    // examples/fourwheel-step.toml's row at t = 0.101 s: dr/dt =
+    // sum(x_i Fy_b,i - y_i Fx_b,i) / Izz, Fx_b = Fx cos(delta) - Fy sin(delta),
+    // Fy_b = Fy cos(delta) + Fx sin(delta), computed by hand from the row's
+    // own columns (2.58837 rad/s^2; before, 2.63581 without the Fx_b moment).
+    let vehicle = Vehicle { d: Some([1.5, 1.5]), ..Vehicle::handout() };
+    let sim = Simulation { vmodel: VehicleModel::FourWheel, tmodel: TireModel::Fiala, ..Simulation::default() };
+    let h = run(vehicle.clone(), sim, Driver::steering(step(2f64.to_radians())));
+    let k = (0..h.len()).find(|&i| col(&h, "t")[i] >= 0.101 - 1e-12).unwrap();
+    let (a, b, [df, dr]) = (vehicle.a, vehicle.b, vehicle.d.unwrap());
+    let pos = [(a, df / 2.0), (a, -df / 2.0), (-b, dr / 2.0), (-b, -dr / 2.0)];
+    let mut mz = 0.0;
+    for (w, (x, y)) in Wheel::ALL.iter().zip(pos) {
+        let (fx, fy, d) = (0.0, col(&h, &format!("Fy_{}", w.name()))[k], col(&h, &format!("delta_{}", w.name()))[k]);
+        let (fxb, fyb) = (fx * d.cos() - fy * d.sin(), fy * d.cos() + fx * d.sin());
+        mz += x * fyb - y * fxb;
+    }
+    let want = mz / vehicle.izz;
+    let got = col(&h, "dr_dt")[k];
+    assert!((got - want).abs() <= 1e-12 * want.abs(), "dr/dt {got}, by hand {want}");
+}
+
+#[test]
+fn left_and_right_step_steers_mirror_at_constant_speed() {
+    let sim = Simulation { vmodel: VehicleModel::FourWheel, tmodel: TireModel::Fiala, ..Simulation::default() };
+    let vehicle = Vehicle { d: Some([1.5, 1.6]), ..Vehicle::handout() };
+    let left = run(vehicle.clone(), sim.clone(), Driver::steering(step(0.06)));
+    let right = run(vehicle, sim, Driver::steering(step(-0.06)));
+    for name in ["Uy", "r", "ay", "dr_dt"] {
+        let (a, b) = (col(&left, name), col(&right, name));
+        let scale = max_abs(a);
+        let worst = a.iter().zip(b).map(|(x, y)| (x + y).abs()).fold(0.0, f64::max);
+        assert!(scale > 0.0 && worst <= 1e-12 * scale, "{name}: {worst:e} of {scale:e}");
+    }
+}
