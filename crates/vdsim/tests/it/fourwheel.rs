@@ -201,7 +201,10 @@ fn dopri5_handles_the_stiff_wheel_spin() {
 
 /// The model's derivatives and columns (by name) at state `values` (by name,
 /// the others 0) and time `t`.
-fn evaluate(sim: &Simulator, t: f64, values: &[(&str, f64)]) -> (Vec<(String, f64)>, Vec<(String, f64)>) {
+/// Values by name.
+type Named = Vec<(String, f64)>;
+
+fn evaluate(sim: &Simulator, t: f64, values: &[(&str, f64)]) -> (Named, Named) {
     use vdsim::Model;
     let names: Vec<String> = sim.states().iter().map(|q| q.name.clone()).collect();
     let x: Vec<f64> = names.iter().map(|n| values.iter().find(|(k, _)| k == n).map_or(0.0, |(_, v)| *v)).collect();
