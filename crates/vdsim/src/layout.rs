@@ -199,6 +199,9 @@ fn vehicle_columns(simulation: &Simulation) -> Vec<Column> {
         per_wheel(&mut cols, "Fx", "N", "longitudinal tire force in the wheel frame", slot!(fx));
         scalar(&mut cols, "dUx_dt", "m/s^2", "time derivative of Ux", slot!(derivs.dux));
         scalar(&mut cols, "ax", "m/s^2", "longitudinal acceleration, dUx/dt - r Uy", slot!(ax));
+    } else if simulation.loads.transfers() {
+        // The held speed's ax, which the load transfer uses.
+        scalar(&mut cols, "ax", "m/s^2", "longitudinal acceleration at the held speed, -r Uy", slot!(ax));
     }
     if simulation.path.is_some() {
         scalar(&mut cols, "s", "m", "arc length of the CG's projection onto the path", slot!(path.s));

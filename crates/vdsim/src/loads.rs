@@ -1,5 +1,6 @@
 //! The `loads` block: normal load of each wheel.
 
+use crate::model::{Block, Fault};
 use crate::params::{Simulation, Vehicle};
 use crate::wheel::{Axle, PerWheel, Wheel};
 
@@ -9,21 +10,110 @@ pub enum LoadModel {
     /// `"static"`: the static weight distribution. The default.
     #[default]
     Static,
-    /// `"transfer"`: longitudinal and lateral load transfer from the
-    /// accelerations of the previous step.
+    /// `"transfer"`: quasi-static longitudinal and lateral load transfer
+    /// from the accelerations of the same evaluation: loads and forces
+    /// solved together (see [`solve`]).
     Transfer,
+    /// `"transfer_lagged"`: the transfer from the accelerations of the
+    /// previous accepted point (one step late; what `"transfer"` was before
+    /// the loads were solved).
+    TransferLagged,
 }
 
 impl LoadModel {
     /// Accepted names for `simulation.loads`.
-    pub const CHOICES: [(&'static str, LoadModel); 2] =
-        [("static", LoadModel::Static), ("transfer", LoadModel::Transfer)];
+    pub const CHOICES: [(&'static str, LoadModel); 3] = [
+        ("static", LoadModel::Static),
+        ("transfer", LoadModel::Transfer),
+        ("transfer_lagged", LoadModel::TransferLagged),
+    ];
 
     /// The canonical name.
     pub fn name(self) -> &'static str {
         match self {
             LoadModel::Static => "static",
             LoadModel::Transfer => "transfer",
+            LoadModel::TransferLagged => "transfer_lagged",
+        }
+    }
+
+    /// Whether the loads move with the accelerations (and need the CG
+    /// height and track widths).
+    pub fn transfers(self) -> bool {
+        self != LoadModel::Static
+    }
+}
+
+/// Most fixed-point iterations of [`solve`].
+pub const MAX_LOAD_ITERATIONS: usize = 100;
+
+/// The loads and the forces they give, for `model`: `eval(accel)` runs the
+/// blocks from the loads to the derivatives with the loads of the
+/// accelerations `accel` = [ax, ay] (m/s^2) and returns its outputs and the
+/// accelerations they give.
+///
+/// - `static`: once, at no acceleration.
+/// - `transfer_lagged`: once, at `lagged` (the previous accepted point's).
+/// - `transfer`: the quasi-static transfer is an algebraic loop (the loads
+///   set the forces, the forces the accelerations, the accelerations the
+///   loads): solved by fixed-point iteration from `guess` until ax and ay
+///   change by at most 1e-12 (1 + |a|) m/s^2, so the loads and the
+///   accelerations of every evaluation agree (the map contracts by about
+///   mu h / L per iteration). Fails, naming the loads block, if it does not
+///   settle within [`MAX_LOAD_ITERATIONS`].
+#[inline(always)]
+pub fn solve<T>(
+    model: LoadModel,
+    lagged: [f64; 2],
+    guess: [f64; 2],
+    mut eval: impl FnMut([f64; 2]) -> ([f64; 2], T),
+) -> Result<T, Fault> {
+    match model {
+        LoadModel::Static => Ok(eval([0.0, 0.0]).1),
+        LoadModel::TransferLagged => Ok(eval(lagged).1),
+        LoadModel::Transfer => {
+            // Fixed-point iteration a <- F(a), accelerated by Anderson's
+            // method of depth 1 (the secant on the residual F(a) - a): the
+            // map is nearly linear (the loads are linear in ax and ay), so
+            // it settles in a few evaluations where plain iteration takes a
+            // dozen (fourwheel-step's step loop: 1.6 ms, against 5.0 ms
+            // plain and 0.5 to 0.7 ms with the lagged loads, one machine,
+            // one sitting).
+            let mut accel = guess;
+            let mut previous: Option<([f64; 2], [f64; 2])> = None; // (a, F(a)) of the last iteration
+            for _ in 0..MAX_LOAD_ITERATIONS {
+                let (next, out) = eval(accel);
+                let settled = (0..2).all(|i| (next[i] - accel[i]).abs() <= 1e-12 * (1.0 + next[i].abs()));
+                if settled || !(next[0].is_finite() && next[1].is_finite()) {
+                    // (A non-finite one: the finite check after the loop
+                    // names the block that made it.)
+                    return Ok(out);
+                }
+                let residual = [next[0] - accel[0], next[1] - accel[1]];
+                let mut step = next;
+                if let Some((a0, f0)) = previous {
+                    let dr = [residual[0] - (f0[0] - a0[0]), residual[1] - (f0[1] - a0[1])];
+                    let norm = dr[0] * dr[0] + dr[1] * dr[1];
+                    if norm > 0.0 {
+                        let theta = (residual[0] * dr[0] + residual[1] * dr[1]) / norm;
+                        if theta.is_finite() {
+                            step = [next[0] - theta * (next[0] - f0[0]), next[1] - theta * (next[1] - f0[1])];
+                        }
+                    }
+                }
+                previous = Some((accel, next));
+                accel = step;
+            }
+            Err(Fault {
+                block: Block::Loads,
+                quantity: format!(
+                    "ax, ay of the load transfer (not settled in {MAX_LOAD_ITERATIONS} iterations: the loads and \
+                     the accelerations they give do not agree)"
+                ),
+                wheel: None,
+                value: accel[1],
+                limit: None,
+            })
         }
     }
 }
@@ -41,7 +131,7 @@ pub fn loads(simulation: &Simulation, vehicle: &Vehicle, accel: [f64; 2]) -> Per
                 Axle::Rear => rear,
             })
         }
-        LoadModel::Transfer => {
+        LoadModel::Transfer | LoadModel::TransferLagged => {
             let [ax, ay] = accel;
             let h = vehicle.h.unwrap_or(0.0);
             let [df, dr] = vehicle.d.unwrap_or([1.0, 1.0]);

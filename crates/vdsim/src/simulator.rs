@@ -8,7 +8,7 @@ use crate::control::ControlInput;
 use crate::error::Error;
 use crate::integrate::{Dopri5, Euler, Heun, IntegratorKind, Rk4};
 use crate::layout::Layout;
-use crate::loads::LoadModel;
+use crate::loads::{LoadModel, solve as solve_loads};
 use crate::model::{Block, Fault, Model};
 use crate::params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
 use crate::path::PathCoords;
@@ -146,8 +146,12 @@ fn check_model_needs(vehicle: &Vehicle, simulation: &Simulation) -> Result<(), P
         needs(vehicle.cx.is_some(), "vehicle.Cx", by, what)?;
         needs(vehicle.jw.is_some(), "vehicle.Jw", by, "each wheel's spin inertia, kg m^2")?;
     }
-    if simulation.loads == LoadModel::Transfer {
-        let by = "simulation.loads = \"transfer\"";
+    if simulation.loads.transfers() {
+        let by = if simulation.loads == LoadModel::Transfer {
+            "simulation.loads = \"transfer\""
+        } else {
+            "simulation.loads = \"transfer_lagged\""
+        };
         needs(vehicle.h.is_some(), "vehicle.h", by, "the CG height, m")?;
         needs(vehicle.d.is_some(), "vehicle.d", by, "track widths [front, rear], m")?;
     }
@@ -593,12 +597,17 @@ impl Model for Simulator {
         check_steer(&delta)?;
         let torque = torques(drv, &input, torque_own); // N m per wheel
         let kinematic = slips(sim, veh, &state, &delta); // alpha (rad), kappa
-        let fz = loads(sim, veh, memory.accel); // N per wheel
-        let relaxed = relaxation(self.relaxation.as_ref(), lay, x, &kinematic, &state, &fz, &*self.tire, dxdt);
-        let slip = relaxed.as_ref().map_or(&kinematic, |r| &r.seen); // what the tires see: lagged, or kinematic
         let rolling = rolling_share(state.ux, state.uy, sim.v_low); // the zero-slip forces' share
-        let forces = tireforces(&*self.tire, slip, &fz, sim.longitudinal, rolling); // Fx, Fy (N) per wheel
-        let d = derivs(sim, veh, &state, &forces, &delta, &torque);
+        let kinematic_accel = [-state.r * state.uy, state.r * state.ux]; // the first guess of ax, ay
+        let (fz, relaxed, forces, d) = solve_loads(sim.loads, memory.accel, kinematic_accel, |accel| {
+            let fz = loads(sim, veh, accel); // N per wheel
+            let relaxed = relaxation(self.relaxation.as_ref(), lay, x, &kinematic, &state, &fz, &*self.tire, dxdt);
+            let slip = relaxed.as_ref().map_or(&kinematic, |r| &r.seen); // what the tires see: lagged, or kinematic
+            let forces = tireforces(&*self.tire, slip, &fz, sim.longitudinal, rolling); // Fx, Fy (N) per wheel
+            let d = derivs(sim, veh, &state, &forces, &delta, &torque);
+            ([d.dux - state.r * state.uy, d.duy + state.r * state.ux], (fz, relaxed, forces, d)) // ax, ay
+        })?;
+        let slip = relaxed.as_ref().map_or(&kinematic, |r| &r.seen);
         lay.write_derivatives(&d, dxdt);
         if let Some(c) = &coords {
             lay.write_path_rates(c.rates(state.ux, state.uy, state.r), dxdt);
@@ -675,7 +684,7 @@ impl Model for Simulator {
     }
 
     fn has_memory(&self) -> bool {
-        self.simulation.loads == LoadModel::Transfer
+        self.simulation.loads == LoadModel::TransferLagged
     }
 
     fn recording(&self) -> Recording {

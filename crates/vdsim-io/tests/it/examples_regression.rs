@@ -19,6 +19,20 @@
 //! of each state's largest value (2e-4 of dUy/dt's), the difference between
 //! stopping at every kink of the interpolated table and treating it as the
 //! smooth signal it samples.
+//!
+//! Issue 29: `loads = "transfer"` now solves the loads with the forces of
+//! the same evaluation; the one-step lag it had is `"transfer_lagged"`.
+//! The references of the longitudinal examples with load transfer, recorded
+//! with the lag, are `NAME-lagged-METHOD` and run with it: unchanged, bit
+//! for bit within the 1e-9. `NAME-METHOD` for them, and `fourwheel-step-*`
+//! (whose constant-speed yaw equation also gained the steered wheels'
+//! -y Fx_b moment), were recorded again. Against the lagged references the
+//! solved loads moved the histories by at most (of each column's largest
+//! value, over the four methods): accel-out-of-corner 0.38 of Fy_lf's (at
+//! the row of the steer step, where the lagged loads were still the static
+//! ones), 3.4e-4 of Uy's, 2.7e-4 of r's; braking-lock 2.0e-3 (kappa_lr,
+//! dopri5), 2.3e-5 of Ux's; fourwheel-step 0.21 of Uy's, 0.026 of r's, most
+//! of it the yaw equation (r at 3 s 0.3679 to 0.3599 rad/s with Euler).
 
 use std::path::{Path, PathBuf};
 use vdsim::History;
@@ -28,8 +42,14 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// The config and `--set` overrides of reference `name`.
+/// The config and `--set` overrides of reference `name`; `NAME-lagged-...`
+/// is NAME with `simulation.loads = "transfer_lagged"`.
 fn case(name: &str) -> (Option<PathBuf>, Vec<String>) {
+    if let Some((stem, rest)) = name.split_once("-lagged-") {
+        let (path, mut sets) = case(&format!("{stem}-{rest}"));
+        sets.push("simulation.loads=transfer_lagged".into());
+        return (path, sets);
+    }
     let examples = root().join("examples");
     match name {
         "builtin-euler" => (None, Vec::new()),

@@ -298,3 +298,79 @@ fn left_and_right_step_steers_mirror_at_constant_speed() {
         assert!(scale > 0.0 && worst <= 1e-12 * scale, "{name}: {worst:e} of {scale:e}");
     }
 }
+
+/// examples/fourwheel-step.toml: the handout car at 20 m/s with load
+/// transfer (h = 0.55 m, d = 1.5 m, 60% of the roll moment at the front), a
+/// 4 deg step at 0.1 s, integrated by `method`.
+fn transfer_step(integrator: IntegratorKind, configure: impl FnOnce(&mut Simulation)) -> History {
+    let vehicle = Vehicle { roll_share_front: 0.6, ..Vehicle::handout_full() };
+    let mut sim = Simulation {
+        vmodel: VehicleModel::FourWheel,
+        tmodel: TireModel::Fiala,
+        loads: LoadModel::Transfer,
+        integrator,
+        ..Simulation::default()
+    };
+    configure(&mut sim);
+    run(vehicle, sim, Driver::steering(step(4f64.to_radians())))
+}
+
+#[test]
+fn dopri5_with_load_transfer_converges_at_the_rate_its_tolerance_promises() {
+    // Before, the loads lagged one internal step: Uy's error fell tenfold
+    // per hundredfold of rtol. Reference: RK4 at dt = 2e-5 s.
+    let reference = transfer_step(IntegratorKind::Rk4, |s| s.dt = 2e-5);
+    let end = |h: &History, name: &str| col(h, name)[h.len() - 1];
+    let errors: Vec<f64> = [1e-6, 1e-8, 1e-10]
+        .iter()
+        .map(|&rtol| {
+            let h = transfer_step(IntegratorKind::Dopri5, |s| {
+                s.tolerances = vdsim::Tolerances { rtol, atol: 1e-14, ..vdsim::Tolerances::default() }
+            });
+            (end(&h, "Uy") - end(&reference, "Uy")).abs().max((end(&h, "r") - end(&reference, "r")).abs())
+        })
+        .collect();
+    let rate = (errors[0] / errors[2]).log10() / 4.0;
+    assert!(rate >= 0.9, "{rate:.2} decades of error per decade of rtol: {errors:?}");
+    assert!(errors[2] < 1e-11, "{errors:?}");
+}
+
+#[test]
+fn every_rows_loads_are_the_quasi_static_transfer_of_its_own_accelerations() {
+    // Fz from the row's ax and ay by the closed form (loads.md), by hand:
+    // Wf = m g b / L - m ax h / L, Wr = m g - Wf, per axle a shift of
+    // share m ay h / d to the right (turning left). Before, a row's loads
+    // came from another step's accelerations.
+    let v = Vehicle { roll_share_front: 0.6, ..Vehicle::handout_full() };
+    for integrator in [IntegratorKind::Euler, IntegratorKind::Rk4, IntegratorKind::Dopri5] {
+        let h = transfer_step(integrator, |_| ());
+        let (m, g, [df, dr], hc) = (v.m, 9.81, v.d.unwrap(), v.h.unwrap());
+        for k in 0..h.len() {
+            let (ax, ay) = (col(&h, "ax")[k], col(&h, "ay")[k]);
+            let wf = m * g * v.b / v.l - m * ax * hc / v.l;
+            let wr = m * g - wf;
+            let (sf, sr) = (0.6 * m * ay * hc / df, 0.4 * m * ay * hc / dr);
+            let want = [wf / 2.0 - sf, wf / 2.0 + sf, wr / 2.0 - sr, wr / 2.0 + sr];
+            for (w, want) in Wheel::ALL.iter().zip(want) {
+                let got = col(&h, &format!("Fz_{}", w.name()))[k];
+                assert!(
+                    (got - want).abs() <= 1e-9 * want.abs(),
+                    "{integrator:?} row {k} Fz_{}: {got} against {want}",
+                    w.name()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_lagged_loads_are_the_previous_points_accelerations() {
+    // "transfer_lagged": Euler's row k has the loads of row k - 1's ax, ay.
+    let h = transfer_step(IntegratorKind::Euler, |s| s.loads = LoadModel::TransferLagged);
+    let v = Vehicle { roll_share_front: 0.6, ..Vehicle::handout_full() };
+    let k = 200;
+    let (ax, ay) = (col(&h, "ax")[k - 1], col(&h, "ay")[k - 1]);
+    let wf = v.m * 9.81 * v.b / v.l - v.m * ax * 0.55 / v.l;
+    let want = wf / 2.0 - 0.6 * v.m * ay * 0.55 / 1.5;
+    assert!((col(&h, "Fz_lf")[k] - want).abs() <= 1e-9 * want, "{} against {want}", col(&h, "Fz_lf")[k]);
+}

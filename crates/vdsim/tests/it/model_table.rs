@@ -32,7 +32,17 @@ fn a_simulator_is_shared_between_threads_with_identical_results() {
 #[test]
 fn eval_is_a_pure_function_of_time_state_and_memory() {
     let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.05, steertime: 0.0 });
+    // The loads solved with the forces: no memory at all.
     let simulation = Simulation { loads: LoadModel::Transfer, ..Simulation::default() };
+    let sim = Simulator::new(Vehicle::handout_full(), simulation, driver.clone(), Initial::default()).unwrap();
+    let x = [0.3, 0.2, 1.0, 2.0, 0.1];
+    let (mut d1, mut d2) = ([0.0; 5], [0.0; 5]);
+    let a = sim.eval(0.5, &x, &Memory { accel: [0.0, 3.0], s: 0.0 }, &mut d1).unwrap();
+    let b = sim.eval(0.5, &x, &Memory { accel: [0.0, -7.0], s: 0.0 }, &mut d2).unwrap();
+    assert_eq!((a, d1), (b, d2));
+    assert!(!sim.has_memory());
+    // The lagged loads read the last point's accelerations from the memory.
+    let simulation = Simulation { loads: LoadModel::TransferLagged, ..Simulation::default() };
     let sim = Simulator::new(Vehicle::handout_full(), simulation, driver, Initial::default()).unwrap();
     let x = [0.3, 0.2, 1.0, 2.0, 0.1];
     let (mut d1, mut d2) = ([0.0; 5], [0.0; 5]);
