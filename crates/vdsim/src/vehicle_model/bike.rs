@@ -34,7 +34,7 @@ pub fn derivatives(
     delta: &PerWheel<f64>,
     torque: &PerWheel<f64>,
 ) -> Derivatives {
-    let (fxb, fyb) = body_forces(sim, forces, delta);
+    let (fxb, fyb) = body_forces(sim, forces, delta, false);
     let fyf = fyb.axle_sum(Axle::Front);
     let fyr = fyb.axle_sum(Axle::Rear);
     let fx_sum = fxb.axle_sum(Axle::Front) + fxb.axle_sum(Axle::Rear);

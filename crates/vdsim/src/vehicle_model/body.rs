@@ -91,27 +91,27 @@ pub(crate) fn slips_at(
 /// Tire forces turned from each wheel's frame into the body frame by its
 /// steer angle: Fx_b = Fx cos(delta) - Fy sin(delta),
 /// Fy_b = Fy cos(delta) + Fx sin(delta) (N). With `small_angle`, no rotation.
+/// Without wheel spin (Fx = 0) Fx_b = -Fy sin(delta): it pushes on no held
+/// speed, but a wheel off the centre line (`off_axis`: the four-wheel
+/// model) turns it into a yaw moment -y Fx_b; the bicycle's wheels are on
+/// the axis, so it skips the sine there (Fx_b = 0).
 #[inline(always)]
 pub(crate) fn body_forces(
     sim: &Simulation,
     forces: &TireForces,
     delta: &PerWheel<f64>,
+    off_axis: bool,
 ) -> (PerWheel<f64>, PerWheel<f64>) {
     if sim.small_angle {
         return (forces.fx, forces.fy);
     }
-    // sin, cos of each axle's steer; (0, 1) exactly for unsteered wheels,
-    // with no call.
-    let trig = delta.map_per_axle(|_, d| if d == 0.0 { (0.0, 1.0) } else { d.sin_cos() });
-    if !sim.longitudinal {
-        // No wheel spin, no Fx: Fx_b = -Fy sin(delta), Fy_b = Fy cos(delta).
-        // The steered wheels' Fx_b is no force along the body a held speed
-        // would feel, but its moment -y_i Fx_b,i about the CG is part of
-        // the yaw equation, as with wheel spin.
-        let fxb = PerWheel::from_fn(|w| -forces.fy[w] * trig[w].0);
-        let fyb = PerWheel::from_fn(|w| forces.fy[w] * trig[w].1);
-        return (fxb, fyb);
+    if !sim.longitudinal && !off_axis {
+        // cos(0) = 1 exactly: unsteered wheels need no call.
+        let cos = delta.map_per_axle(|_, d| if d == 0.0 { 1.0 } else { d.cos() });
+        return (PerWheel::splat(0.0), PerWheel::from_fn(|w| forces.fy[w] * cos[w]));
     }
+    // sin, cos of each axle's steer; (0, 1) exactly for unsteered wheels.
+    let trig = delta.map_per_axle(|_, d| if d == 0.0 { (0.0, 1.0) } else { d.sin_cos() });
     let fxb = PerWheel::from_fn(|w| forces.fx[w] * trig[w].1 - forces.fy[w] * trig[w].0);
     let fyb = PerWheel::from_fn(|w| forces.fy[w] * trig[w].1 + forces.fx[w] * trig[w].0);
     (fxb, fyb)

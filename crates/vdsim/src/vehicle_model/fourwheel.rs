@@ -40,7 +40,7 @@ pub fn derivatives(
     torque: &PerWheel<f64>,
 ) -> Derivatives {
     let pos = wheel_positions(vehicle);
-    let (fxb, fyb) = body_forces(sim, forces, delta);
+    let (fxb, fyb) = body_forces(sim, forces, delta, true);
     let (mut fx_sum, mut fy_sum, mut mz) = (0.0, 0.0, 0.0);
     for w in Wheel::ALL {
         let (x, y) = pos[w];
