@@ -78,8 +78,12 @@ pub struct Simulator {
 }
 
 /// Each wheel's [`Tire::friction_limit`], if every wheel has one.
-fn friction_of(tire: &dyn Tire) -> Option<PerWheel<f64>> {
-    let mu = PerWheel::from_fn(|w| tire.friction_limit(w));
+/// Each wheel's friction bound for the physics guard: the tire's real peak
+/// in pure side slip for a run without slip ratios ([`Tire::lateral_peak`]:
+/// 0.72 mu_peak for the handout's Fiala tire, not mu_peak), its limit in
+/// any direction with them ([`Tire::friction_limit`]).
+fn friction_of(tire: &dyn Tire, longitudinal: bool) -> Option<PerWheel<f64>> {
+    let mu = PerWheel::from_fn(|w| if longitudinal { tire.friction_limit(w) } else { tire.lateral_peak(w) });
     if mu.0.iter().all(|m| m.is_some_and(f64::is_finite)) { Some(mu.map(|_, m| m.unwrap_or(0.0))) } else { None }
 }
 
@@ -262,7 +266,7 @@ impl Simulator {
         let layout = Layout::new(&simulation, &vehicle, &driver)?;
         let tire = simulation.tmodel.build(&vehicle)?;
         let envelope = Envelope::of(&*tire, &simulation, &initial);
-        let friction = friction_of(&*tire);
+        let friction = friction_of(&*tire, simulation.longitudinal);
         let relaxation = Relaxation::new(&vehicle, &simulation, &*tire)?;
         let recording = recording_of(&simulation, &layout)?;
         let static_grip = static_grip_of(friction.as_ref(), &vehicle, &simulation);
@@ -287,7 +291,7 @@ impl Simulator {
     /// tire has no relaxation lengths of its own and the vehicle gives none.
     pub fn with_tire(mut self, tire: Arc<dyn Tire>) -> Result<Self, ParamError> {
         self.relaxation = Relaxation::new(&self.vehicle, &self.simulation, &*tire)?;
-        self.friction = friction_of(&*tire);
+        self.friction = friction_of(&*tire, self.simulation.longitudinal);
         self.static_grip = static_grip_of(self.friction.as_ref(), &self.vehicle, &self.simulation);
         self.tire = tire;
         Ok(self)

@@ -156,16 +156,16 @@ fn fit_fiala(
         );
     }
     println!(
-        "  (peak: the largest |Fy| / Fz of each curve; the Fiala tire peaks below mu_peak Fz when mu_slide < mu_peak)"
+        "  (peak: the largest |Fy| / Fz of each curve; the Fiala tire's is mu_peak (4 - 3 r) / (3 - 2 r)^2, r = mu_slide / mu_peak)"
     );
     super::print_written(out_dir, &files);
     Ok(())
 }
 
-/// The fitted Fiala tire's peak |Fy| / Fz over the curves' slip angles.
+/// The fitted Fiala tire's peak |Fy| / Fz, in closed form
+/// ([`vdsim::tire::fiala::peak_friction`]).
 fn fiala_peak_mu(fit: &vdsim::tire::fit::FialaFit) -> f64 {
-    let fy = |a| vdsim::tire::fiala::lateral_force(fit.ca, fit.mu_peak, fit.mu_slide, a, fit.fz);
-    (0..POINTS).map(|i| fy(alpha(i)).abs()).fold(0.0f64, f64::max) / fit.fz
+    vdsim::tire::fiala::peak_friction(fit.mu_peak, fit.mu_slide)
 }
 
 /// The file's peak |Fy0| / Fz over the curves' slip angles.

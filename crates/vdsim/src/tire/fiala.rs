@@ -42,9 +42,17 @@ impl Tire for FialaTire {
         Some(sliding_slip_angle(p.ca, p.mu_peak, fz))
     }
 
-    /// mu_peak: the force never exceeds mu_peak Fz.
+    /// mu_peak: the force never exceeds mu_peak Fz (with a slip ratio, Fx
+    /// reaches it).
     fn friction_limit(&self, wheel: Wheel) -> Option<f64> {
         Some(self.params[wheel].mu_peak)
+    }
+
+    /// [`peak_friction`]: in pure side slip the force peaks below mu_peak
+    /// Fz when mu_slide < mu_peak.
+    fn lateral_peak(&self, wheel: Wheel) -> Option<f64> {
+        let p = &self.params[wheel];
+        Some(peak_friction(p.mu_peak, p.mu_slide))
     }
 }
 
@@ -189,6 +197,26 @@ impl Brush {
     }
 }
 
+/// The Fiala tire's peak in pure side slip, as a share of Fz:
+/// mu_peak (4 - 3 r) / (3 - 2 r)^2 with r = mu_slide / mu_peak (0 <= r <= 1).
+///
+/// With u = Ca |tan alpha| / (3 mu_peak Fz) (u = 1 at alpha_sl) the curve is
+/// |Fy| / (mu_peak Fz) = 3 u - 3 (2 - r) u^2 + (3 - 2 r) u^3, whose slope
+/// 3 (1 - u) (1 - (3 - 2 r) u) vanishes at u = 1 / (3 - 2 r): the peak,
+/// at tan|alpha| = 3 mu_peak Fz / (Ca (3 - 2 r)) ([`peak_slip_angle`]).
+/// r = 1 gives mu_peak (the curve saturates); the handout's r = 2/3 gives
+/// 0.72 mu_peak (0.864 for mu_peak = 1.2); r = 0 gives 4/9 mu_peak.
+pub fn peak_friction(mu_peak: f64, mu_slide: f64) -> f64 {
+    let r = (mu_slide / mu_peak).clamp(0.0, 1.0);
+    mu_peak * (4.0 - 3.0 * r) / ((3.0 - 2.0 * r) * (3.0 - 2.0 * r))
+}
+
+/// The slip angle of [`peak_friction`], rad: atan(3 mu_peak Fz / (Ca (3 - 2 r))).
+pub fn peak_slip_angle(ca: f64, mu_peak: f64, mu_slide: f64, fz: f64) -> f64 {
+    let r = (mu_slide / mu_peak).clamp(0.0, 1.0);
+    (3.0 * mu_peak * fz / (ca * (3.0 - 2.0 * r))).atan()
+}
+
 /// The sliding slip angle alpha_sl = atan(3 mu_peak Fz / Ca), rad: beyond it the
 /// whole contact patch slides.
 pub fn sliding_slip_angle(ca: f64, mu_peak: f64, fz: f64) -> f64 {
@@ -259,6 +287,37 @@ mod tests {
             -ca * z + c2 * z.abs() * z - c3 * z * z * z
         } else {
             -mu_slide * fz * alpha.signum()
+        }
+    }
+
+    #[test]
+    fn the_handout_tires_peak_is_0_864_of_the_load() {
+        // mu_peak = 1.2, mu_slide = 0.8: r = 2/3, (4 - 2) / (5/3)^2 = 0.72.
+        assert!((peak_friction(1.2, 0.8) - 0.864).abs() < 1e-15);
+        assert_eq!(peak_friction(1.2, 1.2), 1.2);
+    }
+
+    proptest! {
+        #[test]
+        fn the_peak_is_the_curves_largest_force(
+            ca in 1e4f64..5e5,
+            fz in 100.0f64..2e4,
+            mu_peak in 0.1f64..2.0,
+            ratio in 0.0f64..=1.0,
+        ) {
+            // A dense scan of the curve itself (not the closed form's own
+            // algebra): its largest |Fy| / Fz, and the value at the peak's
+            // slip angle.
+            let mu_slide = mu_peak * ratio;
+            let peak = peak_friction(mu_peak, mu_slide);
+            let sl = sliding_slip_angle(ca, mu_peak, fz);
+            let scanned = (0..=20_000)
+                .map(|i| lateral_force(ca, mu_peak, mu_slide, 1.2 * sl * i as f64 / 20_000.0, fz).abs() / fz)
+                .fold(0.0f64, f64::max);
+            prop_assert!(scanned <= peak * (1.0 + 1e-12), "scan {} above {}", scanned, peak);
+            prop_assert!(scanned >= peak * (1.0 - 1e-6), "scan {} below {}", scanned, peak);
+            let at = lateral_force(ca, mu_peak, mu_slide, peak_slip_angle(ca, mu_peak, mu_slide, fz), fz).abs() / fz;
+            prop_assert!((at - peak).abs() <= 1e-9 * peak, "{} at the peak's slip angle, {}", at, peak);
         }
     }
 

@@ -44,6 +44,12 @@ impl Tire for FialaCoupledTire {
     fn friction_limit(&self, wheel: Wheel) -> Option<f64> {
         Some(self.params[wheel].mu_peak)
     }
+
+    /// At kappa = 0 the lateral Fiala's peak ([`super::fiala::peak_friction`]).
+    fn lateral_peak(&self, wheel: Wheel) -> Option<f64> {
+        let p = &self.params[wheel];
+        Some(super::fiala::peak_friction(p.mu_peak, p.mu_slide))
+    }
 }
 
 /// `(Fx, Fy)` in N. The demanded longitudinal force is the linear one,

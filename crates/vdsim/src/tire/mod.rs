@@ -141,6 +141,13 @@ pub trait Tire: Send + Sync + fmt::Debug {
         None
     }
 
+    /// The largest |Fy| / Fz in pure side slip (no slip ratio), if the
+    /// model saturates: what bounds |ay| in runs without wheel spin.
+    /// Default: [`Tire::friction_limit`].
+    fn lateral_peak(&self, wheel: Wheel) -> Option<f64> {
+        self.friction_limit(wheel)
+    }
+
     /// `wheel`'s relaxation lengths at load `fz` (N), if the model has its
     /// own (a `.tir` file's PTY and PTX coefficients): what
     /// `simulation.relaxation` lags the slips over where `vehicle.sigma_alpha`

@@ -137,3 +137,49 @@ fn rows_hold_the_state_and_the_values_computed_from_it() {
     assert_eq!(h.column("delta_lr").unwrap().iter().copied().fold(0.0, f64::max), 0.0);
     assert_eq!(*h.column("t").unwrap().last().unwrap(), 3.0);
 }
+
+/// A tire that gives more side force than its stated peak in pure side
+/// slip (as a tire with a mistake would): the physics guard's bound.
+#[derive(Debug)]
+struct Overreaching;
+
+impl vdsim::Tire for Overreaching {
+    fn name(&self) -> &str {
+        "overreaching"
+    }
+
+    fn forces(&self, _wheel: vdsim::Wheel, alpha: f64, _kappa: f64, fz: f64) -> (f64, f64) {
+        (0.0, -fz * (10.0 * alpha).tanh())
+    }
+
+    fn friction_limit(&self, _wheel: vdsim::Wheel) -> Option<f64> {
+        Some(1.0)
+    }
+
+    fn lateral_peak(&self, _wheel: vdsim::Wheel) -> Option<f64> {
+        Some(0.6)
+    }
+}
+
+#[test]
+fn without_slip_ratios_the_guard_bounds_ay_by_the_tires_lateral_peak() {
+    // Before, the bound was sum mu_peak Fz (1.2 g for the handout's Fiala
+    // tire, whose real lateral peak is 0.864 g): nothing between the two
+    // was caught. A tire that gives up to 1.0 Fz while its lateral peak is
+    // 0.6: a hard step fails as soon as |ay| passes 0.6 g (and the margin).
+    let driver = vdsim::Driver::steering(vdsim::StepSteer { delta0: 0.0, deltaf: 0.1, steertime: 0.1 });
+    let sim = vdsim::Simulator::new(
+        vdsim::Vehicle::handout(),
+        vdsim::Simulation::default(),
+        driver,
+        vdsim::Initial::default(),
+    )
+    .unwrap()
+    .with_tire(std::sync::Arc::new(Overreaching))
+    .unwrap();
+    let err = sim.run(&mut vdsim::History::new()).unwrap_err();
+    let text = err.to_string();
+    assert!(text.contains("ay (beyond the tires' friction limit)"), "{text}");
+    let limit = 1.02 * 0.6 * 9.81 + 0.05;
+    assert!(text.contains(&vdsim::display::short(limit)), "{text} (limit {limit})");
+}
