@@ -374,3 +374,36 @@ fn the_lagged_loads_are_the_previous_points_accelerations() {
     let want = wf / 2.0 - 0.6 * v.m * ay * 0.55 / 1.5;
     assert!((col(&h, "Fz_lf")[k] - want).abs() <= 1e-9 * want, "{} against {want}", col(&h, "Fz_lf")[k]);
 }
+
+#[test]
+fn a_locked_wheel_stays_locked_only_while_brake_and_tire_would_turn_it_backwards() {
+    // omega = 0 at 20 m/s: the sliding tire pulls back with Fx = -mu_slide Fz,
+    // a moment Re |Fx| (about 1.2 kN m on a front wheel) that turns the wheel
+    // forwards. A light brake (100 N m) cannot hold it: it spins up. A hard
+    // one (3000 N m) can: domega/dt is held at 0, never negative.
+    let state: Vec<(String, f64)> = [("Ux".to_string(), 20.0)]
+        .into_iter()
+        .chain(Wheel::ALL.iter().map(|w| (format!("omega_{}", w.name()), 0.0)))
+        .collect();
+    let state: Vec<(&str, f64)> = state.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    for (brake, spins) in [(100.0, true), (3000.0, false)] {
+        let driver = Driver::new(straight(), ConstantTorque(PerWheel::splat(-brake)));
+        let sim = Simulator::new(
+            Vehicle::handout_full(),
+            longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-4, 1.0),
+            driver,
+            Initial::default(),
+        )
+        .unwrap();
+        let (d, cols) = evaluate(&sim, 0.5, &state);
+        for w in Wheel::ALL {
+            let (domega, fx) = (value(&d, &format!("omega_{}", w.name())), value(&cols, &format!("Fx_{}", w.name())));
+            let free = (-brake - 0.31 * fx) / 1.2; // Jw domega/dt = T - Re Fx, unheld
+            if spins {
+                assert!(free > 0.0 && domega == free, "{brake} N m, {}: {domega} (unheld {free})", w.name());
+            } else {
+                assert!(free < 0.0 && domega == 0.0, "{brake} N m, {}: {domega} (unheld {free})", w.name());
+            }
+        }
+    }
+}
