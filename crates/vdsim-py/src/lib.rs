@@ -164,6 +164,11 @@ fn failure_of(e: &SimError) -> (String, f64, String, Option<String>, Option<Stri
         SimError::Unstable { .. } => ("unstable", Some("integrate".into()), Some("dt".into()), None),
         SimError::StepTooSmall { .. } => ("step_too_small", Some("integrate".into()), Some("h".into()), None),
         SimError::TooManySteps { .. } => ("too_many_steps", Some("integrate".into()), Some("steps".into()), None),
+        // The state the fastest mode moves most, where it was found.
+        SimError::Stiff { fastest, .. } => {
+            let state = fastest.as_ref().and_then(|m| m.states.first().cloned()).unwrap_or_else(|| "h".into());
+            ("stiff", Some("integrate".into()), Some(state), None)
+        }
         _ => ("failed", None, None, None),
     };
     (e.to_string(), e.time(), kind.into(), block, quantity, wheel)

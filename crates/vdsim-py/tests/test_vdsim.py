@@ -160,6 +160,12 @@ def test_a_failed_run_raises_simulation_error_with_where_and_the_history():
     with pytest.raises(vdsim.SimulationError, match="the integration is unstable") as e:
         vdsim.run(None, set={"simulation.dt": 0.1})
     assert e.value.kind == "unstable"
+    # A stiff run under dopri5 stops early, naming the state of its fastest mode.
+    with pytest.raises(vdsim.SimulationError, match="the run is stiff") as e:
+        vdsim.run(str(EXAMPLES / "accel-out-of-corner.toml"),
+                  set={"vehicle.Jw": 1e-5, "simulation.integrator": "dopri5"})
+    assert (e.value.kind, e.value.block) == ("stiff", "integrate")
+    assert e.value.quantity.startswith("omega_")
 
 
 def test_explain_is_the_clis_text():
