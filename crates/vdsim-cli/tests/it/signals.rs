@@ -54,7 +54,11 @@ fn sigint_and_sigterm_leave_no_temporary_files_and_exit_130_and_143() {
             if got == Some(0) {
                 continue; // finished before the signal came: nothing to check
             }
-            assert_eq!(got, Some(code), "SIG{signal} after {delay_ms} ms");
+            // None: the signal came before the process had installed its
+            // handler (on a loaded machine the binary may take longer than
+            // 30 ms to load), so it died at once, having written nothing;
+            // the checks below hold all the same.
+            assert!(got == Some(code) || got.is_none(), "SIG{signal} after {delay_ms} ms: {got:?}");
             assert_eq!(temporaries(dir.path()), Vec::<String>::new(), "SIG{signal} after {delay_ms} ms");
             // The folder this run made is gone if nothing finished in it.
             if out.exists() {
@@ -109,7 +113,8 @@ fn an_interrupted_rerun_leaves_no_earlier_summary_or_figures() {
         if got == Some(0) {
             continue; // finished before the signal came
         }
-        assert_eq!(got, Some(130));
+        // None: killed before its handler was installed (see above).
+        assert!(got == Some(130) || got.is_none(), "{got:?}");
         let mut left: Vec<String> =
             std::fs::read_dir(&out).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
         left.sort();
