@@ -304,10 +304,6 @@ impl Expression<'_> {
         let value = match self.peek() {
             Some(b'\'') => MatlabValue::Text(self.string()?),
             Some(b'{') => self.cell()?,
-            Some(b'[') => match self.sum()? {
-                Operand::Number(x) => MatlabValue::Number(x),
-                Operand::Vector(v) => MatlabValue::Vector(v),
-            },
             None => return Err("nothing after `=`: give the value".into()),
             _ => {
                 let start = self.at;
@@ -547,18 +543,7 @@ impl Expression<'_> {
     fn atom(&mut self) -> Result<Operand, String> {
         self.skip_spaces();
         match self.peek() {
-            Some(b'(') => {
-                self.at += 1;
-                self.depth_guard()?;
-                let x = self.sum()?;
-                self.depth -= 1;
-                self.skip_spaces();
-                if self.peek() != Some(b')') {
-                    return Err(format!("`{}` where a `)` closes the parenthesis", self.rest()));
-                }
-                self.at += 1;
-                Ok(x)
-            }
+            Some(b'(') => self.parenthesized("the parenthesis"),
             Some(b'[') => Ok(Operand::Vector(self.bracket()?)),
             Some(c) if c.is_ascii_digit() || c == b'.' => self.number(),
             Some(c) if c.is_ascii_alphabetic() => {
@@ -619,16 +604,22 @@ impl Expression<'_> {
                 ));
             }
         };
+        Ok(self.parenthesized(&format!("{name}("))?.map(f))
+    }
+
+    /// `( sum )` from the `(` here; `what` names it in the message when the
+    /// `)` is missing.
+    fn parenthesized(&mut self, what: &str) -> Result<Operand, String> {
         self.at += 1;
         self.depth_guard()?;
         let x = self.sum()?;
         self.depth -= 1;
         self.skip_spaces();
         if self.peek() != Some(b')') {
-            return Err(format!("`{}` where a `)` closes {name}(", self.rest()));
+            return Err(format!("`{}` where a `)` closes {what}", self.rest()));
         }
         self.at += 1;
-        Ok(x.map(f))
+        Ok(x)
     }
 
     fn number(&mut self) -> Result<Operand, String> {
