@@ -151,11 +151,7 @@ fn check_model_needs(vehicle: &Vehicle, simulation: &Simulation) -> Result<(), P
         needs(vehicle.jw.is_some(), "vehicle.Jw", by, "each wheel's spin inertia, kg m^2")?;
     }
     if simulation.loads.transfers() {
-        let by = if simulation.loads == LoadModel::Transfer {
-            "simulation.loads = \"transfer\""
-        } else {
-            "simulation.loads = \"transfer_lagged\""
-        };
+        let by = &format!("simulation.loads = \"{}\"", simulation.loads.name());
         needs(vehicle.h.is_some(), "vehicle.h", by, "the CG height, m")?;
         needs(vehicle.d.is_some(), "vehicle.d", by, "track widths [front, rear], m")?;
     }
