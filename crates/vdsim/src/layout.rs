@@ -122,6 +122,8 @@ pub struct Layout {
     /// Slots of [`Signals::flat`] the finite check reads: the vehicle's and
     /// the controllers' (and, with relaxation, every slot).
     used_slots: usize,
+    /// Which blocks and quantities `--trace` shows.
+    trace_shape: crate::signals::TraceShape,
 }
 
 /// The states every model has, then those of longitudinal runs, then the
@@ -312,6 +314,11 @@ impl Layout {
             // The relaxation's slips come after the controllers' slots.
             used_slots: if simulation.relaxation { crate::signals::SLOTS } else { slot!(own) + own.names.len() },
             own,
+            trace_shape: crate::signals::TraceShape {
+                longitudinal: simulation.longitudinal,
+                relaxation: simulation.relaxation,
+                loads: simulation.loads,
+            },
         })
     }
 
@@ -592,11 +599,7 @@ impl Layout {
             (!parts.is_empty()).then(|| format!("              own: {}", parts.join(", ")))
         };
         let mut lines: Vec<String> = Vec::new();
-        let shape = crate::signals::TraceShape {
-            longitudinal: self.columns.iter().any(|c| c.quantity.name == "kappa_lf"),
-            relaxation: self.index.slip_angle.is_some(),
-        };
-        for line in signals.trace(shape).lines() {
+        for line in signals.trace(self.trace_shape).lines() {
             lines.push(line.to_string());
             let block = match line.split_whitespace().next() {
                 Some("steering") => Block::Steering,

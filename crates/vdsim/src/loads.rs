@@ -37,6 +37,17 @@ impl LoadModel {
         }
     }
 
+    /// What the loads block reads, as `--trace` names it: the static
+    /// weights; the ax, ay of the same evaluation (solved with the forces);
+    /// or the previous accepted point's ax, ay.
+    pub fn inputs(self) -> &'static str {
+        match self {
+            LoadModel::Static => "static weights",
+            LoadModel::Transfer => "ax, ay of this evaluation, solved with the forces",
+            LoadModel::TransferLagged => "previous point's ax, ay",
+        }
+    }
+
     /// Whether the loads move with the accelerations (and need the CG
     /// height and track widths).
     pub fn transfers(self) -> bool {

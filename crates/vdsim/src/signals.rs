@@ -93,6 +93,9 @@ pub struct TraceShape {
     pub longitudinal: bool,
     /// The tires' slips lag (`simulation.relaxation`).
     pub relaxation: bool,
+    /// How the loads block finds Fz (`simulation.loads`), which sets what
+    /// its line says it reads.
+    pub loads: crate::loads::LoadModel,
 }
 
 impl Signals {
@@ -119,7 +122,7 @@ impl Signals {
             Wheel::ALL.iter().map(|&w| format!("{} {}", w.name(), readable(v[w]))).collect::<Vec<_>>().join(", ")
         };
         let s = &self.state;
-        let TraceShape { longitudinal, relaxation } = shape;
+        let TraceShape { longitudinal, relaxation, loads } = shape;
         let mut lines = Vec::new();
         let (uy, r) = (readable(s.uy), readable(s.r));
         lines.push(if longitudinal {
@@ -151,7 +154,7 @@ impl Signals {
                 kappa(&self.kappa, "kappa")
             ));
         }
-        lines.push(format!("  loads       (previous ax, ay) -> Fz [N]: {}", wheels(&self.fz)));
+        lines.push(format!("  loads       ({}) -> Fz [N]: {}", loads.inputs(), wheels(&self.fz)));
         if relaxation {
             lines.push(format!(
                 "  relaxation  (alpha_kin{}, Fz; states alpha_t [rad]: {}{}) -> alpha [rad]: {}{}",

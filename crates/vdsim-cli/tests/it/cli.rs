@@ -413,10 +413,14 @@ fn trace_prints_every_block_in_loop_order_for_the_window() {
     assert!(positions.windows(2).all(|w| w[0] < w[1]), "blocks out of loop order: {text}");
     assert!(text.contains("delta [rad]: lf 0.0349066"), "{text}");
     assert!(text.contains("(euler, h = 0.001 s) -> Uy = 0.00723012"), "{text}");
+    assert!(text.contains("  loads       (static weights) -> Fz [N]"), "{text}");
     // Only the quantities a lateral model has: no torques, spins, slip
-    // ratios or longitudinal forces, and no exponent for a plain number.
+    // ratios or longitudinal forces, and no exponent for a plain number
+    // (in the trace itself: the summary after it names the output folder,
+    // whose random name may hold "e0").
+    let trace = &text[..text.find("vdsim: ").expect("the run's summary after the trace")];
     for absent in ["torques", "omega", "kappa", "Fx", "dUx/dt", "e-", "e0", "e1"] {
-        assert!(!text.contains(absent), "the trace shows {absent}: {text}");
+        assert!(!trace.contains(absent), "the trace shows {absent}: {trace}");
     }
     vdsim().args(["run", "--trace", "1:0"]).assert().code(2).stderr(predicate::str::contains("T0 <= T1"));
 }
@@ -439,6 +443,7 @@ fn trace_replays_load_transfer_with_the_loads_the_run_used() {
     let fz_lf = row[header.iter().position(|h| *h == "Fz_lf").unwrap()];
     let shown = vdsim::display::readable(fz_lf);
     assert!(text.contains(&format!("Fz [N]: lf {shown}")), "trace Fz differs from the history's {fz_lf}: {text}");
+    assert!(text.contains("  loads       (ax, ay of this evaluation, solved with the forces) -> Fz"), "{text}");
 }
 
 #[test]
