@@ -228,6 +228,7 @@ fn integrator_json(method: IntegratorKind, stats: &vdsim::RunStats, output: &str
         "accepted_steps": stats.steps,
         "rejected_steps": stats.rejected,
         "evaluations": stats.evaluations,
+        "events": stats.events,
     })
 }
 

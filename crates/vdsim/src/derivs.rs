@@ -13,6 +13,10 @@ pub fn derivs(
     forces: &TireForces,
     delta: &PerWheel<f64>,
     torque: &PerWheel<f64>,
+    spin: &crate::wheel_lock::SpinModes,
 ) -> Derivatives {
-    simulation.vmodel.derivatives(simulation, vehicle, state, forces, delta, torque)
+    let d = simulation.vmodel.derivatives(simulation, vehicle, state, forces, delta, torque);
+    // The lock rule, in each wheel's mode.
+    let domega = PerWheel::from_fn(|w| crate::wheel_lock::spin_rate(spin[w], state.omega[w], d.domega[w]));
+    Derivatives { domega, ..d }
 }

@@ -563,6 +563,12 @@ impl Layout {
         }
     }
 
+    /// The wheel spins in `x` as they are (rad/s; the blocks read them
+    /// through [`Layout::state`] as max(omega, 0)), or 0 without them.
+    pub fn omega(&self, x: &[f64]) -> PerWheel<f64> {
+        self.index.omega.map_or(PerWheel::splat(0.0), |o| PerWheel::from_fn(|w| x[o[w]]))
+    }
+
     /// Indices of the states held at a bound at `x`: locked wheels.
     pub fn held_states(&self, x: &[f64]) -> Vec<usize> {
         self.index.omega.map_or(Vec::new(), |o| o.0.into_iter().filter(|&i| x[i] <= 0.0).collect())

@@ -68,6 +68,7 @@ mod tireforces;
 pub mod torques;
 pub mod vehicle_model;
 mod wheel;
+pub mod wheel_lock;
 
 pub use control::{ControlInput, Own, SteeringController, TorqueController};
 pub use derivs::derivs;

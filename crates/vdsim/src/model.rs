@@ -99,6 +99,30 @@ pub trait Model {
         crate::record::Recording::default()
     }
 
+    /// How many event functions the model has: switches of a mode held
+    /// over each step (a wheel's lock and release), which an adaptive
+    /// method locates and restarts at. Default: 0.
+    fn event_count(&self) -> usize {
+        0
+    }
+
+    /// Sets the modes in `memory` from the model's rules at `(t, x)`, to be
+    /// held over the steps that follow (the right-hand side then has no
+    /// jump inside a step); each ends at an event ([`Model::events`]). The
+    /// adaptive driver calls it at the start, at each breakpoint and at
+    /// each event. Models without modes (and fixed-step runs, which never
+    /// call it) keep the rules read off the state. Default: nothing.
+    fn hold_modes(&self, _t: f64, _x: &[f64], _memory: &mut Self::Memory) -> Result<(), Fault> {
+        Ok(())
+    }
+
+    /// The event functions at the state `x` whose evaluation gave
+    /// `signals`, under `memory`'s modes, into `out` (length
+    /// [`Model::event_count`]): each is >= 0 while its mode holds, and the
+    /// mode ends where it falls below 0 (the driver stops at most a
+    /// tolerance past the switch). Default: nothing.
+    fn events(&self, _x: &[f64], _signals: &Self::Signals, _memory: &Self::Memory, _out: &mut [f64]) {}
+
     /// Whether [`Model::accept`] changes later evaluations (so an evaluation
     /// made before it, such as a first-same-as-last stage, must be redone).
     /// Default: false.

@@ -120,6 +120,9 @@ pub struct RunStats {
     pub steps: usize,
     /// Rejected step attempts (adaptive method).
     pub rejected: usize,
+    /// Events located (adaptive method): a wheel's lock or release, where a
+    /// step ended and the method restarted ([`crate::Model::events`]).
+    pub events: usize,
     /// Points handed to the sink.
     pub points: usize,
     /// Model evaluations, all of them: the integrator's stages and those made
@@ -216,8 +219,9 @@ pub enum SimError {
         h: f64,
         /// The test's estimate of h |lambda|.
         h_lambda: f64,
-        /// The fastest mode of the model linearised there.
-        fastest: Option<crate::stability::FastestMode>,
+        /// The fastest mode of the model linearised there (boxed: it is
+        /// large, and the error travels by value).
+        fastest: Option<Box<crate::stability::FastestMode>>,
         /// What the run did up to there.
         stats: RunStats,
     },
@@ -423,6 +427,7 @@ impl<'a, M: Model, S: Sink> Recorder<'a, M, S> {
     fn finish(&mut self, counts: &StepCounts) {
         self.stats.steps = counts.accepted;
         self.stats.rejected = counts.rejected;
+        self.stats.events = counts.events;
         self.stats.evaluations += counts.evaluations;
         self.stats.loop_seconds = self.start.elapsed().as_secs_f64();
         if let Some(thin) = &mut self.thinned {
@@ -517,6 +522,15 @@ const H_MIN_FRACTION: f64 = 1e-12;
 /// (several seconds of work); a shorter stiff stretch runs on.
 pub const STIFF_STEP_BUDGET: f64 = 4e6;
 
+/// How closely an adaptive run locates an event in time: to this fraction
+/// of max(1 s, |t|) (about 1e-12 s in a run of seconds), far inside any
+/// tolerance a run may ask for.
+pub const EVENT_TIME_TOLERANCE: f64 = 1e-12;
+
+/// Most iterations locating one event (the Illinois method takes a few
+/// dozen at most on a smooth event function; bisection would take 40).
+const MAX_EVENT_ITERATIONS: usize = 200;
+
 /// The most steps (accepted and rejected) an adaptive run may take: the
 /// fixed-step grid's limit, [`crate::Simulation::MAX_STEPS`].
 pub const MAX_ADAPTIVE_STEPS: usize = crate::Simulation::MAX_STEPS as usize;
@@ -534,6 +548,9 @@ struct Adaptive<'a, M: Model, A: AdaptiveIntegrator, S: Sink> {
     scratch: Vec<f64>,
     breakpoints: Vec<f64>,
     next_bp: usize,
+    /// The event functions at the current point, and at a trial point.
+    g: Vec<f64>,
+    g_trial: Vec<f64>,
     /// Time, s, and the next step to try, s.
     t: f64,
     h: f64,
@@ -558,11 +575,98 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
     }
 
     /// Evaluates at the current point into k1 and updates the memory; the
-    /// signals are also the point's record.
+    /// signals are also the point's record. With events, the modes to hold
+    /// from here are set first, and the event functions read.
     fn restart_here(&mut self) -> Result<M::Signals, SimError> {
+        if !self.g.is_empty() {
+            let (t, counts) = (self.t, self.counts);
+            self.rec.stats.evaluations += 1;
+            self.model.hold_modes(t, &self.x, &mut self.memory).map_err(|f| self.rec.fail(t, f, &counts))?;
+        }
         let s = eval_or_fail!(self.rec, self.model, self.t, &self.x, &self.memory, self.method.k1_mut(), &self.counts);
         self.model.accept(&s, &mut self.memory);
+        self.model.events(&self.x, &s, &self.memory, &mut self.g);
         Ok(s)
+    }
+
+    /// The fraction of the step `[t_old, t_old + h]` just accepted at which
+    /// its first event happens, if one does: an event function that was >= 0
+    /// at the step's start and is < 0 at its end (`last`, the evaluation at
+    /// the end). Located on the dense output by the Illinois method (regula
+    /// falsi that halves the stale end's value) on the least of the crossing
+    /// functions, to [`EVENT_TIME_TOLERANCE`]; the fraction returned is the
+    /// bracket's far end, just past the switch, where the model's rules
+    /// already give the new mode. `self.x` is the step's end, not yet
+    /// projected; without an event its event functions become the current
+    /// ones.
+    fn locate_event(&mut self, t_old: f64, h: f64, last: &M::Signals) -> Result<Option<f64>, SimError> {
+        if self.g.is_empty() {
+            return Ok(None);
+        }
+        self.model.events(&self.x, last, &self.memory, &mut self.g_trial);
+        let crossing: Vec<usize> = (0..self.g.len()).filter(|&j| self.g[j] >= 0.0 && self.g_trial[j] < 0.0).collect();
+        if crossing.is_empty() {
+            std::mem::swap(&mut self.g, &mut self.g_trial);
+            return Ok(None);
+        }
+        let least = |g: &[f64]| crossing.iter().map(|&j| g[j]).fold(f64::INFINITY, f64::min);
+        let (mut lo, mut hi) = (0.0, 1.0);
+        let (mut g_lo, mut g_hi) = (least(&self.g), least(&self.g_trial));
+        let mut side = 0;
+        let tolerance = EVENT_TIME_TOLERANCE * t_old.abs().max(1.0);
+        for _ in 0..MAX_EVENT_ITERATIONS {
+            if (hi - lo) * h <= tolerance {
+                break;
+            }
+            let mut theta = hi - g_hi * (hi - lo) / (g_hi - g_lo);
+            if !(theta > lo && theta < hi) {
+                theta = 0.5 * (lo + hi);
+            }
+            self.method.interpolate(theta, &mut self.xg);
+            let t = t_old + theta * h;
+            let s = eval_or_fail!(self.rec, self.model, t, &self.xg, &self.memory, &mut self.scratch, &self.counts);
+            self.model.events(&self.xg, &s, &self.memory, &mut self.g_trial);
+            let g = least(&self.g_trial);
+            if g >= 0.0 {
+                (lo, g_lo) = (theta, g);
+                if side == -1 {
+                    g_hi *= 0.5;
+                }
+                side = -1;
+            } else {
+                (hi, g_hi) = (theta, g);
+                if side == 1 {
+                    g_lo *= 0.5;
+                }
+                side = 1;
+            }
+        }
+        Ok(Some(hi))
+    }
+
+    /// Ends the step just accepted at its event, at fraction `theta`: the
+    /// state there from the dense output, the grid points before it
+    /// recorded, and a restart in the new modes. (An event at the very end
+    /// of a step that landed on a breakpoint is at the breakpoint.)
+    fn restart_at_event(&mut self, step: &Accepted<M::Signals>, theta: f64, mode: OutputMode) -> Result<(), SimError> {
+        let (t_old, h) = (step.t_old, step.h);
+        self.method.interpolate(theta, &mut self.x);
+        self.model.project(&mut self.x);
+        self.t = t_old + theta * h;
+        if step.lands && theta >= 1.0 {
+            self.t = self.stop();
+            self.next_bp = (self.next_bp + 1).min(self.breakpoints.len());
+        }
+        self.counts.events += 1;
+        if mode == OutputMode::Grid {
+            self.record_grid(t_old, h)?;
+        }
+        let s = self.restart_here()?;
+        if mode == OutputMode::Steps {
+            self.rec.record(self.t, &s, self.t - t_old);
+        }
+        self.h = self.fresh_step()?;
+        Ok(())
     }
 
     /// A fresh first step from the current point, up to the next stop (past
@@ -665,7 +769,7 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
         let fastest =
             match (crate::stability::linearize(self.model, t, &self.x, &self.memory), self.method.stability_function())
             {
-                (Ok(lin), Some(r)) => crate::stability::fastest_mode(&lin, r, &names),
+                (Ok(lin), Some(r)) => crate::stability::fastest_mode(&lin, r, &names).map(Box::new),
                 _ => None,
             };
         self.rec.stop(&self.counts, |stats| SimError::Stiff { t, t_end, h, h_lambda, fastest, stats })
@@ -697,6 +801,9 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
         let step = self.accepted_step()?;
         self.counts.accepted += 1;
         self.method.accept(step.h, &mut self.x);
+        if let Some(theta) = self.locate_event(step.t_old, step.h, &step.last)? {
+            return self.restart_at_event(&step, theta, mode);
+        }
         self.model.project(&mut self.x);
         self.model.accept(&step.last, &mut self.memory);
         self.t = if step.lands { self.stop() } else { self.t + step.h };
@@ -764,6 +871,8 @@ pub fn simulate_adaptive<M: Model, A: AdaptiveIntegrator, S: Sink>(
         scratch: vec![0.0; n],
         breakpoints,
         next_bp: 0,
+        g: vec![0.0; model.event_count()],
+        g_trial: vec![0.0; model.event_count()],
         t: t0,
         h: 0.0,
         h_max,

@@ -51,6 +51,10 @@ pub struct Memory {
     /// Path coordinate s (m) of the last accepted point, where the next
     /// projection onto the path starts its search.
     pub s: f64,
+    /// Each wheel's lock mode: by state (fixed-step methods), or held over
+    /// each step by the adaptive method, which locates lock and release as
+    /// events ([`crate::wheel_lock`]).
+    pub spin: crate::wheel_lock::SpinModes,
 }
 
 /// A vehicle simulation: the three parameter structures, the initial state,
@@ -495,7 +499,7 @@ impl Simulator {
     fn memory_at(&self, x: &[f64]) -> Memory {
         let state = self.layout.state(x, self.simulation.speed.value(self.simulation.t_start, 0.0));
         let s = self.simulation.path.as_ref().map_or(0.0, |p| p.nearest_global(state.east, state.north));
-        Memory { accel: [0.0, 0.0], s }
+        Memory { accel: [0.0, 0.0], s, spin: Default::default() }
     }
 
     /// The output grid t_k = t_start + k dt, k = 0..=N,
@@ -604,7 +608,7 @@ impl Model for Simulator {
             let relaxed = relaxation(self.relaxation.as_ref(), lay, x, &kinematic, &state, &fz, &*self.tire, dxdt);
             let slip = relaxed.as_ref().map_or(&kinematic, |r| &r.seen); // what the tires see: lagged, or kinematic
             let forces = tireforces(&*self.tire, slip, &fz, sim.longitudinal, rolling); // Fx, Fy (N) per wheel
-            let d = derivs(sim, veh, &state, &forces, &delta, &torque);
+            let d = derivs(sim, veh, &state, &forces, &delta, &torque, &memory.spin);
             ([d.dux - state.r * state.uy, d.duy + state.r * state.ux], (fz, relaxed, forces, d)) // ax, ay
         })?;
         let slip = relaxed.as_ref().map_or(&kinematic, |r| &r.seen);
@@ -685,6 +689,39 @@ impl Model for Simulator {
 
     fn has_memory(&self) -> bool {
         self.simulation.loads == LoadModel::TransferLagged
+    }
+
+    /// One event per wheel with spin (longitudinal runs): its lock and
+    /// release ([`crate::wheel_lock::event_value`]).
+    fn event_count(&self) -> usize {
+        if self.simulation.longitudinal { 4 } else { 0 }
+    }
+
+    /// Each wheel's mode from the lock rule at `(t, x)`
+    /// ([`crate::wheel_lock::mode_at`]).
+    fn hold_modes(&self, t: f64, x: &[f64], memory: &mut Memory) -> Result<(), Fault> {
+        if !self.simulation.longitudinal {
+            return Ok(());
+        }
+        let mut dxdt = vec![0.0; x.len()];
+        let mut out = Signals::default();
+        self.eval_into(t, x, memory, &mut dxdt, &mut out)?;
+        let re = self.vehicle.re.unwrap_or(0.0);
+        memory.spin = crate::PerWheel::from_fn(|w| {
+            crate::wheel_lock::mode_at(out.state.omega[w], out.torque[w] - re * out.fx[w])
+        });
+        Ok(())
+    }
+
+    /// The wheel's spin in `x` (the blocks see max(omega, 0); the state
+    /// itself goes below 0 past a lock) and its torque balance T - Re Fx.
+    fn events(&self, x: &[f64], signals: &Signals, memory: &Memory, out: &mut [f64]) {
+        let re = self.vehicle.re.unwrap_or(0.0);
+        let omega = self.layout.omega(x);
+        for (k, w) in crate::Wheel::ALL.into_iter().enumerate().take(out.len()) {
+            let balance = signals.torque[w] - re * signals.fx[w];
+            out[k] = crate::wheel_lock::event_value(memory.spin[w], omega[w], balance).unwrap_or(f64::INFINITY);
+        }
     }
 
     fn recording(&self) -> Recording {

@@ -211,7 +211,10 @@ fn print_summary(config: &Config, outcome: &Outcome, out_dir: &Path) {
         if sim.integrator.stability_function().is_some() {
             format!("{} steps of {} s", stats.steps, sim.dt)
         } else {
-            format!("{} steps ({} rejected)", stats.steps, stats.rejected)
+            match stats.events {
+                0 => format!("{} steps ({} rejected)", stats.steps, stats.rejected),
+                n => format!("{} steps ({} rejected, {n} events located)", stats.steps, stats.rejected),
+            }
         },
         stats.evaluations,
         stats.points,

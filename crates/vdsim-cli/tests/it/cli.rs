@@ -884,3 +884,24 @@ fn a_script_line_that_is_no_plain_assignment_is_refused_with_its_line() {
             predicate::str::contains("vehicle.mass_kg").and(predicate::str::contains(format!("(set on p.m:{line})"))),
         );
 }
+
+#[test]
+fn dopri5_runs_through_wheel_lock_at_a_tight_tolerance_and_counts_the_events() {
+    // Before lock was an event this stopped with "the adaptive step fell to
+    // 1.38e-12 s at t = 0.2317 s".
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("t");
+    let run = vdsim()
+        .arg("run")
+        .arg(examples().join("braking-lock.toml"))
+        .args(["--plot", "none", "--set", "simulation.integrator=dopri5", "--set", "simulation.rtol=1e-10"])
+        .args(["--set", "simulation.atol=1e-12", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let text = String::from_utf8(run.get_output().stdout.clone()).unwrap();
+    assert!(text.contains("rejected, 2 events located)"), "{text}");
+    let summary = read_summary(&out);
+    assert_eq!(summary["integrator"]["events"], 2, "the front pair and the rear pair lock");
+    assert_eq!(summary["status"], "ok");
+}

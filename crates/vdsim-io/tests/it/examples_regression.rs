@@ -33,6 +33,13 @@
 //! ones), 3.4e-4 of Uy's, 2.7e-4 of r's; braking-lock 2.0e-3 (kappa_lr,
 //! dopri5), 2.3e-5 of Ux's; fourwheel-step 0.21 of Uy's, 0.026 of r's, most
 //! of it the yaw equation (r at 3 s 0.3679 to 0.3599 rad/s with Euler).
+//! Then dopri5 began to locate each wheel's lock as an event (a step ends
+//! at the instant omega reaches 0 and the method restarts there, where it
+//! used to shrink its steps onto the jump in domega/dt): the four dopri5
+//! references of braking-lock were recorded again. They moved by at most
+//! 3e-5 of Fx_lr's largest value (`braking-lock-dopri5`) and 1.5e-3 of
+//! Fz_lr's (`-lagged-dopri5`, whose lagged loads follow the steps), and
+//! `braking-lock-steps` takes 70 steps where it took 123.
 
 use std::path::{Path, PathBuf};
 use vdsim::History;

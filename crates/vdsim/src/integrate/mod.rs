@@ -147,8 +147,12 @@ pub struct StepCounts {
     pub accepted: usize,
     /// Rejected step attempts (adaptive method only).
     pub rejected: usize,
-    /// Model evaluations by the method (stages).
+    /// Model evaluations by the method (stages), and those that located
+    /// events.
     pub evaluations: usize,
+    /// Events located (adaptive method only): mode switches such as a
+    /// wheel's lock or release, where the method ended a step and restarted.
+    pub events: usize,
 }
 
 /// A fixed-step one-step method for dx/dt = f(t, x).

@@ -90,7 +90,9 @@ pub fn lateral_force(ca: f64, mu_peak: f64, mu_slide: f64, alpha: f64, fz: f64) 
 ///
 /// At kappa = 0 this is [`lateral_force`] exactly (it is computed by it). A
 /// locked wheel (kappa = -1) slides: 1 + kappa = 0 gives F = mu_slide Fz along
-/// the slip direction. |(Fx, Fy)| never exceeds mu_peak Fz.
+/// the slip direction (kappa, tan(alpha)), and so does kappa < -1 (a wheel
+/// turning backwards on a car going forwards slides the same way; the
+/// force is continuous through lock). |(Fx, Fy)| never exceeds mu_peak Fz.
 #[inline]
 pub fn combined(p: &TireParams, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
     Brush::of(p).combined(alpha, kappa, fz)
@@ -178,10 +180,14 @@ impl Brush {
             return (0.0, 0.0);
         }
         let one_k = 1.0 + kappa;
-        // Slip components over (1 + kappa); at lock (1 + kappa -> 0) only the
-        // direction matters, taken from kappa and tan(alpha).
+        // Slip components over (1 + kappa). At lock (1 + kappa -> 0) the
+        // tire slides and only the direction matters, that of the slip
+        // velocity (Re omega - Vx, Vx tan(alpha)), i.e. of (kappa,
+        // tan(alpha)); so too past it (kappa < -1, a wheel turning backwards
+        // on a car going forwards, as a stage of an integrator may try),
+        // where dividing by 1 + kappa < 0 would flip the force.
         let (sx, sy) =
-            if one_k.abs() > 1e-9 { (kappa / one_k, alpha.tan() / one_k) } else { (kappa * 1e9, alpha.tan() * 1e9) };
+            if one_k > 1e-9 { (kappa / one_k, alpha.tan() / one_k) } else { (kappa * 1e9, alpha.tan() * 1e9) };
         let (gx, gy) = (self.cx * sx, self.ca * sy);
         let f = gx.hypot(gy);
         if f == 0.0 {
@@ -340,7 +346,7 @@ mod tests {
         #[test]
         fn combined_equals_lateral_at_zero_slip_ratio_and_stays_in_the_friction_circle(
             alpha in -1.5f64..1.5,
-            kappa in -1.0f64..2.0,
+            kappa in -3.0f64..2.0,
             fz in 100.0f64..2e4,
             mu_peak in 0.1f64..2.0,
             ratio in 0.0f64..=1.0,
@@ -353,6 +359,15 @@ mod tests {
             prop_assert!(fx.hypot(fy) <= mu_peak * fz * (1.0 + 1e-9), "|F| {} > {}", fx.hypot(fy), mu_peak * fz);
             // Forces oppose the slip: drive slip pushes forward, slip angle pushes back.
             prop_assert!(fx * kappa >= 0.0 && fy * alpha <= 0.0);
+            // Through lock the force is continuous: just past it (a wheel
+            // turning backwards) it is the locked wheel's sliding force, its
+            // direction (kappa, tan(alpha)) turned by at most |dkappa| rad.
+            let locked = combined(&p, alpha, -1.0, fz);
+            for past in [1e-6, 1e-3] {
+                let (fx, fy) = combined(&p, alpha, -1.0 - past, fz);
+                let moved = (fx - locked.0).hypot(fy - locked.1);
+                prop_assert!(moved <= mu_peak * fz * past * (1.0 + 1e-6), "{fx}, {fy} against {locked:?}");
+            }
         }
 
         #[test]

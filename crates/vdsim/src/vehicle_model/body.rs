@@ -120,8 +120,8 @@ pub(crate) fn body_forces(
 /// The derivatives both models share, given the body-frame force sum along x
 /// (N): dUx/dt = sum Fx_b / m + r Uy - drag Ux |Ux| / m minus
 /// rolling g Ux / max(|Ux|, v_low) (longitudinal runs; else 0);
-/// Jw domega/dt = T - Re Fx per wheel, held at 0 for a locked wheel that the
-/// torque would turn backwards; dE/dt = Ux cos(psi) - Uy sin(psi),
+/// Jw domega/dt = T - Re Fx per wheel (the torque balance alone: the `derivs`
+/// block applies the lock rule, [`crate::wheel_lock`]); dE/dt = Ux cos(psi) - Uy sin(psi),
 /// dN/dt = Ux sin(psi) + Uy cos(psi), dpsi/dt = r.
 #[inline(always)]
 pub(crate) fn shared_derivatives(
@@ -138,10 +138,7 @@ pub(crate) fn shared_derivatives(
         let resist = vehicle.drag * ux * ux.abs() + vehicle.rolling * vehicle.m * sim.g * ux / ux.abs().max(sim.v_low);
         dux = (fx_body_sum - resist) / vehicle.m + r * uy;
         let (re, jw) = (vehicle.re.unwrap_or(0.0), vehicle.jw.unwrap_or(PerWheel::splat(1.0)));
-        domega = PerWheel::from_fn(|w: Wheel| {
-            let d = (torque[w] - re * forces.fx[w]) / jw[w];
-            if state.omega[w] <= 0.0 && d < 0.0 { 0.0 } else { d }
-        });
+        domega = PerWheel::from_fn(|w: Wheel| (torque[w] - re * forces.fx[w]) / jw[w]);
     }
     let (s, c) = psi.sin_cos();
     Derivatives { dux, duy: 0.0, dr: 0.0, domega, deast: ux * c - uy * s, dnorth: ux * s + uy * c, dpsi: r }

@@ -19,3 +19,4 @@ mod recording;
 mod relaxation;
 mod stability_guard;
 mod standard;
+mod wheel_lock;

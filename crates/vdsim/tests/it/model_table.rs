@@ -37,8 +37,8 @@ fn eval_is_a_pure_function_of_time_state_and_memory() {
     let sim = Simulator::new(Vehicle::handout_full(), simulation, driver.clone(), Initial::default()).unwrap();
     let x = [0.3, 0.2, 1.0, 2.0, 0.1];
     let (mut d1, mut d2) = ([0.0; 5], [0.0; 5]);
-    let a = sim.eval(0.5, &x, &Memory { accel: [0.0, 3.0], s: 0.0 }, &mut d1).unwrap();
-    let b = sim.eval(0.5, &x, &Memory { accel: [0.0, -7.0], s: 0.0 }, &mut d2).unwrap();
+    let a = sim.eval(0.5, &x, &Memory { accel: [0.0, 3.0], s: 0.0, spin: Default::default() }, &mut d1).unwrap();
+    let b = sim.eval(0.5, &x, &Memory { accel: [0.0, -7.0], s: 0.0, spin: Default::default() }, &mut d2).unwrap();
     assert_eq!((a, d1), (b, d2));
     assert!(!sim.has_memory());
     // The lagged loads read the last point's accelerations from the memory.
@@ -46,12 +46,12 @@ fn eval_is_a_pure_function_of_time_state_and_memory() {
     let sim = Simulator::new(Vehicle::handout_full(), simulation, driver, Initial::default()).unwrap();
     let x = [0.3, 0.2, 1.0, 2.0, 0.1];
     let (mut d1, mut d2) = ([0.0; 5], [0.0; 5]);
-    let a = sim.eval(0.5, &x, &Memory { accel: [0.0, 3.0], s: 0.0 }, &mut d1).unwrap();
-    let _ = sim.eval(0.5, &x, &Memory { accel: [0.0, -7.0], s: 0.0 }, &mut [0.0; 5]).unwrap();
-    let b = sim.eval(0.5, &x, &Memory { accel: [0.0, 3.0], s: 0.0 }, &mut d2).unwrap();
+    let a = sim.eval(0.5, &x, &Memory { accel: [0.0, 3.0], s: 0.0, spin: Default::default() }, &mut d1).unwrap();
+    let _ = sim.eval(0.5, &x, &Memory { accel: [0.0, -7.0], s: 0.0, spin: Default::default() }, &mut [0.0; 5]).unwrap();
+    let b = sim.eval(0.5, &x, &Memory { accel: [0.0, 3.0], s: 0.0, spin: Default::default() }, &mut d2).unwrap();
     assert_eq!((a, d1), (b, d2));
     // The memory matters: lateral acceleration moves load to the right wheels.
-    let c = sim.eval(0.5, &x, &Memory { accel: [0.0, -7.0], s: 0.0 }, &mut d2).unwrap();
+    let c = sim.eval(0.5, &x, &Memory { accel: [0.0, -7.0], s: 0.0, spin: Default::default() }, &mut d2).unwrap();
     assert!(c.fz[vdsim::Wheel::Lf] > a.fz[vdsim::Wheel::Lf]);
 }
 
