@@ -18,14 +18,22 @@ pub enum LoadModel {
     /// previous accepted point (one step late; what `"transfer"` was before
     /// the loads were solved).
     TransferLagged,
+    /// `"transfer_state"`: the transfer from the accelerations the current
+    /// state gives without its derivatives, ay = r Ux and ax = -r Uy (as the
+    /// course's four-wheel homework, ME227 Hw7's `normalLoad.m`, reads ay):
+    /// no loop, no memory; the lateral transfer of a steady turn, none of
+    /// dUy/dt's. For held-speed runs (with longitudinal states the braking
+    /// and driving transfer would be left out).
+    TransferState,
 }
 
 impl LoadModel {
     /// Accepted names for `simulation.loads`.
-    pub const CHOICES: [(&'static str, LoadModel); 3] = [
+    pub const CHOICES: [(&'static str, LoadModel); 4] = [
         ("static", LoadModel::Static),
         ("transfer", LoadModel::Transfer),
         ("transfer_lagged", LoadModel::TransferLagged),
+        ("transfer_state", LoadModel::TransferState),
     ];
 
     /// The canonical name.
@@ -34,6 +42,7 @@ impl LoadModel {
             LoadModel::Static => "static",
             LoadModel::Transfer => "transfer",
             LoadModel::TransferLagged => "transfer_lagged",
+            LoadModel::TransferState => "transfer_state",
         }
     }
 
@@ -45,6 +54,7 @@ impl LoadModel {
             LoadModel::Static => "static weights",
             LoadModel::Transfer => "ax, ay of this evaluation, solved with the forces",
             LoadModel::TransferLagged => "previous point's ax, ay",
+            LoadModel::TransferState => "state's ax = -r Uy, ay = r Ux",
         }
     }
 
@@ -65,6 +75,8 @@ pub const MAX_LOAD_ITERATIONS: usize = 100;
 ///
 /// - `static`: once, at no acceleration.
 /// - `transfer_lagged`: once, at `lagged` (the previous accepted point's).
+/// - `transfer_state`: once, at `guess` (the caller's -r Uy, r Ux of the
+///   state).
 /// - `transfer`: the quasi-static transfer is an algebraic loop (the loads
 ///   set the forces, the forces the accelerations, the accelerations the
 ///   loads): solved by fixed-point iteration from `guess` until ax and ay
@@ -82,6 +94,7 @@ pub fn solve<T>(
     match model {
         LoadModel::Static => Ok(eval([0.0, 0.0]).1),
         LoadModel::TransferLagged => Ok(eval(lagged).1),
+        LoadModel::TransferState => Ok(eval(guess).1),
         LoadModel::Transfer => {
             // Fixed-point iteration a <- F(a), accelerated by Anderson's
             // method of depth 1 (the secant on the residual F(a) - a): the
@@ -142,7 +155,7 @@ pub fn loads(simulation: &Simulation, vehicle: &Vehicle, accel: [f64; 2]) -> Per
                 Axle::Rear => rear,
             })
         }
-        LoadModel::Transfer | LoadModel::TransferLagged => {
+        LoadModel::Transfer | LoadModel::TransferLagged | LoadModel::TransferState => {
             let [ax, ay] = accel;
             let h = vehicle.h.unwrap_or(0.0);
             let [df, dr] = vehicle.d.unwrap_or([1.0, 1.0]);

@@ -249,6 +249,12 @@ impl Simulator {
                 ),
             });
         }
+        if simulation.longitudinal && simulation.loads == LoadModel::TransferState {
+            return Err(ParamError::Incompatible {
+                keys: ["simulation.loads", "simulation.longitudinal"],
+                why: "loads = \"transfer_state\" reads ax = -r Uy off the state, without dUx/dt: with longitudinal = true it would leave out the braking and driving load transfer; use loads = \"transfer\" (solved with the forces), or \"transfer_lagged\"".into(),
+            });
+        }
         if driver.torque.needs_longitudinal() && !simulation.longitudinal {
             return Err(ParamError::Missing {
                 key: "simulation.longitudinal",

@@ -407,3 +407,76 @@ fn a_locked_wheel_stays_locked_only_while_brake_and_tire_would_turn_it_backwards
         }
     }
 }
+
+/// The Fiala tire's pure lateral force as the handout writes it (N): with
+/// tan(alpha_sl) = 3 mu_p Fz / Ca, below the sliding angle
+/// -Ca tan(a) + Ca^2/(3 mu_p Fz) (2 - mu_s/mu_p) |tan(a)| tan(a)
+/// - Ca^3/(9 mu_p^2 Fz^2) (1 - 2 mu_s/(3 mu_p)) tan(a)^3, else -mu_s Fz sign(a).
+fn fiala_by_hand(ca: f64, mu_p: f64, mu_s: f64, alpha: f64, fz: f64) -> f64 {
+    let t = alpha.tan();
+    if t.abs() < 3.0 * mu_p * fz / ca {
+        -ca * t + ca * ca / (3.0 * mu_p * fz) * (2.0 - mu_s / mu_p) * t.abs() * t
+            - ca.powi(3) / (9.0 * mu_p * mu_p * fz * fz) * (1.0 - 2.0 * mu_s / (3.0 * mu_p)) * t.powi(3)
+    } else {
+        -mu_s * fz * alpha.signum()
+    }
+}
+
+#[test]
+fn transfer_state_is_a_hand_written_loop_with_loads_from_r_ux() {
+    // The reading of ME227 Hw7's normalLoad.m: the loads from ay = r Ux and
+    // ax = -r Uy of the current state. A forward-Euler loop written here
+    // from the four-wheel equations (not vdsim's code), on a 4 degree step
+    // steer at 20 m/s with Fiala tires, gives every row of vdsim's history.
+    let v = Vehicle { roll_share_front: 0.6, ..Vehicle::handout_full() };
+    let h = transfer_step(IntegratorKind::Euler, |s| s.loads = LoadModel::TransferState);
+    let (g, ux, dt, hcg) = (9.81, 20.0, 1e-3, v.h.unwrap());
+    let [df, dr] = v.d.unwrap();
+    let pos = [(v.a, df / 2.0), (v.a, -df / 2.0), (-v.b, dr / 2.0), (-v.b, -dr / 2.0)];
+    let (mut uy, mut r) = (0.0f64, 0.0f64);
+    let (mut worst_r, mut worst_fz) = (0.0f64, 0.0f64);
+    for k in 0..h.len() {
+        let t = k as f64 * dt;
+        let delta = if t >= 0.1 { 4f64.to_radians() } else { 0.0 };
+        let (ax, ay) = (-r * uy, r * ux);
+        let wf = v.m * g * v.b / v.l - v.m * ax * hcg / v.l;
+        let wr = v.m * g - wf;
+        let (sf, sr) = (0.6 * v.m * ay * hcg / df, 0.4 * v.m * ay * hcg / dr);
+        let fz = [wf / 2.0 - sf, wf / 2.0 + sf, wr / 2.0 - sr, wr / 2.0 + sr];
+        let (mut fy_sum, mut mz) = (0.0, 0.0);
+        for (i, w) in Wheel::ALL.into_iter().enumerate() {
+            let (x, y) = pos[i];
+            let d = if i < 2 { delta } else { 0.0 };
+            let alpha = ((uy + x * r) / (ux - y * r)).atan() - d;
+            let fy = fiala_by_hand(v.ca[w], v.mu_peak[w], v.mu_slide[w], alpha, fz[i]);
+            let (fxb, fyb) = (-fy * d.sin(), fy * d.cos());
+            fy_sum += fyb;
+            mz += x * fyb - y * fxb;
+        }
+        worst_r = worst_r.max((col(&h, "r")[k] - r).abs());
+        worst_fz = worst_fz.max((col(&h, "Fz_lf")[k] - fz[0]).abs());
+        let (duy, drdt) = (fy_sum / v.m - r * ux, mz / v.izz);
+        (uy, r) = (uy + dt * duy, r + dt * drdt);
+    }
+    assert!(worst_r <= 1e-12 && worst_fz <= 1e-9, "r differs by {worst_r} rad/s, Fz_lf by {worst_fz} N");
+    // ... which differ from the solved transfer's: the state's ay lags the
+    // step's (no dUy/dt), so the loads do too.
+    let solved = transfer_step(IntegratorKind::Euler, |_| {});
+    let k = 110; // 10 ms after the step
+    assert!((col(&solved, "Fz_lf")[k] - col(&h, "Fz_lf")[k]).abs() > 10.0);
+}
+
+#[test]
+fn transfer_state_is_refused_with_longitudinal_states_naming_both_keys() {
+    let sim = Simulation {
+        loads: LoadModel::TransferState,
+        ..longitudinal(VehicleModel::FourWheel, TireModel::Fiala, 1e-4, 1.0)
+    };
+    let err = Simulator::new(Vehicle::handout_full(), sim, Driver::steering(straight()), Initial::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("simulation.loads") && err.contains("simulation.longitudinal") && err.contains("dUx/dt"),
+        "{err}"
+    );
+}
