@@ -16,6 +16,9 @@ pub fn derivs(
     spin: &crate::wheel_lock::SpinModes,
 ) -> Derivatives {
     let d = simulation.vmodel.derivatives(simulation, vehicle, state, forces, delta, torque);
+    if !simulation.longitudinal {
+        return d; // no wheel spin
+    }
     // The lock rule, in each wheel's mode.
     let domega = PerWheel::from_fn(|w| crate::wheel_lock::spin_rate(spin[w], state.omega[w], d.domega[w]));
     Derivatives { domega, ..d }

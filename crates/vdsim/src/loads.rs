@@ -70,8 +70,8 @@ pub const MAX_LOAD_ITERATIONS: usize = 100;
 
 /// The loads and the forces they give, for `model`: `eval(accel)` runs the
 /// blocks from the loads to the derivatives with the loads of the
-/// accelerations `accel` = [ax, ay] (m/s^2) and returns its outputs and the
-/// accelerations they give.
+/// accelerations `accel` = [ax, ay] (m/s^2), keeps its outputs (the last
+/// call's are the answer) and returns the accelerations they give.
 ///
 /// - `static`: once, at no acceleration.
 /// - `transfer_lagged`: once, at `lagged` (the previous accepted point's).
@@ -85,61 +85,63 @@ pub const MAX_LOAD_ITERATIONS: usize = 100;
 ///   mu h / L per iteration). Fails, naming the loads block, if it does not
 ///   settle within [`MAX_LOAD_ITERATIONS`].
 #[inline(always)]
-pub fn solve<T>(
+pub fn solve(
     model: LoadModel,
     lagged: [f64; 2],
     guess: [f64; 2],
-    mut eval: impl FnMut([f64; 2]) -> ([f64; 2], T),
-) -> Result<T, Fault> {
-    match model {
-        LoadModel::Static => Ok(eval([0.0, 0.0]).1),
-        LoadModel::TransferLagged => Ok(eval(lagged).1),
-        LoadModel::TransferState => Ok(eval(guess).1),
-        LoadModel::Transfer => {
-            // Fixed-point iteration a <- F(a), accelerated by Anderson's
-            // method of depth 1 (the secant on the residual F(a) - a): the
-            // map is nearly linear (the loads are linear in ax and ay), so
-            // it settles in a few evaluations where plain iteration takes a
-            // dozen (fourwheel-step's step loop: 1.6 ms, against 5.0 ms
-            // plain and 0.5 to 0.7 ms with the lagged loads, one machine,
-            // one sitting).
-            let mut accel = guess;
-            let mut previous: Option<([f64; 2], [f64; 2])> = None; // (a, F(a)) of the last iteration
-            for _ in 0..MAX_LOAD_ITERATIONS {
-                let (next, out) = eval(accel);
-                let settled = (0..2).all(|i| (next[i] - accel[i]).abs() <= 1e-12 * (1.0 + next[i].abs()));
-                if settled || !(next[0].is_finite() && next[1].is_finite()) {
-                    // (A non-finite one: the finite check after the loop
-                    // names the block that made it.)
-                    return Ok(out);
-                }
-                let residual = [next[0] - accel[0], next[1] - accel[1]];
-                let mut step = next;
-                if let Some((a0, f0)) = previous {
-                    let dr = [residual[0] - (f0[0] - a0[0]), residual[1] - (f0[1] - a0[1])];
-                    let norm = dr[0] * dr[0] + dr[1] * dr[1];
-                    if norm > 0.0 {
-                        let theta = (residual[0] * dr[0] + residual[1] * dr[1]) / norm;
-                        if theta.is_finite() {
-                            step = [next[0] - theta * (next[0] - f0[0]), next[1] - theta * (next[1] - f0[1])];
-                        }
-                    }
-                }
-                previous = Some((accel, next));
-                accel = step;
-            }
-            Err(Fault {
-                block: Block::Loads,
-                quantity: format!(
-                    "ax, ay of the load transfer (not settled in {MAX_LOAD_ITERATIONS} iterations: the loads and \
-                     the accelerations they give do not agree)"
-                ),
-                wheel: None,
-                value: accel[1],
-                limit: None,
-            })
+    mut eval: impl FnMut([f64; 2]) -> [f64; 2],
+) -> Result<(), Fault> {
+    // One call site of `eval` (the whole tire-and-derivatives pass), which
+    // writes its outputs in place and returns only ax, ay: returned by
+    // value through three call sites, the step loop with static loads took
+    // 16% longer (step_loop bench, framework 23.8 ms against 20.6 ms, one
+    // sitting).
+    let (once, mut accel) = match model {
+        LoadModel::Static => (true, [0.0, 0.0]),
+        LoadModel::TransferLagged => (true, lagged),
+        LoadModel::TransferState => (true, guess),
+        LoadModel::Transfer => (false, guess),
+    };
+    // `transfer`: fixed-point iteration a <- F(a), accelerated by
+    // Anderson's method of depth 1 (the secant on the residual F(a) - a):
+    // the map is nearly linear (the loads are linear in ax and ay), so it
+    // settles in a few evaluations where plain iteration takes a dozen
+    // (fourwheel-step's step loop: 1.6 ms, against 5.0 ms plain and 0.5 to
+    // 0.7 ms with the lagged loads, one machine, one sitting).
+    let mut previous: Option<([f64; 2], [f64; 2])> = None; // (a, F(a)) of the last iteration
+    for _ in 0..MAX_LOAD_ITERATIONS {
+        let next = eval(accel);
+        let settled = (0..2).all(|i| (next[i] - accel[i]).abs() <= 1e-12 * (1.0 + next[i].abs()));
+        if once || settled || !(next[0].is_finite() && next[1].is_finite()) {
+            // (A non-finite one: the finite check after the loop names the
+            // block that made it.)
+            return Ok(());
         }
+        let residual = [next[0] - accel[0], next[1] - accel[1]];
+        let mut step = next;
+        if let Some((a0, f0)) = previous {
+            let dr = [residual[0] - (f0[0] - a0[0]), residual[1] - (f0[1] - a0[1])];
+            let norm = dr[0] * dr[0] + dr[1] * dr[1];
+            if norm > 0.0 {
+                let theta = (residual[0] * dr[0] + residual[1] * dr[1]) / norm;
+                if theta.is_finite() {
+                    step = [next[0] - theta * (next[0] - f0[0]), next[1] - theta * (next[1] - f0[1])];
+                }
+            }
+        }
+        previous = Some((accel, next));
+        accel = step;
     }
+    Err(Fault {
+        block: Block::Loads,
+        quantity: format!(
+            "ax, ay of the load transfer (not settled in {MAX_LOAD_ITERATIONS} iterations: the loads and \
+                     the accelerations they give do not agree)"
+        ),
+        wheel: None,
+        value: accel[1],
+        limit: None,
+    })
 }
 
 #[doc = include_str!("help/loads.md")]

@@ -609,13 +609,16 @@ impl Model for Simulator {
         let kinematic = slips(sim, veh, &state, &delta); // alpha (rad), kappa
         let rolling = rolling_share(state.ux, state.uy, sim.v_low); // the zero-slip forces' share
         let kinematic_accel = [-state.r * state.uy, state.r * state.ux]; // the first guess of ax, ay
-        let (fz, relaxed, forces, d) = solve_loads(sim.loads, memory.accel, kinematic_accel, |accel| {
-            let fz = loads(sim, veh, accel); // N per wheel
-            let relaxed = relaxation(self.relaxation.as_ref(), lay, x, &kinematic, &state, &fz, &*self.tire, dxdt);
+        // The loop from the loads to the derivatives, written in place (the
+        // outputs of the last pass are those the loads settled on).
+        let (mut fz, mut relaxed, mut forces, mut d) = Default::default();
+        solve_loads(sim.loads, memory.accel, kinematic_accel, |accel| {
+            fz = loads(sim, veh, accel); // N per wheel
+            relaxed = relaxation(self.relaxation.as_ref(), lay, x, &kinematic, &state, &fz, &*self.tire, dxdt);
             let slip = relaxed.as_ref().map_or(&kinematic, |r| &r.seen); // what the tires see: lagged, or kinematic
-            let forces = tireforces(&*self.tire, slip, &fz, sim.longitudinal, rolling); // Fx, Fy (N) per wheel
-            let d = derivs(sim, veh, &state, &forces, &delta, &torque, &memory.spin);
-            ([d.dux - state.r * state.uy, d.duy + state.r * state.ux], (fz, relaxed, forces, d)) // ax, ay
+            forces = tireforces(&*self.tire, slip, &fz, sim.longitudinal, rolling); // Fx, Fy (N) per wheel
+            d = derivs(sim, veh, &state, &forces, &delta, &torque, &memory.spin);
+            [d.dux - state.r * state.uy, d.duy + state.r * state.ux] // ax, ay
         })?;
         let slip = relaxed.as_ref().map_or(&kinematic, |r| &r.seen);
         lay.write_derivatives(&d, dxdt);
