@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod fit;
+pub mod uncertainty;
 
 use std::path::Path;
 use vdsim::History;
