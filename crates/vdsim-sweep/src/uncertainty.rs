@@ -24,12 +24,14 @@
 //!    log; A's singular values capped at [`MAX_PREWHITENING`]);
 //! 2. the Newey-West (1987) estimate of u's long-run covariance, Bartlett
 //!    kernel k(x) = 1 - |x| up to the bandwidth S_T, with Andrews' (1991,
-//!    Econometrica 59(3), section 6) automatic bandwidth for that kernel,
-//!    S_T = 1.1447 (alpha(1) T)^(1/3),
-//!    alpha(1) = sum_a 4 rho_a^2 sigma_a^4 / ((1 - rho_a)^6 (1 + rho_a)^2)
-//!             / sum_a sigma_a^4 / (1 - rho_a)^4,
-//!    from an AR(1) fitted to each component a of u;
+//!    Econometrica 59(3), section 6) automatic bandwidth for that kernel
+//!    (below), from an AR(1) fitted to each component a of u;
 //! 3. recolour: Omega = (I - A)^-1 Omega_u (I - A)^-T.
+//!
+//! ```text
+//! S_T = 1.1447 (alpha(1) T)^(1/3),
+//! alpha(1) = sum_a 4 rho_a^2 sigma_a^4 / ((1 - rho_a)^6 (1 + rho_a)^2) / sum_a sigma_a^4 / (1 - rho_a)^4
+//! ```
 //!
 //! The effective number of samples is T (1 - rho) / (1 + rho), rho the
 //! residuals' lag-1 autocorrelation (pooled over logs and targets): the
