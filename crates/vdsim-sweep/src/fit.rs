@@ -18,13 +18,23 @@
 //! so the search never leaves the bounds; an unbounded one as
 //! p = p0 + s x, s = max(|p0|, 1e-3).
 //!
-//! At the optimum, the covariance is s^2 (J^T J)^-1 with
-//! s^2 = sum r^2 / (m - n) (m residuals, n parameters) and J in the
-//! parameters' own units: the standard errors are the square roots of its
-//! diagonal, the correlation its normalised form. A parameter the data
-//! cannot see (its column of J nearly zero, or J^T J singular along it) is
-//! reported as poorly determined, with no standard error.
+//! w_j may be scaled by the user (`--target ay:0.2`). A parameter positive
+//! by nature (the config refuses it at minus its start) is searched as
+//! p = p0 exp(x) when unbounded. A trial point that cannot run (a config
+//! the check refuses, a run that fails) gives large residuals, so the step
+//! is rejected, not the fit ended; a fit that ends at such a point says
+//! the values and the reason.
+//!
+//! At the optimum, the covariance is the HAC sandwich of
+//! [`crate::uncertainty`] (the residuals of a drive are strongly
+//! correlated in time; s^2 (J^T J)^-1, which assumes they are not, is
+//! reported beside it), with J in the parameters' own units: the standard
+//! errors are the square roots of its diagonal, the correlation its
+//! normalised form. A parameter the data cannot see (its column of J nearly
+//! zero, or J^T J singular along it) or that ended on a bound is reported
+//! as not determined, with no standard error.
 
+use crate::uncertainty::ResidualIndex;
 use levenberg_marquardt::{LeastSquaresProblem, LevenbergMarquardt};
 use nalgebra::{DMatrix, DVector, Dyn, Owned};
 use rayon::prelude::*;
@@ -98,8 +108,15 @@ pub struct FitParam {
     pub start: f64,
     /// Bounds (lo, hi), if given.
     pub bounds: Option<(f64, f64)>,
+    /// Positive by nature (the config refuses it at -start: a stiffness, a
+    /// mass, a length): an unbounded search is p = start exp(x), which
+    /// cannot leave the domain.
+    pub positive: bool,
     target: Target,
 }
+
+/// The config sections whose keys a fit may vary.
+pub const FITTED_SECTIONS: [&str; 3] = ["vehicle", "driver", "initial"];
 
 /// A number of a resolved config value.
 fn as_number(v: &Value) -> Option<f64> {
@@ -122,6 +139,13 @@ impl FitParam {
     /// axle, starting from the left wheel's value).
     pub fn parse(spec: &str, config: &Config) -> Result<FitParam, FitError> {
         let bad = |why: String| FitError::Param { spec: spec.to_string(), why };
+        let section = spec.split('.').next().unwrap_or_default().trim();
+        if !FITTED_SECTIONS.contains(&section) {
+            return Err(bad(format!(
+                "a fit finds parameters of the car, its driver or its start, keys of [{}]; `[{section}]` sets how the run is made or what it reads, not something a drive measures",
+                FITTED_SECTIONS.join("], [")
+            )));
+        }
         let (name, bounds) = match spec.split_once('=') {
             None => (spec.trim().to_string(), None),
             Some((name, range)) => {
@@ -164,13 +188,23 @@ impl FitParam {
                 return Err(bad(format!("the start value {start} lies outside the bounds {lo}:{hi}")));
             }
         }
-        Ok(FitParam { name, start, bounds, target })
+        Ok(FitParam { name, start, bounds, positive: false, target })
+    }
+
+    /// Whether the value sits on a bound (within 1e-6 of the range), where
+    /// the data do not determine it and it has no standard error.
+    pub fn at_bound(&self, value: f64) -> bool {
+        self.bounds.is_some_and(|(lo, hi)| (value - lo).min(hi - value) <= 1e-6 * (hi - lo))
     }
 
     /// The value at search coordinate `x`, and dvalue/dx.
     fn value(&self, x: f64) -> (f64, f64) {
         match self.bounds {
             Some((lo, hi)) => (lo + (hi - lo) * (1.0 + x.sin()) / 2.0, (hi - lo) * x.cos() / 2.0),
+            None if self.positive => {
+                let p = self.start * x.exp();
+                (p, p)
+            }
             None => {
                 let s = self.start.abs().max(1e-3);
                 (self.start + s * x, s)
@@ -234,6 +268,9 @@ pub struct FitSetup {
     pub params: Vec<FitParam>,
     /// The target channels (history columns the logs compare).
     pub targets: Vec<String>,
+    /// Each target's weight as given (`--target ay:0.2`; 1 by default),
+    /// which multiplies its 1 / RMS(measured).
+    pub target_weights: Vec<f64>,
 }
 
 /// One log's error on one target, before and after.
@@ -267,8 +304,14 @@ pub struct FittedParam {
     /// Its standard error, in its unit; None where the data do not
     /// determine it.
     pub std_error: Option<f64>,
+    /// What the standard error would be if the residuals were independent
+    /// (the textbook s^2 (J^T J)^-1), for comparison.
+    pub std_error_independent: Option<f64>,
     /// Whether the data determine it (see the module docs).
     pub determined: bool,
+    /// Whether it ended on one of its bounds (then not determined, and no
+    /// standard error).
+    pub at_bound: bool,
 }
 
 /// What a fit found.
@@ -281,6 +324,12 @@ pub struct FitResult {
     pub correlation: Vec<Vec<Option<f64>>>,
     /// Every log's RMS error per target, before and after.
     pub rms: Vec<TargetRms>,
+    /// How the standard errors were found (None where no parameter is
+    /// determined).
+    pub uncertainty: Option<crate::uncertainty::Uncertainty>,
+    /// What the user should know: a target the fit made worse over the
+    /// fitted logs (the others' weights outweighed it).
+    pub warnings: Vec<String>,
     /// The weights 1 / RMS(measured) of the targets, in their order.
     pub weights: Vec<f64>,
     /// Runs made (each log at each parameter vector tried).
@@ -319,16 +368,82 @@ impl FitSetup {
             what: vdsim_io::config::blame(&source, &config.display().to_string(), &fixed),
             source: Box::new(source),
         })?;
-        let params = params.iter().map(|p| FitParam::parse(p, &base)).collect::<Result<_, _>>()?;
+        let mut params: Vec<FitParam> = params.iter().map(|p| FitParam::parse(p, &base)).collect::<Result<_, _>>()?;
+        for (k, p) in params.iter().enumerate() {
+            if let Some(first) = params[..k].iter().find(|q| q.name == p.name) {
+                return Err(FitError::Param {
+                    spec: p.name.clone(),
+                    why: format!(
+                        "`{}` is named twice: one parameter cannot be fitted as two (their correlation would be +1)",
+                        first.name
+                    ),
+                });
+            }
+        }
+        // A parameter the config refuses at minus its start is positive by
+        // nature: searched on a log scale (bounds, if given, already keep it).
+        for k in 0..params.len() {
+            if params[k].bounds.is_none() && params[k].start > 0.0 {
+                let mut values: Vec<f64> = params.iter().map(|p| p.start).collect();
+                values[k] = -params[k].start;
+                let probe = overrides_for(&params, &values);
+                let mut all = fixed.clone();
+                all.extend(probe);
+                params[k].positive = Config::load_with(Some(config), &all).is_err();
+            }
+        }
+        let mut names = Vec::new();
+        let mut target_weights = Vec::new();
+        for spec in &targets {
+            let (name, weight) = match spec.rsplit_once(':') {
+                None => (spec.trim().to_string(), 1.0),
+                Some((name, w)) => {
+                    let weight =
+                        w.trim().parse::<f64>().ok().filter(|w| w.is_finite() && *w > 0.0).ok_or_else(|| {
+                            FitError::Target {
+                                target: spec.clone(),
+                                why: format!(
+                                    "the weight after `:` must be a number > 0 (`{}:0.2`), not `{w}`",
+                                    name.trim()
+                                ),
+                            }
+                        })?;
+                    (name.trim().to_string(), weight)
+                }
+            };
+            if names.contains(&name) {
+                return Err(FitError::Target { target: spec.clone(), why: format!("`{name}` is named twice") });
+            }
+            names.push(name);
+            target_weights.push(weight);
+        }
         let absolute =
             |l: &PathBuf| std::path::absolute(l).map_err(|e| FitError::Setup(format!("{}: {e}", l.display())));
+        let logs: Vec<PathBuf> = logs.iter().map(absolute).collect::<Result<_, _>>()?;
+        let holdout: Vec<PathBuf> = holdout.iter().map(absolute).collect::<Result<_, _>>()?;
+        let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+            (Ok(x), Ok(y)) => x == y,
+            _ => a == b,
+        };
+        let own_log = base.log.as_ref().map(|l| l.file.clone());
+        for h in &holdout {
+            let trained =
+                if logs.is_empty() { own_log.iter().any(|l| same(l, h)) } else { logs.iter().any(|l| same(l, h)) };
+            if trained {
+                return Err(FitError::Setup(format!(
+                    "--holdout {}: that log is also fitted on, so holding it out would test the fit on its own data; hold out a log the fit does not see",
+                    h.display()
+                )));
+            }
+        }
         Ok(FitSetup {
             config: Some(config.to_path_buf()),
             fixed,
-            logs: logs.iter().map(absolute).collect::<Result<_, _>>()?,
-            holdout: holdout.iter().map(absolute).collect::<Result<_, _>>()?,
+            logs,
+            holdout,
             params,
-            targets,
+            targets: names,
+            target_weights,
         })
     }
 
@@ -370,10 +485,17 @@ pub fn run(config: &Config) -> Result<vdsim::History, vdsim::SimError> {
     Ok(h)
 }
 
+/// The residual of a sample a trial run did not reach, or of every sample of
+/// a trial point that cannot run at all (a config the check refuses, a run
+/// that fails): far above any weighted error (about 1 per sample), so
+/// Levenberg-Marquardt rejects the step and shortens it.
+const PENALTY: f64 = 1e3;
+
 /// The residuals of one log's run: for each target, each sample of
 /// `counting` (fixed by the start run: inside the run's times and at speed,
 /// so every run has the same residuals), w (simulated - measured); a failed
-/// run (or a sample it did not reach) gives a large constant there.
+/// run (or a sample it did not reach) gives [`PENALTY`] there. With `index`,
+/// where each comes from (log `log_id`).
 fn log_residuals(
     config: &Config,
     history: Option<&vdsim::History>,
@@ -381,10 +503,10 @@ fn log_residuals(
     targets: &[String],
     weights: &[f64],
     out: &mut Vec<f64>,
+    mut index: Option<(usize, &mut Vec<ResidualIndex>)>,
 ) {
     let Some(log) = &config.log else { return };
-    const PENALTY: f64 = 1e3;
-    for (target, w) in targets.iter().zip(weights) {
+    for (j, (target, w)) in targets.iter().zip(weights).enumerate() {
         let Some(ch) = log.drive.channels.iter().find(|c| &c.column == target) else { continue };
         let sim = history.and_then(|h| log.drive.simulated(h, target));
         for (i, (&m, &c)) in ch.values.iter().zip(counting).enumerate() {
@@ -396,6 +518,9 @@ fn log_residuals(
                 _ => PENALTY,
             };
             out.push(r);
+            if let Some((log_id, index)) = index.as_mut() {
+                index.push(ResidualIndex { log: *log_id, target: j, sample: i });
+            }
         }
     }
 }
@@ -403,12 +528,14 @@ fn log_residuals(
 /// The least-squares problem in the search coordinates x.
 struct Problem<'a> {
     setup: &'a FitSetup,
-    /// Each log fitted on and its counting samples.
-    logs: Vec<(Option<PathBuf>, Vec<bool>)>,
+    /// Each log fitted on, its counting samples and its number of residuals.
+    logs: Vec<(Option<PathBuf>, Vec<bool>, usize)>,
     weights: Vec<f64>,
     x: DVector<f64>,
     residuals: Option<DVector<f64>>,
     runs: &'a AtomicUsize,
+    /// Why the last trial point that could not run failed, with its values.
+    failure: &'a std::sync::Mutex<Option<String>>,
 }
 
 impl Problem<'_> {
@@ -418,23 +545,47 @@ impl Problem<'_> {
         overrides_for(&self.setup.params, &values)
     }
 
-    /// The residual vector at x: every log's, in order (logs run in parallel).
+    /// The residual vector at x: every log's, in order (logs run in
+    /// parallel). A log whose config is refused or whose run fails at x
+    /// gives [`PENALTY`] everywhere (a rejected step, not the fit's end),
+    /// and the reason is kept for the message should the fit end there.
     fn residuals_at(&self, x: &DVector<f64>) -> Option<DVector<f64>> {
+        Some(self.residuals_or_failure(x).0)
+    }
+
+    /// [`Self::residuals_at`], with the reason if a log could not run.
+    fn residuals_or_failure(&self, x: &DVector<f64>) -> (DVector<f64>, Option<String>) {
         let overrides = self.overrides(x);
-        let parts: Vec<Option<Vec<f64>>> = self
+        let values = || overrides.iter().map(|o| o.text.as_str()).collect::<Vec<_>>().join(", ");
+        let here = std::sync::Mutex::new(None);
+        let parts: Vec<Vec<f64>> = self
             .logs
             .par_iter()
-            .map(|(log, counting)| {
-                let config = load(self.setup, log.as_deref(), &overrides).ok()?;
+            .map(|(log, counting, len)| {
+                let failed = |why: String| {
+                    let said = format!("at {}: {why}", values());
+                    *here.lock().unwrap_or_else(|e| e.into_inner()) = Some(said.clone());
+                    *self.failure.lock().unwrap_or_else(|e| e.into_inner()) = Some(said);
+                    vec![PENALTY; *len]
+                };
+                let config = match load(self.setup, log.as_deref(), &overrides) {
+                    Ok(c) => c,
+                    Err(e) => return failed(e.to_string()),
+                };
                 self.runs.fetch_add(1, Ordering::Relaxed);
-                let h = run(&config).ok();
-                let mut r = Vec::new();
-                log_residuals(&config, h.as_ref(), counting, &self.setup.targets, &self.weights, &mut r);
-                Some(r)
+                let h = match run(&config) {
+                    Ok(h) => Some(h),
+                    Err(e) => {
+                        let _ = failed(format!("the run of {} failed: {e}", log_name(log.as_deref())));
+                        None
+                    }
+                };
+                let mut r = Vec::with_capacity(*len);
+                log_residuals(&config, h.as_ref(), counting, &self.setup.targets, &self.weights, &mut r, None);
+                r
             })
             .collect();
-        let all: Vec<f64> = parts.into_iter().collect::<Option<Vec<_>>>()?.concat();
-        Some(DVector::from_vec(all))
+        (DVector::from_vec(parts.concat()), here.into_inner().unwrap_or_else(|e| e.into_inner()))
     }
 }
 
@@ -463,11 +614,18 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
         let columns: Vec<Option<DVector<f64>>> = (0..n)
             .into_par_iter()
             .map(|k| {
+                // Forward, or backward where the forward point cannot run
+                // (a parameter at the edge of what the config accepts).
                 let h = 1e-6 * (1.0 + self.x[k].abs());
-                let mut up = self.x.clone();
-                up[k] += h;
-                let r = self.residuals_at(&up)?;
-                (r.len() == r0.len()).then(|| (r - r0) / h)
+                for step in [h, -h] {
+                    let mut moved = self.x.clone();
+                    moved[k] += step;
+                    let (r, failed) = self.residuals_or_failure(&moved);
+                    if failed.is_none() && r.len() == r0.len() {
+                        return Some((r - r0) / step);
+                    }
+                }
+                None
             })
             .collect();
         let mut j = DMatrix::zeros(r0.len(), n);
@@ -476,6 +634,40 @@ impl LeastSquaresProblem<f64, Dyn, Dyn> for Problem<'_> {
         }
         Some(j)
     }
+}
+
+/// A warning for each target whose RMS error over the fitted logs (pooled
+/// by samples) is larger after the fit than before, by more than 1% and
+/// more than 1e-3 of the measured channel's RMS (`weights` are 1 / that
+/// RMS times the given weight): a change that small is no change.
+fn worse_targets(setup: &FitSetup, rms: &[TargetRms], weights: &[f64]) -> Vec<String> {
+    let mut out = Vec::new();
+    for ((target, weight), w) in setup.targets.iter().zip(&setup.target_weights).zip(weights) {
+        let measured_rms = weight / w;
+        let (mut before, mut after, mut samples) = (0.0, 0.0, 0usize);
+        let mut unit = "";
+        for r in rms.iter().filter(|r| !r.holdout && &r.target == target) {
+            before += r.before * r.before * r.samples as f64;
+            after += r.after * r.after * r.samples as f64;
+            samples += r.samples;
+            unit = &r.unit;
+        }
+        if samples == 0 {
+            continue;
+        }
+        let (before, after) = ((before / samples as f64).sqrt(), (after / samples as f64).sqrt());
+        if after > 1.01 * before && after - before > 1e-3 * measured_rms {
+            out.push(format!(
+                "the fit made `{target}` worse over the fitted logs: RMS {before:.6} {unit} before, {after:.6} {unit} after (the other targets outweigh it; weigh it more with --target {target}:W, W > {weight})"
+            ));
+        }
+    }
+    out
+}
+
+/// A log's name in messages: its path, or the config's own log.
+fn log_name(log: Option<&Path>) -> String {
+    log.map_or("the config's log".to_string(), |l| l.display().to_string())
 }
 
 /// A target's (name, unit, RMS error, samples) in one run.
@@ -552,50 +744,87 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
     }
     let weights: Vec<f64> = measured2
         .iter()
-        .map(|&(s, n)| {
+        .zip(&setup.target_weights)
+        .map(|(&(s, n), &given)| {
             let rms = (s / n.max(1) as f64).sqrt();
-            if rms > 0.0 && rms.is_finite() { 1.0 / rms } else { 1.0 }
+            given * if rms > 0.0 && rms.is_finite() { 1.0 / rms } else { 1.0 }
         })
         .collect();
     let x0 = DVector::from_iterator(setup.params.len(), setup.params.iter().map(FitParam::x_start));
-    let fitted_logs: Vec<(Option<PathBuf>, Vec<bool>)> = start_runs
-        .iter()
-        .zip(&every)
-        .filter(|((_, holdout, _, _), _)| !holdout)
-        .map(|((_, _, config, h), (log, _))| {
-            let counting = config.log.as_ref().map_or_else(Vec::new, |l| l.drive.counting(h));
-            (log.clone(), counting)
-        })
-        .collect();
-    let mut problem =
-        Problem { setup, logs: fitted_logs, weights: weights.clone(), x: x0.clone(), residuals: None, runs: &runs };
+    // Each fitted log, its counting samples, and where its residuals come from.
+    let mut index: Vec<ResidualIndex> = Vec::new();
+    let mut fitted_logs: Vec<(Option<PathBuf>, Vec<bool>, usize)> = Vec::new();
+    for ((_, holdout, config, h), (log, _)) in start_runs.iter().zip(&every) {
+        if *holdout {
+            continue;
+        }
+        let counting = config.log.as_ref().map_or_else(Vec::new, |l| l.drive.counting(h));
+        let mut r = Vec::new();
+        let log_id = fitted_logs.len();
+        log_residuals(config, Some(h), &counting, &setup.targets, &weights, &mut r, Some((log_id, &mut index)));
+        fitted_logs.push((log.clone(), counting, r.len()));
+    }
+    let failure = std::sync::Mutex::new(None);
+    let mut problem = Problem {
+        setup,
+        logs: fitted_logs,
+        weights: weights.clone(),
+        x: x0.clone(),
+        residuals: None,
+        runs: &runs,
+        failure: &failure,
+    };
     problem.set_params(&x0);
     let (problem, report) = LevenbergMarquardt::new().with_patience(50).minimize(problem);
     let x = problem.x.clone();
-    let r =
-        problem.residuals.clone().ok_or_else(|| FitError::Failed("the runs at the fitted parameters failed".into()))?;
-    // Standard errors and correlations in the parameters' own units.
-    let j_x =
-        problem.jacobian().ok_or_else(|| FitError::Failed("the runs of the Jacobian at the optimum failed".into()))?;
     let n = x.len();
+    let values: Vec<f64> = setup.params.iter().zip(x.iter()).map(|(p, &xi)| p.value(xi).0).collect();
+    // The fitted point must run on every log: if it cannot, say where and why.
+    let fitted = overrides_for(&setup.params, &values);
+    let final_failure = problem.logs.par_iter().find_map_any(|(log, _, _)| {
+        let name = log_name(log.as_deref());
+        match load(setup, log.as_deref(), &fitted) {
+            Err(e) => Some(e.to_string()),
+            Ok(config) => run(&config).err().map(|e| format!("the run of {name} failed: {e}")),
+        }
+    });
+    if let Some(why) = final_failure {
+        let at: Vec<String> = setup.params.iter().zip(&values).map(|(p, v)| format!("{} = {v}", p.name)).collect();
+        let last = failure.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        return Err(FitError::Failed(format!(
+            "the fit ended at parameters that cannot run ({}): {why}{}",
+            at.join(", "),
+            last.map_or(String::new(), |l| format!("; the last trial point that could not run was {l}"))
+        )));
+    }
+    let r =
+        problem.residuals.clone().ok_or_else(|| FitError::Failed("no residuals at the fitted parameters".into()))?;
+    // Standard errors and correlations in the parameters' own units.
+    let j_x = problem.jacobian().ok_or_else(|| {
+        let last = failure.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        FitError::Failed(format!(
+            "a parameter cannot move from the fitted values either way to find its derivative: {}",
+            last.unwrap_or_else(|| "the runs failed".into())
+        ))
+    })?;
     let mut j = j_x.clone();
-    let mut values = Vec::with_capacity(n);
     for (k, p) in setup.params.iter().enumerate() {
-        let (v, dv) = p.value(x[k]);
-        values.push(v);
+        let (_, dv) = p.value(x[k]);
         if dv != 0.0 {
             let col = j.column(k) / dv;
             j.set_column(k, &col);
         }
     }
-    let m = r.len();
-    let s2 = r.norm_squared() / (m.saturating_sub(n)).max(1) as f64;
+    let at_bound: Vec<bool> = setup.params.iter().zip(&values).map(|(p, &v)| p.at_bound(v)).collect();
     let jtj = j.transpose() * &j;
     let largest = (0..n).map(|k| jtj[(k, k)]).fold(0.0f64, f64::max);
     // A parameter the data do not see: a column that is (relatively) zero,
-    // or J^T J singular along it.
-    let mut determined: Vec<bool> = (0..n).map(|k| jtj[(k, k)] > 1e-14 * largest && jtj[(k, k)] > 0.0).collect();
+    // or J^T J singular along it. One on a bound is held there, not fitted.
+    let mut determined: Vec<bool> =
+        (0..n).map(|k| !at_bound[k] && jtj[(k, k)] > 1e-14 * largest && jtj[(k, k)] > 0.0).collect();
     let mut cov: Option<DMatrix<f64>> = None;
+    let mut independent: Option<DMatrix<f64>> = None;
+    let mut uncertainty: Option<crate::uncertainty::Uncertainty> = None;
     let idx: Vec<usize> = (0..n).filter(|&k| determined[k]).collect();
     if !idx.is_empty() {
         let sub = DMatrix::from_fn(idx.len(), idx.len(), |a, b| jtj[(idx[a], idx[b])]);
@@ -604,29 +833,38 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
         let scaled = DMatrix::from_fn(idx.len(), idx.len(), |a, b| sub[(a, b)] / (d[a] * d[b]));
         let svd = scaled.clone().svd(false, false);
         let (smax, smin) = (svd.singular_values.max(), svd.singular_values.min());
-        if smin > 1e-10 * smax {
-            if let Some(inv) = scaled.try_inverse() {
-                let mut full = DMatrix::from_element(n, n, f64::NAN);
-                for (a, &ka) in idx.iter().enumerate() {
-                    for (b, &kb) in idx.iter().enumerate() {
-                        full[(ka, kb)] = s2 * inv[(a, b)] / (d[a] * d[b]);
+        let j_sub = DMatrix::from_fn(j.nrows(), idx.len(), |i, a| j[(i, idx[a])]);
+        match crate::uncertainty::covariance(&j_sub, &r, &index) {
+            Some(u) if smin > 1e-10 * smax => {
+                let spread = |c: &DMatrix<f64>| {
+                    let mut full = DMatrix::from_element(n, n, f64::NAN);
+                    for (a, &ka) in idx.iter().enumerate() {
+                        for (b, &kb) in idx.iter().enumerate() {
+                            full[(ka, kb)] = c[(a, b)];
+                        }
                     }
-                }
-                cov = Some(full);
+                    full
+                };
+                cov = Some(spread(&u.covariance));
+                independent = Some(spread(&u.independent));
+                uncertainty = Some(u);
             }
-        } else {
-            for &k in &idx {
-                determined[k] = false;
+            _ => {
+                for &k in &idx {
+                    determined[k] = false;
+                }
             }
         }
     }
-    let std_error = |k: usize| cov.as_ref().map(|c| c[(k, k)].sqrt()).filter(|v| v.is_finite() && determined[k]);
+    let std_error = |c: &Option<DMatrix<f64>>, k: usize| {
+        c.as_ref().map(|c| c[(k, k)].sqrt()).filter(|v| v.is_finite() && determined[k])
+    };
     let params: Vec<FittedParam> = setup
         .params
         .iter()
         .enumerate()
         .map(|(k, p)| {
-            let se = std_error(k);
+            let se = std_error(&cov, k);
             // Worse than 100% of its value, or no error at all: not determined.
             let seen = determined[k] && se.is_some_and(|e| e <= values[k].abs().max(1e-12));
             FittedParam {
@@ -634,7 +872,9 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
                 start: p.start,
                 value: values[k],
                 std_error: se.filter(|_| seen),
+                std_error_independent: std_error(&independent, k).filter(|_| seen),
                 determined: seen,
+                at_bound: at_bound[k],
             }
         })
         .collect();
@@ -650,7 +890,6 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
         })
         .collect();
     // Before and after, every log (the held-out ones too).
-    let fitted = overrides_for(&setup.params, &values);
     let mut rms = Vec::new();
     let after_runs: Vec<(Vec<TargetError>, usize)> = start_runs
         .par_iter()
@@ -671,7 +910,9 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
     Ok(FitResult {
         params,
         correlation,
+        warnings: worse_targets(setup, &rms, &weights),
         rms,
+        uncertainty,
         weights,
         runs: runs.load(Ordering::Relaxed),
         evaluations: report.number_of_evaluations,
@@ -681,16 +922,22 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
     })
 }
 
-/// fit.json: `params` (by name: start, value, std_error, determined),
-/// `correlation` (in the order of params), `rms` (per log and target:
-/// before, after, unit, samples, holdout), `weights`, `runs`, `seconds`,
-/// `termination`, `converged`.
+/// fit.json: `params` (by name: start, value, std_error (HAC),
+/// std_error_independent (what independent residuals would give),
+/// determined, at_bound), `correlation` (in the order of params), `rms`
+/// (per log and target: before, after, unit, samples, holdout), `weights`
+/// (each target's, 1 / RMS(measured) times its given weight),
+/// `target_weights` (as given), `uncertainty` (method, samples,
+/// effective_samples, residual_lag1_correlation, bandwidth_samples),
+/// `warnings`, `runs`, `seconds`, `termination`, `converged`.
 pub fn fit_json(setup: &FitSetup, result: &FitResult, seconds: f64) -> serde_json::Value {
     let mut params = Map::new();
     for p in &result.params {
         params.insert(
             p.name.clone(),
-            json!({ "start": p.start, "value": p.value, "std_error": p.std_error, "determined": p.determined }),
+            json!({ "start": p.start, "value": p.value, "std_error": p.std_error,
+                    "std_error_independent": p.std_error_independent,
+                    "determined": p.determined, "at_bound": p.at_bound }),
         );
     }
     let rms: Vec<serde_json::Value> = result
@@ -703,12 +950,26 @@ pub fn fit_json(setup: &FitSetup, result: &FitResult, seconds: f64) -> serde_jso
         .collect();
     let weights: Map<String, serde_json::Value> =
         setup.targets.iter().zip(&result.weights).map(|(t, w)| (t.clone(), json!(w))).collect();
+    let target_weights: Map<String, serde_json::Value> =
+        setup.targets.iter().zip(&setup.target_weights).map(|(t, w)| (t.clone(), json!(w))).collect();
+    let uncertainty = result.uncertainty.as_ref().map(|u| {
+        json!({
+            "method": crate::uncertainty::METHOD,
+            "samples": u.samples,
+            "effective_samples": u.effective_samples,
+            "residual_lag1_correlation": u.lag1_correlation,
+            "bandwidth_samples": u.bandwidth,
+        })
+    });
     json!({
         "params": params,
         "param_order": result.params.iter().map(|p| p.name.clone()).collect::<Vec<_>>(),
         "correlation": result.correlation,
         "rms": rms,
         "weights": weights,
+        "target_weights": target_weights,
+        "uncertainty": uncertainty,
+        "warnings": result.warnings,
         "runs": result.runs,
         "evaluations": result.evaluations,
         "seconds": seconds,

@@ -41,6 +41,9 @@ pub fn fit(args: &FitArgs) -> Result<(), Failure> {
         files.extend(write_figures(&out_dir, &figs, format, args.figures.size).map_err(Failure::run)?.0);
     }
     print_table(&setup, &result, seconds);
+    for w in &result.warnings {
+        eprintln!("warning: {w}");
+    }
     print_written(&out_dir, &files);
     if !result.converged {
         return Err(Failure::run(anyhow!("the fit did not converge: {}", result.termination)));
@@ -92,13 +95,20 @@ fn print_table(setup: &FitSetup, result: &FitResult, seconds: f64) {
         result.runs,
         result.termination
     );
-    println!("  {:<24} {:>14} {:>14} {:>14}", "parameter", "start", "value", "std error");
+    println!("  {:<24} {:>14} {:>14} {:>14} {:>22}", "parameter", "start", "value", "std error", "if independent");
     for p in &result.params {
-        let se = match p.std_error {
-            Some(e) => format!("{e:.6e}"),
-            None => "poorly determined".into(),
+        let (se, independent) = match (p.std_error, p.std_error_independent) {
+            (Some(e), i) => (format!("{e:.6e}"), i.map_or(String::new(), |i| format!("{i:.6e}"))),
+            (None, _) if p.at_bound => ("at its bound".into(), String::new()),
+            (None, _) => ("poorly determined".into(), String::new()),
         };
-        println!("  {:<24} {:>14.6} {:>14.6} {:>14}", p.name, p.start, p.value, se);
+        println!("  {:<24} {:>14.6} {:>14.6} {:>14} {:>22}", p.name, p.start, p.value, se, independent);
+    }
+    if let Some(u) = &result.uncertainty {
+        println!(
+            "  standard errors: HAC sandwich over {} samples (residual lag-1 correlation {:.3}, about {:.1} effective samples, bandwidth {:.0} samples)",
+            u.samples, u.lag1_correlation, u.effective_samples, u.bandwidth
+        );
     }
     if result.params.len() > 1 {
         println!("  correlation:");

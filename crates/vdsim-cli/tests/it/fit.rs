@@ -209,6 +209,11 @@ fn bad_fits_are_refused_with_the_reason() {
         (vec!["--param", "vehicle.Ca", "--target", "r"], "fit `vehicle.Ca.front` and `vehicle.Ca.rear`"),
         (vec!["--param", "vehicle.Izz=5000:1000", "--target", "r"], "must be below the upper"),
         (vec!["--param", "vehicle.Izz", "--target", "beta"], "[log] compare has no `beta`"),
+        (vec!["--param", "vehicle.Izz", "--param", "vehicle.Izz", "--target", "r"], "`vehicle.Izz` is named twice"),
+        (vec!["--param", "simulation.dt", "--target", "r"], "`[simulation]` sets how the run is made"),
+        (vec!["--param", "log.min_speed", "--target", "r"], "keys of [vehicle], [driver], [initial]"),
+        (vec!["--param", "vehicle.Izz", "--target", "r:0"], "must be a number > 0"),
+        (vec!["--param", "vehicle.Izz", "--target", "r", "--target", "r:2"], "`r` is named twice"),
     ] {
         vdsim()
             .arg("fit")
@@ -319,4 +324,171 @@ fn a_held_out_log_is_reported_before_and_after_but_not_fitted_on() {
     // The same car: what fits a fits b.
     assert!(held[0]["after"].as_f64().unwrap() < 0.01 * held[0]["before"].as_f64().unwrap(), "{}", held[0]);
     assert!(out.join("fit_2.png").is_file(), "the held-out log's figure");
+}
+
+#[test]
+fn a_log_fitted_on_cannot_also_be_held_out() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = make_log(tmp.path(), "clean", TRUE, 0.04, [0.0, 0.0], "");
+    let cfg = fit_config(tmp.path(), &log, "");
+    // The config's own log, and a --log named again as --holdout (by another path).
+    for extra in [vec![], vec!["--log".to_string(), log.display().to_string()]] {
+        vdsim()
+            .arg("fit")
+            .arg(&cfg)
+            .args(["--param", "vehicle.Izz", "--target", "r"])
+            .args(&extra)
+            .arg("--holdout")
+            .arg(tmp.path().join(".").join("clean.csv"))
+            .args(["--out"])
+            .arg(tmp.path().join("x"))
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("that log is also fitted on"));
+    }
+}
+
+#[test]
+fn a_parameter_on_its_bound_is_not_determined_and_has_no_standard_error() {
+    // The truth (240000) lies above the bound: the fit ends on it.
+    let tmp = tempfile::tempdir().unwrap();
+    let log = make_log(tmp.path(), "clean", TRUE, 0.04, [0.0, 0.0], "");
+    let cfg = fit_config(tmp.path(), &log, "");
+    let out = tmp.path().join("fit");
+    vdsim()
+        .arg("fit")
+        .arg(&cfg)
+        .args(["--param", "vehicle.Ca.front", "--param", "vehicle.Ca.rear=100000:230000", "--target", "r", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("at its bound"));
+    let j = fit_json(&out);
+    let rear = &j["params"]["vehicle.Ca.rear"];
+    assert!((rear["value"].as_f64().unwrap() - 230000.0).abs() < 1.0, "{rear}");
+    assert_eq!((rear["at_bound"].as_bool(), rear["determined"].as_bool()), (Some(true), Some(false)), "{rear}");
+    assert!(rear["std_error"].is_null() && rear["std_error_independent"].is_null(), "{rear}");
+    assert_eq!(j["params"]["vehicle.Ca.front"]["at_bound"], false);
+}
+
+#[test]
+fn a_start_far_below_converges_on_the_log_scale_of_a_positive_parameter() {
+    // From Ca = 30000 N/rad (a fifth of the truth) an additive step may
+    // land on Ca <= 0, which the config refuses; a stiffness is searched as
+    // p0 exp(x) and cannot.
+    let tmp = tempfile::tempdir().unwrap();
+    let log = make_log(tmp.path(), "clean", TRUE, 0.04, [0.0, 0.0], "");
+    let cfg = fit_config(tmp.path(), &log, "");
+    let out = tmp.path().join("fit");
+    vdsim()
+        .arg("fit")
+        .arg(&cfg)
+        .args(["--set", "vehicle.Ca=[30000, 30000, 40000, 40000]"])
+        .args(["--param", "vehicle.Ca.front", "--param", "vehicle.Ca.rear", "--target", "r", "--target", "ay", "--out"])
+        .arg(&out)
+        .assert()
+        .success();
+    let j = fit_json(&out);
+    for (name, truth) in [("vehicle.Ca.front", TRUE[0]), ("vehicle.Ca.rear", TRUE[1])] {
+        let value = j["params"][name]["value"].as_f64().unwrap();
+        assert!((value / truth - 1.0).abs() < 0.01, "{name}: {value} against {truth}");
+    }
+}
+
+#[test]
+fn weights_move_the_fit_between_targets_and_a_target_made_worse_is_said() {
+    // Only the front stiffness is free and the rear is wrong: no value fits
+    // both channels, and the weights choose between them.
+    let tmp = tempfile::tempdir().unwrap();
+    let log = make_log(tmp.path(), "clean", TRUE, 0.04, [0.0, 0.0], "");
+    let cfg = fit_config(tmp.path(), &log, "");
+    let after = |weights: [&str; 2]| {
+        let out = tmp.path().join(format!("fit-{}-{}", weights[0], weights[1]).replace(':', "_"));
+        let run = vdsim()
+            .arg("fit")
+            .arg(&cfg)
+            .args(["--param", "vehicle.Ca.front", "--target", weights[0], "--target", weights[1], "--out"])
+            .arg(&out)
+            .assert()
+            .success();
+        let stderr = String::from_utf8(run.get_output().stderr.clone()).unwrap();
+        let j = fit_json(&out);
+        let rms = |t: &str| {
+            let row = j["rms"].as_array().unwrap().iter().find(|r| r["target"] == t).unwrap();
+            (row["before"].as_f64().unwrap(), row["after"].as_f64().unwrap())
+        };
+        for w in weights {
+            let (name, given) = w.split_once(':').map_or((w, 1.0), |(n, g)| (n, g.parse().unwrap()));
+            assert_eq!(j["target_weights"][name].as_f64(), Some(given), "{j}");
+        }
+        (rms("r"), rms("ay"), j["warnings"].clone(), stderr)
+    };
+    let (r_heavy, ay_light, _, _) = after(["r:100", "ay"]);
+    let (r_light, ay_heavy, _, _) = after(["ay:100", "r"]);
+    assert!(r_heavy.1 < r_light.1, "r weighted up fits r better: {} against {}", r_heavy.1, r_light.1);
+    assert!(ay_heavy.1 < ay_light.1, "ay weighted up fits ay better: {} against {}", ay_heavy.1, ay_light.1);
+    // A log whose ay reads 1.3 times too high (a sensor's gain), fitted
+    // from the true stiffnesses: matching ay costs r, which the fit makes
+    // worse, and says so; weighting ay down keeps r.
+    let text = std::fs::read_to_string(&log).unwrap();
+    let mut scaled = String::new();
+    for (k, line) in text.lines().enumerate() {
+        if k == 0 {
+            scaled.push_str(line);
+        } else {
+            let mut v: Vec<String> = line.split(',').map(String::from).collect();
+            v[4] = (v[4].parse::<f64>().unwrap() * 1.3).to_string();
+            scaled.push_str(&v.join(","));
+        }
+        scaled.push('\n');
+    }
+    let gain = tmp.path().join("gain.csv");
+    std::fs::write(&gain, scaled).unwrap();
+    let cfg = fit_config(tmp.path(), &gain, "");
+    let fitted = |weights: [&str; 2], out: &str| {
+        let out = tmp.path().join(out);
+        let run = vdsim()
+            .arg("fit")
+            .arg(&cfg)
+            .args(["--set", "vehicle.Ca=[150000, 150000, 240000, 240000]"])
+            .args(["--param", "vehicle.Ca.front", "--target", weights[0], "--target", weights[1], "--out"])
+            .arg(&out)
+            .assert()
+            .success();
+        (String::from_utf8(run.get_output().stderr.clone()).unwrap(), fit_json(&out))
+    };
+    let (stderr, j) = fitted(["r", "ay"], "gain-even");
+    assert!(stderr.contains("warning: the fit made `r` worse over the fitted logs"), "{stderr}");
+    assert_eq!(j["warnings"].as_array().unwrap().len(), 1, "{j}");
+    let (stderr, j) = fitted(["r", "ay:1e-3"], "gain-light");
+    assert!(!stderr.contains("warning"), "{stderr}");
+    assert!(j["warnings"].as_array().unwrap().is_empty(), "{j}");
+}
+
+#[test]
+fn the_standard_error_of_a_drive_with_correlated_noise_is_the_hac_one_and_says_so() {
+    // White noise: the HAC error is near the textbook one.
+    let tmp = tempfile::tempdir().unwrap();
+    let log = make_log(tmp.path(), "noisy", TRUE, 0.04, [0.005, 0.1], "");
+    let cfg = fit_config(tmp.path(), &log, "");
+    let out = tmp.path().join("fit");
+    vdsim()
+        .arg("fit")
+        .arg(&cfg)
+        .args(["--param", "vehicle.Ca.front", "--param", "vehicle.Ca.rear", "--target", "r", "--target", "ay", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("HAC sandwich"));
+    let j = fit_json(&out);
+    let u = &j["uncertainty"];
+    assert!(u["method"].as_str().unwrap().contains("Newey-West"), "{u}");
+    assert!(u["residual_lag1_correlation"].as_f64().unwrap().abs() < 0.1, "{u}");
+    let (samples, effective) = (u["samples"].as_f64().unwrap(), u["effective_samples"].as_f64().unwrap());
+    assert!(effective > 0.8 * samples && effective <= samples, "{u}");
+    for name in ["vehicle.Ca.front", "vehicle.Ca.rear"] {
+        let p = &j["params"][name];
+        let ratio = p["std_error"].as_f64().unwrap() / p["std_error_independent"].as_f64().unwrap();
+        assert!((0.7..1.5).contains(&ratio), "{name}: HAC / independent {ratio}");
+    }
 }
