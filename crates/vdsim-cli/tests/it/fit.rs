@@ -92,26 +92,40 @@ fn fit_json(out: &Path) -> Value {
 
 const TRUE: [f64; 2] = [150000.0, 240000.0];
 
+/// `vdsim fit CFG [ARGS] --param vehicle.Ca.front --param vehicle.Ca.rear
+/// --target r --target ay --out OUT`, which must succeed: its stdout and
+/// fit.json.
+fn fit_both_stiffnesses(cfg: &Path, args: &[&str], out: &Path) -> (String, Value) {
+    let run = vdsim()
+        .arg("fit")
+        .arg(cfg)
+        .args(args)
+        .args(["--param", "vehicle.Ca.front", "--param", "vehicle.Ca.rear", "--target", "r", "--target", "ay", "--out"])
+        .arg(out)
+        .assert()
+        .success();
+    (String::from_utf8(run.get_output().stdout.clone()).unwrap(), fit_json(out))
+}
+
+/// Asserts each stiffness of `j` within 1% of the truth.
+fn assert_true_stiffnesses(j: &Value) {
+    for (name, truth) in [("vehicle.Ca.front", TRUE[0]), ("vehicle.Ca.rear", TRUE[1])] {
+        let value = j["params"][name]["value"].as_f64().unwrap();
+        assert!((value / truth - 1.0).abs() < 0.01, "{name}: {value} against {truth}");
+    }
+}
+
 #[test]
 fn known_cornering_stiffnesses_come_back_from_a_clean_log() {
     let tmp = tempfile::tempdir().unwrap();
     let log = make_log(tmp.path(), "clean", TRUE, 0.04, [0.0, 0.0], "");
     let cfg = fit_config(tmp.path(), &log, "");
     let out = tmp.path().join("fit");
-    vdsim()
-        .arg("fit")
-        .arg(&cfg)
-        .args(["--param", "vehicle.Ca.front", "--param", "vehicle.Ca.rear", "--target", "r", "--target", "ay"])
-        .arg("--out")
-        .arg(&out)
-        .assert()
-        .success()
-        .stdout(predicate::str::contains("vehicle.Ca.front"));
-    let j = fit_json(&out);
-    for (name, truth) in [("vehicle.Ca.front", TRUE[0]), ("vehicle.Ca.rear", TRUE[1])] {
+    let (stdout, j) = fit_both_stiffnesses(&cfg, &[], &out);
+    assert!(stdout.contains("vehicle.Ca.front"), "{stdout}");
+    assert_true_stiffnesses(&j);
+    for name in ["vehicle.Ca.front", "vehicle.Ca.rear"] {
         let p = &j["params"][name];
-        let value = p["value"].as_f64().unwrap();
-        assert!((value / truth - 1.0).abs() < 0.01, "{name}: {value} against {truth}");
         assert!(p["determined"].as_bool().unwrap(), "{p}");
         assert_eq!(p["start"].as_f64().unwrap(), if name.ends_with("front") { 180000.0 } else { 216000.0 });
     }
@@ -379,20 +393,9 @@ fn a_start_far_below_converges_on_the_log_scale_of_a_positive_parameter() {
     let tmp = tempfile::tempdir().unwrap();
     let log = make_log(tmp.path(), "clean", TRUE, 0.04, [0.0, 0.0], "");
     let cfg = fit_config(tmp.path(), &log, "");
-    let out = tmp.path().join("fit");
-    vdsim()
-        .arg("fit")
-        .arg(&cfg)
-        .args(["--set", "vehicle.Ca=[30000, 30000, 40000, 40000]"])
-        .args(["--param", "vehicle.Ca.front", "--param", "vehicle.Ca.rear", "--target", "r", "--target", "ay", "--out"])
-        .arg(&out)
-        .assert()
-        .success();
-    let j = fit_json(&out);
-    for (name, truth) in [("vehicle.Ca.front", TRUE[0]), ("vehicle.Ca.rear", TRUE[1])] {
-        let value = j["params"][name]["value"].as_f64().unwrap();
-        assert!((value / truth - 1.0).abs() < 0.01, "{name}: {value} against {truth}");
-    }
+    let (_, j) =
+        fit_both_stiffnesses(&cfg, &["--set", "vehicle.Ca=[30000, 30000, 40000, 40000]"], &tmp.path().join("fit"));
+    assert_true_stiffnesses(&j);
 }
 
 #[test]
@@ -471,16 +474,8 @@ fn the_standard_error_of_a_drive_with_correlated_noise_is_the_hac_one_and_says_s
     let tmp = tempfile::tempdir().unwrap();
     let log = make_log(tmp.path(), "noisy", TRUE, 0.04, [0.005, 0.1], "");
     let cfg = fit_config(tmp.path(), &log, "");
-    let out = tmp.path().join("fit");
-    vdsim()
-        .arg("fit")
-        .arg(&cfg)
-        .args(["--param", "vehicle.Ca.front", "--param", "vehicle.Ca.rear", "--target", "r", "--target", "ay", "--out"])
-        .arg(&out)
-        .assert()
-        .success()
-        .stdout(predicate::str::contains("HAC sandwich"));
-    let j = fit_json(&out);
+    let (stdout, j) = fit_both_stiffnesses(&cfg, &[], &tmp.path().join("fit"));
+    assert!(stdout.contains("HAC sandwich"), "{stdout}");
     let u = &j["uncertainty"];
     assert!(u["method"].as_str().unwrap().contains("Newey-West"), "{u}");
     assert!(u["residual_lag1_correlation"].as_f64().unwrap().abs() < 0.1, "{u}");
