@@ -203,7 +203,7 @@ pub enum Command {
     },
     /// Plot chosen columns of one or more history.csv files (several overlay).
     Plot {
-        /// History files: history.csv, or history.parquet (by the extension).
+        /// History or log files: CSV, history.parquet, or a MATLAB .mat log (by the extension).
         #[arg(required = true)]
         files: Vec<PathBuf>,
         /// Columns to plot, comma separated (columns with the same unit share a panel).

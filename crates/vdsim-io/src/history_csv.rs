@@ -161,6 +161,15 @@ pub fn read_history(path: &Path) -> Result<History, CsvError> {
     if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")) {
         return crate::history_parquet::read_history_parquet(path);
     }
+    if crate::table_mat::is_mat(path) {
+        let (names, data): (Vec<String>, Vec<Vec<f64>>) = crate::table_mat::read_mat_columns(path)?.into_iter().unzip();
+        let columns = names.iter().map(|n| known_quantity(n).unwrap_or_else(|| Quantity::new(n, "", ""))).collect();
+        return History::from_columns(columns, data).ok_or_else(|| CsvError::Malformed {
+            path: path.to_path_buf(),
+            line: 1,
+            message: "its vectors have different lengths: a history's columns have one".into(),
+        });
+    }
     parse_history(&crate::input::read_text(path)?, path)
 }
 

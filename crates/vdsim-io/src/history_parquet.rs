@@ -332,11 +332,7 @@ pub fn parse_history_parquet(bytes: Vec<u8>, path: &Path) -> Result<History, Csv
     // The parquet crate can panic on malformed pages (found by fuzzing: a
     // page that names a dictionary the file does not have); a malformed file
     // is bad input, not a crash. Its panic message is kept off the terminal.
-    let hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(|_| {}));
-    let result = std::panic::catch_unwind(|| decode(bytes, path));
-    std::panic::set_hook(hook);
-    result.unwrap_or_else(|_| {
+    crate::input::without_reader_panics(|| decode(bytes, path)).unwrap_or_else(|| {
         Err(CsvError::Parquet {
             path: path.to_path_buf(),
             message: "malformed Parquet data (the reader gave up)".into(),

@@ -94,6 +94,17 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>, InputError> {
     Ok(bytes)
 }
 
+/// `f()`, or None if it panics: for a third-party reader that panics on
+/// malformed data (a malformed file is bad input, not a crash). Its panic
+/// message is kept off the terminal.
+pub(crate) fn without_reader_panics<T>(f: impl FnOnce() -> T) -> Option<T> {
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    std::panic::set_hook(hook);
+    result.ok()
+}
+
 /// The text of the regular file `path` ([`read_bytes`]), which must be UTF-8.
 pub fn read_text(path: &Path) -> Result<String, InputError> {
     String::from_utf8(read_bytes(path)?).map_err(|e| {

@@ -17,6 +17,7 @@ pub mod report;
 pub mod standard_test;
 pub mod summary;
 pub mod table_csv;
+pub mod table_mat;
 pub mod tir;
 
 pub use atomic_file::{WriteError, write_atomic};

@@ -1,4 +1,6 @@
-//! Reading named numeric columns from a CSV file (steer data, speed logs).
+//! Reading named numeric columns from a CSV file (steer data, speed logs),
+//! or from the same columns in a MATLAB MAT-file (`.mat`, see
+//! [`crate::table_mat`]) or a vdsim history in Parquet (`.parquet`).
 
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -25,6 +27,14 @@ pub enum CsvError {
     /// A history file in Parquet that cannot be read as one.
     #[error("{}: {message}", path.display())]
     Parquet {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A MATLAB MAT-file that cannot be read as one.
+    #[error("{}: {message}", path.display())]
+    Mat {
         /// The file.
         path: PathBuf,
         /// What is wrong.
@@ -71,15 +81,69 @@ pub(crate) fn malformed(path: &Path, e: csv::Error) -> CsvError {
     CsvError::Malformed { path: path.to_path_buf(), line, message }
 }
 
+/// Columns with their names, in file order.
+pub type NamedColumns = Vec<(String, Vec<f64>)>;
+
+/// Every column of a file that is not CSV, by its extension: a MAT-file's
+/// vectors, a Parquet history's columns. None for a CSV file.
+fn binary_columns(path: &Path) -> Option<Result<NamedColumns, CsvError>> {
+    if crate::table_mat::is_mat(path) {
+        return Some(crate::table_mat::read_mat_columns(path));
+    }
+    if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("parquet")) {
+        return Some(crate::history_parquet::read_history_parquet(path).map(|h| {
+            h.columns().iter().enumerate().map(|(j, q)| (q.name.clone(), h.column_at(j).to_vec())).collect()
+        }));
+    }
+    None
+}
+
+/// The columns `names` of `all` (a binary file's, see [`binary_columns`]),
+/// which must have one length.
+fn pick(all: NamedColumns, path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvError> {
+    let available = || clip(&all.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>().join(", "), 400);
+    let mut out: Vec<Vec<f64>> = Vec::with_capacity(names.len());
+    for name in names {
+        let (_, values) = all.iter().find(|(n, _)| n == name).ok_or_else(|| CsvError::MissingColumn {
+            path: path.to_path_buf(),
+            column: clip(name, 60),
+            available: available(),
+        })?;
+        if let Some(first) = out.first() {
+            if first.len() != values.len() {
+                return Err(CsvError::Malformed {
+                    path: path.to_path_buf(),
+                    line: 1,
+                    message: format!(
+                        "`{name}` has {} values where `{}` has {}: the columns of one table must have one length",
+                        values.len(),
+                        names[0],
+                        first.len()
+                    ),
+                });
+            }
+        }
+        out.push(values.clone());
+    }
+    Ok(out)
+}
+
 /// Reads the columns named `names` from the CSV file at `path` (first line a
 /// header; `#` starts a comment line; cells trimmed), each as numbers, in the
-/// order of `names`.
+/// order of `names`; or from a `.mat` or `.parquet` file's columns.
 pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvError> {
+    if let Some(all) = binary_columns(path) {
+        return pick(all?, path, names);
+    }
     parse_columns(&crate::input::read_text(path)?, path, names)
 }
 
-/// The column names of the CSV file at `path` (its header).
+/// The column names of the CSV file at `path` (its header), or of a `.mat`
+/// or `.parquet` file.
 pub fn read_header(path: &Path) -> Result<Vec<String>, CsvError> {
+    if let Some(all) = binary_columns(path) {
+        return Ok(all?.into_iter().map(|(n, _)| n).collect());
+    }
     let text = crate::input::read_text(path)?;
     let mut reader = reader(&text);
     let headers = reader.headers().map_err(|e| malformed(path, e))?;

@@ -487,3 +487,105 @@ fn the_standard_error_of_a_drive_with_correlated_noise_is_the_hac_one_and_says_s
         assert!((0.7..1.5).contains(&ratio), "{name}: HAC / independent {ratio}");
     }
 }
+
+/// The CSV log at `csv` as a MAT-file of its columns (N x 1 doubles).
+fn as_mat(csv: &Path, mat: &Path, compress: bool) {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let header: Vec<String> = text.lines().next().unwrap().split(',').map(String::from).collect();
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
+    for line in text.lines().skip(1) {
+        for (c, v) in columns.iter_mut().zip(line.split(',')) {
+            c.push(v.parse().unwrap());
+        }
+    }
+    let named: Vec<(&str, &[f64])> = header.iter().map(String::as_str).zip(columns.iter().map(Vec::as_slice)).collect();
+    vdsim_io::table_mat::write_mat_columns(mat, &named, compress).unwrap();
+}
+
+#[test]
+fn a_matlab_log_fits_as_its_csv_does_and_a_v73_file_is_refused_saying_how_to_save_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let log = make_log(tmp.path(), "noisy", TRUE, 0.04, [0.005, 0.1], "");
+    let cfg = fit_config(tmp.path(), &log, "");
+    let (_, from_csv) = fit_both_stiffnesses(&cfg, &[], &tmp.path().join("csv"));
+    for compress in [false, true] {
+        let mat = tmp.path().join(format!("noisy-{compress}.mat"));
+        as_mat(&log, &mat, compress);
+        let out = tmp.path().join(format!("mat-{compress}"));
+        let (_, from_mat) = fit_both_stiffnesses(&cfg, &["--log", mat.to_str().unwrap()], &out);
+        for name in ["vehicle.Ca.front", "vehicle.Ca.rear"] {
+            assert_eq!(
+                from_mat["params"][name]["value"], from_csv["params"][name]["value"],
+                "{name}, compress {compress}"
+            );
+        }
+        // vdsim run replays it too, and vdsim plot draws it.
+        let mat_cfg = fit_config(tmp.path(), &mat, "");
+        vdsim()
+            .arg("run")
+            .arg(&mat_cfg)
+            .args(["--plot", "none", "--out"])
+            .arg(tmp.path().join("run"))
+            .assert()
+            .success();
+        vdsim()
+            .arg("plot")
+            .arg(&mat)
+            .args(["--y", "yaw_rate", "--x", "time", "--out"])
+            .arg(tmp.path().join("plot.png"))
+            .assert()
+            .success();
+    }
+    let v73 = tmp.path().join("v73.mat");
+    let mut bytes =
+        b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Mon Dec 21 10:00:00 2026 HDF5 schema 1.00 .".to_vec();
+    bytes.resize(1024, 0);
+    std::fs::write(&v73, bytes).unwrap();
+    vdsim()
+        .arg("run")
+        .arg(fit_config(tmp.path(), &v73, ""))
+        .args(["--plot", "none", "--out"])
+        .arg(tmp.path().join("v73"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("MATLAB 7.3 MAT-file (HDF5)").and(predicate::str::contains("'-v7'")));
+}
+
+#[test]
+fn a_vdsim_history_in_parquet_is_a_log() {
+    // A run's own history.parquet replayed as a log: no error at all.
+    let tmp = tempfile::tempdir().unwrap();
+    let source = tmp.path().join("source.toml");
+    std::fs::write(
+        &source,
+        format!(
+            "{}[simulation]\ntmodel = \"fiala\"\ndt = 0.005\nt_end = 4.0\noutput_format = \"parquet\"\n[driver]\n\
+             steer_mode = \"sine\"\namplitude = 0.04\nfrequency = 0.6\n",
+            vehicle(TRUE)
+        ),
+    )
+    .unwrap();
+    let out = tmp.path().join("source");
+    vdsim().arg("run").arg(&source).args(["--plot", "none", "--out"]).arg(&out).assert().success();
+    let history = out.join("history.parquet");
+    assert!(history.is_file());
+    let cfg = tmp.path().join("replay.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "{}[simulation]\ntmodel = \"fiala\"\ndt = 0.005\nt_start = \"data\"\nt_end = \"data\"\n[log]\nfile = \"{}\"\n\
+             t_column = \"t\"\ndelta_column = \"delta_lf\"\nUx_column = \"Ux\"\ncompare = {{ r = \"r\", ay = \"ay\" }}\n",
+            vehicle(TRUE),
+            history.display()
+        ),
+    )
+    .unwrap();
+    let replay = tmp.path().join("replay");
+    vdsim().arg("run").arg(&cfg).args(["--plot", "none", "--out"]).arg(&replay).assert().success();
+    let summary: Value = serde_json::from_str(&std::fs::read_to_string(replay.join("summary.json")).unwrap()).unwrap();
+    let channels = summary["replay"]["channels"].as_object().unwrap_or_else(|| panic!("{}", summary["replay"]));
+    assert_eq!(channels.len(), 2);
+    for c in channels.values() {
+        assert!(c["samples"].as_u64().unwrap() > 700 && c["rms"].as_f64().unwrap() < 1e-9, "{c}");
+    }
+}
