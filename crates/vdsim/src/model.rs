@@ -101,7 +101,7 @@ pub trait Model {
 
     /// How many event functions the model has: switches of a mode held
     /// over each step (a wheel's lock and release), which an adaptive
-    /// method locates and restarts at. Default: 0.
+    /// method locates and restarts at; at most 64. Default: 0.
     fn event_count(&self) -> usize {
         0
     }
@@ -110,9 +110,10 @@ pub trait Model {
     /// held over the steps that follow (the right-hand side then has no
     /// jump inside a step); each ends at an event ([`Model::events`]). The
     /// adaptive driver calls it at the start, at each breakpoint and at
-    /// each event. Models without modes (and fixed-step runs, which never
-    /// call it) keep the rules read off the state. Default: nothing.
-    fn hold_modes(&self, _t: f64, _x: &[f64], _memory: &mut Self::Memory) -> Result<(), Fault> {
+    /// each event, with `scratch` (as long as `x`) for an evaluation.
+    /// Models without modes (and fixed-step runs, which never call it) keep
+    /// the rules read off the state. Default: nothing.
+    fn hold_modes(&self, _t: f64, _x: &[f64], _memory: &mut Self::Memory, _scratch: &mut [f64]) -> Result<(), Fault> {
         Ok(())
     }
 

@@ -575,13 +575,17 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
     }
 
     /// Evaluates at the current point into k1 and updates the memory; the
-    /// signals are also the point's record. With events, the modes to hold
-    /// from here are set first, and the event functions read.
-    fn restart_here(&mut self) -> Result<M::Signals, SimError> {
-        if !self.g.is_empty() {
+    /// signals are also the point's record. With events, the event
+    /// functions are read, after the modes to hold from here are set when
+    /// `new_modes` (the start, a breakpoint, an event; not a restart for the
+    /// memory alone, where no mode has changed).
+    fn restart_here(&mut self, new_modes: bool) -> Result<M::Signals, SimError> {
+        if new_modes && !self.g.is_empty() {
             let (t, counts) = (self.t, self.counts);
             self.rec.stats.evaluations += 1;
-            self.model.hold_modes(t, &self.x, &mut self.memory).map_err(|f| self.rec.fail(t, f, &counts))?;
+            self.model
+                .hold_modes(t, &self.x, &mut self.memory, &mut self.scratch)
+                .map_err(|f| self.rec.fail(t, f, &counts))?;
         }
         let s = eval_or_fail!(self.rec, self.model, self.t, &self.x, &self.memory, self.method.k1_mut(), &self.counts);
         self.model.accept(&s, &mut self.memory);
@@ -604,12 +608,17 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
             return Ok(None);
         }
         self.model.events(&self.x, last, &self.memory, &mut self.g_trial);
-        let crossing: Vec<usize> = (0..self.g.len()).filter(|&j| self.g[j] >= 0.0 && self.g_trial[j] < 0.0).collect();
-        if crossing.is_empty() {
+        // The crossing functions, as a set of bits (no allocation in the loop).
+        let crossing: u64 = (0..self.g.len().min(64))
+            .filter(|&j| self.g[j] >= 0.0 && self.g_trial[j] < 0.0)
+            .fold(0, |set, j| set | (1 << j));
+        if crossing == 0 {
             std::mem::swap(&mut self.g, &mut self.g_trial);
             return Ok(None);
         }
-        let least = |g: &[f64]| crossing.iter().map(|&j| g[j]).fold(f64::INFINITY, f64::min);
+        let least = |g: &[f64]| {
+            (0..g.len().min(64)).filter(|j| crossing & (1 << j) != 0).map(|j| g[j]).fold(f64::INFINITY, f64::min)
+        };
         let (mut lo, mut hi) = (0.0, 1.0);
         let (mut g_lo, mut g_hi) = (least(&self.g), least(&self.g_trial));
         let mut side = 0;
@@ -661,7 +670,7 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
         if mode == OutputMode::Grid {
             self.record_grid(t_old, h)?;
         }
-        let s = self.restart_here()?;
+        let s = self.restart_here(true)?;
         if mode == OutputMode::Steps {
             self.rec.record(self.t, &s, self.t - t_old);
         }
@@ -822,7 +831,7 @@ impl<M: Model, A: AdaptiveIntegrator, S: Sink> Adaptive<'_, M, A, S> {
         if mode == OutputMode::Steps || at_breakpoint || self.model.has_memory() {
             // The first stage of the next step, on this side of any jump (and
             // with the model's memory updated); also this point's record.
-            let s = self.restart_here()?;
+            let s = self.restart_here(at_breakpoint)?;
             if mode == OutputMode::Steps {
                 self.rec.record(self.t, &s, step.h);
             }
@@ -878,7 +887,7 @@ pub fn simulate_adaptive<M: Model, A: AdaptiveIntegrator, S: Sink>(
         h_max,
         k: 1,
     };
-    let s = run.restart_here()?;
+    let s = run.restart_here(true)?;
     run.rec.record(t0, &s, 0.0);
     run.h = run.fresh_step()?;
     while run.t < t_final {

@@ -708,13 +708,12 @@ impl Model for Simulator {
 
     /// Each wheel's mode from the lock rule at `(t, x)`
     /// ([`crate::wheel_lock::mode_at`]).
-    fn hold_modes(&self, t: f64, x: &[f64], memory: &mut Memory) -> Result<(), Fault> {
+    fn hold_modes(&self, t: f64, x: &[f64], memory: &mut Memory, scratch: &mut [f64]) -> Result<(), Fault> {
         if !self.simulation.longitudinal {
             return Ok(());
         }
-        let mut dxdt = vec![0.0; x.len()];
         let mut out = Signals::default();
-        self.eval_into(t, x, memory, &mut dxdt, &mut out)?;
+        self.eval_into(t, x, memory, scratch, &mut out)?;
         let re = self.vehicle.re.unwrap_or(0.0);
         memory.spin = crate::PerWheel::from_fn(|w| {
             crate::wheel_lock::mode_at(out.state.omega[w], out.torque[w] - re * out.fx[w])
