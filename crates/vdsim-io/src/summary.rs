@@ -68,10 +68,18 @@ fn summary_of(
                 extras.push(("replay", replay_json(log, history)));
             }
         }
-        Some(rows) => extras.push((
-            "streamed",
-            json!({ "rows": rows, "note": "rows streamed to the history file; no step_response or path_tracking" }),
-        )),
+        Some(rows) => {
+            extras.push((
+                "streamed",
+                json!({ "rows": rows, "note": "rows streamed to the history file; no step_response, path_tracking or replay" }),
+            ));
+            if config.log.is_some() {
+                // Only the last rows are in memory: errors over them would
+                // pass for the log's.
+                extras.push(("replay", Value::Null));
+                warnings.push(streamed_replay_warning(rows));
+            }
+        }
     }
     extras.push(("warnings", json!(warnings)));
     if !config.tire_files.is_empty() {
@@ -83,6 +91,13 @@ fn summary_of(
         extras.push(("tire_files", Value::Array(files)));
     }
     summary_json(&config.resolved, &config.overrides, history, stats, error, extras)
+}
+
+/// Why a streamed run (too long to keep in memory) has no replay errors.
+pub fn streamed_replay_warning(rows: usize) -> String {
+    format!(
+        "replay not computed: the run's {rows} rows were streamed to the history file and only its last ones are in memory, so errors against the log would cover a few samples of its end; compare on fewer rows (a larger simulation.dt, or simulation.record_every)"
+    )
 }
 
 /// `summary.json`'s `replay`, for a run with a `[log]`: the log file, the

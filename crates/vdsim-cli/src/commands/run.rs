@@ -143,7 +143,10 @@ fn report(
     match &outcome.error {
         None => {
             print_summary(config, outcome, out_dir);
-            print_replay(config, &outcome.history);
+            if summary.get("streamed").is_none() {
+                // (A streamed run's replay is not computed; its warning says why.)
+                print_replay(config, &outcome.history);
+            }
             if let Some((files, seconds)) = plots {
                 println!(
                     "plots: {} figures in {:.0} ms -> {}",

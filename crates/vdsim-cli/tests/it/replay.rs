@@ -177,3 +177,35 @@ fn a_replay_that_would_compare_nothing_is_refused_naming_the_key() {
     std::fs::write(&log, twice).unwrap();
     check("compare = { r = \"r_radps\" }\n", &["two columns named `r_radps`"]);
 }
+
+#[test]
+fn a_streamed_run_reports_no_replay_errors_from_its_last_rows() {
+    // A streamed run keeps only its last rows in memory: errors over those
+    // would pass for the whole log's (a 1e6-row log reported "10 samples").
+    let dir = tempfile::tempdir().unwrap();
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+    let out = dir.path().join("streamed");
+    let run = vdsim()
+        .arg("run")
+        .arg(examples.join("replay.toml"))
+        .args(["--plot", "none", "--stream", "--out"])
+        .arg(&out)
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("replay not computed"));
+    let stdout = String::from_utf8(run.get_output().stdout.clone()).unwrap();
+    assert!(!stdout.contains("replay of"), "{stdout}");
+    let s = summary(&out);
+    assert!(s["replay"].is_null(), "{}", s["replay"]);
+    assert!(s["warnings"].as_array().unwrap().iter().any(|w| w.as_str().unwrap().contains("streamed")));
+    // The same run in memory has them.
+    let whole = dir.path().join("whole");
+    vdsim()
+        .arg("run")
+        .arg(examples.join("replay.toml"))
+        .args(["--plot", "none", "--out"])
+        .arg(&whole)
+        .assert()
+        .success();
+    assert!(summary(&whole)["replay"]["channels"]["r"]["samples"].as_u64().unwrap() > 700);
+}
