@@ -95,9 +95,8 @@ fn vector(variable: &matrw::MatVariable) -> Option<Vec<f64>> {
         return None;
     }
     use matrw::MatlabType as T;
-    let as_f64 = |v: &[f64]| v.to_vec();
     Some(match &array.value {
-        T::F64(v) => as_f64(v),
+        T::F64(v) => v.clone(),
         T::F32(v) => v.iter().map(|&x| f64::from(x)).collect(),
         T::I8(v) => v.iter().map(|&x| f64::from(x)).collect(),
         T::U8(v) => v.iter().map(|&x| f64::from(x)).collect(),

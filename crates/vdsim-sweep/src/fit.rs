@@ -779,15 +779,22 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
     let x = problem.x.clone();
     let n = x.len();
     let values: Vec<f64> = setup.params.iter().zip(x.iter()).map(|(p, &xi)| p.value(xi).0).collect();
-    // The fitted point must run on every log: if it cannot, say where and why.
+    // Every log at the fitted values (the held-out ones too), run once: the
+    // RMS after, and the check that the fitted point runs on every fitted
+    // log (if it cannot, say where and why).
     let fitted = overrides_for(&setup.params, &values);
-    let final_failure = problem.logs.par_iter().find_map_any(|(log, _, _)| {
-        let name = log_name(log.as_deref());
-        match load(setup, log.as_deref(), &fitted) {
-            Err(e) => Some(e.to_string()),
-            Ok(config) => run(&config).err().map(|e| format!("the run of {name} failed: {e}")),
-        }
-    });
+    let after_runs: Vec<Result<Vec<TargetError>, String>> = start_runs
+        .par_iter()
+        .zip(&every)
+        .map(|(_, (log, _))| {
+            let config = load(setup, log.as_deref(), &fitted).map_err(|e| e.to_string())?;
+            let h = run(&config).map_err(|e| format!("the run of {} failed: {e}", log_name(log.as_deref())))?;
+            Ok(rms_of(&config, Some(&h), &setup.targets))
+        })
+        .collect();
+    runs.fetch_add(after_runs.len(), Ordering::Relaxed);
+    let final_failure =
+        after_runs.iter().zip(&every).find_map(|(r, (_, holdout))| r.as_ref().err().filter(|_| !holdout));
     if let Some(why) = final_failure {
         let at: Vec<String> = setup.params.iter().zip(&values).map(|(p, v)| format!("{} = {v}", p.name)).collect();
         let last = failure.lock().unwrap_or_else(|e| e.into_inner()).clone();
@@ -889,20 +896,12 @@ pub fn fit(setup: &FitSetup) -> Result<FitResult, FitError> {
                 .collect()
         })
         .collect();
-    // Before and after, every log (the held-out ones too).
+    // Before and after, every log (a held-out one that cannot run at the
+    // fitted values has no after: NaN).
     let mut rms = Vec::new();
-    let after_runs: Vec<(Vec<TargetError>, usize)> = start_runs
-        .par_iter()
-        .zip(&every)
-        .map(|(_, (log, _))| {
-            let Ok(config) = load(setup, log.as_deref(), &fitted) else { return (Vec::new(), 0) };
-            let h = run(&config).ok();
-            (rms_of(&config, h.as_ref(), &setup.targets), 1)
-        })
-        .collect();
-    for ((name, holdout, config, h), (after, count)) in start_runs.iter().zip(after_runs) {
-        runs.fetch_add(count, Ordering::Relaxed);
+    for ((name, holdout, config, h), after) in start_runs.iter().zip(after_runs) {
         let before = rms_of(config, Some(h), &setup.targets);
+        let after = after.unwrap_or_else(|_| rms_of(config, None, &setup.targets));
         for ((target, unit, b, samples), (_, _, a, _)) in before.into_iter().zip(after) {
             rms.push(TargetRms { log: name.clone(), holdout: *holdout, target, unit, before: b, after: a, samples });
         }

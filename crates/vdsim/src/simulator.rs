@@ -499,6 +499,13 @@ impl Simulator {
         Ok(())
     }
 
+    /// Each wheel's torque balance T - Re Fx (N m) in an evaluation's
+    /// signals: what turns it (Jw domega/dt).
+    fn torque_balance(&self, s: &Signals) -> crate::PerWheel<f64> {
+        let re = self.vehicle.re.unwrap_or(0.0);
+        crate::PerWheel::from_fn(|w| s.torque[w] - re * s.fx[w])
+    }
+
     /// The memory at the start of a run from `x`: no accelerations yet, and
     /// the path coordinate of the position in `x` (searched over the whole
     /// path).
@@ -714,21 +721,17 @@ impl Model for Simulator {
         }
         let mut out = Signals::default();
         self.eval_into(t, x, memory, scratch, &mut out)?;
-        let re = self.vehicle.re.unwrap_or(0.0);
-        memory.spin = crate::PerWheel::from_fn(|w| {
-            crate::wheel_lock::mode_at(out.state.omega[w], out.torque[w] - re * out.fx[w])
-        });
+        let balance = self.torque_balance(&out);
+        memory.spin = crate::PerWheel::from_fn(|w| crate::wheel_lock::mode_at(out.state.omega[w], balance[w]));
         Ok(())
     }
 
     /// The wheel's spin in `x` (the blocks see max(omega, 0); the state
     /// itself goes below 0 past a lock) and its torque balance T - Re Fx.
     fn events(&self, x: &[f64], signals: &Signals, memory: &Memory, out: &mut [f64]) {
-        let re = self.vehicle.re.unwrap_or(0.0);
-        let omega = self.layout.omega(x);
+        let (omega, balance) = (self.layout.omega(x), self.torque_balance(signals));
         for (k, w) in crate::Wheel::ALL.into_iter().enumerate().take(out.len()) {
-            let balance = signals.torque[w] - re * signals.fx[w];
-            out[k] = crate::wheel_lock::event_value(memory.spin[w], omega[w], balance).unwrap_or(f64::INFINITY);
+            out[k] = crate::wheel_lock::event_value(memory.spin[w], omega[w], balance[w]).unwrap_or(f64::INFINITY);
         }
     }
 

@@ -44,13 +44,8 @@ pub type SpinModes = PerWheel<SpinMode>;
 #[inline(always)]
 pub fn spin_rate(mode: SpinMode, omega: f64, free: f64) -> f64 {
     match mode {
-        SpinMode::ByState => {
-            if omega <= 0.0 && free < 0.0 {
-                0.0
-            } else {
-                free
-            }
-        }
+        // The rule itself: the mode the state is in (free has the balance's sign).
+        SpinMode::ByState => spin_rate(mode_at(omega, free), omega, free),
         SpinMode::Spinning => free,
         SpinMode::Locked => 0.0,
     }
