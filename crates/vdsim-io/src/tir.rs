@@ -295,6 +295,60 @@ impl TirFile {
     }
 }
 
+/// The `.tir` section a Magic Formula 5.2 coefficient belongs to.
+fn section_of(key: &str) -> &'static str {
+    if key == "FNOMIN" {
+        "VERTICAL"
+    } else if key == "UNLOADED_RADIUS" {
+        "DIMENSION"
+    } else if key.starts_with('L') {
+        "SCALING_COEFFICIENTS"
+    } else if key.as_bytes().get(2) == Some(&b'X') {
+        "LONGITUDINAL_COEFFICIENTS"
+    } else {
+        "LATERAL_COEFFICIENTS"
+    }
+}
+
+/// A complete Magic Formula 5.2 property file (`FITTYP = 6`,
+/// `PROPERTY_FILE_FORMAT = 'PAC2002'`, SI units) of `mf`: every MF 5.2
+/// coefficient vdsim reads, each in its section, written with the fewest
+/// digits that read back to the same number; `header` as `$` comment lines
+/// at the top. [`parse_tir`] reads it back to `mf` (its MF 5.2 part).
+pub fn tir_text(mf: &MagicFormula, header: &[String]) -> String {
+    let mut text = String::new();
+    for line in header {
+        for part in line.lines() {
+            text.push_str("$ ");
+            text.push_str(part);
+            text.push('\n');
+        }
+    }
+    text.push_str(concat!(
+        "[MDI_HEADER]\nFILE_TYPE = 'tir'\nFILE_VERSION = 3.0\nFILE_FORMAT = 'ASCII'\n",
+        "[UNITS]\nLENGTH = 'meter'\nFORCE = 'newton'\nANGLE = 'radian'\nMASS = 'kg'\nTIME = 'second'\n",
+        "[MODEL]\nPROPERTY_FILE_FORMAT = 'PAC2002'\nFITTYP = 6\n",
+    ));
+    let sections =
+        ["DIMENSION", "VERTICAL", "SCALING_COEFFICIENTS", "LONGITUDINAL_COEFFICIENTS", "LATERAL_COEFFICIENTS"];
+    for section in sections {
+        let keys: Vec<&str> = MagicFormula::KEYS
+            .iter()
+            .copied()
+            .filter(|k| !vdsim::tire::pacejka::MF6_ONLY.contains(k) && section_of(k) == section)
+            .collect();
+        if section == "DIMENSION" && mf.unloaded_radius <= 0.0 {
+            continue;
+        }
+        text.push_str(&format!("[{section}]\n"));
+        for key in keys {
+            let value = mf.coefficient(key).expect("a key of the table");
+            text.push_str(&format!("{key:<24} = {value}\n"));
+        }
+    }
+    text
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -553,5 +607,21 @@ mod tests {
         assert_eq!(f.number("NEW_KEY").unwrap(), Some(3.0));
         assert_eq!(f.entries["NAME"].0, TirValue::Text("a $ b".into()));
         assert!(f.magic_formula().is_ok());
+    }
+
+    #[test]
+    fn a_written_file_reads_back_to_its_formula() {
+        let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/tires/sedan-245-40R18.tir"));
+        let (mf, _) = read_tir(path).unwrap().magic_formula().unwrap();
+        let text = tir_text(&mf, &["fitted by a test".to_string(), "two lines\nof header".to_string()]);
+        assert!(text.starts_with("$ fitted by a test\n$ two lines\n$ of header\n[MDI_HEADER]"), "{text}");
+        let (back, defaulted) = parse_tir(&text, Path::new("back.tir")).unwrap().magic_formula().unwrap();
+        assert_eq!(back, mf);
+        assert!(defaulted.is_empty(), "{defaulted:?}");
+        let mut odd = mf.clone();
+        odd.pdy1 = 1.0 / 3.0;
+        odd.unloaded_radius = 0.0;
+        let (back, _) = parse_tir(&tir_text(&odd, &[]), Path::new("odd.tir")).unwrap().magic_formula().unwrap();
+        assert_eq!(back.pdy1.to_bits(), odd.pdy1.to_bits());
     }
 }

@@ -11,3 +11,4 @@ mod config;
 mod examples_regression;
 mod help_examples;
 mod random_configs;
+mod tire_fit;

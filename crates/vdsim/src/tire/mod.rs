@@ -8,6 +8,7 @@ pub mod fiala;
 pub mod fiala_coupled;
 pub mod fit;
 pub mod linear;
+pub mod magic_formula_fit;
 pub mod pacejka;
 pub mod relaxation;
 

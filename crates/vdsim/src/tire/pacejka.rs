@@ -49,7 +49,7 @@ use std::sync::Arc;
 /// The Magic Formula coefficients vdsim uses, resolved once from a property
 /// file (no look-up by name in the step loop). Every field is the `.tir`
 /// key of the same name in lower case; dimensionless unless said.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 #[allow(missing_docs)]
 pub struct MagicFormula {
     /// Nominal load FNOMIN, N.
@@ -151,6 +151,128 @@ pub struct MagicFormula {
     pub pcfx3: f64,
 }
 
+/// The coefficients' `.tir` keys and their fields, in one table: it gives
+/// [`MagicFormula::KEYS`], [`MagicFormula::coefficient`] and
+/// [`MagicFormula::coefficient_mut`], so reading, writing and fitting a
+/// property file name each coefficient once.
+macro_rules! coefficient_keys {
+    ($($field:ident => $key:literal),* $(,)?) => {
+        impl MagicFormula {
+            /// Every coefficient's `.tir` key, in the order of the fields
+            /// (MF 6.x's among them; `NOMPRES` and `INFLPRES` are read into
+            /// `dpi`).
+            pub const KEYS: &'static [&'static str] = &[$($key),*];
+
+            /// The coefficient of `.tir` key `key` (upper case), if the
+            /// formula has it.
+            pub fn coefficient(&self, key: &str) -> Option<f64> {
+                match key {
+                    $($key => Some(self.$field),)*
+                    _ => None,
+                }
+            }
+
+            /// The coefficient of `.tir` key `key`, to change it.
+            pub fn coefficient_mut(&mut self, key: &str) -> Option<&mut f64> {
+                match key {
+                    $($key => Some(&mut self.$field),)*
+                    _ => None,
+                }
+            }
+        }
+    };
+}
+
+coefficient_keys! {
+    fnomin => "FNOMIN",
+    lfzo => "LFZO",
+    lcx => "LCX",
+    lmux => "LMUX",
+    lex => "LEX",
+    lkx => "LKX",
+    lhx => "LHX",
+    lvx => "LVX",
+    lcy => "LCY",
+    lmuy => "LMUY",
+    ley => "LEY",
+    lky => "LKY",
+    lhy => "LHY",
+    lvy => "LVY",
+    lxal => "LXAL",
+    lyka => "LYKA",
+    lvyka => "LVYKA",
+    pcx1 => "PCX1",
+    pdx1 => "PDX1",
+    pdx2 => "PDX2",
+    pex1 => "PEX1",
+    pex2 => "PEX2",
+    pex3 => "PEX3",
+    pex4 => "PEX4",
+    pkx1 => "PKX1",
+    pkx2 => "PKX2",
+    pkx3 => "PKX3",
+    phx1 => "PHX1",
+    phx2 => "PHX2",
+    pvx1 => "PVX1",
+    pvx2 => "PVX2",
+    rbx1 => "RBX1",
+    rbx2 => "RBX2",
+    rcx1 => "RCX1",
+    rex1 => "REX1",
+    rex2 => "REX2",
+    rhx1 => "RHX1",
+    pcy1 => "PCY1",
+    pdy1 => "PDY1",
+    pdy2 => "PDY2",
+    pey1 => "PEY1",
+    pey2 => "PEY2",
+    pey3 => "PEY3",
+    pky1 => "PKY1",
+    pky2 => "PKY2",
+    phy1 => "PHY1",
+    phy2 => "PHY2",
+    pvy1 => "PVY1",
+    pvy2 => "PVY2",
+    rby1 => "RBY1",
+    rby2 => "RBY2",
+    rby3 => "RBY3",
+    rcy1 => "RCY1",
+    rey1 => "REY1",
+    rey2 => "REY2",
+    rhy1 => "RHY1",
+    rhy2 => "RHY2",
+    rvy1 => "RVY1",
+    rvy2 => "RVY2",
+    rvy4 => "RVY4",
+    rvy5 => "RVY5",
+    rvy6 => "RVY6",
+    unloaded_radius => "UNLOADED_RADIUS",
+    lsgal => "LSGAL",
+    lsgkp => "LSGKP",
+    pty1 => "PTY1",
+    pty2 => "PTY2",
+    ptx1 => "PTX1",
+    ptx2 => "PTX2",
+    ptx3 => "PTX3",
+    pky4 => "PKY4",
+    ppx1 => "PPX1",
+    ppx2 => "PPX2",
+    ppx3 => "PPX3",
+    ppx4 => "PPX4",
+    ppy1 => "PPY1",
+    ppy2 => "PPY2",
+    ppy3 => "PPY3",
+    ppy4 => "PPY4",
+    lateral_stiffness => "LATERAL_STIFFNESS",
+    longitudinal_stiffness => "LONGITUDINAL_STIFFNESS",
+    pcfy1 => "PCFY1",
+    pcfy2 => "PCFY2",
+    pcfy3 => "PCFY3",
+    pcfx1 => "PCFX1",
+    pcfx2 => "PCFX2",
+    pcfx3 => "PCFX3",
+}
+
 /// The formula a property file is for (`FITTYP`). At camber 0 and without
 /// turn slip, MF 6.1 and 6.2 have the same force equations; they differ
 /// from MF 5.2 by PKY4 (for the 2 of 5.2), the inflation-pressure terms
@@ -158,9 +280,10 @@ pub struct MagicFormula {
 /// degressive friction scaling of the vertical shifts,
 /// LMU' = 10 LMU / (1 + 9 LMU), and relaxation lengths from the carcass
 /// stiffnesses (sigma = |K| / Cf).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Version {
     /// `FITTYP = 6`: Magic Formula 5.2 / PAC2002.
+    #[default]
     Mf52,
     /// `FITTYP = 61`: MF 6.1.
     Mf61,
@@ -223,7 +346,7 @@ const REQUIRED: [(&str, &str); 8] = [
 
 /// The keys only MF 6.x reads; in MF 5.2 they take their neutral value
 /// without being listed as defaulted.
-const MF6_ONLY: [&str; 19] = [
+pub const MF6_ONLY: [&str; 19] = [
     "PKY4",
     "PPX1",
     "PPX2",
@@ -261,120 +384,49 @@ impl MagicFormula {
                 return Err(MagicFormulaError::Missing { key, what });
             }
         }
+        let mut mf = MagicFormula::neutral(version);
         let mut defaulted = Vec::new();
-        let mut v = |key: &'static str| -> f64 {
+        for &key in MagicFormula::KEYS {
             if !version.is_mf6() && MF6_ONLY.contains(&key) {
-                return if key == "PKY4" { 2.0 } else { 0.0 };
+                continue;
             }
-            get(key).unwrap_or_else(|| {
-                defaulted.push(key);
-                if key == "PKY4" {
-                    2.0
-                } else if key.starts_with('L') && !key.ends_with("_STIFFNESS") {
-                    1.0
-                } else {
+            match get(key) {
+                Some(value) => *mf.coefficient_mut(key).expect("a key of the table") = value,
+                None => defaulted.push(key),
+            }
+        }
+        if version.is_mf6() {
+            let mut pressure = |key: &'static str| {
+                get(key).unwrap_or_else(|| {
+                    defaulted.push(key);
                     0.0
-                }
-            })
-        };
-        let mf = MagicFormula {
-            fnomin: v("FNOMIN"),
-            lfzo: v("LFZO"),
-            lcx: v("LCX"),
-            lmux: v("LMUX"),
-            lex: v("LEX"),
-            lkx: v("LKX"),
-            lhx: v("LHX"),
-            lvx: v("LVX"),
-            lcy: v("LCY"),
-            lmuy: v("LMUY"),
-            ley: v("LEY"),
-            lky: v("LKY"),
-            lhy: v("LHY"),
-            lvy: v("LVY"),
-            lxal: v("LXAL"),
-            lyka: v("LYKA"),
-            lvyka: v("LVYKA"),
-            pcx1: v("PCX1"),
-            pdx1: v("PDX1"),
-            pdx2: v("PDX2"),
-            pex1: v("PEX1"),
-            pex2: v("PEX2"),
-            pex3: v("PEX3"),
-            pex4: v("PEX4"),
-            pkx1: v("PKX1"),
-            pkx2: v("PKX2"),
-            pkx3: v("PKX3"),
-            phx1: v("PHX1"),
-            phx2: v("PHX2"),
-            pvx1: v("PVX1"),
-            pvx2: v("PVX2"),
-            rbx1: v("RBX1"),
-            rbx2: v("RBX2"),
-            rcx1: v("RCX1"),
-            rex1: v("REX1"),
-            rex2: v("REX2"),
-            rhx1: v("RHX1"),
-            pcy1: v("PCY1"),
-            pdy1: v("PDY1"),
-            pdy2: v("PDY2"),
-            pey1: v("PEY1"),
-            pey2: v("PEY2"),
-            pey3: v("PEY3"),
-            pky1: v("PKY1"),
-            pky2: v("PKY2"),
-            phy1: v("PHY1"),
-            phy2: v("PHY2"),
-            pvy1: v("PVY1"),
-            pvy2: v("PVY2"),
-            rby1: v("RBY1"),
-            rby2: v("RBY2"),
-            rby3: v("RBY3"),
-            rcy1: v("RCY1"),
-            rey1: v("REY1"),
-            rey2: v("REY2"),
-            rhy1: v("RHY1"),
-            rhy2: v("RHY2"),
-            rvy1: v("RVY1"),
-            rvy2: v("RVY2"),
-            rvy4: v("RVY4"),
-            rvy5: v("RVY5"),
-            rvy6: v("RVY6"),
-            unloaded_radius: v("UNLOADED_RADIUS"),
-            lsgal: v("LSGAL"),
-            lsgkp: v("LSGKP"),
-            pty1: v("PTY1"),
-            pty2: v("PTY2"),
-            ptx1: v("PTX1"),
-            ptx2: v("PTX2"),
-            ptx3: v("PTX3"),
-            version,
-            pky4: v("PKY4"),
-            ppx1: v("PPX1"),
-            ppx2: v("PPX2"),
-            ppx3: v("PPX3"),
-            ppx4: v("PPX4"),
-            ppy1: v("PPY1"),
-            ppy2: v("PPY2"),
-            ppy3: v("PPY3"),
-            ppy4: v("PPY4"),
-            dpi: {
-                let (nominal, inflation) = (v("NOMPRES"), v("INFLPRES"));
-                if nominal > 0.0 && inflation > 0.0 { (inflation - nominal) / nominal } else { 0.0 }
-            },
-            lateral_stiffness: v("LATERAL_STIFFNESS"),
-            longitudinal_stiffness: v("LONGITUDINAL_STIFFNESS"),
-            pcfy1: v("PCFY1"),
-            pcfy2: v("PCFY2"),
-            pcfy3: v("PCFY3"),
-            pcfx1: v("PCFX1"),
-            pcfx2: v("PCFX2"),
-            pcfx3: v("PCFX3"),
-        };
+                })
+            };
+            let (nominal, inflation) = (pressure("NOMPRES"), pressure("INFLPRES"));
+            mf.dpi = if nominal > 0.0 && inflation > 0.0 { (inflation - nominal) / nominal } else { 0.0 };
+        }
         // Combined-slip weights default to "no reduction" when their
         // coefficients are absent (B = 0 makes G = 1).
         mf.check()?;
         Ok((mf, defaulted))
+    }
+
+    /// Every coefficient at its neutral value: scaling factors `L...` 1,
+    /// PKY4 2 (MF 5.2's 2 in Ky), every other coefficient 0 (no shift, no
+    /// load dependence, no combined-slip weight), for the formula `version`.
+    pub fn neutral(version: Version) -> Self {
+        let mut mf = MagicFormula { version, ..MagicFormula::default() };
+        for &key in MagicFormula::KEYS {
+            let neutral = if key == "PKY4" {
+                2.0
+            } else if key.starts_with('L') && !key.ends_with("_STIFFNESS") {
+                1.0
+            } else {
+                continue;
+            };
+            *mf.coefficient_mut(key).expect("a key of the table") = neutral;
+        }
+        mf
     }
 
     fn check(&self) -> Result<(), MagicFormulaError> {
