@@ -246,9 +246,15 @@ pub enum Command {
     /// A tire property file (`.tir`, Magic Formula 5.2): its curves Fy(alpha)
     /// and Fx(kappa) at chosen loads with figures and curves.csv, or its
     /// forces at given points.
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Tire {
+        /// `vdsim tire fit DATA --out FITTED.tir`: Magic Formula
+        /// coefficients fitted to tyre test data.
+        #[command(subcommand)]
+        action: Option<TireAction>,
         /// The `.tir` file.
-        file: PathBuf,
+        #[arg(required = true)]
+        file: Option<PathBuf>,
         /// Normal loads of the curves, N, comma separated [default: 0.5, 1
         /// and 1.5 times the file's FNOMIN].
         #[arg(long, value_delimiter = ',')]
@@ -601,4 +607,83 @@ fn parse_size(text: &str) -> Result<Size, String> {
         return Err(format!("`{text}`: width and height must be between 100 and 10000 pixels"));
     }
     Ok(Size { width, height })
+}
+
+/// What `vdsim tire` does other than draw a `.tir` file.
+#[derive(Subcommand, Debug)]
+pub enum TireAction {
+    /// Fit Magic Formula 5.2 coefficients to tyre test data (rows of Fz,
+    /// alpha, kappa, Fx and/or Fy from a CSV or `.mat` file; sweeps at 3
+    /// loads at least): pure lateral, pure longitudinal and combined-slip
+    /// stages by Levenberg-Marquardt with bounds, then all together; writes
+    /// the `.tir` file, tire_fit.json (each coefficient, its standard
+    /// error, the RMS error per load and sweep) and figures of data and fit
+    /// beside it.
+    Fit(TireFitArgs),
+}
+
+/// `vdsim tire fit`'s arguments.
+#[derive(clap::Args, Debug)]
+pub struct TireFitArgs {
+    /// The test data: CSV (a header row) or MATLAB `.mat` (a vector per
+    /// column).
+    pub data: PathBuf,
+    /// The `.tir` file to write; tire_fit.json and the figures go beside it.
+    #[arg(long, short)]
+    pub out: PathBuf,
+    /// The formula fitted.
+    #[arg(long, value_enum, default_value_t = TireFitModel::Mf52)]
+    pub model: TireFitModel,
+    /// A property file to start from (its FNOMIN, scaling factors and the
+    /// coefficients the data cannot fit are kept) [default: a start read off
+    /// the data].
+    #[arg(long)]
+    pub start: Option<PathBuf>,
+    /// The data's column of each quantity, ROLE=COLUMN comma separated
+    /// (roles Fz, alpha, kappa, Fx, Fy) [default: the roles' own names;
+    /// kappa absent reads as 0, Fx or Fy absent is not fitted].
+    #[arg(long, value_delimiter = ',')]
+    pub columns: Vec<String>,
+    /// The data's sign convention: iso (the .tir's ISO-W: Fz > 0, Fy = Ky
+    /// alpha with Ky < 0) or sae (SAE J670, z down, y right: alpha, Fy and
+    /// Fz change sign; Fx and kappa keep theirs).
+    #[arg(long, value_enum, default_value_t = TireConvention::Iso)]
+    pub convention: TireConvention,
+    /// The unit of the data's slip angles.
+    #[arg(long, value_enum, default_value_t = AngleUnit::Rad)]
+    pub angles: AngleUnit,
+    /// The nominal load FNOMIN of the fitted file, N [default: the start
+    /// file's, or the data's middle load].
+    #[arg(long)]
+    pub fnomin: Option<f64>,
+    /// Figures to write beside the file.
+    #[arg(long, value_enum, default_value_t = PlotFormat::Png)]
+    pub plot: PlotFormat,
+    #[command(flatten)]
+    pub figures: FigureArgs,
+}
+
+/// The formulas `vdsim tire fit` fits.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TireFitModel {
+    /// Magic Formula 5.2 (PAC2002, `FITTYP = 6`).
+    Mf52,
+}
+
+/// The sign conventions of tyre test data.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TireConvention {
+    /// ISO 8855 / TYDEX W, as `.tir` files.
+    Iso,
+    /// SAE J670.
+    Sae,
+}
+
+/// The unit of angles in data.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AngleUnit {
+    /// Radians.
+    Rad,
+    /// Degrees.
+    Deg,
 }

@@ -13,6 +13,7 @@ mod stability;
 mod standard_test;
 mod sweep;
 mod tire;
+mod tire_fit;
 
 use crate::Failure;
 use crate::args::{Command, PlotFormat};
@@ -66,7 +67,9 @@ pub fn dispatch(command: Command) -> Result<(), Failure> {
                 .render(&mut std::io::stdout())
                 .map_err(|e| Failure::run(anyhow!("writing the man page: {e}")))
         }
-        Command::Tire { file, fz, points, fit_fiala, out, plot, figures } => {
+        Command::Tire { action: Some(crate::args::TireAction::Fit(args)), .. } => tire_fit::tire_fit(&args),
+        Command::Tire { file, fz, points, fit_fiala, out, plot, figures, .. } => {
+            let file = file.expect("clap requires the file without a subcommand");
             let job = match points {
                 Some(points) => tire::Job::Points(points),
                 None if fit_fiala => tire::Job::FitFiala,

@@ -3,7 +3,7 @@
 //! Gaussian noise of 0.5% of each sweep's peak force.
 
 use vdsim::tire::magic_formula_fit::{
-    Stage, SweepKind, TestProgramme, TireFit, TireFitError, TireTestData, estimate_start, fit_magic_formula,
+    Stage, SweepKind, TestProgramme, TireFit, TireTestData, estimate_start, fit_magic_formula,
 };
 use vdsim::tire::pacejka::MagicFormula;
 

@@ -232,6 +232,11 @@ impl Stage {
         }
     }
 
+    /// The `.tir` keys of the coefficients it fits.
+    pub fn keys(self) -> Vec<&'static str> {
+        self.coefficients().iter().map(|c| c.0).collect()
+    }
+
     /// Every coefficient key the stages fit.
     pub fn all_keys() -> impl Iterator<Item = &'static str> {
         Stage::ALL.into_iter().flat_map(|s| s.coefficients().iter().map(|c| c.0))
