@@ -53,15 +53,18 @@ fn assert_forces_back(fit: &TireFit, data: &TireTestData, truth: &MagicFormula) 
     }
 }
 
-/// The determined coefficients of the pure stages and of the combined Fy
-/// within 3 standard errors of the truth (the folded signs of RBY2 and RVY4
-/// compared as such); their normalised errors neither all tiny nor large
-/// (RMS between 0.3 and 2).
+/// Every coefficient the fit says is determined within 3 standard errors of
+/// the truth (the folded signs of RBX2, RBY2 and RVY4 compared as such),
+/// 25 of the 44 at least; their normalised errors neither all tiny nor
+/// large (RMS between 0.3 and 2). (The ones it says are not: PEY1-3 and
+/// PKX2-3, pairs the data trade against each other, and RBX1, RCX1, REX1,
+/// whose set from these data lies 5 to 6 linearised errors from the
+/// file's with the same forces.)
 fn assert_coefficients_within_errors(fit: &TireFit, truth: &MagicFormula) {
     let mut z2 = Vec::new();
-    for c in fit.coefficients.iter().filter(|c| c.stage != Stage::CombinedFx && c.determined) {
+    for c in fit.coefficients.iter().filter(|c| c.determined) {
         let mut t = truth.coefficient(c.key).unwrap();
-        if matches!(c.key, "RBY2" | "RVY4") {
+        if matches!(c.key, "RBX2" | "RBY2" | "RVY4") {
             t = t.abs();
         }
         let z = (c.value - t) / c.std_error.unwrap();

@@ -66,6 +66,9 @@ pub const LOAD_GAP: f64 = 0.05;
 /// A coefficient this correlated with another (|r|) is not determined on
 /// its own.
 pub const MAX_CORRELATION: f64 = 0.99;
+/// A coefficient this correlated (|r|) with one that is not determined is
+/// not determined either.
+pub const CLUSTER_CORRELATION: f64 = 0.95;
 /// The fewest points a sweep may have.
 pub const MIN_SWEEP_POINTS: usize = 10;
 /// The fewest loads the load dependences (PDY2, PEY2, PKY2, PEX3, ...) need.
@@ -143,7 +146,10 @@ pub struct FittedCoefficient {
     /// correlation with another coefficient of [`MAX_CORRELATION`] or more
     /// (then the data fix a combination of the two, the curve, and the
     /// linearised error says little about either: two sets of Gxa's RBX1,
-    /// RCX1 and REX1 far apart give the same forces within the noise).
+    /// RCX1 and REX1 far apart give the same forces within the noise), nor
+    /// one of [`CLUSTER_CORRELATION`] or more with a coefficient that is not
+    /// determined (the valley of such a group is curved, and the errors of
+    /// all its members are too small).
     pub determined: bool,
 }
 
@@ -682,42 +688,73 @@ pub fn fit_magic_formula(data: &TireTestData, start: &MagicFormula) -> Result<Ti
         stages.push(StageReport { stage, points: rows.len(), rms, evaluations, not_fitted: None });
         fitted_entries.extend(entries);
     }
-    // All the fitted stages' coefficients together over all their data:
-    // each stage's fit held the others' coefficients, so its errors leaked
-    // into the next (the combined weights made up for the pure curves'),
-    // and only a joint fit's covariance carries every coefficient's
-    // uncertainty.
     if stages.iter().all(|s| s.not_fitted.is_some()) {
         let why: Vec<String> =
             stages.iter().map(|s| format!("{}: {}", s.stage.name(), s.not_fitted.as_deref().unwrap_or(""))).collect();
         return Err(TireFitError::Nothing(format!("no stage could be fitted ({})", why.join("; "))));
     }
+    // Each force's fitted stages' coefficients together over all their
+    // data: each stage's fit held the others' coefficients, so its errors
+    // leaked into the next (the combined weights made up for the pure
+    // curves'), and only a joint fit's covariance carries every
+    // coefficient's uncertainty. Fx (pure longitudinal and combined Fx) and
+    // Fy (pure lateral and combined Fy) share no coefficient: two joint
+    // fits, exactly the one of both.
     let fitted: Vec<Stage> = stages.iter().filter(|s| s.not_fitted.is_none()).map(|s| s.stage).collect();
-    let table = table_of(&fitted);
-    let start_joint = mf.clone();
-    let (joint, evaluations, errors) = fit_entries("joint", data, &fitted_entries, &table, &start_joint, false)?;
-    mf = joint;
-    joint_evaluations += evaluations;
-    let flip = mf.rvy6 != 0.0 && (mf.rvy6 > 0.0) != (rvy6_sign > 0.0) && fitted.contains(&Stage::CombinedFy);
-    if flip {
+    for block in [[Stage::Lateral, Stage::CombinedFy], [Stage::Longitudinal, Stage::CombinedFx]] {
+        let block: Vec<Stage> = block.into_iter().filter(|s| fitted.contains(s)).collect();
+        if block.is_empty() {
+            continue;
+        }
+        let entries: Vec<(usize, Stage)> = fitted_entries.iter().copied().filter(|e| block.contains(&e.1)).collect();
+        let table = table_of(&block);
+        // One start, the stages' result. (Tried: the combined stage fitted
+        // again from three other shapes and curvatures, C, E = (1.3, 0.6),
+        // (1.0, 0.6), (1.3, -0.5), and from the sample file's own; on the
+        // generated data every one ended in the same minimum, in three
+        // times the time.)
+        let (joint, used, errors) = fit_entries("joint", data, &entries, &table, &mf, false)?;
+        joint_evaluations += used;
+        for key in table.iter().map(|c| c.0) {
+            *mf.coefficient_mut(key).expect("a key") = joint.coefficient(key).expect("a key");
+        }
+        let determined = determined_coefficients(&errors);
+        for ((&(key, lo, hi, _), u), determined) in table.iter().zip(errors.uncertainties).zip(determined) {
+            let stage = *block.iter().find(|s| s.coefficients().iter().any(|c| c.0 == key)).expect("a stage's key");
+            coefficients.push(FittedCoefficient {
+                key,
+                stage,
+                value: joint.coefficient(key).expect("a key"),
+                start: start.coefficient(key).expect("a key"),
+                bounds: (lo, hi),
+                determined,
+                std_error: u.std_error,
+                at_bound: u.at_bound,
+                correlated: u.correlated,
+            });
+        }
+    }
+    if fitted.contains(&Stage::CombinedFy) && mf.rvy6 != 0.0 && (mf.rvy6 > 0.0) != (rvy6_sign > 0.0) {
         for key in ["RVY1", "RVY2", "RVY6"] {
             *mf.coefficient_mut(key).expect("a key") *= -1.0;
         }
+        for c in coefficients.iter_mut().filter(|c| matches!(c.key, "RVY1" | "RVY2" | "RVY6")) {
+            c.value = -c.value;
+            c.correlated = c.correlated.map(|(k, r)| {
+                // A flipped coefficient's correlation with an unflipped one
+                // changes sign.
+                let both = matches!(k, "RVY1" | "RVY2" | "RVY6");
+                (k, if both { r } else { -r })
+            });
+        }
+        for c in coefficients.iter_mut().filter(|c| {
+            !matches!(c.key, "RVY1" | "RVY2" | "RVY6")
+                && c.correlated.is_some_and(|(k, _)| matches!(k, "RVY1" | "RVY2" | "RVY6"))
+        }) {
+            c.correlated = c.correlated.map(|(k, r)| (k, -r));
+        }
     }
-    for (&(key, lo, hi, _), u) in table.iter().zip(errors) {
-        let stage = *fitted.iter().find(|s| s.coefficients().iter().any(|c| c.0 == key)).expect("a stage's key");
-        coefficients.push(FittedCoefficient {
-            key,
-            stage,
-            value: mf.coefficient(key).expect("a key"),
-            start: start.coefficient(key).expect("a key"),
-            bounds: (lo, hi),
-            determined: u.std_error.is_some() && u.correlated.is_none_or(|c| c.1.abs() < MAX_CORRELATION),
-            std_error: u.std_error,
-            at_bound: u.at_bound,
-            correlated: u.correlated,
-        });
-    }
+    coefficients.sort_by_key(|c| Stage::ALL.iter().position(|s| *s == c.stage));
     for report in stages.iter_mut().filter(|s| s.not_fitted.is_none()) {
         let entries: Vec<(usize, Stage)> = fitted_entries.iter().copied().filter(|e| e.1 == report.stage).collect();
         report.rms = Some(rms_of(&mf, data, &entries));
@@ -796,7 +833,7 @@ fn fit_entries(
     table: &[(&'static str, f64, f64, bool)],
     mf: &MagicFormula,
     primary_first: bool,
-) -> Result<(MagicFormula, usize, Vec<Uncertainty>), TireFitError> {
+) -> Result<(MagicFormula, usize, Errors), TireFitError> {
     let mut current = mf.clone();
     let mut evaluations = 0;
     let phases: &[bool] = if primary_first { &[true, false] } else { &[false] };
@@ -858,7 +895,41 @@ fn fit_entries(
             Uncertainty { std_error, at_bound: at_bound[c], correlated }
         })
         .collect();
-    Ok((current, evaluations, errors))
+    let correlation =
+        covariance.map(|cov| DMatrix::from_fn(k, k, |a, b| cov[(a, b)] / (cov[(a, a)] * cov[(b, b)]).sqrt()));
+    Ok((current, evaluations, Errors { uncertainties: errors, correlation }))
+}
+
+/// The coefficients' uncertainties, and their correlation matrix (None
+/// where J^T J is singular).
+struct Errors {
+    uncertainties: Vec<Uncertainty>,
+    correlation: Option<DMatrix<f64>>,
+}
+
+/// Which coefficients the data determine ([`FittedCoefficient::determined`]):
+/// a standard error and no |correlation| of [`MAX_CORRELATION`] with
+/// another; then, until nothing changes, none of [`CLUSTER_CORRELATION`]
+/// with one that is not determined.
+fn determined_coefficients(errors: &Errors) -> Vec<bool> {
+    let mut determined: Vec<bool> = errors
+        .uncertainties
+        .iter()
+        .map(|u| u.std_error.is_some() && u.correlated.is_none_or(|c| c.1.abs() < MAX_CORRELATION))
+        .collect();
+    let Some(r) = &errors.correlation else { return vec![false; determined.len()] };
+    loop {
+        let undetermined: Vec<usize> = (0..determined.len()).filter(|&c| !determined[c]).collect();
+        let newly: Vec<usize> = (0..determined.len())
+            .filter(|&c| determined[c] && undetermined.iter().any(|&u| r[(c, u)].abs() >= CLUSTER_CORRELATION))
+            .collect();
+        if newly.is_empty() {
+            return determined;
+        }
+        for c in newly {
+            determined[c] = false;
+        }
+    }
 }
 
 /// A fitted coefficient's standard error, whether it is at a bound, and
