@@ -343,7 +343,13 @@ pub fn tir_text(mf: &MagicFormula, header: &[String]) -> String {
         text.push_str(&format!("[{section}]\n"));
         for key in keys {
             let value = mf.coefficient(key).expect("a key of the table");
-            text.push_str(&format!("{key:<24} = {value}\n"));
+            // Shortest round-trip digits; an exponent outside 1e-4..1e7.
+            let shown = if value == 0.0 || (1e-4..1e7).contains(&value.abs()) {
+                format!("{value}")
+            } else {
+                format!("{value:e}")
+            };
+            text.push_str(&format!("{key:<24} = {shown}\n"));
         }
     }
     text
@@ -623,5 +629,34 @@ mod tests {
         odd.unloaded_radius = 0.0;
         let (back, _) = parse_tir(&tir_text(&odd, &[]), Path::new("odd.tir")).unwrap().magic_formula().unwrap();
         assert_eq!(back.pdy1.to_bits(), odd.pdy1.to_bits());
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Any finite coefficients written read back bit for bit (the
+        /// fewest digits that round-trip), in every MF 5.2 key.
+        #[test]
+        fn any_written_coefficients_read_back_exactly(
+            values in proptest::collection::vec(-1e6f64..1e6, 100),
+            exponents in proptest::collection::vec(-300i32..300, 100),
+        ) {
+            let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/tires/sedan-245-40R18.tir"));
+            let (mut mf, _) = read_tir(path).unwrap().magic_formula().unwrap();
+            let keys: Vec<&str> = MagicFormula::KEYS
+                .iter()
+                .copied()
+                .filter(|k| !vdsim::tire::pacejka::MF6_ONLY.contains(k) && !matches!(*k, "FNOMIN" | "LFZO" | "PDX1" | "PDY1" | "PKY1" | "PKY2" | "PKX1" | "UNLOADED_RADIUS"))
+                .collect();
+            for (i, key) in keys.iter().enumerate() {
+                let v = values[i % values.len()] * 10f64.powi(exponents[i % exponents.len()] / 20);
+                *mf.coefficient_mut(key).unwrap() = v;
+            }
+            let text = tir_text(&mf, &[]);
+            let file = parse_tir(&text, Path::new("p.tir")).unwrap();
+            for key in keys {
+                let back = file.number(key).unwrap().unwrap();
+                proptest::prop_assert_eq!(back.to_bits(), mf.coefficient(key).unwrap().to_bits(), "{}", key);
+            }
+        }
     }
 }

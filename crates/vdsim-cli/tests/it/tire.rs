@@ -175,3 +175,168 @@ fn points_no_tire_can_have_are_refused_with_their_row() {
         assert!(!out.exists());
     }
 }
+
+/// `examples/tire-test.csv`'s own column names.
+const TEST_COLUMNS: &str = "Fz=FZ,alpha=SA,kappa=SL,Fx=FX,Fy=FY";
+
+fn tire_test() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/tire-test.csv")
+}
+
+/// `vdsim tire fit` on `data` with `args`; its tire_fit.json.
+fn tire_fit(data: &Path, out: &Path, args: &[&str]) -> serde_json::Value {
+    vdsim()
+        .args(["tire", "fit"])
+        .arg(data)
+        .arg("--out")
+        .arg(out)
+        .args(args)
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("Magic Formula 5.2 fitted in"));
+    let json = out.with_file_name(format!("{}.tire_fit.json", out.file_stem().unwrap().to_string_lossy()));
+    serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap()
+}
+
+#[test]
+fn a_fitted_tir_file_is_read_back_by_vdsim_tire_and_by_a_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let tir = dir.path().join("fitted.tir");
+    let json = tire_fit(&tire_test(), &tir, &["--angles", "deg", "--columns", TEST_COLUMNS, "--fnomin", "4850"]);
+    assert_eq!(json["coefficients"].as_array().unwrap().len(), 44);
+    assert!(json["stages"].as_array().unwrap().iter().all(|s| s["fitted"] == true), "{}", json["stages"]);
+    assert_eq!(json["not_fitted"].as_array().unwrap().len(), 0);
+    let sweeps = json["sweeps"].as_array().unwrap();
+    assert_eq!(sweeps.len(), 32);
+    for s in sweeps {
+        let share = s["rms_percent_of_peak"].as_f64().unwrap();
+        assert!((0.35..0.65).contains(&share), "{s}: the data's noise is 0.5% of the peak");
+    }
+    for f in ["fitted_lateral.png", "fitted_longitudinal.png", "fitted_combined_fx.png", "fitted_combined_fy.png"] {
+        assert!(dir.path().join(f).is_file(), "{f}");
+    }
+    let text = std::fs::read_to_string(&tir).unwrap();
+    assert!(text.starts_with("$ Magic Formula 5.2 coefficients fitted by vdsim tire fit"), "{text}");
+    assert!(text.contains("FITTYP = 6") || text.contains("FITTYP                   = 6"));
+    // The sample's cornering stiffness at its nominal load is 85019 N/rad.
+    let out = vdsim()
+        .arg("tire")
+        .arg(&tir)
+        .args(["--fz", "4850", "--plot", "none", "--out"])
+        .arg(dir.path().join("c"))
+        .assert()
+        .success();
+    let stdout = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    let ca: f64 = stdout.split("cornering stiffness ").nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+    assert!((ca - 85019.0).abs() < 0.01 * 85019.0, "{stdout}");
+    let cfg = dir.path().join("car.toml");
+    let example = std::fs::read_to_string(pacejka_example()).unwrap();
+    std::fs::write(&cfg, example.replace("tires/sedan-245-40R18.tir", tir.to_str().unwrap())).unwrap();
+    assert!(std::fs::read_to_string(&cfg).unwrap().contains(tir.to_str().unwrap()));
+    vdsim().arg("run").arg(&cfg).args(["--plot", "none", "--out"]).arg(dir.path().join("run")).assert().success();
+}
+
+#[test]
+fn sae_data_in_a_mat_file_fit_as_their_iso_csv_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(tire_test()).unwrap();
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); 5];
+    for line in text.lines().skip(1) {
+        for (c, v) in columns.iter_mut().zip(line.split(',')) {
+            c.push(v.parse().unwrap());
+        }
+    }
+    // SAE J670: the load, the slip angle and the lateral force change sign.
+    for c in [0, 1, 4] {
+        columns[c].iter_mut().for_each(|v| *v = -*v);
+    }
+    let mat = dir.path().join("sae.mat");
+    let names = ["FZ", "SA", "SL", "FX", "FY"];
+    let named: Vec<(&str, &[f64])> = names.iter().copied().zip(columns.iter().map(Vec::as_slice)).collect();
+    vdsim_io::table_mat::write_mat_columns(&mat, &named, true).unwrap();
+    let iso = tire_fit(
+        &tire_test(),
+        &dir.path().join("iso.tir"),
+        &["--angles", "deg", "--columns", TEST_COLUMNS, "--plot", "none"],
+    );
+    let sae = tire_fit(
+        &mat,
+        &dir.path().join("sae.tir"),
+        &["--angles", "deg", "--columns", TEST_COLUMNS, "--convention", "sae", "--plot", "none"],
+    );
+    assert_eq!(iso["coefficients"], sae["coefficients"]);
+    // Read as ISO, the same data are refused, saying why.
+    vdsim()
+        .args(["tire", "fit"])
+        .arg(&mat)
+        .args(["--angles", "deg", "--columns", TEST_COLUMNS, "--out"])
+        .arg(dir.path().join("wrong.tir"))
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("row 1: Fz = -2425: the load must be > 0 N in the ISO convention"));
+    assert!(!dir.path().join("wrong.tir").exists());
+}
+
+#[test]
+fn lateral_data_alone_fit_the_lateral_part_and_warn_of_the_rest() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(tire_test()).unwrap();
+    let mut csv = String::from("Fz,alpha,Fy\n");
+    for line in text.lines().skip(1) {
+        let v: Vec<&str> = line.split(',').collect();
+        if v[2].parse::<f64>().unwrap() == 0.0 {
+            csv.push_str(&format!("{},{},{}\n", v[0], v[1], v[4]));
+        }
+    }
+    let data = dir.path().join("lateral.csv");
+    std::fs::write(&data, csv).unwrap();
+    let tir = dir.path().join("lateral.tir");
+    let out = vdsim()
+        .args(["tire", "fit"])
+        .arg(&data)
+        .args(["--angles", "deg", "--plot", "none", "--out"])
+        .arg(&tir)
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("warning: pure longitudinal not fitted: the data have no Fx"));
+    let _ = out;
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("lateral.tire_fit.json")).unwrap()).unwrap();
+    let not_fitted: Vec<&str> = json["not_fitted"].as_array().unwrap().iter().map(|k| k.as_str().unwrap()).collect();
+    assert!(
+        not_fitted.contains(&"PCX1") && not_fitted.contains(&"RBY1") && !not_fitted.contains(&"PCY1"),
+        "{not_fitted:?}"
+    );
+    let text = std::fs::read_to_string(&tir).unwrap();
+    assert!(text.contains("$ pure longitudinal: NOT fitted (the data have no Fx)"), "{text}");
+    vdsim().arg("tire").arg(&tir).args(["--plot", "none", "--out"]).arg(dir.path().join("c")).assert().success();
+}
+
+#[test]
+fn tyre_data_that_cannot_be_fitted_are_bad_input_saying_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let fit = |data: &Path, args: &[&str]| {
+        vdsim().args(["tire", "fit"]).arg(data).args(args).arg("--out").arg(dir.path().join("x.tir")).assert().code(2)
+    };
+    fit(&tire_test(), &["--angles", "deg"]).stderr(predicate::str::contains(
+        "no column `Fz` for Fz (its columns: FZ, SA, SL, FX, FY); did you mean `FZ`?",
+    ));
+    fit(&tire_test(), &["--columns", TEST_COLUMNS]).stderr(predicate::str::contains(
+        "alpha = -15: a slip angle is within +-pi/2 rad (degrees read as radians? --angles deg)",
+    ));
+    fit(&tire_test(), &["--columns", "Fz=FZ,slip=SA"]).stderr(predicate::str::contains("`slip` is no role"));
+    let one_load = dir.path().join("one.csv");
+    let text = std::fs::read_to_string(tire_test()).unwrap();
+    let rows: Vec<&str> = text.lines().take(1 + 808).collect();
+    std::fs::write(&one_load, rows.join("\n")).unwrap();
+    fit(&one_load, &["--angles", "deg", "--columns", TEST_COLUMNS])
+        .stderr(predicate::str::contains("the data have 1 load(s) (2425 N): the load dependences"));
+    let nan = dir.path().join("nan.csv");
+    std::fs::write(
+        &nan,
+        text.replacen("2425,-15.000000,0.000000,-78.96,2813.73", "2425,-15.000000,0.000000,-78.96,NaN", 1),
+    )
+    .unwrap();
+    fit(&nan, &["--angles", "deg", "--columns", TEST_COLUMNS]).stderr(predicate::str::contains("row 1: Fy = NaN"));
+    assert!(!dir.path().join("x.tir").exists());
+}

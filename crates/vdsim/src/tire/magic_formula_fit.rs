@@ -489,7 +489,7 @@ fn check(data: &TireTestData) -> Result<(), TireFitError> {
                 row: i + 1,
                 column: "alpha",
                 value: crate::display::short(data.alpha[i]),
-                why: "a slip angle is within +-pi/2 rad (degrees read as radians? --deg)",
+                why: "a slip angle is within +-pi/2 rad (degrees read as radians? --angles deg)",
             });
         }
         if data.kappa[i].abs() > 1.5 {
