@@ -510,8 +510,8 @@ fn model_force(stage: Stage, mf: &MagicFormula, data: &TireTestData, i: usize) -
     match stage {
         Stage::Lateral => mf.fy0(a, fz),
         Stage::Longitudinal => mf.fx0(k, fz),
-        Stage::CombinedFx => mf.forces(a, k, fz).0,
-        Stage::CombinedFy => mf.forces(a, k, fz).1,
+        Stage::CombinedFx => mf.fx(a, k, fz),
+        Stage::CombinedFy => mf.fy(a, k, fz),
     }
 }
 
@@ -569,18 +569,24 @@ impl Problem<'_> {
     }
 
     /// The Jacobian of the residuals in the coefficients (`in_x`: in the
-    /// search variables x instead), central differences.
+    /// search variables x instead, by forward differences), central
+    /// differences.
     fn jacobian_at(&self, x: &DVector<f64>, in_x: bool) -> DMatrix<f64> {
         let mut j = DMatrix::zeros(self.entries.len(), self.keys.len());
         let base = self.formula_at(x);
+        let base_residuals = if in_x { self.residuals_of(&base) } else { DVector::zeros(0) };
         for (c, &(key, lo, hi)) in self.keys.iter().enumerate() {
             let (mut up, mut down) = (base.clone(), base.clone());
-            let h = if in_x {
-                let h = 1e-6 * (1.0 + x[c].abs());
+            if in_x {
+                // The search's Jacobian by forward differences (half the
+                // evaluations; its accuracy, about 1e-8 relative, is plenty
+                // for the steps).
+                let h = 1e-8 * (1.0 + x[c].abs());
                 *up.coefficient_mut(key).expect("a fitted key") = lo + (hi - lo) * sigmoid(x[c] + h);
-                *down.coefficient_mut(key).expect("a fitted key") = lo + (hi - lo) * sigmoid(x[c] - h);
-                h
-            } else {
+                j.set_column(c, &((self.residuals_of(&up) - &base_residuals) / h));
+                continue;
+            }
+            let h = {
                 let p = base.coefficient(key).expect("a fitted key");
                 let h = 1e-6 * (1.0 + p.abs());
                 *up.coefficient_mut(key).expect("a fitted key") = p + h;
