@@ -66,7 +66,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 38] = [
+const STATIC: [(&str, TopicKind, &str); 39] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
@@ -99,6 +99,7 @@ const STATIC: [(&str, TopicKind, &str); 38] = [
     ("equilibria", TopicKind::Analysis, include_str!("help/equilibria.md")),
     ("log", TopicKind::Analysis, include_str!("help/log.md")),
     ("fit", TopicKind::Analysis, include_str!("help/fit.md")),
+    ("tire-fit", TopicKind::Analysis, include_str!("help/tire_fit.md")),
     ("test-sine-dwell", TopicKind::Test, include_str!("help/test_sine_dwell.md")),
     ("test-step-steer", TopicKind::Test, include_str!("help/test_step_steer.md")),
     ("test-frequency-response", TopicKind::Test, include_str!("help/test_frequency_response.md")),
@@ -146,7 +147,9 @@ pub fn listing() -> String {
 
 /// Other names users know topics by: MATLAB's solvers, the standards'
 /// numbers, the field's names for the models; each with what to say.
-const ALIASES: [(&str, &str, &str); 30] = [
+const ALIASES: [(&str, &str, &str); 32] = [
+    ("tyre-fit", "tire-fit", "fitting Magic Formula coefficients to tyre test data is `vdsim tire fit`"),
+    ("mftool", "tire-fit", "MF-Tool's job, Magic Formula coefficients from tyre test data, is `vdsim tire fit`"),
     ("ode45", "dopri5", "MATLAB's ode45 is the Dormand-Prince 5(4) method; vdsim's is `dopri5`"),
     ("rk45", "dopri5", "the adaptive Runge-Kutta 4(5) method here is Dormand-Prince, `dopri5`"),
     ("dormand-prince", "dopri5", "Dormand-Prince is `dopri5`"),

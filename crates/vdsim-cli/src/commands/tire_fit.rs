@@ -242,7 +242,7 @@ fn print_summary(args: &TireFitArgs, fit: &TireFit, data: &TireTestData, seconds
         } else {
             String::new()
         };
-        println!("  {:<6} {:>14.6} {:>12}  {note}", c.key, c.value, error);
+        println!("{}", format!("  {:<6} {:>14.6} {:>12}  {note}", c.key, c.value, error).trim_end());
     }
     let worst = fit
         .sweeps
