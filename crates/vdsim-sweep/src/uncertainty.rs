@@ -14,24 +14,36 @@
 //! Cov = (J^T J)^-1 Omega (J^T J)^-1 * T / (T - n),
 //! ```
 //!
-//! where Omega is the long-run covariance of the scores g_t = sum_i J_i r_i
-//! over the residuals i of sample t (all targets of one instant together),
-//! estimated as Andrews and Monahan (1992, Econometrica 60(4), "An improved
-//! heteroskedasticity and autocorrelation consistent covariance matrix
-//! estimator") recommend for persistent series:
+//! where Omega is the long-run covariance of the scores sum_i J_i r_i, an
+//! instant's residuals i (all targets) together. It is estimated in three
+//! steps:
 //!
-//! 1. prewhiten: fit g_t = A g_{t-1} + u_t by least squares (within each
-//!    log; A's singular values capped at [`MAX_PREWHITENING`]);
-//! 2. the Newey-West (1987) estimate of u's long-run covariance, Bartlett
+//! 1. prewhiten the residuals, not the scores: each (log, target) series
+//!    gets its AR(1), r_t = rho r_{t-1} + u_t over consecutive samples
+//!    (rho capped at [`MAX_PREWHITENING`]). Then sum_t J_t r_t = sum_s Jf_s
+//!    u_s exactly, with the filtered Jacobian Jf_s = J_s + rho Jf_{s+1}
+//!    (back from the series' end) and u = r at its first sample: the
+//!    scores g_s = sum_i Jf_i u_i of the nearly white innovations, each
+//!    carrying the Jacobian of the later samples its innovation moves.
+//!    (The prewhitening of Andrews and Monahan, 1992, Econometrica 60(4),
+//!    "An improved heteroskedasticity and autocorrelation consistent
+//!    covariance matrix estimator", applied where the correlation is. Their
+//!    VAR(1) on the scores themselves, then recoloured by (I - A)^-1,
+//!    assumes the scores are AR(1); a drive's are the residuals times a
+//!    Jacobian that swings with the steer, and on the 40 s synthetic drive
+//!    its errors were 1.5 to 2 times the estimates' spread.)
+//! 2. the Newey-West (1987) estimate of g's long-run covariance, Bartlett
 //!    kernel k(x) = 1 - |x| up to the bandwidth S_T, with Andrews' (1991,
 //!    Econometrica 59(3), section 6) automatic bandwidth for that kernel
-//!    (below), from an AR(1) fitted to each component a of u;
-//! 3. recolour: Omega = (I - A)^-1 Omega_u (I - A)^-T.
+//!    from an AR(1) fitted to each component a of g (what the
+//!    prewhitening left):
 //!
 //! ```text
 //! S_T = 1.1447 (alpha(1) T)^(1/3),
 //! alpha(1) = sum_a 4 rho_a^2 sigma_a^4 / ((1 - rho_a)^6 (1 + rho_a)^2) / sum_a sigma_a^4 / (1 - rho_a)^4
 //! ```
+//!
+//! 3. the sandwich above.
 //!
 //! The effective number of samples is T (1 - rho) / (1 + rho), rho the
 //! residuals' lag-1 autocorrelation (pooled over logs and targets): the
@@ -50,12 +62,10 @@ pub struct ResidualIndex {
     pub sample: usize,
 }
 
-/// The largest singular value of the prewhitening matrix A: a persistent
-/// score (A near the identity) would make (I - A)^-1 blow up on the
-/// estimate's noise. Andrews and Monahan cap it at 0.97 for series of a few
-/// hundred samples; a drive has tens of thousands, and its scores' lag-1
-/// correlation is often 0.99, which a cap of 0.97 would cut to a third of
-/// its long-run variance.
+/// The largest |rho| of a residual series' prewhitening AR(1): a series
+/// that is nearly a random walk would make the filtered Jacobian
+/// (1 / (1 - rho) times J) blow up on the estimate's noise. A drive's
+/// residuals often have rho = 0.99 at 5 ms.
 pub const MAX_PREWHITENING: f64 = 0.999;
 
 /// What [`covariance`] found.
@@ -78,7 +88,8 @@ pub struct Uncertainty {
 
 /// The method, as `fit.json` names it.
 pub const METHOD: &str = "HAC sandwich: Newey-West (Bartlett kernel) with Andrews' automatic bandwidth, \
-                          after VAR(1) prewhitening (Andrews and Monahan 1992)";
+                          on the scores of each residual series' AR(1) innovations (prewhitened residuals, \
+                          the Jacobian filtered alike)";
 
 /// The HAC covariance of the least-squares parameters with Jacobian `j`
 /// (m residuals by n parameters, in the parameters' units) at residuals
@@ -88,64 +99,81 @@ pub fn covariance(j: &DMatrix<f64>, r: &DVector<f64>, index: &[ResidualIndex]) -
     let (m, n) = j.shape();
     assert_eq!(index.len(), m, "one index per residual");
     let bread = (j.transpose() * j).try_inverse()?;
-    // The scores, one per (log, sample), in time order within each log.
+    // 1. Prewhiten each (log, target) residual series by its AR(1), e_t =
+    //    rho e_{t-1} + u_t over consecutive samples. Then sum_t J_t e_t =
+    //    sum_s Jf_s u_s with the filtered Jacobian Jf_s = J_s + rho Jf_{s+1}
+    //    (to the series' end) and u_0 = e_0 at a series' first sample: the
+    //    scores of the nearly white innovations, each carrying the
+    //    Jacobian of every later sample its innovation moves.
     let mut order: Vec<usize> = (0..m).collect();
-    order.sort_by_key(|&i| (index[i].log, index[i].sample));
+    order.sort_by_key(|&i| (index[i].log, index[i].target, index[i].sample));
+    let consecutive = |p: usize, q: usize| {
+        let (p, q) = (index[p], index[q]);
+        p.log == q.log && p.target == q.target && q.sample == p.sample + 1
+    };
+    let mut filtered_scores: Vec<(usize, usize, DVector<f64>)> = Vec::with_capacity(m); // (log, sample, Jf u)
+    let mut start = 0;
+    while start < m {
+        let mut end = start + 1;
+        while end < m && consecutive(order[end - 1], order[end]) {
+            end += 1;
+        }
+        let series = &order[start..end];
+        let (mut xy, mut xx) = (0.0, 0.0);
+        for w in series.windows(2) {
+            xy += r[w[1]] * r[w[0]];
+            xx += r[w[0]] * r[w[0]];
+        }
+        let rho = if xx > 0.0 { (xy / xx).clamp(-MAX_PREWHITENING, MAX_PREWHITENING) } else { 0.0 };
+        let mut jf = DVector::<f64>::zeros(n);
+        for (k, &i) in series.iter().enumerate().rev() {
+            for c in 0..n {
+                jf[c] = j[(i, c)] + rho * jf[c];
+            }
+            let innovation = if k == 0 { r[i] } else { r[i] - rho * r[series[k - 1]] };
+            filtered_scores.push((index[i].log, index[i].sample, &jf * innovation));
+        }
+        start = end;
+    }
+    // The scores per instant (every target of one log's sample together),
+    // in time order within each log.
+    filtered_scores.sort_by_key(|s| (s.0, s.1));
     let mut scores: Vec<DVector<f64>> = Vec::new();
-    let mut starts: Vec<bool> = Vec::new(); // whether a score starts a log
     let mut segment: Vec<usize> = Vec::new(); // the log of each score
     let mut last: Option<(usize, usize)> = None;
-    for &i in &order {
-        let key = (index[i].log, index[i].sample);
-        if last != Some(key) {
-            starts.push(last.is_none_or(|(l, _)| l != key.0));
-            segment.push(key.0);
-            scores.push(DVector::zeros(n));
-            last = Some(key);
-        }
-        let g = scores.last_mut().expect("pushed");
-        for k in 0..n {
-            g[k] += j[(i, k)] * r[i];
+    for (log, sample, g) in filtered_scores {
+        if last == Some((log, sample)) {
+            *scores.last_mut().expect("pushed") += g;
+        } else {
+            scores.push(g);
+            segment.push(log);
+            last = Some((log, sample));
         }
     }
     let t = scores.len();
     if t <= n + 2 {
         return None;
     }
-    // 1. VAR(1) prewhitening, over the pairs inside each log.
-    let pairs: Vec<usize> = (1..t).filter(|&s| !starts[s]).collect();
-    let mut sxx = DMatrix::zeros(n, n);
-    let mut sxy = DMatrix::zeros(n, n);
-    for &s in &pairs {
-        sxx += &scores[s - 1] * scores[s - 1].transpose();
-        sxy += &scores[s] * scores[s - 1].transpose();
-    }
-    let a = match sxx.try_inverse() {
-        Some(inv) => cap_singular_values(sxy * inv, MAX_PREWHITENING),
-        None => DMatrix::zeros(n, n),
-    };
-    let u: Vec<Option<DVector<f64>>> = (0..t).map(|s| (!starts[s]).then(|| &scores[s] - &a * &scores[s - 1])).collect();
-    // 2. Andrews' bandwidth from an AR(1) per component of u.
+    // 2. Andrews' bandwidth from an AR(1) per component of the scores (what
+    //    the prewhitening left), and the Newey-West estimate of their
+    //    long-run covariance with the Bartlett kernel, within each log.
+    let pairs = |s: usize| s >= 1 && segment[s] == segment[s - 1];
     let (mut num, mut den) = (0.0, 0.0);
     for c in 0..n {
+        let g: Vec<f64> = scores.iter().map(|score| score[c]).collect();
         let (mut xy, mut xx) = (0.0, 0.0);
-        for s in 1..t {
-            if let (Some(now), Some(before)) = (&u[s], &u[s - 1]) {
-                xy += now[c] * before[c];
-                xx += before[c] * before[c];
-            }
+        for s in (1..t).filter(|&s| pairs(s)) {
+            xy += g[s] * g[s - 1];
+            xx += g[s - 1] * g[s - 1];
         }
         if xx <= 0.0 {
             continue;
         }
         let rho = (xy / xx).clamp(-0.97, 0.97);
-        let mut sum2 = 0.0;
-        let mut count = 0usize;
-        for s in 1..t {
-            if let (Some(now), Some(before)) = (&u[s], &u[s - 1]) {
-                sum2 += (now[c] - rho * before[c]).powi(2);
-                count += 1;
-            }
+        let (mut sum2, mut count) = (0.0, 0usize);
+        for s in (1..t).filter(|&s| pairs(s)) {
+            sum2 += (g[s] - rho * g[s - 1]).powi(2);
+            count += 1;
         }
         let sigma4 = (sum2 / count.max(1) as f64).powi(2);
         num += 4.0 * rho * rho * sigma4 / ((1.0 - rho).powi(6) * (1.0 + rho).powi(2));
@@ -153,34 +181,21 @@ pub fn covariance(j: &DMatrix<f64>, r: &DVector<f64>, index: &[ResidualIndex]) -
     }
     let alpha = if den > 0.0 { num / den } else { 0.0 };
     let bandwidth = (1.1447 * (alpha * t as f64).cbrt()).min((t - 1) as f64);
-    // The Bartlett-weighted autocovariances of u, within each log.
-    let mut omega_u = DMatrix::zeros(n, n);
+    let mut omega = DMatrix::zeros(n, n);
     let lags = bandwidth.floor() as usize;
     for lag in 0..=lags {
         let weight = 1.0 - lag as f64 / (bandwidth + 1.0);
         let mut gamma = DMatrix::<f64>::zeros(n, n);
-        for s in lag..t {
-            // Both ends inside one log.
-            if segment[s] != segment[s - lag] {
-                continue;
-            }
-            if let (Some(now), Some(before)) = (&u[s], &u[s - lag]) {
-                for a in 0..n {
-                    for b in 0..n {
-                        gamma[(a, b)] += now[a] * before[b];
-                    }
-                }
-            }
+        for s in (lag..t).filter(|&s| segment[s] == segment[s - lag]) {
+            gamma += &scores[s] * scores[s - lag].transpose();
         }
         if lag == 0 {
-            omega_u += gamma;
+            omega += gamma;
         } else {
-            omega_u += (&gamma + gamma.transpose()) * weight;
+            omega += (&gamma + gamma.transpose()) * weight;
         }
     }
-    // 3. Recolour, and the sandwich.
-    let recolour = (DMatrix::identity(n, n) - &a).try_inverse()?;
-    let omega = &recolour * omega_u * recolour.transpose();
+    // 3. The sandwich.
     let small_sample = t as f64 / (t - n) as f64;
     let covariance = &bread * omega * &bread * small_sample;
     let s2 = r.norm_squared() / (m - n).max(1) as f64;
@@ -188,17 +203,6 @@ pub fn covariance(j: &DMatrix<f64>, r: &DVector<f64>, index: &[ResidualIndex]) -
     let lag1_correlation = lag1(r, index);
     let effective_samples = t as f64 * (1.0 - lag1_correlation.max(0.0)) / (1.0 + lag1_correlation.max(0.0));
     Some(Uncertainty { covariance, independent, bandwidth, samples: t, lag1_correlation, effective_samples })
-}
-
-/// `a` with its singular values at most `cap`.
-fn cap_singular_values(a: DMatrix<f64>, cap: f64) -> DMatrix<f64> {
-    let svd = a.clone().svd(true, true);
-    if svd.singular_values.max() <= cap {
-        return a;
-    }
-    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else { return a };
-    let capped = DMatrix::from_diagonal(&svd.singular_values.map(|s| s.min(cap)));
-    u * capped * v_t
 }
 
 /// The lag-1 autocorrelation of the residuals, pooled over every (log,
@@ -239,40 +243,53 @@ mod tests {
         }
     }
 
-    /// One synthetic drive: y_t = p1 u_t + p2 v_t + e_t at 5 ms, u a 0.6 Hz
-    /// sine (as a steer), v its lagged response, e AR(1) with correlation
-    /// `rho` and innovation sd 0.01; returns (J, r, index) at the
-    /// least-squares estimate and the estimate.
-    fn drive(samples: usize, rho: f64, rng: &mut Gauss) -> (DMatrix<f64>, DVector<f64>, Vec<ResidualIndex>, [f64; 2]) {
+    /// One synthetic drive: `targets` channels (1 or 2) at 5 ms, channel 0
+    /// y_t = p1 u_t + p2 v_t + e_t with u a 0.6 Hz sine (as a steer) and v
+    /// its lagged response, channel 1 another pair of responses to the same
+    /// steer (as r and ay); each e AR(1) with correlation `rho` and
+    /// innovation sd 0.01, independent of the other; returns (J, r, index)
+    /// at the least-squares estimate and its error.
+    fn drive(
+        samples: usize,
+        targets: usize,
+        rho: f64,
+        rng: &mut Gauss,
+    ) -> (DMatrix<f64>, DVector<f64>, Vec<ResidualIndex>, [f64; 2]) {
         let truth = [2.0, -1.0];
-        let mut e = rng.next() * 0.01 / (1.0 - rho * rho).sqrt();
-        let j = DMatrix::from_fn(samples, 2, |i, k| {
-            let t = i as f64 * 0.005;
-            let w = std::f64::consts::TAU * 0.6 * t;
-            if k == 0 { w.sin() } else { (w - 0.8).sin() + 0.3 * (0.37 * w).cos() }
+        let m = samples * targets;
+        let j = DMatrix::from_fn(m, 2, |i, k| {
+            let (sample, target) = (i / targets, i % targets);
+            let w = std::f64::consts::TAU * 0.6 * sample as f64 * 0.005;
+            match (target, k) {
+                (0, 0) => w.sin(),
+                (0, _) => (w - 0.8).sin() + 0.3 * (0.37 * w).cos(),
+                (_, 0) => 0.9 * (w - 0.2).sin(),
+                (_, _) => (w - 1.1).sin() + 0.2 * (0.37 * w).sin(),
+            }
         });
-        let y = DVector::from_fn(samples, |i, _| {
-            let value = truth[0] * j[(i, 0)] + truth[1] * j[(i, 1)] + e;
-            e = rho * e + 0.01 * rng.next();
+        let mut e: Vec<f64> = (0..targets).map(|_| rng.next() * 0.01 / (1.0 - rho * rho).sqrt()).collect();
+        let y = DVector::from_fn(m, |i, _| {
+            let target = i % targets;
+            let value = truth[0] * j[(i, 0)] + truth[1] * j[(i, 1)] + e[target];
+            e[target] = rho * e[target] + 0.01 * rng.next();
             value
         });
         let jtj = j.transpose() * &j;
         let p = jtj.try_inverse().unwrap() * j.transpose() * &y;
         let r = &j * &p - y; // simulated - measured
-        let index = (0..samples).map(|sample| ResidualIndex { log: 0, target: 0, sample }).collect();
+        let index = (0..m).map(|i| ResidualIndex { log: 0, target: i % targets, sample: i / targets }).collect();
         (j, r, index, [p[0] - truth[0], p[1] - truth[1]])
     }
 
-    #[test]
-    fn the_95_percent_intervals_cover_the_truth_under_ar1_noise_of_correlation_0_99() {
-        // 200 drives of 20,000 samples (100 s at 5 ms; about 100 effective
-        // samples each). The HAC intervals cover the true values 90 to 99%
-        // of the time; the independent-residual ones far less.
-        let mut rng = Gauss(0x9e37_79b9_7f4a_7c15);
+    /// 200 drives of `samples` samples with AR(1) noise of correlation
+    /// 0.99: the HAC intervals cover the true values 90 to 99% of the time;
+    /// the independent-residual ones far less.
+    fn assert_coverage(samples: usize, targets: usize, seed: u64) {
+        let mut rng = Gauss(seed);
         let (mut hac, mut iid) = ([0usize; 2], [0usize; 2]);
         let reps = 200;
         for _ in 0..reps {
-            let (j, r, index, error) = drive(20_000, 0.99, &mut rng);
+            let (j, r, index, error) = drive(samples, targets, 0.99, &mut rng);
             let u = covariance(&j, &r, &index).unwrap();
             for k in 0..2 {
                 hac[k] += usize::from(error[k].abs() <= 1.96 * u.covariance[(k, k)].sqrt());
@@ -281,16 +298,36 @@ mod tests {
         }
         for k in 0..2 {
             let (c, c_iid) = (hac[k] as f64 / reps as f64, iid[k] as f64 / reps as f64);
-            eprintln!("parameter {k}: HAC coverage {c}, independent-residual coverage {c_iid}");
+            eprintln!(
+                "{samples} samples, {targets} target(s), parameter {k}: HAC coverage {c}, independent-residual coverage {c_iid}"
+            );
             assert!((0.90..=0.99).contains(&c), "parameter {k}: HAC coverage {c} (independent: {c_iid})");
             assert!(c_iid < 0.5, "parameter {k}: the independent-residual intervals cover {c_iid}");
         }
     }
 
     #[test]
+    fn the_95_percent_intervals_cover_the_truth_under_ar1_noise_of_correlation_0_99() {
+        // 100 s at 5 ms: about 100 effective samples each.
+        assert_coverage(20_000, 1, 0x9e37_79b9_7f4a_7c15);
+        assert_coverage(20_000, 2, 0x9e37_79b9_7f4a_7c15);
+    }
+
+    #[test]
+    fn on_short_drives_too() {
+        // 20 s at 5 ms: about 20 effective samples each, as the 40 s
+        // synthetic drive at 10 ms. (On 100 noisy copies of that drive, the
+        // VAR(1) prewhitening of the scores, this module's first method,
+        // covered 100/100 with errors 1.5 to 2 times the estimates' spread;
+        // this one covers 192/200 and 194/200.)
+        assert_coverage(4_000, 1, 0x2545_f491_4f6c_dd1d);
+        assert_coverage(4_000, 2, 0x2545_f491_4f6c_dd1d);
+    }
+
+    #[test]
     fn with_independent_residuals_it_is_the_textbook_covariance() {
         let mut rng = Gauss(42);
-        let (j, r, index, _) = drive(20_000, 0.0, &mut rng);
+        let (j, r, index, _) = drive(20_000, 1, 0.0, &mut rng);
         let u = covariance(&j, &r, &index).unwrap();
         for k in 0..2 {
             let ratio = u.covariance[(k, k)] / u.independent[(k, k)];
@@ -302,7 +339,7 @@ mod tests {
     #[test]
     fn the_effective_samples_of_ar1_residuals_follow_their_correlation() {
         let mut rng = Gauss(7);
-        let (j, r, index, _) = drive(20_000, 0.99, &mut rng);
+        let (j, r, index, _) = drive(20_000, 1, 0.99, &mut rng);
         let u = covariance(&j, &r, &index).unwrap();
         assert!((u.lag1_correlation - 0.99).abs() < 0.005, "{}", u.lag1_correlation);
         assert!(u.effective_samples > 50.0 && u.effective_samples < 200.0, "{}", u.effective_samples);
