@@ -116,16 +116,15 @@ pub fn tire_fit(args: &TireFitArgs) -> Result<(), Failure> {
     let dir =
         args.out.parent().filter(|d| !d.as_os_str().is_empty()).map_or_else(|| PathBuf::from("."), Path::to_path_buf);
     std::fs::create_dir_all(&dir).map_err(|e| Failure::run(anyhow!("cannot create {}: {e}", dir.display())))?;
-    let stem = args.out.file_stem().map_or("tire".into(), |s| s.to_string_lossy().into_owned());
     let header = header_lines(args, &fit, &data);
     vdsim_io::write_atomic(&args.out, |w| w.write_all(vdsim_io::tir::tir_text(&fit.formula, &header).as_bytes()))
         .map_err(Failure::run)?;
     let mut files = vec![args.out.clone()];
-    let json_path = dir.join(format!("{stem}.tire_fit.json"));
+    let json_path = dir.join("tire_fit.json");
     write_json(&fit_json(args, &fit, &data, seconds), &json_path).map_err(|e| Failure::run(anyhow!(e)))?;
     files.push(json_path);
     if let Some(format) = figure_format(args.plot) {
-        let figures = fit_figures(&fit, &data, &stem);
+        let figures = fit_figures(&fit, &data);
         files.extend(write_figures(&dir, &figures, format, args.figures.size).map_err(Failure::run)?.0);
     }
     print_summary(args, &fit, &data, seconds);
@@ -267,7 +266,7 @@ fn print_summary(args: &TireFitArgs, fit: &TireFit, data: &TireTestData, seconds
 
 /// Per stage, the data (points) and the fitted formula (lines) at each
 /// load: Fy(alpha), Fx(kappa), and the combined sweeps' Fx and Fy(kappa).
-fn fit_figures(fit: &TireFit, data: &TireTestData, stem: &str) -> Vec<NamedFigure> {
+fn fit_figures(fit: &TireFit, data: &TireTestData) -> Vec<NamedFigure> {
     let mut out = Vec::new();
     let kinds = [
         (SweepKind::Lateral, "lateral", "Fy(alpha), pure lateral", "alpha [deg]", "Fy [N]"),
@@ -325,7 +324,7 @@ fn fit_figures(fit: &TireFit, data: &TireTestData, stem: &str) -> Vec<NamedFigur
             });
         }
         out.push(NamedFigure {
-            name: format!("{stem}_{name}"),
+            name: format!("tire_fit_{name}"),
             figure: Figure {
                 title: format!("{title}: data and the fitted Magic Formula"),
                 x_label: x_label.into(),

@@ -194,7 +194,7 @@ fn tire_fit(data: &Path, out: &Path, args: &[&str]) -> serde_json::Value {
         .assert()
         .success()
         .stdout(predicate::str::contains("Magic Formula 5.2 fitted in"));
-    let json = out.with_file_name(format!("{}.tire_fit.json", out.file_stem().unwrap().to_string_lossy()));
+    let json = out.with_file_name("tire_fit.json");
     serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap()
 }
 
@@ -212,7 +212,9 @@ fn a_fitted_tir_file_is_read_back_by_vdsim_tire_and_by_a_run() {
         let share = s["rms_percent_of_peak"].as_f64().unwrap();
         assert!((0.35..0.65).contains(&share), "{s}: the data's noise is 0.5% of the peak");
     }
-    for f in ["fitted_lateral.png", "fitted_longitudinal.png", "fitted_combined_fx.png", "fitted_combined_fy.png"] {
+    for f in
+        ["tire_fit_lateral.png", "tire_fit_longitudinal.png", "tire_fit_combined_fx.png", "tire_fit_combined_fy.png"]
+    {
         assert!(dir.path().join(f).is_file(), "{f}");
     }
     let text = std::fs::read_to_string(&tir).unwrap();
@@ -301,7 +303,7 @@ fn lateral_data_alone_fit_the_lateral_part_and_warn_of_the_rest() {
         .stderr(predicate::str::contains("warning: pure longitudinal not fitted: the data have no Fx"));
     let _ = out;
     let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("lateral.tire_fit.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("tire_fit.json")).unwrap()).unwrap();
     let not_fitted: Vec<&str> = json["not_fitted"].as_array().unwrap().iter().map(|k| k.as_str().unwrap()).collect();
     assert!(
         not_fitted.contains(&"PCX1") && not_fitted.contains(&"RBY1") && !not_fitted.contains(&"PCY1"),
