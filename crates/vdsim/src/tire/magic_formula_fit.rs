@@ -8,24 +8,30 @@
 //! 2. **pure longitudinal** (rows with alpha = 0): PCX1, PDX1, PDX2, PEX1,
 //!    PEX2, PEX3, PKX1, PKX2, PKX3, PHX1, PHX2, PVX1, PVX2 on Fx0(kappa, Fz);
 //! 3. **combined** (rows with both slips), the pure coefficients held: RBX1,
-//!    RBX2, RCX1, REX1, REX2, RHX1 on Fx = Gxa Fx0; RBY1, RBY2, RBY3, RCY1, REY1, REY2, RHY1,
-//!    RHY2, RVY1, RVY2, RVY4, RVY5, RVY6 on Fy = Gyk Fy0 + SVyk.
+//!    RBX2, RCX1, REX1, REX2, RHX1 on Fx = Gxa Fx0; RBY1, RBY2, RBY3, RCY1,
+//!    REY1, REY2, RHY1, RHY2, RVY1, RVY2, RVY4, RVY5, RVY6 on
+//!    Fy = Gyk Fy0 + SVyk;
+//! 4. **joint**: each force's fitted coefficients together over all its
+//!    rows (Fx: pure longitudinal and combined Fx; Fy: pure lateral and
+//!    combined Fy; the two share no coefficient), since each stage held the
+//!    others' and its errors leaked into the next.
 //!
-//! Each stage minimises sum_i ((F_model,i - F_i) / Fz_i)^2 (the error as a
+//! Each fit minimises sum_i ((F_model,i - F_i) / Fz_i)^2 (the error as a
 //! friction coefficient, so that every load weighs alike) by
-//! Levenberg-Marquardt (the `levenberg-marquardt` crate), first over the
-//! stage's primary coefficients (shape, peak, curvature, stiffness), then
-//! over all of them. Each coefficient p has bounds [lo, hi] and is searched
-//! as p = lo + (hi - lo) / (1 + exp(-x)), so no trial leaves them. The
-//! Jacobian is by central differences.
+//! Levenberg-Marquardt (the `levenberg-marquardt` crate), a stage first over
+//! its primary coefficients (shape, peak, curvature, stiffness), then over
+//! all of them. Each coefficient p has bounds [lo, hi] and is searched as
+//! p = lo + (hi - lo) / (1 + exp(-x)), so no trial leaves them; the
+//! search's Jacobian is by forward differences.
 //!
-//! Standard errors: the least-squares covariance s^2 (J^T J)^-1 with
-//! s^2 = RSS / (n - k), J the Jacobian of the weighted residuals in the
-//! coefficients themselves at the solution (a tyre test's points are
-//! independent measurements, unlike a drive's samples: see
-//! `vdsim_sweep::uncertainty` for those). A coefficient within 1e-6 of its
-//! range of a bound is `at_bound` and has none; the other stages'
-//! coefficients are held, so their uncertainty is not carried over.
+//! Standard errors: the least-squares covariance s^2 (J^T J)^-1 of the
+//! joint fit, s^2 = RSS / (n - k), J the Jacobian (central differences) of
+//! the weighted residuals in the coefficients themselves at the solution (a
+//! tyre test's points are independent measurements, unlike a drive's
+//! samples: see `vdsim_sweep::uncertainty` for those). A coefficient within
+//! 1e-6 of its range of a bound is `at_bound` and has none (it stays in the
+//! covariance, so the errors of those that lean on it are not conditional
+//! on it). [`FittedCoefficient::determined`] says which the data fix.
 //!
 //! Equivalent coefficient sets are folded to one: Bxa = RBX1 cos(atan(RBX2
 //! kappa)), Byk's RBY2 and the cos(atan(RVY4 alpha*)) of SVyk are even in
@@ -241,11 +247,6 @@ impl Stage {
     /// The `.tir` keys of the coefficients it fits.
     pub fn keys(self) -> Vec<&'static str> {
         self.coefficients().iter().map(|c| c.0).collect()
-    }
-
-    /// Every coefficient key the stages fit.
-    pub fn all_keys() -> impl Iterator<Item = &'static str> {
-        Stage::ALL.into_iter().flat_map(|s| s.coefficients().iter().map(|c| c.0))
     }
 }
 
