@@ -176,3 +176,25 @@ fn data_that_cannot_be_fitted_say_why() {
     negative.fz[0] = -2425.0;
     assert!(message(&negative).starts_with("row 1: Fz = -2425: the load must be > 0 N"));
 }
+
+/// The written file gives the fitted formula's forces, from an MF 6.1 start
+/// too (its PKY4, pressure terms and dpi are not MF 5.2's and not written:
+/// they must not stay in the fitted formula).
+#[test]
+fn the_written_file_gives_the_fitted_forces_from_an_mf61_start_too() {
+    let truth = sample();
+    let data = TestProgramme::standard(truth.fnomin).run(&truth);
+    let mut start = truth.clone();
+    start.version = vdsim::tire::pacejka::Version::Mf61;
+    start.pky4 = 1.7;
+    start.ppy1 = 0.3;
+    start.dpi = 0.1;
+    let fit = fit_magic_formula(&data, &start).unwrap();
+    let text = vdsim_io::tir::tir_text(&fit.formula, &["a test".to_string()]);
+    let (back, _) =
+        vdsim_io::tir::parse_tir(&text, std::path::Path::new("fitted.tir")).unwrap().magic_formula().unwrap();
+    for (alpha, kappa, fz) in [(0.05, 0.0, 4000.0), (-0.1, 0.08, 6000.0), (0.02, -0.3, 2500.0)] {
+        assert_eq!(back.forces(alpha, kappa, fz), fit.formula.forces(alpha, kappa, fz));
+    }
+    assert_forces_back(&fit, &data, &truth);
+}

@@ -654,7 +654,17 @@ pub fn fit_magic_formula(data: &TireTestData, start: &MagicFormula) -> Result<Ti
     }
     check_convention(data, &sweeps)?;
     let mut mf = start.clone();
+    // The result is MF 5.2 (what the written file says): an MF 6.x start's
+    // own terms (PKY4, the pressure factors, dpi) go to their MF 5.2
+    // values, or the file would not give the fitted forces.
     mf.version = Version::Mf52;
+    let neutral = MagicFormula::neutral(Version::Mf52);
+    for key in super::pacejka::MF6_ONLY {
+        if let (Some(c), Some(n)) = (mf.coefficient_mut(key), neutral.coefficient(key)) {
+            *c = n;
+        }
+    }
+    mf.dpi = 0.0;
     // Equivalent sets folded (module docs): the even coefficients >= 0.
     for key in ["RBX2", "RBY2", "RVY4"] {
         let c = mf.coefficient_mut(key).expect("a key");
