@@ -90,7 +90,10 @@ fn read_data(args: &TireFitArgs) -> Result<TireTestData, Failure> {
 }
 
 pub fn tire_fit(args: &TireFitArgs) -> Result<(), Failure> {
-    let TireFitModel::Mf52 = args.model;
+    // The one formula it fits (a new one is a variant here and its fit).
+    match args.model {
+        TireFitModel::Mf52 => {}
+    }
     if let Some(f) = args.fnomin
         && !(f.is_finite() && f > 0.0)
     {

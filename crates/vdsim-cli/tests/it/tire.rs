@@ -293,7 +293,7 @@ fn lateral_data_alone_fit_the_lateral_part_and_warn_of_the_rest() {
     let data = dir.path().join("lateral.csv");
     std::fs::write(&data, csv).unwrap();
     let tir = dir.path().join("lateral.tir");
-    let out = vdsim()
+    vdsim()
         .args(["tire", "fit"])
         .arg(&data)
         .args(["--angles", "deg", "--plot", "none", "--out"])
@@ -301,7 +301,6 @@ fn lateral_data_alone_fit_the_lateral_part_and_warn_of_the_rest() {
         .assert()
         .success()
         .stderr(predicate::str::contains("warning: pure longitudinal not fitted: the data have no Fx"));
-    let _ = out;
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("tire_fit.json")).unwrap()).unwrap();
     let not_fitted: Vec<&str> = json["not_fitted"].as_array().unwrap().iter().map(|k| k.as_str().unwrap()).collect();
