@@ -135,6 +135,11 @@ pub fn tire_fit(args: &TireFitArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The test's loads, N: "2425, 3880, 5335".
+fn loads_text(fit: &TireFit) -> String {
+    fit.loads.iter().map(|l| format!("{l:.0}")).collect::<Vec<_>>().join(", ")
+}
+
 /// The `$` lines at the top of the written file: what was fitted from what.
 fn header_lines(args: &TireFitArgs, fit: &TireFit, data: &TireTestData) -> Vec<String> {
     let mut lines = vec![
@@ -145,7 +150,7 @@ fn header_lines(args: &TireFitArgs, fit: &TireFit, data: &TireTestData) -> Vec<S
             data.fz.len(),
             fit.sweeps.len(),
             fit.loads.len(),
-            fit.loads.iter().map(|l| format!("{l:.0}")).collect::<Vec<_>>().join(", "),
+            loads_text(fit),
             if args.convention == TireConvention::Sae { "SAE" } else { "ISO" },
             if args.angles == AngleUnit::Deg { ", slip angles in deg" } else { "" }
         ),
@@ -220,7 +225,7 @@ fn print_summary(args: &TireFitArgs, fit: &TireFit, data: &TireTestData, seconds
         data.fz.len(),
         fit.sweeps.len(),
         fit.loads.len(),
-        fit.loads.iter().map(|l| format!("{l:.0}")).collect::<Vec<_>>().join(", "),
+        loads_text(fit),
         fit.formula.fnomin
     );
     for s in &fit.stages {

@@ -701,8 +701,8 @@ pub fn fit_magic_formula(data: &TireTestData, start: &MagicFormula) -> Result<Ti
         let entries: Vec<(usize, Stage)> = rows.iter().map(|&i| (i, stage)).collect();
         let (fitted, evaluations, _) = fit_entries(stage.name(), data, &entries, stage.coefficients(), &mf, true)?;
         mf = fitted;
-        let rms = Some(rms_of(&mf, data, &entries));
-        stages.push(StageReport { stage, points: rows.len(), rms, evaluations, not_fitted: None });
+        // Its RMS is the joint fit's, set below.
+        stages.push(StageReport { stage, points: rows.len(), rms: None, evaluations, not_fitted: None });
         fitted_entries.extend(entries);
     }
     if stages.iter().all(|s| s.not_fitted.is_some()) {
