@@ -10,11 +10,11 @@
 //! the main thread waits for the files, it formats on the freed core.
 
 use crate::history_csv::{format_row_major, format_rows};
+use crate::live_history::SharedRows;
 use std::io::Write;
 use std::ops::Range;
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
-use vdsim::SharedRows;
 
 /// Rows per piece: small enough that the writer rarely waits long for the
 /// helper's piece, large enough that handing it over costs nothing.

@@ -5,6 +5,7 @@
 //! as they are (PLAIN, uncompressed): they read back bit for bit.
 
 use crate::atomic_file::{WriteError, write_atomic_file};
+use crate::live_history::SharedRows;
 use crate::table_csv::CsvError;
 use arrow_array::{Array, Float64Array};
 use arrow_schema::{DataType, Field, Schema};
@@ -23,7 +24,7 @@ use std::collections::HashMap;
 use std::io::Write;
 use std::path::Path;
 use std::sync::Arc;
-use vdsim::{History, Quantity, SharedRows, known_quantity};
+use vdsim::{History, Quantity, known_quantity};
 
 /// Rows per row group of a whole history.
 const BATCH_ROWS: usize = 1 << 20;
@@ -301,13 +302,16 @@ fn le_bytes(values: &[f64]) -> Bytes {
 }
 
 /// Writes `history` as Parquet to `w`: row groups of at most 1,048,576
-/// rows, whose pages are the history's own values.
+/// rows, each column's values copied once, into its pages. (A run's own
+/// history files are written from its recorded rows in place, as it goes:
+/// [`crate::HistoryStream`].)
 pub fn write_history_parquet_to<W: Write + Send>(history: &History, w: W) -> std::io::Result<()> {
     let mut rows = ParquetRows::begin(history.columns(), w)?;
     let mut start = 0;
     while start < history.len() {
         let end = (start + BATCH_ROWS).min(history.len());
-        rows.write_shared(&history.shared_rows(start..end))?;
+        let columns: Vec<&[f64]> = (0..history.columns().len()).map(|c| &history.column_at(c)[start..end]).collect();
+        rows.write(&columns)?;
         start = end;
     }
     rows.finish()
@@ -410,6 +414,17 @@ mod tests {
         h
     }
 
+    /// `h` recorded into a [`crate::LiveHistory`], whose rows can be lent.
+    fn live(h: &History) -> crate::LiveHistory {
+        use vdsim::Sink;
+        let mut live = crate::LiveHistory::new();
+        live.begin(h.columns(), h.len());
+        for k in 0..h.len() {
+            live.record(&h.row(k).collect::<Vec<_>>());
+        }
+        live
+    }
+
     fn bits(values: &[f64]) -> Vec<u64> {
         values.iter().map(|x| x.to_bits()).collect()
     }
@@ -420,10 +435,11 @@ mod tests {
         // 131,072 values each), in four row groups: two from the history's
         // own rows, one copied from slices, one from vectors.
         let h = varied(300_000);
+        let live = live(&h);
         let mut file = Vec::new();
         let mut rows = ParquetRows::begin(h.columns(), &mut file).unwrap();
-        rows.write_shared(&h.shared_rows(0..1)).unwrap();
-        rows.write_shared(&h.shared_rows(1..200_000)).unwrap();
+        rows.write_shared(&live.shared_rows(0..1)).unwrap();
+        rows.write_shared(&live.shared_rows(1..200_000)).unwrap();
         let rest: Vec<&[f64]> = (0..3).map(|c| &h.column_at(c)[200_000..250_000]).collect();
         rows.write(&rest).unwrap();
         rows.write_owned((0..3).map(|c| h.column_at(c)[250_000..].to_vec()).collect()).unwrap();
@@ -494,7 +510,7 @@ mod tests {
         let err = rows.write(&[h.column_at(0), h.column_at(1), &h.column_at(2)[..9]]).unwrap_err().to_string();
         assert!(err.contains("different lengths"), "{err}");
         // Nothing was written: the file is still whole.
-        rows.write_shared(&h.shared_rows(0..10)).unwrap();
+        rows.write_shared(&live(&h).shared_rows(0..10)).unwrap();
         let file = rows.into_inner().unwrap();
         assert_eq!(parse_history_parquet(file, Path::new("x.parquet")).unwrap().len(), 10);
     }

@@ -8,7 +8,7 @@
 //! the summary's statistics block by block and keeps the last rows for
 //! `failure.csv`. A run that keeps its whole history too
 //! ([`HistoryStream::keeping_whole`], for its summary and figures) hands the
-//! writer its recorded rows in place ([`History::shared_rows`]): no copy,
+//! writer its recorded rows in place ([`LiveHistory::shared_rows`]): no copy,
 //! no memory besides the history's own.
 //!
 //! The files are written under temporary names (`history.csv.tmp<PID>`),
@@ -20,13 +20,14 @@ use crate::OutputFormat;
 use crate::atomic_file::{PendingGuard, WriteError, pending, reuse_or_create, temporary_name};
 use crate::csv_helper::{CsvHelper, RowMajor, RowSource};
 use crate::history_parquet::ParquetRows;
+use crate::live_history::{LiveHistory, SharedRows};
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, SyncSender, sync_channel};
 use std::thread::JoinHandle;
-use vdsim::{ColumnStats, Gathered, History, Quantity, SharedRows, Sink};
+use vdsim::{ColumnStats, Gathered, History, Quantity, Sink};
 
 /// Rows of one block: 8,192 (1.8 MB for the bicycle's 27 columns). Small
 /// enough that the writer starts early and finishes soon after the run;
@@ -385,7 +386,7 @@ pub struct HistoryStream {
     /// Rows handed to the writer so far.
     handed: usize,
     /// Every row, when the run keeps its whole history.
-    whole: Option<History>,
+    whole: Option<LiveHistory>,
     /// Set by [`Sink::every_point_stats`] when the run thinned its rows.
     every_point: Option<Vec<ColumnStats>>,
     /// Whether the run thinned its rows (its statistics over every point
@@ -443,13 +444,14 @@ impl HistoryStream {
     /// the figures after it.
     pub fn keeping_whole(dir: &Path, format: OutputFormat) -> Self {
         let mut stream = HistoryStream::new(dir, format, 0, &[]);
-        stream.whole = Some(History::new());
+        stream.whole = Some(LiveHistory::new());
         stream
     }
 
-    /// The whole history, for a stream that keeps it.
+    /// The whole history, for a stream that keeps it, once the run has
+    /// finished.
     pub fn history(&self) -> Option<&History> {
-        self.whole.as_ref()
+        self.whole.as_ref().and_then(LiveHistory::history)
     }
 
     /// Counts a row the kept history took, and hands a block's worth of
@@ -537,7 +539,7 @@ impl HistoryStream {
     /// runs, about [`SAMPLES`] rows for long ones), and the last row; every
     /// row of a kept history.
     pub fn state_samples(&self) -> &History {
-        self.whole.as_ref().unwrap_or(&self.samples)
+        self.history().unwrap_or(&self.samples)
     }
 
     /// Waits for the writer thread to finish the files (it writes the last
@@ -561,7 +563,7 @@ impl HistoryStream {
         };
         writer.commit()?;
         if let Some(whole) = self.whole.take() {
-            return Ok(whole);
+            return Ok(whole.into_history());
         }
         let mut tail = History::from_columns(self.columns.clone(), writer.last_rows()).unwrap_or_default();
         let stats = self.every_point.take().or_else(|| writer.running.take()).unwrap_or_default();

@@ -12,6 +12,7 @@ pub mod history_csv;
 pub mod history_parquet;
 pub mod history_stream;
 pub mod input;
+pub mod live_history;
 pub mod matlab_params;
 pub mod report;
 pub mod standard_test;
@@ -28,6 +29,7 @@ pub use history_parquet::{
 };
 pub use history_stream::HistoryStream;
 pub use input::{InputError, MAX_INPUT_BYTES, read_bytes, read_text};
+pub use live_history::{LiveHistory, SharedRows};
 pub use report::Report;
 pub use summary::{run_summary, streamed_summary, summary_json, write_json};
 pub use table_csv::{CsvError, parse_columns, read_columns};

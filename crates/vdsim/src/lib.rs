@@ -82,7 +82,7 @@ pub use model::{Block, Fault, Frozen, Model};
 pub use params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
 pub use path::{LaneEdge, Path, PathCoords, PathError, PathPoint};
 pub use quantity::Quantity;
-pub use record::{ColumnStats, Gathered, History, SharedRows, Sink, Slots};
+pub use record::{ColumnStats, Gathered, History, SharedBlock, Sink, Slots};
 pub use run::{OutputMode, RunStats, SimError, TimeGrid, output_columns, simulate, simulate_adaptive};
 pub use signals::{OWN_SLOTS, SLOTS, Signals, TraceShape};
 pub use simulator::{Envelope, Memory, Simulator, run_to_history};

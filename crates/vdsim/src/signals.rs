@@ -6,6 +6,7 @@ use crate::model::{Block, Fault};
 use crate::path::PathCoords;
 use crate::state::{Derivatives, State};
 use crate::wheel::{PerWheel, Wheel};
+use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 
 /// Slots for the values of the driver's controllers (their own states and
 /// signals), [`Signals::own`].
@@ -17,7 +18,7 @@ pub const OWN_SLOTS: usize = 16;
 /// array, and a field's slot there is its `offset_of!` in `f64`s
 /// ([`slot!`](crate::slot)).
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, IntoBytes, FromBytes, Immutable, KnownLayout)]
 pub struct Signals {
     /// The state the blocks read.
     pub state: State,
@@ -102,11 +103,10 @@ impl Signals {
     /// Every value as one flat array of [`SLOTS`] numbers, in field order.
     #[inline(always)]
     pub fn flat(&self) -> &[f64; SLOTS] {
-        // SAFETY: Signals is #[repr(C)] and every field is an f64 or a
-        // #[repr(C)] / #[repr(transparent)] aggregate of f64 (checked above:
-        // the size is SLOTS f64s and the alignment an f64's), so it has no
-        // padding and the same layout as [f64; SLOTS].
-        unsafe { &*(self as *const Signals).cast::<[f64; SLOTS]>() }
+        // Signals is #[repr(C)] and made of f64s only: zerocopy checks, at
+        // compile time, that it has no padding and the size and alignment
+        // of [f64; SLOTS].
+        zerocopy::transmute_ref!(self)
     }
 
     /// The step's blocks in loop order, each with its inputs and outputs and
@@ -276,8 +276,7 @@ mod tests {
         for &(i, v) in values {
             flat[i] = v;
         }
-        // SAFETY: Signals has the layout of [f64; SLOTS] (see `flat`).
-        unsafe { std::mem::transmute::<[f64; SLOTS], Signals>(flat) }
+        zerocopy::transmute!(flat)
     }
 
     #[test]

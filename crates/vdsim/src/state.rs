@@ -8,10 +8,11 @@
 //! compiler computes (`offset_of!`), never a hand-kept list.
 
 use crate::wheel::PerWheel;
+use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 
 /// The vehicle state at one instant, as the blocks read it.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, IntoBytes, FromBytes, Immutable, KnownLayout)]
 pub struct State {
     /// Forward velocity Ux in the body frame, m/s.
     pub ux: f64,
@@ -31,7 +32,7 @@ pub struct State {
 
 /// Time derivatives of the state, the output of the `derivs` block.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, IntoBytes, FromBytes, Immutable, KnownLayout)]
 pub struct Derivatives {
     /// dUx/dt, m/s^2 (0 when Ux is an input).
     pub dux: f64,

@@ -17,6 +17,7 @@
 //! ```
 
 use std::ops::{Index, IndexMut};
+use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 
 /// One wheel of the vehicle: left front, right front, left rear, right rear.
 ///
@@ -101,7 +102,7 @@ impl Axle {
 /// The unit is that of the quantity it holds (rad for steer and slip angles,
 /// N for forces, N m for torques).
 #[repr(transparent)]
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, IntoBytes, FromBytes, Immutable, KnownLayout)]
 pub struct PerWheel<T>(pub [T; 4]);
 
 impl<T: Copy> PerWheel<T> {

@@ -22,6 +22,7 @@ pub mod spline;
 use crate::display::short;
 use std::f64::consts::{PI, TAU};
 use thiserror::Error;
+use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 
 /// Target sample spacing of a path, m.
 pub const SAMPLE_SPACING: f64 = 0.05;
@@ -139,7 +140,7 @@ pub struct PathPoint {
 /// The vehicle's coordinates relative to the path: what the `path` block
 /// computes each evaluation. `#[repr(C)]`, f64 only (part of the signals).
 #[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, IntoBytes, FromBytes, Immutable, KnownLayout)]
 pub struct PathCoords {
     /// Arc length of the CG's projection onto the path, m (in [0, length)
     /// for a closed path).

@@ -3,8 +3,7 @@
 //! ([`Sink::record_gathered`](super::Sink::record_gathered)).
 
 /// Indices into a flat array of values, every one below a known bound: the
-/// slot of the signals each column reads. Checked once, when built, so a
-/// row can be gathered without a bounds check per value.
+/// slot of the signals each column reads, checked once, when built.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Slots {
     slots: Vec<usize>,
@@ -41,9 +40,9 @@ impl Slots {
     #[inline(always)]
     pub fn gather(&self, values: &[f64], out: &mut [f64]) {
         assert!(values.len() >= self.bound, "values shorter than the slots' bound");
+        let values = &values[..self.bound];
         for (o, &s) in out.iter_mut().zip(&self.slots) {
-            // SAFETY: s < bound <= values.len() (checked in `new` and above).
-            *o = unsafe { *values.get_unchecked(s) };
+            *o = values[s];
         }
     }
 }
@@ -88,8 +87,8 @@ impl<'a> Gathered<'a> {
     /// The model's columns' values in order, `t` and `h` not included.
     #[inline(always)]
     pub fn columns(&self) -> impl Iterator<Item = f64> + '_ {
-        // SAFETY: as in `column`.
-        self.slots.slots.iter().map(|&s| unsafe { *self.values.get_unchecked(s) })
+        let values = &self.values[..self.slots.bound];
+        self.slots.slots.iter().map(move |&s| values[s])
     }
 
     /// Writes the whole row into `out[..self.width()]`, and gives that row.

@@ -1,4 +1,3 @@
-use super::shared::{SharedRows, Values};
 use super::{ColumnStats, Gathered, Sink};
 use crate::quantity::Quantity;
 use std::sync::Arc;
@@ -8,14 +7,17 @@ use std::sync::Arc;
 /// block (column c occupies `[c * capacity, (c + 1) * capacity)`), so
 /// recording a point is one store per column and never allocates; a run that
 /// records more points than announced (an adaptive method's steps) doubles
-/// the block. Recorded rows can be read on another thread while the run
-/// records more ([`History::shared_rows`]).
-#[derive(Debug, Default)]
+/// the block.
+///
+/// Plain, safe code over one `Vec<f64>`. A recorder with its own block (a
+/// writer that reads the recorded rows on another thread while the run
+/// records more, as `vdsim_io::LiveHistory` does) hands its finished block
+/// over without a copy ([`History::from_shared`]).
+#[derive(Clone, Debug, Default)]
 pub struct History {
     columns: Vec<Quantity>,
-    /// The block: column c at `[c * capacity, (c + 1) * capacity)`; written
-    /// only by this history, at the row `len` (see [`Values`]).
-    values: Arc<Values>,
+    /// The block: column c at `[c * capacity, (c + 1) * capacity)`.
+    values: Block,
     capacity: usize,
     len: usize,
     /// [`History::stats`] once computed, with the number of points it was
@@ -26,21 +28,49 @@ pub struct History {
     every_point: Option<(usize, Vec<ColumnStats>)>,
 }
 
-impl Clone for History {
-    /// A history with its own copy of the values (a clone never writes into
-    /// the block this one writes).
-    fn clone(&self) -> Self {
-        let mut flat = vec![0.0; self.columns.len() * self.capacity];
-        for i in 0..self.columns.len() {
-            flat[i * self.capacity..i * self.capacity + self.len].copy_from_slice(self.column_at(i));
+/// A finished block of values that others may share (read only).
+pub type SharedBlock = Arc<dyn AsRef<[f64]> + Send + Sync>;
+
+/// Where a history's values are: its own vector, or a finished block it
+/// shares (recording into it copies it first).
+#[derive(Clone)]
+enum Block {
+    Owned(Vec<f64>),
+    Shared(SharedBlock),
+}
+
+impl Default for Block {
+    fn default() -> Self {
+        Block::Owned(Vec::new())
+    }
+}
+
+impl std::fmt::Debug for Block {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Block::Owned(v) => write!(f, "Owned({} f64)", v.len()),
+            Block::Shared(b) => write!(f, "Shared({} f64)", (**b).as_ref().len()),
         }
-        History {
-            columns: self.columns.clone(),
-            values: Arc::new(Values::from_vec(flat)),
-            capacity: self.capacity,
-            len: self.len,
-            stats: self.stats.clone(),
-            every_point: self.every_point.clone(),
+    }
+}
+
+impl Block {
+    fn as_slice(&self) -> &[f64] {
+        match self {
+            Block::Owned(v) => v,
+            Block::Shared(b) => (**b).as_ref(),
+        }
+    }
+
+    /// The values to write into (a shared block is copied first).
+    #[inline(always)]
+    fn owned(&mut self) -> &mut Vec<f64> {
+        if let Block::Shared(b) = self {
+            *self = Block::Owned((**b).as_ref().to_vec());
+        }
+        match self {
+            Block::Owned(v) => v,
+            Block::Shared(_) => unreachable!("just made owned"),
         }
     }
 }
@@ -58,13 +88,16 @@ impl History {
         if columns.len() != data.len() || data.iter().any(|c| c.len() != n) {
             return None;
         }
-        Some(History {
-            columns,
-            values: Arc::new(Values::from_vec(data.concat())),
-            capacity: n,
-            len: n,
-            ..History::default()
-        })
+        Some(History { columns, values: Block::Owned(data.concat()), capacity: n, len: n, ..History::default() })
+    }
+
+    /// A history of `len` points whose values are the finished `block`
+    /// (column c at `[c * capacity, c * capacity + len)`), shared, not
+    /// copied: how a recorder of its own hands its rows over. None if the
+    /// block is too short or `len > capacity`.
+    pub fn from_shared(columns: Vec<Quantity>, block: SharedBlock, capacity: usize, len: usize) -> Option<Self> {
+        let fits = len <= capacity && (*block).as_ref().len() >= columns.len() * capacity;
+        fits.then(|| History { columns, values: Block::Shared(block), capacity, len, ..History::default() })
     }
 
     /// A history of only the columns named in `names` (in this history's order;
@@ -77,33 +110,25 @@ impl History {
         History::from_columns(columns, data).unwrap_or_default()
     }
 
-    /// The history taken apart without copying: the columns' descriptions,
-    /// the block of values (column c at `[c * capacity, c * capacity + len)`),
-    /// the capacity and the number of points. For handing the values on
-    /// (to numpy) as they are.
+    /// The history taken apart: the columns' descriptions, the block of
+    /// values (column c at `[c * capacity, c * capacity + len)`, zeros after
+    /// the recorded rows), the capacity and the number of points. For
+    /// handing the values on (to numpy) as they are: no copy, unless the
+    /// block is shared.
     pub fn into_parts(self) -> (Vec<Quantity>, Vec<f64>, usize, usize) {
-        let flat = match Arc::try_unwrap(self.values) {
-            Ok(values) => values.into_vec(self.capacity, self.len),
-            // Rows still shared: a copy (the readers keep theirs).
-            Err(shared) => {
-                let mut flat = vec![0.0; shared.len()];
+        let flat = match self.values {
+            Block::Owned(v) => v,
+            Block::Shared(b) => {
+                let all = (*b).as_ref();
+                let mut flat = vec![0.0; self.columns.len() * self.capacity];
                 for c in 0..self.columns.len() {
                     let at = c * self.capacity;
-                    // SAFETY: rows below `len` are recorded.
-                    flat[at..at + self.len].copy_from_slice(unsafe { shared.slice(at, self.len) });
+                    flat[at..at + self.len].copy_from_slice(&all[at..at + self.len]);
                 }
                 flat
             }
         };
         (self.columns, flat, self.capacity, self.len)
-    }
-
-    /// Rows `rows` (clipped to the recorded ones) of every column, to be
-    /// read on another thread while this history records more: a writer
-    /// puts a run's rows into its files as the run goes.
-    pub fn shared_rows(&self, rows: std::ops::Range<usize>) -> SharedRows {
-        let end = rows.end.min(self.len);
-        SharedRows::new(self.values.clone(), self.capacity, self.columns.len(), rows.start.min(end)..end)
     }
 
     /// The last `n` points (all of them if there are fewer).
@@ -136,9 +161,7 @@ impl History {
     /// The values of column number `i` (0 is `t`).
     pub fn column_at(&self, i: usize) -> &[f64] {
         assert!(i < self.columns.len(), "column {i} of {}", self.columns.len());
-        // SAFETY: recorded rows are not written again; `&self` excludes this
-        // history's own writes while the slice lives.
-        unsafe { self.values.slice(i * self.capacity, self.len) }
+        &self.values.as_slice()[i * self.capacity..i * self.capacity + self.len]
     }
 
     /// Row `k`: the values of every column at point k.
@@ -177,71 +200,18 @@ impl History {
         for i in 0..self.columns.len() {
             flat[i * new_capacity..i * new_capacity + self.len].copy_from_slice(self.column_at(i));
         }
-        // Readers of the old block keep it; this history writes the new one.
-        self.values = Arc::new(Values::from_vec(flat));
+        self.values = Block::Owned(flat);
         self.capacity = new_capacity;
     }
-}
 
-/// Prepares a fresh block for the run: asks Linux to back it with
-/// transparent huge pages ([`advise_huge_pages`]) and touches each 4 KB page
-/// once, so that the run's first writes find their memory already there
-/// instead of faulting it in inside the step loop (the recorder starts the
-/// loop's clock after this). A block of at least [`HUGE_PAGE_MIN_BYTES`]
-/// is touched by two threads, half each: the kernel clears the fresh pages
-/// on both cores (the standard run's 22 MB: its whole process 44.3 ms
-/// against 47.0 ms, median of 15 interleaved runs on the 2-core VM).
-fn prepare(values: &Values) {
-    advise_huge_pages(values.ptr(), values.len() * 8);
-    let touch = |range: std::ops::Range<usize>| {
-        for i in range.step_by(512) {
-            // A volatile write per page: the compiler cannot drop it as a
-            // store of the zero already there.
-            // SAFETY: in bounds; a fresh block no one else has seen (the
-            // two halves are touched by two threads, each its own pages).
-            unsafe { std::ptr::write_volatile(values.ptr().add(i), 0.0) };
+    /// The block to record row `len` into (grown if full), the row and the
+    /// capacity.
+    #[inline(always)]
+    fn room(&mut self) -> (&mut Vec<f64>, usize, usize) {
+        if self.len == self.capacity {
+            self.grow();
         }
-    };
-    let n = values.len();
-    if n * 8 < HUGE_PAGE_MIN_BYTES {
-        return touch(0..n);
-    }
-    let half = (n / 2).next_multiple_of(512);
-    std::thread::scope(|s| {
-        // Without a second thread (the system has none to give), this one
-        // touches both halves.
-        let helper = std::thread::Builder::new().spawn_scoped(s, || touch(half..n));
-        touch(0..half);
-        if helper.is_err() {
-            touch(half..n);
-        }
-    });
-}
-
-/// Blocks smaller than this (bytes) are left in ordinary pages.
-const HUGE_PAGE_MIN_BYTES: usize = 4 << 20;
-
-/// `madvise(MADV_HUGEPAGE)` on the 2 MB-aligned part of the `bytes` bytes
-/// from `ptr` (Linux; a
-/// request the kernel may decline, and nothing elsewhere). Measured on this
-/// project's 2-core VM, a 22 MB block (the standard run's history) is faulted
-/// in in about 2 ms in huge pages against about 14 ms in 4 KB pages, and
-/// released in 0.1 ms against 2 ms; the step loop's stores into 28 columns
-/// also miss the TLB less.
-fn advise_huge_pages(ptr: *mut f64, bytes: usize) {
-    if bytes < HUGE_PAGE_MIN_BYTES {
-        return;
-    }
-    #[cfg(target_os = "linux")]
-    {
-        const HUGE: usize = 2 << 20;
-        let start = ptr as usize;
-        let (first, end) = (start.next_multiple_of(HUGE), (start + bytes) / HUGE * HUGE);
-        if end > first {
-            // SAFETY: [first, end) lies inside the allocation, and
-            // MADV_HUGEPAGE changes no contents (only how pages are backed).
-            unsafe { libc::madvise(first as *mut libc::c_void, end - first, libc::MADV_HUGEPAGE) };
-        }
+        (self.values.owned(), self.len, self.capacity)
     }
 }
 
@@ -249,8 +219,7 @@ impl Sink for History {
     fn begin(&mut self, columns: &[Quantity], points: usize) {
         self.columns = columns.to_vec();
         self.capacity = points.max(1);
-        self.values = Arc::new(Values::uninit(self.columns.len() * self.capacity));
-        prepare(&self.values);
+        self.values = Block::Owned(vec![0.0; self.columns.len() * self.capacity]);
         self.len = 0;
         self.stats = Default::default();
         self.every_point = None;
@@ -258,14 +227,12 @@ impl Sink for History {
 
     #[inline]
     fn record(&mut self, row: &[f64]) {
-        if self.len == self.capacity {
-            self.grow();
-        }
-        let (k, cap) = (self.len, self.capacity);
+        let width = self.columns.len();
+        let (values, k, cap) = self.room();
         // Point k of column c lives at c * cap + k.
-        let row = &row[..row.len().min(self.columns.len())];
-        // SAFETY: row k is not recorded yet, so no shared rows cover it.
-        unsafe { self.values.write_row(k, cap, row) };
+        for (c, &v) in row.iter().take(width).enumerate() {
+            values[c * cap + k] = v;
+        }
         self.len += 1;
     }
 
@@ -276,11 +243,16 @@ impl Sink for History {
             // Not the row `begin` announced: as `record` does with it.
             return self.record(row.write(scratch));
         }
-        if self.len == self.capacity {
-            self.grow();
+        let (values, k, cap) = self.room();
+        values[k] = row.t();
+        let mut at = cap + k;
+        for v in row.columns() {
+            values[at] = v;
+            at += cap;
         }
-        // SAFETY: row k is not recorded yet, so no shared rows cover it.
-        unsafe { self.values.write_gathered(self.len, self.capacity, row) };
+        if let Some(h) = row.h() {
+            values[at] = h;
+        }
         self.len += 1;
     }
 
@@ -294,21 +266,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_block_touched_by_two_threads_records_every_value() {
-        // 3 columns of 200,000 points: 4.8 MB, past HUGE_PAGE_MIN_BYTES.
-        let n = 200_000;
-        let columns = [Quantity::new("t", "s", "time"), Quantity::new("x", "m", ""), Quantity::new("v", "m/s", "")];
-        let mut h = History::new();
-        h.begin(&columns, n);
-        assert!(columns.len() * n * 8 >= HUGE_PAGE_MIN_BYTES);
-        for k in 0..n {
-            h.record(&[k as f64, -(k as f64), 0.5 * k as f64]);
-        }
-        let x = h.column("x").unwrap();
-        assert!((0..n).all(|k| x[k] == -(k as f64) && h.column_at(2)[k] == 0.5 * k as f64));
-    }
-
-    #[test]
     fn records_by_column_and_grows_only_past_its_capacity() {
         let mut h = History::new();
         let columns = [
@@ -317,11 +274,11 @@ mod tests {
             Quantity::new("v", "m/s", "velocity"),
         ];
         h.begin(&columns, 3);
-        let block = h.values.ptr();
+        let block = h.values.as_slice().as_ptr();
         for k in 0..3 {
             h.record(&[k as f64, 2.0 * k as f64, -(k as f64)]);
         }
-        assert_eq!(block, h.values.ptr(), "no reallocation within the announced points");
+        assert_eq!(block, h.values.as_slice().as_ptr(), "no reallocation within the announced points");
         assert_eq!(h.column("x"), Some(&[0.0, 2.0, 4.0][..]));
         assert_eq!(h.row(1).collect::<Vec<_>>(), vec![1.0, 2.0, -1.0]);
         let stats = h.stats().unwrap();
@@ -370,44 +327,6 @@ mod tests {
     }
 
     #[test]
-    fn shared_rows_read_on_another_thread_while_recording_goes_on_and_grows() {
-        let columns = [Quantity::new("t", "s", "time"), Quantity::new("x", "m", "position")];
-        let mut h = History::new();
-        h.begin(&columns, 100); // grows twice below
-        let (tx, rx) = std::sync::mpsc::channel::<SharedRows>();
-        let reader = std::thread::spawn(move || {
-            let mut seen = Vec::new();
-            for rows in rx {
-                assert_eq!(rows.width(), 2);
-                for (k, (&t, &x)) in rows.rows().zip(rows.column(0).iter().zip(rows.column(1))) {
-                    assert_eq!((t, x), (k as f64, -(k as f64)), "row {k}");
-                }
-                seen.push(rows.rows());
-            }
-            seen
-        });
-        let mut handed = 0;
-        for k in 0..350 {
-            h.record(&[k as f64, -(k as f64)]);
-            if (k + 1) % 64 == 0 {
-                tx.send(h.shared_rows(handed..k + 1)).unwrap();
-                handed = k + 1;
-            }
-        }
-        tx.send(h.shared_rows(handed..1000)).unwrap(); // clipped to the recorded rows
-        drop(tx);
-        let seen = reader.join().unwrap();
-        assert_eq!(seen.first(), Some(&(0..64)));
-        assert_eq!(seen.last(), Some(&(320..350)));
-        assert_eq!(seen.iter().map(|r| r.len()).sum::<usize>(), 350, "every row once");
-        assert_eq!(h.column("x").unwrap()[349], -349.0);
-        let mut a = h.shared_rows(0..10);
-        assert!(a.join(&h.shared_rows(10..20)), "consecutive rows of one block join");
-        assert_eq!(a.rows(), 0..20);
-        assert!(!a.join(&h.shared_rows(30..40)), "a gap does not");
-    }
-
-    #[test]
     fn a_clone_writes_its_own_block() {
         let columns = [Quantity::new("t", "s", "time")];
         let mut h = History::new();
@@ -421,20 +340,25 @@ mod tests {
 
     #[test]
     fn into_parts_gives_the_recorded_rows_and_zeros_after_them() {
-        let columns = [Quantity::new("t", "s", "time"), Quantity::new("x", "m", "position")];
-        for shared in [false, true] {
-            let mut h = History::new();
-            h.begin(&columns, 5);
-            for k in 0..3 {
-                h.record(&[k as f64, 10.0 + k as f64]);
-            }
-            let lent = shared.then(|| h.shared_rows(0..3));
-            let (_, flat, capacity, len) = h.into_parts();
-            assert_eq!((capacity, len), (5, 3));
-            assert_eq!(flat, [0.0, 1.0, 2.0, 0.0, 0.0, 10.0, 11.0, 12.0, 0.0, 0.0], "shared: {shared}");
-            if let Some(rows) = lent {
-                assert_eq!(rows.column(1), &[10.0, 11.0, 12.0], "the lent rows outlive the history");
-            }
+        let columns = vec![Quantity::new("t", "s", "time"), Quantity::new("x", "m", "position")];
+        let mut h = History::new();
+        h.begin(&columns, 5);
+        for k in 0..3 {
+            h.record(&[k as f64, 10.0 + k as f64]);
         }
+        let (_, flat, capacity, len) = h.into_parts();
+        assert_eq!((capacity, len), (5, 3));
+        assert_eq!(flat, [0.0, 1.0, 2.0, 0.0, 0.0, 10.0, 11.0, 12.0, 0.0, 0.0]);
+        // A shared block: its unrecorded rows (here 7 and 9) are not handed on.
+        let block: SharedBlock = Arc::new(vec![0.0, 1.0, 2.0, 7.0, 10.0, 11.0, 12.0, 9.0]);
+        let shared = History::from_shared(columns.clone(), block.clone(), 4, 3).unwrap();
+        assert_eq!(shared.column("x"), Some(&[10.0, 11.0, 12.0][..]));
+        let mut more = shared.clone();
+        more.record(&[3.0, 13.0]);
+        assert_eq!(more.column("x"), Some(&[10.0, 11.0, 12.0, 13.0][..]), "recording copies the shared block");
+        assert_eq!((*block).as_ref()[7], 9.0, "and leaves it as it was");
+        let (_, flat, capacity, len) = shared.into_parts();
+        assert_eq!((flat, capacity, len), (vec![0.0, 1.0, 2.0, 0.0, 10.0, 11.0, 12.0, 0.0], 4, 3));
+        assert!(History::from_shared(columns, block, 5, 3).is_none(), "a block too short for its capacity");
     }
 }

@@ -4,13 +4,11 @@
 mod gathered;
 mod history;
 mod recording;
-mod shared;
 mod stats;
 
 pub use gathered::{Gathered, Slots};
-pub use history::History;
+pub use history::{History, SharedBlock};
 pub use recording::{Recording, RunningStats};
-pub use shared::SharedRows;
 pub use stats::ColumnStats;
 
 use crate::quantity::Quantity;

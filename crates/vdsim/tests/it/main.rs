@@ -17,6 +17,7 @@ mod path_following;
 mod physics;
 mod recording;
 mod relaxation;
+mod source_shape;
 mod stability_guard;
 mod standard;
 mod wheel_lock;
