@@ -8,6 +8,8 @@
 //! the run goes (a writer thread reading the recorded rows in place), the
 //! file renamed into place at the end.
 //!
+//! `step_loop_live` is the run into `LiveHistory` (the memory fast paths).
+//!
 //! `cargo bench -p vdsim-io --bench history_output`; the figures of merit
 //! are run_to_csv/step_loop and run_to_parquet/step_loop (the whole run
 //! with its file against the run alone), and csv/step_loop and
@@ -39,6 +41,20 @@ fn step_loop(bencher: Bencher) {
         let mut h = History::new();
         sim.run(&mut h).expect("finite run");
         black_box(h)
+    });
+}
+
+/// The same run into [`vdsim_io::LiveHistory`], the recorder with the memory
+/// fast paths (huge pages, prefault, prefetch) that `vdsim run` and Python
+/// use: step_loop_live/step_loop is their gain over the core's plain
+/// `History`.
+#[divan::bench(sample_count = 20)]
+fn step_loop_live(bencher: Bencher) {
+    let sim = simulator();
+    bencher.bench_local(|| {
+        let mut h = vdsim_io::LiveHistory::new();
+        sim.run(&mut h).expect("finite run");
+        black_box(h.into_history())
     });
 }
 

@@ -301,17 +301,43 @@ fn le_bytes(values: &[f64]) -> Bytes {
     }
 }
 
+/// Part of a finished history's block, as the bytes a PLAIN float64 page
+/// stores (little-endian machines only: their own bytes).
+struct BlockColumn {
+    block: vdsim::SharedBlock,
+    range: std::ops::Range<usize>,
+}
+
+impl AsRef<[u8]> for BlockColumn {
+    fn as_ref(&self) -> &[u8] {
+        bytemuck::cast_slice(&(*self.block).as_ref()[self.range.clone()])
+    }
+}
+
 /// Writes `history` as Parquet to `w`: row groups of at most 1,048,576
-/// rows, each column's values copied once, into its pages. (A run's own
-/// history files are written from its recorded rows in place, as it goes:
-/// [`crate::HistoryStream`].)
+/// rows, whose pages are the history's own values where its block is
+/// finished (a run's history: [`History::shared_block`]), else copies.
 pub fn write_history_parquet_to<W: Write + Send>(history: &History, w: W) -> std::io::Result<()> {
     let mut rows = ParquetRows::begin(history.columns(), w)?;
+    let block = history.shared_block().filter(|_| cfg!(target_endian = "little"));
     let mut start = 0;
     while start < history.len() {
         let end = (start + BATCH_ROWS).min(history.len());
-        let columns: Vec<&[f64]> = (0..history.columns().len()).map(|c| &history.column_at(c)[start..end]).collect();
-        rows.write(&columns)?;
+        match &block {
+            Some((block, capacity)) => {
+                let page =
+                    |c: usize| BlockColumn { block: block.clone(), range: c * capacity + start..c * capacity + end };
+                rows.write_group(
+                    end - start,
+                    (0..history.columns().len()).map(|c| Bytes::from_owner(page(c))).collect(),
+                )?;
+            }
+            None => {
+                let columns: Vec<&[f64]> =
+                    (0..history.columns().len()).map(|c| &history.column_at(c)[start..end]).collect();
+                rows.write(&columns)?;
+            }
+        }
         start = end;
     }
     rows.finish()

@@ -451,7 +451,7 @@ impl HistoryStream {
     /// The whole history, for a stream that keeps it, once the run has
     /// finished.
     pub fn history(&self) -> Option<&History> {
-        self.whole.as_ref().and_then(LiveHistory::history)
+        self.whole.as_ref().map(LiveHistory::history)
     }
 
     /// Counts a row the kept history took, and hands a block's worth of
@@ -539,7 +539,7 @@ impl HistoryStream {
     /// runs, about [`SAMPLES`] rows for long ones), and the last row; every
     /// row of a kept history.
     pub fn state_samples(&self) -> &History {
-        self.history().unwrap_or(&self.samples)
+        self.history().filter(|h| !h.is_empty()).unwrap_or(&self.samples)
     }
 
     /// Waits for the writer thread to finish the files (it writes the last

@@ -181,9 +181,16 @@ fn failure_of(e: &SimError) -> (String, f64, String, Option<String>, Option<Stri
 fn run<'py>(py: Python<'py>, config: &PyConfig, allow_unstable: bool) -> PyResult<RunOut<'py>> {
     let inner = &config.inner;
     let (history, run) = py.detach(|| {
-        let mut history = vdsim::History::new();
-        let run = vdsim::stability::run_checked(&inner.simulator, &mut history, allow_unstable);
-        (history, run)
+        // The recorder with the memory fast paths; its block then moves
+        // into numpy without a copy.
+        let mut live = vdsim_io::LiveHistory::new();
+        let run = vdsim::stability::run_checked_into(
+            &inner.simulator,
+            &mut live,
+            allow_unstable,
+            vdsim_io::LiveHistory::history,
+        );
+        (live.into_history(), run)
     });
     let message = run.error.as_ref().map(ToString::to_string);
     let summary = vdsim_io::run_summary(inner, &history, &run.stats, message.as_deref(), &run.checks);

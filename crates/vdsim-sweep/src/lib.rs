@@ -11,7 +11,7 @@ pub mod uncertainty;
 
 use std::path::Path;
 use vdsim::History;
-use vdsim_io::{Config, Override};
+use vdsim_io::{Config, LiveHistory, Override};
 
 /// The most runs one sweep (or comparison) may have: a million.
 pub const MAX_RUNS: usize = 1_000_000;
@@ -85,9 +85,9 @@ pub fn run_case(
 /// Runs the loaded `config` of `case` behind the guard (unless
 /// `allow_unstable`) and keeps its figures (and history if `keep_history`).
 fn run_loaded(config: &Config, case: &[Override], keep_history: bool, allow_unstable: bool) -> RunResult {
-    let mut history = History::new();
-    let error =
-        vdsim::stability::run_checked(&config.simulator, &mut history, allow_unstable).error.map(|e| e.to_string());
+    let mut live = vdsim_io::LiveHistory::new();
+    let run = vdsim::stability::run_checked_into(&config.simulator, &mut live, allow_unstable, LiveHistory::history);
+    let (history, error) = (live.into_history(), run.error.map(|e| e.to_string()));
     let metrics = Some(Metrics::of(&history, config.simulator.driver()));
     RunResult { case: case.to_vec(), metrics, error, history: keep_history.then_some(history) }
 }

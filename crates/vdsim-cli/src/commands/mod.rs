@@ -145,9 +145,9 @@ pub struct Outcome {
 /// starts, unless `allow_unstable`; then each such check is a warning on
 /// stderr instead. `label` prefixes the warnings (for comparisons).
 pub fn simulate(config: &Config, label: &str, allow_unstable: bool) -> Outcome {
-    let mut history = History::new();
-    let run = simulate_into(config, label, allow_unstable, &mut history, |h| h);
-    Outcome { history, stats: run.stats, error: run.error, stability: run.checks }
+    let mut live = vdsim_io::LiveHistory::new();
+    let run = simulate_into(config, label, allow_unstable, &mut live, vdsim_io::LiveHistory::history);
+    Outcome { history: live.into_history(), stats: run.stats, error: run.error, stability: run.checks }
 }
 
 /// [`simulate`] into any sink; `states` gives the recorded states the

@@ -31,11 +31,14 @@ pub struct History {
 /// A finished block of values that others may share (read only).
 pub type SharedBlock = Arc<dyn AsRef<[f64]> + Send + Sync>;
 
-/// Where a history's values are: its own vector, or a finished block it
-/// shares (recording into it copies it first).
+/// Where a history's values are: its own vector while it records, the same
+/// vector behind an `Arc` once finished (clones and writers then share it),
+/// or a finished block from elsewhere (recording into either copies it
+/// first, unless no one else holds it).
 #[derive(Clone)]
 enum Block {
     Owned(Vec<f64>),
+    Finished(Arc<Vec<f64>>),
     Shared(SharedBlock),
 }
 
@@ -49,6 +52,7 @@ impl std::fmt::Debug for Block {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Block::Owned(v) => write!(f, "Owned({} f64)", v.len()),
+            Block::Finished(v) => write!(f, "Finished({} f64)", v.len()),
             Block::Shared(b) => write!(f, "Shared({} f64)", (**b).as_ref().len()),
         }
     }
@@ -58,19 +62,30 @@ impl Block {
     fn as_slice(&self) -> &[f64] {
         match self {
             Block::Owned(v) => v,
+            Block::Finished(v) => v,
             Block::Shared(b) => (**b).as_ref(),
         }
     }
 
-    /// The values to write into (a shared block is copied first).
+    /// The values as a vector of their own: moved where no one else holds
+    /// them, else copied.
+    fn into_vec(self) -> Vec<f64> {
+        match self {
+            Block::Owned(v) => v,
+            Block::Finished(v) => Arc::try_unwrap(v).unwrap_or_else(|shared| shared.to_vec()),
+            Block::Shared(b) => (*b).as_ref().to_vec(),
+        }
+    }
+
+    /// The values to write into (a finished block made one's own first).
     #[inline(always)]
     fn owned(&mut self) -> &mut Vec<f64> {
-        if let Block::Shared(b) = self {
-            *self = Block::Owned((**b).as_ref().to_vec());
+        if !matches!(self, Block::Owned(_)) {
+            *self = Block::Owned(std::mem::take(self).into_vec());
         }
         match self {
             Block::Owned(v) => v,
-            Block::Shared(_) => unreachable!("just made owned"),
+            _ => unreachable!("just made owned"),
         }
     }
 }
@@ -88,7 +103,15 @@ impl History {
         if columns.len() != data.len() || data.iter().any(|c| c.len() != n) {
             return None;
         }
-        Some(History { columns, values: Block::Owned(data.concat()), capacity: n, len: n, ..History::default() })
+        History::from_block(columns, data.concat(), n, n)
+    }
+
+    /// A history of `len` points whose values are `block` (column c at
+    /// `[c * capacity, c * capacity + len)`), moved in. None if the block is
+    /// too short or `len > capacity`.
+    pub fn from_block(columns: Vec<Quantity>, block: Vec<f64>, capacity: usize, len: usize) -> Option<Self> {
+        let fits = len <= capacity && block.len() >= columns.len() * capacity;
+        fits.then(|| History { columns, values: Block::Finished(Arc::new(block)), capacity, len, ..History::default() })
     }
 
     /// A history of `len` points whose values are the finished `block`
@@ -117,7 +140,7 @@ impl History {
     /// block is shared.
     pub fn into_parts(self) -> (Vec<Quantity>, Vec<f64>, usize, usize) {
         let flat = match self.values {
-            Block::Owned(v) => v,
+            b @ (Block::Owned(_) | Block::Finished(_)) => b.into_vec(),
             Block::Shared(b) => {
                 let all = (*b).as_ref();
                 let mut flat = vec![0.0; self.columns.len() * self.capacity];
@@ -136,6 +159,17 @@ impl History {
         let start = self.len.saturating_sub(n);
         let data = (0..self.columns.len()).map(|i| self.column_at(i)[start..].to_vec()).collect();
         History::from_columns(self.columns.clone(), data).unwrap_or_default()
+    }
+
+    /// The finished block of values (column c at `[c * capacity, c *
+    /// capacity + len)`) and the capacity, to be shared without a copy (a
+    /// writer's pages); None while the history records.
+    pub fn shared_block(&self) -> Option<(SharedBlock, usize)> {
+        match &self.values {
+            Block::Owned(_) => None,
+            Block::Finished(v) => Some((v.clone(), self.capacity)),
+            Block::Shared(b) => Some((b.clone(), self.capacity)),
+        }
     }
 
     /// Column descriptions: `t` (s), then the model's columns.
@@ -259,6 +293,13 @@ impl Sink for History {
     fn every_point_stats(&mut self, stats: &[ColumnStats]) {
         self.every_point = Some((self.len, stats.to_vec()));
     }
+
+    /// The block is finished: shared from now on by clones and writers.
+    fn finish(&mut self) {
+        if let Block::Owned(v) = &mut self.values {
+            self.values = Block::Finished(Arc::new(std::mem::take(v)));
+        }
+    }
 }
 
 #[cfg(test)]
@@ -360,5 +401,21 @@ mod tests {
         let (_, flat, capacity, len) = shared.into_parts();
         assert_eq!((flat, capacity, len), (vec![0.0, 1.0, 2.0, 0.0, 10.0, 11.0, 12.0, 0.0], 4, 3));
         assert!(History::from_shared(columns, block, 5, 3).is_none(), "a block too short for its capacity");
+    }
+
+    #[test]
+    fn a_finished_history_shares_its_block_and_gives_it_up_whole() {
+        let columns = [Quantity::new("t", "s", "time"), Quantity::new("x", "m", "position")];
+        let mut h = History::new();
+        h.begin(&columns, 3);
+        h.record(&[0.0, 5.0]);
+        assert!(h.shared_block().is_none(), "not while it records");
+        h.finish();
+        let (block, capacity) = h.shared_block().unwrap();
+        assert_eq!(((*block).as_ref(), capacity), (&[0.0, 0.0, 0.0, 5.0, 0.0, 0.0][..], 3));
+        drop(block);
+        let at = h.column_at(0).as_ptr();
+        let (_, flat, _, _) = h.into_parts();
+        assert_eq!(flat.as_ptr(), at, "moved, not copied, once no one shares it");
     }
 }
