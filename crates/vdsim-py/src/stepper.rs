@@ -1,17 +1,19 @@
 //! Stepping from Python: `Simulator.step(steer, torque)` advances one dt of a
 //! fixed-step method with the given inputs held over the step, for
 //! controllers written in Python (gym-style). The inputs reach the model
-//! through two controllers that wrap the config's own laws: each step uses
-//! the value given, or the config's law where none is.
+//! through the config's own two laws, each wrapped: each step uses the
+//! value given, or the law where none is.
 
 use crate::{ConfigError, PyConfig};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use vdsim::control::{ControlInput, Own, SteeringController, TorqueController};
+use vdsim::control::{ControlInput, Law, Own};
+use vdsim::{Capability, Need, Part};
 use vdsim::{
-    Euler, Frozen, Heun, History, Integrator, IntegratorKind, Memory, Model, PerWheel, Quantity, Rk4, Signals,
+    Euler, ExplicitRungeKutta, Frozen, Heun, History, Integrator, IntegratorKind, Memory, Model, PerWheel, Quantity, Rk4,
+    Signals,
     Simulator, Sink, StepCounts, Wheel, front_wheels,
 };
 
@@ -43,27 +45,18 @@ impl Held {
     }
 }
 
-/// The steer from Python (front road-wheel angle, rad) or the config's law.
+/// A value from Python (the steer, rad per wheel, or the torques, N m per
+/// wheel) or, where none is given, the config's law, which it wraps: the
+/// law's part (states, signals, breakpoints, needs) is the wrapper's.
 #[derive(Debug)]
-struct ExternalSteer {
+struct External {
     held: Arc<Held>,
-    law: Arc<dyn SteeringController>,
+    law: Arc<dyn Law>,
 }
 
-impl SteeringController for ExternalSteer {
+impl Part for External {
     fn name(&self) -> &str {
         self.law.name()
-    }
-
-    fn steer(&self, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
-        match self.held.get() {
-            Some(v) => v,
-            None => self.law.steer(input, own),
-        }
-    }
-
-    fn breakpoints(&self) -> Vec<f64> {
-        self.law.breakpoints()
     }
 
     fn states(&self) -> Vec<Quantity> {
@@ -78,68 +71,42 @@ impl SteeringController for ExternalSteer {
         self.law.signals()
     }
 
-    fn validate(&self) -> Result<(), vdsim::ParamError> {
-        self.law.validate()
-    }
-
-    fn needs_path(&self) -> bool {
-        self.law.needs_path()
-    }
-
-    fn frequency(&self) -> Option<(&'static str, f64)> {
-        self.law.frequency()
-    }
-}
-
-/// The torques from Python (N m per wheel) or the config's law.
-#[derive(Debug)]
-struct ExternalTorque {
-    held: Arc<Held>,
-    law: Arc<dyn TorqueController>,
-}
-
-impl TorqueController for ExternalTorque {
-    fn name(&self) -> &str {
-        self.law.name()
-    }
-
-    fn torques(&self, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
-        match self.held.get() {
-            Some(v) => v,
-            None => self.law.torques(input, own),
-        }
-    }
-
     fn breakpoints(&self) -> Vec<f64> {
         self.law.breakpoints()
     }
 
-    fn states(&self) -> Vec<Quantity> {
-        self.law.states()
+    fn needs(&self) -> Vec<Need> {
+        self.law.needs()
     }
 
-    fn initial_state(&self, x: &mut [f64]) {
-        self.law.initial_state(x);
-    }
-
-    fn signals(&self) -> Vec<Quantity> {
-        self.law.signals()
+    fn provides(&self) -> Vec<Capability> {
+        self.law.provides()
     }
 
     fn validate(&self) -> Result<(), vdsim::ParamError> {
         self.law.validate()
     }
 
-    fn needs_longitudinal(&self) -> bool {
-        self.law.needs_longitudinal()
+    fn data_span(&self) -> Option<(&'static str, f64, f64)> {
+        self.law.data_span()
     }
 }
 
-/// The fixed-step methods a stepper can use.
+impl Law for External {
+    fn output(&self, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
+        match self.held.get() {
+            Some(v) => v,
+            None => self.law.output(input, own),
+        }
+    }
+}
+
+/// The fixed-step methods a stepper can use (the one stepper, compiled for
+/// each tableau).
 enum Method {
-    Euler(Euler),
-    Heun(Heun),
-    Rk4(Rk4),
+    Euler(ExplicitRungeKutta<Euler>),
+    Heun(ExplicitRungeKutta<Heun>),
+    Rk4(ExplicitRungeKutta<Rk4>),
 }
 
 /// A simulation advanced one step at a time from Python.
@@ -192,11 +159,12 @@ impl Stepper {
     fn new(config: &PyConfig) -> PyResult<Self> {
         let base = &config.inner.simulator;
         let s = base.simulation();
+        let n = base.states().len();
         let method = match s.integrator {
-            IntegratorKind::Euler => Method::Euler(Euler),
-            IntegratorKind::Heun => Method::Heun(Heun::new(base.states().len())),
-            IntegratorKind::Rk4 => Method::Rk4(Rk4::new(base.states().len())),
-            _ => {
+            IntegratorKind::Euler => Method::Euler(ExplicitRungeKutta::new(n)),
+            IntegratorKind::Heun => Method::Heun(ExplicitRungeKutta::new(n)),
+            IntegratorKind::Rk4 => Method::Rk4(ExplicitRungeKutta::new(n)),
+            IntegratorKind::Dopri5 => {
                 return Err(ConfigError::new_err(format!(
                     "`simulation.integrator` = \"{}\": stepping needs a fixed-step method (euler, heun or rk4)",
                     s.integrator.name()
@@ -205,8 +173,8 @@ impl Stepper {
         };
         let (steer, torque) = (Arc::new(Held::default()), Arc::new(Held::default()));
         let mut driver = base.driver().clone();
-        driver.steer = Arc::new(ExternalSteer { held: steer.clone(), law: driver.steer.clone() });
-        driver.torque = Arc::new(ExternalTorque { held: torque.clone(), law: driver.torque.clone() });
+        driver.steer = Arc::new(External { held: steer.clone(), law: driver.steer.clone() });
+        driver.torque = Arc::new(External { held: torque.clone(), law: driver.torque.clone() });
         // Stepping observes every point and column: the config's
         // record_every and record are for whole runs.
         let every_point = vdsim::Simulation { record: None, record_every: 1, ..s.clone() };

@@ -40,20 +40,7 @@ fn lanekeeping_simulator() -> Simulator {
     Simulator::new(Vehicle::handout(), simulation, Driver::steering(law), Initial::default()).expect("valid parameters")
 }
 
-/// The sample property file's numbers by key (the bench reads it without
-/// `vdsim-io`: `KEY = number` lines, `$` comments).
-fn sample_formula() -> vdsim::tire::pacejka::MagicFormula {
-    let text = include_str!("../../../examples/tires/sedan-245-40R18.tir");
-    let values: std::collections::HashMap<String, f64> = text
-        .lines()
-        .filter_map(|l| {
-            let (k, v) = l.split('$').next()?.split_once('=')?;
-            Some((k.trim().to_string(), v.trim().parse().ok()?))
-        })
-        .collect();
-    let version = vdsim::tire::pacejka::Version::Mf52;
-    vdsim::tire::pacejka::MagicFormula::from_keys(&|k| values.get(k).copied(), version).expect("the sample file").0
-}
+include!("../tests/support/sample_formula.rs");
 
 fn pacejka_simulator() -> Simulator {
     let formula = std::sync::Arc::new(sample_formula());

@@ -17,8 +17,8 @@
 
 use vdsim::analysis::linear::LinearBicycle;
 use vdsim::{
-    ControlInput, Driver, History, Initial, Own, PerWheel, Quantity, Simulation, Simulator, SteeringController,
-    TireModel, Vehicle, front_wheels,
+    ControlInput, Driver, History, Initial, Law, Own, Part, PerWheel, Quantity, Simulation, Simulator, TireModel,
+    Vehicle, front_wheels,
 };
 
 /// Yaw-rate tracking with proportional and integral gains.
@@ -42,17 +42,9 @@ impl YawRateControl {
     }
 }
 
-impl SteeringController for YawRateControl {
+impl Part for YawRateControl {
     fn name(&self) -> &str {
         "yaw_rate_pi"
-    }
-
-    fn steer(&self, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
-        let r_ref = self.target(input.t);
-        let error = r_ref - input.state.r;
-        own.dxdt[0] = error; // dz/dt
-        own.signals[0] = error;
-        front_wheels(self.feedforward * r_ref + self.kp * error + self.ki * own.x[0])
     }
 
     fn breakpoints(&self) -> Vec<f64> {
@@ -65,6 +57,16 @@ impl SteeringController for YawRateControl {
 
     fn signals(&self) -> Vec<Quantity> {
         vec![Quantity::new("r_error", "rad/s", "yaw-rate target minus yaw rate")]
+    }
+}
+
+impl Law for YawRateControl {
+    fn output(&self, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
+        let r_ref = self.target(input.t);
+        let error = r_ref - input.state.r;
+        own.dxdt[0] = error; // dz/dt
+        own.signals[0] = error;
+        front_wheels(self.feedforward * r_ref + self.kp * error + self.ki * own.x[0])
     }
 }
 

@@ -661,7 +661,7 @@ pub fn known_quantity(name: &str) -> Option<Quantity> {
     let widest = Simulation { longitudinal: true, path, relaxation: true, ..Simulation::default() };
     let law = crate::Lanekeeping::new(0.05, 10.0, crate::Feedforward::Fiala).with_limits(None, Some(1.0));
     let speed = crate::SpeedControl { k_speed: 1.0, drive: crate::Drive::Rear, brake_front: 0.5 };
-    use crate::control::{SteeringController, TorqueController};
+    use crate::part::Part;
     let mut controllers = [law.states(), law.signals(), speed.states(), speed.signals()].concat();
     controllers.push(Quantity::new("delta_sw", "rad", "handwheel angle, delta_lf times the steering ratio"));
     vehicle_columns(&widest).into_iter().map(|c| c.quantity).chain(controllers).find(|q| q.name == name)

@@ -32,7 +32,7 @@
 //! ```
 //!
 //! A user's own steering law or tire model implements
-//! [`SteeringController`] or [`Tire`] and runs through the same loop
+//! [`Part`] and [`Law`], or [`Tire`], and runs through the same loop
 //! (`crates/vdsim/examples/custom_steering.rs`, `custom_tire.rs`).
 //!
 //! Units are SI and angles radians throughout. Sign convention: a positive slip
@@ -51,6 +51,7 @@ pub mod layout;
 pub mod loads;
 pub mod model;
 pub mod params;
+pub mod part;
 pub mod path;
 mod quantity;
 pub mod record;
@@ -70,16 +71,18 @@ pub mod vehicle_model;
 mod wheel;
 pub mod wheel_lock;
 
-pub use control::{ControlInput, Own, SteeringController, TorqueController};
+pub use control::{ControlInput, Law, Own};
 pub use derivs::derivs;
 pub use error::Error;
 pub use integrate::{
-    AdaptiveIntegrator, Complex, Dopri5, Euler, Heun, Integrator, IntegratorKind, Rk4, StepCounts, Tolerances,
+    AdaptiveIntegrator, Complex, Dopri5, EULER, Euler, ExplicitRungeKutta, HEUN, Heun, Integrator, IntegratorKind, RK4,
+    Rk4, RungeKuttaMethod, StepCounts, Tableau, Tolerances,
 };
 pub use layout::{Column, Layout, StateEntry, StateRole, known_quantity};
 pub use loads::{LoadModel, loads};
 pub use model::{Block, Fault, Frozen, Model};
 pub use params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
+pub use part::{Capability, Declaration, Need, Part};
 pub use path::{LaneEdge, Path, PathCoords, PathError, PathPoint};
 pub use quantity::Quantity;
 pub use record::{ColumnStats, Gathered, History, SharedBlock, Sink, Slots};

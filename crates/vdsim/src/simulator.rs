@@ -6,7 +6,7 @@
 
 use crate::control::ControlInput;
 use crate::error::Error;
-use crate::integrate::{Dopri5, Euler, Heun, IntegratorKind, Rk4};
+use crate::integrate::{Dopri5, Euler, ExplicitRungeKutta, Heun, IntegratorKind, Rk4};
 use crate::layout::Layout;
 use crate::loads::{LoadModel, solve as solve_loads};
 use crate::model::{Block, Fault, Model};
@@ -198,6 +198,63 @@ fn recording_of(simulation: &Simulation, layout: &Layout) -> Result<Recording, P
     Ok(Recording { every: simulation.record_every, columns })
 }
 
+/// Every part of a run of `simulation` driven by `driver`, for the
+/// compatibility pass ([`crate::part::check`]): the driver's two laws, and
+/// the settings that give or need what laws need (wheel spin, a path, a
+/// speed to follow, the loads' source of ax).
+fn declarations(simulation: &Simulation, driver: &Driver) -> Vec<crate::part::Declaration> {
+    use crate::part::{Capability, Declaration, Need};
+    let mut parts = vec![
+        Declaration::of(&*driver.steer, "driver.steer_mode", format!("steer_mode = \"{}\"", driver.steer.name())),
+        Declaration::of(&*driver.torque, "driver.torque_mode", format!("torque_mode = \"{}\"", driver.torque.name())),
+    ];
+    if simulation.longitudinal {
+        parts.push(Declaration::setting(
+            "simulation.longitudinal",
+            "simulation.longitudinal = true",
+            vec![],
+            vec![Capability::WheelSpin],
+        ));
+    }
+    if simulation.path.is_some() {
+        parts.push(Declaration::setting("[path]", "[path]", vec![], vec![Capability::Path]));
+    }
+    match &simulation.speed {
+        Speed::AlongPath(_) => parts.push(Declaration::setting(
+            "simulation.speed",
+            "a speed along the path (simulation.speed over s)",
+            vec![Need::Give(Capability::Path, "the path the speed is given along")],
+            vec![],
+        )),
+        Speed::Table(_) => parts.push(Declaration::setting(
+            "simulation.speed",
+            "simulation.speed (a table over t)",
+            vec![Need::GiveWith {
+                capability: Capability::SpeedFollowing,
+                with: Capability::WheelSpin,
+                why: format!(
+                    "with longitudinal = true Ux is a state, so a speed table (Ux over t) would only set Ux at t = 0 and the car would coast (torque_mode = \"{}\"); to follow the table, drive with driver.torque_mode = \"speed_control\" (it tracks simulation.speed), or replay it with longitudinal = false (Ux the table itself)",
+                    driver.torque.name()
+                ),
+            }],
+            vec![],
+        )),
+        _ => {}
+    }
+    if simulation.loads == LoadModel::TransferState {
+        parts.push(Declaration::setting(
+            "simulation.loads",
+            "loads = \"transfer_state\"",
+            vec![Need::Exclude(
+                Capability::WheelSpin,
+                "loads = \"transfer_state\" reads ax = -r Uy off the state, without dUx/dt: with longitudinal = true it would leave out the braking and driving load transfer; use loads = \"transfer\" (solved with the forces), or \"transfer_lagged\"".into(),
+            )],
+            vec![],
+        ));
+    }
+    parts
+}
+
 impl Envelope {
     /// The envelope of a run on `tire` in `simulation` from `initial`:
     /// the friction from the tire itself (2 for a tire without a limit).
@@ -221,11 +278,6 @@ impl Simulator {
         driver.validate()?;
         initial.validate()?;
         check_model_needs(&vehicle, &simulation)?;
-        if let Some((key, frequency)) = driver.steer.frequency() {
-            if frequency * 2.0 * simulation.dt > 1.0 {
-                return Err(ParamError::Aliased { key, frequency, dt: simulation.dt });
-            }
-        }
         if !(vehicle.m * simulation.g).is_finite() {
             return Err(ParamError::OutOfRange {
                 key: "vehicle.m".into(),
@@ -233,42 +285,7 @@ impl Simulator {
                 requirement: "small enough that the weight m g is finite (kg)",
             });
         }
-        if matches!(simulation.speed, Speed::AlongPath(_)) && simulation.path.is_none() {
-            return Err(ParamError::Missing {
-                key: "[path]",
-                needed_by: "a speed along the path (simulation.speed over s)".into(),
-                what: "the path the speed is given along",
-            });
-        }
-        if simulation.longitudinal && matches!(simulation.speed, Speed::Table(_)) && !driver.torque.follows_speed() {
-            return Err(ParamError::Incompatible {
-                keys: ["simulation.longitudinal", "simulation.speed"],
-                why: format!(
-                    "with longitudinal = true Ux is a state, so a speed table (Ux over t) would only set Ux at t = 0 and the car would coast (torque_mode = \"{}\"); to follow the table, drive with driver.torque_mode = \"speed_control\" (it tracks simulation.speed), or replay it with longitudinal = false (Ux the table itself)",
-                    driver.torque.name()
-                ),
-            });
-        }
-        if simulation.longitudinal && simulation.loads == LoadModel::TransferState {
-            return Err(ParamError::Incompatible {
-                keys: ["simulation.loads", "simulation.longitudinal"],
-                why: "loads = \"transfer_state\" reads ax = -r Uy off the state, without dUx/dt: with longitudinal = true it would leave out the braking and driving load transfer; use loads = \"transfer\" (solved with the forces), or \"transfer_lagged\"".into(),
-            });
-        }
-        if driver.torque.needs_longitudinal() && !simulation.longitudinal {
-            return Err(ParamError::Missing {
-                key: "simulation.longitudinal",
-                needed_by: format!("torque_mode = \"{}\"", driver.torque.name()),
-                what: "true: Ux and the wheel spins as states, for the torques to act on",
-            });
-        }
-        if driver.steer.needs_path() && simulation.path.is_none() {
-            return Err(ParamError::Missing {
-                key: "[path]",
-                needed_by: format!("steer_mode = \"{}\"", driver.steer.name()),
-                what: "the path to follow (shape or file)",
-            });
-        }
+        crate::part::check(&declarations(&simulation, &driver), simulation.dt)?;
         let layout = Layout::new(&simulation, &vehicle, &driver)?;
         let tire = simulation.tmodel.build(&vehicle)?;
         let envelope = Envelope::of(&*tire, &simulation, &initial);
@@ -527,9 +544,9 @@ impl Simulator {
         let grid = self.grid();
         let (n, mode) = (self.layout.len(), self.simulation.output);
         match self.simulation.integrator {
-            IntegratorKind::Euler => simulate(self, &mut Euler, &grid, mode, sink),
-            IntegratorKind::Heun => simulate(self, &mut Heun::new(n), &grid, mode, sink),
-            IntegratorKind::Rk4 => simulate(self, &mut Rk4::new(n), &grid, mode, sink),
+            IntegratorKind::Euler => simulate(self, &mut ExplicitRungeKutta::<Euler>::new(n), &grid, mode, sink),
+            IntegratorKind::Heun => simulate(self, &mut ExplicitRungeKutta::<Heun>::new(n), &grid, mode, sink),
+            IntegratorKind::Rk4 => simulate(self, &mut ExplicitRungeKutta::<Rk4>::new(n), &grid, mode, sink),
             IntegratorKind::Dopri5 => {
                 simulate_adaptive(self, &mut Dopri5::new(n, self.simulation.tolerances), &grid, mode, sink)
             }

@@ -11,9 +11,8 @@ use std::path::Path;
 use std::sync::Arc;
 use toml::{Table, Value};
 use vdsim::{
-    ConstantTorque, DataSteer, DataTorque, Drive, Driver, Feedforward, Lanekeeping, NoTorque, PerWheel, RampSteer,
-    SineDwell, SineSteer, SpeedControl, SteeringController, StepSteer, StepTorque, Table1D, TorqueController,
-    split_torque,
+    ConstantTorque, DataSteer, DataTorque, Drive, Driver, Feedforward, Lanekeeping, Law, NoTorque, PerWheel, RampSteer,
+    SineDwell, SineSteer, SpeedControl, StepSteer, StepTorque, Table1D, split_torque,
 };
 
 /// A mode of a driver law: its name, its keys besides the selector, and its
@@ -28,7 +27,7 @@ pub(crate) struct Mode<T: ?Sized> {
 }
 
 /// The steer modes (`driver.steer_mode`).
-pub(crate) const STEER_MODES: [Mode<dyn SteeringController>; 6] = [
+pub(crate) const STEER_MODES: [Mode<dyn Law>; 6] = [
     Mode { name: "step", keys: &["delta0", "delta0_deg", "deltaf", "deltaf_deg", "steertime"], read: read_step },
     Mode { name: "ramp", keys: &["delta0", "delta0_deg", "deltaramp", "deltaramp_deg", "steertime"], read: read_ramp },
     Mode {
@@ -54,7 +53,7 @@ pub(crate) const STEER_MODES: [Mode<dyn SteeringController>; 6] = [
 ];
 
 /// The torque modes (`driver.torque_mode`).
-pub(crate) const TORQUE_MODES: [Mode<dyn TorqueController>; 5] = [
+pub(crate) const TORQUE_MODES: [Mode<dyn Law>; 5] = [
     Mode { name: "none", keys: &[], read: |_, _| Ok(Arc::new(NoTorque)) },
     Mode { name: "constant", keys: &["T", "T_total", "front_share"], read: read_constant_torque },
     Mode {
@@ -74,7 +73,7 @@ fn steer_needs(mode: &str, what: &str) -> String {
     format!("steer_mode = \"{mode}\" needs {what}")
 }
 
-fn read_step(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringController>, ConfigError> {
+fn read_step(s: &mut Section, _: &Path) -> Result<Arc<dyn Law>, ConfigError> {
     let after = steer_needs("step", "the steer angle after the step (rad; or deltaf_deg in degrees)");
     Ok(Arc::new(StepSteer {
         delta0: s.angle_or("delta0", 0.0)?,
@@ -83,7 +82,7 @@ fn read_step(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringController>, C
     }))
 }
 
-fn read_ramp(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringController>, ConfigError> {
+fn read_ramp(s: &mut Section, _: &Path) -> Result<Arc<dyn Law>, ConfigError> {
     let rate = steer_needs("ramp", "the steer rate (rad/s; or deltaramp_deg in deg/s)");
     Ok(Arc::new(RampSteer {
         delta0: s.angle_or("delta0", 0.0)?,
@@ -92,7 +91,7 @@ fn read_ramp(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringController>, C
     }))
 }
 
-fn read_sine(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringController>, ConfigError> {
+fn read_sine(s: &mut Section, _: &Path) -> Result<Arc<dyn Law>, ConfigError> {
     Ok(Arc::new(SineSteer {
         amplitude: s.angle("amplitude", &steer_needs("sine", "the amplitude (rad; or amplitude_deg in degrees)"))?,
         frequency: s.f64("frequency", &steer_needs("sine", "the frequency (Hz)"))?,
@@ -101,7 +100,7 @@ fn read_sine(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringController>, C
     }))
 }
 
-fn read_data_steer(s: &mut Section, base_dir: &Path) -> Result<Arc<dyn SteeringController>, ConfigError> {
+fn read_data_steer(s: &mut Section, base_dir: &Path) -> Result<Arc<dyn Law>, ConfigError> {
     let (t, delta) =
         read_table(s, base_dir, ("t_exp", "delta_exp"), ("t_column", "delta_column"), ("t", "delta"), true)?;
     let table = Table1D::new(t, delta)
@@ -109,7 +108,7 @@ fn read_data_steer(s: &mut Section, base_dir: &Path) -> Result<Arc<dyn SteeringC
     Ok(Arc::new(DataSteer { table }))
 }
 
-fn read_sine_dwell(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringController>, ConfigError> {
+fn read_sine_dwell(s: &mut Section, _: &Path) -> Result<Arc<dyn Law>, ConfigError> {
     Ok(Arc::new(SineDwell {
         amplitude: s
             .angle("amplitude", &steer_needs("sine_dwell", "the amplitude (rad; or amplitude_deg in degrees)"))?,
@@ -119,7 +118,7 @@ fn read_sine_dwell(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringControll
     }))
 }
 
-fn read_lanekeeping(s: &mut Section, _: &Path) -> Result<Arc<dyn SteeringController>, ConfigError> {
+fn read_lanekeeping(s: &mut Section, _: &Path) -> Result<Arc<dyn Law>, ConfigError> {
     let feedforward =
         s.choice("feedforward", "feedforward", &Feedforward::CHOICES, Some("fiala"), Feedforward::name)?;
     let law = Lanekeeping::new(s.f64_or("k_LK", Lanekeeping::K_LK)?, s.f64_or("x_LA", Lanekeeping::X_LA)?, feedforward);
@@ -169,11 +168,11 @@ fn per_wheel_torque(
     }
 }
 
-fn read_constant_torque(s: &mut Section, _: &Path) -> Result<Arc<dyn TorqueController>, ConfigError> {
+fn read_constant_torque(s: &mut Section, _: &Path) -> Result<Arc<dyn Law>, ConfigError> {
     Ok(Arc::new(ConstantTorque(per_wheel_torque(s, "constant", ("T", "T_total"), None)?)))
 }
 
-fn read_step_torque(s: &mut Section, _: &Path) -> Result<Arc<dyn TorqueController>, ConfigError> {
+fn read_step_torque(s: &mut Section, _: &Path) -> Result<Arc<dyn Law>, ConfigError> {
     Ok(Arc::new(StepTorque {
         t0: per_wheel_torque(s, "step", ("T0", "T0_total"), Some(0.0))?,
         tf: per_wheel_torque(s, "step", ("Tf", "Tf_total"), None)?,
@@ -181,7 +180,7 @@ fn read_step_torque(s: &mut Section, _: &Path) -> Result<Arc<dyn TorqueControlle
     }))
 }
 
-fn read_speed_control(s: &mut Section, _: &Path) -> Result<Arc<dyn TorqueController>, ConfigError> {
+fn read_speed_control(s: &mut Section, _: &Path) -> Result<Arc<dyn Law>, ConfigError> {
     Ok(Arc::new(SpeedControl {
         k_speed: s.f64_or("k_speed", SpeedControl::K_SPEED)?,
         drive: s.choice("drive", "driven wheels", &Drive::CHOICES, Some("rwd"), Drive::name)?,
@@ -208,7 +207,7 @@ fn torque_column_names(s: &mut Section) -> Result<Vec<String>, ConfigError> {
     Ok(names)
 }
 
-fn read_data_torque(s: &mut Section, base_dir: &Path) -> Result<Arc<dyn TorqueController>, ConfigError> {
+fn read_data_torque(s: &mut Section, base_dir: &Path) -> Result<Arc<dyn Law>, ConfigError> {
     let (t, cols) = if let Some(file) = s.opt_string("torque_file")? {
         let t_col = s.string_or("torque_t_column", "t")?;
         let names = torque_column_names(s)?;

@@ -1,7 +1,9 @@
 //! Integrators: advance the state of a [`Model`]. One file per method.
 //!
-//! Fixed-step methods ([`Euler`], [`Heun`], [`Rk4`]) implement [`Integrator`]
-//! and are driven over the output grid by [`crate::run::simulate`];
+//! Fixed-step methods are data: explicit Runge-Kutta tableaux ([`EULER`],
+//! [`HEUN`], [`RK4`]) driven by one stepper, [`ExplicitRungeKutta`], which
+//! implements [`Integrator`] and is driven over the output grid by
+//! [`crate::run::simulate`];
 //! [`Dopri5`] chooses its own steps, implements [`AdaptiveIntegrator`] and is
 //! driven by [`crate::run::simulate_adaptive`]. Every method ends a step exactly on each
 //! breakpoint of the inputs ([`Model::breakpoints`]), and evaluates stages at
@@ -15,14 +17,10 @@
 use std::ops::{Add, Mul};
 
 mod dopri5;
-mod euler;
-mod heun;
-mod rk4;
+mod explicit_rk;
 
 pub use dopri5::{Dopri5, Tolerances, stability_function as dopri5_stability_function};
-pub use euler::Euler;
-pub use heun::Heun;
-pub use rk4::Rk4;
+pub use explicit_rk::{EULER, Euler, ExplicitRungeKutta, HEUN, Heun, MAX_STAGES, RK4, Rk4, RungeKuttaMethod, Tableau};
 
 use crate::model::{Fault, Frozen, Model};
 
@@ -49,6 +47,10 @@ impl IntegratorKind {
         ("dopri5", IntegratorKind::Dopri5),
     ];
 
+    /// Every method, each once: what the conformance tests run over.
+    pub const ALL: [IntegratorKind; 4] =
+        [IntegratorKind::Euler, IntegratorKind::Heun, IntegratorKind::Rk4, IntegratorKind::Dopri5];
+
     /// The method named `name` (case-insensitive), if there is one.
     pub fn from_name(name: &str) -> Option<Self> {
         crate::quantity::by_name(&Self::CHOICES, name)
@@ -56,36 +58,37 @@ impl IntegratorKind {
 
     /// The method's canonical name.
     pub fn name(self) -> &'static str {
+        match self.tableau() {
+            Some(tableau) => tableau.name,
+            None => "dopri5",
+        }
+    }
+
+    /// The Butcher tableau of a fixed-step method (None for the adaptive
+    /// one, which has its own stepper).
+    pub fn tableau(self) -> Option<&'static Tableau> {
         match self {
-            IntegratorKind::Euler => "euler",
-            IntegratorKind::Heun => "heun",
-            IntegratorKind::Rk4 => "rk4",
-            IntegratorKind::Dopri5 => "dopri5",
+            IntegratorKind::Euler => Some(&EULER),
+            IntegratorKind::Heun => Some(&HEUN),
+            IntegratorKind::Rk4 => Some(&RK4),
+            IntegratorKind::Dopri5 => None,
         }
     }
 
     /// The method's order of accuracy (global error ~ h^order).
     pub fn order(self) -> u32 {
-        match self {
-            IntegratorKind::Euler => 1,
-            IntegratorKind::Heun => 2,
-            IntegratorKind::Rk4 => 4,
-            IntegratorKind::Dopri5 => 5,
-        }
+        self.tableau().map_or(5, |t| t.order)
     }
 
-    /// The stability function R(z) of a fixed-step method: one step of
-    /// x' = lambda x multiplies x by R(h lambda); the step is stable where
-    /// |R| <= 1. None for the adaptive method, whose error control keeps it
-    /// stable.
+    /// The stability function R(z) of a fixed-step method, from its tableau
+    /// ([`Tableau::stability`]): one step of x' = lambda x multiplies x by
+    /// R(h lambda); the step is stable where |R| <= 1. None for the adaptive
+    /// method, whose error control keeps it stable.
     pub fn stability_function(self) -> Option<fn(Complex) -> Complex> {
         match self {
-            IntegratorKind::Euler => Some(|z| Complex::ONE + z),
-            IntegratorKind::Heun => Some(|z| Complex::ONE + z + (z * z).scale(0.5)),
-            IntegratorKind::Rk4 => Some(|z| {
-                let (z2, z3) = (z * z, z * z * z);
-                Complex::ONE + z + z2.scale(0.5) + z3.scale(1.0 / 6.0) + (z3 * z).scale(1.0 / 24.0)
-            }),
+            IntegratorKind::Euler => Some(|z| EULER.stability(z)),
+            IntegratorKind::Heun => Some(|z| HEUN.stability(z)),
+            IntegratorKind::Rk4 => Some(|z| RK4.stability(z)),
             IntegratorKind::Dopri5 => None,
         }
     }
@@ -242,16 +245,4 @@ pub trait AdaptiveIntegrator {
 #[inline]
 pub(crate) fn end_of_step(t: f64, h: f64) -> f64 {
     (t + h).next_down()
-}
-
-/// `out = x + h * sum(c_i k_i)` over the given stages.
-#[inline]
-pub(crate) fn combine(out: &mut [f64], x: &[f64], h: f64, terms: &[(f64, &[f64])]) {
-    for (i, o) in out.iter_mut().enumerate() {
-        let mut acc = 0.0;
-        for (c, k) in terms {
-            acc += c * k[i];
-        }
-        *o = x[i] + h * acc;
-    }
 }

@@ -1,6 +1,6 @@
 use super::{ParamError, finite};
 use super::{Simulation, Vehicle};
-use crate::control::{ControlInput, Own, SteeringController, TorqueController};
+use crate::control::{ControlInput, Law, Own};
 use crate::state::State;
 use crate::torques::NoTorque;
 use crate::wheel::PerWheel;
@@ -12,9 +12,9 @@ use std::sync::Arc;
 #[derive(Clone, Debug)]
 pub struct Driver {
     /// The steering law (`steer_mode` and its parameters).
-    pub steer: Arc<dyn SteeringController>,
+    pub steer: Arc<dyn Law>,
     /// The torque law (`torque_mode` and its parameters). Default: none.
-    pub torque: Arc<dyn TorqueController>,
+    pub torque: Arc<dyn Law>,
     /// `e_abort`: in a run with a path, the largest lateral error |e| (m)
     /// before the run stops as failed. Default 10 m.
     pub e_abort: f64,
@@ -25,24 +25,24 @@ impl Driver {
     pub const E_ABORT: f64 = 10.0;
 
     /// A driver who only steers, by `steer` (no wheel torques).
-    pub fn steering(steer: impl SteeringController) -> Self {
+    pub fn steering(steer: impl Law) -> Self {
         Driver { steer: Arc::new(steer), torque: Arc::new(NoTorque), e_abort: Driver::E_ABORT }
     }
 
     /// A driver who steers by `steer` and drives or brakes by `torque`.
-    pub fn new(steer: impl SteeringController, torque: impl TorqueController) -> Self {
+    pub fn new(steer: impl Law, torque: impl Law) -> Self {
         Driver { steer: Arc::new(steer), torque: Arc::new(torque), e_abort: Driver::E_ABORT }
     }
 
     /// The built-in steering law of type `T`, if that is the law in use
     /// (e.g. `driver.steer_as::<StepSteer>()`).
-    pub fn steer_as<T: SteeringController>(&self) -> Option<&T> {
+    pub fn steer_as<T: Law>(&self) -> Option<&T> {
         let any: &dyn std::any::Any = &*self.steer;
         any.downcast_ref::<T>()
     }
 
     /// The torque law of type `T`, if that is the law in use.
-    pub fn torque_as<T: TorqueController>(&self) -> Option<&T> {
+    pub fn torque_as<T: Law>(&self) -> Option<&T> {
         let any: &dyn std::any::Any = &*self.torque;
         any.downcast_ref::<T>()
     }
@@ -69,9 +69,9 @@ impl Driver {
         };
         let (mut x, mut d, mut s) = (Vec::new(), Vec::new(), Vec::new());
         own(&mut x, &mut d, &mut s, self.steer.states().len(), self.steer.signals().len());
-        let delta = self.steer.steer(&input, Own { x: &x, dxdt: &mut d, signals: &mut s });
+        let delta = self.steer.output(&input, Own { x: &x, dxdt: &mut d, signals: &mut s });
         own(&mut x, &mut d, &mut s, self.torque.states().len(), self.torque.signals().len());
-        let torque = self.torque.torques(&input, Own { x: &x, dxdt: &mut d, signals: &mut s });
+        let torque = self.torque.output(&input, Own { x: &x, dxdt: &mut d, signals: &mut s });
         (delta, torque)
     }
 

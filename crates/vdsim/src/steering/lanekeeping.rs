@@ -28,8 +28,9 @@
 //! angle a state `delta_servo`.
 
 use super::front_wheels;
-use crate::control::{ControlInput, Own, SteeringController};
+use crate::control::{ControlInput, Law, Own};
 use crate::params::{ParamError, positive};
+use crate::part::{Capability, Need, Part};
 use crate::quantity::Quantity;
 use crate::tire::Tire;
 use crate::wheel::{PerWheel, Wheel};
@@ -189,29 +190,9 @@ impl Lanekeeping {
     }
 }
 
-impl SteeringController for Lanekeeping {
+impl Part for Lanekeeping {
     fn name(&self) -> &str {
         "lanekeeping"
-    }
-
-    fn steer(&self, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
-        let Some(p) = input.path else { return front_wheels(0.0) };
-        let (delta_ffw, beta_ffw) = self.feedforward(input, input.state.ux, p.kappa);
-        let e_la = p.e + self.x_la * (p.dpsi + beta_ffw).sin();
-        let delta_fb = -self.k_lk * e_la;
-        let mut delta = delta_ffw + delta_fb;
-        if let Some(max) = self.delta_max {
-            delta = delta.clamp(-max, max);
-        }
-        own.signals[0] = delta_ffw;
-        own.signals[1] = delta_fb;
-        own.signals[2] = e_la;
-        if let Some(rate) = self.delta_rate_max {
-            let servo = own.x[0];
-            own.dxdt[0] = ((delta - servo) / SERVO_TIME_CONSTANT).clamp(-rate, rate);
-            delta = servo;
-        }
-        front_wheels(delta)
     }
 
     fn states(&self) -> Vec<Quantity> {
@@ -227,11 +208,6 @@ impl SteeringController for Lanekeeping {
             Quantity::new("delta_FB", "rad", "lanekeeping feedback steer, -k_LK e_LA"),
             Quantity::new("e_LA", "m", "lookahead error, e + x_LA sin(dpsi + beta_FFW)"),
         ]
-    }
-
-    fn mirrored(&self) -> Option<Arc<dyn SteeringController>> {
-        let same = Lanekeeping::new(self.k_lk, self.x_la, self.feedforward);
-        Some(Arc::new(same.with_limits(self.delta_max, self.delta_rate_max)))
     }
 
     fn validate(&self) -> Result<(), ParamError> {
@@ -258,7 +234,34 @@ impl SteeringController for Lanekeeping {
         Ok(())
     }
 
-    fn needs_path(&self) -> bool {
-        true
+    fn needs(&self) -> Vec<Need> {
+        vec![Need::Give(Capability::Path, "the path to follow (shape or file)")]
+    }
+}
+
+impl Law for Lanekeeping {
+    fn output(&self, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
+        let Some(p) = input.path else { return front_wheels(0.0) };
+        let (delta_ffw, beta_ffw) = self.feedforward(input, input.state.ux, p.kappa);
+        let e_la = p.e + self.x_la * (p.dpsi + beta_ffw).sin();
+        let delta_fb = -self.k_lk * e_la;
+        let mut delta = delta_ffw + delta_fb;
+        if let Some(max) = self.delta_max {
+            delta = delta.clamp(-max, max);
+        }
+        own.signals[0] = delta_ffw;
+        own.signals[1] = delta_fb;
+        own.signals[2] = e_la;
+        if let Some(rate) = self.delta_rate_max {
+            let servo = own.x[0];
+            own.dxdt[0] = ((delta - servo) / SERVO_TIME_CONSTANT).clamp(-rate, rate);
+            delta = servo;
+        }
+        front_wheels(delta)
+    }
+
+    fn mirrored(&self) -> Option<Arc<dyn Law>> {
+        let same = Lanekeeping::new(self.k_lk, self.x_la, self.feedforward);
+        Some(Arc::new(same.with_limits(self.delta_max, self.delta_rate_max)))
     }
 }

@@ -1,5 +1,5 @@
 //! The `steering` block and the built-in steer modes (`driver.steer_mode`),
-//! one file per mode, each a [`SteeringController`].
+//! one file per mode, each a [`Law`].
 
 mod data;
 pub mod lanekeeping;
@@ -15,13 +15,14 @@ pub use sine::SineSteer;
 pub use sine_dwell::SineDwell;
 pub use step::StepSteer;
 
-use crate::control::{ControlInput, Own, SteeringController};
+use crate::control::{ControlInput, Law, Own};
 use crate::params::{Driver, ParamError};
+use crate::part::{Need, Part};
 use crate::wheel::PerWheel;
 use std::sync::Arc;
 
 /// An open-loop steer mode: a front steer angle as a function of time only.
-/// Every such mode is a [`SteeringController`] (both front wheels get the
+/// Every such mode is a [`Part`] and a [`Law`] (both front wheels get the
 /// angle, the rear 0).
 pub trait OpenLoopSteer: Clone + Send + Sync + std::fmt::Debug + 'static {
     /// The mode's name, as in `driver.steer_mode`.
@@ -42,45 +43,47 @@ pub trait OpenLoopSteer: Clone + Send + Sync + std::fmt::Debug + 'static {
     }
 
     /// The input's frequency, Hz, and its key, if it is periodic (see
-    /// [`SteeringController::frequency`]). Default: None.
+    /// [`Need::SampleRate`]). Default: None.
     fn frequency(&self) -> Option<(&'static str, f64)> {
         None
     }
 
-    /// See [`SteeringController::data_span`]. Default: None.
+    /// See [`Part::data_span`]. Default: None.
     fn data_span(&self) -> Option<(&'static str, f64, f64)> {
         None
     }
 }
 
-impl<T: OpenLoopSteer> SteeringController for T {
+impl<T: OpenLoopSteer> Part for T {
     fn name(&self) -> &str {
         T::NAME
-    }
-
-    #[inline]
-    fn steer(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
-        front_wheels(self.angle(input.t))
     }
 
     fn breakpoints(&self) -> Vec<f64> {
         OpenLoopSteer::breakpoints(self)
     }
 
-    fn mirrored(&self) -> Option<Arc<dyn SteeringController>> {
-        Some(Arc::new(self.mirror()))
-    }
-
     fn validate(&self) -> Result<(), ParamError> {
         self.check()
     }
 
-    fn frequency(&self) -> Option<(&'static str, f64)> {
-        OpenLoopSteer::frequency(self)
-    }
-
     fn data_span(&self) -> Option<(&'static str, f64, f64)> {
         OpenLoopSteer::data_span(self)
+    }
+
+    fn needs(&self) -> Vec<Need> {
+        OpenLoopSteer::frequency(self).map(|(key, frequency)| Need::SampleRate { key, frequency }).into_iter().collect()
+    }
+}
+
+impl<T: OpenLoopSteer> Law for T {
+    #[inline]
+    fn output(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
+        front_wheels(self.angle(input.t))
+    }
+
+    fn mirrored(&self) -> Option<Arc<dyn Law>> {
+        Some(Arc::new(self.mirror()))
     }
 }
 
@@ -94,5 +97,5 @@ pub fn front_wheels(delta_f: f64) -> PerWheel<f64> {
 #[doc = include_str!("../help/steering.md")]
 #[inline]
 pub fn steering(driver: &Driver, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
-    driver.steer.steer(input, own)
+    driver.steer.output(input, own)
 }

@@ -1,4 +1,5 @@
-//! `tmodel = "linear"`: the linear tire, `Fy = -Ca alpha`, `Fx = Cx kappa`.
+//! `tmodel = "linear"`: the linear tire, `Fy = -Ca alpha`, `Fx = Cx kappa`
+//! (none on a wheel off the ground, Fz <= 0).
 
 use super::{SameOnAxle, Tire, TireParams};
 use crate::wheel::{Axle, PerWheel, Wheel};
@@ -24,8 +25,13 @@ impl Tire for LinearTire {
         "linear"
     }
 
+    /// The linear forces, whatever the load, except for a wheel without
+    /// one (Fz <= 0: off the ground), which carries none.
     #[inline]
-    fn forces(&self, wheel: Wheel, alpha: f64, kappa: f64, _fz: f64) -> (f64, f64) {
+    fn forces(&self, wheel: Wheel, alpha: f64, kappa: f64, fz: f64) -> (f64, f64) {
+        if fz <= 0.0 {
+            return (0.0, 0.0);
+        }
         let p = &self.params[wheel];
         (longitudinal_force(p.cx, kappa), lateral_force(p.ca, alpha))
     }

@@ -1,11 +1,12 @@
 //! The `torques` block and the built-in torque modes (`driver.torque_mode`),
-//! each a [`TorqueController`].
+//! each a [`Law`].
 
 pub mod speed_control;
 pub use speed_control::{Drive, SpeedControl};
 
-use crate::control::{ControlInput, Own, TorqueController};
+use crate::control::{ControlInput, Law, Own};
 use crate::params::{Driver, ParamError, finite};
+use crate::part::Part;
 use crate::table::Table1D;
 use crate::wheel::{PerWheel, Wheel};
 use std::sync::Arc;
@@ -51,33 +52,26 @@ fn check_finite(key: &str, tq: &PerWheel<f64>) -> Result<(), ParamError> {
     Ok(())
 }
 
-impl TorqueController for NoTorque {
+impl Part for NoTorque {
     fn name(&self) -> &str {
         "none"
     }
+}
 
+impl Law for NoTorque {
     #[inline]
-    fn torques(&self, _input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
+    fn output(&self, _input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
         PerWheel::splat(0.0)
     }
 
-    fn mirrored(&self) -> Option<Arc<dyn TorqueController>> {
+    fn mirrored(&self) -> Option<Arc<dyn Law>> {
         Some(Arc::new(NoTorque))
     }
 }
 
-impl TorqueController for ConstantTorque {
+impl Part for ConstantTorque {
     fn name(&self) -> &str {
         "constant"
-    }
-
-    #[inline]
-    fn torques(&self, _input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
-        self.0
-    }
-
-    fn mirrored(&self) -> Option<Arc<dyn TorqueController>> {
-        Some(Arc::new(ConstantTorque(self.0.mirrored())))
     }
 
     fn validate(&self) -> Result<(), ParamError> {
@@ -85,28 +79,41 @@ impl TorqueController for ConstantTorque {
     }
 }
 
-impl TorqueController for StepTorque {
-    fn name(&self) -> &str {
-        "step"
+impl Law for ConstantTorque {
+    #[inline]
+    fn output(&self, _input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
+        self.0
     }
 
-    #[inline]
-    fn torques(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
-        if input.t < self.torquetime { self.t0 } else { self.tf }
+    fn mirrored(&self) -> Option<Arc<dyn Law>> {
+        Some(Arc::new(ConstantTorque(self.0.mirrored())))
+    }
+}
+
+impl Part for StepTorque {
+    fn name(&self) -> &str {
+        "step"
     }
 
     fn breakpoints(&self) -> Vec<f64> {
         vec![self.torquetime]
     }
 
-    fn mirrored(&self) -> Option<Arc<dyn TorqueController>> {
-        Some(Arc::new(StepTorque { t0: self.t0.mirrored(), tf: self.tf.mirrored(), torquetime: self.torquetime }))
-    }
-
     fn validate(&self) -> Result<(), ParamError> {
         check_finite("T0", &self.t0)?;
         check_finite("Tf", &self.tf)?;
         finite("driver.torquetime", self.torquetime, "finite (s)")
+    }
+}
+
+impl Law for StepTorque {
+    #[inline]
+    fn output(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
+        if input.t < self.torquetime { self.t0 } else { self.tf }
+    }
+
+    fn mirrored(&self) -> Option<Arc<dyn Law>> {
+        Some(Arc::new(StepTorque { t0: self.t0.mirrored(), tf: self.tf.mirrored(), torquetime: self.torquetime }))
     }
 }
 
@@ -123,21 +130,23 @@ impl DataTorque {
     }
 }
 
-impl TorqueController for DataTorque {
+impl Part for DataTorque {
     fn name(&self) -> &str {
         "data"
-    }
-
-    #[inline]
-    fn torques(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
-        PerWheel::from_fn(|w| self.0[w].at(input.t))
     }
 
     fn breakpoints(&self) -> Vec<f64> {
         self.0[Wheel::Lf].times().to_vec()
     }
+}
 
-    fn mirrored(&self) -> Option<Arc<dyn TorqueController>> {
+impl Law for DataTorque {
+    #[inline]
+    fn output(&self, input: &ControlInput<'_>, _own: Own<'_>) -> PerWheel<f64> {
+        PerWheel::from_fn(|w| self.0[w].at(input.t))
+    }
+
+    fn mirrored(&self) -> Option<Arc<dyn Law>> {
         let t = &self.0;
         Some(Arc::new(DataTorque(PerWheel([
             t[Wheel::Rf].clone(),
@@ -151,5 +160,5 @@ impl TorqueController for DataTorque {
 #[doc = include_str!("../help/torques.md")]
 #[inline]
 pub fn torques(driver: &Driver, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
-    driver.torque.torques(input, own)
+    driver.torque.output(input, own)
 }

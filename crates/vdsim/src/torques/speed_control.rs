@@ -12,8 +12,9 @@
 //! (F < 0) to all four, `brake_front` of it (default 0.6) on the front axle.
 //! The target's rate is dUx/dt of a table over t, or dUx/ds Ux along s.
 
-use crate::control::{ControlInput, Own, TorqueController};
+use crate::control::{ControlInput, Law, Own};
 use crate::params::{ParamError, positive};
+use crate::part::{Capability, Need, Part};
 use crate::quantity::Quantity;
 use crate::wheel::{PerWheel, Wheel};
 use std::sync::Arc;
@@ -66,12 +67,41 @@ impl SpeedControl {
     pub const BRAKE_FRONT: f64 = 0.6;
 }
 
-impl TorqueController for SpeedControl {
+impl Part for SpeedControl {
     fn name(&self) -> &str {
         "speed_control"
     }
 
-    fn torques(&self, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
+    fn signals(&self) -> Vec<Quantity> {
+        vec![
+            Quantity::new("Ux_target", "m/s", "target speed of the speed controller"),
+            Quantity::new("F_speed", "N", "speed controller's longitudinal force demand"),
+        ]
+    }
+
+    fn validate(&self) -> Result<(), ParamError> {
+        positive("driver.k_speed", self.k_speed, "finite and > 0 (N per m/s)")?;
+        if !(0.0..=1.0).contains(&self.brake_front) {
+            return Err(ParamError::OutOfRange {
+                key: "driver.brake_front".into(),
+                value: self.brake_front,
+                requirement: "between 0 and 1",
+            });
+        }
+        Ok(())
+    }
+
+    fn needs(&self) -> Vec<Need> {
+        vec![Need::Give(Capability::WheelSpin, "true: Ux and the wheel spins as states, for the torques to act on")]
+    }
+
+    fn provides(&self) -> Vec<Capability> {
+        vec![Capability::SpeedFollowing]
+    }
+}
+
+impl Law for SpeedControl {
+    fn output(&self, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
         let (v, sim, ux) = (input.vehicle, input.simulation, input.state.ux);
         let s = input.path.map_or(0.0, |p| p.s);
         let target = sim.speed.value(input.t, s);
@@ -92,34 +122,7 @@ impl TorqueController for SpeedControl {
         }
     }
 
-    fn signals(&self) -> Vec<Quantity> {
-        vec![
-            Quantity::new("Ux_target", "m/s", "target speed of the speed controller"),
-            Quantity::new("F_speed", "N", "speed controller's longitudinal force demand"),
-        ]
-    }
-
-    fn mirrored(&self) -> Option<Arc<dyn TorqueController>> {
+    fn mirrored(&self) -> Option<Arc<dyn Law>> {
         Some(Arc::new(*self))
-    }
-
-    fn follows_speed(&self) -> bool {
-        true
-    }
-
-    fn needs_longitudinal(&self) -> bool {
-        true
-    }
-
-    fn validate(&self) -> Result<(), ParamError> {
-        positive("driver.k_speed", self.k_speed, "finite and > 0 (N per m/s)")?;
-        if !(0.0..=1.0).contains(&self.brake_front) {
-            return Err(ParamError::OutOfRange {
-                key: "driver.brake_front".into(),
-                value: self.brake_front,
-                requirement: "between 0 and 1",
-            });
-        }
-        Ok(())
     }
 }

@@ -84,27 +84,32 @@ fn spectral_radius(ux: f64) -> f64 {
     if disc < 0.0 { det.sqrt() } else { sigma.abs() + disc.sqrt() }
 }
 
+/// The conformance suite over every method ([`IntegratorKind::ALL`]: a new
+/// one enters it by being there): the closed-form step response of the
+/// linear bicycle to the accuracy of the method's order (from its tableau)
+/// or tolerance, with the step between grid points (t0 = 0.10037 s), so
+/// that a method that does not end a step exactly on the breakpoint fails.
 #[test]
 fn every_method_follows_the_closed_form_step_response() {
     let tight = Tolerances { rtol: 1e-9, atol: 1e-12, ..Tolerances::default() };
     let rho = spectral_radius(20.0);
+    let t0 = 0.10037;
     // A method of order p errs by about (h rho)^p / (p + 1)! relative to the
     // response; allow three times that. dopri5 stays within 100 rtol.
     let fixed = |p: i32, dt: f64| 3.0 * (dt * rho).powi(p) / (1..=p + 1).product::<i32>() as f64;
-    let cases = [
-        (IntegratorKind::Euler, 1e-4, fixed(1, 1e-4)),
-        (IntegratorKind::Heun, 1e-3, fixed(2, 1e-3)),
-        (IntegratorKind::Rk4, 1e-3, fixed(4, 1e-3)),
-        (IntegratorKind::Dopri5, 1e-3, 100.0 * tight.rtol),
-    ];
-    for (method, dt, tolerance) in cases {
+    for method in IntegratorKind::ALL {
+        let (dt, tolerance) = match method.tableau() {
+            Some(tab) if tab.order == 1 => (1e-4, fixed(1, 1e-4)),
+            Some(tab) => (1e-3, fixed(tab.order as i32, 1e-3)),
+            None => (1e-3, 100.0 * tight.rtol),
+        };
         let sim = Simulation { tolerances: tight, ..linear_small_angle(method, dt) };
-        let h = run(sim, step_driver());
+        let h = run(sim, Driver::steering(StepSteer { delta0: 0.0, deltaf: DELTA, steertime: t0 }));
         let (t, uy, r) = (h.column("t").unwrap(), h.column("Uy").unwrap(), h.column("r").unwrap());
-        let scale = closed_form(2.0, 0.1, 20.0, DELTA);
+        let scale = closed_form(2.0, t0, 20.0, DELTA);
         let mut worst: f64 = 0.0;
         for k in 0..t.len() {
-            let exact = closed_form(t[k], 0.1, 20.0, DELTA);
+            let exact = closed_form(t[k], t0, 20.0, DELTA);
             worst = worst.max((uy[k] - exact[0]).abs() / scale[0].abs()).max((r[k] - exact[1]).abs() / scale[1].abs());
         }
         eprintln!("{method:?} at dt {dt}: worst relative error {worst:e} (allowed {tolerance:e})");
@@ -122,8 +127,11 @@ fn smooth_at_one_second(method: IntegratorKind, dt: f64) -> [f64; 2] {
 #[test]
 fn observed_orders_are_one_two_and_four() {
     let reference = smooth_at_one_second(IntegratorKind::Rk4, 1e-5);
+    // Each method's order is its tableau's (one conformance run over every
+    // fixed-step method); the literal says what the textbook gives.
     let cases = [(IntegratorKind::Euler, 4e-3, 1), (IntegratorKind::Heun, 2.5e-3, 2), (IntegratorKind::Rk4, 5e-3, 4)];
     for (method, dt0, order) in cases {
+        assert_eq!(method.tableau().unwrap().order, order);
         let err = |dt: f64| {
             let x = smooth_at_one_second(method, dt);
             [(x[0] - reference[0]).abs(), (x[1] - reference[1]).abs()]
@@ -288,4 +296,68 @@ fn the_linearisation_has_the_linear_bicycles_eigenvalues_and_predicts_euler_inst
     };
     assert!(!grows(0.95 * limit), "Euler at 0.95 of the limit should stay bounded");
     assert!(grows(1.05 * limit), "Euler at 1.05 of the limit should grow");
+}
+
+/// Every fixed-step method's tableau against Butcher's order conditions up
+/// to its order (Hairer, Norsett and Wanner, *Solving Ordinary Differential
+/// Equations I*, sec. II.2, the trees of order <= 4), the row-sum condition
+/// c_i = sum_j a_ij, and its stability function against exp(z)'s Taylor
+/// polynomial of degree s (an explicit method of s = p <= 4 stages has
+/// exactly that one).
+#[test]
+fn every_tableau_meets_the_order_conditions_of_its_order() {
+    for method in IntegratorKind::ALL.into_iter().filter(|m| m.tableau().is_some()) {
+        let t = method.tableau().unwrap();
+        let s = t.stages();
+        assert_eq!(t.order, method.order());
+        let close = |got: f64, want: f64, what: &str| {
+            assert!((got - want).abs() < 1e-15, "{}: {what} = {got}, the condition wants {want}", t.name)
+        };
+        for i in 0..s {
+            close((0..s).map(|j| t.a(i, j)).sum(), t.c[i], "row sum of A");
+            for j in i..s {
+                assert_eq!(t.a(i, j), 0.0, "{}: explicit, a_{i}{j} = 0", t.name);
+            }
+        }
+        let b = |i: usize| t.b(i);
+        let ac = |i: usize| (0..s).map(|j| t.a(i, j) * t.c[j]).sum::<f64>();
+        let sum = |f: &dyn Fn(usize) -> f64| (0..s).map(f).sum::<f64>();
+        let conditions: [(u32, f64, f64, &str); 8] = [
+            (1, sum(&|i| b(i)), 1.0, "sum b"),
+            (2, sum(&|i| b(i) * t.c[i]), 0.5, "sum b c"),
+            (3, sum(&|i| b(i) * t.c[i] * t.c[i]), 1.0 / 3.0, "sum b c^2"),
+            (3, sum(&|i| b(i) * ac(i)), 1.0 / 6.0, "sum b A c"),
+            (4, sum(&|i| b(i) * t.c[i].powi(3)), 0.25, "sum b c^3"),
+            (4, sum(&|i| b(i) * t.c[i] * ac(i)), 0.125, "sum b c A c"),
+            (4, sum(&|i| b(i) * (0..s).map(|j| t.a(i, j) * t.c[j] * t.c[j]).sum::<f64>()), 1.0 / 12.0, "sum b A c^2"),
+            (4, sum(&|i| b(i) * (0..s).map(|j| t.a(i, j) * ac(j)).sum::<f64>()), 1.0 / 24.0, "sum b A A c"),
+        ];
+        for &(order, got, want, what) in &conditions {
+            if order <= t.order {
+                close(got, want, what);
+            }
+        }
+        // Of this order and not the next: a condition of the next fails.
+        let next: Vec<_> = conditions.iter().filter(|c| c.0 == t.order + 1).collect();
+        assert!(
+            next.is_empty() || next.iter().any(|c| (c.1 - c.2).abs() > 1e-3),
+            "{}: of order {} too",
+            t.name,
+            t.order + 1
+        );
+        let r = method.stability_function().unwrap();
+        for z in [vdsim::Complex::new(-0.7, 0.0), vdsim::Complex::new(-1.3, 0.9), vdsim::Complex::new(0.2, -2.1)] {
+            let (mut taylor, mut term) = (vdsim::Complex::ONE, vdsim::Complex::ONE);
+            for k in 1..=s {
+                term = (term * z).scale(1.0 / k as f64);
+                taylor = taylor + term;
+            }
+            let got = r(z);
+            assert!(
+                (got.re - taylor.re).abs() < 1e-14 && (got.im - taylor.im).abs() < 1e-14,
+                "{}: R({z:?}) = {got:?}, Taylor {taylor:?}",
+                t.name
+            );
+        }
+    }
 }

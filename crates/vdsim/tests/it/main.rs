@@ -20,4 +20,5 @@ mod relaxation;
 mod source_shape;
 mod stability_guard;
 mod standard;
+mod tire_conformance;
 mod wheel_lock;

@@ -2,8 +2,8 @@
 //! own, and a simulator shared between threads.
 
 use vdsim::{
-    ControlInput, Driver, History, Initial, LoadModel, Memory, Model, Own, PerWheel, Quantity, Simulation, Simulator,
-    StateRole, SteeringController, StepSteer, Vehicle, front_wheels,
+    ControlInput, Driver, History, Initial, Law, LoadModel, Memory, Model, Own, Part, PerWheel, Quantity, Simulation,
+    Simulator, StateRole, StepSteer, Vehicle, front_wheels,
 };
 
 fn assert_send_sync<T: Send + Sync>() {}
@@ -63,20 +63,25 @@ struct LaggedStep {
     delta: f64,
 }
 
-impl SteeringController for LaggedStep {
+impl Part for LaggedStep {
     fn name(&self) -> &str {
         "lagged_step"
     }
-    fn steer(&self, _input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
-        own.dxdt[0] = (self.delta - own.x[0]) / self.tau;
-        own.signals[0] = self.delta;
-        front_wheels(own.x[0])
-    }
+
     fn states(&self) -> Vec<Quantity> {
         vec![Quantity::new("delta_c", "rad", "lagged steer command")]
     }
+
     fn signals(&self) -> Vec<Quantity> {
         vec![Quantity::new("delta_cmd", "rad", "steer command before the lag")]
+    }
+}
+
+impl Law for LaggedStep {
+    fn output(&self, _input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
+        own.dxdt[0] = (self.delta - own.x[0]) / self.tau;
+        own.signals[0] = self.delta;
+        front_wheels(own.x[0])
     }
 }
 
@@ -118,15 +123,17 @@ fn a_controller_state_is_integrated_and_recorded_in_the_table() {
 fn a_controller_column_may_not_repeat_a_name() {
     #[derive(Debug)]
     struct Clash;
-    impl SteeringController for Clash {
+    impl Part for Clash {
         fn name(&self) -> &str {
             "clash"
         }
-        fn steer(&self, _: &ControlInput<'_>, _: Own<'_>) -> PerWheel<f64> {
-            PerWheel::splat(0.0)
-        }
         fn signals(&self) -> Vec<Quantity> {
             vec![Quantity::new("r", "rad/s", "a second r")]
+        }
+    }
+    impl Law for Clash {
+        fn output(&self, _: &ControlInput<'_>, _: Own<'_>) -> PerWheel<f64> {
+            PerWheel::splat(0.0)
         }
     }
     let err = Simulator::new(Vehicle::handout(), Simulation::default(), Driver::steering(Clash), Initial::default())

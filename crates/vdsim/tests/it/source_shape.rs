@@ -21,7 +21,7 @@ const MAX_FN_LINES: usize = 60;
 const KNOWN: &[&str] = &[
     "cycle:vdsim-io:history_parquet,table_csv,table_mat",
     "cycle:vdsim-plot:path_figures,run_figures,tire_curves",
-    "cycle:vdsim:analysis,control,derivs,error,layout,loads,params,path,run,signals,simulator,slips,stability,steering,tire,tireforces,torques,vehicle_model",
+    "cycle:vdsim:analysis,control,derivs,error,layout,loads,params,part,path,run,signals,simulator,slips,stability,steering,tire,tireforces,torques,vehicle_model",
     "cycle:vdsim:display,integrate,model",
     "file:crates/vdsim-cli/src/args.rs",
     "file:crates/vdsim-cli/src/commands/standard_test.rs",
@@ -65,7 +65,6 @@ const KNOWN: &[&str] = &[
     "fn:crates/vdsim/src/params/simulation.rs:validate",
     "fn:crates/vdsim/src/path/gate_line.rs:solve",
     "fn:crates/vdsim/src/signals.rs:trace",
-    "fn:crates/vdsim/src/simulator.rs:new",
     "fn:crates/vdsim/src/standard/frequency_response.rs:frequency_response",
     "fn:crates/vdsim/src/standard/sine_dwell.rs:run_metrics",
     "fn:crates/vdsim/src/standard/step_steer.rs:step_steer",
