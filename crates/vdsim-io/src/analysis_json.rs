@@ -4,9 +4,9 @@
 use crate::Config;
 use serde_json::{Value, json};
 use vdsim::Complex;
-use vdsim::analysis::equilibria::EquilibriumStudy;
-use vdsim::analysis::handling::HandlingStudy;
-use vdsim::analysis::linear::LinearStudy;
+use vdsim_analysis::equilibria::EquilibriumStudy;
+use vdsim_analysis::handling::HandlingStudy;
+use vdsim_analysis::linear::LinearStudy;
 
 /// `[re, im]` pairs of `c`, 1/s.
 pub fn pairs(c: &[Complex]) -> Vec<[f64; 2]> {

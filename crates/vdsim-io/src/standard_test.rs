@@ -1,19 +1,21 @@
 //! The standard tests' `test.json`: what `vdsim test` writes and Python's
 //! `vdsim.test` returns, built here once from the results of
-//! `vdsim::standard`. Every metric the result leaves undefined is `null`,
+//! `vdsim_analysis::standard`. Every metric the result leaves undefined is `null`,
 //! with the reason in the run's (or the test's) `warnings`.
 
 use crate::Config;
 use serde_json::{Value, json};
-use vdsim::analysis::step_response::StepMetrics;
 use vdsim::path::lane_change::LaneChange;
-use vdsim::standard::TestError;
-use vdsim::standard::constant_radius::{CircleRun, ConstantRadiusSettings, constant_radius};
-use vdsim::standard::frequency_response::{FrequencyResponseResult, FrequencyResponseSettings, frequency_response};
-use vdsim::standard::j_turn::{JTurnResult, JTurnSettings, j_turn};
-use vdsim::standard::lane_change::{CourseRun, LaneChangeResult, LaneChangeSettings, lane_change};
-use vdsim::standard::sine_dwell::{SineDwellResult, SineDwellSettings, sine_dwell};
-use vdsim::standard::step_steer::{StepSteerResult, StepSteerSettings, step_steer};
+use vdsim_analysis::standard::TestError;
+use vdsim_analysis::standard::constant_radius::{CircleRun, ConstantRadiusSettings, constant_radius};
+use vdsim_analysis::standard::frequency_response::{
+    FrequencyResponseResult, FrequencyResponseSettings, frequency_response,
+};
+use vdsim_analysis::standard::j_turn::{JTurnResult, JTurnSettings, j_turn};
+use vdsim_analysis::standard::lane_change::{CourseRun, LaneChangeResult, LaneChangeSettings, lane_change};
+use vdsim_analysis::standard::sine_dwell::{SineDwellResult, SineDwellSettings, sine_dwell};
+use vdsim_analysis::standard::step_steer::{StepSteerResult, StepSteerSettings, step_steer};
+use vdsim_analysis::step_response::StepMetrics;
 
 /// `left` for a positive direction, else `right`.
 pub fn direction_name(d: f64) -> &'static str {
@@ -31,7 +33,7 @@ fn sine_dwell_json(result: &SineDwellResult, config: &Config) -> Value {
         "A_deg": (result.a.to_degrees() * 10.0).round() / 10.0,
         "A_per_direction_deg": result.a_per_direction.map(f64::to_degrees),
         "speed_kph": result.settings.speed * 3.6,
-        "displacement_limit_m": vdsim::standard::sine_dwell::displacement_limit(sim.vehicle().m),
+        "displacement_limit_m": vdsim_analysis::standard::sine_dwell::displacement_limit(sim.vehicle().m),
         "runs": result.runs.iter().map(|r| {
             let m = &r.metrics;
             json!({
@@ -281,7 +283,7 @@ pub fn run(request: &Request, config: &Config, speed: f64) -> Result<Outcome, Te
             let settings = ConstantRadiusSettings { radius, ..ConstantRadiusSettings::default() };
             let runs = constant_radius(vehicle, base, &settings)?;
             let at_speed = vdsim::Simulation { speed: vdsim::Speed::Constant(speed), ..base.clone() };
-            let handling = vdsim::analysis::handling::steer_ramp(vehicle, &at_speed, 1f64.to_radians())?;
+            let handling = vdsim_analysis::handling::steer_ramp(vehicle, &at_speed, 1f64.to_radians())?;
             Outcome::ConstantRadius { runs, k_handling: handling.fit.map(|f| f.understeer_gradient), speed, settings }
         }
         Request::LaneChange { course } => {

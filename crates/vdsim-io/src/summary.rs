@@ -133,7 +133,7 @@ pub fn replay_json(log: &crate::config::LogReplay, history: &History) -> Value {
 /// `summary.json`'s `path_tracking`, for a run with a path.
 fn path_tracking_json(sim: &Simulator, history: &History, completed: bool) -> Option<(Value, Option<String>)> {
     let path = sim.simulation().path.as_ref()?;
-    let pt = vdsim::analysis::path_tracking::PathTracking::of(history, path, sim.vehicle(), completed)?;
+    let pt = vdsim_analysis::path_tracking::PathTracking::of(history, path, sim.vehicle(), completed)?;
     let end = history.column("t").and_then(|t| t.last().copied());
     let warning = pt.end_reached_at.zip(end).map(|(at, end)| {
         format!(
@@ -252,7 +252,7 @@ fn integrator_json(method: IntegratorKind, stats: &vdsim::RunStats, output: &str
 /// signal that has not settled; and the warnings saying which. None (the
 /// key absent) for any other steering.
 fn step_response_json(sim: &Simulator, history: &History) -> Option<(Value, Vec<String>)> {
-    let metrics = vdsim::analysis::key_figures::Metrics::of(history, sim.driver());
+    let metrics = vdsim_analysis::key_figures::Metrics::of(history, sim.driver());
     if metrics.step.is_empty() {
         return None;
     }

@@ -1,15 +1,15 @@
 //! The figures of the analyses (`vdsim analyze`): the handling diagram, the
 //! linear bicycle's root locus, yaw-rate gain and Bode plot, and the phase
 //! portrait of the fixed-steer model with its equilibria. Each is drawn from
-//! the plain data of [`vdsim::analysis`].
+//! the plain data of [`vdsim_analysis`].
 
 use crate::figure::{Figure, Note, Panel, Series, Stroke};
 use crate::run_figures::NamedFigure;
 use crate::style::{axis_label, display_unit, palette};
 use vdsim::Complex;
-use vdsim::analysis::equilibria::{EquilibriumStudy, EquilibriumType};
-use vdsim::analysis::handling::HandlingStudy;
-use vdsim::analysis::linear::LinearStudy;
+use vdsim_analysis::equilibria::{EquilibriumStudy, EquilibriumType};
+use vdsim_analysis::handling::HandlingStudy;
+use vdsim_analysis::linear::LinearStudy;
 
 /// Steer angle against lateral acceleration in the ramp, with the linear
 /// model's line delta = L ay/Ux^2 + K ay/g, the line fitted on the linear
@@ -446,7 +446,7 @@ pub fn phase_portrait(study: &EquilibriumStudy, degrees: bool) -> Result<NamedFi
 }
 
 /// The closed loop's eigenvalues at every speed studied.
-fn lanekeeping_root_locus(study: &vdsim::analysis::lanekeeping::LanekeepingStudy, speeds: &[f64]) -> Figure {
+fn lanekeeping_root_locus(study: &vdsim_analysis::lanekeeping::LanekeepingStudy, speeds: &[f64]) -> Figure {
     let locus: Vec<Complex> = study.loops.iter().flat_map(|c| c.eigenvalues.clone()).collect();
     Figure {
         title: format!("Closed-loop eigenvalues, Ux = {:.1} to {:.1} m/s", speeds[0], speeds[speeds.len() - 1]),
@@ -469,7 +469,7 @@ fn lanekeeping_root_locus(study: &vdsim::analysis::lanekeeping::LanekeepingStudy
 /// the same speeds as the other panels, beside the config's x_LA; where no
 /// distance up to 100 m gives it, a note says so.
 fn lookahead_panel(
-    study: &vdsim::analysis::lanekeeping::LanekeepingStudy,
+    study: &vdsim_analysis::lanekeeping::LanekeepingStudy,
     speeds: &[f64],
     xs: Vec<f64>,
     ys: Vec<f64>,
@@ -520,7 +520,7 @@ fn lookahead_panel(
 
 /// The lanekeeping closed loop against speed: decay rate, damping ratio and
 /// the lookahead distance for the target damping; and its root locus.
-pub fn lanekeeping_figures(study: &vdsim::analysis::lanekeeping::LanekeepingStudy) -> Vec<NamedFigure> {
+pub fn lanekeeping_figures(study: &vdsim_analysis::lanekeeping::LanekeepingStudy) -> Vec<NamedFigure> {
     let speeds = study.speeds();
     let line = |label: &str, y: Vec<f64>, i: usize| Series {
         label: label.into(),
@@ -573,7 +573,7 @@ pub fn lanekeeping_figures(study: &vdsim::analysis::lanekeeping::LanekeepingStud
 mod tests {
     use super::*;
     use vdsim::Vehicle;
-    use vdsim::analysis::lanekeeping::LanekeepingStudy;
+    use vdsim_analysis::lanekeeping::LanekeepingStudy;
 
     fn linear() -> LinearStudy {
         let speeds: Vec<f64> = (1..=40).map(f64::from).collect();

@@ -5,7 +5,7 @@ use crate::figure::{Figure, Panel, Series, Stroke};
 use crate::run_figures::NamedFigure;
 use crate::style::{axis_label, palette};
 use vdsim::History;
-use vdsim::analysis::replay::MeasuredDrive;
+use vdsim_analysis::replay::MeasuredDrive;
 
 /// Each target of `targets` against t: the log's measured samples (dashed
 /// black), the run at the start values (grey) and at the fitted values.

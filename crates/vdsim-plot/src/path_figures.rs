@@ -18,7 +18,7 @@ pub fn reference_series(path: &Path) -> Vec<Series> {
         color: (120, 120, 120),
         stroke: Stroke::Dashed,
     }];
-    let cones = vdsim::analysis::path_tracking::cones(path);
+    let cones = vdsim_analysis::path_tracking::cones(path);
     if !cones.is_empty() {
         out.push(Series {
             label: "cones".into(),

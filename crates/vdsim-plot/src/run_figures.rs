@@ -246,7 +246,7 @@ pub fn run_figures(history: &History, simulator: &Simulator, opts: FigureOptions
 /// channels the history has.
 pub fn replay_figure(
     history: &History,
-    drive: &vdsim::analysis::replay::MeasuredDrive,
+    drive: &vdsim_analysis::replay::MeasuredDrive,
     opts: FigureOptions,
 ) -> Option<NamedFigure> {
     let errors = drive.errors(history);

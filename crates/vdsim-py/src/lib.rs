@@ -11,9 +11,9 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
 use vdsim::SimError;
-use vdsim::analysis::equilibria::EquilibriumStudy;
-use vdsim::analysis::handling::steer_ramp;
-use vdsim::analysis::linear::LinearStudy;
+use vdsim_analysis::equilibria::EquilibriumStudy;
+use vdsim_analysis::handling::steer_ramp;
+use vdsim_analysis::linear::LinearStudy;
 use vdsim_io::{Config, Override};
 
 create_exception!(_vdsim, ConfigError, PyValueError, "Bad input: a key, value or file the config cannot use.");
@@ -356,7 +356,7 @@ fn standard_test(
     standard: &str,
 ) -> PyResult<String> {
     use vdsim::path::lane_change::LaneChange;
-    use vdsim::standard::TestError;
+    use vdsim_analysis::standard::TestError;
     use vdsim_io::standard_test::{Request, run};
     if !(speed_kph.is_finite() && speed_kph > 0.0 && speed_kph < 400.0) {
         return Err(ConfigError::new_err(format!(

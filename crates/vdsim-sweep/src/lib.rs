@@ -49,7 +49,7 @@ pub fn combinations(lists: &[Vec<Override>]) -> Vec<Vec<Override>> {
     })
 }
 
-pub use vdsim::analysis::key_figures::Metrics;
+pub use vdsim_analysis::key_figures::Metrics;
 
 /// One run of a sweep.
 #[derive(Clone, Debug)]

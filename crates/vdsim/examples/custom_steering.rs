@@ -15,10 +15,9 @@
 //!
 //! `cargo run -p vdsim --example custom_steering`
 
-use vdsim::analysis::linear::LinearBicycle;
 use vdsim::{
     ControlInput, Driver, History, Initial, Law, Own, Part, PerWheel, Quantity, Simulation, Simulator, TireModel,
-    Vehicle, front_wheels,
+    Vehicle, Wheel, front_wheels,
 };
 
 /// Yaw-rate tracking with proportional and integral gains.
@@ -74,7 +73,13 @@ fn main() -> Result<(), vdsim::Error> {
     let vehicle = Vehicle::handout();
     let simulation = Simulation { tmodel: TireModel::Fiala, t_end: 4.0, ..Simulation::default() };
     let ux = simulation.speed.initial();
-    let gain = LinearBicycle::new(&vehicle, simulation.g).steady_gains(ux).yaw_rate; // r/delta, 1/s
+    // The linear bicycle's steady yaw-rate gain r/delta = Ux / (L + K Ux^2)
+    // (1/s), K = m (b / Caf - a / Car) / L the understeer gradient (rad per
+    // m/s^2) from the axles' cornering stiffnesses (N/rad).
+    let axle = |l: Wheel, r: Wheel| vehicle.ca[l] + vehicle.ca[r];
+    let (caf, car) = (axle(Wheel::Lf, Wheel::Rf), axle(Wheel::Lr, Wheel::Rr));
+    let k = vehicle.m * (vehicle.b / caf - vehicle.a / car) / vehicle.l;
+    let gain = ux / (vehicle.l + k * ux * ux);
     let law = YawRateControl { r_ref: 0.25, t_on: 0.5, feedforward: 1.0 / gain, kp: 0.05, ki: 0.5 };
     let sim = Simulator::new(vehicle, simulation, Driver::steering(law), Initial::default())?;
     let mut history = History::new();

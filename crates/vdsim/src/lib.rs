@@ -40,7 +40,6 @@
 
 #![warn(missing_docs)]
 
-pub mod analysis;
 pub mod control;
 mod derivs;
 pub mod display;
@@ -60,7 +59,6 @@ mod signals;
 mod simulator;
 mod slips;
 pub mod stability;
-pub mod standard;
 pub mod state;
 pub mod steering;
 mod table;

@@ -259,7 +259,7 @@ impl Envelope {
     /// The envelope of a run on `tire` in `simulation` from `initial`:
     /// the friction from the tire itself (2 for a tire without a limit).
     fn of(tire: &dyn Tire, simulation: &Simulation, initial: &Initial) -> Self {
-        let mu = crate::analysis::grip::friction_bound(tire, 2.0);
+        let mu = crate::tire::friction_bound(tire, 2.0);
         let top_speed = simulation.speed.max().max(initial.ux.unwrap_or(0.0));
         // Ux as an input never goes below its smallest value; as a state it may
         // reach standstill, where the yaw rate is bounded at 1 m/s.

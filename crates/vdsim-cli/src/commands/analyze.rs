@@ -1,5 +1,5 @@
 //! `vdsim analyze`: analyses of a config's vehicle. The experiments are in
-//! `vdsim::analysis`, the figures in `vdsim_plot::analysis_figures`; here
+//! `vdsim_analysis`, the figures in `vdsim_plot::analysis_figures`; here
 //! are the arguments, the JSON and the printed lines.
 
 use super::{discard_if_created, figure_format, load_config, make_output_folder, parse_overrides, write_figures};
@@ -8,10 +8,10 @@ use crate::args::{Analysis, EquilibriaArgs, FigureArgs, HandlingArgs, Lanekeepin
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 use vdsim::Lanekeeping;
-use vdsim::analysis::equilibria::EquilibriumStudy;
-use vdsim::analysis::handling::steer_ramp;
-use vdsim::analysis::lanekeeping::LanekeepingStudy;
-use vdsim::analysis::linear::LinearStudy;
+use vdsim_analysis::equilibria::EquilibriumStudy;
+use vdsim_analysis::handling::steer_ramp;
+use vdsim_analysis::lanekeeping::LanekeepingStudy;
+use vdsim_analysis::linear::LinearStudy;
 use vdsim_io::analysis_json::{equilibria_json, handling_json, linear_json, pairs};
 use vdsim_io::{Config, write_history, write_json};
 use vdsim_plot::NamedFigure;

@@ -80,7 +80,7 @@ fn figures(setup: &FitSetup, result: &FitResult) -> Result<Vec<vdsim_plot::Named
         figs.push(fit_figure(&format!("fit_{}", i + 1), &title, &replay.drive, &before, &after, &setup.targets));
         after_runs.push((label, replay.drive.clone(), after));
     }
-    let refs: Vec<(String, &vdsim::analysis::replay::MeasuredDrive, &vdsim::History)> =
+    let refs: Vec<(String, &vdsim_analysis::replay::MeasuredDrive, &vdsim::History)> =
         after_runs.iter().map(|(l, d, h)| (l.clone(), d, h)).collect();
     figs.push(residuals_figure(&refs, &setup.targets));
     Ok(figs)
@@ -126,9 +126,9 @@ fn print_table(setup: &FitSetup, result: &FitResult, seconds: f64) {
 }
 
 /// `vdsim fit --steady`: the steady segments of every log and the
-/// regressions on them (`vdsim::analysis::steady_state`).
+/// regressions on them (`vdsim_analysis::steady_state`).
 fn steady(args: &FitArgs, base: &Config, fixed: &[vdsim_io::Override]) -> Result<(), Failure> {
-    use vdsim::analysis::steady_state::{Steadiness, SteadyInput, fit_steady, steady_segments};
+    use vdsim_analysis::steady_state::{Steadiness, SteadyInput, fit_steady, steady_segments};
     let setup = FitSetup::new(&args.config, fixed.to_vec(), &[], Vec::new(), &args.logs, &[]).map_err(fit_failure)?;
     let logs = setup.every_log();
     let mut segments = Vec::new();
@@ -166,10 +166,10 @@ fn steady(args: &FitArgs, base: &Config, fixed: &[vdsim_io::Override]) -> Result
         )));
     };
     let k = fit.understeer_gradient;
-    let lin = vdsim::analysis::linear::LinearBicycle::new(v, g).understeer_gradient();
+    let lin = vdsim_analysis::linear::LinearBicycle::new(v, g).understeer_gradient();
     let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-steady", base.name)));
     make_output_folder(&out_dir)?;
-    let est = |e: &vdsim::analysis::steady_state::Estimate| json!({ "value": e.value, "std_error": e.std_error, "ci95": e.ci95 });
+    let est = |e: &vdsim_analysis::steady_state::Estimate| json!({ "value": e.value, "std_error": e.std_error, "ci95": e.ci95 });
     let json = json!({
         "understeer_gradient": est(&k),
         "understeer_gradient_deg_per_g": k.value.to_degrees(),
@@ -212,7 +212,7 @@ fn steady(args: &FitArgs, base: &Config, fixed: &[vdsim_io::Override]) -> Result
 }
 
 /// delta - L r/Ux against ay/g at each steady segment, with the regression line.
-fn steady_figure(fit: &vdsim::analysis::steady_state::SteadyFit, l: f64, g: f64) -> vdsim_plot::NamedFigure {
+fn steady_figure(fit: &vdsim_analysis::steady_state::SteadyFit, l: f64, g: f64) -> vdsim_plot::NamedFigure {
     use vdsim_plot::{Figure, Panel, Series, Stroke};
     let x: Vec<f64> = fit.segments.iter().map(|s| s.ay / g).collect();
     let y: Vec<f64> = fit.segments.iter().map(|s| (s.delta - l * s.r / s.ux).to_degrees()).collect();

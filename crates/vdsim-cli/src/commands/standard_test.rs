@@ -1,5 +1,5 @@
 //! `vdsim test`: the standard tests. The procedures and metrics are in
-//! `vdsim::standard`; here are the arguments, test.json, the figures, the
+//! `vdsim_analysis::standard`; here are the arguments, test.json, the figures, the
 //! report and the printed table.
 
 use super::{
@@ -9,15 +9,15 @@ use crate::Failure;
 use crate::args::{StandardTest, TestArgs};
 use serde_json::Value;
 use std::path::PathBuf;
-use vdsim::analysis::step_response::StepMetrics;
 use vdsim::path::lane_change::LaneChange;
-use vdsim::standard::TestError;
-use vdsim::standard::constant_radius::{CircleRun, ConstantRadiusSettings};
-use vdsim::standard::frequency_response::FrequencyResponseResult;
-use vdsim::standard::j_turn::JTurnResult;
-use vdsim::standard::lane_change::{CourseRun, LaneChangeResult};
-use vdsim::standard::sine_dwell::SineDwellResult;
-use vdsim::standard::step_steer::StepSteerResult;
+use vdsim_analysis::standard::TestError;
+use vdsim_analysis::standard::constant_radius::{CircleRun, ConstantRadiusSettings};
+use vdsim_analysis::standard::frequency_response::FrequencyResponseResult;
+use vdsim_analysis::standard::j_turn::JTurnResult;
+use vdsim_analysis::standard::lane_change::{CourseRun, LaneChangeResult};
+use vdsim_analysis::standard::sine_dwell::SineDwellResult;
+use vdsim_analysis::standard::step_steer::StepSteerResult;
+use vdsim_analysis::step_response::StepMetrics;
 use vdsim_io::standard_test::{Outcome, Request, direction_name};
 use vdsim_io::{Config, Report, write_json};
 use vdsim_plot::{Figure, Format, NamedFigure, Panel, Series, Size, Stroke, style::palette};
@@ -144,17 +144,18 @@ fn vertical(x: f64, (lo, hi): (f64, f64), color: (u8, u8, u8)) -> Series {
 fn figures(result: &SineDwellResult) -> Vec<NamedFigure> {
     // Every run drawn; only the smallest, a middle and the largest amplitude
     // of each direction labelled, so the legend stays small.
-    let named = |runs: &[&vdsim::standard::sine_dwell::SineDwellRun], i: usize| {
+    let named = |runs: &[&vdsim_analysis::standard::sine_dwell::SineDwellRun], i: usize| {
         let picks = [0, runs.len() / 2, runs.len().saturating_sub(1)];
         picks.iter().position(|&n| n == i)
     };
-    let style = |runs: &[&vdsim::standard::sine_dwell::SineDwellRun], i: usize, offset: usize| match named(runs, i) {
-        Some(k) => (
-            format!("{:.0} deg {}", runs[i].amplitude.to_degrees(), direction_name(runs[i].direction)),
-            palette(k + offset),
-        ),
-        None => (String::new(), (175, 175, 175)),
-    };
+    let style =
+        |runs: &[&vdsim_analysis::standard::sine_dwell::SineDwellRun], i: usize, offset: usize| match named(runs, i) {
+            Some(k) => (
+                format!("{:.0} deg {}", runs[i].amplitude.to_degrees(), direction_name(runs[i].direction)),
+                palette(k + offset),
+            ),
+            None => (String::new(), (175, 175, 175)),
+        };
     let cos = result.runs.iter().filter_map(|r| r.metrics.cos).fold(f64::NAN, f64::max);
     let (t1, t2) = (cos + 1.0, cos + 1.75);
     // The criterion's quantity: r over the peak after the reversal (S7.11.8),
@@ -542,7 +543,7 @@ fn constant_radius_figure(runs: &[CircleRun], radius: f64, l: f64, g: f64) -> Na
         .enumerate()
         .filter_map(|(i, r)| {
             let (ay, d) = (r.history.column("ay")?, r.history.column("delta_lf")?);
-            let part = vdsim::standard::constant_radius::quasi_steady(&r.history);
+            let part = vdsim_analysis::standard::constant_radius::quasi_steady(&r.history);
             let (ay, d) = (&ay[part.clone()], &d[part]);
             let stroke = if r.direction > 0.0 { Stroke::Solid } else { Stroke::Dashed };
             Some(Series {

@@ -64,7 +64,7 @@ pub struct SweepArgs<'a> {
 /// The sweep's key figures per run, for its figures.
 fn sweep_table(keys: &[String], results: &[vdsim_sweep::RunResult]) -> SweepTable {
     let metric =
-        |name: &str, unit: &str, meaning: &str, f: &dyn Fn(&vdsim::analysis::key_figures::Metrics) -> Option<f64>| {
+        |name: &str, unit: &str, meaning: &str, f: &dyn Fn(&vdsim_analysis::key_figures::Metrics) -> Option<f64>| {
             SweepMetric {
                 name: name.into(),
                 unit: unit.into(),
@@ -74,7 +74,7 @@ fn sweep_table(keys: &[String], results: &[vdsim_sweep::RunResult]) -> SweepTabl
         };
     // A run whose yaw rate had not settled has no point in the step metrics'
     // figures (sweep.csv's `warnings` says why).
-    let step = |m: &vdsim::analysis::key_figures::Metrics| {
+    let step = |m: &vdsim_analysis::key_figures::Metrics| {
         m.step.iter().find(|(n, _)| *n == "r" && m.settled(n)).map(|(_, s)| *s)
     };
     SweepTable {

@@ -15,14 +15,14 @@
 //! (`simulation.speed` as a table over t from its Ux column) unless
 //! `[simulation]` gives one. The `compare` channels are read here; a run's
 //! `summary.json` then has `replay`: the error of each channel
-//! ([`vdsim::analysis::replay`]).
+//! ([`vdsim_analysis::replay`]).
 
 use super::ConfigError;
 use super::reader::Section;
 use crate::table_csv::{read_columns, read_header};
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
-use vdsim::analysis::replay::{MeasuredChannel, MeasuredDrive};
+use vdsim_analysis::replay::{MeasuredChannel, MeasuredDrive};
 
 /// The keys of `[log]`.
 pub(crate) const LOG_KEYS: [&str; 6] = ["file", "t_column", "delta_column", "Ux_column", "compare", "min_speed"];

@@ -30,12 +30,12 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use toml::{Table, Value};
 use vdsim::PerWheel;
-use vdsim::analysis::speed_profile::{ProfileLimits, speed_profile};
 use vdsim::tire::pacejka::MagicFormula;
 use vdsim::{
     Initial, IntegratorKind, LoadModel, OutputMode, Simulation, Simulator, Speed, Table1D, TireModel, Tolerances,
     Vehicle, VehicleModel,
 };
+use vdsim_analysis::speed_profile::{ProfileLimits, speed_profile};
 
 /// The built-in configuration: the handout's Simulation #1.
 pub const BUILTIN_TOML: &str = include_str!("default.toml");
@@ -297,7 +297,7 @@ impl Config {
             })?;
             // The tires' own peak friction (the road's mu_peak for tires without one).
             let tire = simulation.tmodel.build(&vehicle)?;
-            let mu = vdsim::analysis::grip::least_peak_friction(&vehicle, &simulation, &*tire);
+            let mu = vdsim_analysis::grip::least_peak_friction(&vehicle, &simulation, &*tire);
             simulation.speed = Speed::AlongPath(speed_profile(path, mu, simulation.g, &limits));
         }
         let (initial, initial_res) = read_initial(section("initial").unwrap_or(&empty), simulation.longitudinal)?;

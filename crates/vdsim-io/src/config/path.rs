@@ -92,9 +92,9 @@ fn from_shape(mut s: Section, vehicle: &Vehicle, speed: Option<f64>) -> Result<(
             })? {
                 // The standard test's driver line; its body turned by the
                 // steady sideslip at a constant speed, none otherwise.
-                let settings = vdsim::standard::lane_change::LaneChangeSettings::default();
+                let settings = vdsim_analysis::standard::lane_change::LaneChangeSettings::default();
                 let speed = speed.unwrap_or(0.0);
-                vdsim::standard::lane_change::driver_line(vehicle, course, &settings, speed)?.0
+                vdsim_analysis::standard::lane_change::driver_line(vehicle, course, &settings, speed)?.0
             } else {
                 course.path(width).map_err(path_error("vehicle.width".into()))?
             }

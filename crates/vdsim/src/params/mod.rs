@@ -189,8 +189,9 @@ fn duration_text(t_start: f64, t_end: f64, dt: f64) -> String {
     }
 }
 
-/// Requires `value` finite and strictly positive.
-pub(crate) fn positive(key: &str, value: f64, unit_hint: &'static str) -> Result<(), ParamError> {
+/// Requires `value` finite and strictly positive: else the error names
+/// `key`, the value and `unit_hint` (what is allowed, with its unit).
+pub fn positive(key: &str, value: f64, unit_hint: &'static str) -> Result<(), ParamError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
@@ -198,8 +199,9 @@ pub(crate) fn positive(key: &str, value: f64, unit_hint: &'static str) -> Result
     }
 }
 
-/// Requires `value` finite.
-pub(crate) fn finite(key: &str, value: f64, unit_hint: &'static str) -> Result<(), ParamError> {
+/// Requires `value` finite: else the error names `key`, the value and
+/// `unit_hint` (what is allowed, with its unit).
+pub fn finite(key: &str, value: f64, unit_hint: &'static str) -> Result<(), ParamError> {
     if value.is_finite() {
         Ok(())
     } else {

@@ -15,7 +15,7 @@ pub enum Speed {
     /// end values held outside its range.
     Table(Table1D),
     /// Ux(s) in m/s along the path (a table over the arc length s, m, or the
-    /// friction-limited profile of [`crate::analysis::speed_profile`]).
+    /// friction-limited profile of `vdsim_analysis::speed_profile`).
     AlongPath(Table1D),
 }
 

@@ -169,6 +169,14 @@ pub struct RelaxationLengths {
     pub kappa: Option<f64>,
 }
 
+/// The largest friction coefficient `tire` may reach on any wheel, from the
+/// tire itself ([`Tire::friction_limit`]); `fallback` for a tire without a
+/// friction limit (the linear one). For sizing windows and envelopes.
+pub fn friction_bound(tire: &dyn Tire, fallback: f64) -> f64 {
+    let limits: Vec<f64> = Wheel::ALL.iter().filter_map(|&w| tire.friction_limit(w)).collect();
+    if limits.is_empty() { fallback } else { limits.iter().fold(0.0f64, |m, &v| m.max(v)) }
+}
+
 /// Each wheel's [`Tire::forces`], axle by axle; where both tires of an axle
 /// are the same tire ([`Tire::identical_on_axle`]) and see the same slips and
 /// load (always, in the bicycle model), one evaluation serves both.

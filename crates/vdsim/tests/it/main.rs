@@ -8,17 +8,14 @@
 
 mod adaptive_bounds;
 mod dense_tables;
-mod equilibria;
 mod fourwheel;
 mod integrators;
 mod low_speed;
 mod model_table;
-mod path_following;
 mod physics;
 mod recording;
 mod relaxation;
 mod source_shape;
 mod stability_guard;
-mod standard;
 mod tire_conformance;
 mod wheel_lock;

@@ -1,8 +1,8 @@
 //! How well a run followed its path: `summary.json`'s `path_tracking`.
 
-use crate::History;
-use crate::params::Vehicle;
-use crate::path::Path;
+use vdsim::History;
+use vdsim::params::Vehicle;
+use vdsim::path::Path;
 
 /// Spacing of the cones along a lane edge, m (at most; the ends always have
 /// one).

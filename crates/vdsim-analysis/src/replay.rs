@@ -10,7 +10,7 @@
 //!
 //! RMS = sqrt(mean e_i^2), max = max |e_i|, over the samples that count.
 
-use crate::History;
+use vdsim::History;
 
 /// One measured channel of a log, compared with a history column.
 #[derive(Clone, Debug, PartialEq)]
@@ -150,7 +150,7 @@ impl MeasuredDrive {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Quantity, Sink};
+    use vdsim::{Quantity, Sink};
 
     fn history(t: &[f64], r: &[f64]) -> History {
         let mut h = History::new();

@@ -1,8 +1,8 @@
-#![doc = include_str!("../help/linear_bicycle.md")]
+#![doc = include_str!("../../vdsim/src/help/linear_bicycle.md")]
 
-use crate::integrate::Complex;
-use crate::params::Vehicle;
-use crate::wheel::Wheel;
+use vdsim::Wheel;
+use vdsim::integrate::Complex;
+use vdsim::params::Vehicle;
 
 /// The linear bicycle built from a vehicle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -90,7 +90,7 @@ impl LinearBicycle {
     /// The two eigenvalues of A at `ux` (1/s): sigma +- sqrt(sigma^2 - det A),
     /// sigma = tr A / 2; the one with the smaller real (or imaginary) part first.
     pub fn eigenvalues(&self, ux: f64) -> [Complex; 2] {
-        crate::analysis::equilibria::eigenvalues(self.matrices(ux).0)
+        crate::equilibria::eigenvalues(self.matrices(ux).0)
     }
 
     /// The breakaway point of the root locus: the speed (m/s) at which the
@@ -260,7 +260,7 @@ mod tests {
         assert!(p.im.abs() > 1e-3, "{p:?}");
         // An oversteering car's eigenvalues stay real: no breakaway.
         let mut over = Vehicle::handout();
-        over.ca = crate::PerWheel([60_000.0, 60_000.0, 30_000.0, 30_000.0]);
+        over.ca = vdsim::PerWheel([60_000.0, 60_000.0, 30_000.0, 30_000.0]);
         assert!(LinearBicycle::new(&over, 9.81).breakaway().is_none());
     }
 

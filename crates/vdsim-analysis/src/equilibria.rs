@@ -2,9 +2,9 @@
 //! with a finite-difference Jacobian from a grid of starting points,
 //! deduplicated, each classified by the eigenvalues of its Jacobian.
 
-use crate::integrate::{Complex, IntegratorKind};
-use crate::model::Model;
-use crate::{Driver, History, Initial, LoadModel, ParamError, Simulation, Simulator, Speed, StepSteer, Vehicle};
+use vdsim::integrate::{Complex, IntegratorKind};
+use vdsim::model::Model;
+use vdsim::{Driver, History, Initial, LoadModel, ParamError, Simulation, Simulator, Speed, StepSteer, Vehicle};
 
 /// The kind of an equilibrium, from the eigenvalues of its Jacobian.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -525,10 +525,10 @@ impl EquilibriumStudy {
     /// delta = 0 each with its mirror image; the degenerate ones that lie on
     /// a line of equilibria grouped into [`Continuum`]s.
     pub fn new(vehicle: &Vehicle, simulation: &Simulation, delta: f64) -> Result<Self, ParamError> {
-        crate::params::finite("delta", delta, "finite (rad)")?;
+        vdsim::params::finite("delta", delta, "finite (rad)")?;
         let model = fixed_steer_model(vehicle, simulation, delta, Initial::default(), 1.0)?;
         let ux = model.simulation().speed.initial();
-        let mu = crate::analysis::grip::friction_bound(model.tire(), 1.0);
+        let mu = crate::grip::friction_bound(model.tire(), 1.0);
         let window = (0.6 * ux, (2.0 * mu * simulation.g / ux).max(1.0));
         let mut study =
             EquilibriumStudy { model, speed: ux, delta, window, equilibria: Vec::new(), continua: Vec::new() };

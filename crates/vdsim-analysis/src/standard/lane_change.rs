@@ -10,7 +10,7 @@
 //!   the steady sideslip at the entry speed) at least
 //!   [`LaneChangeSettings::margin`] inside every lane, its curvature
 //!   reversing over at least [`LaneChangeSettings::transition`]
-//!   ([`crate::path::gate_line`], a quadratic program);
+//!   ([`vdsim::path::gate_line`], a quadratic program);
 //! - it follows the line by lookahead lanekeeping with the Fiala
 //!   feedforward, gain k_LK, and a lookahead that suits the speed: the
 //!   distance that gives the linear closed loop the damping ratio
@@ -23,20 +23,20 @@
 //!
 //! **The speed bound**: the same line with no margin has the course's least
 //! peak curvature kappa_0 for this body; a point mass with the tires'
-//! quasi-steady lateral grip ay_max ([`crate::analysis::grip`]) can drive it
+//! quasi-steady lateral grip ay_max ([`crate::grip`]) can drive it
 //! up to v = sqrt(ay_max / kappa_0). It shows how close the car and its
 //! driver come to what the course allows.
 
-use crate::analysis::grip::lateral_grip;
-use crate::analysis::lanekeeping::lookahead_for_damping;
-use crate::analysis::linear::LinearBicycle;
-use crate::analysis::path_tracking::{PathTracking, body_extent};
-use crate::path::gate_line::{Body, GateLine, LineSettings};
-use crate::path::lane_change::LaneChange;
-use crate::{
+use crate::grip::lateral_grip;
+use crate::lanekeeping::lookahead_for_damping;
+use crate::linear::LinearBicycle;
+use crate::path_tracking::{PathTracking, body_extent};
+use std::sync::Arc;
+use vdsim::path::gate_line::{Body, GateLine, LineSettings};
+use vdsim::path::lane_change::LaneChange;
+use vdsim::{
     Driver, Feedforward, History, Initial, Lanekeeping, ParamError, Path, Simulation, Simulator, Speed, Vehicle,
 };
-use std::sync::Arc;
 
 /// Settings of the test's driver.
 #[derive(Clone, Debug, PartialEq)]
@@ -123,7 +123,7 @@ pub fn body(vehicle: &Vehicle, course: LaneChange) -> Result<Body, ParamError> {
     Ok(Body { rear, front, width })
 }
 
-fn path_error(course: LaneChange) -> impl Fn(crate::PathError) -> ParamError {
+fn path_error(course: LaneChange) -> impl Fn(vdsim::PathError) -> ParamError {
     move |e| ParamError::Controller(format!("the {} course: {e}", course.name()))
 }
 

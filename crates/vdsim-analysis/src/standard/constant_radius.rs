@@ -12,11 +12,11 @@
 //! leaves the path or the lateral acceleration stops growing.
 
 use super::regression;
-use crate::{
+use std::sync::Arc;
+use vdsim::{
     Driver, Feedforward, History, Initial, Lanekeeping, ParamError, Path, Simulation, Simulator, Speed, Table1D,
     Vehicle,
 };
-use std::sync::Arc;
 
 /// Settings of the test.
 #[derive(Clone, Debug, PartialEq)]
@@ -81,8 +81,8 @@ pub fn constant_radius(
     base: &Simulation,
     s: &ConstantRadiusSettings,
 ) -> Result<Vec<CircleRun>, ParamError> {
-    crate::params::positive("radius", s.radius, "finite and > 0 (m)")?;
-    crate::params::positive("ramp", s.ramp, "finite and > 0 (m/s^2)")?;
+    vdsim::params::positive("radius", s.radius, "finite and > 0 (m)")?;
+    vdsim::params::positive("ramp", s.ramp, "finite and > 0 (m/s^2)")?;
     let t_end = (s.v_end - s.v_start) / s.ramp;
     let speed = Table1D::new(vec![0.0, t_end], vec![s.v_start, s.v_end])
         .map_err(|source| ParamError::Table { key: "speed ramp".into(), source })?;

@@ -9,7 +9,7 @@ pub mod lane_change;
 pub mod sine_dwell;
 pub mod step_steer;
 
-use crate::{History, ParamError};
+use vdsim::{History, ParamError};
 
 /// Why a standard test could not be done.
 #[derive(Debug, thiserror::Error)]

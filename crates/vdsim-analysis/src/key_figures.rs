@@ -3,8 +3,8 @@
 //! step-response metrics of r, Uy and ay. What a sweep's rows, a comparison's
 //! table and `summary.json` report.
 
-use crate::analysis::step_response::{StepMetrics, settled, step_metrics};
-use crate::{Driver, History, StepSteer};
+use crate::step_response::{StepMetrics, settled, step_metrics};
+use vdsim::{Driver, History, StepSteer};
 
 /// The key figures of a run.
 #[derive(Clone, Debug, PartialEq)]
@@ -42,9 +42,9 @@ pub fn unsettled(t: &[f64], y: &[f64], t_step: f64, m: &StepMetrics, name: &str)
         format!(
             "{name} has not settled by the end (t = {} s): it still moves by {:.1}% of its change over the last {} s, \
              so its steady state, rise, response and settling times and overshoot are left out",
-            crate::display::short(end),
+            vdsim::display::short(end),
             100.0 * worst,
-            crate::display::short(window)
+            vdsim::display::short(window)
         )
     })
 }

@@ -1,11 +1,11 @@
 //! The standard tests' metrics on signals with known answers, and the
 //! sine-with-dwell's A against the linear bicycle's closed form.
 
-use vdsim::analysis::linear::LinearBicycle;
-use vdsim::standard::sine_dwell::{
+use vdsim::{Driver, History, Quantity, Simulation, Vehicle};
+use vdsim_analysis::linear::LinearBicycle;
+use vdsim_analysis::standard::sine_dwell::{
     SineDwellSettings, amplitudes, criteria_met, double_integral, find_a, run_metrics, sine_dwell,
 };
-use vdsim::{Driver, History, Quantity, Simulation, Vehicle};
 
 fn history(columns: &[(&str, Vec<f64>)]) -> History {
     let q = columns.iter().map(|(n, _)| Quantity::new(n, "", "")).collect();
@@ -280,7 +280,7 @@ fn the_linear_bicycle_passes_the_sine_with_dwell() {
 
 #[test]
 fn the_step_steer_finds_four_metres_per_second_squared_and_the_linear_gains() {
-    use vdsim::standard::step_steer::{StepSteerSettings, step_steer};
+    use vdsim_analysis::standard::step_steer::{StepSteerSettings, step_steer};
     let vehicle = Vehicle::handout();
     let s = StepSteerSettings::default();
     let result = step_steer(&vehicle, &Simulation::default(), &s).unwrap();
@@ -331,7 +331,7 @@ fn iso_7401_response_times_equal_the_linear_bicycles_closed_form() {
     // ISO 7401: times from the 50% point of the steer, to 90% of the steady
     // value measured from before the steer. The closed form's crossing by
     // bisection on the exact response; the test's from its RK4 history.
-    use vdsim::standard::step_steer::{StepSteerSettings, step_steer};
+    use vdsim_analysis::standard::step_steer::{StepSteerSettings, step_steer};
     let vehicle = Vehicle::handout();
     let s = StepSteerSettings::default();
     let base = Simulation { small_angle: true, integrator: vdsim::IntegratorKind::Rk4, ..Simulation::default() };
@@ -362,8 +362,8 @@ fn iso_7401_response_times_equal_the_linear_bicycles_closed_form() {
 
 #[test]
 fn a_target_the_vehicle_cannot_reach_is_not_a_result() {
-    use vdsim::standard::TestError;
-    use vdsim::standard::step_steer::{StepSteerSettings, step_steer};
+    use vdsim_analysis::standard::TestError;
+    use vdsim_analysis::standard::step_steer::{StepSteerSettings, step_steer};
     let slippery = Vehicle {
         mu_peak: vdsim::PerWheel::splat(0.05),
         mu_slide: vdsim::PerWheel::splat(0.05),
@@ -374,7 +374,7 @@ fn a_target_the_vehicle_cannot_reach_is_not_a_result() {
     let err = step_steer(&slippery, &base, &StepSteerSettings::default()).unwrap_err();
     assert!(matches!(err, TestError::Unreachable { .. }), "{err}");
     assert!(err.to_string().contains("4 m/s^2") && err.to_string().contains("the most it reached was"), "{err}");
-    let err = vdsim::standard::j_turn::j_turn(&slippery, &base, &Default::default()).unwrap_err();
+    let err = vdsim_analysis::standard::j_turn::j_turn(&slippery, &base, &Default::default()).unwrap_err();
     assert!(matches!(err, TestError::Unreachable { .. }), "{err}");
     let err = sine_dwell(&slippery, &base, &SineDwellSettings::default()).unwrap_err();
     assert!(err.to_string().contains("0.3 g"), "{err}");
@@ -382,7 +382,7 @@ fn a_target_the_vehicle_cannot_reach_is_not_a_result() {
 
 #[test]
 fn the_constant_radius_gradient_is_the_linear_bicycles() {
-    use vdsim::standard::constant_radius::{ConstantRadiusSettings, constant_radius};
+    use vdsim_analysis::standard::constant_radius::{ConstantRadiusSettings, constant_radius};
     let vehicle = Vehicle::handout();
     let settings = ConstantRadiusSettings { v_end: 30.0, ..ConstantRadiusSettings::default() };
     let runs = constant_radius(&vehicle, &Simulation::default(), &settings).unwrap();
@@ -395,8 +395,8 @@ fn the_constant_radius_gradient_is_the_linear_bicycles() {
 
 #[test]
 fn the_j_turn_lifts_the_inner_wheels_of_a_tall_car_only() {
-    use vdsim::standard::j_turn::{JTurnSettings, first_lift, j_turn};
     use vdsim::{VehicleModel, Wheel};
+    use vdsim_analysis::standard::j_turn::{JTurnSettings, first_lift, j_turn};
     // A hand-made history: Fz_rr reaches 0 at t = 0.3, Fz_lf at 0.5.
     let t: Vec<f64> = (0..=10).map(|k| k as f64 * 0.1).collect();
     let fall = |at: f64| t.iter().map(|&x| if x >= at - 1e-9 { 0.0 } else { 1000.0 }).collect::<Vec<_>>();
@@ -423,9 +423,10 @@ fn experiments_drop_the_configs_path() {
     // open loop, without projecting onto (and aborting off) that path.
     let path = std::sync::Arc::new(vdsim::Path::circle(30.0).unwrap());
     let base = Simulation { path: Some(path), ..Simulation::default() };
-    let ramp = vdsim::analysis::handling::steer_ramp(&Vehicle::handout(), &base, 1f64.to_radians()).unwrap();
+    let ramp = vdsim_analysis::handling::steer_ramp(&Vehicle::handout(), &base, 1f64.to_radians()).unwrap();
     assert!(ramp.error.is_none() && ramp.history.column("e").is_none(), "{:?}", ramp.error);
-    let step = vdsim::standard::step_steer::step_steer(&Vehicle::handout(), &base, &Default::default()).unwrap();
+    let step =
+        vdsim_analysis::standard::step_steer::step_steer(&Vehicle::handout(), &base, &Default::default()).unwrap();
     assert!(step.error.is_none());
 }
 
@@ -437,7 +438,7 @@ fn handout_with_body() -> Vehicle {
 #[test]
 fn the_handout_car_passes_iso_3888_at_60_kph_within_a_fifth_of_the_courses_bound() {
     use vdsim::path::lane_change::LaneChange;
-    use vdsim::standard::lane_change::{LaneChangeSettings, lane_change};
+    use vdsim_analysis::standard::lane_change::{LaneChangeSettings, lane_change};
     let vehicle = handout_with_body();
     let base = Simulation { tmodel: vdsim::TireModel::Fiala, ..Simulation::default() };
     let driver = Driver::steering(vdsim::StepSteer { delta0: 0.0, deltaf: 0.0, steertime: 0.0 });
@@ -457,10 +458,10 @@ fn the_drivers_line_keeps_the_body_off_every_cone() {
     // The body driven exactly along the line, heading turned from the line's
     // tangent by the sideslip the line allowed for: no cone inside it, on
     // either course, at either end of the speed range.
-    use vdsim::analysis::path_tracking::PathTracking;
     use vdsim::path::gate_line::LineSettings;
     use vdsim::path::lane_change::LaneChange;
-    use vdsim::standard::lane_change::{LaneChangeSettings, driver_line};
+    use vdsim_analysis::path_tracking::PathTracking;
+    use vdsim_analysis::standard::lane_change::{LaneChangeSettings, driver_line};
     let vehicle = Vehicle { front_overhang: Some(0.95), ..handout_with_body() };
     for course in [LaneChange::Iso3888Part2, LaneChange::Iso3888Part1] {
         for kph in [20.0, 60.0, 100.0] {
@@ -507,7 +508,7 @@ fn bicycle_transfer(v: &Vehicle, ux: f64, f: f64) -> (nalgebra::Complex<f64>, na
 
 #[test]
 fn the_frequency_response_of_the_linear_bicycle_is_its_transfer_function() {
-    use vdsim::standard::frequency_response::{FrequencyResponseSettings, frequency_response};
+    use vdsim_analysis::standard::frequency_response::{FrequencyResponseSettings, frequency_response};
     let vehicle = Vehicle::handout();
     let s = FrequencyResponseSettings::default();
     let base = Simulation { small_angle: true, integrator: vdsim::IntegratorKind::Rk4, ..Simulation::default() };

@@ -14,7 +14,7 @@
 
 use super::TestError;
 use super::sine_dwell::{SineDwellSettings, find_a};
-use crate::{
+use vdsim::{
     DataSteer, Driver, History, Initial, LoadModel, ParamError, Simulation, Simulator, Speed, Table1D, Vehicle, Wheel,
 };
 

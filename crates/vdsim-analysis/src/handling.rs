@@ -5,7 +5,7 @@
 //! radius R = Ux/r. So delta - L r/Ux = K ay/g: K is the slope of the handling
 //! diagram's excess steer against ay/g.
 
-use crate::History;
+use vdsim::History;
 
 /// What a handling-diagram run shows.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -86,7 +86,7 @@ pub struct HandlingStudy {
     /// The fit on the linear part, if there were points to fit.
     pub fit: Option<HandlingFit>,
     /// Why the ramp run stopped early, if it did.
-    pub error: Option<crate::SimError>,
+    pub error: Option<vdsim::SimError>,
 }
 
 /// Runs the handling-diagram experiment: `vehicle` at the constant speed of
@@ -96,23 +96,23 @@ pub struct HandlingStudy {
 /// K fitted on the part after RAMP_START + 1 s with |ay| up to 40% of its
 /// peak ([`fit_understeer`]).
 pub fn steer_ramp(
-    vehicle: &crate::Vehicle,
-    simulation: &crate::Simulation,
+    vehicle: &vdsim::Vehicle,
+    simulation: &vdsim::Simulation,
     steer_rate: f64,
-) -> Result<HandlingStudy, crate::ParamError> {
-    crate::params::positive("steer_rate", steer_rate, "finite and > 0 (rad/s)")?;
+) -> Result<HandlingStudy, vdsim::ParamError> {
+    vdsim::params::positive("steer_rate", steer_rate, "finite and > 0 (rad/s)")?;
     let g = simulation.g;
-    let lin = crate::analysis::linear::LinearBicycle::new(vehicle, g);
+    let lin = crate::linear::LinearBicycle::new(vehicle, g);
     let ux = simulation.speed.initial();
     let (l, k_lin) = (lin.wheelbase(), lin.understeer_gradient());
     // The friction the tire itself can reach (1 for a tire without a limit).
-    let mu = crate::analysis::grip::friction_bound(&*simulation.tmodel.build(vehicle)?, 1.0);
+    let mu = crate::grip::friction_bound(&*simulation.tmodel.build(vehicle)?, 1.0);
     let delta_limit = l * mu * g / (ux * ux) + k_lin * mu;
     let t_ramp = (2.0 * delta_limit.abs() / steer_rate).max(5.0);
-    let ramp = simulation.experiment(crate::Speed::Constant(ux), RAMP_START + t_ramp);
+    let ramp = simulation.experiment(vdsim::Speed::Constant(ux), RAMP_START + t_ramp);
     let driver =
-        crate::Driver::steering(crate::RampSteer { delta0: 0.0, deltaramp: steer_rate, steertime: RAMP_START });
-    let sim = crate::Simulator::new(vehicle.clone(), ramp, driver, crate::Initial::default())?;
+        vdsim::Driver::steering(vdsim::RampSteer { delta0: 0.0, deltaramp: steer_rate, steertime: RAMP_START });
+    let sim = vdsim::Simulator::new(vehicle.clone(), ramp, driver, vdsim::Initial::default())?;
     let mut history = History::new();
     let error = sim.run(&mut history).err();
     let fit = fit_understeer(&history, l, g, RAMP_START + 1.0, 0.4);

@@ -2,13 +2,13 @@
 //! and the closed loop's eigenvalues against the simulated decay.
 
 use std::sync::Arc;
-use vdsim::analysis::lanekeeping::ClosedLoop;
-use vdsim::analysis::linear::LinearBicycle;
 use vdsim::path::spline::through_points;
 use vdsim::{
     Driver, Feedforward, History, Initial, Lanekeeping, Path, PathError, Simulation, Simulator, Speed, TireModel,
     Vehicle,
 };
+use vdsim_analysis::lanekeeping::ClosedLoop;
+use vdsim_analysis::linear::LinearBicycle;
 
 fn run(simulation: Simulation, law: Lanekeeping, initial: Initial) -> History {
     let sim = Simulator::new(Vehicle::handout(), simulation, Driver::steering(law), initial).unwrap();
@@ -198,7 +198,7 @@ fn the_fiala_feedforward_inverts_the_tire() {
 
 #[test]
 fn the_speed_profile_stays_within_the_friction_circle() {
-    use vdsim::analysis::speed_profile::{ProfileLimits, speed_profile};
+    use vdsim_analysis::speed_profile::{ProfileLimits, speed_profile};
     // A closed track of straights and clothoid corners, and an open S-curve.
     let track = Path::from_curvature(
         731.3,

@@ -16,8 +16,8 @@
 //! makes each pass twice around, so the profile joins up at the start; an
 //! open path starts at its steady-state speed at s = 0.
 
-use crate::path::Path;
-use crate::table::Table1D;
+use vdsim::Table1D;
+use vdsim::path::Path;
 
 /// The limits of a speed profile.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -14,14 +14,14 @@
 //! bound a point mass with these tires would have, as the ISO 3888 speed
 //! bound uses it.
 
-use crate::{Axle, LoadModel, Simulation, Tire, Vehicle, loads};
+use vdsim::{Axle, LoadModel, Simulation, Tire, Vehicle, loads};
 
 /// The slip angles searched for each tire's peak, rad: 0 to 0.6, every 1e-4.
 const SEARCH: (f64, usize) = (0.6, 6000);
 
 /// The largest |Fy| (N) `tire` gives on `axle`'s two wheels together at the
 /// loads `fz` (N) for a pure slip angle between 0 and 0.6 rad.
-pub fn axle_peak(tire: &dyn Tire, axle: Axle, fz: &crate::PerWheel<f64>) -> f64 {
+pub fn axle_peak(tire: &dyn Tire, axle: Axle, fz: &vdsim::PerWheel<f64>) -> f64 {
     let (top, steps) = SEARCH;
     let [l, r] = axle.wheels();
     (0..=steps)
@@ -36,7 +36,7 @@ pub fn axle_peak(tire: &dyn Tire, axle: Axle, fz: &crate::PerWheel<f64>) -> f64 
 /// largest |Fy| / fz for a pure slip angle from 0 to 0.6 rad; None where
 /// |Fy| still grows at 0.6 rad (a tire without a friction limit, the linear
 /// one) or at no load.
-pub fn peak_friction(tire: &dyn Tire, wheel: crate::Wheel, fz: f64) -> Option<f64> {
+pub fn peak_friction(tire: &dyn Tire, wheel: vdsim::Wheel, fz: f64) -> Option<f64> {
     if fz.is_nan() || fz <= 0.0 {
         return None;
     }
@@ -53,7 +53,7 @@ pub fn peak_friction(tire: &dyn Tire, wheel: crate::Wheel, fz: f64) -> Option<f6
 pub fn least_peak_friction(vehicle: &Vehicle, simulation: &Simulation, tire: &dyn Tire) -> f64 {
     let statics = Simulation { loads: LoadModel::Static, ..simulation.clone() };
     let fz = loads(&statics, vehicle, [0.0, 0.0]);
-    let found: Vec<f64> = crate::Wheel::ALL.iter().filter_map(|&w| peak_friction(tire, w, fz[w])).collect();
+    let found: Vec<f64> = vdsim::Wheel::ALL.iter().filter_map(|&w| peak_friction(tire, w, fz[w])).collect();
     if found.len() == 4 {
         found.iter().fold(f64::INFINITY, |m, &v| m.min(v))
     } else {
@@ -61,13 +61,7 @@ pub fn least_peak_friction(vehicle: &Vehicle, simulation: &Simulation, tire: &dy
     }
 }
 
-/// The largest friction coefficient `tire` may reach on any wheel, from the
-/// tire itself ([`Tire::friction_limit`]); `fallback` for a tire without a
-/// friction limit (the linear one). For sizing windows and envelopes.
-pub fn friction_bound(tire: &dyn Tire, fallback: f64) -> f64 {
-    let limits: Vec<f64> = crate::Wheel::ALL.iter().filter_map(|&w| tire.friction_limit(w)).collect();
-    if limits.is_empty() { fallback } else { limits.iter().fold(0.0f64, |m, &v| m.max(v)) }
-}
+pub use vdsim::tire::friction_bound;
 
 /// The quasi-steady lateral grip of `vehicle` on `tire` (see the module),
 /// m/s^2, at the static loads of `simulation`'s g.
@@ -82,15 +76,15 @@ pub fn lateral_grip(vehicle: &Vehicle, simulation: &Simulation, tire: &dyn Tire)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::TireModel;
+    use vdsim::TireModel;
 
     #[test]
     fn a_saturating_tires_grip_is_its_peak_friction_and_the_weaker_axles() {
         // The coupled Fiala tire with mu_peak = mu_slide slides at mu Fz: the
         // grip is mu g, set by the axle with the lower mu.
         let vehicle = Vehicle {
-            mu_peak: crate::PerWheel([1.0, 1.0, 0.9, 0.9]),
-            mu_slide: crate::PerWheel([1.0, 1.0, 0.9, 0.9]),
+            mu_peak: vdsim::PerWheel([1.0, 1.0, 0.9, 0.9]),
+            mu_slide: vdsim::PerWheel([1.0, 1.0, 0.9, 0.9]),
             ..Vehicle::handout()
         };
         let simulation = Simulation { tmodel: TireModel::Fiala, ..Simulation::default() };
@@ -104,7 +98,7 @@ mod tests {
         let vehicle = Vehicle::handout();
         let linear = Simulation::default();
         let tire = linear.tmodel.build(&vehicle).unwrap();
-        assert_eq!(peak_friction(&*tire, crate::Wheel::Lf, 4000.0), None);
+        assert_eq!(peak_friction(&*tire, vdsim::Wheel::Lf, 4000.0), None);
         assert_eq!(least_peak_friction(&vehicle, &linear, &*tire), 1.2, "the road's mu_peak");
         // The handout's Fiala (mu_peak 1.2, mu_slide 0.8) peaks below mu_peak.
         let fiala = Simulation { tmodel: TireModel::Fiala, ..Simulation::default() };

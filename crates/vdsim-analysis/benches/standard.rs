@@ -5,8 +5,8 @@
 //! `cargo bench -p vdsim --bench standard`
 
 use divan::{Bencher, black_box};
-use vdsim::standard::sine_dwell::{SineDwellSettings, amplitudes, sine_dwell};
 use vdsim::{Driver, History, Initial, Simulation, Simulator, SineDwell, Speed, TireModel, Vehicle};
+use vdsim_analysis::standard::sine_dwell::{SineDwellSettings, amplitudes, sine_dwell};
 
 fn vehicle() -> Vehicle {
     Vehicle { steering_ratio: Some(16.0), ..Vehicle::handout() }

@@ -11,7 +11,7 @@
 //! steady), and the steady gains per handwheel angle (or road-wheel angle
 //! without a steering ratio). The step-response metrics of `summary.json`
 //! come from the same function
-//! ([`crate::analysis::step_response::step_metrics_from`]).
+//! ([`crate::step_response::step_metrics_from`]).
 //!
 //! The steady state is the value at the end of the run, trusted only if the
 //! response has settled: over the last second it stays within 0.5% of the
@@ -19,9 +19,9 @@
 //! [`TestError::Unreachable`], not a result.
 
 use super::TestError;
-use crate::analysis::linear::LinearBicycle;
-use crate::analysis::step_response::{StepMetrics, settled, step_metrics_from};
-use crate::{DataSteer, Driver, History, Initial, ParamError, Simulation, Simulator, Speed, Table1D, Vehicle};
+use crate::linear::LinearBicycle;
+use crate::step_response::{StepMetrics, settled, step_metrics_from};
+use vdsim::{DataSteer, Driver, History, Initial, ParamError, Simulation, Simulator, Speed, Table1D, Vehicle};
 
 /// Settings of the test (the standard's values by default).
 #[derive(Clone, Debug, PartialEq)]
@@ -115,7 +115,7 @@ pub const MAX_STEP: f64 = std::f64::consts::FRAC_PI_4;
 /// the metrics of the last run. A target the vehicle cannot reach within
 /// 1% is [`TestError::Unreachable`].
 pub fn step_steer(vehicle: &Vehicle, base: &Simulation, s: &StepSteerSettings) -> Result<StepSteerResult, TestError> {
-    crate::params::positive("ay_target", s.ay_target, "finite and > 0 (m/s^2)")?;
+    vdsim::params::positive("ay_target", s.ay_target, "finite and > 0 (m/s^2)")?;
     let gain = LinearBicycle::new(vehicle, base.g).steady_gains(s.speed).lateral_acceleration;
     let mut delta = (s.ay_target / gain).min(MAX_STEP);
     let (mut history, mut error) = run(vehicle, base, s, delta)?;

@@ -16,8 +16,8 @@
 //! eigenvalue has a negative real part; its damping is that of the least
 //! damped oscillatory pair, zeta = -Re(lambda)/|lambda|.
 
-use crate::analysis::linear::LinearBicycle;
-use crate::integrate::Complex;
+use crate::linear::LinearBicycle;
+use vdsim::integrate::Complex;
 
 /// The closed loop at one speed.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,7 +41,7 @@ impl ClosedLoop {
             0.0, 1.0, 0.0, 0.0,
         );
         // NaN where the matrix has no eigenvalues to compute (non-finite entries).
-        let eigenvalues = crate::stability::eigenvalues(nalgebra::DMatrix::from_column_slice(4, 4, acl.as_slice()))
+        let eigenvalues = vdsim::stability::eigenvalues(nalgebra::DMatrix::from_column_slice(4, 4, acl.as_slice()))
             .unwrap_or_else(|| vec![Complex::new(f64::NAN, f64::NAN); 4]);
         ClosedLoop { speed, eigenvalues }
     }
@@ -108,7 +108,7 @@ pub struct LanekeepingStudy {
 impl LanekeepingStudy {
     /// The study of `vehicle` (gravity `g`, m/s^2) at `speeds` (m/s) with
     /// gain `k_lk` (rad/m) and lookahead `x_la` (m).
-    pub fn new(vehicle: &crate::Vehicle, g: f64, speeds: &[f64], k_lk: f64, x_la: f64, zeta: f64) -> Self {
+    pub fn new(vehicle: &vdsim::Vehicle, g: f64, speeds: &[f64], k_lk: f64, x_la: f64, zeta: f64) -> Self {
         let model = LinearBicycle::new(vehicle, g);
         LanekeepingStudy {
             k_lk,

@@ -1,8 +1,8 @@
 //! Equilibria of the fixed-steer lateral model (issue 12): lines of
 //! equilibria reported as lines, mirror images complete.
 
-use vdsim::analysis::equilibria::{EquilibriumStudy, EquilibriumType, LineKind};
 use vdsim::{Simulation, TireModel, Vehicle, Wheel};
+use vdsim_analysis::equilibria::{EquilibriumStudy, EquilibriumType, LineKind};
 
 fn study(small_angle: bool, delta_deg: f64) -> EquilibriumStudy {
     let sim = Simulation { tmodel: TireModel::Fiala, small_angle, ..Simulation::default() };

@@ -31,9 +31,9 @@
 //! - the phase lags of r and ay at 1 Hz, deg (positive: the response lags).
 
 use super::TestError;
-use crate::analysis::linear::LinearBicycle;
-use crate::{Driver, History, Initial, ParamError, Simulation, Simulator, Speed, Vehicle};
+use crate::linear::LinearBicycle;
 use std::f64::consts::TAU;
+use vdsim::{Driver, History, Initial, ParamError, Simulation, Simulator, Speed, Vehicle};
 
 /// Settings of the test (ISO 7401's speed and amplitude by default).
 #[derive(Clone, Debug, PartialEq)]
@@ -92,7 +92,7 @@ pub struct SweptSine {
     pub steertime: f64,
 }
 
-impl crate::steering::OpenLoopSteer for SweptSine {
+impl vdsim::steering::OpenLoopSteer for SweptSine {
     const NAME: &'static str = "swept_sine";
 
     fn angle(&self, t: f64) -> f64 {
@@ -118,9 +118,9 @@ impl crate::steering::OpenLoopSteer for SweptSine {
     }
 
     fn check(&self) -> Result<(), ParamError> {
-        crate::params::finite("amplitude", self.amplitude, "finite (rad)")?;
-        crate::params::positive("f_start", self.f_start, "finite and > 0 (Hz)")?;
-        crate::params::positive("sweep", self.sweep, "finite and > 0 (s)")?;
+        vdsim::params::finite("amplitude", self.amplitude, "finite (rad)")?;
+        vdsim::params::positive("f_start", self.f_start, "finite and > 0 (Hz)")?;
+        vdsim::params::positive("sweep", self.sweep, "finite and > 0 (s)")?;
         if !(self.f_end > self.f_start && self.f_end.is_finite()) {
             return Err(ParamError::OutOfRange {
                 key: "f_end".into(),
@@ -213,7 +213,7 @@ fn unwrap_deg(phases: &[f64]) -> Vec<f64> {
             None => p,
             Some(&last) => {
                 let last = last.to_radians();
-                last + crate::path::wrap_angle(p - last)
+                last + vdsim::path::wrap_angle(p - last)
             }
         };
         out.push(next.to_degrees());
@@ -255,7 +255,7 @@ pub fn frequency_response(
     base: &Simulation,
     s: &FrequencyResponseSettings,
 ) -> Result<FrequencyResponseResult, TestError> {
-    crate::params::positive("ay_amplitude", s.ay_amplitude, "finite and > 0 (m/s^2)")?;
+    vdsim::params::positive("ay_amplitude", s.ay_amplitude, "finite and > 0 (m/s^2)")?;
     if s.frequencies.is_empty() || s.frequencies.iter().any(|f| !(*f > 0.0 && f.is_finite())) {
         return Err(ParamError::OutOfRange {
             key: "frequencies".into(),

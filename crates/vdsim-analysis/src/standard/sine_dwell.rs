@@ -37,7 +37,7 @@
 //! from its path at BOS is reported.
 
 use super::{TestError, regression, value_at};
-use crate::{Driver, History, Initial, ParamError, RampSteer, Simulation, Simulator, SineDwell, Speed, Vehicle};
+use vdsim::{Driver, History, Initial, ParamError, RampSteer, Simulation, Simulator, SineDwell, Speed, Vehicle};
 
 /// The handwheel angle that defines BOS (S7.11.6), rad: 5 deg.
 pub const BOS_ANGLE: f64 = 5.0 * std::f64::consts::PI / 180.0;

@@ -1,0 +1,7 @@
+//! The integration tests of `vdsim-analysis`, a module per file: the
+//! analyses and the standard tests on the core's models, through their
+//! public API. One test binary (see `vdsim`'s tests for why).
+
+mod equilibria;
+mod path_following;
+mod standard;
