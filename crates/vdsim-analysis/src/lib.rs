@@ -6,6 +6,8 @@
 //! returns plain data; the CLI and Python call the same functions, figures
 //! are `vdsim-plot`'s and files `vdsim-io`'s.
 
+#![warn(missing_docs)]
+
 pub mod equilibria;
 pub mod grip;
 pub mod handling;

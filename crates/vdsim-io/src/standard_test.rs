@@ -8,6 +8,7 @@ use serde_json::{Value, json};
 use vdsim::path::lane_change::LaneChange;
 use vdsim_analysis::standard::TestError;
 use vdsim_analysis::standard::constant_radius::{CircleRun, ConstantRadiusSettings, constant_radius};
+use vdsim_analysis::standard::direction_name;
 use vdsim_analysis::standard::frequency_response::{
     FrequencyResponseResult, FrequencyResponseSettings, frequency_response,
 };
@@ -16,11 +17,6 @@ use vdsim_analysis::standard::lane_change::{CourseRun, LaneChangeResult, LaneCha
 use vdsim_analysis::standard::sine_dwell::{SineDwellResult, SineDwellSettings, sine_dwell};
 use vdsim_analysis::standard::step_steer::{StepSteerResult, StepSteerSettings, step_steer};
 use vdsim_analysis::step_response::StepMetrics;
-
-/// `left` for a positive direction, else `right`.
-pub fn direction_name(d: f64) -> &'static str {
-    if d > 0.0 { "left" } else { "right" }
-}
 
 /// `test.json` of FMVSS 126 (49 CFR 571.126): A, and per run the events
 /// and metrics of S7.11 with the criteria of S5.2.

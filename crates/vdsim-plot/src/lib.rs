@@ -11,6 +11,7 @@ pub mod fit_figures;
 pub mod font;
 pub mod path_figures;
 pub mod run_figures;
+pub mod standard_figures;
 pub mod style;
 pub mod sweep_figures;
 pub mod tire_curves;

@@ -8,6 +8,7 @@ pub mod j_turn;
 pub mod lane_change;
 pub mod sine_dwell;
 pub mod step_steer;
+pub mod table;
 
 use vdsim::{History, ParamError};
 
@@ -29,6 +30,11 @@ pub enum TestError {
         /// The most the vehicle reached, with its unit.
         reached: String,
     },
+}
+
+/// `left` for a positive direction (a steer to the left first), else `right`.
+pub fn direction_name(d: f64) -> &'static str {
+    if d > 0.0 { "left" } else { "right" }
 }
 
 /// The value of column `name` of `history` at time `t` (s), linearly
