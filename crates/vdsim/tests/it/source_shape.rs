@@ -31,7 +31,6 @@ const KNOWN: &[&str] = &[
     "file:crates/vdsim-sweep/src/fit.rs",
     "file:crates/vdsim/src/layout.rs",
     "file:crates/vdsim/src/simulator.rs",
-    "file:crates/vdsim/src/tire/magic_formula_fit.rs",
     "file:crates/vdsim/src/tire/pacejka.rs",
     "fn:crates/vdsim-cli/src/commands/fit.rs:steady",
     "fn:crates/vdsim-cli/src/commands/run.rs:run",
@@ -64,10 +63,10 @@ const KNOWN: &[&str] = &[
     "fn:crates/vdsim-analysis/src/standard/frequency_response.rs:frequency_response",
     "fn:crates/vdsim-analysis/src/standard/sine_dwell.rs:run_metrics",
     "fn:crates/vdsim-analysis/src/standard/step_steer.rs:step_steer",
-    "fn:crates/vdsim/src/tire/magic_formula_fit.rs:estimate_start",
-    "fn:crates/vdsim/src/tire/magic_formula_fit.rs:fit_entries",
-    "fn:crates/vdsim/src/tire/magic_formula_fit.rs:fit_magic_formula",
-    "fn:crates/vdsim/src/tire/magic_formula_fit.rs:sweeps_of",
+    "fn:crates/vdsim/src/tire/magic_formula_fit/start.rs:estimate_start",
+    "fn:crates/vdsim/src/tire/magic_formula_fit/problem.rs:fit_entries",
+    "fn:crates/vdsim/src/tire/magic_formula_fit/mod.rs:fit_magic_formula",
+    "fn:crates/vdsim/src/tire/magic_formula_fit/sweeps.rs:sweeps_of",
 ];
 
 /// The workspace's crates (each `crates/NAME/src`).
