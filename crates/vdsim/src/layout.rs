@@ -1,69 +1,33 @@
-//! [`Layout`]: the one table of a model's quantities, built from what the
-//! configuration enables.
+//! [`Layout`]: the one table of a model's quantities, built from the parts
+//! the configuration switches on.
 //!
-//! The table lists the states (name, unit, meaning, and the role each plays:
-//! which field of the [`State`] it is, or which controller owns it) and the
-//! recorded columns (name, unit, meaning, and the slot of [`Signals`] each is
-//! read from). Everything that lists states or columns reads it: the state
-//! vector, the history's columns, `vdsim explain`, the trace, the stability
-//! checks and the summary. Indices into the state vector are looked up in the
-//! table once, when it is built; nothing else knows an offset.
-//!
-//! Adding a state or a signal is one entry in [`Layout::new`].
+//! The state vector is the parts' declared states one after the other (the
+//! body, then the model parts the config enables, then the driver's laws),
+//! each state named with its unit, meaning and owning part, and each part's
+//! place a [`Span`]: a part reads and writes only its own slices of x and
+//! dx/dt, and never sees an offset. The recorded columns are listed with the
+//! slot of [`Signals`] each is read from. Everything that lists states or
+//! columns reads the table: the state vector, the history's columns,
+//! `vdsim explain`, the trace, the stability checks and the summary.
 
 use crate::control::Own;
 use crate::model::{Block, Fault};
-use crate::params::{Driver, Initial, ParamError, Simulation, Vehicle};
+use crate::params::{ParamError, Simulation, Vehicle};
+use crate::part::Part;
 use crate::quantity::Quantity;
 use crate::signals::{OWN_SLOTS, Signals};
 use crate::slot;
-use crate::state::{Derivatives, Slip, State};
-use crate::tire::relaxation::SlipRates;
-use crate::wheel::{PerWheel, Wheel};
+use crate::wheel::Wheel;
 use std::ops::Range;
-
-/// What a state is: a field of the vehicle [`State`], or one of a
-/// controller's own states.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum StateRole {
-    /// Lateral velocity Uy, m/s.
-    Uy,
-    /// Yaw rate r, rad/s.
-    R,
-    /// Forward velocity Ux, m/s (longitudinal runs).
-    Ux,
-    /// Spin rate of a wheel, rad/s (longitudinal runs); kept >= 0.
-    Omega(Wheel),
-    /// East position E, m.
-    East,
-    /// North position N, m.
-    North,
-    /// Heading psi, rad.
-    Psi,
-    /// The steering controller's own state number `i`.
-    Steering(usize),
-    /// The torque controller's own state number `i`.
-    Torque(usize),
-    /// Path coordinate s, m (`simulation.path_states`).
-    PathS,
-    /// Lateral error e, m (`simulation.path_states`).
-    PathE,
-    /// Heading error dpsi, rad (`simulation.path_states`).
-    PathDpsi,
-    /// The slip angle a wheel's tire sees, rad (`simulation.relaxation`).
-    SlipAngle(Wheel),
-    /// The slip ratio a wheel's tire sees (`simulation.relaxation` with
-    /// longitudinal states).
-    SlipRatio(Wheel),
-}
 
 /// One state of the table.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateEntry {
     /// Name, unit and meaning.
     pub quantity: Quantity,
-    /// What it is.
-    pub role: StateRole,
+    /// The part whose state it is (`body`, `path_states`, `relaxation`, or
+    /// a law's name).
+    pub part: String,
 }
 
 /// One recorded column of the table (after `t`).
@@ -75,36 +39,83 @@ pub struct Column {
     pub slot: usize,
 }
 
-/// Positions in the state vector of the vehicle's states, looked up in the
-/// table.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct StateIndex {
-    uy: usize,
-    r: usize,
-    ux: Option<usize>,
-    omega: Option<PerWheel<usize>>,
-    east: usize,
-    north: usize,
-    psi: usize,
-    /// s, e, dpsi as states (`simulation.path_states`).
-    path: Option<[usize; 3]>,
-    /// The lagged slip angles and slip ratios (`simulation.relaxation`).
-    slip_angle: Option<PerWheel<usize>>,
-    slip_ratio: Option<PerWheel<usize>>,
+/// A part's place in the state vector: its own states, one after the
+/// other, in the order the part declares them. Its slices of x and dx/dt
+/// are all a part sees.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Span {
+    start: usize,
+    len: usize,
 }
 
-/// Where the controllers' own values are: states in the state vector, and
+impl Span {
+    /// The positions in the state vector.
+    pub fn range(self) -> Range<usize> {
+        self.start..self.start + self.len
+    }
+
+    /// Number of states.
+    pub fn len(self) -> usize {
+        self.len
+    }
+
+    /// Whether the part has no states.
+    pub fn is_empty(self) -> bool {
+        self.len == 0
+    }
+
+    /// The part's states in the state vector `x`.
+    #[inline(always)]
+    pub fn of(self, x: &[f64]) -> &[f64] {
+        &x[self.start..self.start + self.len]
+    }
+
+    /// The part's states (or their rates) in `x`, to write.
+    #[inline(always)]
+    pub fn of_mut(self, x: &mut [f64]) -> &mut [f64] {
+        &mut x[self.start..self.start + self.len]
+    }
+
+    /// The part's own view of one evaluation: its states in `x`, their
+    /// rates in `dxdt`, no signals.
+    #[inline(always)]
+    pub fn own<'a>(self, x: &'a [f64], dxdt: &'a mut [f64]) -> Own<'a> {
+        Own { x: self.of(x), dxdt: self.of_mut(dxdt), signals: &mut [] }
+    }
+}
+
+/// A part of the model with its place in the state vector.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Placed<P> {
+    /// The part.
+    pub part: P,
+    /// Its states' place in the state vector.
+    pub span: Span,
+}
+
+impl<P> Placed<P> {
+    /// `part` at the next of `spans` (the layout's spans, in the order it
+    /// was given the parts).
+    pub fn at(spans: &mut impl Iterator<Item = Span>, part: P) -> Self {
+        Placed { part, span: spans.next().expect("the layout has a span for every part") }
+    }
+}
+
+/// Where one law's own values are: its states in the state vector, and its
 /// states and signals in [`Signals::own`].
+#[derive(Clone, Debug, PartialEq)]
+struct LawSlots {
+    x: Span,
+    states: Range<usize>,
+    signals: Range<usize>,
+    block: Block,
+}
+
+/// The laws' own values in [`Signals::own`].
 #[derive(Clone, Debug, PartialEq, Default)]
 struct OwnLayout {
-    steer_x: Range<usize>,
-    torque_x: Range<usize>,
-    /// In `own`: steering states, steering signals, torque states, torque
-    /// signals, one after the other.
-    steer_states: Range<usize>,
-    steer_signals: Range<usize>,
-    torque_states: Range<usize>,
-    torque_signals: Range<usize>,
+    /// Each law's, in the order the laws were given.
+    laws: Vec<LawSlots>,
     /// Every own value's slot in `own`, block and name, in slot order.
     names: Vec<(usize, Block, String)>,
 }
@@ -117,50 +128,14 @@ pub struct Layout {
     columns: Vec<Column>,
     column_quantities: Vec<Quantity>,
     slots: crate::Slots,
-    index: StateIndex,
+    /// Each part's states: the model's parts, then the laws.
+    spans: Vec<Span>,
     own: OwnLayout,
     /// Slots of [`Signals::flat`] the finite check reads: the vehicle's and
     /// the controllers' (and, with relaxation, every slot).
     used_slots: usize,
     /// Which blocks and quantities `--trace` shows.
     trace_shape: crate::signals::TraceShape,
-}
-
-/// The states every model has, then those of longitudinal runs, then the
-/// world frame: [Uy, r, (Ux, omega x4), E, N, psi].
-fn vehicle_states(simulation: &Simulation) -> Vec<StateEntry> {
-    let entry = |role, name: &str, unit, what: &str| StateEntry { quantity: Quantity::new(name, unit, what), role };
-    let mut states = vec![
-        entry(StateRole::Uy, "Uy", "m/s", "lateral velocity in the body frame, positive left"),
-        entry(StateRole::R, "r", "rad/s", "yaw rate, positive counter-clockwise from above"),
-    ];
-    if simulation.longitudinal {
-        states.push(entry(StateRole::Ux, "Ux", "m/s", "forward velocity in the body frame"));
-        for (q, w) in Quantity::per_wheel("omega", "rad/s", "wheel spin rate").into_iter().zip(Wheel::ALL) {
-            states.push(StateEntry { quantity: q, role: StateRole::Omega(w) });
-        }
-    }
-    states.push(entry(StateRole::East, "E", "m", "east position of the CG in the world frame"));
-    states.push(entry(StateRole::North, "N", "m", "north position of the CG in the world frame"));
-    states.push(entry(StateRole::Psi, "psi", "rad", "heading, counter-clockwise from the E axis"));
-    if simulation.path_states && simulation.path.is_some() {
-        states.push(entry(StateRole::PathS, "s", "m", "arc length along the path"));
-        states.push(entry(StateRole::PathE, "e", "m", "lateral error from the path, positive left of it"));
-        states.push(entry(StateRole::PathDpsi, "dpsi", "rad", "heading error, psi - psi_path"));
-    }
-    if simulation.relaxation {
-        let what = "lagged slip angle, following alpha_kin over sigma_alpha";
-        for (q, w) in Quantity::per_wheel("alpha_t", "rad", what).into_iter().zip(Wheel::ALL) {
-            states.push(StateEntry { quantity: q, role: StateRole::SlipAngle(w) });
-        }
-        if simulation.longitudinal {
-            let what = "lagged slip ratio, following kappa_kin over sigma_kappa";
-            for (q, w) in Quantity::per_wheel("kappa_t", "1", what).into_iter().zip(Wheel::ALL) {
-                states.push(StateEntry { quantity: q, role: StateRole::SlipRatio(w) });
-            }
-        }
-    }
-    states
 }
 
 /// The vehicle's recorded columns: the bicycle issue's first (Uy, r, delta,
@@ -222,13 +197,10 @@ fn vehicle_columns(simulation: &Simulation) -> Vec<Column> {
     cols
 }
 
-/// The controllers' own states (appended to `states`) and the slots of their
-/// states and signals in [`Signals::own`] (appended to `columns`).
-fn controller_entries(
-    driver: &Driver,
-    states: &mut Vec<StateEntry>,
-    columns: &mut Vec<Column>,
-) -> Result<OwnLayout, ParamError> {
+/// The laws' own states and signals: their slots in [`Signals::own`] (each
+/// law's states, then its signals, law after law), appended to `columns`.
+/// `spans` are the laws' places in the state vector.
+fn law_slots(laws: &[(&dyn Part, Block)], spans: &[Span], columns: &mut Vec<Column>) -> Result<OwnLayout, ParamError> {
     let mut own = OwnLayout::default();
     let mut next = 0;
     let mut take = |list: Vec<Quantity>, block: Block, columns: &mut Vec<Column>, names: &mut Vec<_>| {
@@ -240,68 +212,53 @@ fn controller_entries(
         next = range.end;
         range
     };
-    let (steer_states, torque_states) = (driver.steer.states(), driver.torque.states());
-    let first = states.len();
-    own.steer_x = first..first + steer_states.len();
-    own.torque_x = own.steer_x.end..own.steer_x.end + torque_states.len();
-    let roles = (0..steer_states.len()).map(StateRole::Steering).chain((0..torque_states.len()).map(StateRole::Torque));
-    for (q, role) in steer_states.iter().chain(&torque_states).cloned().zip(roles) {
-        states.push(StateEntry { quantity: q, role });
+    for (&(law, block), &x) in laws.iter().zip(spans) {
+        let states = take(law.states(), Block::Integrate, columns, &mut own.names);
+        let signals = take(law.signals(), block, columns, &mut own.names);
+        own.laws.push(LawSlots { x, states, signals, block });
     }
-    let mut names = Vec::new();
-    own.steer_states = take(steer_states, Block::Integrate, columns, &mut names);
-    own.steer_signals = take(driver.steer.signals(), Block::Steering, columns, &mut names);
-    own.torque_states = take(torque_states, Block::Integrate, columns, &mut names);
-    own.torque_signals = take(driver.torque.signals(), Block::Torques, columns, &mut names);
     if next > OWN_SLOTS {
         return Err(ParamError::Controller(format!(
             "the steering and torque controllers have {next} own states and signals together; at most {OWN_SLOTS} fit"
         )));
     }
-    own.names = names;
     Ok(own)
 }
 
 impl Layout {
-    /// The table of a run of `vehicle` in `simulation` driven by `driver`:
-    /// the vehicle's states and columns (the handwheel angle with a steering
-    /// ratio), then the controllers' own. Fails if a
-    /// controller's quantity repeats a name or they need more than
-    /// [`OWN_SLOTS`] values.
-    pub fn new(simulation: &Simulation, vehicle: &Vehicle, driver: &Driver) -> Result<Self, ParamError> {
-        let mut states = vehicle_states(simulation);
+    /// The table of a run of `vehicle` in `simulation` whose model is made
+    /// of `parts` (the body, then those the config switches on) and driven
+    /// by `laws` (each with the block it serves): the state vector is the
+    /// parts' states, then the laws', each part's in its own [`Span`]
+    /// ([`Layout::spans`], in the same order); the columns are the model's
+    /// (the handwheel angle with a steering ratio), then the laws' own
+    /// states and signals. Fails if a law's quantity repeats a name or the
+    /// laws need more than [`OWN_SLOTS`] values.
+    pub fn new(
+        simulation: &Simulation,
+        vehicle: &Vehicle,
+        parts: &[&dyn Part],
+        laws: &[(&dyn Part, Block)],
+    ) -> Result<Self, ParamError> {
+        let mut states = Vec::new();
+        let mut spans = Vec::new();
+        for part in parts.iter().copied().chain(laws.iter().map(|(law, _)| *law)) {
+            let own = part.states();
+            spans.push(Span { start: states.len(), len: own.len() });
+            states.extend(own.into_iter().map(|quantity| StateEntry { quantity, part: part.name().to_string() }));
+        }
         let mut columns = vehicle_columns(simulation);
         if vehicle.steering_ratio.is_some() {
             let q = Quantity::new("delta_sw", "rad", "handwheel angle, delta_lf times the steering ratio");
             columns.push(Column { quantity: q, slot: slot!(delta_sw) });
         }
-        let own = controller_entries(driver, &mut states, &mut columns)?;
+        let own = law_slots(laws, &spans[parts.len()..], &mut columns)?;
         for (i, c) in columns.iter().enumerate() {
             let name = &c.quantity.name;
             if name == "t" || name == "h" || columns[..i].iter().any(|d| &d.quantity.name == name) {
                 return Err(ParamError::Controller(format!("a controller's column `{name}` repeats a column name")));
             }
         }
-        let find = |role| states.iter().position(|s| s.role == role);
-        let required = |role| find(role).expect("every model has Uy, r, E, N and psi");
-        let per_wheel =
-            |role: fn(Wheel) -> StateRole| find(role(Wheel::Lf)).map(|_| PerWheel::from_fn(|w| required(role(w))));
-        let omega = per_wheel(StateRole::Omega);
-        let index = StateIndex {
-            uy: required(StateRole::Uy),
-            r: required(StateRole::R),
-            ux: find(StateRole::Ux),
-            omega,
-            east: required(StateRole::East),
-            north: required(StateRole::North),
-            psi: required(StateRole::Psi),
-            path: match (find(StateRole::PathS), find(StateRole::PathE), find(StateRole::PathDpsi)) {
-                (Some(s), Some(e), Some(d)) => Some([s, e, d]),
-                _ => None,
-            },
-            slip_angle: per_wheel(StateRole::SlipAngle),
-            slip_ratio: per_wheel(StateRole::SlipRatio),
-        };
         let slots = crate::Slots::new(columns.iter().map(|c| c.slot).collect(), crate::signals::SLOTS)
             .expect("every column's slot inside Signals");
         Ok(Layout {
@@ -310,7 +267,7 @@ impl Layout {
             slots,
             states,
             columns,
-            index,
+            spans,
             // The relaxation's slips come after the controllers' slots.
             used_slots: if simulation.relaxation { crate::signals::SLOTS } else { slot!(own) + own.names.len() },
             own,
@@ -320,6 +277,12 @@ impl Layout {
                 loads: simulation.loads,
             },
         })
+    }
+
+    /// Each part's place in the state vector, in the order
+    /// [`Layout::new`] was given the parts, then the laws.
+    pub fn spans(&self) -> &[Span] {
+        &self.spans
     }
 
     /// The states, in state-vector order.
@@ -352,226 +315,21 @@ impl Layout {
         self.states.is_empty()
     }
 
-    /// The block-facing [`State`] from the state vector `x` and the speed
-    /// input `ux_input` (m/s; used when Ux is not a state). A wheel spin below
-    /// zero reads as 0 (a braked wheel locks, it does not turn backwards).
+    /// Law number `law`'s part of one evaluation (in the order
+    /// [`Layout::new`] was given the laws): its states in `x`, their rates in
+    /// `dxdt`, and its signal slots in `own` (cleared); its states are copied
+    /// into their slots of `own`, to be recorded. A law without states or
+    /// signals (most of them) gets empty slices.
     #[inline(always)]
-    pub fn state(&self, x: &[f64], ux_input: f64) -> State {
-        let ix = &self.index;
-        State {
-            ux: ix.ux.map_or(ux_input, |i| x[i]),
-            uy: x[ix.uy],
-            r: x[ix.r],
-            omega: ix.omega.map_or(PerWheel::splat(0.0), |o| PerWheel::from_fn(|w| x[o[w]].max(0.0))),
-            east: x[ix.east],
-            north: x[ix.north],
-            psi: x[ix.psi],
+    pub fn own<'a>(&self, law: usize, x: &'a [f64], dxdt: &'a mut [f64], own: &'a mut [f64; OWN_SLOTS]) -> Own<'a> {
+        let o = &self.own.laws[law];
+        if o.states.is_empty() && o.signals.is_empty() {
+            return Own { x: &[], dxdt: &mut [], signals: &mut [] };
         }
-    }
-
-    /// The world pose (E, N, psi) in `x` (m, m, rad), read from the state
-    /// vector itself.
-    #[inline(always)]
-    pub fn pose(&self, x: &[f64]) -> (f64, f64, f64) {
-        (x[self.index.east], x[self.index.north], x[self.index.psi])
-    }
-
-    /// The path coordinates held as states (`simulation.path_states`): s
-    /// (m, unwrapped), e (m), dpsi (rad); None when they are projections.
-    #[inline(always)]
-    pub fn path_states(&self, x: &[f64]) -> Option<[f64; 3]> {
-        self.index.path.map(|[s, e, d]| [x[s], x[e], x[d]])
-    }
-
-    /// Writes the path coordinates' rates (s', e', dpsi') into `dxdt`, when
-    /// they are states.
-    #[inline(always)]
-    pub fn write_path_rates(&self, rates: (f64, f64, f64), dxdt: &mut [f64]) {
-        if let Some([s, e, d]) = self.index.path {
-            (dxdt[s], dxdt[e], dxdt[d]) = rates;
-        }
-    }
-
-    /// The slips the tires see, held as states (`simulation.relaxation`):
-    /// alpha_t (rad) and kappa_t per wheel (kappa_t 0 without longitudinal
-    /// states); None when the tires see the kinematic slips.
-    #[inline(always)]
-    pub fn lagged_slips(&self, x: &[f64]) -> Option<Slip> {
-        let alpha = self.index.slip_angle?;
-        let kappa = self.index.slip_ratio.map_or(PerWheel::splat(0.0), |k| k.map(|_, i| x[i]));
-        Some(Slip { alpha: alpha.map(|_, i| x[i]), kappa })
-    }
-
-    /// Writes the lagged slips' rates into `dxdt` (`simulation.relaxation`).
-    #[inline(always)]
-    pub fn write_slip_rates(&self, rates: &SlipRates, dxdt: &mut [f64]) {
-        if let Some(a) = self.index.slip_angle {
-            for w in Wheel::ALL {
-                dxdt[a[w]] = rates.alpha[w];
-            }
-        }
-        if let Some(k) = self.index.slip_ratio {
-            for w in Wheel::ALL {
-                dxdt[k[w]] = rates.kappa[w];
-            }
-        }
-    }
-
-    /// Sets the lagged slips in `x` to `slip` (a run starts with the tires
-    /// at their kinematic slips).
-    pub fn set_lagged_slips(&self, slip: &Slip, x: &mut [f64]) {
-        if let Some(a) = self.index.slip_angle {
-            for w in Wheel::ALL {
-                x[a[w]] = slip.alpha[w];
-            }
-        }
-        if let Some(k) = self.index.slip_ratio {
-            for w in Wheel::ALL {
-                x[k[w]] = slip.kappa[w];
-            }
-        }
-    }
-
-    /// Ux of `state`: its state Ux in a longitudinal run, else `input` (m/s).
-    #[inline(always)]
-    pub fn ux_input(&self, state: &State, input: f64) -> f64 {
-        if self.index.ux.is_some() { state.ux } else { input }
-    }
-
-    /// Writes the vehicle's derivatives `d` into `dxdt` (the controllers
-    /// write their own states' derivatives).
-    #[inline(always)]
-    pub fn write_derivatives(&self, d: &Derivatives, dxdt: &mut [f64]) {
-        let ix = &self.index;
-        dxdt[ix.uy] = d.duy;
-        dxdt[ix.r] = d.dr;
-        if let Some(i) = ix.ux {
-            dxdt[i] = d.dux;
-        }
-        if let Some(o) = ix.omega {
-            for w in Wheel::ALL {
-                dxdt[o[w]] = d.domega[w];
-            }
-        }
-        dxdt[ix.east] = d.deast;
-        dxdt[ix.north] = d.dnorth;
-        dxdt[ix.psi] = d.dpsi;
-    }
-
-    /// The controllers' parts of one evaluation: clears the slots of `own`
-    /// the controllers use, copies their states from `x` into theirs (to be
-    /// recorded) and hands each controller its states, derivatives and
-    /// signal slots. Slots no controller uses are left as they are (0 in a
-    /// [`Signals::default`], and no evaluation writes them).
-    #[inline(always)]
-    pub fn controller_parts<'a>(
-        &self,
-        x: &'a [f64],
-        dxdt: &'a mut [f64],
-        own: &'a mut [f64; OWN_SLOTS],
-    ) -> (Own<'a>, Own<'a>) {
-        let o = &self.own;
-        if o.names.is_empty() {
-            // Controllers without states or signals (most of them): nothing to cut.
-            let none = || Own { x: &[], dxdt: &mut [], signals: &mut [] };
-            return (none(), none());
-        }
-        own[..o.names.len()].fill(0.0);
-        own[o.steer_states.clone()].copy_from_slice(&x[o.steer_x.clone()]);
-        own[o.torque_states.clone()].copy_from_slice(&x[o.torque_x.clone()]);
-        let (d_steer, d_torque) = dxdt.split_at_mut(o.torque_x.start);
-        let (s_steer, s_torque) = own.split_at_mut(o.torque_states.end);
-        let steer = Own {
-            x: &x[o.steer_x.clone()],
-            dxdt: &mut d_steer[o.steer_x.clone()],
-            signals: &mut s_steer[o.steer_signals.clone()],
-        };
-        let torque = Own {
-            x: &x[o.torque_x.clone()],
-            dxdt: &mut d_torque[..o.torque_x.len()],
-            signals: &mut s_torque[..o.torque_signals.len()],
-        };
-        (steer, torque)
-    }
-
-    /// The initial state vector: `initial`, with Ux defaulting to the speed
-    /// at t = 0, the wheels rolling freely at omega = Ux / Re, the pose to the
-    /// path's start (or the origin), and each controller's states as it sets
-    /// them.
-    pub fn initial_state(
-        &self,
-        initial: &Initial,
-        simulation: &Simulation,
-        vehicle: &Vehicle,
-        driver: &Driver,
-        x: &mut [f64],
-    ) {
-        let ux = initial.ux.unwrap_or_else(|| simulation.speed.value(simulation.t_start, 0.0));
-        let rolling = ux.max(0.0) / vehicle.re.unwrap_or(1.0);
-        let start = simulation.path.as_ref().map_or((0.0, 0.0, 0.0), |p| p.start());
-        let pose = (initial.east.unwrap_or(start.0), initial.north.unwrap_or(start.1), initial.psi.unwrap_or(start.2));
-        let coords = simulation
-            .path
-            .as_ref()
-            .map_or_else(Default::default, |p| p.coordinates(pose.0, pose.1, pose.2, p.nearest_global(pose.0, pose.1)));
-        for (i, s) in self.states.iter().enumerate() {
-            x[i] = match s.role {
-                StateRole::Uy => initial.uy,
-                StateRole::R => initial.r,
-                StateRole::Ux => ux,
-                StateRole::Omega(w) => initial.omega.map_or(rolling, |o| o[w]),
-                StateRole::East => pose.0,
-                StateRole::North => pose.1,
-                StateRole::Psi => pose.2,
-                StateRole::PathS => coords.s,
-                StateRole::PathE => coords.e,
-                StateRole::PathDpsi => coords.dpsi,
-                StateRole::SlipAngle(_) | StateRole::SlipRatio(_) => 0.0, // then the kinematic slips
-                StateRole::Steering(_) | StateRole::Torque(_) => 0.0,
-            };
-        }
-        driver.steer.initial_state(&mut x[self.own.steer_x.clone()]);
-        driver.torque.initial_state(&mut x[self.own.torque_x.clone()]);
-    }
-
-    /// Keeps `x` admissible after a step: wheel spins and the forward speed
-    /// stay >= 0 (the models drive forwards: a braked wheel locks, it does
-    /// not turn backwards, and a car braked to rest stays there instead of
-    /// creeping back by the integrator's overshoot), and the velocities
-    /// (Uy, r, Ux, omega) that have decayed below [`REST`] are snapped to 0,
-    /// so that a car at rest is at rest, not at 1e-167 m/s with every later
-    /// step on denormal numbers.
-    #[inline(always)]
-    pub fn project(&self, x: &mut [f64]) {
-        let snap = |v: &mut f64| {
-            if v.abs() < REST {
-                *v = 0.0;
-            }
-        };
-        snap(&mut x[self.index.uy]);
-        snap(&mut x[self.index.r]);
-        if let Some(u) = self.index.ux {
-            x[u] = x[u].max(0.0);
-            snap(&mut x[u]);
-        }
-        if let Some(o) = self.index.omega {
-            for w in Wheel::ALL {
-                let v = &mut x[o[w]];
-                *v = v.max(0.0);
-                snap(v);
-            }
-        }
-    }
-
-    /// The wheel spins in `x` as they are (rad/s; the blocks read them
-    /// through [`Layout::state`] as max(omega, 0)), or 0 without them.
-    pub fn omega(&self, x: &[f64]) -> PerWheel<f64> {
-        self.index.omega.map_or(PerWheel::splat(0.0), |o| PerWheel::from_fn(|w| x[o[w]]))
-    }
-
-    /// Indices of the states held at a bound at `x`: locked wheels.
-    pub fn held_states(&self, x: &[f64]) -> Vec<usize> {
-        self.index.omega.map_or(Vec::new(), |o| o.0.into_iter().filter(|&i| x[i] <= 0.0).collect())
+        own[o.states.clone()].copy_from_slice(o.x.of(x));
+        let signals = &mut own[o.signals.clone()];
+        signals.fill(0.0);
+        Own { x: o.x.of(x), dxdt: o.x.of_mut(dxdt), signals }
     }
 
     /// Writes the values of [`Layout::columns`] for `signals` into `out`.
@@ -617,15 +375,9 @@ impl Layout {
         lines.join("\n")
     }
 
-    /// The controller (its block) owning the own slot `k` that holds a state.
+    /// The law (its block) owning the own slot `k` that holds a state.
     fn own_block_of_state(&self, k: usize) -> Option<Block> {
-        if self.own.steer_states.contains(&k) {
-            Some(Block::Steering)
-        } else if self.own.torque_states.contains(&k) {
-            Some(Block::Torques)
-        } else {
-            None
-        }
+        self.own.laws.iter().find(|l| l.states.contains(&k)).map(|l| l.block)
     }
 
     /// The first non-finite value of `signals`, in the order the blocks run
@@ -646,10 +398,7 @@ impl Layout {
     }
 }
 
-/// Velocities (m/s, rad/s) below this magnitude are rest: [`Layout::project`]
-/// snaps them to 0. A picometre per second; far below any resolution the
-/// models have, far above the denormal range.
-pub const REST: f64 = 1e-12;
+pub use crate::vehicle_model::rigid_body::REST;
 
 /// The description (unit, meaning) of a history column named `name` in any
 /// configuration of the built-in models and controllers, or `t`.
@@ -676,7 +425,15 @@ pub fn vehicle_column_list(simulation: &Simulation) -> Vec<Quantity> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::Driver;
+    use crate::state::State;
     use crate::steering::StepSteer;
+    use crate::wheel::PerWheel;
+
+    fn layout_of(simulation: Simulation, driver: &Driver) -> Layout {
+        let sim = crate::Simulator::new(Vehicle::handout_full(), simulation, driver.clone(), crate::Initial::default());
+        sim.unwrap().layout().clone()
+    }
 
     #[test]
     fn every_column_reads_its_own_field() {
@@ -700,7 +457,7 @@ mod tests {
         let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.1, steertime: 0.0 });
         for longitudinal in [false, true] {
             let sim = Simulation { longitudinal, ..Simulation::default() };
-            let layout = Layout::new(&sim, &Vehicle::handout(), &driver).unwrap();
+            let layout = layout_of(sim, &driver);
             let mut row = vec![0.0; layout.columns().len()];
             layout.write_row(&s, &mut row);
             let at = |name: &str| row[layout.columns().iter().position(|c| c.quantity.name == name).unwrap()];
@@ -724,29 +481,34 @@ mod tests {
     }
 
     #[test]
-    fn the_state_vector_round_trips_through_the_table() {
+    fn the_state_vector_is_the_parts_states_one_after_the_other() {
         let driver = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.1, steertime: 0.0 });
-        let sim = Simulation { longitudinal: true, ..Simulation::default() };
-        let layout = Layout::new(&sim, &Vehicle::handout(), &driver).unwrap();
-        let names: Vec<&str> = layout.state_quantities().iter().map(|q| q.name.as_str()).collect();
-        assert_eq!(names, ["Uy", "r", "Ux", "omega_lf", "omega_rf", "omega_lr", "omega_rr", "E", "N", "psi"]);
-        let x: Vec<f64> = (1..=10).map(f64::from).collect();
-        let s = layout.state(&x, 99.0);
-        assert_eq!(
-            (s.uy, s.r, s.ux, s.omega.0, s.east, s.north, s.psi),
-            (1.0, 2.0, 3.0, [4.0, 5.0, 6.0, 7.0], 8.0, 9.0, 10.0)
-        );
-        let d = Derivatives {
-            dux: 3.0,
-            duy: 1.0,
-            dr: 2.0,
-            domega: PerWheel([4.0, 5.0, 6.0, 7.0]),
-            deast: 8.0,
-            dnorth: 9.0,
-            dpsi: 10.0,
+        let sim = Simulation { longitudinal: true, relaxation: true, ..Simulation::default() };
+        let vehicle = Vehicle {
+            sigma_alpha: Some(PerWheel::splat(0.3)),
+            sigma_kappa: Some(PerWheel::splat(0.1)),
+            ..Vehicle::handout_full()
         };
-        let mut dxdt = vec![0.0; 10];
-        layout.write_derivatives(&d, &mut dxdt);
-        assert_eq!(dxdt, x);
+        let sim = crate::Simulator::new(vehicle, sim, driver, crate::Initial::default()).unwrap();
+        let layout = sim.layout();
+        let names: Vec<&str> = layout.state_quantities().iter().map(|q| q.name.as_str()).collect();
+        assert_eq!(&names[..10], ["Uy", "r", "Ux", "omega_lf", "omega_rf", "omega_lr", "omega_rr", "E", "N", "psi"]);
+        assert_eq!(
+            &names[10..],
+            [
+                "alpha_t_lf",
+                "alpha_t_rf",
+                "alpha_t_lr",
+                "alpha_t_rr",
+                "kappa_t_lf",
+                "kappa_t_rf",
+                "kappa_t_lr",
+                "kappa_t_rr"
+            ]
+        );
+        let spans: Vec<_> = layout.spans().iter().map(|s| s.range()).collect();
+        assert_eq!(spans, [0..10, 10..18, 18..18, 18..18], "body, relaxation, the two laws");
+        let owners: Vec<&str> = layout.states().iter().map(|s| s.part.as_str()).collect();
+        assert_eq!((owners[0], owners[9], owners[10]), ("body", "body", "relaxation"));
     }
 }

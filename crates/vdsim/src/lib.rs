@@ -76,7 +76,7 @@ pub use integrate::{
     AdaptiveIntegrator, Complex, Dopri5, EULER, Euler, ExplicitRungeKutta, HEUN, Heun, Integrator, IntegratorKind, RK4,
     Rk4, RungeKuttaMethod, StepCounts, Tableau, Tolerances,
 };
-pub use layout::{Column, Layout, StateEntry, StateRole, known_quantity};
+pub use layout::{Column, Layout, Placed, Span, StateEntry, known_quantity};
 pub use loads::{LoadModel, loads};
 pub use model::{Block, Fault, Frozen, Model};
 pub use params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};

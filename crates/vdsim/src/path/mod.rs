@@ -18,6 +18,7 @@
 pub mod gate_line;
 pub mod lane_change;
 pub mod spline;
+pub mod states;
 
 use crate::display::short;
 use std::f64::consts::{PI, TAU};

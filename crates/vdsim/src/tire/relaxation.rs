@@ -35,8 +35,10 @@
 //! relaxation; a step in the kinematic slip reaches the tire after about
 //! sigma / Vx seconds (63% after exactly that).
 
-use crate::layout::Layout;
+use crate::control::Own;
 use crate::params::{ParamError, Simulation, Vehicle};
+use crate::part::Part;
+use crate::quantity::Quantity;
 use crate::state::{Slip, State};
 use crate::tire::Tire;
 use crate::wheel::{PerWheel, Wheel};
@@ -174,21 +176,65 @@ pub struct Relaxed {
     pub lagged: Slip,
 }
 
+impl Relaxation {
+    /// The lagged slips in the part's states `x`: alpha_t per wheel, then
+    /// (with longitudinal states) kappa_t per wheel; kappa_t 0 without.
+    #[inline(always)]
+    pub fn lagged(&self, x: &[f64]) -> Slip {
+        let kappa = if self.longitudinal { PerWheel::from_fn(|w| x[4 + w.index()]) } else { PerWheel::splat(0.0) };
+        Slip { alpha: PerWheel::from_fn(|w| x[w.index()]), kappa }
+    }
+
+    /// Sets the part's states `x` to the slips `slip` (a run starts with the
+    /// tires at their kinematic slips).
+    pub fn set_lagged(&self, slip: &Slip, x: &mut [f64]) {
+        for w in Wheel::ALL {
+            x[w.index()] = slip.alpha[w];
+            if self.longitudinal {
+                x[4 + w.index()] = slip.kappa[w];
+            }
+        }
+    }
+}
+
+impl Part for Relaxation {
+    fn name(&self) -> &str {
+        "relaxation"
+    }
+
+    /// alpha_t per wheel, then with longitudinal states kappa_t per wheel;
+    /// zeros at the start, until the simulator sets the kinematic slips.
+    fn states(&self) -> Vec<Quantity> {
+        let mut states =
+            Quantity::per_wheel("alpha_t", "rad", "lagged slip angle, following alpha_kin over sigma_alpha").to_vec();
+        if self.longitudinal {
+            states.extend(Quantity::per_wheel(
+                "kappa_t",
+                "1",
+                "lagged slip ratio, following kappa_kin over sigma_kappa",
+            ));
+        }
+        states
+    }
+}
+
 #[doc = include_str!("../help/relaxation.md")]
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn relaxation(
-    relaxation: Option<&Relaxation>,
-    layout: &Layout,
-    x: &[f64],
+    relaxation: &Relaxation,
+    own: Own<'_>,
     kinematic: &Slip,
     state: &State,
     fz: &PerWheel<f64>,
     tire: &dyn Tire,
-    dxdt: &mut [f64],
-) -> Option<Relaxed> {
-    let (r, lagged) = (relaxation?, layout.lagged_slips(x)?);
-    let (seen, rates) = r.relax(tire, &lagged, kinematic, state, fz);
-    layout.write_slip_rates(&rates, dxdt);
-    Some(Relaxed { seen, lagged })
+) -> Relaxed {
+    let lagged = relaxation.lagged(own.x);
+    let (seen, rates) = relaxation.relax(tire, &lagged, kinematic, state, fz);
+    for w in Wheel::ALL {
+        own.dxdt[w.index()] = rates.alpha[w];
+        if relaxation.longitudinal {
+            own.dxdt[4 + w.index()] = rates.kappa[w];
+        }
+    }
+    Relaxed { seen, lagged }
 }

@@ -1,10 +1,12 @@
 //! Vehicle models (`simulation.vmodel`): each says how slip angles and slip
 //! ratios follow from the state (the `slips` block) and how the tire forces
-//! move the state (the `derivs` block). One file per model; `body.rs` holds the kinematics both models share.
+//! move the state (the `derivs` block). One file per model; `body.rs` holds the kinematics both models share,
+//! `rigid_body.rs` the body's states (the [`rigid_body::Body`] part).
 
 pub mod bike;
 pub(crate) mod body;
 pub mod fourwheel;
+pub mod rigid_body;
 
 use crate::params::{Simulation, Vehicle};
 use crate::state::{Derivatives, Slip, State, TireForces};

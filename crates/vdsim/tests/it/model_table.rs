@@ -3,7 +3,7 @@
 
 use vdsim::{
     ControlInput, Driver, History, Initial, Law, LoadModel, Memory, Model, Own, Part, PerWheel, Quantity, Simulation,
-    Simulator, StateRole, StepSteer, Vehicle, front_wheels,
+    Simulator, StepSteer, Vehicle, front_wheels,
 };
 
 fn assert_send_sync<T: Send + Sync>() {}
@@ -93,7 +93,7 @@ fn a_controller_state_is_integrated_and_recorded_in_the_table() {
         Simulator::new(Vehicle::handout(), simulation, Driver::steering(LaggedStep { tau, delta }), Initial::default())
             .unwrap();
     let layout = sim.layout();
-    assert_eq!(layout.states().last().unwrap().role, StateRole::Steering(0));
+    assert_eq!(layout.states().last().unwrap().part, "lagged_step");
     let names: Vec<&str> = sim.columns().iter().map(|q| q.name.as_str()).collect();
     assert_eq!(&names[names.len() - 2..], ["delta_c", "delta_cmd"]);
     let mut h = History::new();

@@ -29,8 +29,6 @@ const KNOWN: &[&str] = &[
     "file:crates/vdsim-io/src/matlab_params.rs",
     "file:crates/vdsim-plot/src/figure.rs",
     "file:crates/vdsim-sweep/src/fit.rs",
-    "file:crates/vdsim/src/layout.rs",
-    "file:crates/vdsim/src/simulator.rs",
     "file:crates/vdsim/src/tire/pacejka.rs",
     "fn:crates/vdsim-cli/src/commands/fit.rs:steady",
     "fn:crates/vdsim-cli/src/commands/run.rs:run",
