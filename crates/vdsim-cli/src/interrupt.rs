@@ -5,6 +5,17 @@
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+/// Set once a signal came: the process is exiting with 128 + its number.
+static SIGNALLED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Whether a signal came. A failure after it (a temporary file the clean-up
+/// removed under a writer) is the signal's doing, not the run's: the
+/// process then waits for the signal thread's exit, so its code is 130 or
+/// 143, never 1.
+pub fn signalled() -> bool {
+    SIGNALLED.load(std::sync::atomic::Ordering::SeqCst)
+}
+
 /// Output folders this run created.
 static CREATED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
@@ -30,6 +41,7 @@ pub fn install() {
         let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else { return };
         let _ = std::thread::Builder::new().name("signals".into()).spawn(move || {
             if let Some(signal) = signals.forever().next() {
+                SIGNALLED.store(true, std::sync::atomic::Ordering::SeqCst);
                 clean_up();
                 std::process::exit(128 + signal);
             }

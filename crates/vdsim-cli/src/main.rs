@@ -74,6 +74,9 @@ fn main() -> ExitCode {
     match commands::dispatch(args.command) {
         Ok(()) => ExitCode::SUCCESS,
         Err(failure) => {
+            while interrupt::signalled() {
+                std::thread::park(); // the signal thread exits with 128 + the signal
+            }
             eprintln!("error: {}", chain(&failure.error));
             ExitCode::from(failure.code)
         }

@@ -201,7 +201,8 @@ fn run<'py>(py: Python<'py>, config: &PyConfig, allow_unstable: bool) -> PyResul
 }
 
 /// The Markdown text of `vdsim explain TOPIC --markdown` (the list of topics
-/// without one); other names (`ode45`) lead to their topic.
+/// without one); other names (`ode45`) lead to their topic; a config key
+/// (`vehicle.Ca`) gives its definition, `keys` every key.
 #[pyfunction]
 #[pyo3(signature = (topic = None))]
 fn explain(topic: Option<&str>) -> PyResult<String> {
@@ -210,6 +211,7 @@ fn explain(topic: Option<&str>) -> PyResult<String> {
     match vdsim::explain::lookup(name) {
         Lookup::Found(t) => Ok(t.text),
         Lookup::Alias { note, topic } => Ok(format!("{note}.\n\n{}", topic.text)),
+        Lookup::Key(text) => Ok(text),
         Lookup::Unknown { closest } => {
             let hint =
                 if closest.is_empty() { String::new() } else { format!("; did you mean {}?", closest.join(", ")) };

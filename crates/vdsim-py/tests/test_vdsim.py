@@ -175,6 +175,10 @@ def test_explain_is_the_clis_text():
     p = subprocess.run([cli(), "explain", "--markdown"], capture_output=True, text=True, check=True)
     assert vdsim.explain() == p.stdout
     assert "dopri5" in vdsim.explain("ode45")
+    # A config key's definition, and every key.
+    p = subprocess.run([cli(), "explain", "vehicle.Ca", "--markdown"], capture_output=True, text=True, check=True)
+    assert vdsim.explain("vehicle.Ca") == p.stdout and "N/rad" in p.stdout
+    assert "| `mu_peak` | 1 | required |" in vdsim.explain("keys")
 
 
 def test_analyses_are_their_json_files(tmp_path):

@@ -141,8 +141,65 @@ pub fn listing() -> String {
         }
         out.push('\n');
     }
+    out.push_str("config keys: `vdsim explain keys` lists every one; `vdsim explain vehicle.Ca` shows one.\n\n");
     out.push_str("vdsim explain <name> shows one in full.\n");
     out
+}
+
+/// Every configuration key, section by section, as Markdown tables (name,
+/// unit, default, what it is, and the mode it belongs to): `vdsim explain
+/// keys`, and `docs/keys.md`. Made from the key definitions
+/// ([`crate::params::keys`]).
+pub fn keys_markdown() -> String {
+    use crate::params::keys::{Fallback, all};
+    let mut out = String::from(
+        "# Configuration keys\n\nEvery key of a vdsim config, made from the key definitions \
+         (`vdsim explain keys`; `vdsim explain SECTION.KEY` shows one). Units are SI and radians; \
+         an angle key also takes degrees as `NAME_deg`.\n",
+    );
+    let keys = all();
+    let mut sections: Vec<&str> = Vec::new();
+    for k in &keys {
+        if !sections.contains(&k.section) {
+            sections.push(k.section);
+        }
+    }
+    for section in sections {
+        out.push_str(&format!("\n## [{section}]\n\n| key | unit | default | what | with |\n|---|---|---|---|---|\n"));
+        for k in keys.iter().filter(|k| k.section == section) {
+            let default = match k.default {
+                Fallback::Required => "required".to_string(),
+                Fallback::None => "-".to_string(),
+                Fallback::Value(v) => format!("`{v}`"),
+            };
+            let with: Vec<String> = k.with.iter().map(|(s, m)| format!("{s} = \"{m}\"")).collect();
+            let unit = if k.unit.is_empty() { "-" } else { k.unit };
+            let name =
+                if k.spellings().len() > 1 { format!("`{0}` (`{0}_deg`)", k.name) } else { format!("`{}`", k.name) };
+            let doc = k.doc.replace('|', "\\|");
+            out.push_str(&format!("| {name} | {unit} | {default} | {doc} | {} |\n", with.join(", ")));
+        }
+    }
+    out
+}
+
+/// The definitions of the key `name` (`vehicle.Ca`, `driver.deltaf_deg`,
+/// or a bare `Ca` found in one section only), each as
+/// [`Key::explain`](crate::params::keys::Key::explain) gives it; several
+/// where modes share a name (`driver.delta0`). None for no such key.
+pub fn key_text(name: &str) -> Option<String> {
+    use crate::params::keys::all;
+    let named =
+        |k: &&crate::params::keys::Key| k.spellings().iter().any(|s| s == name.rsplit('.').next().unwrap_or(name));
+    let found: Vec<_> = match name.split_once('.') {
+        Some((section, _)) => all().into_iter().filter(|k| k.section == section).filter(named).collect(),
+        None => {
+            let found: Vec<_> = all().into_iter().filter(named).collect();
+            let first = found.first().map(|k| k.section);
+            if found.iter().all(|k| Some(k.section) == first) { found } else { Vec::new() }
+        }
+    };
+    (!found.is_empty()).then(|| found.iter().map(|k| k.explain()).collect::<Vec<_>>().join("\n"))
 }
 
 /// Other names users know topics by: MATLAB's solvers, the standards'
@@ -194,10 +251,12 @@ pub enum Lookup {
         /// The topic it points to.
         topic: Topic,
     },
+    /// A configuration key (`vehicle.Ca`), or every key (`keys`): the text.
+    Key(String),
     /// No topic: the closest names, best first (perhaps none).
     Unknown {
-        /// Topic names that look like the name asked for.
-        closest: Vec<&'static str>,
+        /// Topic (or key) names that look like the name asked for.
+        closest: Vec<String>,
     },
 }
 
@@ -231,8 +290,24 @@ pub fn lookup(name: &str) -> Lookup {
             return Lookup::Found(t);
         }
     }
+    if name == "keys" {
+        return Lookup::Key(keys_markdown());
+    }
+    if let Some(text) = key_text(name) {
+        return Lookup::Key(text);
+    }
+    if name.contains('.') {
+        // A key misspelt: the closest keys.
+        let dotted: Vec<String> = crate::params::keys::all().iter().map(|k| k.dotted()).collect();
+        let dotted: Vec<&str> = dotted.iter().map(String::as_str).collect();
+        let mut closest: Vec<String> =
+            crate::display::closest_names(name, &dotted, 3).into_iter().map(str::to_string).collect();
+        closest.dedup();
+        return Lookup::Unknown { closest };
+    }
     let names: Vec<&'static str> = STATIC.iter().map(|s| s.0).chain(ALIASES.iter().map(|a| a.1)).collect();
-    let mut closest = crate::display::closest_names(name, &names, 3);
+    let mut closest: Vec<String> =
+        crate::display::closest_names(name, &names, 3).into_iter().map(str::to_string).collect();
     closest.dedup();
     Lookup::Unknown { closest }
 }
@@ -340,12 +415,12 @@ mod tests {
         {
             let name = match lookup(asked) {
                 Lookup::Found(t) | Lookup::Alias { topic: t, .. } => t.name,
-                Lookup::Unknown { closest } => panic!("{asked}: {closest:?}"),
+                other => panic!("{asked}: {other:?}"),
             };
             assert_eq!(name, found, "{asked}");
         }
         match lookup("tireforce") {
-            Lookup::Unknown { closest } => assert_eq!(closest.first(), Some(&"tireforces")),
+            Lookup::Unknown { closest } => assert_eq!(closest.first().map(String::as_str), Some("tireforces")),
             other => panic!("{other:?}"),
         }
         match lookup("zzzzqqq") {

@@ -19,6 +19,10 @@ pub fn explain(name: Option<&str>, markdown: bool) -> Result<(), Failure> {
             print!("{}", show(&topic.text));
             Ok(())
         }
+        Lookup::Key(text) => {
+            print!("{}", show(&text));
+            Ok(())
+        }
         Lookup::Unknown { closest } => {
             let hint = match closest.as_slice() {
                 [] => String::new(),

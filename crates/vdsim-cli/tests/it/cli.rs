@@ -189,6 +189,33 @@ fn explain_reads_as_text_points_other_names_to_topics_and_suggests() {
     vdsim().args(["explain", "tireforce"]).assert().code(2).stderr(predicate::str::contains("did you mean tireforces"));
 }
 
+#[test]
+fn explain_shows_a_config_key_and_lists_them_all() {
+    vdsim()
+        .args(["explain", "vehicle.Ca"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("vehicle.Ca: cornering stiffness"))
+        .stdout(predicate::str::contains("unit:     N/rad"))
+        .stdout(predicate::str::contains("default:  none: required"));
+    vdsim()
+        .args(["explain", "driver.k_LK"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("default:  0.0538"))
+        .stdout(predicate::str::contains("used by:  steer_mode = \"lanekeeping\""));
+    let out = vdsim().args(["explain", "keys"]).assert().success();
+    let text = String::from_utf8(out.get_output().stdout.clone()).unwrap();
+    for row in ["| m | kg | required |", "| rtol | 1 | 1e-6 |", "| radius | m | required |"] {
+        assert!(text.contains(row), "no {row:?} in {text}");
+    }
+    vdsim()
+        .args(["explain", "simulation.dtt"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("did you mean simulation.dt"));
+}
+
 fn write_config(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
     let text = std::fs::read_to_string(examples().join("hw1-linear.toml")).unwrap();
     let path = dir.join(name);

@@ -15,58 +15,32 @@ use vdsim::{
     SineDwell, SineSteer, SpeedControl, StepSteer, StepTorque, Table1D, split_torque,
 };
 
-/// A mode of a driver law: its name, its keys besides the selector, and its
-/// reader.
+/// A mode of a driver law: its name and its reader (its keys are defined
+/// beside its law: [`vdsim::params::keys`]).
 pub(crate) struct Mode<T: ?Sized> {
     /// The name in the config (`steer_mode = "step"`).
     pub name: &'static str,
-    /// The mode's own keys, `_deg` forms included.
-    pub keys: &'static [&'static str],
     /// Reads the mode's keys from the section (paths relative to the folder).
     pub read: fn(&mut Section, &Path) -> Result<Arc<T>, ConfigError>,
 }
 
 /// The steer modes (`driver.steer_mode`).
 pub(crate) const STEER_MODES: [Mode<dyn Law>; 6] = [
-    Mode { name: "step", keys: &["delta0", "delta0_deg", "deltaf", "deltaf_deg", "steertime"], read: read_step },
-    Mode { name: "ramp", keys: &["delta0", "delta0_deg", "deltaramp", "deltaramp_deg", "steertime"], read: read_ramp },
-    Mode {
-        name: "sine",
-        keys: &["delta0", "delta0_deg", "amplitude", "amplitude_deg", "frequency", "steertime"],
-        read: read_sine,
-    },
-    Mode {
-        name: "data",
-        keys: &["t_exp", "delta_exp", "delta_exp_deg", "file", "t_column", "delta_column"],
-        read: read_data_steer,
-    },
-    Mode {
-        name: "sine_dwell",
-        keys: &["amplitude", "amplitude_deg", "frequency", "dwell", "steertime"],
-        read: read_sine_dwell,
-    },
-    Mode {
-        name: "lanekeeping",
-        keys: &["k_LK", "x_LA", "feedforward", "delta_max", "delta_max_deg", "delta_rate_max", "delta_rate_max_deg"],
-        read: read_lanekeeping,
-    },
+    Mode { name: "step", read: read_step },
+    Mode { name: "ramp", read: read_ramp },
+    Mode { name: "sine", read: read_sine },
+    Mode { name: "data", read: read_data_steer },
+    Mode { name: "sine_dwell", read: read_sine_dwell },
+    Mode { name: "lanekeeping", read: read_lanekeeping },
 ];
 
 /// The torque modes (`driver.torque_mode`).
 pub(crate) const TORQUE_MODES: [Mode<dyn Law>; 5] = [
-    Mode { name: "none", keys: &[], read: |_, _| Ok(Arc::new(NoTorque)) },
-    Mode { name: "constant", keys: &["T", "T_total", "front_share"], read: read_constant_torque },
-    Mode {
-        name: "step",
-        keys: &["T0", "Tf", "T0_total", "Tf_total", "front_share", "torquetime"],
-        read: read_step_torque,
-    },
-    Mode {
-        name: "data",
-        keys: &["torque_t", "torque_T", "torque_file", "torque_t_column", "torque_columns"],
-        read: read_data_torque,
-    },
-    Mode { name: "speed_control", keys: &["k_speed", "drive", "brake_front"], read: read_speed_control },
+    Mode { name: "none", read: |_, _| Ok(Arc::new(NoTorque)) },
+    Mode { name: "constant", read: read_constant_torque },
+    Mode { name: "step", read: read_step_torque },
+    Mode { name: "data", read: read_data_torque },
+    Mode { name: "speed_control", read: read_speed_control },
 ];
 
 fn steer_needs(mode: &str, what: &str) -> String {
@@ -242,36 +216,6 @@ fn read_mode<T: ?Sized>(
     Ok(((modes[index].read)(s, base_dir)?, modes[index].name))
 }
 
-/// A mode's name and its keys.
-type ModeKeys = (&'static str, &'static [&'static str]);
-
-/// The keys of the chosen modes, and for every other mode's key the modes
-/// that own it (for "not used by" messages).
-fn mode_keys(chosen: [(&str, &str); 2]) -> (Vec<&'static str>, Vec<(&'static str, String)>) {
-    let mut known = vec!["steer_mode", "torque_mode"];
-    let mut owners: Vec<(&'static str, String)> = Vec::new();
-    let tables: [(&str, Vec<ModeKeys>); 2] = [
-        ("steer_mode", STEER_MODES.iter().map(|m| (m.name, m.keys)).collect()),
-        ("torque_mode", TORQUE_MODES.iter().map(|m| (m.name, m.keys)).collect()),
-    ];
-    for ((selector, table), (_, mode)) in tables.iter().zip(chosen) {
-        for (m, keys) in table {
-            if *m == mode {
-                known.extend_from_slice(keys);
-            }
-        }
-        for (m, keys) in table {
-            for k in keys.iter().filter(|k| !known.contains(k)) {
-                match owners.iter_mut().find(|(kk, _)| kk == k) {
-                    Some((_, o)) => o.push_str(&format!(", {selector} = \"{m}\"")),
-                    None => owners.push((k, format!("{selector} = \"{m}\""))),
-                }
-            }
-        }
-    }
-    (known, owners)
-}
-
 /// Reads `[driver]`: the steering law and the torque law by their modes,
 /// each with exactly its own keys.
 pub(crate) fn read_driver(table: &Table, base_dir: &Path) -> Result<(Driver, Table), ConfigError> {
@@ -280,9 +224,11 @@ pub(crate) fn read_driver(table: &Table, base_dir: &Path) -> Result<(Driver, Tab
     let (torque, torque_mode) =
         read_mode(&mut s, base_dir, ("torque_mode", "torque mode"), &TORQUE_MODES, Some("none"))?;
     let e_abort = s.f64_or("e_abort", Driver::E_ABORT)?;
-    let (mut known, owners) = mode_keys([("steer_mode", steer_mode), ("torque_mode", torque_mode)]);
-    known.push("e_abort");
-    let others: Vec<(&str, &str)> = owners.iter().map(|(k, o)| (*k, o.as_str())).collect();
+    let selections = [("steer_mode", steer_mode), ("torque_mode", torque_mode)];
+    let known = vdsim::params::keys::known("driver", &selections);
+    let known: Vec<&str> = known.iter().map(String::as_str).collect();
+    let owners = vdsim::params::keys::elsewhere("driver", &selections, "");
+    let others: Vec<(&str, &str)> = owners.iter().map(|(k, o)| (k.as_str(), o.as_str())).collect();
     let modes = format!("driver.steer_mode = \"{steer_mode}\" and driver.torque_mode = \"{torque_mode}\"");
     let resolved = s.finish(&known, &others, &modes)?;
     Ok((Driver { steer, torque, e_abort }, resolved))

@@ -24,9 +24,6 @@ use std::path::{Path, PathBuf};
 use toml::{Table, Value};
 use vdsim_analysis::replay::{MeasuredChannel, MeasuredDrive};
 
-/// The keys of `[log]`.
-pub(crate) const LOG_KEYS: [&str; 6] = ["file", "t_column", "delta_column", "Ux_column", "compare", "min_speed"];
-
 /// The measured drive of a config's `[log]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LogReplay {
@@ -84,7 +81,8 @@ pub(crate) fn apply_log(root: &mut Table, base_dir: &Path) -> Result<Option<(Log
             });
         }
     }
-    let resolved = s.finish(&LOG_KEYS, &[], "")?;
+    let known = vdsim::params::keys::known("log", &[]);
+    let resolved = s.finish(&known.iter().map(String::as_str).collect::<Vec<_>>(), &[], "")?;
     let path = base_dir.join(&file);
     let csv_error = |source| ConfigError::Csv { key: "log.file".into(), source };
     let header = read_header(&path).map_err(csv_error)?;

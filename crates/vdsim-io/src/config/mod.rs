@@ -41,56 +41,13 @@ use vdsim_analysis::speed_profile::{ProfileLimits, speed_profile};
 pub const BUILTIN_TOML: &str = include_str!("default.toml");
 
 const SECTIONS: [&str; 6] = ["vehicle", "simulation", "initial", "driver", "path", "log"];
-const VEHICLE_KEYS: [&str; 25] = [
-    "m",
-    "Ca",
-    "Cx",
-    "Izz",
-    "L",
-    "a",
-    "b",
-    "mu_peak",
-    "mu_slide",
-    "d",
-    "Re",
-    "Jw",
-    "drag",
-    "rolling",
-    "h",
-    "roll_share_front",
-    "width",
-    "length",
-    "front_overhang",
-    "steering_ratio",
-    "tir",
-    "tir_front",
-    "tir_rear",
-    "sigma_alpha",
-    "sigma_kappa",
-];
-const SIMULATION_KEYS: [&str; 18] = [
-    "vmodel",
-    "tmodel",
-    "speed",
-    "g",
-    "dt",
-    "t_start",
-    "t_end",
-    "integrator",
-    "small_angle",
-    "v_low",
-    "output",
-    "longitudinal",
-    "loads",
-    "path_states",
-    "relaxation",
-    "output_format",
-    "record_every",
-    "record",
-];
-/// Keys only the adaptive integrator uses.
-const ADAPTIVE_KEYS: [&str; 5] = ["rtol", "atol", "h_max", "h_init", "stop_when_stiff"];
-const INITIAL_KEYS: [&str; 9] = ["Uy", "r", "r_deg", "Ux", "omega", "E", "N", "psi", "psi_deg"];
+use vdsim::params::keys;
+
+/// The keys of `section` known with `selections`, as the reader's lists take
+/// them.
+fn names(list: &[String]) -> Vec<&str> {
+    list.iter().map(String::as_str).collect()
+}
 
 /// A checked configuration, ready to run.
 #[derive(Clone, Debug)]
@@ -263,7 +220,7 @@ impl Config {
         let section = |name: &str| root.get(name).and_then(Value::as_table);
         let vehicle_table = section("vehicle").ok_or_else(|| ConfigError::Missing {
             key: "vehicle".into(),
-            why: format!("the [vehicle] section with {} is required", VEHICLE_KEYS.join(", ")),
+            why: format!("the [vehicle] section with {} is required", keys::known("vehicle", &[]).join(", ")),
         })?;
         let driver_table = match section("driver") {
             Some(table) => Some(table),
@@ -435,15 +392,15 @@ fn read_vehicle(table: &Table, base_dir: &Path) -> Result<(Vehicle, Table, Vec<T
     let mut s = Section::new("vehicle", table);
     let (magic_formula, tire_files) = read_tire_files(&mut s, base_dir)?;
     let vehicle = Vehicle {
-        m: s.f64("m", "vehicle mass, kg")?,
-        ca: s.per_wheel("Ca", "cornering stiffness per wheel [lf, rf, lr, rr], N/rad")?,
+        m: s.f64("m", &keys::why("vehicle", "m"))?,
+        ca: s.per_wheel("Ca", &keys::why("vehicle", "Ca"))?,
         cx: s.opt_per_wheel("Cx")?,
-        izz: s.f64("Izz", "yaw moment of inertia, kg m^2")?,
-        l: s.f64("L", "wheelbase, m")?,
-        a: s.f64("a", "CG to front axle, m")?,
-        b: s.f64("b", "CG to rear axle, m")?,
-        mu_peak: s.per_wheel("mu_peak", "peak friction coefficient, a number or per wheel")?,
-        mu_slide: s.per_wheel("mu_slide", "sliding friction coefficient, a number or per wheel")?,
+        izz: s.f64("Izz", &keys::why("vehicle", "Izz"))?,
+        l: s.f64("L", &keys::why("vehicle", "L"))?,
+        a: s.f64("a", &keys::why("vehicle", "a"))?,
+        b: s.f64("b", &keys::why("vehicle", "b"))?,
+        mu_peak: s.per_wheel("mu_peak", &keys::why("vehicle", "mu_peak"))?,
+        mu_slide: s.per_wheel("mu_slide", &keys::why("vehicle", "mu_slide"))?,
         d: s.opt_pair("d")?,
         re: s.opt_f64("Re")?,
         jw: s.opt_per_wheel("Jw")?,
@@ -459,11 +416,8 @@ fn read_vehicle(table: &Table, base_dir: &Path) -> Result<(Vehicle, Table, Vec<T
         sigma_alpha: s.opt_per_wheel("sigma_alpha")?,
         sigma_kappa: s.opt_per_wheel("sigma_kappa")?,
     };
-    Ok((vehicle, s.finish(&VEHICLE_KEYS, &[], "")?, tire_files))
+    Ok((vehicle, s.finish(&names(&keys::known("vehicle", &[])), &[], "")?, tire_files))
 }
-
-/// Keys of `speed = "profile"`.
-const PROFILE_KEYS: [&str; 4] = ["mu_profile", "v_max", "ax_max", "ax_min"];
 
 /// The limits of `speed = "profile"` (defaults of [`ProfileLimits`]).
 fn read_profile_limits(s: &mut Section) -> Result<ProfileLimits, ConfigError> {
@@ -561,21 +515,16 @@ fn read_simulation(table: &Table, base_dir: &Path) -> Result<SimulationRead, Con
         record_every,
         record,
     };
-    let adaptive_only: Vec<(&str, &str)> =
-        ADAPTIVE_KEYS.iter().map(|&k| (k, "simulation.integrator = \"dopri5\"")).collect();
-    let mut known = SIMULATION_KEYS.to_vec();
-    if integrator == IntegratorKind::Dopri5 {
-        known.extend(ADAPTIVE_KEYS);
-    }
-    let mode = format!("simulation.integrator = \"{}\"", integrator.name());
-    let mut others = if integrator == IntegratorKind::Dopri5 { Vec::new() } else { adaptive_only };
+    let mut selections = vec![("integrator", integrator.name())];
     if profile.is_some() {
-        known.extend(PROFILE_KEYS);
-    } else {
-        others.extend(PROFILE_KEYS.iter().map(|&k| (k, "simulation.speed = \"profile\"")));
+        selections.push(("speed", "profile"));
     }
+    let known = keys::known("simulation", &selections);
+    let others = keys::elsewhere("simulation", &selections, "simulation.");
+    let others: Vec<(&str, &str)> = others.iter().map(|(k, o)| (k.as_str(), o.as_str())).collect();
+    let mode = format!("simulation.integrator = \"{}\"", integrator.name());
     let from_data = FromData { start: start_from_data, end: end_from_data };
-    Ok((simulation, s.finish(&known, &others, &mode)?, profile, output_format, from_data))
+    Ok((simulation, s.finish(&names(&known), &others, &mode)?, profile, output_format, from_data))
 }
 
 /// Which of `t_start`, `t_end` are `"data"`: the steer table's first and
@@ -753,5 +702,5 @@ fn read_initial(table: &Table, longitudinal: bool) -> Result<(Initial, Table), C
         north: s.opt_f64("N")?,
         psi: s.opt_angle("psi")?,
     };
-    Ok((initial, s.finish(&INITIAL_KEYS, &[], "")?))
+    Ok((initial, s.finish(&names(&keys::known("initial", &[])), &[], "")?))
 }

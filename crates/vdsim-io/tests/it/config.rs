@@ -123,7 +123,7 @@ fn unknown_names_list_the_valid_ones() {
 fn unknown_keys_suggest_the_closest_known_one() {
     assert_contains(
         &err(&[("vehicle.Izzz", Some("1.0"))]),
-        &["unknown key `vehicle.Izzz`", "did you mean `vehicle.Izz`?", "m, Ca, Cx"],
+        &["unknown key `vehicle.Izzz`", "did you mean `vehicle.Izz`?", "m, Izz, L, a, b", "Ca, Cx, mu_peak, mu_slide"],
     );
     assert_contains(
         &err(&[("simulation.t_ned", Some("1.0"))]),

@@ -10,5 +10,6 @@ mod at_rest;
 mod config;
 mod examples_regression;
 mod help_examples;
+mod keys;
 mod random_configs;
 mod tire_fit;

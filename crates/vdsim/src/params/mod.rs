@@ -6,6 +6,7 @@
 //! name the configuration key (`vehicle.m`), the value and what is allowed.
 
 mod driver;
+pub mod keys;
 mod simulation;
 mod vehicle;
 

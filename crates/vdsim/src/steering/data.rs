@@ -1,5 +1,23 @@
+//! `steer_mode = "data"`: the road-wheel steer replayed from a table.
+
 use super::OpenLoopSteer;
 use crate::table::Table1D;
+
+use crate::params::keys::Fallback::{None as Absent, Value};
+use crate::params::keys::Key;
+use crate::params::keys::Kind::*;
+
+const WITH: &[(&str, &str)] = &[("steer_mode", "data")];
+
+/// `steer_mode = "data"`'s keys: the table inline, or from a file.
+#[rustfmt::skip]
+pub const KEYS: [Key; 5] = [
+    Key::new("driver", "t_exp", Numbers, "s", Absent, "increasing", "the table's times (or give a file)").with(WITH),
+    Key::new("driver", "delta_exp", Angles, "rad", Absent, "finite", "the road-wheel steer at each time").with(WITH),
+    Key::new("driver", "file", File, "", Absent, "", "a CSV with the table's columns").with(WITH),
+    Key::new("driver", "t_column", Text, "", Value("\"t\""), "", "the file's time column, s").with(WITH),
+    Key::new("driver", "delta_column", Text, "", Value("\"delta\""), "", "the file's steer column, rad").with(WITH),
+];
 
 /// `steer_mode = "data"`: the steer angle tabulated against time (`t_exp` in s,
 /// `delta_exp` in rad), linearly interpolated; before the first sample and after

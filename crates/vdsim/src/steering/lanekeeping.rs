@@ -36,6 +36,22 @@ use crate::tire::Tire;
 use crate::wheel::{PerWheel, Wheel};
 use std::sync::{Arc, OnceLock};
 
+use crate::params::keys::Fallback::{None as Absent, Value};
+use crate::params::keys::Key;
+use crate::params::keys::Kind::*;
+
+const WITH: &[(&str, &str)] = &[("steer_mode", "lanekeeping")];
+
+/// `steer_mode = "lanekeeping"`'s keys.
+#[rustfmt::skip]
+pub const KEYS: [Key; 5] = [
+    Key::new("driver", "k_LK", Number, "rad/m", Value("0.0538"), "finite and > 0", "lookahead gain: steer per metre of projected error").with(WITH),
+    Key::new("driver", "x_LA", Number, "m", Value("14.2"), "finite, >= 0", "lookahead distance").with(WITH),
+    Key::new("driver", "feedforward", Choice(&["none", "kinematic", "linear", "fiala"]), "", Value("\"fiala\""), "", "the steer for the path's curvature").with(WITH),
+    Key::new("driver", "delta_max", Angle, "rad", Absent, "finite and > 0", "largest road-wheel steer (absent: no bound)").with(WITH),
+    Key::new("driver", "delta_rate_max", Angle, "rad/s", Absent, "finite and > 0", "largest steer rate (absent: no bound)").with(WITH),
+];
+
 /// Time constant of the rate-limited steering servo, s.
 pub const SERVO_TIME_CONSTANT: f64 = 0.02;
 

@@ -1,12 +1,12 @@
 //! The `steering` block and the built-in steer modes (`driver.steer_mode`),
 //! one file per mode, each a [`Law`].
 
-mod data;
+pub mod data;
 pub mod lanekeeping;
-mod ramp;
-mod sine;
-mod sine_dwell;
-mod step;
+pub mod ramp;
+pub mod sine;
+pub mod sine_dwell;
+pub mod step;
 
 pub use data::DataSteer;
 pub use lanekeeping::{Feedforward, Lanekeeping};

@@ -1,5 +1,21 @@
+//! `steer_mode = "ramp"`: a steer ramp from delta0 at a constant rate.
+
 use super::OpenLoopSteer;
 use crate::params::{ParamError, finite};
+
+use crate::params::keys::Fallback::{Required, Value};
+use crate::params::keys::Key;
+use crate::params::keys::Kind::*;
+
+const WITH: &[(&str, &str)] = &[("steer_mode", "ramp")];
+
+/// `steer_mode = "ramp"`'s keys.
+#[rustfmt::skip]
+pub const KEYS: [Key; 3] = [
+    Key::new("driver", "delta0", Angle, "rad", Value("0.0"), "finite", "road-wheel steer before the ramp").with(WITH),
+    Key::new("driver", "deltaramp", Angle, "rad/s", Required, "finite", "steer rate of the ramp").with(WITH),
+    Key::new("driver", "steertime", Number, "s", Value("0.0"), "finite", "time the ramp starts").with(WITH),
+];
 
 /// `steer_mode = "ramp"`: delta = `delta0` before `steertime`,
 /// `delta0 + deltaramp (t - steertime)` after.

@@ -1,6 +1,23 @@
+//! `steer_mode = "sine"`: a sinusoidal steer about delta0.
+
 use super::OpenLoopSteer;
 use crate::params::{ParamError, finite};
 use std::f64::consts::TAU;
+
+use crate::params::keys::Fallback::{Required, Value};
+use crate::params::keys::Key;
+use crate::params::keys::Kind::*;
+
+const WITH: &[(&str, &str)] = &[("steer_mode", "sine")];
+
+/// `steer_mode = "sine"`'s keys.
+#[rustfmt::skip]
+pub const KEYS: [Key; 4] = [
+    Key::new("driver", "delta0", Angle, "rad", Value("0.0"), "finite", "road-wheel steer the sine oscillates about").with(WITH),
+    Key::new("driver", "amplitude", Angle, "rad", Required, "finite", "amplitude of the road-wheel steer").with(WITH),
+    Key::new("driver", "frequency", Number, "Hz", Required, "finite and > 0, sampled by dt (2 f dt <= 1)", "frequency of the sine").with(WITH),
+    Key::new("driver", "steertime", Number, "s", Value("0.0"), "finite", "time the sine starts").with(WITH),
+];
 
 /// `steer_mode = "sine"`: delta = `delta0` before `steertime`,
 /// `delta0 + amplitude sin(2 pi frequency (t - steertime))` after.

@@ -1,6 +1,23 @@
+//! `steer_mode = "sine_dwell"`: the FMVSS 126 sine with dwell.
+
 use super::OpenLoopSteer;
 use crate::params::{ParamError, finite, positive};
 use std::f64::consts::TAU;
+
+use crate::params::keys::Fallback::{Required, Value};
+use crate::params::keys::Key;
+use crate::params::keys::Kind::*;
+
+const WITH: &[(&str, &str)] = &[("steer_mode", "sine_dwell")];
+
+/// `steer_mode = "sine_dwell"`'s keys.
+#[rustfmt::skip]
+pub const KEYS: [Key; 4] = [
+    Key::new("driver", "amplitude", Angle, "rad", Required, "finite", "amplitude of the road-wheel steer").with(WITH),
+    Key::new("driver", "frequency", Number, "Hz", Value("0.7"), "finite and > 0", "frequency of the sine (FMVSS 126: 0.7 Hz)").with(WITH),
+    Key::new("driver", "dwell", Number, "s", Value("0.5"), "finite, >= 0", "dwell at the second peak (FMVSS 126: 0.5 s)").with(WITH),
+    Key::new("driver", "steertime", Number, "s", Value("0.0"), "finite", "time the manoeuvre starts").with(WITH),
+];
 
 /// `steer_mode = "sine_dwell"`: the sine with dwell of FMVSS 126. From
 /// `steertime` t0, with T = 1/`frequency` and tau = t - t0:

@@ -1,5 +1,21 @@
+//! `steer_mode = "step"`: a step of the road-wheel steer.
+
 use super::OpenLoopSteer;
 use crate::params::{ParamError, finite};
+
+use crate::params::keys::Fallback::{Required, Value};
+use crate::params::keys::Key;
+use crate::params::keys::Kind::*;
+
+const WITH: &[(&str, &str)] = &[("steer_mode", "step")];
+
+/// `steer_mode = "step"`'s keys.
+#[rustfmt::skip]
+pub const KEYS: [Key; 3] = [
+    Key::new("driver", "delta0", Angle, "rad", Value("0.0"), "finite", "road-wheel steer before the step").with(WITH),
+    Key::new("driver", "deltaf", Angle, "rad", Required, "finite", "road-wheel steer after the step").with(WITH),
+    Key::new("driver", "steertime", Number, "s", Value("0.0"), "finite", "time of the step").with(WITH),
+];
 
 /// `steer_mode = "step"`: delta = `delta0` for t < `steertime`, `deltaf` from then on.
 #[derive(Clone, Copy, Debug, PartialEq)]

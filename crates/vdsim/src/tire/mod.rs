@@ -18,6 +18,25 @@ use crate::wheel::{Axle, PerWheel, Wheel};
 use std::fmt;
 use std::sync::Arc;
 
+use crate::params::keys::Fallback::{None as Absent, Required};
+use crate::params::keys::Key;
+use crate::params::keys::Kind::{self, *};
+
+/// The tires' keys in `[vehicle]`: the handout's Fiala parameters, the
+/// longitudinal stiffness, the `.tir` files and the relaxation lengths.
+#[rustfmt::skip]
+pub const KEYS: [Key; 9] = [
+    Key::new("vehicle", "Ca", Kind::PerWheel, "N/rad", Required, "finite and > 0", "cornering stiffness of each wheel (-dFy/dalpha at zero slip)"),
+    Key::new("vehicle", "Cx", Kind::PerWheel, "N", Absent, "finite and > 0", "longitudinal slip stiffness of each wheel, per unit slip ratio; needed by longitudinal = true"),
+    Key::new("vehicle", "mu_peak", Kind::PerWheel, "1", Required, "finite and > 0", "peak tire-road friction coefficient of each wheel"),
+    Key::new("vehicle", "mu_slide", Kind::PerWheel, "1", Required, "finite, > 0, <= mu_peak", "sliding friction coefficient of each wheel"),
+    Key::new("vehicle", "tir", File, "", Absent, "", "a .tir property file for every wheel; needed by tmodel = \"pacejka\""),
+    Key::new("vehicle", "tir_front", File, "", Absent, "", "the front wheels' .tir file (with tir_rear, instead of tir)"),
+    Key::new("vehicle", "tir_rear", File, "", Absent, "", "the rear wheels' .tir file (with tir_front)"),
+    Key::new("vehicle", "sigma_alpha", Kind::PerWheel, "m", Absent, "finite and > 0", "each wheel's lateral relaxation length (absent: the tire's own, a .tir file's PTY1, PTY2)"),
+    Key::new("vehicle", "sigma_kappa", Kind::PerWheel, "m", Absent, "finite and > 0", "each wheel's longitudinal relaxation length (absent: the tire's own, a .tir file's PTX1..PTX3)"),
+];
+
 /// `simulation.tmodel`: the tire model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TireModel {

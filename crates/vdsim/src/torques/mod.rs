@@ -11,6 +11,33 @@ use crate::table::Table1D;
 use crate::wheel::{PerWheel, Wheel};
 use std::sync::Arc;
 
+use crate::params::keys::Fallback::{None as Absent, Value};
+use crate::params::keys::Key;
+use crate::params::keys::Kind::{self, *};
+
+const CONSTANT: &[(&str, &str)] = &[("torque_mode", "constant")];
+const STEP: &[(&str, &str)] = &[("torque_mode", "step")];
+const SPLIT: &[(&str, &str)] = &[("torque_mode", "constant"), ("torque_mode", "step")];
+const DATA: &[(&str, &str)] = &[("torque_mode", "data")];
+
+/// The keys of `torque_mode = "constant"`, `"step"` and `"data"`.
+#[rustfmt::skip]
+pub const KEYS: [Key; 13] = [
+    Key::new("driver", "T", Kind::PerWheel, "N m", Absent, "finite", "each wheel's torque, positive driving (or T_total with front_share)").with(CONSTANT),
+    Key::new("driver", "T_total", Number, "N m", Absent, "finite", "the total torque, spread by front_share").with(CONSTANT),
+    Key::new("driver", "front_share", Number, "1", Absent, "in [0, 1]", "front share of a total torque").with(SPLIT),
+    Key::new("driver", "T0", Kind::PerWheel, "N m", Value("0.0"), "finite", "each wheel's torque before the step").with(STEP),
+    Key::new("driver", "Tf", Kind::PerWheel, "N m", Absent, "finite", "each wheel's torque after the step (or Tf_total with front_share)").with(STEP),
+    Key::new("driver", "T0_total", Number, "N m", Absent, "finite", "the total torque before the step").with(STEP),
+    Key::new("driver", "Tf_total", Number, "N m", Absent, "finite", "the total torque after the step").with(STEP),
+    Key::new("driver", "torquetime", Number, "s", Value("0.0"), "finite", "time of the step").with(STEP),
+    Key::new("driver", "torque_t", Numbers, "s", Absent, "increasing", "the torque table's times (or give torque_file)").with(DATA),
+    Key::new("driver", "torque_T", Other, "N m", Absent, "finite", "each time's torques, rows [lf, rf, lr, rr]").with(DATA),
+    Key::new("driver", "torque_file", File, "", Absent, "", "a CSV with the torque table's columns").with(DATA),
+    Key::new("driver", "torque_t_column", Text, "", Value("\"t\""), "", "the file's time column, s").with(DATA),
+    Key::new("driver", "torque_columns", Other, "", Value("[\"T_lf\", \"T_rf\", \"T_lr\", \"T_rr\"]"), "4 column names", "the file's torque columns [lf, rf, lr, rr], N m").with(DATA),
+];
+
 /// `torque_mode = "none"`: no torque on any wheel. The default.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct NoTorque;

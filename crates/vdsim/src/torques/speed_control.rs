@@ -19,6 +19,20 @@ use crate::quantity::Quantity;
 use crate::wheel::{PerWheel, Wheel};
 use std::sync::Arc;
 
+use crate::params::keys::Fallback::Value;
+use crate::params::keys::Key;
+use crate::params::keys::Kind::*;
+
+const WITH: &[(&str, &str)] = &[("torque_mode", "speed_control")];
+
+/// `torque_mode = "speed_control"`'s keys.
+#[rustfmt::skip]
+pub const KEYS: [Key; 3] = [
+    Key::new("driver", "k_speed", Number, "N s/m", Value("3000.0"), "finite and > 0", "proportional gain: drive force per m/s of speed error").with(WITH),
+    Key::new("driver", "drive", Choice(&["rwd", "fwd", "awd"]), "", Value("\"rwd\""), "", "the driven wheels").with(WITH),
+    Key::new("driver", "brake_front", Number, "1", Value("0.6"), "in [0, 1]", "front share of a brake force").with(WITH),
+];
+
 /// Which wheels drive.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Drive {

@@ -10,6 +10,7 @@ mod adaptive_bounds;
 mod dense_tables;
 mod fourwheel;
 mod integrators;
+mod key_docs;
 mod low_speed;
 mod model_table;
 mod physics;

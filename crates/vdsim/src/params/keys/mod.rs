@@ -1,0 +1,250 @@
+//! [`Key`]: one definition per configuration key (its section, name, kind,
+//! unit, default, allowed values, doc, and the mode it belongs to), in
+//! ripgrep's manner of one definition per flag.
+//!
+//! The config reader's lists of known keys, each key's unit, the doc of a
+//! key a message says is missing, `vdsim explain KEY`, `vdsim explain keys`
+//! and `docs/keys.md` are all made from these tables. A part's keys are
+//! defined beside the part (a steer mode's in its file:
+//! [`crate::steering::step::KEYS`]); [`all`] lists every table, one line
+//! per part.
+
+/// What a key's value is, as the config writes it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    /// A number in the key's unit.
+    Number,
+    /// An angle in rad (or rad/s); `NAME_deg` gives it in degrees.
+    Angle,
+    /// A number for every wheel, `[front, rear]` per axle, or
+    /// `[lf, rf, lr, rr]`.
+    PerWheel,
+    /// `[front, rear]`.
+    Pair,
+    /// A whole number.
+    Count,
+    /// `true` or `false`.
+    Flag,
+    /// One of the names listed.
+    Choice(&'static [&'static str]),
+    /// Text (a column's name).
+    Text,
+    /// A file, relative to the config's folder.
+    File,
+    /// An array of numbers.
+    Numbers,
+    /// An array of angles in rad; `NAME_deg` gives them in degrees.
+    Angles,
+    /// Anything else; its doc says what.
+    Other,
+}
+
+impl Kind {
+    /// Whether a value of this kind is a number (or numbers) with a unit.
+    pub fn is_numeric(self) -> bool {
+        matches!(self, Kind::Number | Kind::Angle | Kind::PerWheel | Kind::Pair | Kind::Numbers | Kind::Angles)
+    }
+
+    /// What the kind is, in words.
+    pub fn describe(self) -> String {
+        match self {
+            Kind::Number => "a number".into(),
+            Kind::Angle => "an angle (rad; NAME_deg in degrees)".into(),
+            Kind::PerWheel => "a number, [front, rear] or [lf, rf, lr, rr]".into(),
+            Kind::Pair => "[front, rear]".into(),
+            Kind::Count => "a whole number".into(),
+            Kind::Flag => "true or false".into(),
+            Kind::Choice(names) => {
+                format!("one of {}", names.iter().map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", "))
+            }
+            Kind::Text => "text".into(),
+            Kind::File => "a file, relative to the config".into(),
+            Kind::Numbers => "an array of numbers".into(),
+            Kind::Angles => "an array of angles (rad; NAME_deg in degrees)".into(),
+            Kind::Other => "see the doc".into(),
+        }
+    }
+}
+
+/// A key's value when the config does not give it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fallback {
+    /// The config must give it (where it applies).
+    Required,
+    /// Absent unless given; the doc says what its absence means.
+    None,
+    /// This value, as TOML writes it.
+    Value(&'static str),
+}
+
+/// One configuration key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Key {
+    /// Its section (`vehicle`, `simulation`, `initial`, `driver`, `path`,
+    /// `log`).
+    pub section: &'static str,
+    /// Its name in the section (`Ca`).
+    pub name: &'static str,
+    /// What its value is.
+    pub kind: Kind,
+    /// Its unit in SI and radians (`1` for a pure number, empty for no
+    /// number).
+    pub unit: &'static str,
+    /// Its value when not given.
+    pub default: Fallback,
+    /// The values allowed, in words (empty: any of its kind).
+    pub range: &'static str,
+    /// What it is, one line.
+    pub doc: &'static str,
+    /// The selections it belongs to (`("steer_mode", "step")`): the key is
+    /// known only with one of them; none: always.
+    pub with: &'static [(&'static str, &'static str)],
+}
+
+impl Key {
+    /// The dotted name, `vehicle.Ca`.
+    pub fn dotted(&self) -> String {
+        format!("{}.{}", self.section, self.name)
+    }
+
+    /// The names the config accepts for it: its own, and `NAME_deg` for an
+    /// angle.
+    pub fn spellings(&self) -> Vec<String> {
+        let mut names = vec![self.name.to_string()];
+        if matches!(self.kind, Kind::Angle | Kind::Angles) {
+            names.push(format!("{}_deg", self.name));
+        }
+        names
+    }
+
+    /// Whether the key is known with the selection `selector = mode`
+    /// (`steer_mode`, `step`), or always.
+    pub fn applies_with(&self, selector: &str, mode: &str) -> bool {
+        self.with.iter().any(|&(s, m)| s == selector && m == mode)
+    }
+
+    /// The key's entry for `vdsim explain`: its name, kind, unit, default,
+    /// allowed values, the selections it belongs to, and its doc.
+    pub fn explain(&self) -> String {
+        let mut out = format!("{}: {}\n\n", self.dotted(), self.doc);
+        out.push_str(&format!("  value:    {}\n", self.kind.describe()));
+        if !self.unit.is_empty() {
+            out.push_str(&format!("  unit:     {}\n", self.unit));
+        }
+        let default = match self.default {
+            Fallback::Required => "none: required".to_string(),
+            Fallback::None => "none (absent unless given)".to_string(),
+            Fallback::Value(v) => v.to_string(),
+        };
+        out.push_str(&format!("  default:  {default}\n"));
+        if !self.range.is_empty() {
+            out.push_str(&format!("  allowed:  {}\n", self.range));
+        }
+        if !self.with.is_empty() {
+            let with: Vec<String> = self.with.iter().map(|(s, m)| format!("{s} = \"{m}\"")).collect();
+            out.push_str(&format!("  used by:  {}\n", with.join(", ")));
+        }
+        out
+    }
+}
+
+impl Key {
+    /// A key of `section` known always (no selection).
+    pub const fn new(
+        section: &'static str,
+        name: &'static str,
+        kind: Kind,
+        unit: &'static str,
+        default: Fallback,
+        range: &'static str,
+        doc: &'static str,
+    ) -> Key {
+        Key { section, name, kind, unit, default, range, doc, with: &[] }
+    }
+
+    /// The same key, known only with one of the selections `with`.
+    pub const fn with(self, with: &'static [(&'static str, &'static str)]) -> Key {
+        Key { with, ..self }
+    }
+}
+
+mod tables;
+pub use tables::{DRIVER, INITIAL, LOG, PATH, SIMULATION, VEHICLE};
+
+/// Every key, section by section; a part's keys are one line here.
+pub fn all() -> Vec<&'static Key> {
+    let tables: [&'static [Key]; 15] = [
+        &VEHICLE,
+        &crate::tire::KEYS,
+        &SIMULATION,
+        &INITIAL,
+        &DRIVER,
+        &crate::steering::step::KEYS,
+        &crate::steering::ramp::KEYS,
+        &crate::steering::sine::KEYS,
+        &crate::steering::data::KEYS,
+        &crate::steering::sine_dwell::KEYS,
+        &crate::steering::lanekeeping::KEYS,
+        &crate::torques::KEYS,
+        &crate::torques::speed_control::KEYS,
+        &PATH,
+        &LOG,
+    ];
+    tables.into_iter().flatten().collect()
+}
+
+/// The key `section.name` (`name` may be a `_deg` spelling of an angle
+/// key), with its first definition if several modes share the name.
+pub fn find(section: &str, name: &str) -> Option<&'static Key> {
+    all().into_iter().find(|k| k.section == section && k.spellings().iter().any(|s| s == name))
+}
+
+/// The keys of `section` known always or with one of `selections`
+/// (`[("steer_mode", "step")]`), every spelling, each once.
+pub fn known(section: &str, selections: &[(&str, &str)]) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for k in all().into_iter().filter(|k| k.section == section) {
+        if k.with.is_empty() || selections.iter().any(|(s, m)| k.applies_with(s, m)) {
+            for name in k.spellings() {
+                if !names.contains(&name) {
+                    names.push(name);
+                }
+            }
+        }
+    }
+    names
+}
+
+/// The keys of `section` not known with `selections`, each with the
+/// selections that know it, as `{prefix}{selector} = "{mode}"` joined by
+/// commas (for "is not used by ...; it belongs to ..." messages).
+pub fn elsewhere(section: &str, selections: &[(&str, &str)], prefix: &str) -> Vec<(String, String)> {
+    let known = known(section, selections);
+    let mut out: Vec<(String, String)> = Vec::new();
+    for k in all().into_iter().filter(|k| k.section == section && !k.with.is_empty()) {
+        for name in k.spellings().into_iter().filter(|n| !known.contains(n)) {
+            let owners = k.with.iter().map(|(s, m)| format!("{prefix}{s} = \"{m}\""));
+            match out.iter_mut().find(|(n, _)| *n == name) {
+                Some((_, o)) => {
+                    for owner in owners {
+                        if !o.split(", ").any(|x| x == owner) {
+                            o.push_str(&format!(", {owner}"));
+                        }
+                    }
+                }
+                None => out.push((name, owners.collect::<Vec<_>>().join(", "))),
+            }
+        }
+    }
+    out
+}
+
+/// The description of a required key for a "missing" message: its doc and
+/// unit (`vehicle mass, kg`); the name itself for a key not defined here.
+pub fn why(section: &str, name: &str) -> String {
+    match find(section, name) {
+        Some(k) if !k.unit.is_empty() && k.unit != "1" => format!("{}, {}", k.doc, k.unit),
+        Some(k) => k.doc.to_string(),
+        None => name.to_string(),
+    }
+}
