@@ -70,4 +70,10 @@ pub trait Law: Part {
     fn mirrored(&self) -> Option<Arc<dyn Law>> {
         None
     }
+
+    /// The law this one wraps (a steering actuator wraps the law it lags),
+    /// so that asking for a law's type finds the wrapped one. Default: None.
+    fn inner(&self) -> Option<&dyn Law> {
+        None
+    }
 }

@@ -221,6 +221,10 @@ fn read_mode<T: ?Sized>(
 pub(crate) fn read_driver(table: &Table, base_dir: &Path) -> Result<(Driver, Table), ConfigError> {
     let mut s = Section::new("driver", table);
     let (steer, steer_mode) = read_mode(&mut s, base_dir, ("steer_mode", "steer mode"), &STEER_MODES, None)?;
+    let steer = match s.opt_f64("steer_lag")? {
+        Some(tau) => Arc::new(vdsim::steering::SteerLag::new(steer, tau)),
+        None => steer,
+    };
     let (torque, torque_mode) =
         read_mode(&mut s, base_dir, ("torque_mode", "torque mode"), &TORQUE_MODES, Some("none"))?;
     let e_abort = s.f64_or("e_abort", Driver::E_ABORT)?;

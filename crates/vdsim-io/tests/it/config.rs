@@ -137,6 +137,15 @@ fn unknown_keys_suggest_the_closest_known_one() {
 }
 
 #[test]
+fn a_steering_actuator_lags_any_steer_mode_and_its_time_constant_is_checked() {
+    let c = with(&[("driver.steer_lag", Some("0.05"))]).unwrap();
+    let names: Vec<&str> = c.simulator.layout().column_quantities().iter().map(|q| q.name.as_str()).collect();
+    assert!(names.contains(&"delta_act_lf") && names.contains(&"delta_cmd_rr"), "{names:?}");
+    assert_eq!(c.simulator.driver().steer_as::<StepSteer>().map(|s| s.steertime), Some(0.1));
+    assert_contains(&err(&[("driver.steer_lag", Some("-0.05"))]), &["driver.steer_lag", "-0.05", "> 0"]);
+}
+
+#[test]
 fn missing_keys_say_who_needs_them() {
     assert_contains(&err(&[("driver.steer_mode", Some("\"data\""))]), &["missing key `driver.t_exp`", "`file`"]);
     assert_contains(&err(&[("vehicle.m", None)]), &["missing key `vehicle.m`", "kg"]);

@@ -37,8 +37,14 @@ impl Driver {
     /// The built-in steering law of type `T`, if that is the law in use
     /// (e.g. `driver.steer_as::<StepSteer>()`).
     pub fn steer_as<T: Law>(&self) -> Option<&T> {
-        let any: &dyn std::any::Any = &*self.steer;
-        any.downcast_ref::<T>()
+        let mut law: &dyn Law = &*self.steer;
+        loop {
+            let any: &dyn std::any::Any = law;
+            if let Some(found) = any.downcast_ref::<T>() {
+                return Some(found);
+            }
+            law = law.inner()?; // the law a wrapper (an actuator) wraps
+        }
     }
 
     /// The torque law of type `T`, if that is the law in use.

@@ -2,6 +2,7 @@
 //! one file per mode, each a [`Law`].
 
 pub mod data;
+pub mod lag;
 pub mod lanekeeping;
 pub mod ramp;
 pub mod sine;
@@ -9,6 +10,7 @@ pub mod sine_dwell;
 pub mod step;
 
 pub use data::DataSteer;
+pub use lag::SteerLag;
 pub use lanekeeping::{Feedforward, Lanekeeping};
 pub use ramp::RampSteer;
 pub use sine::SineSteer;

@@ -18,5 +18,6 @@ mod recording;
 mod relaxation;
 mod source_shape;
 mod stability_guard;
+mod steer_lag;
 mod tire_conformance;
 mod wheel_lock;

@@ -173,7 +173,7 @@ pub use tables::{DRIVER, INITIAL, LOG, PATH, SIMULATION, VEHICLE};
 
 /// Every key, section by section; a part's keys are one line here.
 pub fn all() -> Vec<&'static Key> {
-    let tables: [&'static [Key]; 15] = [
+    let tables: [&'static [Key]; 16] = [
         &VEHICLE,
         &crate::tire::KEYS,
         &SIMULATION,
@@ -185,6 +185,7 @@ pub fn all() -> Vec<&'static Key> {
         &crate::steering::data::KEYS,
         &crate::steering::sine_dwell::KEYS,
         &crate::steering::lanekeeping::KEYS,
+        &crate::steering::lag::KEYS,
         &crate::torques::KEYS,
         &crate::torques::speed_control::KEYS,
         &PATH,
