@@ -17,6 +17,7 @@ pub mod linear;
 pub mod path_tracking;
 pub mod replay;
 pub mod speed_profile;
+pub mod stability;
 pub mod standard;
 pub mod steady_state;
 pub mod step_response;

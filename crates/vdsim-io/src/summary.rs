@@ -5,8 +5,8 @@ use crate::Config;
 use crate::atomic_file::{WriteError, write_atomic};
 use serde_json::{Map, Value, json};
 use std::path::Path;
-use vdsim::stability::StabilityCheck;
 use vdsim::{History, IntegratorKind, RunStats, Simulator};
+use vdsim_analysis::stability::StabilityCheck;
 
 /// The whole `summary.json` of a run of `config`: [`summary_json`] with the
 /// integrator's counts, the stability checks, the step-response metrics (a

@@ -184,7 +184,7 @@ fn run<'py>(py: Python<'py>, config: &PyConfig, allow_unstable: bool) -> PyResul
         // The recorder with the memory fast paths; its block then moves
         // into numpy without a copy.
         let mut live = vdsim_io::LiveHistory::new();
-        let run = vdsim::stability::run_checked_into(
+        let run = vdsim_analysis::stability::run_checked_into(
             &inner.simulator,
             &mut live,
             allow_unstable,

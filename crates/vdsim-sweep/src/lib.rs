@@ -67,7 +67,7 @@ pub struct RunResult {
 /// Loads the config at `base` (None: the built-in) with `fixed` and then
 /// `case` overrides, runs it, and keeps its figures (and history if
 /// `keep_history`). Never panics on bad input: the error is in the result.
-/// The run is behind the stability guard ([`vdsim::stability::run_checked`])
+/// The run is behind the stability guard ([`vdsim_analysis::stability::run_checked`])
 /// unless `allow_unstable`.
 pub fn run_case(
     base: Option<&Path>,
@@ -86,7 +86,8 @@ pub fn run_case(
 /// `allow_unstable`) and keeps its figures (and history if `keep_history`).
 fn run_loaded(config: &Config, case: &[Override], keep_history: bool, allow_unstable: bool) -> RunResult {
     let mut live = vdsim_io::LiveHistory::new();
-    let run = vdsim::stability::run_checked_into(&config.simulator, &mut live, allow_unstable, LiveHistory::history);
+    let run =
+        vdsim_analysis::stability::run_checked_into(&config.simulator, &mut live, allow_unstable, LiveHistory::history);
     let (history, error) = (live.into_history(), run.error.map(|e| e.to_string()));
     let metrics = Some(Metrics::of(&history, config.simulator.driver()));
     RunResult { case: case.to_vec(), metrics, error, history: keep_history.then_some(history) }

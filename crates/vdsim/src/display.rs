@@ -65,7 +65,7 @@ pub fn readable(x: f64) -> String {
 /// A complex number (an eigenvalue, 1/s) for messages, 4 significant digits
 /// per part: `-22.93` or `-11.4+8.21i`; a part below 1e-12 of the other is
 /// left out.
-pub fn complex(c: crate::Complex) -> String {
+pub fn complex(c: crate::complex::Complex) -> String {
     if c.im.abs() < 1e-12 * c.re.abs().max(1.0) {
         short(round_to(c.re, 4))
     } else {

@@ -40,6 +40,7 @@
 
 #![warn(missing_docs)]
 
+mod complex;
 pub mod control;
 mod derivs;
 pub mod display;
@@ -69,12 +70,13 @@ pub mod vehicle_model;
 mod wheel;
 pub mod wheel_lock;
 
+pub use complex::Complex;
 pub use control::{ControlInput, Law, Own};
 pub use derivs::derivs;
 pub use error::Error;
 pub use integrate::{
-    AdaptiveIntegrator, Complex, Dopri5, EULER, Euler, ExplicitRungeKutta, HEUN, Heun, Integrator, IntegratorKind, RK4,
-    Rk4, RungeKuttaMethod, StepCounts, Tableau, Tolerances,
+    AdaptiveIntegrator, Dopri5, EULER, Euler, ExplicitRungeKutta, HEUN, Heun, Integrator, IntegratorKind, RK4, Rk4,
+    RungeKuttaMethod, StepCounts, Tableau, Tolerances,
 };
 pub use layout::{Column, Layout, Placed, Span, StateEntry, known_quantity};
 pub use loads::{LoadModel, loads};

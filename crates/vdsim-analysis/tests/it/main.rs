@@ -4,4 +4,5 @@
 
 mod equilibria;
 mod path_following;
+mod stability_guard;
 mod standard;

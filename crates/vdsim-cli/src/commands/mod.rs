@@ -136,11 +136,11 @@ pub struct Outcome {
     /// Why it stopped early, if it did.
     pub error: Option<SimError>,
     /// Linear stability checks along the run (fixed-step methods).
-    pub stability: Vec<vdsim::stability::StabilityCheck>,
+    pub stability: Vec<vdsim_analysis::stability::StabilityCheck>,
 }
 
 /// Runs `config` to the end or to its first wayward value, behind the
-/// stability guard ([`vdsim::stability::run_checked`]): a step outside the
+/// stability guard ([`vdsim_analysis::stability::run_checked`]): a step outside the
 /// method's stability region fails the run, at the initial state before it
 /// starts, unless `allow_unstable`; then each such check is a warning on
 /// stderr instead. `label` prefixes the warnings (for comparisons).
@@ -151,15 +151,15 @@ pub fn simulate(config: &Config, label: &str, allow_unstable: bool) -> Outcome {
 }
 
 /// [`simulate`] into any sink; `states` gives the recorded states the
-/// checks along the run look at ([`vdsim::stability::run_checked_into`]).
+/// checks along the run look at ([`vdsim_analysis::stability::run_checked_into`]).
 pub fn simulate_into<S: vdsim::Sink>(
     config: &Config,
     label: &str,
     allow_unstable: bool,
     sink: &mut S,
     states: impl Fn(&S) -> &History,
-) -> vdsim::stability::CheckedRun {
-    let run = vdsim::stability::run_checked_into(&config.simulator, sink, allow_unstable, states);
+) -> vdsim_analysis::stability::CheckedRun {
+    let run = vdsim_analysis::stability::run_checked_into(&config.simulator, sink, allow_unstable, states);
     if allow_unstable {
         for w in run.checks.iter().filter_map(stability::warning) {
             if label.is_empty() { eprintln!("{w}") } else { eprintln!("{label}: {w}") }

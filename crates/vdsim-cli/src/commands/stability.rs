@@ -1,7 +1,7 @@
 //! Warnings from the linear stability checks (runs with `--allow-unstable`).
 
 use vdsim::display::short;
-use vdsim::stability::StabilityCheck;
+use vdsim_analysis::stability::StabilityCheck;
 
 /// The warning for a step outside the stability region, if it is (runs with
 /// `--allow-unstable`).

@@ -47,7 +47,7 @@ proptest! {
     fn a_car_at_rest_with_no_input_stays_at_rest(text in parked()) {
         let config = Config::parse(&text, "parked.toml", &examples(), "parked").map_err(|e| TestCaseError::fail(format!("{e}\n{text}")))?;
         let mut history = History::new();
-        let run = vdsim::stability::run_checked(&config.simulator, &mut history, false);
+        let run = vdsim_analysis::stability::run_checked(&config.simulator, &mut history, false);
         prop_assert!(run.error.is_none(), "{:?}\n{text}", run.error);
         for name in ["Ux", "Uy", "r", "E", "N", "omega_lf", "omega_rr", "Fx_lf", "Fy_lf", "Fx_rr", "Fy_rr"] {
             let Some(column) = history.column(name) else { continue };

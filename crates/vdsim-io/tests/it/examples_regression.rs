@@ -170,7 +170,7 @@ fn forward_euler_at_a_millisecond_runs_every_example_without_a_false_alarm() {
         let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
         let config = Config::load_with(Some(&path), &overrides).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let mut history = History::new();
-        let run = vdsim::stability::run_checked(&config.simulator, &mut history, false);
+        let run = vdsim_analysis::stability::run_checked(&config.simulator, &mut history, false);
         assert!(run.error.is_none(), "{}: {}", path.display(), run.error.unwrap());
         assert!(run.checks.iter().all(|c| c.is_within_margin()), "{}", path.display());
     }

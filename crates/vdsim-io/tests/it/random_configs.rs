@@ -106,7 +106,7 @@ proptest! {
             Err(e) => prop_assert!(e.to_string().contains('`'), "{e}\n{text}"),
             Ok(config) => {
                 let mut history = History::new();
-                let run = vdsim::stability::run_checked(&config.simulator, &mut history, false);
+                let run = vdsim_analysis::stability::run_checked(&config.simulator, &mut history, false);
                 if let Some(e) = run.error {
                     prop_assert!(!e.to_string().is_empty());
                 } else {

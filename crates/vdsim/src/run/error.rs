@@ -124,7 +124,7 @@ pub enum SimError {
         /// The largest stable step there, s.
         max_stable_dt: f64,
         /// The eigenvalue that sets it, 1/s.
-        limiting: crate::Complex,
+        limiting: crate::complex::Complex,
         /// What the run did (nothing, for a check at t = 0).
         stats: RunStats,
     },

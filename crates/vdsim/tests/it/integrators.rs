@@ -250,7 +250,7 @@ fn dopri5_takes_few_steps_and_reports_them() {
 
 #[test]
 fn the_linearisation_has_the_linear_bicycles_eigenvalues_and_predicts_euler_instability() {
-    use vdsim::stability::{StabilityCheck, linearize};
+    use vdsim::stability::{linearize, max_stable_step};
     let ux = 5.0;
     let sim = Simulation { small_angle: true, speed: vdsim::Speed::Constant(ux), ..Simulation::default() };
     let s = Simulator::new(Vehicle::handout(), sim.clone(), step_driver(), Initial::default()).unwrap();
@@ -278,8 +278,8 @@ fn the_linearisation_has_the_linear_bicycles_eigenvalues_and_predicts_euler_inst
         assert!((e.re - x).abs() < 1e-6 * x.abs() && e.im.abs() < 1e-9, "{e:?} vs {x}");
     }
     // Euler: stable for dt <= 2/|lambda_max|; the run confirms it either side.
-    let check = StabilityCheck::new(lin, IntegratorKind::Euler, 1e-3);
-    let limit = check.max_stable_dt.unwrap();
+    let limit = (lin.eigenvalues.iter().filter_map(|&l| max_stable_step(IntegratorKind::Euler, l)))
+        .fold(f64::INFINITY, f64::min);
     assert!((limit - 2.0 / expected[0].abs()).abs() < 1e-9);
     let grows = |dt: f64| {
         let sim = Simulation { dt, t_end: 400.0 * dt, ..sim.clone() };

@@ -17,7 +17,6 @@ mod physics;
 mod recording;
 mod relaxation;
 mod source_shape;
-mod stability_guard;
 mod steer_lag;
 mod tire_conformance;
 mod wheel_lock;

@@ -2,11 +2,11 @@
 //! physics guard of saturating tires.
 
 use std::sync::Arc;
-use vdsim::stability::run_checked;
 use vdsim::{
     Driver, History, Initial, IntegratorKind, SimError, Simulation, Simulator, StepSteer, Tire, TireModel, Vehicle,
     Wheel,
 };
+use vdsim_analysis::stability::run_checked;
 
 fn simulator(tmodel: TireModel, integrator: IntegratorKind, dt: f64) -> Simulator {
     let simulation = Simulation { tmodel, integrator, dt, ..Simulation::default() };
