@@ -21,7 +21,7 @@ fuzz_target!(|data: &[u8]| {
     let short = s.steps() <= 2000 && (s.integrator != vdsim::IntegratorKind::Dopri5 || s.t_end <= 5.0);
     if short {
         let mut history = vdsim::History::new();
-        let _ = vdsim::stability::run_checked(sim, &mut history, false);
+        let _ = vdsim_analysis::stability::run_checked(sim, &mut history, false);
         let _ = history.stats();
     }
 });
