@@ -99,6 +99,13 @@ pub struct TraceShape {
     pub loads: crate::loads::LoadModel,
 }
 
+use crate::display::readable;
+
+/// A per-wheel value for the trace: `lf 1.2, rf ...`.
+fn wheels(v: &PerWheel<f64>) -> String {
+    Wheel::ALL.iter().map(|&w| format!("{} {}", w.name(), readable(v[w]))).collect::<Vec<_>>().join(", ")
+}
+
 impl Signals {
     /// Every value as one flat array of [`SLOTS`] numbers, in field order.
     #[inline(always)]
@@ -117,15 +124,27 @@ impl Signals {
     /// the torques block does not run); with `shape.relaxation`, the slips
     /// block's kinematic slips and the relaxation block's lagged ones.
     pub fn trace(&self, shape: TraceShape) -> String {
-        use crate::display::readable;
-        let wheels = |v: &PerWheel<f64>| {
-            Wheel::ALL.iter().map(|&w| format!("{} {}", w.name(), readable(v[w]))).collect::<Vec<_>>().join(", ")
-        };
+        let TraceShape { longitudinal, relaxation: _, loads } = shape;
+        let mut lines = vec![self.trace_state(longitudinal)];
+        lines.push(format!("  steering    (t, state) -> delta [rad]: {}", wheels(&self.delta)));
+        if longitudinal {
+            lines.push(format!("  torques     (t, state) -> T [N m]: {}", wheels(&self.torque)));
+        }
+        lines.extend(
+            self.trace_slips(shape, &format!("  loads       ({}) -> Fz [N]: {}", loads.inputs(), wheels(&self.fz))),
+        );
+        let slip_in = if longitudinal { "alpha, kappa, Fz" } else { "alpha, Fz" };
+        let fx = if longitudinal { format!("Fx [N]: {}; ", wheels(&self.fx)) } else { String::new() };
+        lines.push(format!("  tireforces  ({slip_in}) -> {fx}Fy [N]: {}", wheels(&self.fy)));
+        lines.push(self.trace_derivs(longitudinal));
+        lines.join("\n")
+    }
+
+    /// The trace's state line.
+    fn trace_state(&self, longitudinal: bool) -> String {
         let s = &self.state;
-        let TraceShape { longitudinal, relaxation, loads } = shape;
-        let mut lines = Vec::new();
         let (uy, r) = (readable(s.uy), readable(s.r));
-        lines.push(if longitudinal {
+        if longitudinal {
             format!(
                 "  state       Ux = {} m/s, Uy = {uy} m/s, r = {r} rad/s, omega [rad/s]: {}",
                 readable(s.ux),
@@ -133,14 +152,17 @@ impl Signals {
             )
         } else {
             format!("  state       Uy = {uy} m/s, r = {r} rad/s (Ux = {} m/s, an input)", readable(s.ux))
-        });
-        lines.push(format!("  steering    (t, state) -> delta [rad]: {}", wheels(&self.delta)));
-        if longitudinal {
-            lines.push(format!("  torques     (t, state) -> T [N m]: {}", wheels(&self.torque)));
         }
+    }
+
+    /// The trace's slips line, `loads` (the loads line) and, with
+    /// relaxation, the relaxation line.
+    fn trace_slips(&self, shape: TraceShape, loads: &str) -> Vec<String> {
+        let TraceShape { longitudinal, relaxation, .. } = shape;
         let kappa = |k: &PerWheel<f64>, name: &str| {
             if longitudinal { format!("; {name}: {}", wheels(k)) } else { String::new() }
         };
+        let mut lines = Vec::new();
         if relaxation {
             lines.push(format!(
                 "  slips       (state, delta) -> alpha_kin [rad]: {}{}",
@@ -154,7 +176,7 @@ impl Signals {
                 kappa(&self.kappa, "kappa")
             ));
         }
-        lines.push(format!("  loads       ({}) -> Fz [N]: {}", loads.inputs(), wheels(&self.fz)));
+        lines.push(loads.to_string());
         if relaxation {
             lines.push(format!(
                 "  relaxation  (alpha_kin{}, Fz; states alpha_t [rad]: {}{}) -> alpha [rad]: {}{}",
@@ -165,21 +187,24 @@ impl Signals {
                 kappa(&self.kappa, "kappa")
             ));
         }
-        let slip_in = if longitudinal { "alpha, kappa, Fz" } else { "alpha, Fz" };
-        let fx = if longitudinal { format!("Fx [N]: {}; ", wheels(&self.fx)) } else { String::new() };
-        lines.push(format!("  tireforces  ({slip_in}) -> {fx}Fy [N]: {}", wheels(&self.fy)));
+        lines
+    }
+
+    /// The trace's derivs line.
+    fn trace_derivs(&self, longitudinal: bool) -> String {
         let d = &self.derivs;
         let (duy, dr, ay, beta) = (readable(d.duy), readable(d.dr), readable(self.ay), readable(self.beta));
-        lines.push(if longitudinal {
+        if longitudinal {
             format!(
                 "  derivs      (state, Fx, Fy, delta, T) -> dUx/dt = {} m/s^2, dUy/dt = {duy} m/s^2, dr/dt = {dr} rad/s^2; ax = {} m/s^2, ay = {ay} m/s^2, beta = {beta} rad",
                 readable(d.dux),
                 readable(self.ax)
             )
         } else {
-            format!("  derivs      (state, Fy, delta) -> dUy/dt = {duy} m/s^2, dr/dt = {dr} rad/s^2; ay = {ay} m/s^2, beta = {beta} rad")
-        });
-        lines.join("\n")
+            format!(
+                "  derivs      (state, Fy, delta) -> dUy/dt = {duy} m/s^2, dr/dt = {dr} rad/s^2; ay = {ay} m/s^2, beta = {beta} rad"
+            )
+        }
     }
 
     /// Whether the first `used` slots of [`Signals::flat`] are all finite.

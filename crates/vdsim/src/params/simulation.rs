@@ -232,6 +232,17 @@ impl Simulation {
         if self.t_end - self.t_start < self.dt {
             return Err(ParamError::Duration { t_start: self.t_start, t_end: self.t_end, dt: self.dt });
         }
+        self.validate_tolerances()?;
+        let steps = (self.duration() / self.dt).round();
+        if steps > Self::MAX_STEPS {
+            return Err(ParamError::TooManySteps { steps, t_end: self.t_end, dt: self.dt, max: Self::MAX_STEPS });
+        }
+        self.validate_speed()?;
+        Ok(())
+    }
+
+    /// The adaptive method's tolerances and step bounds.
+    fn validate_tolerances(&self) -> Result<(), ParamError> {
         let tol = &self.tolerances;
         let at_least = |key: &str, value: f64, min: f64, requirement: &'static str| {
             if value.is_finite() && value >= min {
@@ -257,10 +268,12 @@ impl Simulation {
         if let Some(h) = tol.h_init {
             positive("simulation.h_init", h, "finite and > 0 (s)")?;
         }
-        let steps = (self.duration() / self.dt).round();
-        if steps > Self::MAX_STEPS {
-            return Err(ParamError::TooManySteps { steps, t_end: self.t_end, dt: self.dt, max: Self::MAX_STEPS });
-        }
+        Ok(())
+    }
+
+    /// v_low, and the speed: > 0 (and at least v_low without longitudinal
+    /// states) if constant, >= 0 at every sample of a table.
+    fn validate_speed(&self) -> Result<(), ParamError> {
         positive("simulation.v_low", self.v_low, "finite and > 0 (m/s)")?;
         match &self.speed {
             Speed::Constant(ux) => {
