@@ -149,9 +149,10 @@ pub fn listing() -> String {
 /// Every configuration key, section by section, as Markdown tables (name,
 /// unit, default, what it is, and the mode it belongs to): `vdsim explain
 /// keys`, and `docs/keys.md`. Made from the key definitions
-/// ([`crate::params::keys`]).
+/// ([`crate::catalogue`]).
 pub fn keys_markdown() -> String {
-    use crate::params::keys::{Fallback, all};
+    use crate::catalogue::all;
+    use crate::key::Fallback;
     let mut out = String::from(
         "# Configuration keys\n\nEvery key of a vdsim config, made from the key definitions \
          (`vdsim explain keys`; `vdsim explain SECTION.KEY` shows one). Units are SI and radians; \
@@ -185,12 +186,11 @@ pub fn keys_markdown() -> String {
 
 /// The definitions of the key `name` (`vehicle.Ca`, `driver.deltaf_deg`,
 /// or a bare `Ca` found in one section only), each as
-/// [`Key::explain`](crate::params::keys::Key::explain) gives it; several
+/// [`Key::explain`](crate::key::Key::explain) gives it; several
 /// where modes share a name (`driver.delta0`). None for no such key.
 pub fn key_text(name: &str) -> Option<String> {
-    use crate::params::keys::all;
-    let named =
-        |k: &&crate::params::keys::Key| k.spellings().iter().any(|s| s == name.rsplit('.').next().unwrap_or(name));
+    use crate::catalogue::all;
+    let named = |k: &&crate::key::Key| k.spellings().iter().any(|s| s == name.rsplit('.').next().unwrap_or(name));
     let found: Vec<_> = match name.split_once('.') {
         Some((section, _)) => all().into_iter().filter(|k| k.section == section).filter(named).collect(),
         None => {
@@ -264,7 +264,7 @@ pub enum Lookup {
 /// `fialalat` included).
 pub fn topic(name: &str) -> Option<Topic> {
     let lower = name.to_ascii_lowercase();
-    let canonical = crate::tire::TireModel::from_name(&lower).map_or(lower.as_str(), |m| m.name());
+    let canonical = crate::TireModel::from_name(&lower).map_or(lower.as_str(), |m| m.name());
     topics().into_iter().find(|t| t.name == canonical)
 }
 
@@ -298,7 +298,7 @@ pub fn lookup(name: &str) -> Lookup {
     }
     if name.contains('.') {
         // A key misspelt: the closest keys.
-        let dotted: Vec<String> = crate::params::keys::all().iter().map(|k| k.dotted()).collect();
+        let dotted: Vec<String> = crate::catalogue::all().iter().map(|k| k.dotted()).collect();
         let dotted: Vec<&str> = dotted.iter().map(String::as_str).collect();
         let mut closest: Vec<String> =
             crate::display::closest_names(name, &dotted, 3).into_iter().map(str::to_string).collect();

@@ -425,7 +425,7 @@ pub fn vehicle_column_list(simulation: &Simulation) -> Vec<Quantity> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Driver;
+    use crate::driver::Driver;
     use crate::state::State;
     use crate::steering::StepSteer;
     use crate::wheel::PerWheel;

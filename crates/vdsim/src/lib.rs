@@ -40,21 +40,26 @@
 
 #![warn(missing_docs)]
 
+pub mod catalogue;
 mod complex;
 pub mod control;
 mod derivs;
 pub mod display;
+mod driver;
 mod error;
 pub mod explain;
 pub mod integrate;
+pub mod key;
 pub mod layout;
 pub mod loads;
 pub mod model;
+mod param_error;
 pub mod params;
 pub mod part;
 pub mod path;
 mod quantity;
 pub mod record;
+pub mod relaxation;
 pub mod run;
 mod signals;
 mod simulator;
@@ -63,6 +68,7 @@ pub mod stability;
 pub mod state;
 pub mod steering;
 mod table;
+mod time_grid;
 pub mod tire;
 mod tireforces;
 pub mod torques;
@@ -73,6 +79,7 @@ pub mod wheel_lock;
 pub use complex::Complex;
 pub use control::{ControlInput, Law, Own};
 pub use derivs::derivs;
+pub use driver::Driver;
 pub use error::Error;
 pub use integrate::{
     AdaptiveIntegrator, Dopri5, EULER, Euler, ExplicitRungeKutta, HEUN, Heun, Integrator, IntegratorKind, RK4, Rk4,
@@ -81,11 +88,13 @@ pub use integrate::{
 pub use layout::{Column, Layout, Placed, Span, StateEntry, known_quantity};
 pub use loads::{LoadModel, loads};
 pub use model::{Block, Fault, Frozen, Model};
-pub use params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
+pub use params::TireModel;
+pub use params::{Initial, ParamError, Simulation, Speed, Vehicle};
 pub use part::{Capability, Declaration, Need, Part};
 pub use path::{LaneEdge, Path, PathCoords, PathError, PathPoint};
 pub use quantity::Quantity;
 pub use record::{ColumnStats, Gathered, History, SharedBlock, Sink, Slots};
+pub use relaxation::relaxation;
 pub use run::{OutputMode, RunStats, SimError, TimeGrid, output_columns, simulate, simulate_adaptive};
 pub use signals::{OWN_SLOTS, SLOTS, Signals, TraceShape};
 pub use simulator::{Envelope, Memory, Simulator, run_to_history};
@@ -95,8 +104,7 @@ pub use steering::{
     DataSteer, Feedforward, Lanekeeping, RampSteer, SineDwell, SineSteer, StepSteer, front_wheels, steering,
 };
 pub use table::{Table1D, TableError};
-pub use tire::relaxation::relaxation;
-pub use tire::{RelaxationLengths, Tire, TireModel, TireParams};
+pub use tire::{RelaxationLengths, Tire, TireParams};
 pub use tireforces::{rolling_share, tireforces};
 pub use torques::{ConstantTorque, DataTorque, Drive, NoTorque, SpeedControl, StepTorque, split_torque, torques};
 pub use vehicle_model::VehicleModel;

@@ -4,66 +4,7 @@ use crate::model::{Block, Fault};
 use crate::params::{Simulation, Vehicle};
 use crate::wheel::{Axle, PerWheel, Wheel};
 
-/// `simulation.loads`: how the normal loads are found.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum LoadModel {
-    /// `"static"`: the static weight distribution. The default.
-    #[default]
-    Static,
-    /// `"transfer"`: quasi-static longitudinal and lateral load transfer
-    /// from the accelerations of the same evaluation: loads and forces
-    /// solved together (see [`solve`]).
-    Transfer,
-    /// `"transfer_lagged"`: the transfer from the accelerations of the
-    /// previous accepted point (one step late; what `"transfer"` was before
-    /// the loads were solved).
-    TransferLagged,
-    /// `"transfer_state"`: the transfer from the accelerations the current
-    /// state gives without its derivatives, ay = r Ux and ax = -r Uy (as the
-    /// course's four-wheel homework, ME227 Hw7's `normalLoad.m`, reads ay):
-    /// no loop, no memory; the lateral transfer of a steady turn, none of
-    /// dUy/dt's. For held-speed runs (with longitudinal states the braking
-    /// and driving transfer would be left out).
-    TransferState,
-}
-
-impl LoadModel {
-    /// Accepted names for `simulation.loads`.
-    pub const CHOICES: [(&'static str, LoadModel); 4] = [
-        ("static", LoadModel::Static),
-        ("transfer", LoadModel::Transfer),
-        ("transfer_lagged", LoadModel::TransferLagged),
-        ("transfer_state", LoadModel::TransferState),
-    ];
-
-    /// The canonical name.
-    pub fn name(self) -> &'static str {
-        match self {
-            LoadModel::Static => "static",
-            LoadModel::Transfer => "transfer",
-            LoadModel::TransferLagged => "transfer_lagged",
-            LoadModel::TransferState => "transfer_state",
-        }
-    }
-
-    /// What the loads block reads, as `--trace` names it: the static
-    /// weights; the ax, ay of the same evaluation (solved with the forces);
-    /// or the previous accepted point's ax, ay.
-    pub fn inputs(self) -> &'static str {
-        match self {
-            LoadModel::Static => "static weights",
-            LoadModel::Transfer => "ax, ay of this evaluation, solved with the forces",
-            LoadModel::TransferLagged => "previous point's ax, ay",
-            LoadModel::TransferState => "state's ax = -r Uy, ay = r Ux",
-        }
-    }
-
-    /// Whether the loads move with the accelerations (and need the CG
-    /// height and track widths).
-    pub fn transfers(self) -> bool {
-        self != LoadModel::Static
-    }
-}
+pub use crate::params::LoadModel;
 
 /// Most fixed-point iterations of [`solve`].
 pub const MAX_LOAD_ITERATIONS: usize = 100;

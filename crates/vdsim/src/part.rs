@@ -12,7 +12,7 @@
 //! ([`Need::SampleRate`]). [`check`] runs once, when the simulator is built,
 //! over every part's [`Declaration`]; each failure names both parts.
 
-use crate::params::ParamError;
+use crate::param_error::ParamError;
 use crate::quantity::Quantity;
 use std::any::Any;
 use std::fmt;

@@ -139,7 +139,7 @@ pub fn driver_line(
     let line = LineSettings {
         margin: settings.margin,
         transition: settings.transition,
-        sideslip: LineSettings::sideslip_per_curvature(vehicle, speed),
+        sideslip: sideslip_per_curvature(vehicle, speed),
         ..LineSettings::GEOMETRY
     };
     course.line_path(&body(vehicle, course)?, &line).map_err(path_error(course))
@@ -257,4 +257,13 @@ pub fn lane_change(
     }
     search.sort_by(|a, b| a.speed.total_cmp(&b.speed));
     Ok(result(at_speed, Some(lo), search))
+}
+
+/// c_beta of the linear bicycle in a steady turn at `ux` m/s: with the
+/// rear axle's cornering stiffness `c_r` (N/rad), the rear slip angle
+/// alpha_r = beta - b kappa must carry m ux^2 kappa a / L, so
+/// beta = (b - m a ux^2 / (L c_r)) kappa. m.
+pub fn sideslip_per_curvature(vehicle: &vdsim::Vehicle, ux: f64) -> f64 {
+    let c_r = vehicle.ca[vdsim::Wheel::Lr] + vehicle.ca[vdsim::Wheel::Rr];
+    vehicle.b - vehicle.m * vehicle.a * ux * ux / (vehicle.l * c_r)
 }

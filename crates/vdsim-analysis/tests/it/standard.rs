@@ -458,7 +458,6 @@ fn the_drivers_line_keeps_the_body_off_every_cone() {
     // The body driven exactly along the line, heading turned from the line's
     // tangent by the sideslip the line allowed for: no cone inside it, on
     // either course, at either end of the speed range.
-    use vdsim::path::gate_line::LineSettings;
     use vdsim::path::lane_change::LaneChange;
     use vdsim_analysis::path_tracking::PathTracking;
     use vdsim_analysis::standard::lane_change::{LaneChangeSettings, driver_line};
@@ -467,7 +466,7 @@ fn the_drivers_line_keeps_the_body_off_every_cone() {
         for kph in [20.0, 60.0, 100.0] {
             let speed = kph / 3.6;
             let (path, _) = driver_line(&vehicle, course, &LaneChangeSettings::default(), speed).unwrap();
-            let c_beta = LineSettings::sideslip_per_curvature(&vehicle, speed);
+            let c_beta = vdsim_analysis::standard::lane_change::sideslip_per_curvature(&vehicle, speed);
             let n = (path.length() / 0.05) as usize;
             let points: Vec<_> = (0..=n).map(|k| path.at(k as f64 * 0.05)).collect();
             let col = |f: &dyn Fn(&vdsim::PathPoint) -> f64| points.iter().map(f).collect::<Vec<f64>>();

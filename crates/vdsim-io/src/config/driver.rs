@@ -16,7 +16,7 @@ use vdsim::{
 };
 
 /// A mode of a driver law: its name and its reader (its keys are defined
-/// beside its law: [`vdsim::params::keys`]).
+/// beside its law: [`vdsim::catalogue`]).
 pub(crate) struct Mode<T: ?Sized> {
     /// The name in the config (`steer_mode = "step"`).
     pub name: &'static str,
@@ -229,9 +229,9 @@ pub(crate) fn read_driver(table: &Table, base_dir: &Path) -> Result<(Driver, Tab
         read_mode(&mut s, base_dir, ("torque_mode", "torque mode"), &TORQUE_MODES, Some("none"))?;
     let e_abort = s.f64_or("e_abort", Driver::E_ABORT)?;
     let selections = [("steer_mode", steer_mode), ("torque_mode", torque_mode)];
-    let known = vdsim::params::keys::known("driver", &selections);
+    let known = vdsim::catalogue::known("driver", &selections);
     let known: Vec<&str> = known.iter().map(String::as_str).collect();
-    let owners = vdsim::params::keys::elsewhere("driver", &selections, "");
+    let owners = vdsim::catalogue::elsewhere("driver", &selections, "");
     let others: Vec<(&str, &str)> = owners.iter().map(|(k, o)| (k.as_str(), o.as_str())).collect();
     let modes = format!("driver.steer_mode = \"{steer_mode}\" and driver.torque_mode = \"{torque_mode}\"");
     let resolved = s.finish(&known, &others, &modes)?;

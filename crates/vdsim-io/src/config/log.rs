@@ -81,7 +81,7 @@ pub(crate) fn apply_log(root: &mut Table, base_dir: &Path) -> Result<Option<(Log
             });
         }
     }
-    let known = vdsim::params::keys::known("log", &[]);
+    let known = vdsim::catalogue::known("log", &[]);
     let resolved = s.finish(&known.iter().map(String::as_str).collect::<Vec<_>>(), &[], "")?;
     let path = base_dir.join(&file);
     let csv_error = |source| ConfigError::Csv { key: "log.file".into(), source };

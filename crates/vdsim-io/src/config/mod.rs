@@ -41,7 +41,7 @@ use vdsim_analysis::speed_profile::{ProfileLimits, speed_profile};
 pub const BUILTIN_TOML: &str = include_str!("default.toml");
 
 const SECTIONS: [&str; 6] = ["vehicle", "simulation", "initial", "driver", "path", "log"];
-use vdsim::params::keys;
+use vdsim::catalogue as keys;
 
 /// The keys of `section` known with `selections`, as the reader's lists take
 /// them.

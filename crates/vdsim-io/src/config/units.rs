@@ -2,10 +2,10 @@
 //! (`simulation.speed` -> `m/s`). SI and radians, as the config reads them;
 //! a key given in degrees (`driver.deltaf_deg`) is in `deg`.
 
-/// The unit of `section.name` from its definition ([`vdsim::params::keys`]),
+/// The unit of `section.name` from its definition ([`vdsim::catalogue`]),
 /// `-` for a pure number; None for a key without a unit (a name, a flag).
 fn unit(section: &str, name: &str) -> Option<&'static str> {
-    let key = vdsim::params::keys::all().into_iter().find(|k| k.section == section && k.name == name)?;
+    let key = vdsim::catalogue::all().into_iter().find(|k| k.section == section && k.name == name)?;
     match key.unit {
         "" => None,
         "1" => Some("-"),

@@ -1,10 +1,11 @@
-//! The key definitions (`vdsim::params::keys`) against the reader: every key
+//! The key definitions (`vdsim::catalogue`) against the reader: every key
 //! a config resolves is defined, and every default the definitions state is
 //! the value the reader fills in, in every mode.
 
 use std::path::Path;
 use toml::{Table, Value};
-use vdsim::params::keys::{self, Fallback, Kind};
+use vdsim::catalogue as keys;
+use vdsim::key::{Fallback, Kind};
 use vdsim_io::Config;
 
 /// A config for each mode a key can belong to: the built-in one with TOML

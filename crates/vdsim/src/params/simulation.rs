@@ -1,9 +1,9 @@
+use super::TireModel;
+use super::VehicleModel;
 use super::{ParamError, finite, positive};
 use crate::integrate::{IntegratorKind, Tolerances};
-use crate::run::OutputMode;
 use crate::table::Table1D;
-use crate::tire::TireModel;
-use crate::vehicle_model::VehicleModel;
+use crate::time_grid::{OutputMode, TimeGrid};
 
 /// Forward speed Ux (m/s): the known input of a model without longitudinal
 /// states, or the target of a speed controller.
@@ -112,7 +112,7 @@ pub struct Simulation {
     /// `speed`).
     pub longitudinal: bool,
     /// `loads`: static normal loads (default) or load transfer.
-    pub loads: crate::loads::LoadModel,
+    pub loads: super::LoadModel,
     /// `[path]`: the path the run follows and records its coordinates
     /// along (s, e, dpsi, K). Default: none.
     pub path: Option<std::sync::Arc<crate::path::Path>>,
@@ -124,7 +124,7 @@ pub struct Simulation {
     /// slip ratio) follows the kinematic one through a first-order lag over
     /// its relaxation length, d(alpha_t)/dt = (max(|Vx|, v_low) / sigma_alpha)
     /// (alpha - alpha_t), as per-wheel states (see
-    /// [`Relaxation`](crate::tire::relaxation::Relaxation)). Default: false
+    /// [`Relaxation`](crate::relaxation::Relaxation)). Default: false
     /// (the tire sees the kinematic slips).
     pub relaxation: bool,
     /// `record_every`: record every N-th computed point (and the last one);
@@ -155,7 +155,7 @@ impl Default for Simulation {
             tolerances: Tolerances::default(),
             output: OutputMode::Grid,
             longitudinal: false,
-            loads: crate::loads::LoadModel::Static,
+            loads: super::LoadModel::Static,
             path: None,
             path_states: false,
             relaxation: false,
@@ -199,7 +199,7 @@ impl Simulation {
     }
 
     /// Time of grid point `k`, s: t_k = t_start + k dt, as the run's
-    /// [`TimeGrid`](crate::TimeGrid) computes it (the decimal a person
+    /// [`TimeGrid`] computes it (the decimal a person
     /// wrote: 0.102, not 0.10200000000000001).
     #[inline]
     pub fn time(&self, k: usize) -> f64 {
@@ -207,8 +207,8 @@ impl Simulation {
     }
 
     /// The output grid t_k = t_start + k dt, k = 0..=N.
-    pub fn grid(&self) -> crate::TimeGrid {
-        crate::TimeGrid::new(self.dt, self.steps()).starting_at(self.t_start)
+    pub fn grid(&self) -> TimeGrid {
+        TimeGrid::new(self.dt, self.steps()).starting_at(self.t_start)
     }
 
     /// Checks g, dt, t_end, v_low and speed: finite and positive, t_end >= dt,

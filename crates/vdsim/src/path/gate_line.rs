@@ -82,15 +82,6 @@ pub struct LineSettings {
 impl LineSettings {
     /// The pure geometry: no margin, no transition, no sideslip, 0.25 m samples.
     pub const GEOMETRY: LineSettings = LineSettings { margin: 0.0, spacing: 0.25, transition: 0.0, sideslip: 0.0 };
-
-    /// c_beta of the linear bicycle in a steady turn at `ux` m/s: with the
-    /// rear axle's cornering stiffness `c_r` (N/rad), the rear slip angle
-    /// alpha_r = beta - b kappa must carry m ux^2 kappa a / L, so
-    /// beta = (b - m a ux^2 / (L c_r)) kappa. m.
-    pub fn sideslip_per_curvature(vehicle: &crate::Vehicle, ux: f64) -> f64 {
-        let c_r = vehicle.ca[crate::Wheel::Lr] + vehicle.ca[crate::Wheel::Rr];
-        vehicle.b - vehicle.m * vehicle.a * ux * ux / (vehicle.l * c_r)
-    }
 }
 
 /// The least-curvature line through a course.

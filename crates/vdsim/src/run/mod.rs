@@ -27,11 +27,10 @@ macro_rules! eval_or_fail {
 mod adaptive;
 mod error;
 mod fixed;
-mod grid;
 mod recorder;
 
+pub use crate::time_grid::{OutputMode, TimeGrid};
 pub use adaptive::{EVENT_TIME_TOLERANCE, MAX_ADAPTIVE_STEPS, STIFF_STEP_BUDGET, simulate_adaptive};
 pub use error::SimError;
 pub use fixed::simulate;
-pub use grid::{OutputMode, TimeGrid};
 pub use recorder::{RunStats, output_columns};

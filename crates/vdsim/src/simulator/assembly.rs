@@ -2,9 +2,10 @@
 //! models need, every part's declaration for the compatibility pass, and
 //! the columns `simulation.record` names.
 
+use crate::driver::Driver;
 use crate::layout::Layout;
 use crate::loads::LoadModel;
-use crate::params::{Driver, ParamError, Simulation, Speed, Vehicle};
+use crate::params::{ParamError, Simulation, Speed, Vehicle};
 use crate::record::Recording;
 use crate::vehicle_model::VehicleModel;
 

@@ -5,21 +5,22 @@
 //! tireforces, derivs. The integrator and the recorder are outside it.
 
 use crate::control::ControlInput;
+use crate::driver::Driver;
 use crate::error::Error;
 use crate::integrate::{Dopri5, Euler, ExplicitRungeKutta, Heun, IntegratorKind, Rk4};
 use crate::layout::{Layout, Placed};
 use crate::loads::{LoadModel, solve as solve_loads};
 use crate::model::{Block, Fault, Model};
-use crate::params::{Driver, Initial, ParamError, Simulation, Speed, Vehicle};
+use crate::params::{Initial, ParamError, Simulation, Speed, Vehicle};
 use crate::part::Part;
 use crate::path::PathCoords;
 use crate::path::states::PathStates;
 use crate::quantity::Quantity;
 use crate::record::{Recording, Sink};
+use crate::relaxation::Relaxation;
 use crate::run::{RunStats, SimError, TimeGrid, simulate, simulate_adaptive};
 use crate::signals::Signals;
 use crate::tire::Tire;
-use crate::tire::relaxation::Relaxation;
 use crate::vehicle_model::rigid_body::Body;
 use crate::wheel::PerWheel;
 use crate::{derivs, loads, relaxation, rolling_share, slips, steering, tireforces, torques};
@@ -340,9 +341,9 @@ impl Model for Simulator {
         }
         let input =
             ControlInput { t, state: &state, path: coords.as_ref(), tire: &*self.tire, vehicle: veh, simulation: sim };
-        let delta = steering(drv, &input, lay.own(STEER, x, dxdt, &mut out.own)); // rad per wheel
+        let delta = steering(&*drv.steer, &input, lay.own(STEER, x, dxdt, &mut out.own)); // rad per wheel
         check_steer(&delta)?;
-        let torque = torques(drv, &input, lay.own(TORQUE, x, dxdt, &mut out.own)); // N m per wheel
+        let torque = torques(&*drv.torque, &input, lay.own(TORQUE, x, dxdt, &mut out.own)); // N m per wheel
         let kinematic = slips(sim, veh, &state, &delta); // alpha (rad), kappa
         let rolling = rolling_share(state.ux, state.uy, sim.v_low); // the zero-slip forces' share
         let kinematic_accel = [-state.r * state.uy, state.r * state.ux]; // the first guess of ax, ay

@@ -3,9 +3,9 @@
 use super::OpenLoopSteer;
 use crate::table::Table1D;
 
-use crate::params::keys::Fallback::{None as Absent, Value};
-use crate::params::keys::Key;
-use crate::params::keys::Kind::*;
+use crate::key::Fallback::{None as Absent, Value};
+use crate::key::Key;
+use crate::key::Kind::*;
 
 const WITH: &[(&str, &str)] = &[("steer_mode", "data")];
 

@@ -21,9 +21,9 @@
 //! name, needs and breakpoints are the law's.
 
 use crate::control::{ControlInput, Law, Own};
-use crate::params::keys::Fallback::None as Absent;
-use crate::params::keys::Key;
-use crate::params::keys::Kind::Number;
+use crate::key::Fallback::None as Absent;
+use crate::key::Key;
+use crate::key::Kind::Number;
 use crate::params::{ParamError, positive};
 use crate::part::{Capability, Need, Part};
 use crate::quantity::Quantity;

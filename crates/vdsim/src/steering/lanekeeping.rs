@@ -36,9 +36,9 @@ use crate::tire::Tire;
 use crate::wheel::{PerWheel, Wheel};
 use std::sync::{Arc, OnceLock};
 
-use crate::params::keys::Fallback::{None as Absent, Value};
-use crate::params::keys::Key;
-use crate::params::keys::Kind::*;
+use crate::key::Fallback::{None as Absent, Value};
+use crate::key::Key;
+use crate::key::Kind::*;
 
 const WITH: &[(&str, &str)] = &[("steer_mode", "lanekeeping")];
 

@@ -18,7 +18,7 @@ pub use sine_dwell::SineDwell;
 pub use step::StepSteer;
 
 use crate::control::{ControlInput, Law, Own};
-use crate::params::{Driver, ParamError};
+use crate::params::ParamError;
 use crate::part::{Need, Part};
 use crate::wheel::PerWheel;
 use std::sync::Arc;
@@ -98,6 +98,6 @@ pub fn front_wheels(delta_f: f64) -> PerWheel<f64> {
 
 #[doc = include_str!("../help/steering.md")]
 #[inline]
-pub fn steering(driver: &Driver, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
-    driver.steer.output(input, own)
+pub fn steering(law: &dyn Law, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
+    law.output(input, own)
 }

@@ -4,9 +4,9 @@ use super::OpenLoopSteer;
 use crate::params::{ParamError, finite};
 use std::f64::consts::TAU;
 
-use crate::params::keys::Fallback::{Required, Value};
-use crate::params::keys::Key;
-use crate::params::keys::Kind::*;
+use crate::key::Fallback::{Required, Value};
+use crate::key::Key;
+use crate::key::Kind::*;
 
 const WITH: &[(&str, &str)] = &[("steer_mode", "sine")];
 

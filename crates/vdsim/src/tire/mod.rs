@@ -10,17 +10,14 @@ pub mod fit;
 pub mod linear;
 pub mod magic_formula_fit;
 pub mod pacejka;
-pub mod relaxation;
 
-use crate::params::Vehicle;
 use crate::state::{Slip, TireForces};
 use crate::wheel::{Axle, PerWheel, Wheel};
 use std::fmt;
-use std::sync::Arc;
 
-use crate::params::keys::Fallback::{None as Absent, Required};
-use crate::params::keys::Key;
-use crate::params::keys::Kind::{self, *};
+use crate::key::Fallback::{None as Absent, Required};
+use crate::key::Key;
+use crate::key::Kind::{self, *};
 
 /// The tires' keys in `[vehicle]`: the handout's Fiala parameters, the
 /// longitudinal stiffness, the `.tir` files and the relaxation lengths.
@@ -37,77 +34,9 @@ pub const KEYS: [Key; 9] = [
     Key::new("vehicle", "sigma_kappa", Kind::PerWheel, "m", Absent, "finite and > 0", "each wheel's longitudinal relaxation length (absent: the tire's own, a .tir file's PTX1..PTX3)"),
 ];
 
-/// `simulation.tmodel`: the tire model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum TireModel {
-    /// `"linear"`: Fy = -Ca alpha.
-    Linear,
-    /// `"fiala"` (also `"fialalat"`, `"fiala_lat"`): the Fiala brush model
-    /// with peak and sliding friction; combined slip when slip ratios exist.
-    Fiala,
-    /// `"fiala_coupled"`: lateral Fiala derated by the friction circle for the
-    /// longitudinal force the slip ratio demands.
-    FialaCoupled,
-    /// `"pacejka"`: the Magic Formula 5.2 of each wheel's `.tir` file
-    /// (`vehicle.tir`), combined slip by its weighting functions.
-    Pacejka,
-}
-
-impl TireModel {
-    /// Accepted names for `simulation.tmodel` (the handout's spellings
-    /// included), with the model each selects.
-    pub const CHOICES: [(&'static str, TireModel); 7] = [
-        ("linear", TireModel::Linear),
-        ("fiala", TireModel::Fiala),
-        ("fialalat", TireModel::Fiala),
-        ("fiala_lat", TireModel::Fiala),
-        ("fiala_coupled", TireModel::FialaCoupled),
-        ("pacejka", TireModel::Pacejka),
-        ("mf52", TireModel::Pacejka),
-    ];
-
-    /// The model named `name` (case-insensitive), if there is one.
-    pub fn from_name(name: &str) -> Option<Self> {
-        crate::quantity::by_name(&Self::CHOICES, name)
-    }
-
-    /// The model's canonical name.
-    pub fn name(self) -> &'static str {
-        match self {
-            TireModel::Linear => "linear",
-            TireModel::Fiala => "fiala",
-            TireModel::FialaCoupled => "fiala_coupled",
-            TireModel::Pacejka => "pacejka",
-        }
-    }
-
-    /// The model for `vehicle`, each wheel with its parameters
-    /// ([`TireParams::of`]): what the `tireforces` block evaluates. The
-    /// Magic Formula needs its coefficients (`vehicle.magic_formula`, from a
-    /// `.tir` file): without them it is no tire, and an error names the key.
-    pub fn build(self, vehicle: &Vehicle) -> Result<Arc<dyn Tire>, crate::ParamError> {
-        let params = TireParams::per_wheel(vehicle);
-        Ok(match self {
-            TireModel::Linear => Arc::new(linear::LinearTire::new(params)),
-            TireModel::Fiala => Arc::new(fiala::FialaTire::new(params)),
-            TireModel::FialaCoupled => Arc::new(fiala_coupled::FialaCoupledTire::new(params)),
-            TireModel::Pacejka => match &vehicle.magic_formula {
-                Some(formula) => Arc::new(pacejka::PacejkaTire { formula: formula.clone() }),
-                None => {
-                    return Err(crate::ParamError::Missing {
-                        key: "vehicle.tir",
-                        needed_by: "tmodel = \"pacejka\"".into(),
-                        what: "the Magic Formula's coefficients (a .tir property file)",
-                    });
-                }
-            },
-        })
-    }
-}
-
 /// A tire model: the force of each wheel's tire from its slips and load.
 ///
-/// The built-in models ([`TireModel`]) implement it, and so can a user's own
+/// The built-in models ([`TireModel`](crate::TireModel)) implement it, and so can a user's own
 /// (see `crates/vdsim/examples/custom_tire.rs`), handed to
 /// [`Simulator::with_tire`](crate::Simulator::with_tire). Sign convention of
 /// the handout: a positive slip angle gives a negative lateral force,
@@ -230,23 +159,6 @@ pub struct TireParams {
 }
 
 impl TireParams {
-    /// `wheel`'s parameters from the `vehicle` structure: `Ca`, `Cx`,
-    /// `mu_peak`, `mu_slide` of that wheel. The one place they are read.
-    pub fn of(vehicle: &Vehicle, wheel: Wheel) -> Self {
-        TireParams {
-            ca: vehicle.ca[wheel],
-            // Without `Cx` the run has no slip ratios (kappa = 0): no Fx.
-            cx: vehicle.cx.map_or(0.0, |c| c[wheel]),
-            mu_peak: vehicle.mu_peak[wheel],
-            mu_slide: vehicle.mu_slide[wheel],
-        }
-    }
-
-    /// Every wheel's parameters, [`TireParams::of`].
-    pub fn per_wheel(vehicle: &Vehicle) -> PerWheel<TireParams> {
-        PerWheel::from_fn(|w| TireParams::of(vehicle, w))
-    }
-
     /// Whether the two wheels of `axle` have the same parameters in `params`.
     pub fn same_on_axle(params: &PerWheel<TireParams>, axle: Axle) -> bool {
         let [l, r] = axle.wheels();

@@ -5,15 +5,15 @@ pub mod speed_control;
 pub use speed_control::{Drive, SpeedControl};
 
 use crate::control::{ControlInput, Law, Own};
-use crate::params::{Driver, ParamError, finite};
+use crate::params::{ParamError, finite};
 use crate::part::Part;
 use crate::table::Table1D;
 use crate::wheel::{PerWheel, Wheel};
 use std::sync::Arc;
 
-use crate::params::keys::Fallback::{None as Absent, Value};
-use crate::params::keys::Key;
-use crate::params::keys::Kind::{self, *};
+use crate::key::Fallback::{None as Absent, Value};
+use crate::key::Key;
+use crate::key::Kind::{self, *};
 
 const CONSTANT: &[(&str, &str)] = &[("torque_mode", "constant")];
 const STEP: &[(&str, &str)] = &[("torque_mode", "step")];
@@ -186,6 +186,6 @@ impl Law for DataTorque {
 
 #[doc = include_str!("../help/torques.md")]
 #[inline]
-pub fn torques(driver: &Driver, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
-    driver.torque.output(input, own)
+pub fn torques(law: &dyn Law, input: &ControlInput<'_>, own: Own<'_>) -> PerWheel<f64> {
+    law.output(input, own)
 }

@@ -19,9 +19,9 @@ use crate::quantity::Quantity;
 use crate::wheel::{PerWheel, Wheel};
 use std::sync::Arc;
 
-use crate::params::keys::Fallback::Value;
-use crate::params::keys::Key;
-use crate::params::keys::Kind::*;
+use crate::key::Fallback::Value;
+use crate::key::Key;
+use crate::key::Kind::*;
 
 const WITH: &[(&str, &str)] = &[("torque_mode", "speed_control")];
 

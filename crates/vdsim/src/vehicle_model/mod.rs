@@ -12,34 +12,9 @@ use crate::params::{Simulation, Vehicle};
 use crate::state::{Derivatives, Slip, State, TireForces};
 use crate::wheel::PerWheel;
 
-/// `simulation.vmodel`: the vehicle model.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum VehicleModel {
-    /// `"bike"`: the bicycle model: both wheels of an axle at the axle's
-    /// centre line.
-    Bike,
-    /// `"fourwheel"`: four wheels at their track positions `vehicle.d`.
-    FourWheel,
-}
+pub use crate::params::VehicleModel;
 
 impl VehicleModel {
-    /// Accepted names for `simulation.vmodel`, with the model each selects.
-    pub const CHOICES: [(&'static str, VehicleModel); 2] =
-        [("bike", VehicleModel::Bike), ("fourwheel", VehicleModel::FourWheel)];
-
-    /// The model named `name` (case-insensitive), if there is one.
-    pub fn from_name(name: &str) -> Option<Self> {
-        crate::quantity::by_name(&Self::CHOICES, name)
-    }
-
-    /// The model's canonical name.
-    pub fn name(self) -> &'static str {
-        match self {
-            VehicleModel::Bike => "bike",
-            VehicleModel::FourWheel => "fourwheel",
-        }
-    }
-
     /// Each wheel's contact-patch position from the CG, (x forward, y left), m.
     pub fn wheel_positions(self, vehicle: &Vehicle) -> PerWheel<(f64, f64)> {
         match self {

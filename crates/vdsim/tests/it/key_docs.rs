@@ -12,7 +12,7 @@ fn the_keys_page_is_the_key_definitions() {
 
 #[test]
 fn every_key_is_explained_by_its_dotted_name_and_a_typo_gets_the_closest() {
-    for key in vdsim::params::keys::all() {
+    for key in vdsim::catalogue::all() {
         let text = vdsim::explain::key_text(&key.dotted()).unwrap_or_else(|| panic!("{}", key.dotted()));
         assert!(text.contains(key.doc), "{}: {text}", key.dotted());
     }

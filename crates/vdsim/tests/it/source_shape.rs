@@ -21,7 +21,6 @@ const MAX_FN_LINES: usize = 60;
 const KNOWN: &[&str] = &[
     "cycle:vdsim-io:history_parquet,table_csv,table_mat",
     "cycle:vdsim-plot:path_figures,run_figures,tire_curves",
-    "cycle:vdsim:control,loads,params,part,path,run,steering,tire,torques,vehicle_model",
     "file:crates/vdsim-cli/src/args.rs",
     "file:crates/vdsim-io/src/config/mod.rs",
     "file:crates/vdsim-io/src/history_stream.rs",

@@ -218,7 +218,7 @@ impl Part for Relaxation {
     }
 }
 
-#[doc = include_str!("../help/relaxation.md")]
+#[doc = include_str!("help/relaxation.md")]
 #[inline(always)]
 pub fn relaxation(
     relaxation: &Relaxation,
