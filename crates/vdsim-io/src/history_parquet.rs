@@ -6,7 +6,7 @@
 
 use crate::atomic_file::{WriteError, write_atomic_file};
 use crate::live_history::SharedRows;
-use crate::table_csv::CsvError;
+use crate::table_error::CsvError;
 use arrow_array::{Array, Float64Array};
 use arrow_schema::{DataType, Field, Schema};
 use bytes::Bytes;

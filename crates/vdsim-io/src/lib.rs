@@ -18,6 +18,7 @@ pub mod report;
 pub mod standard_test;
 pub mod summary;
 pub mod table_csv;
+mod table_error;
 pub mod table_mat;
 pub mod tir;
 

@@ -2,67 +2,10 @@
 //! or from the same columns in a MATLAB MAT-file (`.mat`, see
 //! [`crate::table_mat`]) or a vdsim history in Parquet (`.parquet`).
 
-use std::path::{Path, PathBuf};
-use thiserror::Error;
+use std::path::Path;
 use vdsim::display::clip;
 
-/// A CSV input file that cannot be used.
-#[derive(Debug, Error)]
-#[non_exhaustive]
-pub enum CsvError {
-    /// The file cannot be read (missing, not a regular file, too large, not
-    /// UTF-8).
-    #[error(transparent)]
-    Input(#[from] crate::input::InputError),
-    /// Not well-formed CSV (ragged rows, bad encoding, no header).
-    #[error("{} line {line}: malformed CSV: {message}", path.display())]
-    Malformed {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line number.
-        line: u64,
-        /// What the CSV reader said.
-        message: String,
-    },
-    /// A history file in Parquet that cannot be read as one.
-    #[error("{}: {message}", path.display())]
-    Parquet {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        message: String,
-    },
-    /// A MATLAB MAT-file that cannot be read as one.
-    #[error("{}: {message}", path.display())]
-    Mat {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong.
-        message: String,
-    },
-    /// A requested column is not in the header.
-    #[error("{} has no column `{column}`; its columns are: {available}", path.display())]
-    MissingColumn {
-        /// The file.
-        path: PathBuf,
-        /// The column asked for.
-        column: String,
-        /// The header's columns, comma separated.
-        available: String,
-    },
-    /// A cell that is not a number.
-    #[error("{} line {line}, column `{column}`: `{value}` is not a number", path.display())]
-    NotNumber {
-        /// The file.
-        path: PathBuf,
-        /// 1-based line number.
-        line: u64,
-        /// The column.
-        column: String,
-        /// The cell's text.
-        value: String,
-    },
-}
+pub use crate::table_error::{CsvError, NamedColumns};
 
 /// A CSV reader of `text`: a header line, `#` comments, cells trimmed.
 pub(crate) fn reader(text: &str) -> csv::Reader<&[u8]> {
@@ -80,9 +23,6 @@ pub(crate) fn malformed(path: &Path, e: csv::Error) -> CsvError {
     };
     CsvError::Malformed { path: path.to_path_buf(), line, message }
 }
-
-/// Columns with their names, in file order.
-pub type NamedColumns = Vec<(String, Vec<f64>)>;
 
 /// Every column of a file that is not CSV, by its extension: a MAT-file's
 /// vectors, a Parquet history's columns. None for a CSV file.

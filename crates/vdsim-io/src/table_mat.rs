@@ -10,7 +10,7 @@
 //! cells and complex arrays are not columns. A Level 7.3 file (`-v7.3`,
 //! which is HDF5) is refused with a message saying how to save it instead.
 
-use crate::table_csv::CsvError;
+use crate::table_error::{CsvError, NamedColumns};
 use std::io::Read;
 use std::path::Path;
 
@@ -21,7 +21,7 @@ pub fn is_mat(path: &Path) -> bool {
 
 /// The columns of the MAT-file at `path`, in file order (see the module
 /// docs).
-pub fn read_mat_columns(path: &Path) -> Result<crate::table_csv::NamedColumns, CsvError> {
+pub fn read_mat_columns(path: &Path) -> Result<NamedColumns, CsvError> {
     parse_mat_columns(&crate::input::read_bytes(path)?, path)
 }
 
@@ -31,7 +31,7 @@ const MAX_EXPANDED_BYTES: u64 = crate::input::MAX_INPUT_BYTES;
 
 /// The columns of a MAT-file's `bytes` (see [`read_mat_columns`]); `path`
 /// names it in messages.
-pub fn parse_mat_columns(bytes: &[u8], path: &Path) -> Result<crate::table_csv::NamedColumns, CsvError> {
+pub fn parse_mat_columns(bytes: &[u8], path: &Path) -> Result<NamedColumns, CsvError> {
     let bad = |message: String| CsvError::Mat { path: path.to_path_buf(), message };
     if bytes.len() < 128 {
         return Err(bad("not a MATLAB MAT-file: shorter than its 128-byte header".into()));

@@ -2,7 +2,7 @@
 //! columns that share a unit share a panel; several files overlay.
 
 use crate::figure::{Figure, Panel, Series, Stroke};
-use crate::run_figures::FigureOptions;
+use crate::figure_set::FigureOptions;
 use crate::style::{axis_label, display_unit, palette};
 use vdsim::History;
 

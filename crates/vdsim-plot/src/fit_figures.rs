@@ -2,7 +2,7 @@
 //! measured, simulated before and after the fit; and the residuals after.
 
 use crate::figure::{Figure, Panel, Series, Stroke};
-use crate::run_figures::NamedFigure;
+use crate::figure_set::NamedFigure;
 use crate::style::{axis_label, palette};
 use vdsim::History;
 use vdsim_analysis::replay::MeasuredDrive;

@@ -7,6 +7,7 @@
 pub mod analysis_figures;
 pub mod columns;
 pub mod figure;
+pub mod figure_set;
 pub mod fit_figures;
 pub mod font;
 pub mod path_figures;

@@ -4,7 +4,7 @@
 //! target).
 
 use crate::figure::{Figure, Panel, Series, Stroke};
-use crate::run_figures::{FigureOptions, NamedFigure};
+use crate::figure_set::{FigureOptions, NamedFigure};
 use crate::style::{axis_label, display_unit, palette};
 use vdsim::{History, Path};
 

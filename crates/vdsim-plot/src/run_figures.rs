@@ -12,33 +12,7 @@ use crate::style::{axis_label, display_unit, palette, wheel_color};
 use crate::tire_curves::{friction_circle, longitudinal_curves, tire_curves};
 use vdsim::{History, Simulator, Wheel};
 
-/// Figure options. Default: angles in radians.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct FigureOptions {
-    /// Show angles (and angular rates) in degrees.
-    pub degrees: bool,
-}
-
-/// A figure and the file stem it is saved under (`states` -> `states.png`).
-#[derive(Clone, Debug)]
-pub struct NamedFigure {
-    /// File stem.
-    pub name: String,
-    /// The figure.
-    pub figure: Figure,
-}
-
-/// One run as the figures see it: its history, its simulator (for the tire
-/// curves) and its legend label.
-#[derive(Clone, Copy, Debug)]
-pub struct Run<'a> {
-    /// Legend label (`tmodel=fiala`, a file name).
-    pub label: &'a str,
-    /// The recorded history.
-    pub history: &'a History,
-    /// The simulator that produced it.
-    pub simulator: &'a Simulator,
-}
+pub use crate::figure_set::{FigureOptions, NamedFigure, Run};
 
 /// What one panel of a standard figure shows.
 enum Content {

@@ -3,7 +3,7 @@
 //! keys, saved as `sweep_<metric>`.
 
 use crate::figure::{Figure, Panel, Series, Stroke};
-use crate::run_figures::NamedFigure;
+use crate::figure_set::NamedFigure;
 use crate::style::{axis_label, palette};
 
 /// Most lines a panel draws (one per combination of the other keys' values).

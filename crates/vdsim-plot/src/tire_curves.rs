@@ -6,7 +6,7 @@
 //! tire model, whatever [`Tire`] it is.
 
 use crate::figure::{Figure, Panel, Series, Stroke, decimate};
-use crate::run_figures::{FigureOptions, Run};
+use crate::figure_set::{FigureOptions, Run};
 use crate::style::{axis_label, display_unit, palette, wheel_color};
 use vdsim::{Axle, History, Tire, Wheel, loads};
 

@@ -4,7 +4,7 @@
 //! the plain data of [`vdsim_analysis`].
 
 use crate::figure::{Figure, Note, Panel, Series, Stroke};
-use crate::run_figures::NamedFigure;
+use crate::figure_set::NamedFigure;
 use crate::style::{axis_label, display_unit, palette};
 use vdsim::Complex;
 use vdsim_analysis::equilibria::{EquilibriumStudy, EquilibriumType};

@@ -19,8 +19,6 @@ const MAX_FN_LINES: usize = 60;
 
 /// The breaches still to mend: `file:PATH`, `fn:PATH:NAME`, `cycle:CRATE:A,B,...`.
 const KNOWN: &[&str] = &[
-    "cycle:vdsim-io:history_parquet,table_csv,table_mat",
-    "cycle:vdsim-plot:path_figures,run_figures,tire_curves",
     "file:crates/vdsim-cli/src/args.rs",
     "file:crates/vdsim-io/src/config/mod.rs",
     "file:crates/vdsim-io/src/history_stream.rs",
