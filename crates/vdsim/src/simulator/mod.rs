@@ -77,6 +77,20 @@ pub struct Simulator {
     recording: Recording,
 }
 
+/// The model's parts in state-vector order (the body, then those the
+/// config switches on): the one list [`Layout::new`] places and
+/// [`Simulator::start_state`] starts.
+fn model_parts<'a>(
+    body: &'a Body,
+    path_states: Option<&'a PathStates>,
+    relaxation: Option<&'a Relaxation>,
+) -> Vec<&'a dyn Part> {
+    let mut parts: Vec<&dyn Part> = vec![body];
+    parts.extend(path_states.map(|p| p as &dyn Part));
+    parts.extend(relaxation.map(|p| p as &dyn Part));
+    parts
+}
+
 /// The driver's laws, in the order the table has them: the steering law,
 /// then the torque law ([`Layout::own`]).
 const LAWS: usize = 2;
@@ -110,9 +124,7 @@ impl Simulator {
             .filter(|_| simulation.path_states)
             .map(|path| PathStates::new(path, body.initial_pose()));
         let relaxation = Relaxation::new(&vehicle, &simulation, &*tire)?;
-        let mut parts: Vec<&dyn Part> = vec![&body];
-        parts.extend(path_states.as_ref().map(|p| p as &dyn Part));
-        parts.extend(relaxation.as_ref().map(|p| p as &dyn Part));
+        let parts = model_parts(&body, path_states.as_ref(), relaxation.as_ref());
         let laws: [(&dyn Part, Block); LAWS] = [(&*driver.steer, Block::Steering), (&*driver.torque, Block::Torques)];
         let layout = Layout::new(&simulation, &vehicle, &parts, &laws)?;
         let mut spans = layout.spans().iter().copied();
@@ -238,9 +250,11 @@ impl Simulator {
     fn start_state(&self, x: &mut [f64]) {
         x.fill(0.0);
         let spans = self.layout.spans();
-        let mut parts: Vec<&dyn Part> = vec![&self.body.part];
-        parts.extend(self.path_states.as_ref().map(|p| &p.part as &dyn Part));
-        parts.extend(self.relaxation.as_ref().map(|p| &p.part as &dyn Part));
+        let mut parts = model_parts(
+            &self.body.part,
+            self.path_states.as_ref().map(|p| &p.part),
+            self.relaxation.as_ref().map(|p| &p.part),
+        );
         parts.extend([&*self.driver.steer as &dyn Part, &*self.driver.torque]);
         for (part, span) in parts.into_iter().zip(spans) {
             part.initial_state(span.of_mut(x));
