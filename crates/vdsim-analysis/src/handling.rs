@@ -102,7 +102,7 @@ pub fn steer_ramp(
 ) -> Result<HandlingStudy, vdsim::ParamError> {
     vdsim::params::positive("steer_rate", steer_rate, "finite and > 0 (rad/s)")?;
     let g = simulation.g;
-    let lin = crate::linear::LinearBicycle::new(vehicle, g);
+    let lin = crate::linear::LinearBicycle::of(vehicle, simulation)?;
     let ux = simulation.speed.initial();
     let (l, k_lin) = (lin.wheelbase(), lin.understeer_gradient());
     // The friction the tire itself can reach (1 for a tire without a limit).

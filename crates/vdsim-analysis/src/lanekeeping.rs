@@ -106,16 +106,16 @@ pub struct LanekeepingStudy {
 }
 
 impl LanekeepingStudy {
-    /// The study of `vehicle` (gravity `g`, m/s^2) at `speeds` (m/s) with
-    /// gain `k_lk` (rad/m) and lookahead `x_la` (m).
-    pub fn new(vehicle: &vdsim::Vehicle, g: f64, speeds: &[f64], k_lk: f64, x_la: f64, zeta: f64) -> Self {
-        let model = LinearBicycle::new(vehicle, g);
+    /// The study of the vehicle `model` at `speeds` (m/s) with gain `k_lk`
+    /// (rad/m) and lookahead `x_la` (m); `zeta` the damping ratio the
+    /// lookahead is sized for.
+    pub fn new(model: &LinearBicycle, speeds: &[f64], k_lk: f64, x_la: f64, zeta: f64) -> Self {
         LanekeepingStudy {
             k_lk,
             x_la,
-            loops: closed_loop_vs_speed(&model, speeds, k_lk, x_la),
+            loops: closed_loop_vs_speed(model, speeds, k_lk, x_la),
             target_damping: zeta,
-            lookahead: speeds.iter().map(|&u| lookahead_for_damping(&model, u, k_lk, zeta)).collect(),
+            lookahead: speeds.iter().map(|&u| lookahead_for_damping(model, u, k_lk, zeta)).collect(),
         }
     }
 

@@ -1,8 +1,8 @@
 #![doc = include_str!("../../vdsim/src/help/linear_bicycle.md")]
 
-use vdsim::Wheel;
 use vdsim::integrate::Complex;
 use vdsim::params::Vehicle;
+use vdsim::{LoadModel, ParamError, Simulation, Simulator, Tire, Wheel, loads};
 
 /// The linear bicycle built from a vehicle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,22 +37,49 @@ pub struct Gains {
 }
 
 impl LinearBicycle {
-    /// From `vehicle` and gravity `g` (m/s^2).
-    pub fn new(vehicle: &Vehicle, g: f64) -> Self {
+    /// From `vehicle` on `tire`, gravity `simulation.g`: each axle's
+    /// cornering stiffness is the sum of its two tires' own
+    /// ([`Tire::cornering_stiffness`], -dFy/dalpha at zero slip) at their
+    /// static loads (the `loads` block of `simulation` with static loads:
+    /// m g b / L on the front axle, m g a / L on the rear, split by the
+    /// track), so that a Magic Formula car's model has its file's Kya, not
+    /// the handout's `vehicle.Ca`.
+    pub fn new(vehicle: &Vehicle, tire: &dyn Tire, simulation: &Simulation) -> Self {
+        let statics = Simulation { loads: LoadModel::Static, ..simulation.clone() };
+        let fz = loads(&statics, vehicle, [0.0, 0.0]);
+        let ca = |w: Wheel| tire.cornering_stiffness(w, fz[w]);
         LinearBicycle {
             m: vehicle.m,
             izz: vehicle.izz,
             a: vehicle.a,
             b: vehicle.b,
-            caf: vehicle.ca[Wheel::Lf] + vehicle.ca[Wheel::Rf],
-            car: vehicle.ca[Wheel::Lr] + vehicle.ca[Wheel::Rr],
-            g,
+            caf: ca(Wheel::Lf) + ca(Wheel::Rf),
+            car: ca(Wheel::Lr) + ca(Wheel::Rr),
+            g: simulation.g,
         }
+    }
+
+    /// [`LinearBicycle::new`] with the tire `simulation.tmodel` builds for
+    /// `vehicle` (an error names the key a Magic Formula lacks).
+    pub fn of(vehicle: &Vehicle, simulation: &Simulation) -> Result<Self, ParamError> {
+        Ok(LinearBicycle::new(vehicle, &*simulation.tmodel.build(vehicle)?, simulation))
+    }
+
+    /// [`LinearBicycle::new`] of a simulator's vehicle, tire and simulation.
+    pub fn of_simulator(simulator: &Simulator) -> Self {
+        LinearBicycle::new(simulator.vehicle(), simulator.tire(), simulator.simulation())
     }
 
     /// Wheelbase a + b, m.
     pub fn wheelbase(&self) -> f64 {
         self.a + self.b
+    }
+
+    /// c_beta of a steady turn at `ux` m/s, beta = c_beta kappa, m: the
+    /// rear slip angle alpha_r = beta - b kappa must carry m ux^2 kappa a / L
+    /// on the rear axle's stiffness, so c_beta = b - m a ux^2 / (L Car).
+    pub fn sideslip_per_curvature(&self, ux: f64) -> f64 {
+        self.b - self.m * self.a * ux * ux / (self.wheelbase() * self.car)
     }
 
     /// Understeer gradient K = Wf/Caf - Wr/Car, rad per g.
@@ -190,10 +217,9 @@ pub struct LinearStudy {
 }
 
 impl LinearStudy {
-    /// Studies the linear bicycle of `vehicle` (gravity `g`, m/s^2) at
-    /// `speed` (m/s), with the root locus over `speeds` (m/s).
-    pub fn new(vehicle: &Vehicle, g: f64, speed: f64, speeds: &[f64]) -> Self {
-        let model = LinearBicycle::new(vehicle, g);
+    /// Studies `model` at `speed` (m/s), with the root locus over `speeds`
+    /// (m/s).
+    pub fn new(model: LinearBicycle, speed: f64, speeds: &[f64]) -> Self {
         let frequencies: Vec<f64> = (0..=200).map(|i| 10f64.powf(-2.0 + 3.0 * i as f64 / 200.0)).collect();
         LinearStudy {
             gains: model.steady_gains(speed),
@@ -215,9 +241,14 @@ impl LinearStudy {
 mod tests {
     use super::*;
 
+    /// The handout's car on its linear tires.
+    fn handout() -> LinearBicycle {
+        LinearBicycle::of(&Vehicle::handout(), &Simulation::default()).unwrap()
+    }
+
     #[test]
     fn the_handouts_car_understeers() {
-        let lin = LinearBicycle::new(&Vehicle::handout(), 9.81);
+        let lin = handout();
         let k = lin.understeer_gradient();
         let expected = 1737.0 * 9.81 * 1.541 / 2.709 / 360000.0 - 1737.0 * 9.81 * 1.168 / 2.709 / 432000.0;
         assert!((k - expected).abs() < 1e-15);
@@ -231,7 +262,7 @@ mod tests {
 
     #[test]
     fn steady_gains_match_the_closed_form() {
-        let lin = LinearBicycle::new(&Vehicle::handout(), 9.81);
+        let lin = handout();
         let k = lin.understeer_gradient();
         for ux in [5.0, 20.0, 40.0] {
             let g = lin.steady_gains(ux);
@@ -247,7 +278,7 @@ mod tests {
 
     #[test]
     fn the_branches_meet_at_the_breakaway_point() {
-        let model = LinearBicycle::new(&Vehicle::handout(), 9.81);
+        let model = handout();
         let (u, lambda) = model.breakaway().expect("an understeering car's locus breaks away");
         // There the eigenvalues are one double root of the characteristic
         // polynomial; just below two real ones, just above a complex pair.
@@ -261,12 +292,12 @@ mod tests {
         // An oversteering car's eigenvalues stay real: no breakaway.
         let mut over = Vehicle::handout();
         over.ca = vdsim::PerWheel([60_000.0, 60_000.0, 30_000.0, 30_000.0]);
-        assert!(LinearBicycle::new(&over, 9.81).breakaway().is_none());
+        assert!(LinearBicycle::of(&over, &Simulation::default()).unwrap().breakaway().is_none());
     }
 
     #[test]
     fn eigenvalues_solve_the_characteristic_polynomial() {
-        let lin = LinearBicycle::new(&Vehicle::handout(), 9.81);
+        let lin = handout();
         for ux in [3.0, 20.0, 60.0] {
             let (a, _) = lin.matrices(ux);
             for l in lin.eigenvalues(ux) {

@@ -277,7 +277,8 @@ fn analyze_linear(config: &PyConfig, speeds: Option<Vec<f64>>) -> PyResult<Strin
         return Err(ConfigError::new_err("`speeds`: 1 to 10000 speeds, each finite and > 0 m/s"));
     }
     let sim = config.inner.simulator.simulation();
-    let study = LinearStudy::new(config.inner.simulator.vehicle(), sim.g, sim.speed.initial(), &speeds);
+    let model = vdsim_analysis::linear::LinearBicycle::of_simulator(&config.inner.simulator);
+    let study = LinearStudy::new(model, sim.speed.initial(), &speeds);
     Ok(vdsim_io::analysis_json::linear_json(&study, &config.inner).to_string())
 }
 

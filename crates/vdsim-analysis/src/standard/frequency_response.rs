@@ -264,7 +264,7 @@ pub fn frequency_response(
         }
         .into());
     }
-    let gain = LinearBicycle::new(vehicle, base.g).steady_gains(s.speed).lateral_acceleration;
+    let gain = LinearBicycle::of(vehicle, base)?.steady_gains(s.speed).lateral_acceleration;
     let amplitude = s.ay_amplitude / gain;
     let steer = SweptSine { amplitude, f_start: s.f_start, f_end: s.f_end, sweep: s.sweep, steertime: s.steertime };
     let t_end = s.steertime + s.sweep + s.tail;

@@ -129,9 +129,10 @@ fn path_error(course: LaneChange) -> impl Fn(vdsim::PathError) -> ParamError {
 
 /// The driver's line for `vehicle` entering `course` at `speed` (m/s): the
 /// least-curvature line with the settings' margin and transition, the body
-/// turned by the linear bicycle's steady sideslip at that speed.
+/// turned by its linear bicycle's (`model`'s) steady sideslip at that speed.
 pub fn driver_line(
     vehicle: &Vehicle,
+    model: &LinearBicycle,
     course: LaneChange,
     settings: &LaneChangeSettings,
     speed: f64,
@@ -139,7 +140,7 @@ pub fn driver_line(
     let line = LineSettings {
         margin: settings.margin,
         transition: settings.transition,
-        sideslip: sideslip_per_curvature(vehicle, speed),
+        sideslip: model.sideslip_per_curvature(speed),
         ..LineSettings::GEOMETRY
     };
     course.line_path(&body(vehicle, course)?, &line).map_err(path_error(course))
@@ -148,9 +149,9 @@ pub fn driver_line(
 /// The lookahead distance (m) for the settings' damping ratio at `speed`
 /// (m/s): the linear bicycle's closed loop; where no distance gives it, the
 /// kinematic loop's 2 zeta sqrt(L / k_LK).
-pub fn lookahead(vehicle: &Vehicle, g: f64, settings: &LaneChangeSettings, speed: f64) -> f64 {
-    lookahead_for_damping(&LinearBicycle::new(vehicle, g), speed, settings.k_lk, settings.damping)
-        .unwrap_or_else(|| 2.0 * settings.damping * (vehicle.l / settings.k_lk).sqrt())
+pub fn lookahead(model: &LinearBicycle, settings: &LaneChangeSettings, speed: f64) -> f64 {
+    lookahead_for_damping(model, speed, settings.k_lk, settings.damping)
+        .unwrap_or_else(|| 2.0 * settings.damping * (model.wheelbase() / settings.k_lk).sqrt())
 }
 
 /// One run of `vehicle` through `course` entering at `speed` (m/s), on the
@@ -164,7 +165,8 @@ pub fn run_course(
     settings: &LaneChangeSettings,
     speed: f64,
 ) -> Result<CourseRun, ParamError> {
-    let (path, line) = driver_line(vehicle, course, settings, speed)?;
+    let model = LinearBicycle::of(vehicle, base)?;
+    let (path, line) = driver_line(vehicle, &model, course, settings, speed)?;
     let path = Arc::new(path);
     // Released at the entry in a longitudinal run: Ux a state, no torque.
     let simulation = Simulation {
@@ -173,7 +175,7 @@ pub fn run_course(
         path_states: base.path_states,
         ..base.experiment(Speed::Constant(speed), path.length() / speed + 1.0)
     };
-    let x_la = lookahead(vehicle, base.g, settings, speed);
+    let x_la = lookahead(&model, settings, speed);
     let law = Lanekeeping::new(settings.k_lk, x_la, Feedforward::Fiala);
     let law = match driver.steer_as::<Lanekeeping>() {
         Some(l) => law.with_limits(l.delta_max, l.delta_rate_max),
@@ -257,13 +259,4 @@ pub fn lane_change(
     }
     search.sort_by(|a, b| a.speed.total_cmp(&b.speed));
     Ok(result(at_speed, Some(lo), search))
-}
-
-/// c_beta of the linear bicycle in a steady turn at `ux` m/s: with the
-/// rear axle's cornering stiffness `c_r` (N/rad), the rear slip angle
-/// alpha_r = beta - b kappa must carry m ux^2 kappa a / L, so
-/// beta = (b - m a ux^2 / (L c_r)) kappa. m.
-pub fn sideslip_per_curvature(vehicle: &vdsim::Vehicle, ux: f64) -> f64 {
-    let c_r = vehicle.ca[vdsim::Wheel::Lr] + vehicle.ca[vdsim::Wheel::Rr];
-    vehicle.b - vehicle.m * vehicle.a * ux * ux / (vehicle.l * c_r)
 }

@@ -116,7 +116,7 @@ pub const MAX_STEP: f64 = std::f64::consts::FRAC_PI_4;
 /// 1% is [`TestError::Unreachable`].
 pub fn step_steer(vehicle: &Vehicle, base: &Simulation, s: &StepSteerSettings) -> Result<StepSteerResult, TestError> {
     vdsim::params::positive("ay_target", s.ay_target, "finite and > 0 (m/s^2)")?;
-    let gain = LinearBicycle::new(vehicle, base.g).steady_gains(s.speed).lateral_acceleration;
+    let gain = LinearBicycle::of(vehicle, base)?.steady_gains(s.speed).lateral_acceleration;
     let mut delta = (s.ay_target / gain).min(MAX_STEP);
     let (mut history, mut error) = run(vehicle, base, s, delta)?;
     // The most steady ay any run gave, and at which step.

@@ -3,6 +3,7 @@
 //! public API. One test binary (see `vdsim`'s tests for why).
 
 mod equilibria;
+mod linear_bicycle;
 mod path_following;
 mod stability_guard;
 mod standard;

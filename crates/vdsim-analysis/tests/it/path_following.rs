@@ -92,7 +92,7 @@ fn without_feedforward_the_steady_error_is_the_closed_form() {
     // linear bicycle turning at r = Ux / (R - e).
     let (radius, ux) = (60.0, 15.0);
     let h = circle_run(Feedforward::None, radius);
-    let lin = LinearBicycle::new(&Vehicle::handout(), 9.81);
+    let lin = LinearBicycle::of(&Vehicle::handout(), &vdsim::Simulation::default()).unwrap();
     let gains = lin.steady_gains(ux);
     let mut e: f64 = 0.0;
     for _ in 0..50 {
@@ -134,7 +134,7 @@ fn an_offset_start_decays_at_the_closed_loop_rate() {
     let law = Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Linear);
     let h = run(simulation, law, initial);
     let (t, e) = (h.column("t").unwrap(), h.column("e").unwrap());
-    let lin = LinearBicycle::new(&Vehicle::handout(), 9.81);
+    let lin = LinearBicycle::of(&Vehicle::handout(), &vdsim::Simulation::default()).unwrap();
     let cl = ClosedLoop::new(&lin, ux, Lanekeeping::K_LK, Lanekeeping::X_LA);
     assert!(cl.is_stable());
     // The decay of |e| between its extrema after the transient: the envelope

@@ -245,7 +245,7 @@ fn a_equals_the_closed_form_of_the_linear_ramp_response() {
     let (a, _) = find_a(&vehicle, &base, &settings, 1.0).unwrap();
     let (a_right, _) = find_a(&vehicle, &base, &settings, -1.0).unwrap();
     assert!((a.unwrap() - a_right.unwrap()).abs() < 1e-9 * a.unwrap(), "the same A both ways");
-    let lin = LinearBicycle::new(&vehicle, 9.81);
+    let lin = LinearBicycle::of(&vehicle, &vdsim::Simulation::default()).unwrap();
     let (m, b) = lin.matrices(ux);
     let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
     let inv = |v: [f64; 2]| [(m[1][1] * v[0] - m[0][1] * v[1]) / det, (-m[1][0] * v[0] + m[0][0] * v[1]) / det];
@@ -286,7 +286,7 @@ fn the_step_steer_finds_four_metres_per_second_squared_and_the_linear_gains() {
     let result = step_steer(&vehicle, &Simulation::default(), &s).unwrap();
     assert!(result.error.is_none());
     assert!((result.ay_steady - 4.0).abs() < 0.01, "{}", result.ay_steady);
-    let lin = LinearBicycle::new(&vehicle, 9.81).steady_gains(s.speed);
+    let lin = LinearBicycle::of(&vehicle, &vdsim::Simulation::default()).unwrap().steady_gains(s.speed);
     let r_gain = result.gain(&result.r).unwrap();
     assert!((r_gain - lin.yaw_rate).abs() < 0.01 * lin.yaw_rate, "r/delta {r_gain} against {}", lin.yaw_rate);
     let (r, ay) = (result.r.unwrap(), result.ay.unwrap());
@@ -386,7 +386,7 @@ fn the_constant_radius_gradient_is_the_linear_bicycles() {
     let vehicle = Vehicle::handout();
     let settings = ConstantRadiusSettings { v_end: 30.0, ..ConstantRadiusSettings::default() };
     let runs = constant_radius(&vehicle, &Simulation::default(), &settings).unwrap();
-    let k_lin = LinearBicycle::new(&vehicle, 9.81).understeer_gradient();
+    let k_lin = LinearBicycle::of(&vehicle, &vdsim::Simulation::default()).unwrap().understeer_gradient();
     let (left, right) = (runs[0].understeer_gradient.unwrap(), runs[1].understeer_gradient.unwrap());
     assert!((left - k_lin).abs() < 0.03 * k_lin.abs(), "K = {left} rad/g, linear bicycle {k_lin}");
     assert!((left - right).abs() < 1e-3 * left.abs(), "left {left}, right {right}");
@@ -465,8 +465,9 @@ fn the_drivers_line_keeps_the_body_off_every_cone() {
     for course in [LaneChange::Iso3888Part2, LaneChange::Iso3888Part1] {
         for kph in [20.0, 60.0, 100.0] {
             let speed = kph / 3.6;
-            let (path, _) = driver_line(&vehicle, course, &LaneChangeSettings::default(), speed).unwrap();
-            let c_beta = vdsim_analysis::standard::lane_change::sideslip_per_curvature(&vehicle, speed);
+            let model = vdsim_analysis::linear::LinearBicycle::of(&vehicle, &vdsim::Simulation::default()).unwrap();
+            let (path, _) = driver_line(&vehicle, &model, course, &LaneChangeSettings::default(), speed).unwrap();
+            let c_beta = model.sideslip_per_curvature(speed);
             let n = (path.length() / 0.05) as usize;
             let points: Vec<_> = (0..=n).map(|k| path.at(k as f64 * 0.05)).collect();
             let col = |f: &dyn Fn(&vdsim::PathPoint) -> f64| points.iter().map(f).collect::<Vec<f64>>();

@@ -39,7 +39,8 @@ fn lanekeeping(args: &LanekeepingArgs) -> Result<(), Failure> {
     let sim = &config.simulator;
     let (k, x) =
         sim.driver().steer_as::<Lanekeeping>().map_or((Lanekeeping::K_LK, Lanekeeping::X_LA), |l| (l.k_lk, l.x_la));
-    let study = LanekeepingStudy::new(sim.vehicle(), sim.simulation().g, &args.speeds.0, k, x, args.damping);
+    let model = vdsim_analysis::linear::LinearBicycle::of_simulator(sim);
+    let study = LanekeepingStudy::new(&model, &args.speeds.0, k, x, args.damping);
     let json = json!({
         "k_LK": k,
         "x_LA": x,
@@ -168,7 +169,7 @@ fn linear(
     let config = load_config(config_path, &parse_overrides(set)?)?;
     let sim = config.simulator.simulation();
     let ux = sim.speed.initial();
-    let study = LinearStudy::new(config.simulator.vehicle(), sim.g, ux, &speeds.0);
+    let study = LinearStudy::new(vdsim_analysis::linear::LinearBicycle::of_simulator(&config.simulator), ux, &speeds.0);
     let out_dir = out_folder(out, &config, "linear");
     let json = linear_json(&study, &config);
     let files = write_analysis(

@@ -166,7 +166,7 @@ fn steady(args: &FitArgs, base: &Config, fixed: &[vdsim_io::Override]) -> Result
         )));
     };
     let k = fit.understeer_gradient;
-    let lin = vdsim_analysis::linear::LinearBicycle::new(v, g).understeer_gradient();
+    let lin = vdsim_analysis::linear::LinearBicycle::of_simulator(&base.simulator).understeer_gradient();
     let out_dir = args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-steady", base.name)));
     make_output_folder(&out_dir)?;
     let est = |e: &vdsim_analysis::steady_state::Estimate| json!({ "value": e.value, "std_error": e.std_error, "ci95": e.ci95 });

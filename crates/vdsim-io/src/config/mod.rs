@@ -237,11 +237,7 @@ impl Config {
             read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
         let path_res = match section("path") {
             Some(table) => {
-                let speed = match simulation.speed {
-                    Speed::Constant(v) => Some(v),
-                    _ => None,
-                };
-                let (path, resolved) = path::read_path(table, base_dir, &vehicle, speed)?;
+                let (path, resolved) = path::read_path(table, base_dir, &vehicle, &simulation)?;
                 simulation.path = Some(path);
                 Some(resolved)
             }

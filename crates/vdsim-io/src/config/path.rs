@@ -18,7 +18,7 @@ use std::path::Path as FsPath;
 use std::sync::Arc;
 use toml::Table;
 use vdsim::path::lane_change::LaneChange;
-use vdsim::{Path, PathError, Vehicle};
+use vdsim::{Path, PathError, Simulation, Speed, Vehicle};
 
 /// The shapes, with the keys each uses.
 const SHAPES: [(&str, &[&str]); 4] =
@@ -71,7 +71,7 @@ fn other_owners(chosen: &str) -> Vec<(&'static str, String)> {
 }
 
 /// The built-in shape `[path]` names, with its resolved keys.
-fn from_shape(mut s: Section, vehicle: &Vehicle, speed: Option<f64>) -> Result<(Path, Table), ConfigError> {
+fn from_shape(mut s: Section, vehicle: &Vehicle, simulation: &Simulation) -> Result<(Path, Table), ConfigError> {
     let choices: Vec<(&'static str, usize)> = SHAPES.iter().enumerate().map(|(i, (n, _))| (*n, i)).collect();
     let index = s.choice("shape", "path shape", &choices, None, |i| SHAPES[i].0)?;
     let chosen = SHAPES[index].0;
@@ -93,8 +93,12 @@ fn from_shape(mut s: Section, vehicle: &Vehicle, speed: Option<f64>) -> Result<(
                 // The standard test's driver line; its body turned by the
                 // steady sideslip at a constant speed, none otherwise.
                 let settings = vdsim_analysis::standard::lane_change::LaneChangeSettings::default();
-                let speed = speed.unwrap_or(0.0);
-                vdsim_analysis::standard::lane_change::driver_line(vehicle, course, &settings, speed)?.0
+                let speed = match simulation.speed {
+                    Speed::Constant(v) => v,
+                    _ => 0.0,
+                };
+                let model = vdsim_analysis::linear::LinearBicycle::of(vehicle, simulation)?;
+                vdsim_analysis::standard::lane_change::driver_line(vehicle, &model, course, &settings, speed)?.0
             } else {
                 course.path(width).map_err(path_error("vehicle.width".into()))?
             }
@@ -108,12 +112,14 @@ fn from_shape(mut s: Section, vehicle: &Vehicle, speed: Option<f64>) -> Result<(
     Ok((path, resolved))
 }
 
-/// Reads `[path]` for `vehicle` (the lane changes need `vehicle.width`).
+/// Reads `[path]` for `vehicle` in `simulation` (the lane changes need
+/// `vehicle.width`, and their driver's line the car's linear bicycle on its
+/// tires at a constant speed).
 pub(crate) fn read_path(
     table: &Table,
     base_dir: &FsPath,
     vehicle: &Vehicle,
-    speed: Option<f64>,
+    simulation: &Simulation,
 ) -> Result<(Arc<Path>, Table), ConfigError> {
     let mut s = Section::new("path", table);
     if s.has("file") && s.has("shape") {
@@ -130,7 +136,7 @@ pub(crate) fn read_path(
             let owners: Vec<(&str, &str)> = owners.iter().map(|(k, o)| (*k, o.as_str())).collect();
             (path, s.finish(&["file", "closed"], &owners, "path.file")?)
         }
-        None => from_shape(s, vehicle, speed)?,
+        None => from_shape(s, vehicle, simulation)?,
     };
     Ok((Arc::new(path), resolved))
 }

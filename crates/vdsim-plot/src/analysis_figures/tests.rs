@@ -3,10 +3,16 @@
 use super::*;
 use vdsim::Vehicle;
 use vdsim_analysis::lanekeeping::LanekeepingStudy;
+use vdsim_analysis::linear::LinearBicycle;
+
+/// The handout's car on its linear tires.
+fn handout() -> LinearBicycle {
+    LinearBicycle::of(&Vehicle::handout(), &vdsim::Simulation::default()).unwrap()
+}
 
 fn linear() -> LinearStudy {
     let speeds: Vec<f64> = (1..=40).map(f64::from).collect();
-    LinearStudy::new(&Vehicle::handout(), 9.81, 20.0, &speeds)
+    LinearStudy::new(handout(), 20.0, &speeds)
 }
 
 #[test]
@@ -38,7 +44,7 @@ fn both_branches_of_the_root_locus_pass_through_one_breakaway_point() {
 #[test]
 fn the_lookahead_panel_says_what_it_is_over_every_speed() {
     let speeds: Vec<f64> = (0..=70).map(|i| 5.0 + 0.5 * i as f64).collect();
-    let study = LanekeepingStudy::new(&Vehicle::handout(), 9.81, &speeds, 0.0538, 14.2, 0.7);
+    let study = LanekeepingStudy::new(&handout(), &speeds, 0.0538, 14.2, 0.7);
     let figures = lanekeeping_figures(&study);
     let panels = &figures[0].figure.panels;
     let lookahead = &panels[2];

@@ -62,7 +62,8 @@ pub enum Feedforward {
     None,
     /// `"kinematic"`: delta = L K, beta = b K.
     Kinematic,
-    /// `"linear"`: slip angles from the linear tire.
+    /// `"linear"`: slip angles alpha = -Fy / Ca from each axle's cornering
+    /// stiffness, the run's tire's at the static loads.
     Linear,
     /// `"fiala"`: slip angles from the run's own tire model.
     Fiala,
@@ -191,7 +192,13 @@ impl Lanekeeping {
             Feedforward::None => return (0.0, 0.0),
             Feedforward::Kinematic => (0.0, 0.0),
             Feedforward::Linear => {
-                (-fyf / (v.ca[Wheel::Lf] + v.ca[Wheel::Rf]), -fyr / (v.ca[Wheel::Lr] + v.ca[Wheel::Rr]))
+                // Each axle's cornering stiffness, the tire's own at the
+                // static loads (a Magic Formula's Kya, not vehicle.Ca).
+                let g = input.simulation.g;
+                let (fzf, fzr) = (v.m * g * b / (2.0 * l), v.m * g * a / (2.0 * l));
+                let ca = |w: Wheel, fz: f64| input.tire.cornering_stiffness(w, fz);
+                let (caf, car) = (ca(Wheel::Lf, fzf) + ca(Wheel::Rf, fzf), ca(Wheel::Lr, fzr) + ca(Wheel::Rr, fzr));
+                (-fyf / caf, -fyr / car)
             }
             Feedforward::Fiala => {
                 let inv = self.inverse.get_or_init(|| {

@@ -37,6 +37,12 @@ impl Tire for FialaTire {
         self.same.get(axle)
     }
 
+    /// Ca, the key's value (0 off the ground, Fz <= 0, where the tire
+    /// carries nothing).
+    fn cornering_stiffness(&self, wheel: Wheel, fz: f64) -> f64 {
+        if fz > 0.0 { self.params[wheel].ca } else { 0.0 }
+    }
+
     fn sliding_slip_angle(&self, wheel: Wheel, fz: f64) -> Option<f64> {
         let p = &self.params[wheel];
         Some(sliding_slip_angle(p.ca, p.mu_peak, fz))

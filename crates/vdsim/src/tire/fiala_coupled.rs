@@ -31,6 +31,12 @@ impl Tire for FialaCoupledTire {
         forces(&self.params[wheel], alpha, kappa, fz)
     }
 
+    /// Ca, the key's value (0 off the ground, Fz <= 0, where the tire
+    /// carries nothing).
+    fn cornering_stiffness(&self, wheel: Wheel, fz: f64) -> f64 {
+        if fz > 0.0 { self.params[wheel].ca } else { 0.0 }
+    }
+
     fn identical_on_axle(&self, axle: Axle) -> bool {
         self.same.get(axle)
     }

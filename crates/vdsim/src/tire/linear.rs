@@ -39,6 +39,12 @@ impl Tire for LinearTire {
     fn identical_on_axle(&self, axle: Axle) -> bool {
         self.same.get(axle)
     }
+
+    /// Ca, the key's value (0 off the ground, Fz <= 0, where the tire
+    /// carries nothing).
+    fn cornering_stiffness(&self, wheel: Wheel, fz: f64) -> f64 {
+        if fz > 0.0 { self.params[wheel].ca } else { 0.0 }
+    }
 }
 
 /// Lateral force of a linear tire, N: `Fy = -Ca alpha`, with `ca` the cornering

@@ -74,6 +74,17 @@ pub trait Tire: Send + Sync + fmt::Debug {
         self.all_forces(slip, fz)
     }
 
+    /// `wheel`'s cornering stiffness at load `fz` (N): Ca = -dFy/dalpha at
+    /// alpha = 0, kappa = 0, N/rad (positive in the handout's convention,
+    /// Fy = -Ca alpha). What the linear bicycle, the feedforwards and the
+    /// standard tests' first guesses take from the tire, so that they see
+    /// the tire the run drives on. Default: the central difference
+    /// -(Fy(h) - Fy(-h)) / 2h with h = 1e-6 rad (error of order h^2).
+    fn cornering_stiffness(&self, wheel: Wheel, fz: f64) -> f64 {
+        const H: f64 = 1e-6;
+        -(self.forces(wheel, H, 0.0, fz).1 - self.forces(wheel, -H, 0.0, fz).1) / (2.0 * H)
+    }
+
     /// The slip angle (rad, > 0) beyond which `wheel`'s tire slides fully at
     /// load `fz` (N), if it saturates: figures draw the curve past it.
     /// Default: None (no saturation known).

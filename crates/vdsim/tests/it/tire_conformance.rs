@@ -130,6 +130,18 @@ fn every_tire_has_its_small_slip_slopes_and_the_handouts_signs() {
 }
 
 #[test]
+fn every_tire_answers_its_cornering_stiffness_by_its_definition() {
+    // What the linear bicycle and the feedforwards ask the tire: -dFy/dalpha
+    // at zero slip, positive, the definition's value; none off the ground.
+    for case in cases() {
+        let ca = case.tire.cornering_stiffness(W, case.fz);
+        let tol = slope_tolerance(&case);
+        assert!((ca / -case.slope_y - 1.0).abs() < tol, "{}: Ca {ca}, its definition {}", case.name, -case.slope_y);
+        assert_eq!(case.tire.cornering_stiffness(W, 0.0), 0.0, "{}: no stiffness without load", case.name);
+    }
+}
+
+#[test]
 fn every_tire_is_continuous_in_its_slips() {
     // A jump would show as a step of the order of the load; the slope is at
     // most twice the small-slip one.

@@ -475,6 +475,13 @@ impl Tire for PacejkaTire {
         Arc::ptr_eq(&self.formula[l], &self.formula[r]) || self.formula[l] == self.formula[r]
     }
 
+    /// -Kya of the file at `fz` ([`MagicFormula::cornering_stiffness`]: the
+    /// pure-slip formula's slope at zero slip, before its shifts; 0 off the
+    /// ground, Fz <= 0, as the forces).
+    fn cornering_stiffness(&self, wheel: Wheel, fz: f64) -> f64 {
+        if fz > 0.0 { -self.formula[wheel].cornering_stiffness(fz) } else { 0.0 }
+    }
+
     /// At kappa = 0 the combined-slip weight of Fy is exactly 1 and its
     /// induced shift exactly 0: Fy is the pure Fy0, and Fx (dropped by the
     /// block) is not evaluated. The same-on-axle sharing of
