@@ -1,31 +1,75 @@
-//! Every part's configuration keys, one line per part ([`all`]), and what
-//! the config reader, `vdsim explain` and the docs ask of them: a key by
-//! name, the keys known with a selection of modes, and those known only
-//! with another.
+//! Every part's configuration keys and recorded columns, one line per part
+//! ([`PARTS`]), and what the config reader, `vdsim explain`, the docs and
+//! the history readers ask of them: a key by name, the keys known with a
+//! selection of modes, those known only with another, and a column by name
+//! ([`known_quantity`]).
 
 use crate::key::Key;
+use crate::quantity::Quantity;
 
-/// Every key, section by section; a part's keys are one line here.
+/// One part's registration: its keys, and the columns it may record (every
+/// one it can have, whatever its settings).
+pub struct Entry {
+    /// Its keys, in the order the docs list them.
+    pub keys: &'static [Key],
+    /// The columns it may record.
+    pub columns: fn() -> Vec<Quantity>,
+}
+
+/// A part with `keys` that records `columns`.
+const fn part(keys: &'static [Key], columns: fn() -> Vec<Quantity>) -> Entry {
+    Entry { keys, columns }
+}
+
+/// No columns of its own.
+fn none() -> Vec<Quantity> {
+    Vec::new()
+}
+
+/// Every part, section by section; a part is one line here. The model's
+/// columns (the body's, the path's, the relaxation's) are the vehicle
+/// model's, [`every_model_column`](crate::layout::every_model_column).
+#[rustfmt::skip]
+pub const PARTS: [Entry; 16] = [
+    part(&crate::params::keys::VEHICLE, crate::layout::every_model_column),
+    part(&crate::tire::KEYS, none),
+    part(&crate::params::keys::SIMULATION, none),
+    part(&crate::params::keys::INITIAL, none),
+    part(&crate::params::keys::DRIVER, none),
+    part(&crate::steering::step::KEYS, none),
+    part(&crate::steering::ramp::KEYS, none),
+    part(&crate::steering::sine::KEYS, none),
+    part(&crate::steering::data::KEYS, none),
+    part(&crate::steering::sine_dwell::KEYS, none),
+    part(&crate::steering::lanekeeping::KEYS, crate::steering::lanekeeping::columns),
+    part(&crate::steering::lag::KEYS, crate::steering::lag::columns),
+    part(&crate::torques::KEYS, none),
+    part(&crate::torques::speed_control::KEYS, crate::torques::speed_control::columns),
+    part(&crate::params::keys::PATH, none),
+    part(&crate::params::keys::LOG, none),
+];
+
+/// Every key, section by section.
 pub fn all() -> Vec<&'static Key> {
-    let tables: [&'static [Key]; 16] = [
-        &crate::params::keys::VEHICLE,
-        &crate::tire::KEYS,
-        &crate::params::keys::SIMULATION,
-        &crate::params::keys::INITIAL,
-        &crate::params::keys::DRIVER,
-        &crate::steering::step::KEYS,
-        &crate::steering::ramp::KEYS,
-        &crate::steering::sine::KEYS,
-        &crate::steering::data::KEYS,
-        &crate::steering::sine_dwell::KEYS,
-        &crate::steering::lanekeeping::KEYS,
-        &crate::steering::lag::KEYS,
-        &crate::torques::KEYS,
-        &crate::torques::speed_control::KEYS,
-        &crate::params::keys::PATH,
-        &crate::params::keys::LOG,
-    ];
-    tables.into_iter().flatten().collect()
+    PARTS.iter().flat_map(|p| p.keys.iter()).collect()
+}
+
+/// Every column any part may record, `t` first, each name once (the first
+/// part's meaning where two share one).
+pub fn columns() -> Vec<Quantity> {
+    let mut out = vec![Quantity::new("t", "s", "time")];
+    for q in PARTS.iter().flat_map(|p| (p.columns)()) {
+        if !out.iter().any(|o| o.name == q.name) {
+            out.push(q);
+        }
+    }
+    out
+}
+
+/// The description (unit, meaning) of a history column named `name` that
+/// some configuration of the built-in parts records, or `t`.
+pub fn known_quantity(name: &str) -> Option<Quantity> {
+    columns().into_iter().find(|q| q.name == name)
 }
 
 /// The key `section.name` (`name` may be a `_deg` spelling of an angle

@@ -350,9 +350,9 @@ fn plain(line: &str) -> String {
 }
 
 fn columns_table(_model: VehicleModel) -> String {
-    use crate::layout::vehicle_column_list as columns;
-    let lateral = columns(&crate::Simulation::default());
-    let longitudinal = columns(&crate::Simulation { longitudinal: true, ..crate::Simulation::default() });
+    use crate::layout::{ModelShape, model_column_list as columns};
+    let lateral = columns(ModelShape::default());
+    let longitudinal = columns(ModelShape { longitudinal: true, ..ModelShape::default() });
     let line = |q: &crate::Quantity| format!("  {:<10} {:<9} {}\n", q.name, format!("[{}]", q.unit), q.description);
     let mut out = String::from("\nhistory.csv columns:\n");
     out.push_str(&line(&crate::Quantity::new("t", "s", "time")));

@@ -138,10 +138,46 @@ pub struct Layout {
     trace_shape: crate::signals::TraceShape,
 }
 
-/// The vehicle's recorded columns: the bicycle issue's first (Uy, r, delta,
+/// What the model's recorded columns depend on: which of its parts and
+/// options a run has.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ModelShape {
+    /// Ux and the wheels' spins are states (`simulation.longitudinal`).
+    pub longitudinal: bool,
+    /// The loads move with the accelerations (`simulation.loads`).
+    pub transfers: bool,
+    /// The run follows a path (`[path]`): its coordinates are recorded.
+    pub path: bool,
+    /// The slips are lagged (`simulation.relaxation`).
+    pub relaxation: bool,
+    /// The handwheel angle is recorded (`vehicle.steering_ratio`).
+    pub steering_ratio: bool,
+}
+
+impl ModelShape {
+    /// The shape with every part and option: its columns are every column
+    /// the built-in model can record.
+    pub const EVERY: ModelShape =
+        ModelShape { longitudinal: true, transfers: true, path: true, relaxation: true, steering_ratio: true };
+
+    /// The shape of a run of `vehicle` in `simulation`.
+    pub fn of(simulation: &Simulation, vehicle: &Vehicle) -> Self {
+        ModelShape {
+            longitudinal: simulation.longitudinal,
+            transfers: simulation.loads.transfers(),
+            path: simulation.path.is_some(),
+            relaxation: simulation.relaxation,
+            steering_ratio: vehicle.steering_ratio.is_some(),
+        }
+    }
+}
+
+/// The model's recorded columns: the bicycle issue's first (Uy, r, delta,
 /// alpha, Fz, Fy, dUy_dt, dr_dt, Ux, ay, beta), then E, N, psi, then for
-/// longitudinal runs omega, kappa, T, Fx per wheel, dUx_dt and ax.
-fn vehicle_columns(simulation: &Simulation) -> Vec<Column> {
+/// longitudinal runs omega, kappa, T, Fx per wheel, dUx_dt and ax; the path
+/// coordinates, the relaxation's slips and the handwheel angle where the
+/// run has them.
+fn vehicle_columns(simulation: ModelShape) -> Vec<Column> {
     let mut cols = Vec::new();
     let scalar = |cols: &mut Vec<Column>, name: &str, unit, what: &str, slot| {
         cols.push(Column { quantity: Quantity::new(name, unit, what), slot });
@@ -176,11 +212,11 @@ fn vehicle_columns(simulation: &Simulation) -> Vec<Column> {
         per_wheel(&mut cols, "Fx", "N", "longitudinal tire force in the wheel frame", slot!(fx));
         scalar(&mut cols, "dUx_dt", "m/s^2", "time derivative of Ux", slot!(derivs.dux));
         scalar(&mut cols, "ax", "m/s^2", "longitudinal acceleration, dUx/dt - r Uy", slot!(ax));
-    } else if simulation.loads.transfers() {
+    } else if simulation.transfers {
         // The held speed's ax, which the load transfer uses.
         scalar(&mut cols, "ax", "m/s^2", "longitudinal acceleration at the held speed, -r Uy", slot!(ax));
     }
-    if simulation.path.is_some() {
+    if simulation.path {
         scalar(&mut cols, "s", "m", "arc length of the CG's projection onto the path", slot!(path.s));
         scalar(&mut cols, "e", "m", "lateral error from the path, positive left of it", slot!(path.e));
         scalar(&mut cols, "dpsi", "rad", "heading error, psi - psi_path", slot!(path.dpsi));
@@ -193,6 +229,9 @@ fn vehicle_columns(simulation: &Simulation) -> Vec<Column> {
             per_wheel(&mut cols, "kappa_kin", "1", "kinematic slip ratio (the slips block's)", slot!(kappa_kin));
             per_wheel(&mut cols, "kappa_t", "1", "lagged slip ratio (state)", slot!(kappa_t));
         }
+    }
+    if simulation.steering_ratio {
+        scalar(&mut cols, "delta_sw", "rad", "handwheel angle, delta_lf times the steering ratio", slot!(delta_sw));
     }
     cols
 }
@@ -247,11 +286,7 @@ impl Layout {
             spans.push(Span { start: states.len(), len: own.len() });
             states.extend(own.into_iter().map(|quantity| StateEntry { quantity, part: part.name().to_string() }));
         }
-        let mut columns = vehicle_columns(simulation);
-        if vehicle.steering_ratio.is_some() {
-            let q = Quantity::new("delta_sw", "rad", "handwheel angle, delta_lf times the steering ratio");
-            columns.push(Column { quantity: q, slot: slot!(delta_sw) });
-        }
+        let mut columns = vehicle_columns(ModelShape::of(simulation, vehicle));
         let own = law_slots(laws, &spans[parts.len()..], &mut columns)?;
         for (i, c) in columns.iter().enumerate() {
             let name = &c.quantity.name;
@@ -400,26 +435,16 @@ impl Layout {
 
 pub use crate::vehicle_model::rigid_body::REST;
 
-/// The description (unit, meaning) of a history column named `name` in any
-/// configuration of the built-in models and controllers, or `t`.
-pub fn known_quantity(name: &str) -> Option<Quantity> {
-    if name == "t" {
-        return Some(Quantity::new("t", "s", "time"));
-    }
-    let path = crate::path::Path::straight(1.0).ok().map(std::sync::Arc::new);
-    let widest = Simulation { longitudinal: true, path, relaxation: true, ..Simulation::default() };
-    let law = crate::Lanekeeping::new(0.05, 10.0, crate::Feedforward::Fiala).with_limits(None, Some(1.0));
-    let speed = crate::SpeedControl { k_speed: 1.0, drive: crate::Drive::Rear, brake_front: 0.5 };
-    use crate::part::Part;
-    let mut controllers = [law.states(), law.signals(), speed.states(), speed.signals()].concat();
-    controllers.push(Quantity::new("delta_sw", "rad", "handwheel angle, delta_lf times the steering ratio"));
-    vehicle_columns(&widest).into_iter().map(|c| c.quantity).chain(controllers).find(|q| q.name == name)
+/// The model's recorded columns for a run of `shape` (the laws' own
+/// columns not included).
+pub fn model_column_list(shape: ModelShape) -> Vec<Quantity> {
+    vehicle_columns(shape).into_iter().map(|c| c.quantity).collect()
 }
 
-/// The recorded columns of the built-in models, for `simulation` (the
-/// controllers' own columns not included).
-pub fn vehicle_column_list(simulation: &Simulation) -> Vec<Quantity> {
-    vehicle_columns(simulation).into_iter().map(|c| c.quantity).collect()
+/// Every column the built-in model can record
+/// ([`model_column_list`] of [`ModelShape::EVERY`]).
+pub fn every_model_column() -> Vec<Quantity> {
+    model_column_list(ModelShape::EVERY)
 }
 
 #[cfg(test)]
@@ -472,7 +497,7 @@ mod tests {
 
     #[test]
     fn known_quantities_cover_the_path_and_controller_columns() {
-        let unit = |name: &str| known_quantity(name).map(|q| q.unit);
+        let unit = |name: &str| crate::catalogue::known_quantity(name).map(|q| q.unit);
         assert_eq!(
             [unit("e"), unit("K"), unit("delta_FFW"), unit("Ux_target")],
             [Some("m"), Some("1/m"), Some("rad"), Some("m/s")]

@@ -85,7 +85,8 @@ pub use integrate::{
     AdaptiveIntegrator, Dopri5, EULER, Euler, ExplicitRungeKutta, HEUN, Heun, Integrator, IntegratorKind, RK4, Rk4,
     RungeKuttaMethod, StepCounts, Tableau, Tolerances,
 };
-pub use layout::{Column, Layout, Placed, Span, StateEntry, known_quantity};
+pub use catalogue::known_quantity;
+pub use layout::{Column, Layout, ModelShape, Placed, Span, StateEntry};
 pub use loads::{LoadModel, loads};
 pub use model::{Block, Fault, Frozen, Model};
 pub use params::TireModel;

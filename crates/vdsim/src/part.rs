@@ -70,6 +70,13 @@ pub enum Need {
     },
 }
 
+/// The columns `part` records of its own: its states, then its signals, as
+/// the [`Layout`](crate::Layout) places them (what a part's
+/// [`catalogue`](crate::catalogue) line lists).
+pub fn own_columns(part: &dyn Part) -> Vec<Quantity> {
+    [part.states(), part.signals()].concat()
+}
+
 /// A part of the loop: a steering or torque law, or a piece of the model.
 /// Everything here has a default, so a part declares only what it has.
 pub trait Part: Any + Send + Sync + fmt::Debug {

@@ -48,6 +48,12 @@ pub struct SteerLag {
     law_signals: usize,
 }
 
+/// Every column the actuator lag adds to its law's: its catalogue line.
+pub fn columns() -> Vec<Quantity> {
+    let lag = SteerLag::new(Arc::new(super::StepSteer { delta0: 0.0, deltaf: 0.0, steertime: 0.0 }), 0.1);
+    crate::part::own_columns(&lag)
+}
+
 impl SteerLag {
     /// `law` behind an actuator of time constant `tau` (s).
     pub fn new(law: Arc<dyn Law>, tau: f64) -> Self {

@@ -161,6 +161,13 @@ pub struct Lanekeeping {
     inverse: OnceLock<[InverseCurve; 2]>,
 }
 
+/// Every column lanekeeping may record (with a rate limit, the servo's
+/// state too): its catalogue line.
+pub fn columns() -> Vec<Quantity> {
+    let widest = Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Fiala).with_limits(None, Some(1.0));
+    crate::part::own_columns(&widest)
+}
+
 impl Lanekeeping {
     /// Default lookahead gain, rad/m.
     pub const K_LK: f64 = 0.0538;

@@ -74,6 +74,11 @@ pub struct SpeedControl {
     pub brake_front: f64,
 }
 
+/// Every column the speed controller may record: its catalogue line.
+pub fn columns() -> Vec<Quantity> {
+    crate::part::own_columns(&SpeedControl { k_speed: 1.0, drive: Drive::Rear, brake_front: 0.5 })
+}
+
 impl SpeedControl {
     /// Default gain, N per m/s.
     pub const K_SPEED: f64 = 3000.0;

@@ -140,3 +140,47 @@ fn a_controller_column_may_not_repeat_a_name() {
         .unwrap_err();
     assert!(err.to_string().contains("`r` repeats a column name"), "{err}");
 }
+
+#[test]
+fn every_column_a_run_records_is_known_by_name_with_its_unit() {
+    // The history readers name a file's columns by `known_quantity`: every
+    // part's catalogue line must list what it records, with the unit the
+    // run's table gives it. A run with every part that has columns: a
+    // rate-limited lanekeeping law behind the steering actuator, the speed
+    // controller, wheel spin, lagged slips, moving loads, a path and a
+    // steering ratio; and the plain lateral run.
+    use std::sync::Arc;
+    use vdsim::steering::SteerLag;
+    use vdsim::{Drive, Feedforward, Lanekeeping, Path, SpeedControl, TireModel};
+    let lanekeeping = Lanekeeping::new(0.05, 10.0, Feedforward::Fiala).with_limits(Some(0.5), Some(1.0));
+    let steer: Arc<dyn Law> = Arc::new(SteerLag::new(Arc::new(lanekeeping), 0.05));
+    let torque: Arc<dyn Law> = Arc::new(SpeedControl { k_speed: 1.0, drive: Drive::Rear, brake_front: 0.5 });
+    let every = Driver { steer, torque, ..Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.0, steertime: 0.0 }) };
+    let vehicle = Vehicle {
+        steering_ratio: Some(15.0),
+        sigma_alpha: Some(PerWheel([0.5; 4])),
+        sigma_kappa: Some(PerWheel([0.3; 4])),
+        ..Vehicle::handout_full()
+    };
+    let simulation = Simulation {
+        longitudinal: true,
+        relaxation: true,
+        loads: LoadModel::Transfer,
+        tmodel: TireModel::Fiala,
+        path: Some(Arc::new(Path::circle(100.0).unwrap())),
+        ..Simulation::default()
+    };
+    let plain = Driver::steering(StepSteer { delta0: 0.0, deltaf: 0.01, steertime: 0.1 });
+    for sim in [
+        Simulator::new(vehicle, simulation, every, Initial::default()).unwrap(),
+        Simulator::new(Vehicle::handout(), Simulation::default(), plain, Initial::default()).unwrap(),
+    ] {
+        for column in sim.layout().columns() {
+            let q = &column.quantity;
+            let known = vdsim::known_quantity(&q.name);
+            assert_eq!(known.as_ref().map(|k| &k.unit), Some(&q.unit), "column {} [{}]: known as {known:?}", q.name, q.unit);
+        }
+    }
+    assert_eq!(vdsim::known_quantity("t").map(|q| q.unit), Some("s"));
+    assert_eq!(vdsim::known_quantity("no_such_column"), None);
+}
