@@ -76,6 +76,7 @@ pub mod vehicle_model;
 mod wheel;
 pub mod wheel_lock;
 
+pub use catalogue::known_quantity;
 pub use complex::Complex;
 pub use control::{ControlInput, Law, Own};
 pub use derivs::derivs;
@@ -85,7 +86,6 @@ pub use integrate::{
     AdaptiveIntegrator, Dopri5, EULER, Euler, ExplicitRungeKutta, HEUN, Heun, Integrator, IntegratorKind, RK4, Rk4,
     RungeKuttaMethod, StepCounts, Tableau, Tolerances,
 };
-pub use catalogue::known_quantity;
 pub use layout::{Column, Layout, ModelShape, Placed, Span, StateEntry};
 pub use loads::{LoadModel, loads};
 pub use model::{Block, Fault, Frozen, Model};

@@ -164,7 +164,8 @@ pub struct Lanekeeping {
 /// Every column lanekeeping may record (with a rate limit, the servo's
 /// state too): its catalogue line.
 pub fn columns() -> Vec<Quantity> {
-    let widest = Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Fiala).with_limits(None, Some(1.0));
+    let widest =
+        Lanekeeping::new(Lanekeeping::K_LK, Lanekeeping::X_LA, Feedforward::Fiala).with_limits(None, Some(1.0));
     crate::part::own_columns(&widest)
 }
 

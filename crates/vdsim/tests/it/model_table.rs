@@ -178,7 +178,13 @@ fn every_column_a_run_records_is_known_by_name_with_its_unit() {
         for column in sim.layout().columns() {
             let q = &column.quantity;
             let known = vdsim::known_quantity(&q.name);
-            assert_eq!(known.as_ref().map(|k| &k.unit), Some(&q.unit), "column {} [{}]: known as {known:?}", q.name, q.unit);
+            assert_eq!(
+                known.as_ref().map(|k| &k.unit),
+                Some(&q.unit),
+                "column {} [{}]: known as {known:?}",
+                q.name,
+                q.unit
+            );
         }
     }
     assert_eq!(vdsim::known_quantity("t").map(|q| q.unit), Some("s"));
