@@ -127,14 +127,20 @@ fn print_table(setup: &FitSetup, result: &FitResult, seconds: f64) {
 
 /// `vdsim fit --steady`: the steady segments of every log and the
 /// regressions on them (`vdsim_analysis::steady_state`).
-fn steady(args: &FitArgs, base: &Config, fixed: &[vdsim_io::Override]) -> Result<(), Failure> {
-    use vdsim_analysis::steady_state::{Steadiness, SteadyInput, fit_steady, steady_segments};
-    let setup = FitSetup::new(&args.config, fixed.to_vec(), &[], Vec::new(), &args.logs, &[]).map_err(fit_failure)?;
-    let logs = setup.every_log();
+/// Each log's name and how many steady segments it gave.
+type SegmentCounts = Vec<(String, usize)>;
+
+/// The steady segments of every log of `setup` (`logs`, its
+/// [`FitSetup::every_log`]), and how many each log gave.
+fn steady_segments_of(
+    setup: &FitSetup,
+    logs: &[(Option<PathBuf>, bool)],
+) -> Result<(Vec<vdsim_analysis::steady_state::SteadySegment>, SegmentCounts), Failure> {
+    use vdsim_analysis::steady_state::{Steadiness, SteadyInput, steady_segments};
     let mut segments = Vec::new();
     let mut points = Vec::new();
-    for (log, _) in &logs {
-        let config = vdsim_sweep::fit::load(&setup, log.as_deref(), &[]).map_err(fit_failure)?;
+    for (log, _) in logs {
+        let config = vdsim_sweep::fit::load(setup, log.as_deref(), &[]).map_err(fit_failure)?;
         let name = log_label(log.as_deref());
         let Some(replay) = &config.log else {
             return Err(Failure::input(anyhow!("{name}: the config has no [log] section: --steady reads the log")));
@@ -157,6 +163,40 @@ fn steady(args: &FitArgs, base: &Config, fixed: &[vdsim_io::Override]) -> Result
         points.push((name, found.len()));
         segments.extend(found);
     }
+    Ok((segments, points))
+}
+
+/// The identification's result on the terminal (`lin` the config's linear
+/// bicycle's understeer gradient, rad/g).
+fn print_steady(fit: &vdsim_analysis::steady_state::SteadyFit, logs: usize, lin: f64) {
+    let k = fit.understeer_gradient;
+    println!(
+        "steady-state identification (ISO 4138 constant-radius method) on {} segment(s) of {} log(s):",
+        fit.segments.len(),
+        logs
+    );
+    println!(
+        "  understeer gradient K = {:.6} +- {:.6} rad/g (95%) = {:.4} +- {:.4} deg/g; the config's linear bicycle {:.6} rad/g",
+        k.value,
+        k.ci95,
+        k.value.to_degrees(),
+        k.ci95.to_degrees(),
+        lin
+    );
+    match &fit.cornering_stiffness {
+        Some((f, r)) => println!(
+            "  cornering stiffness per wheel: front {:.0} +- {:.0} N/rad, rear {:.0} +- {:.0} N/rad (95%)",
+            f.value, f.ci95, r.value, r.ci95
+        ),
+        None => println!("  (each axle's cornering stiffness needs the measured sideslip: log.compare.beta)"),
+    }
+}
+
+fn steady(args: &FitArgs, base: &Config, fixed: &[vdsim_io::Override]) -> Result<(), Failure> {
+    use vdsim_analysis::steady_state::fit_steady;
+    let setup = FitSetup::new(&args.config, fixed.to_vec(), &[], Vec::new(), &args.logs, &[]).map_err(fit_failure)?;
+    let logs = setup.every_log();
+    let (segments, points) = steady_segments_of(&setup, &logs)?;
     let v = base.simulator.vehicle();
     let g = base.simulator.simulation().g;
     let n = segments.len();
@@ -187,26 +227,7 @@ fn steady(args: &FitArgs, base: &Config, fixed: &[vdsim_io::Override]) -> Result
         let fig = steady_figure(&fit, v.a + v.b, g);
         files.extend(write_figures(&out_dir, &[fig], format, args.figures.size).map_err(Failure::run)?.0);
     }
-    println!(
-        "steady-state identification (ISO 4138 constant-radius method) on {} segment(s) of {} log(s):",
-        fit.segments.len(),
-        logs.len()
-    );
-    println!(
-        "  understeer gradient K = {:.6} +- {:.6} rad/g (95%) = {:.4} +- {:.4} deg/g; the config's linear bicycle {:.6} rad/g",
-        k.value,
-        k.ci95,
-        k.value.to_degrees(),
-        k.ci95.to_degrees(),
-        lin
-    );
-    match &fit.cornering_stiffness {
-        Some((f, r)) => println!(
-            "  cornering stiffness per wheel: front {:.0} +- {:.0} N/rad, rear {:.0} +- {:.0} N/rad (95%)",
-            f.value, f.ci95, r.value, r.ci95
-        ),
-        None => println!("  (each axle's cornering stiffness needs the measured sideslip: log.compare.beta)"),
-    }
+    print_steady(&fit, logs.len(), lin);
     print_written(&out_dir, &files);
     Ok(())
 }

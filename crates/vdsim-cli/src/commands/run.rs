@@ -27,26 +27,18 @@ pub struct Outputs {
 /// A history above this size streams to its files (with `--plot none`).
 const STREAM_ABOVE_BYTES: f64 = 256.0 * 1024.0 * 1024.0;
 
-pub fn run(
-    config_path: Option<&Path>,
-    out: Option<&Path>,
-    outputs: Outputs,
-    figures: &FigureArgs,
-    set: &[String],
-    allow_unstable: bool,
-) -> Result<(), Failure> {
-    let Outputs { plot, trace, stream } = outputs;
-    let config = load_config(config_path, &parse_overrides(set)?)?;
-    let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out").join(&config.name), Path::to_path_buf);
-    check_plots_folder(&out_dir)?;
-    let created = make_output_folder(&out_dir)?;
-    // A rerun into an earlier run's folder: everything that run left is
-    // registered first, so that an interrupt from here on removes it (and
-    // whatever this run has written under those names by then); then the
-    // summary, figures and the other format's history go. Interrupted,
-    // the folder is empty, or (before this point) the earlier run whole:
-    // never a summary or figures of a run it does not hold.
-    let _earlier: Vec<_> = ["summary.json", "failure.csv", "plots", "history.csv", "history.parquet"]
+/// A rerun into an earlier run's folder (`created` false): everything that
+/// run left is registered first, so that an interrupt from here on removes
+/// it (and whatever this run has written under those names by then); then
+/// the summary, figures and the other format's history go. Interrupted, the
+/// folder is empty, or (before this point) the earlier run whole: never a
+/// summary or figures of a run it does not hold. The guards last the run.
+fn retire_earlier_run(
+    config: &Config,
+    out_dir: &Path,
+    created: bool,
+) -> Result<Vec<vdsim_io::atomic_file::PendingGuard>, Failure> {
+    let earlier: Vec<_> = ["summary.json", "failure.csv", "plots", "history.csv", "history.parquet"]
         .iter()
         .map(|name| out_dir.join(name))
         .filter(|path| !created && path.exists())
@@ -60,8 +52,35 @@ pub fn run(
         };
         let mut files = vec!["summary.json", "failure.csv"];
         files.extend(other_history);
-        super::retire_earlier(&out_dir, &files, &["plots"]).map_err(Failure::run)?;
+        super::retire_earlier(out_dir, &files, &["plots"]).map_err(Failure::run)?;
     }
+    Ok(earlier)
+}
+
+/// The run's figures (and the replay's, with a log).
+fn figures_of(config: &Config, history: &vdsim::History, figures: &FigureArgs) -> Vec<vdsim_plot::NamedFigure> {
+    let opts = FigureOptions { degrees: figures.degrees(false) };
+    let mut figs = run_figures(history, &config.simulator, opts);
+    if let Some(log) = &config.log {
+        figs.extend(vdsim_plot::run_figures::replay_figure(history, &log.drive, opts));
+    }
+    figs
+}
+
+pub fn run(
+    config_path: Option<&Path>,
+    out: Option<&Path>,
+    outputs: Outputs,
+    figures: &FigureArgs,
+    set: &[String],
+    allow_unstable: bool,
+) -> Result<(), Failure> {
+    let Outputs { plot, trace, stream } = outputs;
+    let config = load_config(config_path, &parse_overrides(set)?)?;
+    let out_dir = out.map_or_else(|| PathBuf::from("vdsim-out").join(&config.name), Path::to_path_buf);
+    check_plots_folder(&out_dir)?;
+    let created = make_output_folder(&out_dir)?;
+    let _earlier = retire_earlier_run(&config, &out_dir, created)?;
     let sim = config.simulator.simulation();
     let bytes = (sim.steps() / sim.record_every + 2) as f64 * (config.simulator.columns().len() + 2) as f64 * 8.0;
     if plot == PlotFormat::None && trace.is_none() && (stream || bytes > STREAM_ABOVE_BYTES) {
@@ -81,17 +100,7 @@ pub fn run(
     let written = write_run_rest(&out_dir, &config, &outcome, &summary).and_then(|()| {
         // No figures of a run that never started; none of an earlier run either.
         let format = figure_format(plot).filter(|_| !outcome.history.is_empty());
-        let opts = FigureOptions { degrees: figures.degrees(false) };
-        let figs = match format {
-            Some(_) => {
-                let mut figs = run_figures(&outcome.history, &config.simulator, opts);
-                if let Some(log) = &config.log {
-                    figs.extend(vdsim_plot::run_figures::replay_figure(&outcome.history, &log.drive, opts));
-                }
-                figs
-            }
-            None => Vec::new(),
-        };
+        let figs = if format.is_some() { figures_of(&config, &outcome.history, figures) } else { Vec::new() };
         replace_plots(&out_dir.join("plots"), &figs, format, figures.size)
     });
     let plots = match written {

@@ -316,13 +316,31 @@ fn constant_radius(
     }
 }
 
+/// The lane-change report's settings: course, entry speed, driver, speed.
+fn lane_change_settings(result: &LaneChangeResult, speed: f64, longitudinal: bool) -> Vec<(String, String)> {
+    let (course, settings) = (result.course, &result.settings);
+    vec![
+        ("course".into(), format!("{} from vehicle.width", course.name())),
+        ("entry speed".into(), format!("{:.1} km/h", speed * 3.6)),
+        (
+            "driver".into(),
+            format!(
+                "lanekeeping (Fiala feedforward, k_LK {} rad/m, x_LA {:.2} m for a damping ratio of {}) on the \
+                 least-curvature line {} m inside every lane, reversing over {} m or more",
+                settings.k_lk, result.at_speed.x_la, settings.damping, settings.margin, settings.transition
+            ),
+        ),
+        ("speed".into(), if longitudinal { "released at the entry (coasting)".into() } else { "constant".to_string() }),
+    ]
+}
+
 fn lane_change(
     args: &TestArgs,
     config: &Config,
     (result, speed): (&LaneChangeResult, f64),
     json: &Value,
 ) -> Result<(), Failure> {
-    let (course, sim, settings) = (result.course, &config.simulator, &result.settings);
+    let (course, sim) = (result.course, &config.simulator);
     let figs = vec![lane_change_figure(result)];
     let mut rows = vec![course_row(&result.at_speed)];
     rows.extend(result.search.iter().map(course_row));
@@ -341,26 +359,7 @@ fn lane_change(
         result.lateral_grip / sim.simulation().g,
         1.0 / result.bound_curvature
     );
-    let settings = vec![
-        ("course".into(), format!("{} from vehicle.width", course.name())),
-        ("entry speed".into(), format!("{:.1} km/h", speed * 3.6)),
-        (
-            "driver".into(),
-            format!(
-                "lanekeeping (Fiala feedforward, k_LK {} rad/m, x_LA {:.2} m for a damping ratio of {}) on the \
-                 least-curvature line {} m inside every lane, reversing over {} m or more",
-                settings.k_lk, result.at_speed.x_la, settings.damping, settings.margin, settings.transition
-            ),
-        ),
-        (
-            "speed".into(),
-            if sim.simulation().longitudinal {
-                "released at the entry (coasting)".into()
-            } else {
-                "constant".to_string()
-            },
-        ),
-    ];
+    let settings = lane_change_settings(result, speed, sim.simulation().longitudinal);
     let report = svg_figures(&figs).map(|svgs| Report {
         title: title.clone(),
         summary: summary.clone(),
@@ -468,13 +467,37 @@ fn j_turn(args: &TestArgs, config: &Config, result: &JTurnResult, json: &Value) 
     }
 }
 
+/// The frequency-response report's settings: speed, input and amplitude.
+fn frequency_settings(result: &FrequencyResponseResult) -> Vec<(String, String)> {
+    let settings = &result.settings;
+    let handwheel = result.amplitude_sw.map_or(String::new(), |a| format!(", {:.2} deg handwheel", a.to_degrees()));
+    vec![
+        ("speed".into(), format!("{:.1} km/h", settings.speed * 3.6)),
+        (
+            "input".into(),
+            format!(
+                "swept sine {} to {} Hz over {} s, then {} s of no steer",
+                settings.f_start, settings.f_end, settings.sweep, settings.tail
+            ),
+        ),
+        (
+            "amplitude".into(),
+            format!(
+                "{:.3} deg road-wheel{handwheel} ({} m/s^2 on the linear gain)",
+                result.amplitude.to_degrees(),
+                settings.ay_amplitude
+            ),
+        ),
+    ]
+}
+
 fn frequency_response(
     args: &TestArgs,
     config: &Config,
     result: &FrequencyResponseResult,
     json: &Value,
 ) -> Result<(), Failure> {
-    let (settings, speed) = (&result.settings, result.settings.speed);
+    let speed = result.settings.speed;
     let figs = frequency_figures(result);
     let rows = frequency_rows(result);
     let report = svg_figures(&figs).map(|svgs| Report {
@@ -483,33 +506,7 @@ fn frequency_response(
             None => "Measured (ISO 7401 sets no pass limits).".into(),
             Some(e) => format!("The run failed: {e}"),
         },
-        sections: vec![
-            ("Vehicle".into(), vehicle_section(config)),
-            (
-                "Settings".into(),
-                vec![
-                    ("speed".into(), format!("{:.1} km/h", speed * 3.6)),
-                    (
-                        "input".into(),
-                        format!(
-                            "swept sine {} to {} Hz over {} s, then {} s of no steer",
-                            settings.f_start, settings.f_end, settings.sweep, settings.tail
-                        ),
-                    ),
-                    (
-                        "amplitude".into(),
-                        format!(
-                            "{:.3} deg road-wheel{} ({} m/s^2 on the linear gain)",
-                            result.amplitude.to_degrees(),
-                            result
-                                .amplitude_sw
-                                .map_or(String::new(), |a| format!(", {:.2} deg handwheel", a.to_degrees())),
-                            settings.ay_amplitude
-                        ),
-                    ),
-                ],
-            ),
-        ],
+        sections: vec![("Vehicle".into(), vehicle_section(config)), ("Settings".into(), frequency_settings(result))],
         header: ["quantity", "value", "unit", "result"].iter().map(|s| s.to_string()).collect(),
         rows: rows.clone(),
         figures: svgs,

@@ -93,6 +93,28 @@ fn sweep_table(keys: &[String], results: &[vdsim_sweep::RunResult]) -> SweepTabl
     }
 }
 
+/// Every case's config checked before anything runs: bad input is exit 2,
+/// as for `run` and `compare`, with no folder made.
+fn every_case_valid(
+    config_path: Option<&Path>,
+    fixed: &[Override],
+    cases: &[Vec<Override>],
+    threads: Option<usize>,
+) -> Result<(), Failure> {
+    let Some(bad) = check_cases(config_path, fixed, cases, threads)
+        .context("cannot start the worker threads")
+        .map_err(Failure::run)?
+    else {
+        return Ok(());
+    };
+    let values: Vec<&str> = bad.case.iter().map(|o| o.text.as_str()).collect();
+    Err(Failure::input(anyhow::Error::new(bad.error).context(format!(
+        "run {} of the sweep ({})",
+        bad.index + 1,
+        values.join(", ")
+    ))))
+}
+
 pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let SweepArgs { config: config_path, vary, out, keep_histories, threads, plot, figures, set, allow_unstable } =
         *args;
@@ -107,19 +129,7 @@ pub fn sweep(args: &SweepArgs) -> Result<(), Failure> {
     let keys: Vec<String> = lists.iter().filter_map(|l| l.first()).map(|o| o.key.clone()).collect();
     count_combinations(&lists).map_err(|e| Failure::input(anyhow!(e)))?;
     let cases = combinations(&lists);
-    // Every case's config is checked before anything runs: bad input is
-    // exit 2, as for `run` and `compare`, with no folder made.
-    if let Some(bad) = check_cases(config_path, &fixed, &cases, threads)
-        .context("cannot start the worker threads")
-        .map_err(Failure::run)?
-    {
-        let values: Vec<&str> = bad.case.iter().map(|o| o.text.as_str()).collect();
-        return Err(Failure::input(anyhow::Error::new(bad.error).context(format!(
-            "run {} of the sweep ({})",
-            bad.index + 1,
-            values.join(", ")
-        ))));
-    }
+    every_case_valid(config_path, &fixed, &cases, threads)?;
     let out_dir =
         out.map_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-sweep", config.name)), Path::to_path_buf);
     make_output_folder(&out_dir)?;

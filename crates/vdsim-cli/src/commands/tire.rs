@@ -97,6 +97,27 @@ fn formula_name(mf: &MagicFormula) -> &'static str {
 /// `--fit-fiala`: at each load, the Fiala tire closest to the file's
 /// pure-slip Fy0(alpha) on the curves' slip angles; the table, fiala_fit.csv
 /// and the figure of both curves.
+/// The Fiala fits' table on the terminal: `rows` as fiala_fit.csv has them.
+fn print_fiala_fits(mf: &MagicFormula, file: &Path, rows: &[[f64; 9]]) {
+    println!(
+        "{}: {}; the Fiala tire closest to Fy0(alpha), alpha from -{ALPHA_MAX} to {ALPHA_MAX} rad ({POINTS} points)",
+        file.display(),
+        formula_name(mf)
+    );
+    println!(
+        "  {:>9} {:>12} {:>8} {:>8} {:>8} {:>9} {:>9}   {:>12} {:>8}",
+        "Fz [N]", "Ca [N/rad]", "mu_peak", "mu_slide", "peak", "rms [N]", "max [N]", "file's -Ky", "peak"
+    );
+    for [fz, ca, mu_peak, mu_slide, peak, rms, max, file_ca, file_peak] in rows {
+        println!(
+            "  {fz:>9.1} {ca:>12.1} {mu_peak:>8.4} {mu_slide:>8.4} {peak:>8.4} {rms:>9.1} {max:>9.1}   {file_ca:>12.1} {file_peak:>8.4}"
+        );
+    }
+    println!(
+        "  (peak: the largest |Fy| / Fz of each curve; the Fiala tire's is mu_peak (4 - 3 r) / (3 - 2 r)^2, r = mu_slide / mu_peak)"
+    );
+}
+
 fn fit_fiala(
     mf: &MagicFormula,
     file: &Path,
@@ -141,23 +162,7 @@ fn fit_fiala(
             return Err(Failure::run(e));
         }
     };
-    println!(
-        "{}: {}; the Fiala tire closest to Fy0(alpha), alpha from -{ALPHA_MAX} to {ALPHA_MAX} rad ({POINTS} points)",
-        file.display(),
-        formula_name(mf)
-    );
-    println!(
-        "  {:>9} {:>12} {:>8} {:>8} {:>8} {:>9} {:>9}   {:>12} {:>8}",
-        "Fz [N]", "Ca [N/rad]", "mu_peak", "mu_slide", "peak", "rms [N]", "max [N]", "file's -Ky", "peak"
-    );
-    for [fz, ca, mu_peak, mu_slide, peak, rms, max, file_ca, file_peak] in &rows {
-        println!(
-            "  {fz:>9.1} {ca:>12.1} {mu_peak:>8.4} {mu_slide:>8.4} {peak:>8.4} {rms:>9.1} {max:>9.1}   {file_ca:>12.1} {file_peak:>8.4}"
-        );
-    }
-    println!(
-        "  (peak: the largest |Fy| / Fz of each curve; the Fiala tire's is mu_peak (4 - 3 r) / (3 - 2 r)^2, r = mu_slide / mu_peak)"
-    );
+    print_fiala_fits(mf, file, &rows);
     super::print_written(out_dir, &files);
     Ok(())
 }

@@ -9,7 +9,7 @@ use anyhow::anyhow;
 use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
-use vdsim::tire::magic_formula_fit::{SweepKind, TireFit, TireTestData, estimate_start, fit_magic_formula};
+use vdsim::tire::magic_formula_fit::{Sweep, SweepKind, TireFit, TireTestData, estimate_start, fit_magic_formula};
 use vdsim_io::write_json;
 use vdsim_plot::{Figure, NamedFigure, Panel, Series, Stroke, style::palette};
 
@@ -274,6 +274,47 @@ fn print_summary(args: &TireFitArgs, fit: &TireFit, data: &TireTestData, seconds
 
 /// Per stage, the data (points) and the fitted formula (lines) at each
 /// load: Fy(alpha), Fx(kappa), and the combined sweeps' Fx and Fy(kappa).
+/// One sweep's data (points) and fit (a line) in `color`: against alpha
+/// (deg) for a lateral sweep, kappa otherwise; `measured` the force the
+/// figure draws (Fy where `lateral_force`, else Fx).
+fn sweep_series(
+    fit: &TireFit,
+    data: &TireTestData,
+    s: &Sweep,
+    color: (u8, u8, u8),
+    measured: &[f64],
+    lateral_force: bool,
+) -> [Series; 2] {
+    let kind = s.kind;
+    let x_of = |i: usize| if kind == SweepKind::Lateral { data.alpha[i].to_degrees() } else { data.kappa[i] };
+    let label = if kind == SweepKind::Combined {
+        format!("Fz = {:.0} N, alpha = {:.1} deg", s.fz, s.alpha.to_degrees())
+    } else {
+        format!("Fz = {:.0} N", s.fz)
+    };
+    let mut rows: Vec<usize> = s.rows.clone().collect();
+    let points = Series {
+        label: format!("{label} (data)"),
+        x: rows.iter().map(|&i| x_of(i)).collect(),
+        y: rows.iter().map(|&i| measured[i]).collect(),
+        color,
+        stroke: Stroke::Points,
+    };
+    rows.sort_by(|&a, &b| x_of(a).total_cmp(&x_of(b)));
+    let model = |i: usize| {
+        let (fx, fy) = fit.formula.forces(data.alpha[i], data.kappa[i], data.fz[i]);
+        if lateral_force { fy } else { fx }
+    };
+    let line = Series {
+        label: format!("{label} (fit)"),
+        x: rows.iter().map(|&i| x_of(i)).collect(),
+        y: rows.iter().map(|&i| model(i)).collect(),
+        color,
+        stroke: Stroke::Solid,
+    };
+    [points, line]
+}
+
 fn fit_figures(fit: &TireFit, data: &TireTestData) -> Vec<NamedFigure> {
     let mut out = Vec::new();
     let kinds = [
@@ -301,36 +342,11 @@ fn fit_figures(fit: &TireFit, data: &TireTestData) -> Vec<NamedFigure> {
         if sweeps.is_empty() {
             continue;
         }
-        let mut series = Vec::new();
-        for (n, s) in sweeps.iter().enumerate() {
-            let color = palette(n);
-            let x_of = |i: usize| if kind == SweepKind::Lateral { data.alpha[i].to_degrees() } else { data.kappa[i] };
-            let label = if kind == SweepKind::Combined {
-                format!("Fz = {:.0} N, alpha = {:.1} deg", s.fz, s.alpha.to_degrees())
-            } else {
-                format!("Fz = {:.0} N", s.fz)
-            };
-            let mut rows: Vec<usize> = s.rows.clone().collect();
-            series.push(Series {
-                label: format!("{label} (data)"),
-                x: rows.iter().map(|&i| x_of(i)).collect(),
-                y: rows.iter().map(|&i| measured[i]).collect(),
-                color,
-                stroke: Stroke::Points,
-            });
-            rows.sort_by(|&a, &b| x_of(a).total_cmp(&x_of(b)));
-            let model = |i: usize| {
-                let (fx, fy) = fit.formula.forces(data.alpha[i], data.kappa[i], data.fz[i]);
-                if lateral_force { fy } else { fx }
-            };
-            series.push(Series {
-                label: format!("{label} (fit)"),
-                x: rows.iter().map(|&i| x_of(i)).collect(),
-                y: rows.iter().map(|&i| model(i)).collect(),
-                color,
-                stroke: Stroke::Solid,
-            });
-        }
+        let series = sweeps
+            .iter()
+            .enumerate()
+            .flat_map(|(n, s)| sweep_series(fit, data, s, palette(n), measured, lateral_force))
+            .collect();
         out.push(NamedFigure {
             name: format!("tire_fit_{name}"),
             figure: Figure {
