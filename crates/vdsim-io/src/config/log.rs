@@ -36,11 +36,60 @@ pub struct LogReplay {
     pub steer: Option<Vec<f64>>,
 }
 
+/// The keys of `[log]`, as read.
+struct LogKeys {
+    file: String,
+    t_col: String,
+    delta_col: String,
+    /// Whether `Ux_column` was given (then the log must have it).
+    ux_given: bool,
+    ux_col: String,
+    min_speed: f64,
+    /// Each compared (history column, log column).
+    compare: Vec<(String, String)>,
+}
+
 /// What `[log]` adds to the config before it is read: the steer and speed
 /// entries it gives, in `root`; and the measured drive.
 pub(crate) fn apply_log(root: &mut Table, base_dir: &Path) -> Result<Option<(LogReplay, Table)>, ConfigError> {
     let Some(Value::Table(table)) = root.get("log").cloned() else { return Ok(None) };
     let mut s = Section::new("log", &table);
+    let keys = read_keys(&mut s)?;
+    let known = vdsim::catalogue::known("log", &[]);
+    let resolved = s.finish(&known.iter().map(String::as_str).collect::<Vec<_>>(), &[], "")?;
+    let path = base_dir.join(&keys.file);
+    let header = read_header(&path).map_err(csv_error)?;
+    // A name the log has twice: which column is meant cannot be known.
+    let used = [keys.t_col.as_str(), keys.delta_col.as_str(), keys.ux_col.as_str()];
+    for name in used.into_iter().chain(keys.compare.iter().map(|c| c.1.as_str())) {
+        if header.iter().filter(|h| *h == name).count() > 1 {
+            return Err(ConfigError::Invalid {
+                key: "log.file".into(),
+                message: format!("{} has two columns named `{name}`: rename one", path.display()),
+            });
+        }
+    }
+    give_inputs(root, &keys, &path, &header)?;
+    root.remove("log");
+    let (drive, steer) = read_drive(keys, &path, &header)?;
+    Ok(Some((LogReplay { file: path, drive, steer }, resolved)))
+}
+
+/// A CSV error of the log file.
+fn csv_error(source: crate::table_csv::CsvError) -> ConfigError {
+    ConfigError::Csv { key: "log.file".into(), source }
+}
+
+/// The error of a column `name` (`log.KEY`) the log at `path` lacks.
+fn missing(path: &Path, header: &[String], key: &str, name: &str) -> ConfigError {
+    ConfigError::Missing {
+        key: format!("log.{key}"),
+        why: format!("{} has no column `{name}`; its columns are {}", path.display(), header.join(", ")),
+    }
+}
+
+/// The keys of `[log]`: the file, its columns, min_speed and `compare`.
+fn read_keys(s: &mut Section) -> Result<LogKeys, ConfigError> {
     let file = s.opt_string("file")?.ok_or_else(|| ConfigError::Missing {
         key: "log.file".into(),
         why: "the log's CSV file, relative to the config (its t, delta and Ux columns and the compared ones)".into(),
@@ -81,93 +130,91 @@ pub(crate) fn apply_log(root: &mut Table, base_dir: &Path) -> Result<Option<(Log
             });
         }
     }
-    let known = vdsim::catalogue::known("log", &[]);
-    let resolved = s.finish(&known.iter().map(String::as_str).collect::<Vec<_>>(), &[], "")?;
-    let path = base_dir.join(&file);
-    let csv_error = |source| ConfigError::Csv { key: "log.file".into(), source };
-    let header = read_header(&path).map_err(csv_error)?;
+    Ok(LogKeys { file, t_col, delta_col, ux_given, ux_col, min_speed, compare })
+}
+
+/// The steer and the speed from the log, in `root`, where the config does
+/// not give its own: `driver.steer_mode = "data"` on its delta column, and
+/// `simulation.speed` as a table over t from its Ux column.
+fn give_inputs(root: &mut Table, keys: &LogKeys, path: &Path, header: &[String]) -> Result<(), ConfigError> {
     let has = |name: &str| header.iter().any(|h| h == name);
-    // A name the log has twice: which column is meant cannot be known.
-    let used = [t_col.as_str(), delta_col.as_str(), ux_col.as_str()];
-    for name in used.into_iter().chain(compare.iter().map(|c| c.1.as_str())) {
-        if header.iter().filter(|h| *h == name).count() > 1 {
-            return Err(ConfigError::Invalid {
-                key: "log.file".into(),
-                message: format!("{} has two columns named `{name}`: rename one", path.display()),
-            });
-        }
-    }
-    let missing = |key: &str, name: &str| ConfigError::Missing {
-        key: format!("log.{key}"),
-        why: format!("{} has no column `{name}`; its columns are {}", path.display(), header.join(", ")),
-    };
-    // The steer and the speed, where the config does not give its own.
+    let string = |v: &String| Value::String(v.clone());
     let driver_names_steer = root.get("driver").and_then(Value::as_table).is_some_and(|d| d.contains_key("steer_mode"));
     if !driver_names_steer {
-        if !has(&delta_col) {
-            return Err(missing("delta_column", &delta_col));
+        if !has(&keys.delta_col) {
+            return Err(missing(path, header, "delta_column", &keys.delta_col));
         }
         let driver = root.entry("driver").or_insert_with(|| Value::Table(Table::new()));
         if let Value::Table(d) = driver {
             d.insert("steer_mode".into(), Value::String("data".into()));
-            d.insert("file".into(), Value::String(file.clone()));
-            d.insert("t_column".into(), Value::String(t_col.clone()));
-            d.insert("delta_column".into(), Value::String(delta_col.clone()));
+            d.insert("file".into(), string(&keys.file));
+            d.insert("t_column".into(), string(&keys.t_col));
+            d.insert("delta_column".into(), string(&keys.delta_col));
         }
     }
     let simulation_gives_speed =
         root.get("simulation").and_then(Value::as_table).is_some_and(|d| d.contains_key("speed"));
-    if ux_given && !has(&ux_col) {
-        return Err(missing("Ux_column", &ux_col));
+    if (keys.ux_given || !simulation_gives_speed) && !has(&keys.ux_col) {
+        return Err(missing(path, header, "Ux_column", &keys.ux_col));
     }
     if !simulation_gives_speed {
-        if !has(&ux_col) {
-            return Err(missing("Ux_column", &ux_col));
-        }
         let simulation = root.entry("simulation").or_insert_with(|| Value::Table(Table::new()));
         if let Value::Table(sim) = simulation {
             let mut speed = Table::new();
-            speed.insert("file".into(), Value::String(file.clone()));
-            speed.insert("t_column".into(), Value::String(t_col.clone()));
-            speed.insert("column".into(), Value::String(ux_col.clone()));
+            speed.insert("file".into(), string(&keys.file));
+            speed.insert("t_column".into(), string(&keys.t_col));
+            speed.insert("column".into(), string(&keys.ux_col));
             sim.insert("speed".into(), Value::Table(speed));
         }
     }
-    root.remove("log");
-    // The measured samples: t, the speed where the log has one, the channels.
-    let mut names: Vec<&str> = vec![&t_col];
-    let with_speed = has(&ux_col);
+    Ok(())
+}
+
+/// The measured samples: t, the speed and the steer where the log has
+/// them, and the compared channels, each with something to compare.
+fn read_drive(keys: LogKeys, path: &Path, header: &[String]) -> Result<(MeasuredDrive, Option<Vec<f64>>), ConfigError> {
+    let has = |name: &str| header.iter().any(|h| h == name);
+    let mut names: Vec<&str> = vec![&keys.t_col];
+    let (with_speed, with_steer) = (has(&keys.ux_col), has(&keys.delta_col));
     if with_speed {
-        names.push(&ux_col);
+        names.push(&keys.ux_col);
     }
-    let with_steer = has(&delta_col);
     if with_steer {
-        names.push(&delta_col);
+        names.push(&keys.delta_col);
     }
-    for (_, measured) in &compare {
+    for (column, measured) in &keys.compare {
         if !has(measured) {
-            return Err(missing(
-                &format!("compare.{}", compare.iter().find(|c| &c.1 == measured).map_or("", |c| &c.0)),
-                measured,
-            ));
+            return Err(missing(path, header, &format!("compare.{column}"), measured));
         }
         names.push(measured);
     }
-    let mut columns = read_columns(&path, &names).map_err(csv_error)?.into_iter();
+    let mut columns = read_columns(path, &names).map_err(csv_error)?.into_iter();
     let t = columns.next().unwrap_or_default();
     // The times as a table's are: finite, at least two, strictly increasing.
     vdsim::Table1D::new(t.clone(), vec![0.0; t.len()])
         .map_err(|source| ConfigError::Table { key: "log.t_column".into(), source })?;
     let speed = if with_speed { columns.next() } else { None };
     let steer = if with_steer { columns.next() } else { None };
-    let channels: Vec<MeasuredChannel> = compare
+    let channels: Vec<MeasuredChannel> = keys
+        .compare
         .into_iter()
         .zip(columns)
         .map(|((column, measured_column), values)| MeasuredChannel { column, measured_column, values })
         .collect();
-    // Something to compare: a channel with finite samples, at speeds at or
-    // above min_speed.
-    for c in &channels {
+    check_comparable(path, &channels, speed.as_deref(), keys.min_speed, &keys.ux_col)?;
+    Ok((MeasuredDrive { t, speed, channels, min_speed: keys.min_speed }, steer))
+}
+
+/// Something to compare: every channel has finite samples, and some sample
+/// is at or above min_speed.
+fn check_comparable(
+    path: &Path,
+    channels: &[MeasuredChannel],
+    speed: Option<&[f64]>,
+    min_speed: f64,
+    ux_col: &str,
+) -> Result<(), ConfigError> {
+    for c in channels {
         if !c.values.iter().any(|v| v.is_finite()) {
             return Err(ConfigError::Invalid {
                 key: format!("log.compare.{}", c.column),
@@ -179,7 +226,7 @@ pub(crate) fn apply_log(root: &mut Table, base_dir: &Path) -> Result<Option<(Log
             });
         }
     }
-    if let (Some(speed), false) = (&speed, channels.is_empty()) {
+    if let (Some(speed), false) = (speed, channels.is_empty()) {
         let fastest = speed.iter().copied().filter(|v| v.is_finite()).fold(f64::NEG_INFINITY, f64::max);
         if fastest < min_speed {
             return Err(ConfigError::Invalid {
@@ -192,6 +239,5 @@ pub(crate) fn apply_log(root: &mut Table, base_dir: &Path) -> Result<Option<(Log
             });
         }
     }
-    let drive = MeasuredDrive { t, speed, channels, min_speed };
-    Ok(Some((LogReplay { file: path, drive, steer }, resolved)))
+    Ok(())
 }

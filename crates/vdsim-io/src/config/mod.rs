@@ -18,23 +18,22 @@ pub mod log;
 mod overrides;
 mod path;
 mod reader;
+mod simulation;
 pub mod units;
+mod vehicle;
 
 pub use error::ConfigError;
 pub use log::LogReplay;
 pub use overrides::Override;
 
-use crate::table_csv::read_columns;
-use reader::{Section, unknown_hint};
+pub(crate) use simulation::read_table;
+use simulation::{read_initial, read_simulation, times_from_data};
+use vehicle::read_vehicle;
+
+use reader::unknown_hint;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use toml::{Table, Value};
-use vdsim::PerWheel;
-use vdsim::tire::pacejka::MagicFormula;
-use vdsim::{
-    Initial, IntegratorKind, LoadModel, OutputMode, Simulation, Simulator, Speed, Table1D, TireModel, Tolerances,
-    Vehicle, VehicleModel,
-};
+use vdsim::{Simulation, Simulator, Speed, Vehicle};
 use vdsim_analysis::speed_profile::{ProfileLimits, speed_profile};
 
 /// The built-in configuration: the handout's Simulation #1.
@@ -200,38 +199,14 @@ impl Config {
     }
 
     fn from_table_opts(root: &Table, base_dir: &Path, name: &str, needs_driver: bool) -> Result<Config, ConfigError> {
-        for (key, value) in root {
-            if !SECTIONS.contains(&key.as_str()) {
-                return Err(ConfigError::UnknownKey { key: key.clone(), hint: unknown_hint("", key, &SECTIONS) });
-            }
-            if !value.is_table() {
-                return Err(ConfigError::Type {
-                    key: key.clone(),
-                    expected: "a table ([section])",
-                    found: format!("a {}", value.type_str()),
-                });
-            }
-        }
+        check_sections(root)?;
         // [log] names the steer and speed inputs it gives in the sections.
         let mut with_log = root.clone();
         let log = log::apply_log(&mut with_log, base_dir)?;
         let root = &with_log;
         let empty = Table::new();
         let section = |name: &str| root.get(name).and_then(Value::as_table);
-        let vehicle_table = section("vehicle").ok_or_else(|| ConfigError::Missing {
-            key: "vehicle".into(),
-            why: format!("the [vehicle] section with {} is required", keys::known("vehicle", &[]).join(", ")),
-        })?;
-        let driver_table = match section("driver") {
-            Some(table) => Some(table),
-            None if !needs_driver => None,
-            None => {
-                return Err(ConfigError::Missing {
-                    key: "driver".into(),
-                    why: "the [driver] section with steer_mode and its parameters is required".into(),
-                });
-            }
-        };
+        let (vehicle_table, driver_table) = required_sections(root, needs_driver)?;
         let (vehicle, vehicle_res, tire_files) = read_vehicle(vehicle_table, base_dir)?;
         let (mut simulation, mut simulation_res, profile, output_format, from_data) =
             read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
@@ -244,14 +219,7 @@ impl Config {
             None => None,
         };
         if let Some(limits) = profile {
-            let path = simulation.path.as_ref().ok_or_else(|| ConfigError::Missing {
-                key: "path".into(),
-                why: "simulation.speed = \"profile\" is the speed profile of a path: give a [path]".into(),
-            })?;
-            // The tires' own peak friction (the road's mu_peak for tires without one).
-            let tire = simulation.tmodel.build(&vehicle)?;
-            let mu = vdsim_analysis::grip::least_peak_friction(&vehicle, &simulation, &*tire);
-            simulation.speed = Speed::AlongPath(speed_profile(path, mu, simulation.g, &limits));
+            simulation.speed = profile_speed(&simulation, &vehicle, &limits)?;
         }
         let (initial, initial_res) = read_initial(section("initial").unwrap_or(&empty), simulation.longitudinal)?;
         let (driver, driver_res) = match driver_table {
@@ -263,55 +231,98 @@ impl Config {
         times_from_data(&mut simulation, &mut simulation_res, from_data, &driver)?;
         let simulator = Simulator::new(vehicle, simulation, driver, initial)?;
         if let Some((replay, _)) = &log {
-            // Each compared channel is a column the run records.
-            use vdsim::Model;
-            let names: Vec<&str> = simulator.columns().iter().map(|q| q.name.as_str()).collect();
-            for c in &replay.drive.channels {
-                if !names.contains(&c.column.as_str()) {
-                    let closest = vdsim::display::closest_names(&c.column, &names, 3);
-                    return Err(ConfigError::UnknownName {
-                        key: format!("log.compare.{}", c.column),
-                        value: c.column.clone(),
-                        what: "history column to compare (the key is the run's column, the value the log's)",
-                        allowed: if closest.is_empty() {
-                            names.join(", ")
-                        } else {
-                            format!("{}; did you mean {}?", names.join(", "), closest.join(", "))
-                        },
-                    });
-                }
-            }
+            check_compared(&simulator, replay)?;
         }
-        let mut resolved = Table::new();
-        resolved.insert("vehicle".into(), Value::Table(vehicle_res));
-        resolved.insert("simulation".into(), Value::Table(simulation_res));
-        resolved.insert("initial".into(), Value::Table(initial_res));
-        if driver_table.is_some() {
-            resolved.insert("driver".into(), Value::Table(driver_res));
-        }
-        if let Some(p) = path_res {
-            resolved.insert("path".into(), Value::Table(p));
-        }
+        let sections = [
+            ("vehicle", Some(vehicle_res)),
+            ("simulation", Some(simulation_res)),
+            ("initial", Some(initial_res)),
+            ("driver", driver_table.map(|_| driver_res)),
+            ("path", path_res),
+        ];
+        let mut resolved: Table =
+            sections.into_iter().filter_map(|(k, t)| Some((k.to_string(), Value::Table(t?)))).collect();
         let log = log.map(|(replay, table)| {
             resolved.insert("log".into(), Value::Table(table));
             replay
         });
-        Ok(Config {
-            simulator,
-            resolved,
-            name: name.to_string(),
-            source: None,
-            overrides: Vec::new(),
-            tire_files,
-            log,
-            output_format,
-        })
+        let name = name.to_string();
+        Ok(Config { simulator, resolved, name, source: None, overrides: Vec::new(), tire_files, log, output_format })
     }
 
     /// The resolved configuration as TOML text.
     pub fn resolved_toml(&self) -> String {
         toml::to_string(&self.resolved).unwrap_or_default()
     }
+}
+
+/// The `[vehicle]` section, and `[driver]` (required if `needs_driver`).
+fn required_sections(root: &Table, needs_driver: bool) -> Result<(&Table, Option<&Table>), ConfigError> {
+    let section = |name: &str| root.get(name).and_then(Value::as_table);
+    let vehicle = section("vehicle").ok_or_else(|| ConfigError::Missing {
+        key: "vehicle".into(),
+        why: format!("the [vehicle] section with {} is required", keys::known("vehicle", &[]).join(", ")),
+    })?;
+    let driver = section("driver");
+    if driver.is_none() && needs_driver {
+        return Err(ConfigError::Missing {
+            key: "driver".into(),
+            why: "the [driver] section with steer_mode and its parameters is required".into(),
+        });
+    }
+    Ok((vehicle, driver))
+}
+
+/// Every top-level key of `root` is one of [`SECTIONS`], and a table.
+fn check_sections(root: &Table) -> Result<(), ConfigError> {
+    for (key, value) in root {
+        if !SECTIONS.contains(&key.as_str()) {
+            return Err(ConfigError::UnknownKey { key: key.clone(), hint: unknown_hint("", key, &SECTIONS) });
+        }
+        if !value.is_table() {
+            return Err(ConfigError::Type {
+                key: key.clone(),
+                expected: "a table ([section])",
+                found: format!("a {}", value.type_str()),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// `simulation.speed = "profile"`: the speed profile of the run's path
+/// within `limits`, at the tires' own peak friction (the road's mu_peak for
+/// tires without one).
+fn profile_speed(simulation: &Simulation, vehicle: &Vehicle, limits: &ProfileLimits) -> Result<Speed, ConfigError> {
+    let path = simulation.path.as_ref().ok_or_else(|| ConfigError::Missing {
+        key: "path".into(),
+        why: "simulation.speed = \"profile\" is the speed profile of a path: give a [path]".into(),
+    })?;
+    let tire = simulation.tmodel.build(vehicle)?;
+    let mu = vdsim_analysis::grip::least_peak_friction(vehicle, simulation, &*tire);
+    Ok(Speed::AlongPath(speed_profile(path, mu, simulation.g, limits)))
+}
+
+/// Each channel the log compares is a column the run records.
+fn check_compared(simulator: &Simulator, replay: &LogReplay) -> Result<(), ConfigError> {
+    use vdsim::Model;
+    let names: Vec<&str> = simulator.columns().iter().map(|q| q.name.as_str()).collect();
+    for c in &replay.drive.channels {
+        if !names.contains(&c.column.as_str()) {
+            let closest = vdsim::display::closest_names(&c.column, &names, 3);
+            return Err(ConfigError::UnknownName {
+                key: format!("log.compare.{}", c.column),
+                value: c.column.clone(),
+                what: "history column to compare (the key is the run's column, the value the log's)",
+                allowed: if closest.is_empty() {
+                    names.join(", ")
+                } else {
+                    format!("{}; did you mean {}?", names.join(", "), closest.join(", "))
+                },
+            });
+        }
+    }
+    Ok(())
 }
 
 fn parse_toml(text: &str, origin: &str) -> Result<Table, ConfigError> {
@@ -349,354 +360,4 @@ fn matlab_hint(text: &str) -> Option<String> {
             i + 1
         ))
     })
-}
-
-/// Each wheel's Magic Formula.
-type WheelFormulas = PerWheel<Arc<MagicFormula>>;
-
-/// The Magic Formula of each wheel from `vehicle.tir` (every wheel) or
-/// `tir_front` and `tir_rear`, files relative to `base_dir`.
-fn read_tire_files(s: &mut Section, base_dir: &Path) -> Result<(Option<WheelFormulas>, Vec<TireFile>), ConfigError> {
-    let (all, front, rear) = (s.opt_string("tir")?, s.opt_string("tir_front")?, s.opt_string("tir_rear")?);
-    let read = |key: &str, file: &str| -> Result<(Arc<MagicFormula>, TireFile), ConfigError> {
-        let path = base_dir.join(file);
-        let tir = crate::tir::read_tir(&path)
-            .map_err(|source| ConfigError::Tire { key: format!("vehicle.{key}"), source })?;
-        let (formula, defaulted) =
-            tir.magic_formula().map_err(|source| ConfigError::Tire { key: format!("vehicle.{key}"), source })?;
-        Ok((Arc::new(formula), TireFile { key: format!("vehicle.{key}"), path, defaulted }))
-    };
-    match (all, front, rear) {
-        (None, None, None) => Ok((None, Vec::new())),
-        (Some(file), None, None) => {
-            let (f, info) = read("tir", &file)?;
-            Ok((Some(PerWheel([f.clone(), f.clone(), f.clone(), f])), vec![info]))
-        }
-        (None, Some(front), Some(rear)) => {
-            let (f, fi) = read("tir_front", &front)?;
-            let (r, ri) = read("tir_rear", &rear)?;
-            Ok((Some(PerWheel([f.clone(), f, r.clone(), r])), vec![fi, ri]))
-        }
-        _ => Err(ConfigError::Missing {
-            key: s.key("tir"),
-            why: "give `tir` (every wheel) or both `tir_front` and `tir_rear`".into(),
-        }),
-    }
-}
-
-fn read_vehicle(table: &Table, base_dir: &Path) -> Result<(Vehicle, Table, Vec<TireFile>), ConfigError> {
-    let mut s = Section::new("vehicle", table);
-    let (magic_formula, tire_files) = read_tire_files(&mut s, base_dir)?;
-    let vehicle = Vehicle {
-        m: s.f64("m", &keys::why("vehicle", "m"))?,
-        ca: s.per_wheel("Ca", &keys::why("vehicle", "Ca"))?,
-        cx: s.opt_per_wheel("Cx")?,
-        izz: s.f64("Izz", &keys::why("vehicle", "Izz"))?,
-        l: s.f64("L", &keys::why("vehicle", "L"))?,
-        a: s.f64("a", &keys::why("vehicle", "a"))?,
-        b: s.f64("b", &keys::why("vehicle", "b"))?,
-        mu_peak: s.per_wheel("mu_peak", &keys::why("vehicle", "mu_peak"))?,
-        mu_slide: s.per_wheel("mu_slide", &keys::why("vehicle", "mu_slide"))?,
-        d: s.opt_pair("d")?,
-        re: s.opt_f64("Re")?,
-        jw: s.opt_per_wheel("Jw")?,
-        drag: s.f64_or("drag", 0.0)?,
-        rolling: s.f64_or("rolling", 0.0)?,
-        h: s.opt_f64("h")?,
-        roll_share_front: s.f64_or("roll_share_front", 0.5)?,
-        width: s.opt_f64("width")?,
-        length: s.opt_f64("length")?,
-        front_overhang: s.opt_f64("front_overhang")?,
-        steering_ratio: s.opt_f64("steering_ratio")?,
-        magic_formula,
-        sigma_alpha: s.opt_per_wheel("sigma_alpha")?,
-        sigma_kappa: s.opt_per_wheel("sigma_kappa")?,
-    };
-    Ok((vehicle, s.finish(&names(&keys::known("vehicle", &[])), &[], "")?, tire_files))
-}
-
-/// The limits of `speed = "profile"` (defaults of [`ProfileLimits`]).
-fn read_profile_limits(s: &mut Section) -> Result<ProfileLimits, ConfigError> {
-    let d = ProfileLimits::default();
-    let limits = ProfileLimits {
-        mu_profile: s.f64_or("mu_profile", d.mu_profile)?,
-        v_max: s.f64_or("v_max", d.v_max)?,
-        ax_max: s.f64_or("ax_max", d.ax_max)?,
-        ax_min: s.f64_or("ax_min", d.ax_min)?,
-    };
-    let bad = |key: &str, value: f64, requirement: &'static str| {
-        ConfigError::Param(vdsim::ParamError::OutOfRange { key: s.key(key), value, requirement })
-    };
-    if !(limits.mu_profile > 0.0 && limits.mu_profile <= 1.0) {
-        return Err(bad("mu_profile", limits.mu_profile, "in (0, 1]"));
-    }
-    for (key, v) in [("v_max", limits.v_max), ("ax_max", limits.ax_max)] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(bad(key, v, "finite and > 0"));
-        }
-    }
-    if !(limits.ax_min.is_finite() && limits.ax_min < 0.0) {
-        return Err(bad("ax_min", limits.ax_min, "finite and < 0 (m/s^2, braking)"));
-    }
-    Ok(limits)
-}
-
-/// The adaptive method's tolerances (its keys only with it).
-fn read_tolerances(s: &mut Section, integrator: IntegratorKind) -> Result<Tolerances, ConfigError> {
-    let mut tolerances = Tolerances::default();
-    if integrator == IntegratorKind::Dopri5 {
-        tolerances.rtol = s.f64_or("rtol", tolerances.rtol)?;
-        tolerances.atol = s.f64_or("atol", tolerances.atol)?;
-        tolerances.h_max = s.opt_f64("h_max")?;
-        tolerances.h_init = s.opt_f64("h_init")?;
-        tolerances.stop_when_stiff = s.bool_or("stop_when_stiff", true)?;
-    }
-    Ok(tolerances)
-}
-
-/// `[simulation]`: the structure, its resolved table, the speed profile's
-/// limits (`speed = "profile"`) and the history's format.
-type SimulationRead = (Simulation, Table, Option<ProfileLimits>, crate::OutputFormat, FromData);
-
-fn read_simulation(table: &Table, base_dir: &Path) -> Result<SimulationRead, ConfigError> {
-    let d = Simulation::default();
-    let mut s = Section::new("simulation", table);
-    let vmodel = s.choice("vmodel", "vehicle model", &VehicleModel::CHOICES, Some("bike"), VehicleModel::name)?;
-    let tmodel = s.choice("tmodel", "tire model", &TireModel::CHOICES, Some("linear"), TireModel::name)?;
-    let speed = read_speed(&mut s, base_dir)?;
-    let profile = if speed.is_none() { Some(read_profile_limits(&mut s)?) } else { None };
-    // The profile is built once the path is known.
-    let speed = speed.unwrap_or(Speed::Constant(1.0));
-    let g = s.f64_or("g", d.g)?;
-    let dt = s.f64_or("dt", d.dt)?;
-    let (t_start, start_from_data) = time_or_data(&mut s, "t_start", d.t_start)?;
-    let (t_end, end_from_data) = time_or_data(&mut s, "t_end", d.t_end)?;
-    let integrator =
-        s.choice("integrator", "integrator", &IntegratorKind::CHOICES, Some("euler"), IntegratorKind::name)?;
-    let small_angle = s.bool_or("small_angle", d.small_angle)?;
-    let v_low = s.f64_or("v_low", d.v_low)?;
-    let outputs = [("grid", OutputMode::Grid), ("steps", OutputMode::Steps)];
-    let output = s.choice("output", "output mode", &outputs, Some("grid"), |m| match m {
-        OutputMode::Grid => "grid",
-        OutputMode::Steps => "steps",
-    })?;
-    let tolerances = read_tolerances(&mut s, integrator)?;
-    let longitudinal = s.bool_or("longitudinal", false)?;
-    let loads = s.choice("loads", "load model", &LoadModel::CHOICES, Some("static"), LoadModel::name)?;
-    let path_states = s.bool_or("path_states", false)?;
-    let relaxation = s.bool_or("relaxation", false)?;
-    let formats = crate::OutputFormat::CHOICES;
-    let output_format =
-        s.choice("output_format", "history format", &formats, Some("csv"), crate::OutputFormat::name)?;
-    let record_every = s.count_or("record_every", 1)?;
-    let record = s.opt_strings("record")?;
-    let simulation = Simulation {
-        vmodel,
-        tmodel,
-        speed,
-        g,
-        dt,
-        t_start,
-        t_end,
-        integrator,
-        small_angle,
-        v_low,
-        tolerances,
-        output,
-        longitudinal,
-        loads,
-        path: None,
-        path_states,
-        relaxation,
-        record_every,
-        record,
-    };
-    let mut selections = vec![("integrator", integrator.name())];
-    if profile.is_some() {
-        selections.push(("speed", "profile"));
-    }
-    let known = keys::known("simulation", &selections);
-    let others = keys::elsewhere("simulation", &selections, "simulation.");
-    let others: Vec<(&str, &str)> = others.iter().map(|(k, o)| (k.as_str(), o.as_str())).collect();
-    let mode = format!("simulation.integrator = \"{}\"", integrator.name());
-    let from_data = FromData { start: start_from_data, end: end_from_data };
-    Ok((simulation, s.finish(&names(&known), &others, &mode)?, profile, output_format, from_data))
-}
-
-/// Which of `t_start`, `t_end` are `"data"`: the steer table's first and
-/// last time, known once the driver is read.
-#[derive(Clone, Copy, Debug, Default)]
-struct FromData {
-    start: bool,
-    end: bool,
-}
-
-/// `key` (s) as a number, or `"data"` (returned as `default` and true).
-fn time_or_data(s: &mut Section, key: &str, default: f64) -> Result<(f64, bool), ConfigError> {
-    match s.peek(key) {
-        Some(Value::String(word)) => {
-            let word = word.clone();
-            s.raw(key);
-            if word == "data" {
-                return Ok((default, true));
-            }
-            Err(ConfigError::Type {
-                key: s.key(key),
-                expected: "a number (s) or \"data\" (the steer table's first or last time)",
-                found: format!("the string \"{word}\""),
-            })
-        }
-        // A number, absent (the default), or the number reader's type error.
-        _ => Ok((s.f64_or(key, default)?, false)),
-    }
-}
-
-/// Sets the `"data"` times of `simulation` from the steer table of
-/// `driver`, in `simulation` and its resolved table.
-fn times_from_data(
-    simulation: &mut Simulation,
-    resolved: &mut Table,
-    from_data: FromData,
-    driver: &vdsim::Driver,
-) -> Result<(), ConfigError> {
-    if !(from_data.start || from_data.end) {
-        return Ok(());
-    }
-    let key = if from_data.start { "simulation.t_start" } else { "simulation.t_end" };
-    let Some((_, first, last)) = driver.steer.data_span() else {
-        return Err(ConfigError::Missing {
-            key: key.into(),
-            why: format!(
-                "\"data\" is the steer table's first or last time, and driver.steer_mode = \"{}\" has no table: give a number (s) or steer_mode = \"data\"",
-                driver.steer.name()
-            ),
-        });
-    };
-    if from_data.start {
-        simulation.t_start = first;
-        resolved.insert("t_start".into(), Value::Float(first));
-    }
-    if from_data.end {
-        simulation.t_end = last;
-        resolved.insert("t_end".into(), Value::Float(last));
-    }
-    Ok(())
-}
-
-/// `simulation.speed`: a number, a table over t or over s, or `"profile"`
-/// (None: built from the path later).
-fn read_speed(s: &mut Section, base_dir: &Path) -> Result<Option<Speed>, ConfigError> {
-    let key = s.key("speed");
-    match s.raw("speed") {
-        None => {
-            s.resolve("speed", Value::Float(20.0));
-            Ok(Some(Speed::Constant(20.0)))
-        }
-        Some(&Value::Float(ux)) => {
-            s.resolve("speed", Value::Float(ux));
-            Ok(Some(Speed::Constant(ux)))
-        }
-        Some(&Value::Integer(ux)) => {
-            s.resolve("speed", Value::Float(ux as f64));
-            Ok(Some(Speed::Constant(ux as f64)))
-        }
-        Some(Value::String(text)) if text == "profile" => {
-            s.resolve("speed", Value::String("profile".into()));
-            Ok(None)
-        }
-        Some(Value::Table(t)) => {
-            let mut sub = Section::new(key.clone(), t);
-            // Over the path's arc length s when the table says so.
-            let along = sub.has("s") || sub.has("s_column");
-            let (x, xcol) = if along { ("s", "s_column") } else { ("t", "t_column") };
-            let (xs, values) = read_table(&mut sub, base_dir, (x, "Ux"), (xcol, "column"), (x, "Ux"), false)?;
-            let table = Table1D::new(xs, values).map_err(|source| ConfigError::Table { key, source })?;
-            let resolved = if sub.has("file") {
-                sub.finish(&["file", xcol, "column"], &[], "")?
-            } else {
-                let file_only = [(xcol, "a table read from `file`"), ("column", "a table read from `file`")];
-                sub.finish(&[x, "Ux", "file"], &file_only, "an inline table")?
-            };
-            s.resolve("speed", Value::Table(resolved));
-            Ok(Some(if along { Speed::AlongPath(table) } else { Speed::Table(table) }))
-        }
-        Some(other) => Err(ConfigError::Type {
-            key,
-            expected: "a number (m/s), a table { t = [...], Ux = [...] } or { s = [...], Ux = [...] } (or from a `file`), or \"profile\"",
-            found: format!("a {}", other.type_str()),
-        }),
-    }
-}
-
-/// Reads a table y(t) from `sub`: inline arrays under `inline = (t, y)` keys, or
-/// a CSV `file` with the column names under the keys `columns = (t_key, y_key)`,
-/// by default `defaults`. `angles`: the y values are angles (`y_deg` allowed
-/// inline).
-pub(crate) fn read_table(
-    sub: &mut Section,
-    base_dir: &Path,
-    inline: (&str, &str),
-    columns: (&str, &str),
-    defaults: (&str, &str),
-    angles: bool,
-) -> Result<(Vec<f64>, Vec<f64>), ConfigError> {
-    let y_deg = format!("{}_deg", inline.1);
-    if sub.has("file") {
-        if let Some(other) = [inline.0, inline.1, y_deg.as_str()].into_iter().find(|k| sub.has(k)) {
-            return Err(ConfigError::Conflict {
-                first: sub.key("file"),
-                second: sub.key(other),
-                rule: format!(
-                    "a table comes either from `file` (a CSV) or from the inline arrays `{}` and `{}`",
-                    inline.0, inline.1
-                ),
-            });
-        }
-    }
-    if let Some(file) = sub.opt_string("file")? {
-        let t_col = sub.string_or(columns.0, defaults.0)?;
-        let y_col = sub.string_or(columns.1, defaults.1)?;
-        let path = base_dir.join(&file);
-        let mut cols = read_columns(&path, &[&t_col, &y_col])
-            .map_err(|source| ConfigError::Csv { key: sub.key("file"), source })?;
-        let y = cols.pop().unwrap_or_default();
-        let t = cols.pop().unwrap_or_default();
-        return Ok((t, y));
-    }
-    let why = format!(
-        "a table needs `{}` and `{}` (inline arrays of the same length), or `file` (a CSV)",
-        inline.0, inline.1
-    );
-    let t = sub.opt_numbers(inline.0)?.ok_or_else(|| sub.missing(inline.0, &why))?;
-    let y = if angles { sub.opt_angles(inline.1)? } else { sub.opt_numbers(inline.1)? };
-    let y = y.ok_or_else(|| sub.missing(inline.1, &why))?;
-    Ok((t, y))
-}
-
-/// `[initial]`; `Ux` and `omega` only with longitudinal states (a lateral
-/// run's Ux is `simulation.speed`, and it has no wheel spin).
-fn read_initial(table: &Table, longitudinal: bool) -> Result<(Initial, Table), ConfigError> {
-    let longitudinal_only = ["Ux", "omega"];
-    if !longitudinal {
-        for key in longitudinal_only {
-            if table.contains_key(key) {
-                return Err(ConfigError::WrongMode {
-                    key: format!("initial.{key}"),
-                    mode: "simulation.longitudinal = false (Ux is the input simulation.speed)".into(),
-                    owner: "simulation.longitudinal = true".into(),
-                });
-            }
-        }
-    }
-    let mut s = Section::new("initial", table);
-    let initial = Initial {
-        uy: s.f64_or("Uy", 0.0)?,
-        r: s.angle_or("r", 0.0)?,
-        ux: s.opt_f64("Ux")?,
-        omega: s.opt_per_wheel("omega")?,
-        east: s.opt_f64("E")?,
-        north: s.opt_f64("N")?,
-        psi: s.opt_angle("psi")?,
-    };
-    Ok((initial, s.finish(&names(&keys::known("initial", &[])), &[], "")?))
 }

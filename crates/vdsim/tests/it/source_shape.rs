@@ -20,15 +20,11 @@ const MAX_FN_LINES: usize = 60;
 /// The breaches still to mend: `file:PATH`, `fn:PATH:NAME`, `cycle:CRATE:A,B,...`.
 const KNOWN: &[&str] = &[
     "file:crates/vdsim-cli/src/args.rs",
-    "file:crates/vdsim-io/src/config/mod.rs",
     "file:crates/vdsim-io/src/history_stream.rs",
     "file:crates/vdsim-io/src/matlab_params.rs",
     "file:crates/vdsim-plot/src/figure.rs",
     "fn:crates/vdsim-plot/src/standard_figures.rs:sine_dwell_figures",
     "fn:crates/vdsim-plot/src/standard_figures.rs:step_steer_figures",
-    "fn:crates/vdsim-io/src/config/log.rs:apply_log",
-    "fn:crates/vdsim-io/src/config/mod.rs:from_table_opts",
-    "fn:crates/vdsim-io/src/config/mod.rs:read_simulation",
     "fn:crates/vdsim-io/src/history_parquet.rs:write_group",
     "fn:crates/vdsim-io/src/matlab_params.rs:parse",
     "fn:crates/vdsim-io/src/tir/mod.rs:parse_tir",

@@ -1,0 +1,74 @@
+//! `[vehicle]`: the handout's vehicle structure, and the `.tir` files its
+//! tires read.
+
+use super::reader::Section;
+use super::{ConfigError, TireFile, keys, names};
+use std::path::Path;
+use std::sync::Arc;
+use toml::Table;
+use vdsim::tire::pacejka::MagicFormula;
+use vdsim::{PerWheel, Vehicle};
+
+/// Each wheel's Magic Formula.
+type WheelFormulas = PerWheel<Arc<MagicFormula>>;
+
+/// The Magic Formula of each wheel from `vehicle.tir` (every wheel) or
+/// `tir_front` and `tir_rear`, files relative to `base_dir`.
+fn read_tire_files(s: &mut Section, base_dir: &Path) -> Result<(Option<WheelFormulas>, Vec<TireFile>), ConfigError> {
+    let (all, front, rear) = (s.opt_string("tir")?, s.opt_string("tir_front")?, s.opt_string("tir_rear")?);
+    let read = |key: &str, file: &str| -> Result<(Arc<MagicFormula>, TireFile), ConfigError> {
+        let path = base_dir.join(file);
+        let tir = crate::tir::read_tir(&path)
+            .map_err(|source| ConfigError::Tire { key: format!("vehicle.{key}"), source })?;
+        let (formula, defaulted) =
+            tir.magic_formula().map_err(|source| ConfigError::Tire { key: format!("vehicle.{key}"), source })?;
+        Ok((Arc::new(formula), TireFile { key: format!("vehicle.{key}"), path, defaulted }))
+    };
+    match (all, front, rear) {
+        (None, None, None) => Ok((None, Vec::new())),
+        (Some(file), None, None) => {
+            let (f, info) = read("tir", &file)?;
+            Ok((Some(PerWheel([f.clone(), f.clone(), f.clone(), f])), vec![info]))
+        }
+        (None, Some(front), Some(rear)) => {
+            let (f, fi) = read("tir_front", &front)?;
+            let (r, ri) = read("tir_rear", &rear)?;
+            Ok((Some(PerWheel([f.clone(), f, r.clone(), r])), vec![fi, ri]))
+        }
+        _ => Err(ConfigError::Missing {
+            key: s.key("tir"),
+            why: "give `tir` (every wheel) or both `tir_front` and `tir_rear`".into(),
+        }),
+    }
+}
+
+pub(super) fn read_vehicle(table: &Table, base_dir: &Path) -> Result<(Vehicle, Table, Vec<TireFile>), ConfigError> {
+    let mut s = Section::new("vehicle", table);
+    let (magic_formula, tire_files) = read_tire_files(&mut s, base_dir)?;
+    let vehicle = Vehicle {
+        m: s.f64("m", &keys::why("vehicle", "m"))?,
+        ca: s.per_wheel("Ca", &keys::why("vehicle", "Ca"))?,
+        cx: s.opt_per_wheel("Cx")?,
+        izz: s.f64("Izz", &keys::why("vehicle", "Izz"))?,
+        l: s.f64("L", &keys::why("vehicle", "L"))?,
+        a: s.f64("a", &keys::why("vehicle", "a"))?,
+        b: s.f64("b", &keys::why("vehicle", "b"))?,
+        mu_peak: s.per_wheel("mu_peak", &keys::why("vehicle", "mu_peak"))?,
+        mu_slide: s.per_wheel("mu_slide", &keys::why("vehicle", "mu_slide"))?,
+        d: s.opt_pair("d")?,
+        re: s.opt_f64("Re")?,
+        jw: s.opt_per_wheel("Jw")?,
+        drag: s.f64_or("drag", 0.0)?,
+        rolling: s.f64_or("rolling", 0.0)?,
+        h: s.opt_f64("h")?,
+        roll_share_front: s.f64_or("roll_share_front", 0.5)?,
+        width: s.opt_f64("width")?,
+        length: s.opt_f64("length")?,
+        front_overhang: s.opt_f64("front_overhang")?,
+        steering_ratio: s.opt_f64("steering_ratio")?,
+        magic_formula,
+        sigma_alpha: s.opt_per_wheel("sigma_alpha")?,
+        sigma_kappa: s.opt_per_wheel("sigma_kappa")?,
+    };
+    Ok((vehicle, s.finish(&names(&keys::known("vehicle", &[])), &[], "")?, tire_files))
+}
