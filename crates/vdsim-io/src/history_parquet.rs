@@ -135,6 +135,32 @@ impl<W: Write + Send> ParquetRows<W> {
 
     /// Writes one row group of `rows` rows: each column's PLAIN bytes (8
     /// per value) as pages of at most [`PAGE_VALUES`] values.
+    /// One column's `rows` values (`bytes`, little-endian f64) as plain
+    /// data pages of [`PAGE_VALUES`] values: the first page's offset and the
+    /// pages' size, bytes.
+    fn write_pages(&mut self, rows: usize, bytes: &Bytes) -> std::io::Result<(i64, i64)> {
+        let io = std::io::Error::other::<parquet::errors::ParquetError>;
+        let mut pages = SerializedPageWriter::new(&mut self.sink);
+        let (mut first, mut size) = (None, 0);
+        for start in (0..rows).step_by(PAGE_VALUES) {
+            let end = (start + PAGE_VALUES).min(rows);
+            let buf = bytes.slice(8 * start..8 * end);
+            let len = buf.len();
+            let page = Page::DataPage {
+                buf,
+                num_values: (end - start) as u32,
+                encoding: Encoding::PLAIN,
+                def_level_encoding: Encoding::RLE,
+                rep_level_encoding: Encoding::RLE,
+                statistics: None,
+            };
+            let spec = pages.write_page(CompressedPage::new(page, len)).map_err(io)?;
+            first.get_or_insert(spec.offset as i64);
+            size += spec.compressed_size as i64;
+        }
+        Ok((first.unwrap_or_default(), size))
+    }
+
     fn write_group(&mut self, rows: usize, columns: Vec<Bytes>) -> std::io::Result<()> {
         let io = std::io::Error::other::<parquet::errors::ParquetError>;
         if columns.len() != self.schema.num_columns() {
@@ -153,25 +179,7 @@ impl<W: Write + Send> ParquetRows<W> {
         let mut chunks = Vec::with_capacity(columns.len());
         let mut group_bytes = 0;
         for (c, bytes) in columns.into_iter().enumerate() {
-            let mut pages = SerializedPageWriter::new(&mut self.sink);
-            let (mut first, mut size) = (None, 0);
-            for start in (0..rows).step_by(PAGE_VALUES) {
-                let end = (start + PAGE_VALUES).min(rows);
-                let buf = bytes.slice(8 * start..8 * end);
-                let len = buf.len();
-                let page = Page::DataPage {
-                    buf,
-                    num_values: (end - start) as u32,
-                    encoding: Encoding::PLAIN,
-                    def_level_encoding: Encoding::RLE,
-                    rep_level_encoding: Encoding::RLE,
-                    statistics: None,
-                };
-                let spec = pages.write_page(CompressedPage::new(page, len)).map_err(io)?;
-                first.get_or_insert(spec.offset as i64);
-                size += spec.compressed_size as i64;
-            }
-            let first = first.unwrap_or_default();
+            let (first, size) = self.write_pages(rows, &bytes)?;
             let chunk = ColumnChunkMetaData::builder(self.schema.column(c))
                 .set_encodings(vec![Encoding::PLAIN, Encoding::RLE])
                 .set_compression(Compression::UNCOMPRESSED)

@@ -2,6 +2,7 @@
 //! the open files, the blocks formatted and written, the statistics merged,
 //! the last rows kept, and the files finished and renamed into place.
 
+use super::{BLOCK_ROWS, CSV_BUFFER_BYTES, GROUP_BYTES, TILE_ROWS};
 use crate::OutputFormat;
 use crate::atomic_file::{PendingGuard, WriteError, pending, reuse_or_create, temporary_name};
 use crate::csv_helper::{CsvHelper, RowMajor, RowSource};
@@ -12,7 +13,6 @@ use std::io::{BufWriter, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use vdsim::{ColumnStats, Quantity};
-use super::{BLOCK_ROWS, CSV_BUFFER_BYTES, GROUP_BYTES, TILE_ROWS};
 
 /// A block of rows, row by row: `width` values per row, the columns in order.
 pub(super) type Block = Vec<f64>;
@@ -312,4 +312,3 @@ impl Drop for Writer {
         }
     }
 }
-

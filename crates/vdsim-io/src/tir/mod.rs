@@ -122,6 +122,30 @@ fn strip_comment(line: &str) -> &str {
     line
 }
 
+/// A value as the file writes it: a quoted text, a number, or other text.
+fn tir_value(value: &str) -> TirValue {
+    if let Some(q) = value.strip_prefix('\'').or_else(|| value.strip_prefix('"')) {
+        TirValue::Text(q.trim_end_matches(['\'', '"']).to_string())
+    } else {
+        match value.parse::<f64>() {
+            Ok(x) => TirValue::Number(x),
+            Err(_) => TirValue::Text(value.to_string()),
+        }
+    }
+}
+
+/// A `[UNITS]` entry `key = value` on line `line` of `path`: one of the SI
+/// units vdsim reads the coefficients in, where it names one.
+fn check_unit(path: &Path, line: usize, key: &str, value: &TirValue) -> Result<(), TirError> {
+    let TirValue::Text(unit) = value else { return Ok(()) };
+    match SI_UNITS.iter().find(|(k, _, _)| *k == key) {
+        Some((_, allowed, expected)) if !allowed.contains(&unit.to_ascii_lowercase().as_str()) => {
+            Err(TirError::Units { path: path.to_path_buf(), line, key: key.to_string(), value: clip(unit, 40), expected })
+        }
+        _ => Ok(()),
+    }
+}
+
 /// Parses property-file `text`; `path` names it in messages.
 pub fn parse_tir(text: &str, path: &Path) -> Result<TirFile, TirError> {
     let syntax = |line: usize, message: String| TirError::Syntax { path: path.to_path_buf(), line, message };
@@ -156,29 +180,9 @@ pub fn parse_tir(text: &str, path: &Path) -> Result<TirFile, TirError> {
         if key.is_empty() || !key.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
             return Err(syntax(line_no, format!("`{}` is not a key", clip(&key, 60))));
         }
-        let value = value.trim();
-        let parsed = if let Some(q) = value.strip_prefix('\'').or_else(|| value.strip_prefix('"')) {
-            TirValue::Text(q.trim_end_matches(['\'', '"']).to_string())
-        } else {
-            match value.parse::<f64>() {
-                Ok(x) => TirValue::Number(x),
-                Err(_) => TirValue::Text(value.to_string()),
-            }
-        };
+        let parsed = tir_value(value.trim());
         if section == "UNITS" {
-            if let TirValue::Text(unit) = &parsed {
-                if let Some((_, allowed, expected)) = SI_UNITS.iter().find(|(k, _, _)| *k == key) {
-                    if !allowed.contains(&unit.to_ascii_lowercase().as_str()) {
-                        return Err(TirError::Units {
-                            path: path.to_path_buf(),
-                            line: line_no,
-                            key,
-                            value: clip(unit, 40),
-                            expected,
-                        });
-                    }
-                }
-            }
+            check_unit(path, line_no, &key, &parsed)?;
         }
         entries.insert(key, (parsed, section.clone(), line_no));
     }

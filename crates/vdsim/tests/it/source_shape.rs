@@ -20,14 +20,9 @@ const MAX_FN_LINES: usize = 60;
 /// The breaches still to mend: `file:PATH`, `fn:PATH:NAME`, `cycle:CRATE:A,B,...`.
 const KNOWN: &[&str] = &[
     "file:crates/vdsim-cli/src/args.rs",
-    "file:crates/vdsim-io/src/history_stream.rs",
-    "file:crates/vdsim-io/src/matlab_params.rs",
     "file:crates/vdsim-plot/src/figure.rs",
     "fn:crates/vdsim-plot/src/standard_figures.rs:sine_dwell_figures",
     "fn:crates/vdsim-plot/src/standard_figures.rs:step_steer_figures",
-    "fn:crates/vdsim-io/src/history_parquet.rs:write_group",
-    "fn:crates/vdsim-io/src/matlab_params.rs:parse",
-    "fn:crates/vdsim-io/src/tir/mod.rs:parse_tir",
     "fn:crates/vdsim-plot/src/analysis_figures/mod.rs:handling_figure",
     "fn:crates/vdsim-plot/src/analysis_figures/mod.rs:phase_portrait",
     "fn:crates/vdsim-plot/src/analysis_figures/mod.rs:root_locus",
