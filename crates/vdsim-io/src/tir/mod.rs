@@ -140,7 +140,13 @@ fn check_unit(path: &Path, line: usize, key: &str, value: &TirValue) -> Result<(
     let TirValue::Text(unit) = value else { return Ok(()) };
     match SI_UNITS.iter().find(|(k, _, _)| *k == key) {
         Some((_, allowed, expected)) if !allowed.contains(&unit.to_ascii_lowercase().as_str()) => {
-            Err(TirError::Units { path: path.to_path_buf(), line, key: key.to_string(), value: clip(unit, 40), expected })
+            Err(TirError::Units {
+                path: path.to_path_buf(),
+                line,
+                key: key.to_string(),
+                value: clip(unit, 40),
+                expected,
+            })
         }
         _ => Ok(()),
     }

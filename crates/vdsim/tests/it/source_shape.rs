@@ -20,13 +20,11 @@ const MAX_FN_LINES: usize = 60;
 /// The breaches still to mend: `file:PATH`, `fn:PATH:NAME`, `cycle:CRATE:A,B,...`.
 const KNOWN: &[&str] = &[
     "file:crates/vdsim-cli/src/args.rs",
-    "file:crates/vdsim-plot/src/figure.rs",
     "fn:crates/vdsim-plot/src/standard_figures.rs:sine_dwell_figures",
     "fn:crates/vdsim-plot/src/standard_figures.rs:step_steer_figures",
     "fn:crates/vdsim-plot/src/analysis_figures/mod.rs:handling_figure",
     "fn:crates/vdsim-plot/src/analysis_figures/mod.rs:phase_portrait",
     "fn:crates/vdsim-plot/src/analysis_figures/mod.rs:root_locus",
-    "fn:crates/vdsim-plot/src/figure.rs:draw_panel",
     "fn:crates/vdsim-plot/src/tire_curves.rs:axle_panel",
     "fn:crates/vdsim-plot/src/tire_curves.rs:friction_circle",
     "fn:crates/vdsim-sweep/src/uncertainty.rs:covariance",
