@@ -19,7 +19,6 @@ const MAX_FN_LINES: usize = 60;
 
 /// The breaches still to mend: `file:PATH`, `fn:PATH:NAME`, `cycle:CRATE:A,B,...`.
 const KNOWN: &[&str] = &[
-    "file:crates/vdsim-cli/src/args.rs",
     "fn:crates/vdsim-plot/src/standard_figures.rs:sine_dwell_figures",
     "fn:crates/vdsim-plot/src/standard_figures.rs:step_steer_figures",
     "fn:crates/vdsim-plot/src/analysis_figures/mod.rs:handling_figure",
