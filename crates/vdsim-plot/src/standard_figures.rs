@@ -21,24 +21,43 @@ fn vertical(x: f64, (lo, hi): (f64, f64), color: (u8, u8, u8)) -> Series {
 /// FMVSS 126's figures: the yaw rate of every sine-with-dwell run with the
 /// criteria, and the slowly increasing steer that sets A.
 pub fn sine_dwell_figures(result: &SineDwellResult) -> Vec<NamedFigure> {
-    // Every run drawn; only the smallest, a middle and the largest amplitude
-    // of each direction labelled, so the legend stays small.
-    let named = |runs: &[&vdsim_analysis::standard::sine_dwell::SineDwellRun], i: usize| {
-        let picks = [0, runs.len() / 2, runs.len().saturating_sub(1)];
-        picks.iter().position(|&n| n == i)
+    let cos = result.runs.iter().filter_map(|r| r.metrics.cos).fold(f64::NAN, f64::max);
+    let (mut ratio, mut raw) = sine_dwell_series(result);
+    if cos.is_finite() {
+        sine_dwell_criteria(&mut ratio, &mut raw, cos);
+    }
+    let yaw = Figure {
+        title: "Yaw rate of every sine-with-dwell run, and the criteria".into(),
+        x_label: "t [s]".into(),
+        panels: vec![
+            Panel { y_label: "r / peak after reversal [-]".into(), series: ratio, ..Panel::default() },
+            Panel { y_label: "r [rad/s]".into(), series: raw, hide_legend: true, ..Panel::default() },
+        ],
     };
-    let style =
-        |runs: &[&vdsim_analysis::standard::sine_dwell::SineDwellRun], i: usize, offset: usize| match named(runs, i) {
+    let mut out = vec![NamedFigure { name: "yaw_rate".into(), figure: yaw }];
+    out.extend(
+        slowly_increasing_steer(result).map(|figure| NamedFigure { name: "slowly_increasing_steer".into(), figure }),
+    );
+    out
+}
+
+/// Every run's yaw rate: over the peak after the reversal (the criterion's
+/// quantity, S7.11.8, signed so that the limits are the same for every run),
+/// and as it is. Every run drawn; only the smallest, a middle and the
+/// largest amplitude of each direction labelled, so the legend stays small,
+/// and drawn last, over the gray ones.
+fn sine_dwell_series(result: &SineDwellResult) -> (Vec<Series>, Vec<Series>) {
+    use vdsim_analysis::standard::sine_dwell::SineDwellRun;
+    let style = |runs: &[&SineDwellRun], i: usize, offset: usize| {
+        let picks = [0, runs.len() / 2, runs.len().saturating_sub(1)];
+        match picks.iter().position(|&n| n == i) {
             Some(k) => (
                 format!("{:.0} deg {}", runs[i].amplitude.to_degrees(), direction_name(runs[i].direction)),
                 palette(k + offset),
             ),
             None => (String::new(), (175, 175, 175)),
-        };
-    let cos = result.runs.iter().filter_map(|r| r.metrics.cos).fold(f64::NAN, f64::max);
-    let (t1, t2) = (cos + 1.0, cos + 1.75);
-    // The criterion's quantity: r over the peak after the reversal (S7.11.8),
-    // signed, so the limits are the same for every run.
+        }
+    };
     let mut ratio: Vec<Series> = Vec::new();
     let mut raw: Vec<Series> = Vec::new();
     for (offset, direction) in [(0, 1.0), (3, -1.0)] {
@@ -54,9 +73,14 @@ pub fn sine_dwell_figures(result: &SineDwellResult) -> Vec<NamedFigure> {
             raw.push(Series { label, x: t.to_vec(), y: y.to_vec(), color, stroke });
         }
     }
-    // The labelled runs drawn last, over the gray ones.
     ratio.sort_by_key(|s| !s.label.is_empty());
     raw.sort_by_key(|s| !s.label.is_empty());
+    (ratio, raw)
+}
+
+/// The criteria's times (COS + 1.00 s, COS + 1.75 s) on both panels, and
+/// their limits (35%, 20%: S5.2.1, S5.2.2) on the ratio's.
+fn sine_dwell_criteria(ratio: &mut Vec<Series>, raw: &mut Vec<Series>, cos: f64) {
     let span = |series: &[Series]| {
         series
             .iter()
@@ -64,65 +88,65 @@ pub fn sine_dwell_figures(result: &SineDwellResult) -> Vec<NamedFigure> {
             .filter(|v| v.is_finite())
             .fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)))
     };
-    if cos.is_finite() {
-        let (rs, ws) = (span(&ratio), span(&raw));
-        let limit = (200, 0, 0);
-        for (at, value, label) in
-            [(t1, 0.35, "35% at COS + 1.00 s (S5.2.1)"), (t2, 0.20, "20% at COS + 1.75 s (S5.2.2)")]
-        {
-            ratio.push(vertical(at, rs, (90, 90, 90)));
-            raw.push(vertical(at, ws, (90, 90, 90)));
-            ratio.push(Series {
-                label: label.into(),
-                x: vec![at - 0.3, at + 0.3],
-                y: vec![value, value],
-                color: limit,
-                stroke: Stroke::Solid,
-            });
-            ratio.push(Series {
-                label: String::new(),
-                x: vec![at],
-                y: vec![value],
-                color: limit,
-                stroke: Stroke::Points,
-            });
-        }
+    let (rs, ws) = (span(ratio), span(raw));
+    let limit = (200, 0, 0);
+    for (at, value, label) in
+        [(cos + 1.0, 0.35, "35% at COS + 1.00 s (S5.2.1)"), (cos + 1.75, 0.20, "20% at COS + 1.75 s (S5.2.2)")]
+    {
+        ratio.push(vertical(at, rs, (90, 90, 90)));
+        raw.push(vertical(at, ws, (90, 90, 90)));
+        let (x, y) = (vec![at - 0.3, at + 0.3], vec![value, value]);
+        ratio.push(Series { label: label.into(), x, y, color: limit, stroke: Stroke::Solid });
+        ratio.push(Series { label: String::new(), x: vec![at], y: vec![value], color: limit, stroke: Stroke::Points });
     }
-    let yaw = Figure {
-        title: "Yaw rate of every sine-with-dwell run, and the criteria".into(),
-        x_label: "t [s]".into(),
-        panels: vec![
-            Panel { y_label: "r / peak after reversal [-]".into(), series: ratio, ..Panel::default() },
-            Panel { y_label: "r [rad/s]".into(), series: raw, hide_legend: true, ..Panel::default() },
-        ],
-    };
-    let ramp = (|| {
-        let (d, ay) = (result.ramp.column("delta_sw")?, result.ramp.column("ay")?);
-        let series = vec![
-            Series {
-                label: "slowly increasing steer".into(),
-                x: d.iter().map(|v| v.to_degrees()).collect(),
-                y: ay.to_vec(),
-                color: palette(0),
-                stroke: Stroke::Solid,
-            },
-            Series {
-                label: format!("A = {:.2} deg at 0.3 g", result.a.to_degrees()),
-                x: vec![result.a.to_degrees()],
-                y: vec![0.3 * 9.81],
-                color: (0, 0, 0),
-                stroke: Stroke::Points,
-            },
-        ];
-        Some(Figure {
-            title: "Slowly increasing steer".into(),
-            x_label: "handwheel angle [deg]".into(),
-            panels: vec![Panel { y_label: "ay [m/s^2]".into(), series, ..Panel::default() }],
-        })
-    })();
-    let mut out = vec![NamedFigure { name: "yaw_rate".into(), figure: yaw }];
-    out.extend(ramp.map(|figure| NamedFigure { name: "slowly_increasing_steer".into(), figure }));
-    out
+}
+
+/// The slowly increasing steer's lateral acceleration against the
+/// handwheel angle, with A at 0.3 g (none without the handwheel angle).
+fn slowly_increasing_steer(result: &SineDwellResult) -> Option<Figure> {
+    let (d, ay) = (result.ramp.column("delta_sw")?, result.ramp.column("ay")?);
+    let series = vec![
+        Series {
+            label: "slowly increasing steer".into(),
+            x: d.iter().map(|v| v.to_degrees()).collect(),
+            y: ay.to_vec(),
+            color: palette(0),
+            stroke: Stroke::Solid,
+        },
+        Series {
+            label: format!("A = {:.2} deg at 0.3 g", result.a.to_degrees()),
+            x: vec![result.a.to_degrees()],
+            y: vec![0.3 * 9.81],
+            color: (0, 0, 0),
+            stroke: Stroke::Points,
+        },
+    ];
+    Some(Figure {
+        title: "Slowly increasing steer".into(),
+        x_label: "handwheel angle [deg]".into(),
+        panels: vec![Panel { y_label: "ay [m/s^2]".into(), series, ..Panel::default() }],
+    })
+}
+
+/// The step response's marks on its panel: the 50% point's line, and the
+/// response time (at 90% of the way to the steady state) and the peak
+/// response time, each a point with its note; `t50` the steer's 50% point.
+fn mark_times(series: &mut Vec<Series>, m: &StepMetrics, t50: f64) -> Vec<crate::Note> {
+    let mark = (0, 0, 0);
+    let point =
+        |x: f64, y: f64| Series { label: String::new(), x: vec![x], y: vec![y], color: mark, stroke: Stroke::Points };
+    let mut notes = Vec::new();
+    series.push(vertical(t50, (m.initial, m.peak), (120, 120, 120)));
+    if let Some(tr) = m.response_time {
+        let level = m.initial + 0.9 * (m.steady_state - m.initial);
+        series.push(point(t50 + tr, level));
+        notes.push(crate::Note { x: t50 + tr, y: level, text: format!("T_R90 = {tr:.3} s"), color: mark });
+    }
+    if let Some(tp) = m.peak_response_time {
+        series.push(point(t50 + tp, m.peak));
+        notes.push(crate::Note { x: t50 + tp, y: m.peak, text: format!("T_peak = {tp:.3} s"), color: mark });
+    }
+    notes
 }
 
 /// ISO 7401's step-steer figure: each response against time from the
@@ -141,32 +165,7 @@ pub fn step_steer_figures(result: &StepSteerResult) -> Vec<NamedFigure> {
         let (t, y) = (h.column("t")?, h.column(name)?);
         let mut series =
             vec![Series { label: name.into(), x: t.to_vec(), y: y.to_vec(), color: palette(i), stroke: Stroke::Solid }];
-        let mut notes = Vec::new();
-        if let Some(m) = m {
-            let mark = (0, 0, 0);
-            series.push(vertical(t50, (m.initial, m.peak), (120, 120, 120)));
-            if let Some(tr) = m.response_time {
-                let level = m.initial + 0.9 * (m.steady_state - m.initial);
-                series.push(Series {
-                    label: String::new(),
-                    x: vec![t50 + tr],
-                    y: vec![level],
-                    color: mark,
-                    stroke: Stroke::Points,
-                });
-                notes.push(crate::Note { x: t50 + tr, y: level, text: format!("T_R90 = {tr:.3} s"), color: mark });
-            }
-            if let Some(tp) = m.peak_response_time {
-                series.push(Series {
-                    label: String::new(),
-                    x: vec![t50 + tp],
-                    y: vec![m.peak],
-                    color: mark,
-                    stroke: Stroke::Points,
-                });
-                notes.push(crate::Note { x: t50 + tp, y: m.peak, text: format!("T_peak = {tp:.3} s"), color: mark });
-            }
-        }
+        let notes = m.map_or_else(Vec::new, |m| mark_times(&mut series, m, t50));
         Some(Panel {
             y_label: format!("{name} [{unit}]"),
             series,

@@ -145,6 +145,38 @@ fn same_curve(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 1e-9 * scale)
 }
 
+/// The operating points `run` visited on wheel `w` (slip times `factor`),
+/// a shade darker than their curve's `color`, so both show; in overlays
+/// (one colour per run, `runs` of them) the right wheel's a shade lighter.
+fn visited(
+    runs: usize,
+    run: &Run,
+    w: Wheel,
+    slip: Slip,
+    factor: f64,
+    color: (u8, u8, u8),
+    who: &str,
+) -> Option<Series> {
+    let a = run.history.column(&format!("{}_{}", slip.name(), w.name()))?;
+    let f = run.history.column(&format!("{}_{}", slip.force(), w.name()))?;
+    let a: Vec<f64> = a.iter().map(|v| v * factor).collect();
+    let (x, y) = decimate(&a, f, MAX_POINTS / 4).into_iter().unzip();
+    let shade = if runs > 1 && matches!(w, Wheel::Rf | Wheel::Rr) { 4 } else { 3 };
+    let dark = (color.0 / 5 * shade, color.1 / 5 * shade, color.2 / 5 * shade);
+    Some(Series { label: format!("{who}: visited"), x, y, color: dark, stroke: Stroke::Points })
+}
+
+/// A curve several wheels or runs share names them all, and its load (the
+/// least of one may be the largest of another).
+fn name_shared_curves(runs: &[Run], curves: &[Curve], series: &mut [Series]) {
+    for c in curves.iter().filter(|c| c.owners.len() > 1) {
+        // One wheel's curve at two loads the same: the tire ignores the load.
+        let any_load = c.owners.iter().any(|a| c.owners.iter().any(|b| a.0 == b.0 && a.1 == b.1 && a.2 != b.2));
+        let load = if any_load { "at every Fz".to_string() } else { format!("Fz = {:.0} N", c.fz) };
+        series[c.series].label = format!("{}: {} tire, {load}", owners_text(runs, &c.owners), c.tire);
+    }
+}
+
 /// One axle's panel of force against slip: each wheel's curve at its
 /// visited loads (dashed at the least, solid at the largest) and the
 /// visited operating points. One run: each wheel in its colour (the right
@@ -174,11 +206,7 @@ fn axle_panel(runs: &[Run], axle: Axle, slip: Slip, opts: FigureOptions) -> Pane
                     c.owners.push((i, w, fz));
                     continue;
                 }
-                let (dashed, what) = match (fzs.len(), k) {
-                    (1, _) => (false, format!("Fz = {fz:.0} N")),
-                    (_, 0) => (true, format!("least Fz = {fz:.0} N")),
-                    _ => (false, format!("largest Fz = {fz:.0} N")),
-                };
+                let (dashed, what) = load_label(fzs.len(), k, fz);
                 curves.push(Curve {
                     y: y.clone(),
                     fz,
@@ -194,29 +222,10 @@ fn axle_panel(runs: &[Run], axle: Axle, slip: Slip, opts: FigureOptions) -> Pane
                     stroke: if dashed { Stroke::Dashed } else { Stroke::Solid },
                 });
             }
-            let (Some(a), Some(f)) = (
-                run.history.column(&format!("{}_{}", slip.name(), w.name())),
-                run.history.column(&format!("{}_{}", slip.force(), w.name())),
-            ) else {
-                continue;
-            };
-            let a: Vec<f64> = a.iter().map(|v| v * factor).collect();
-            let (x, y) = decimate(&a, f, MAX_POINTS / 4).into_iter().unzip();
-            // Visited points a shade darker than their curve, so both show;
-            // in overlays (one colour per run) the right wheel's a shade lighter.
-            let shade = if runs.len() > 1 && matches!(w, Wheel::Rf | Wheel::Rr) { 4 } else { 3 };
-            let dark = (color.0 / 5 * shade, color.1 / 5 * shade, color.2 / 5 * shade);
-            points.push(Series { label: format!("{who}: visited"), x, y, color: dark, stroke: Stroke::Points });
+            points.extend(visited(runs.len(), run, w, slip, factor, color, &who));
         }
     }
-    // A curve several wheels or runs share names them all, and its load
-    // (the least of one may be the largest of another).
-    for c in curves.iter().filter(|c| c.owners.len() > 1) {
-        // One wheel's curve at two loads the same: the tire ignores the load.
-        let any_load = c.owners.iter().any(|a| c.owners.iter().any(|b| a.0 == b.0 && a.1 == b.1 && a.2 != b.2));
-        let load = if any_load { "at every Fz".to_string() } else { format!("Fz = {:.0} N", c.fz) };
-        series[c.series].label = format!("{}: {} tire, {load}", owners_text(runs, &c.owners), c.tire);
-    }
+    name_shared_curves(runs, &curves, &mut series);
     series.extend(points);
     let name = match axle {
         Axle::Front => "front",
@@ -273,6 +282,33 @@ type Drawn = ((f64, f64, f64), usize, Vec<&'static str>, String);
 /// The wheels that share one set of visited forces, and those forces (Fy, Fx).
 type Visited<'a> = (Vec<&'static str>, (&'a [f64], &'a [f64]));
 
+/// Whether the curve of the `k`-th of `loads` loads (the least, then the
+/// largest) is dashed (the least of two), and its load in words.
+fn load_label(loads: usize, k: usize, fz: f64) -> (bool, String) {
+    match (loads, k) {
+        (1, _) => (false, format!("Fz = {fz:.0} N")),
+        (_, 0) => (true, format!("least Fz = {fz:.0} N")),
+        _ => (false, format!("largest Fz = {fz:.0} N")),
+    }
+}
+
+/// Wheel `w`'s forces (Fy, Fx) in `run`, a shade darker than its `color`;
+/// None where the run has none, or where they are another wheel's (left and
+/// right in a straight line), which then shares its points and legend
+/// entry (`visited`): drawn over, one would hide the other.
+fn visited_forces<'a>(run: &'a Run, w: Wheel, color: (u8, u8, u8), visited: &mut Vec<Visited<'a>>) -> Option<Series> {
+    let fx = run.history.column(&format!("Fx_{}", w.name()))?;
+    let fy = run.history.column(&format!("Fy_{}", w.name()))?;
+    if let Some(same) = visited.iter_mut().find(|(_, f)| f.0 == fy && f.1 == fx) {
+        same.0.push(w.name());
+        return None;
+    }
+    visited.push((vec![w.name()], (fy, fx)));
+    let (x, y) = decimate(fy, fx, MAX_POINTS / 4).into_iter().unzip();
+    let dark = (color.0 / 5 * 3, color.1 / 5 * 3, color.2 / 5 * 3);
+    Some(Series { label: format!("{}: visited", w.name()), x, y, color: dark, stroke: Stroke::Points })
+}
+
 /// For runs with slip ratios, of the first run: Fx against Fy of each wheel
 /// (equal scales), inside each wheel's friction ellipse (semi-axes the
 /// tire's largest |Fx| and |Fy| at a load) at its least (dashed) and
@@ -301,14 +337,7 @@ pub fn friction_circle(runs: &[Run]) -> Option<Figure> {
                     (ay * t.cos(), ax * t.sin())
                 })
                 .unzip();
-            let dashed = fzs.len() > 1 && k == 0;
-            let what = if fzs.len() == 1 {
-                format!("Fz = {fz:.0} N")
-            } else if dashed {
-                format!("least Fz = {fz:.0} N")
-            } else {
-                format!("largest Fz = {fz:.0} N")
-            };
+            let (dashed, what) = load_label(fzs.len(), k, fz);
             drawn.push(((ax, ay, fz), ellipses.len(), vec![w.name()], format!("Fz = {fz:.0} N")));
             ellipses.push(Series {
                 label: format!("{}: limit at {what}", w.name()),
@@ -318,22 +347,7 @@ pub fn friction_circle(runs: &[Run]) -> Option<Figure> {
                 stroke: if dashed { Stroke::Dashed } else { Stroke::Solid },
             });
         }
-        let (Some(fx), Some(fy)) =
-            (run.history.column(&format!("Fx_{}", w.name())), run.history.column(&format!("Fy_{}", w.name())))
-        else {
-            continue;
-        };
-        // A wheel whose forces are another's (left and right in a straight
-        // line) shares its points and its legend entry: drawn over, one
-        // would hide the other.
-        if let Some(same) = visited.iter_mut().find(|(_, f)| f.0 == fy && f.1 == fx) {
-            same.0.push(w.name());
-            continue;
-        }
-        visited.push((vec![w.name()], (fy, fx)));
-        let (x, y) = decimate(fy, fx, MAX_POINTS / 4).into_iter().unzip();
-        let dark = (color.0 / 5 * 3, color.1 / 5 * 3, color.2 / 5 * 3);
-        series.push(Series { label: format!("{}: visited", w.name()), x, y, color: dark, stroke: Stroke::Points });
+        series.extend(visited_forces(run, w, color, &mut visited));
     }
     for (s, (wheels, _)) in series.iter_mut().zip(&visited) {
         s.label = format!("{}: visited", wheels.join(" = "));

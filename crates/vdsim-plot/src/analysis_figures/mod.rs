@@ -7,9 +7,59 @@ use crate::figure::{Figure, Note, Panel, Series, Stroke};
 use crate::figure_set::NamedFigure;
 use crate::style::{axis_label, display_unit, palette};
 use vdsim::Complex;
-use vdsim_analysis::equilibria::{EquilibriumStudy, EquilibriumType};
 use vdsim_analysis::handling::HandlingStudy;
 use vdsim_analysis::linear::LinearStudy;
+
+mod phase;
+pub use phase::phase_portrait;
+
+/// The fitted line delta = L ay/Ux^2 + K_fit ay/g + c over the fit range,
+/// the range's edges and the ramp's point of largest |ay|, on the ramp's
+/// `(ay, delta)` (delta times `factor`, its display unit); the notes.
+fn fit_marks(
+    study: &HandlingStudy,
+    fit: &vdsim_analysis::handling::HandlingFit,
+    (ay, delta): (&[f64], &[f64]),
+    (factor, degrees): (f64, bool),
+    series: &mut Vec<Series>,
+) -> Vec<Note> {
+    let (ux, l, g) = (study.speed, study.wheelbase, study.g);
+    let mut notes = Vec::new();
+    // The fitted line delta = L ay/Ux^2 + K_fit ay/g + c over the fit range.
+    let (lo, hi) = fit.ay_range;
+    let on_fit = |a: f64| (l * a / (ux * ux) + fit.understeer_gradient * a / g + fit.intercept) * factor;
+    let (k_shown, k_unit) =
+        if degrees { (fit.understeer_gradient.to_degrees(), "deg/g") } else { (fit.understeer_gradient, "rad/g") };
+    series.push(Series {
+        label: format!("fitted on {lo:.2} to {hi:.2} m/s^2: K = {k_shown:.4} {k_unit}"),
+        x: vec![lo, hi],
+        y: vec![on_fit(lo), on_fit(hi)],
+        color: palette(2),
+        stroke: Stroke::Solid,
+    });
+    let (y_lo, y_hi) = delta.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| (a.min(d), b.max(d)));
+    for (i, edge) in [lo, hi].into_iter().enumerate() {
+        series.push(Series {
+            label: if i == 0 { "fit range".into() } else { String::new() },
+            x: vec![edge, edge],
+            y: vec![y_lo, y_hi],
+            color: (150, 150, 150),
+            stroke: Stroke::Dashed,
+        });
+    }
+    // The peak: the ramp's point of largest |ay|.
+    if let Some(i) = (0..ay.len()).max_by(|&i, &j| ay[i].abs().total_cmp(&ay[j].abs())) {
+        series.push(Series {
+            label: format!("peak ay = {:.2} m/s^2 ({:.2} g)", fit.peak_ay, fit.peak_ay / g),
+            x: vec![ay[i]],
+            y: vec![delta[i]],
+            color: (0, 0, 0),
+            stroke: Stroke::Points,
+        });
+        notes.push(Note { x: ay[i], y: delta[i], text: "peak".into(), color: (0, 0, 0) });
+    }
+    notes
+}
 
 /// Steer angle against lateral acceleration in the ramp, with the linear
 /// model's line delta = L ay/Ux^2 + K ay/g, the line fitted on the linear
@@ -32,42 +82,10 @@ pub fn handling_figure(study: &HandlingStudy, degrees: bool) -> NamedFigure {
         line("steer ramp", delta.clone(), 0, Stroke::Solid),
         line("linear model L/R + K ay/g", linear, 1, Stroke::Dashed),
     ];
-    let mut notes = Vec::new();
-    if let Some(fit) = &study.fit {
-        // The fitted line delta = L ay/Ux^2 + K_fit ay/g + c over the fit range.
-        let (lo, hi) = fit.ay_range;
-        let on_fit = |a: f64| (l * a / (ux * ux) + fit.understeer_gradient * a / g + fit.intercept) * factor;
-        let (k_shown, k_unit) =
-            if degrees { (fit.understeer_gradient.to_degrees(), "deg/g") } else { (fit.understeer_gradient, "rad/g") };
-        series.push(Series {
-            label: format!("fitted on {lo:.2} to {hi:.2} m/s^2: K = {k_shown:.4} {k_unit}"),
-            x: vec![lo, hi],
-            y: vec![on_fit(lo), on_fit(hi)],
-            color: palette(2),
-            stroke: Stroke::Solid,
-        });
-        let (y_lo, y_hi) = delta.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &d| (a.min(d), b.max(d)));
-        for (i, edge) in [lo, hi].into_iter().enumerate() {
-            series.push(Series {
-                label: if i == 0 { "fit range".into() } else { String::new() },
-                x: vec![edge, edge],
-                y: vec![y_lo, y_hi],
-                color: (150, 150, 150),
-                stroke: Stroke::Dashed,
-            });
-        }
-        // The peak: the ramp's point of largest |ay|.
-        if let Some(i) = (0..ay.len()).max_by(|&i, &j| ay[i].abs().total_cmp(&ay[j].abs())) {
-            series.push(Series {
-                label: format!("peak ay = {:.2} m/s^2 ({:.2} g)", fit.peak_ay, fit.peak_ay / g),
-                x: vec![ay[i]],
-                y: vec![delta[i]],
-                color: (0, 0, 0),
-                stroke: Stroke::Points,
-            });
-            notes.push(Note { x: ay[i], y: delta[i], text: "peak".into(), color: (0, 0, 0) });
-        }
-    }
+    let notes = match &study.fit {
+        Some(fit) => fit_marks(study, fit, (&ay, &delta), (factor, degrees), &mut series),
+        None => Vec::new(),
+    };
     NamedFigure {
         name: "handling".into(),
         figure: Figure {
@@ -111,36 +129,37 @@ fn locus_window(study: &LinearStudy) -> ((f64, f64), (f64, f64), f64) {
     ((re.0 - pad, re.1 + pad), (-1.15 * im, 1.15 * im), floor)
 }
 
-fn root_locus(study: &LinearStudy) -> Figure {
-    let locus = &study.root_locus;
-    let (xr, yr, floor) = locus_window(study);
-    let mut series = Vec::new();
-    let mut notes = Vec::new();
-    // Both branches pass through the breakaway point, where the two real
-    // eigenvalues meet (between two of the speeds, in general).
+/// The locus's two branches, each through the breakaway point where the two
+/// real eigenvalues meet (between two of the speeds, in general).
+fn locus_branches(study: &LinearStudy) -> Vec<Series> {
     let split = study.breakaway.map(|(u, l)| (study.speeds.partition_point(|&v| v < u), l));
-    for i in 0..2 {
-        let mut points: Vec<Complex> = locus.iter().map(|p| p[i]).collect();
-        if let Some((k, l)) = split {
-            points.insert(k, l);
-        }
-        series.push(Series {
-            label: format!("eigenvalue {}", i + 1),
-            x: points.iter().map(|p| p.re).collect(),
-            y: points.iter().map(|p| p.im).collect(),
-            color: palette(i),
-            stroke: Stroke::Solid,
-        });
-    }
-    if let Some((u, l)) = study.breakaway {
-        // Below the real axis, clear of the speed labels above it.
-        notes.push(Note {
-            x: l.re,
-            y: l.im - 0.05 * (yr.1 - yr.0),
-            text: format!("breakaway {u:.1} m/s"),
-            color: (90, 90, 90),
-        });
-    }
+    (0..2)
+        .map(|i| {
+            let mut points: Vec<Complex> = study.root_locus.iter().map(|p| p[i]).collect();
+            if let Some((k, l)) = split {
+                points.insert(k, l);
+            }
+            Series {
+                label: format!("eigenvalue {}", i + 1),
+                x: points.iter().map(|p| p.re).collect(),
+                y: points.iter().map(|p| p.im).collect(),
+                color: palette(i),
+                stroke: Stroke::Solid,
+            }
+        })
+        .collect()
+}
+
+/// Speeds along the branches inside the window `(xr, yr)` (a point and a
+/// label each, the upper pole only of a complex pair), and arrows in the
+/// direction of rising speed.
+fn mark_speeds(
+    study: &LinearStudy,
+    (xr, yr): ((f64, f64), (f64, f64)),
+    series: &mut Vec<Series>,
+    notes: &mut Vec<Note>,
+) {
+    let locus = &study.root_locus;
     let (mut marked_x, mut marked_y) = (Vec::new(), Vec::new());
     // Speeds along the branches, and arrows in the direction of rising speed.
     for v in labelled_speeds(&study.speeds, 5) {
@@ -180,6 +199,23 @@ fn root_locus(study: &LinearStudy) -> Figure {
         color: (90, 90, 90),
         stroke: Stroke::Points,
     });
+}
+
+fn root_locus(study: &LinearStudy) -> Figure {
+    let locus = &study.root_locus;
+    let (xr, yr, floor) = locus_window(study);
+    let mut series = locus_branches(study);
+    let mut notes = Vec::new();
+    if let Some((u, l)) = study.breakaway {
+        // Below the real axis, clear of the speed labels above it.
+        notes.push(Note {
+            x: l.re,
+            y: l.im - 0.05 * (yr.1 - yr.0),
+            text: format!("breakaway {u:.1} m/s"),
+            color: (90, 90, 90),
+        });
+    }
+    mark_speeds(study, (xr, yr), &mut series, &mut notes);
     let here = study.eigenvalues;
     series.push(Series {
         label: format!("at Ux = {} m/s", study.speed),
@@ -281,168 +317,6 @@ pub fn linear_figures(study: &LinearStudy) -> Vec<NamedFigure> {
         NamedFigure { name: "yaw_rate_gain".into(), figure: yaw_rate_gain(study) },
         NamedFigure { name: "bode".into(), figure: bode(study) },
     ]
-}
-
-/// The vector field: arrows of equal length on a 17 x 17 grid, grey, out of
-/// the legend. `rf` scales r for display.
-fn vector_field(study: &EquilibriumStudy, rf: f64) -> Vec<Series> {
-    let (uy_max, r_max) = study.window;
-    let cells = 17;
-    let mut series = Vec::new();
-    for i in 0..cells {
-        for k in 0..cells {
-            let uy = -uy_max + 2.0 * uy_max * i as f64 / (cells - 1) as f64;
-            let r = -r_max + 2.0 * r_max * k as f64 / (cells - 1) as f64;
-            let Some(d) = study.field([uy, r]) else { continue };
-            // Direction in axis units (scaled by the ranges), drawn 0.6 cell long.
-            let (du, dr) = (d[0] / uy_max, d[1] / r_max);
-            let len = du.hypot(dr);
-            if len == 0.0 || !len.is_finite() {
-                continue;
-            }
-            let cell = 0.6 * 2.0 / (cells - 1) as f64;
-            let (eu, er) = (du / len * cell * uy_max, dr / len * cell * r_max);
-            series.push(Series {
-                label: String::new(),
-                x: vec![uy - eu / 2.0, uy + eu / 2.0],
-                y: vec![(r - er / 2.0) * rf, (r + er / 2.0) * rf],
-                color: (175, 175, 175),
-                stroke: Stroke::Arrow,
-            });
-        }
-    }
-    series
-}
-
-/// An arrow along `(x, y)` at the point a `share` of the way along it (by
-/// points), for the direction of motion on a curve.
-fn direction_arrow(x: &[f64], y: &[f64], share: f64, color: (u8, u8, u8)) -> Option<Series> {
-    let n = x.len().min(y.len());
-    if n < 3 {
-        return None;
-    }
-    let k = ((n as f64 * share) as usize).clamp(1, n - 1);
-    let from = k.saturating_sub(3);
-    Some(Series {
-        label: String::new(),
-        x: x[from..=k].to_vec(),
-        y: y[from..=k].to_vec(),
-        color,
-        stroke: Stroke::Arrow,
-    })
-}
-
-/// One series per kind of equilibrium found.
-fn equilibrium_points(study: &EquilibriumStudy, rf: f64) -> Vec<Series> {
-    let kinds = [
-        EquilibriumType::StableNode,
-        EquilibriumType::StableFocus,
-        EquilibriumType::UnstableNode,
-        EquilibriumType::UnstableFocus,
-        EquilibriumType::Saddle,
-        EquilibriumType::Degenerate,
-    ];
-    let mut series = Vec::new();
-    for (i, kind) in kinds.into_iter().enumerate() {
-        let of_kind: Vec<_> = study.equilibria.iter().filter(|e| e.kind == kind).collect();
-        if !of_kind.is_empty() {
-            series.push(Series {
-                label: kind.name().into(),
-                x: of_kind.iter().map(|e| e.uy).collect(),
-                y: of_kind.iter().map(|e| e.r * rf).collect(),
-                color: palette(i + 1),
-                stroke: Stroke::Points,
-            });
-        }
-    }
-    series
-}
-
-/// The phase portrait (Uy, r) of the fixed-steer model: the vector field
-/// (arrows), trajectories of 3 s from a 4 x 4 grid of initial states (each
-/// start marked, an arrow along each), the saddles' stable manifolds (the
-/// separatrices between the regions of attraction) and unstable manifolds,
-/// and the equilibria by kind.
-pub fn phase_portrait(study: &EquilibriumStudy, degrees: bool) -> Result<NamedFigure, vdsim::ParamError> {
-    let (rf, r_unit) = display_unit("rad/s", degrees);
-    let mut series = vector_field(study, rf);
-    let fractions = [-0.9, -0.3, 0.3, 0.9];
-    let starts: Vec<(f64, f64)> = fractions.iter().flat_map(|&a| fractions.iter().map(move |&b| (a, b))).collect();
-    let (mut start_x, mut start_y) = (Vec::new(), Vec::new());
-    for (i, (uy, r)) in study.trajectories(&starts, 3.0)?.into_iter().enumerate() {
-        let r: Vec<f64> = r.iter().map(|v| v * rf).collect();
-        if let (Some(&u0), Some(&r0)) = (uy.first(), r.first()) {
-            start_x.push(u0);
-            start_y.push(r0);
-        }
-        series.extend(direction_arrow(&uy, &r, 0.3, palette(0)));
-        series.push(Series {
-            label: if i == 0 { "trajectories (3 s)".into() } else { String::new() },
-            x: uy,
-            y: r,
-            color: palette(0),
-            stroke: Stroke::Solid,
-        });
-    }
-    series.push(Series {
-        label: "starts".into(),
-        x: start_x,
-        y: start_y,
-        color: (16, 60, 100),
-        stroke: Stroke::Points,
-    });
-    let manifolds = study.manifolds();
-    for stable in [true, false] {
-        let color = if stable { (0, 0, 0) } else { palette(3) };
-        for (i, m) in manifolds.iter().filter(|m| m.stable == stable).enumerate() {
-            let (u, r) = (&m.points.0, m.points.1.iter().map(|v| v * rf).collect::<Vec<_>>());
-            // Motion on a stable branch is towards the saddle (the branch was
-            // traced backward in time from it).
-            let (au, ar): (Vec<f64>, Vec<f64>) = if stable {
-                (u.iter().rev().copied().collect(), r.iter().rev().copied().collect())
-            } else {
-                (u.clone(), r.clone())
-            };
-            series.extend(direction_arrow(&au, &ar, 0.5, color));
-            let label = match (i, stable) {
-                (0, true) => "separatrices (stable manifolds)".into(),
-                (0, false) => "unstable manifolds".into(),
-                _ => String::new(),
-            };
-            series.push(Series {
-                label,
-                x: u.clone(),
-                y: r,
-                color,
-                stroke: if stable { Stroke::Solid } else { Stroke::Dashed },
-            });
-        }
-    }
-    for (i, c) in study.continua.iter().enumerate() {
-        series.push(Series {
-            label: if i == 0 { "lines of equilibria".into() } else { String::new() },
-            x: vec![c.from[0], c.to[0]],
-            y: vec![c.from[1] * rf, c.to[1] * rf],
-            color: palette(7),
-            stroke: Stroke::Solid,
-        });
-    }
-    series.extend(equilibrium_points(study, rf));
-    let (uy_max, r_max) = study.window;
-    Ok(NamedFigure {
-        name: "phase_portrait".into(),
-        figure: Figure {
-            title: format!("Phase portrait at delta = {:.2} deg, Ux = {} m/s", study.delta.to_degrees(), study.speed),
-            x_label: "Uy [m/s]".into(),
-            panels: vec![Panel {
-                y_label: axis_label("r", &r_unit),
-                series,
-                x_range: Some((-1.03 * uy_max, 1.03 * uy_max)),
-                y_range: Some((-1.03 * r_max * rf, 1.03 * r_max * rf)),
-                ..Panel::default()
-            }],
-        },
-    })
 }
 
 /// The closed loop's eigenvalues at every speed studied.

@@ -19,13 +19,6 @@ const MAX_FN_LINES: usize = 60;
 
 /// The breaches still to mend: `file:PATH`, `fn:PATH:NAME`, `cycle:CRATE:A,B,...`.
 const KNOWN: &[&str] = &[
-    "fn:crates/vdsim-plot/src/standard_figures.rs:sine_dwell_figures",
-    "fn:crates/vdsim-plot/src/standard_figures.rs:step_steer_figures",
-    "fn:crates/vdsim-plot/src/analysis_figures/mod.rs:handling_figure",
-    "fn:crates/vdsim-plot/src/analysis_figures/mod.rs:phase_portrait",
-    "fn:crates/vdsim-plot/src/analysis_figures/mod.rs:root_locus",
-    "fn:crates/vdsim-plot/src/tire_curves.rs:axle_panel",
-    "fn:crates/vdsim-plot/src/tire_curves.rs:friction_circle",
     "fn:crates/vdsim-sweep/src/uncertainty.rs:covariance",
     "fn:crates/vdsim-analysis/src/equilibria/mod.rs:saddle_manifolds",
     "fn:crates/vdsim/src/path/gate_line.rs:solve",
