@@ -204,31 +204,31 @@ struct Problem<'a> {
     start: f64,
 }
 
-/// One pass: the program with the slopes (for the half-widths and the
-/// body's reach) of the last pass. Returns N.
-fn solve(pb: &Problem, slopes: &[f64]) -> Result<Vec<f64>, PathError> {
-    let (east, h, s) = (pb.east, pb.h, pb.settings);
-    let n = east.len() - 1;
-    let z = n + 1; // the index of z
-    let vars = n + 2;
+/// The second difference around sample `c` (1 <= c <= n - 1) at spacing
+/// `h`: the curvature kappa_c = (N_{c+1} - 2 N_c + N_{c-1}) / h^2.
+fn second(c: usize, h: f64) -> [(usize, f64); 3] {
     let h2 = h * h;
-    // The second difference around sample c (1 <= c <= n - 1).
-    let second = |c: usize| [(c + 1, 1.0 / h2), (c, -2.0 / h2), (c - 1, 1.0 / h2)];
-    // Equalities first (the zero cone), then the inequalities.
+    [(c + 1, 1.0 / h2), (c, -2.0 / h2), (c - 1, 1.0 / h2)]
+}
+
+/// The program's rows without the lanes: the equalities (the start and the
+/// straight ends) and the curvature bounds |kappa_j| <= z, with, over a
+/// transition, |kappa_{j+1} - kappa_j| <= 2 z h / l (third differences).
+fn curvature_rows(pb: &Problem) -> (Rows, Rows) {
+    let (n, h, s) = (pb.east.len() - 1, pb.h, pb.settings);
+    let z = n + 1; // the index of z
     let mut eq = Rows::default();
     eq.push(&[(0, 1.0)], pb.start);
     eq.push(&[(1, 1.0), (0, -1.0)], 0.0);
     eq.push(&[(n, 1.0), (n - 1, -1.0)], 0.0);
     let mut le = Rows::default();
     for j in 1..n {
-        let k = second(j);
+        let k = second(j, h);
         le.push(&[k[0], k[1], k[2], (z, -1.0)], 0.0);
         le.push(&[(k[0].0, -k[0].1), (k[1].0, -k[1].1), (k[2].0, -k[2].1), (z, -1.0)], 0.0);
     }
-    // The curvature changes by at most 2 z over the transition length:
-    // |kappa_{j+1} - kappa_j| <= 2 z h / l (third differences).
     if s.transition > 0.0 {
-        let rate = 2.0 * h / s.transition;
+        let (rate, h2) = (2.0 * h / s.transition, h * h);
         for j in 1..n - 1 {
             let third = [(j + 2, 1.0 / h2), (j + 1, -3.0 / h2), (j, 3.0 / h2), (j - 1, -1.0 / h2)];
             let neg = third.map(|(k, v)| (k, -v));
@@ -236,7 +236,15 @@ fn solve(pb: &Problem, slopes: &[f64]) -> Result<Vec<f64>, PathError> {
             le.push(&[neg[0], neg[1], neg[2], neg[3], (z, -rate)], 0.0);
         }
     }
-    let body = pb.body;
+    (eq, le)
+}
+
+/// The lanes' rows: the body's edges, turned by the line's slope and the
+/// sideslip, inside every lane it overlaps, with the margin; `slopes` the
+/// last pass's (for the half-widths and the body's reach).
+fn lane_rows(pb: &Problem, slopes: &[f64], le: &mut Rows) {
+    let (east, h, s, body) = (pb.east, pb.h, pb.settings, pb.body);
+    let n = east.len() - 1;
     for (j, (&ej, &sigma)) in east.iter().zip(slopes).enumerate() {
         let half = 0.5 * body.width * (1.0 + sigma * sigma).sqrt();
         let reach = 0.5 * body.width * sigma.abs();
@@ -249,7 +257,7 @@ fn solve(pb: &Problem, slopes: &[f64]) -> Result<Vec<f64>, PathError> {
             j if j == n => (n - 1, n, h),
             j => (j - 1, j + 1, 2.0 * h),
         };
-        let curvature = second(j.clamp(1, n - 1));
+        let curvature = second(j.clamp(1, n - 1), h);
         for lane in pb.lanes {
             let (a, b) = (from.max(lane.east.0), to.min(lane.east.1));
             if a > b {
@@ -265,20 +273,17 @@ fn solve(pb: &Problem, slopes: &[f64]) -> Result<Vec<f64>, PathError> {
             }
         }
     }
-    let m_eq = eq.b.len();
-    let m = m_eq + le.b.len();
-    let (mut ri, mut rj, mut rv, mut b) = (eq.i, eq.j, eq.v, eq.b);
-    ri.extend(le.i.iter().map(|r| r + m_eq));
-    rj.extend(le.j);
-    rv.extend(le.v);
-    b.extend(le.b);
-    let a = CscMatrix::new_from_triplets(m, vars, ri, rj, rv);
-    // lambda h sum kappa^2 = 1/2 x' P x: P = 2 lambda h D'D (upper triangle).
-    let lambda = 1e-2 / (east[n] - east[0]);
-    let weight = 2.0 * lambda * h;
+}
+
+/// The objective's quadratic part: lambda h sum kappa^2 = 1/2 x' P x, P =
+/// 2 lambda h D'D (its upper triangle), lambda = 1e-2 / the course's length.
+fn smoothing(pb: &Problem, vars: usize) -> CscMatrix<f64> {
+    let (east, h) = (pb.east, pb.h);
+    let n = east.len() - 1;
+    let weight = 2.0 * (1e-2 / (east[n] - east[0])) * h;
     let mut p = std::collections::BTreeMap::<(usize, usize), f64>::new();
     for j in 1..n {
-        let row = second(j);
+        let row = second(j, h);
         for &(r, vr) in &row {
             for &(c, vc) in &row {
                 if r <= c {
@@ -289,9 +294,28 @@ fn solve(pb: &Problem, slopes: &[f64]) -> Result<Vec<f64>, PathError> {
     }
     let (pc, pr): (Vec<usize>, Vec<usize>) = p.keys().copied().unzip();
     let pv: Vec<f64> = p.values().copied().collect();
-    let p = CscMatrix::new_from_triplets(vars, vars, pr, pc, pv);
+    CscMatrix::new_from_triplets(vars, vars, pr, pc, pv)
+}
+
+/// One pass: the program with the slopes (for the half-widths and the
+/// body's reach) of the last pass. Returns N.
+fn solve(pb: &Problem, slopes: &[f64]) -> Result<Vec<f64>, PathError> {
+    let n = pb.east.len() - 1;
+    let vars = n + 2; // N_0..N_n, then z
+    // Equalities first (the zero cone), then the inequalities.
+    let (eq, mut le) = curvature_rows(pb);
+    lane_rows(pb, slopes, &mut le);
+    let m_eq = eq.b.len();
+    let m = m_eq + le.b.len();
+    let (mut ri, mut rj, mut rv, mut b) = (eq.i, eq.j, eq.v, eq.b);
+    ri.extend(le.i.iter().map(|r| r + m_eq));
+    rj.extend(le.j);
+    rv.extend(le.v);
+    b.extend(le.b);
+    let a = CscMatrix::new_from_triplets(m, vars, ri, rj, rv);
+    let p = smoothing(pb, vars);
     let mut q = vec![0.0; vars];
-    q[z] = 1.0;
+    q[n + 1] = 1.0;
     let cones: [SupportedConeT<f64>; 2] = [ZeroConeT(m_eq), NonnegativeConeT(m - m_eq)];
     let options = DefaultSettingsBuilder::default().verbose(false).max_iter(200).build().expect("valid settings");
     let infeasible = || PathError::OutOfRange {

@@ -21,7 +21,6 @@ const MAX_FN_LINES: usize = 60;
 const KNOWN: &[&str] = &[
     "fn:crates/vdsim-sweep/src/uncertainty.rs:covariance",
     "fn:crates/vdsim-analysis/src/equilibria/mod.rs:saddle_manifolds",
-    "fn:crates/vdsim/src/path/gate_line.rs:solve",
     "fn:crates/vdsim-analysis/src/standard/frequency_response.rs:frequency_response",
     "fn:crates/vdsim-analysis/src/standard/sine_dwell.rs:run_metrics",
     "fn:crates/vdsim-analysis/src/standard/step_steer.rs:step_steer",
