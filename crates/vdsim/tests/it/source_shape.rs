@@ -24,10 +24,6 @@ const KNOWN: &[&str] = &[
     "fn:crates/vdsim-analysis/src/standard/frequency_response.rs:frequency_response",
     "fn:crates/vdsim-analysis/src/standard/sine_dwell.rs:run_metrics",
     "fn:crates/vdsim-analysis/src/standard/step_steer.rs:step_steer",
-    "fn:crates/vdsim/src/tire/magic_formula_fit/start.rs:estimate_start",
-    "fn:crates/vdsim/src/tire/magic_formula_fit/problem.rs:fit_entries",
-    "fn:crates/vdsim/src/tire/magic_formula_fit/mod.rs:fit_magic_formula",
-    "fn:crates/vdsim/src/tire/magic_formula_fit/sweeps.rs:sweeps_of",
 ];
 
 /// The workspace's crates (each `crates/NAME/src`).

@@ -43,6 +43,7 @@
 
 mod problem;
 mod programme;
+mod stages;
 mod start;
 mod sweeps;
 
@@ -51,7 +52,8 @@ pub use start::estimate_start;
 pub use sweeps::loads_of;
 
 use super::pacejka::{MagicFormula, Version};
-use problem::{determined_coefficients, fit_entries, kind_of, measured, rms_of};
+use problem::rms_of;
+use stages::{fit_jointly, fit_stages, fold_rvy_sign};
 use sweeps::{check, sweeps_of};
 
 /// Tyre test data: one row per measured point, ISO-W convention, SI units.
@@ -362,12 +364,32 @@ pub enum TireFitError {
 /// nominal load of the result.
 pub fn fit_magic_formula(data: &TireTestData, start: &MagicFormula) -> Result<TireFit, TireFitError> {
     check(data)?;
+    let (loads, mut sweeps) = checked_sweeps(data)?;
+    check_convention(data, &sweeps)?;
+    let (mf, mut stages, fitted_entries) = fit_stages(data, &sweeps, mf52_start(start))?;
+    let fitted: Vec<Stage> = stages.iter().filter(|s| s.not_fitted.is_none()).map(|s| s.stage).collect();
+    let (mut mf, mut coefficients, joint_evaluations) = fit_jointly(data, start, &fitted, &fitted_entries, mf)?;
+    if fitted.contains(&Stage::CombinedFy) {
+        fold_rvy_sign(&mut mf, &mut coefficients, start.rvy6 > 0.0);
+    }
+    coefficients.sort_by_key(|c| Stage::ALL.iter().position(|s| *s == c.stage));
+    for report in stages.iter_mut().filter(|s| s.not_fitted.is_none()) {
+        let entries: Vec<(usize, Stage)> = fitted_entries.iter().copied().filter(|e| e.1 == report.stage).collect();
+        report.rms = Some(rms_of(&mf, data, &entries));
+    }
+    sweep_errors(&mf, data, &mut sweeps);
+    Ok(TireFit { formula: mf, coefficients, stages, sweeps, loads, joint_evaluations })
+}
+
+/// The data's loads and sweeps: at least [`MIN_LOADS`] loads, each sweep at
+/// least [`MIN_SWEEP_POINTS`] points.
+fn checked_sweeps(data: &TireTestData) -> Result<(Vec<f64>, Vec<Sweep>), TireFitError> {
     let loads = loads_of(&data.fz);
     if loads.len() < MIN_LOADS {
         let shown: Vec<String> = loads.iter().map(|l| format!("{l:.0} N")).collect();
         return Err(TireFitError::TooFewLoads { count: loads.len(), loads: shown.join(", ") });
     }
-    let mut sweeps = sweeps_of(data, &loads);
+    let sweeps = sweeps_of(data, &loads);
     if let Some(s) = sweeps.iter().find(|s| s.rows.len() < MIN_SWEEP_POINTS) {
         return Err(TireFitError::ShortSweep {
             kind: s.kind.name(),
@@ -377,11 +399,15 @@ pub fn fit_magic_formula(data: &TireTestData, start: &MagicFormula) -> Result<Ti
             points: s.rows.len(),
         });
     }
-    check_convention(data, &sweeps)?;
+    Ok((loads, sweeps))
+}
+
+/// The fit's start as MF 5.2 (what the written file says): an MF 6.x
+/// start's own terms (PKY4, the pressure factors, dpi) at their MF 5.2
+/// values, or the file would not give the fitted forces; and the
+/// equivalent sets folded (module docs): the even coefficients >= 0.
+fn mf52_start(start: &MagicFormula) -> MagicFormula {
     let mut mf = start.clone();
-    // The result is MF 5.2 (what the written file says): an MF 6.x start's
-    // own terms (PKY4, the pressure factors, dpi) go to their MF 5.2
-    // values, or the file would not give the fitted forces.
     mf.version = Version::Mf52;
     let neutral = MagicFormula::neutral(Version::Mf52);
     for key in super::pacejka::MF6_ONLY {
@@ -390,118 +416,16 @@ pub fn fit_magic_formula(data: &TireTestData, start: &MagicFormula) -> Result<Ti
         }
     }
     mf.dpi = 0.0;
-    // Equivalent sets folded (module docs): the even coefficients >= 0.
     for key in ["RBX2", "RBY2", "RVY4"] {
         let c = mf.coefficient_mut(key).expect("a key");
         *c = c.abs();
     }
-    let rvy6_sign = if start.rvy6 > 0.0 { 1.0 } else { -1.0 };
-    let mut coefficients = Vec::new();
-    let mut stages: Vec<StageReport> = Vec::new();
-    let mut fitted_entries: Vec<(usize, Stage)> = Vec::new();
-    let mut joint_evaluations = 0;
-    for stage in Stage::ALL {
-        let rows: Vec<usize> =
-            sweeps.iter().filter(|s| s.kind == kind_of(stage)).flat_map(|s| s.rows.clone()).collect();
-        if measured(stage, data).is_none() {
-            let force = if matches!(stage, Stage::Lateral | Stage::CombinedFy) { "Fy" } else { "Fx" };
-            stages.push(not_fitted(stage, format!("the data have no {force}")));
-            continue;
-        };
-        let needs_pure = matches!(stage, Stage::CombinedFx | Stage::CombinedFy);
-        let pure_missing = |s: Stage| stages.iter().any(|r: &StageReport| r.stage == s && r.not_fitted.is_some());
-        let reason = if rows.is_empty() {
-            Some(format!("the data have no {} sweep", kind_of(stage).name()))
-        } else if needs_pure && (pure_missing(Stage::Lateral) || pure_missing(Stage::Longitudinal)) {
-            Some("it needs both pure-slip stages fitted first".to_string())
-        } else {
-            let distinct = loads_of(&rows.iter().map(|&i| data.fz[i]).collect::<Vec<_>>()).len();
-            (distinct < MIN_LOADS && !needs_pure)
-                .then(|| format!("its sweeps are at {distinct} load(s); the load dependences need {MIN_LOADS}"))
-        };
-        if let Some(reason) = reason {
-            stages.push(not_fitted(stage, reason));
-            continue;
-        }
-        let entries: Vec<(usize, Stage)> = rows.iter().map(|&i| (i, stage)).collect();
-        let (fitted, evaluations, _) = fit_entries(stage.name(), data, &entries, stage.coefficients(), &mf, true)?;
-        mf = fitted;
-        // Its RMS is the joint fit's, set below.
-        stages.push(StageReport { stage, points: rows.len(), rms: None, evaluations, not_fitted: None });
-        fitted_entries.extend(entries);
-    }
-    if stages.iter().all(|s| s.not_fitted.is_some()) {
-        let why: Vec<String> =
-            stages.iter().map(|s| format!("{}: {}", s.stage.name(), s.not_fitted.as_deref().unwrap_or(""))).collect();
-        return Err(TireFitError::Nothing(format!("no stage could be fitted ({})", why.join("; "))));
-    }
-    // Each force's fitted stages' coefficients together over all their
-    // data: each stage's fit held the others' coefficients, so its errors
-    // leaked into the next (the combined weights made up for the pure
-    // curves'), and only a joint fit's covariance carries every
-    // coefficient's uncertainty. Fx (pure longitudinal and combined Fx) and
-    // Fy (pure lateral and combined Fy) share no coefficient: two joint
-    // fits, exactly the one of both.
-    let fitted: Vec<Stage> = stages.iter().filter(|s| s.not_fitted.is_none()).map(|s| s.stage).collect();
-    for block in [[Stage::Lateral, Stage::CombinedFy], [Stage::Longitudinal, Stage::CombinedFx]] {
-        let block: Vec<Stage> = block.into_iter().filter(|s| fitted.contains(s)).collect();
-        if block.is_empty() {
-            continue;
-        }
-        let entries: Vec<(usize, Stage)> = fitted_entries.iter().copied().filter(|e| block.contains(&e.1)).collect();
-        let table = table_of(&block);
-        // One start, the stages' result. (Tried: the combined stage fitted
-        // again from three other shapes and curvatures, C, E = (1.3, 0.6),
-        // (1.0, 0.6), (1.3, -0.5), and from the sample file's own; on the
-        // generated data every one ended in the same minimum, in three
-        // times the time.)
-        let (joint, used, errors) = fit_entries("joint", data, &entries, &table, &mf, false)?;
-        joint_evaluations += used;
-        for key in table.iter().map(|c| c.0) {
-            *mf.coefficient_mut(key).expect("a key") = joint.coefficient(key).expect("a key");
-        }
-        let determined = determined_coefficients(&errors);
-        for ((&(key, lo, hi, _), u), determined) in table.iter().zip(errors.uncertainties).zip(determined) {
-            let stage = *block.iter().find(|s| s.coefficients().iter().any(|c| c.0 == key)).expect("a stage's key");
-            coefficients.push(FittedCoefficient {
-                key,
-                stage,
-                value: joint.coefficient(key).expect("a key"),
-                start: start.coefficient(key).expect("a key"),
-                bounds: (lo, hi),
-                determined,
-                std_error: u.std_error,
-                at_bound: u.at_bound,
-                correlated: u.correlated,
-            });
-        }
-    }
-    if fitted.contains(&Stage::CombinedFy) && mf.rvy6 != 0.0 && (mf.rvy6 > 0.0) != (rvy6_sign > 0.0) {
-        for key in ["RVY1", "RVY2", "RVY6"] {
-            *mf.coefficient_mut(key).expect("a key") *= -1.0;
-        }
-        for c in coefficients.iter_mut().filter(|c| matches!(c.key, "RVY1" | "RVY2" | "RVY6")) {
-            c.value = -c.value;
-            c.correlated = c.correlated.map(|(k, r)| {
-                // A flipped coefficient's correlation with an unflipped one
-                // changes sign.
-                let both = matches!(k, "RVY1" | "RVY2" | "RVY6");
-                (k, if both { r } else { -r })
-            });
-        }
-        for c in coefficients.iter_mut().filter(|c| {
-            !matches!(c.key, "RVY1" | "RVY2" | "RVY6")
-                && c.correlated.is_some_and(|(k, _)| matches!(k, "RVY1" | "RVY2" | "RVY6"))
-        }) {
-            c.correlated = c.correlated.map(|(k, r)| (k, -r));
-        }
-    }
-    coefficients.sort_by_key(|c| Stage::ALL.iter().position(|s| *s == c.stage));
-    for report in stages.iter_mut().filter(|s| s.not_fitted.is_none()) {
-        let entries: Vec<(usize, Stage)> = fitted_entries.iter().copied().filter(|e| e.1 == report.stage).collect();
-        report.rms = Some(rms_of(&mf, data, &entries));
-    }
-    for s in &mut sweeps {
+    mf
+}
+
+/// Each sweep's RMS error of Fx and Fy (those its kind has) under `mf`.
+fn sweep_errors(mf: &MagicFormula, data: &TireTestData, sweeps: &mut [Sweep]) {
+    for s in sweeps {
         let rms = |col: &Option<Vec<f64>>, which: usize| {
             col.as_ref().map(|c| {
                 let sum: f64 = s
@@ -518,7 +442,6 @@ pub fn fit_magic_formula(data: &TireTestData, start: &MagicFormula) -> Result<Ti
         s.rms_fx = if s.kind == SweepKind::Lateral { None } else { rms(&data.fx, 0) };
         s.rms_fy = if s.kind == SweepKind::Longitudinal { None } else { rms(&data.fy, 1) };
     }
-    Ok(TireFit { formula: mf, coefficients, stages, sweeps, loads, joint_evaluations })
 }
 
 /// A stage that was not fitted, and why.

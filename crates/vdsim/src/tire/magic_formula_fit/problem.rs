@@ -167,9 +167,28 @@ pub(super) fn fit_entries(
         }
         current = problem.formula_at(&problem.x);
     }
-    // Standard errors in the coefficients themselves, at the solution.
-    let keys = bounded(false);
-    let x = x_of(&current, &keys);
+    let errors = errors_at(data, entries, &current, &bounded(false));
+    Ok((current, evaluations, errors))
+}
+
+/// Standard errors in the coefficients `keys` themselves, at the solution
+/// `current`, over `entries` of `data`: s^2 (J^T J)^-1 over every
+/// coefficient, those at a bound too (the Jacobian is defined there), so
+/// that a coefficient that leans on one at a bound is seen to (the errors of
+/// the free ones alone would be conditional on the bound, and too small);
+/// one at a bound has none. Each one's strongest correlation, and the
+/// correlation matrix.
+fn errors_at(
+    data: &TireTestData,
+    entries: &[(usize, Stage)],
+    current: &MagicFormula,
+    keys: &[(&'static str, f64, f64)],
+) -> Errors {
+    let keys = keys.to_vec();
+    let x = DVector::from_iterator(
+        keys.len(),
+        keys.iter().map(|&(k, lo, hi)| to_x(current.coefficient(k).expect("a key"), lo, hi)),
+    );
     let problem = Problem { data, entries, mf: current.clone(), keys: keys.clone(), x };
     let at_bound: Vec<bool> = keys
         .iter()
@@ -178,17 +197,13 @@ pub(super) fn fit_entries(
             (p - lo) <= 1e-6 * (hi - lo) || (hi - p) <= 1e-6 * (hi - lo)
         })
         .collect();
-    let r = problem.residuals_of(&current);
+    let r = problem.residuals_of(current);
     let (n, k) = (entries.len(), keys.len());
     let s2 = if n > k { r.norm_squared() / (n - k) as f64 } else { f64::NAN };
-    // The covariance over every coefficient, those at a bound too (the
-    // Jacobian is defined there): a coefficient that leans on one at a
-    // bound is then seen to (the errors of the free ones alone would be
-    // conditional on the bound, and too small).
     let free: Vec<usize> = (0..k).collect();
     let j = problem.jacobian_at(&problem.x, false).select_columns(&free);
     let covariance = (j.transpose() * &j).try_inverse().filter(|c| c.iter().all(|v| v.is_finite()));
-    let errors = (0..k)
+    let uncertainties = (0..k)
         .map(|c| {
             let slot = free.iter().position(|&f| f == c);
             let std_error = slot.filter(|_| !at_bound[c]).and_then(|slot| {
@@ -207,7 +222,7 @@ pub(super) fn fit_entries(
         .collect();
     let correlation =
         covariance.map(|cov| DMatrix::from_fn(k, k, |a, b| cov[(a, b)] / (cov[(a, a)] * cov[(b, b)]).sqrt()));
-    Ok((current, evaluations, Errors { uncertainties: errors, correlation }))
+    Errors { uncertainties, correlation }
 }
 
 /// The coefficients' uncertainties, and their correlation matrix (None

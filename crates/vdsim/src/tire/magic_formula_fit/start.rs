@@ -47,54 +47,7 @@ pub fn estimate_start(data: &TireTestData, fnomin: Option<f64>) -> Result<MagicF
         *mf.coefficient_mut(key).expect("a key") = value;
     }
     let fz0 = fnomin;
-    let read = |kind: SweepKind, force: &[f64], slip: &[f64]| -> Option<Curve> {
-        // Per load: (dfz, mu, K / Fz, C, x_m).
-        let mut per_load: Vec<(f64, f64, f64, f64, f64, f64)> = Vec::new();
-        for &load in &loads {
-            let rows: Vec<usize> = sweeps
-                .iter()
-                .filter(|s| s.kind == kind && (s.fz - load).abs() <= LOAD_GAP * load)
-                .flat_map(|s| s.rows.clone())
-                .collect();
-            if rows.len() < MIN_SWEEP_POINTS {
-                continue;
-            }
-            let peak_row = *rows.iter().max_by(|&&i, &&j| force[i].abs().total_cmp(&force[j].abs()))?;
-            let d = force[peak_row].abs();
-            let x_m = slip[peak_row].abs();
-            let (mut sxy, mut sxx) = (0.0, 0.0);
-            let near: Vec<usize> = rows.iter().copied().filter(|&i| slip[i].abs() < 0.02).collect();
-            for &i in &near {
-                sxy += slip[i] * force[i];
-                sxx += slip[i] * slip[i];
-            }
-            let smax = rows.iter().fold(0.0f64, |m, &i| m.max(slip[i].abs()));
-            let ends: Vec<f64> =
-                rows.iter().filter(|&&i| slip[i].abs() >= 0.9 * smax).map(|&i| force[i].abs()).collect();
-            let ya = ends.iter().sum::<f64>() / ends.len().max(1) as f64;
-            if near.len() < 2 || sxx <= 0.0 || d <= 0.0 {
-                continue;
-            }
-            let c = 1.0 + (1.0 - std::f64::consts::FRAC_2_PI * (ya / d).min(0.999).asin());
-            per_load.push(((load - fz0) / fz0, d / load, sxy / sxx, c.clamp(1.05, 2.0), x_m, load));
-        }
-        if per_load.is_empty() {
-            return None;
-        }
-        // The friction's line over dfz (a single load: flat).
-        let n = per_load.len() as f64;
-        let (mx, my) = (per_load.iter().map(|p| p.0).sum::<f64>() / n, per_load.iter().map(|p| p.1).sum::<f64>() / n);
-        let sxx: f64 = per_load.iter().map(|p| (p.0 - mx).powi(2)).sum();
-        let slope = if sxx > 0.0 { per_load.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / sxx } else { 0.0 };
-        let nominal = per_load.iter().min_by(|a, b| a.0.abs().total_cmp(&b.0.abs())).copied()?;
-        let (_, _, k, c, x_m, load) = nominal;
-        let mu = my - slope * mx;
-        let d = (mu + slope * nominal.0) * load;
-        let b = k.abs() / (c * d);
-        let bx = b * x_m;
-        let e = if bx > (bx).atan() { (bx - (std::f64::consts::FRAC_PI_2 / c).tan()) / (bx - bx.atan()) } else { 0.0 };
-        Some(Curve { mu, mu_slope: slope, stiffness: k, load, c, e: e.clamp(-5.0, 0.9) })
-    };
+    let read = |kind: SweepKind, force: &[f64], slip: &[f64]| read_curve(&sweeps, &loads, kind, (force, slip), fz0);
     if let Some(fy) = data.fy.as_deref()
         && let Some(curve) = read(SweepKind::Lateral, fy, &data.alpha)
     {
@@ -115,6 +68,72 @@ pub fn estimate_start(data: &TireTestData, fnomin: Option<f64>) -> Result<MagicF
         mf.pkx1 = (curve.stiffness / curve.load).clamp(0.2, 190.0);
     }
     Ok(mf)
+}
+
+/// One load's pure-slip sweep read off the data, `rows` of (`force`,
+/// `slip`) at `load` (N), nominal load `fz0`: (dfz, mu = D / Fz, the slope
+/// K near zero slip, the shape C from the sliding force's share of the
+/// peak, the peak's slip x_m, the load); None where the sweep shows no
+/// slope or no peak.
+fn load_shape(rows: &[usize], (force, slip): (&[f64], &[f64]), load: f64, fz0: f64) -> Option<LoadShape> {
+    let peak_row = *rows.iter().max_by(|&&i, &&j| force[i].abs().total_cmp(&force[j].abs()))?;
+    let d = force[peak_row].abs();
+    let x_m = slip[peak_row].abs();
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    let near: Vec<usize> = rows.iter().copied().filter(|&i| slip[i].abs() < 0.02).collect();
+    for &i in &near {
+        sxy += slip[i] * force[i];
+        sxx += slip[i] * slip[i];
+    }
+    let smax = rows.iter().fold(0.0f64, |m, &i| m.max(slip[i].abs()));
+    let ends: Vec<f64> = rows.iter().filter(|&&i| slip[i].abs() >= 0.9 * smax).map(|&i| force[i].abs()).collect();
+    let ya = ends.iter().sum::<f64>() / ends.len().max(1) as f64;
+    if near.len() < 2 || sxx <= 0.0 || d <= 0.0 {
+        return None;
+    }
+    let c = 1.0 + (1.0 - std::f64::consts::FRAC_2_PI * (ya / d).min(0.999).asin());
+    Some(((load - fz0) / fz0, d / load, sxy / sxx, c.clamp(1.05, 2.0), x_m, load))
+}
+
+/// One load's shape: (dfz, mu, K, C, x_m, Fz).
+type LoadShape = (f64, f64, f64, f64, f64, f64);
+
+/// The pure-slip curve of `kind` from every load's sweep of (`force`,
+/// `slip`): the friction's line over dfz (a single load: flat), the
+/// stiffness, shape and curvature at the load nearest `fz0`.
+fn read_curve(
+    sweeps: &[Sweep],
+    loads: &[f64],
+    kind: SweepKind,
+    (force, slip): (&[f64], &[f64]),
+    fz0: f64,
+) -> Option<Curve> {
+    let mut per_load: Vec<LoadShape> = Vec::new();
+    for &load in loads {
+        let rows: Vec<usize> = sweeps
+            .iter()
+            .filter(|s| s.kind == kind && (s.fz - load).abs() <= LOAD_GAP * load)
+            .flat_map(|s| s.rows.clone())
+            .collect();
+        if rows.len() >= MIN_SWEEP_POINTS {
+            per_load.extend(load_shape(&rows, (force, slip), load, fz0));
+        }
+    }
+    if per_load.is_empty() {
+        return None;
+    }
+    let n = per_load.len() as f64;
+    let (mx, my) = (per_load.iter().map(|p| p.0).sum::<f64>() / n, per_load.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxx: f64 = per_load.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let slope = if sxx > 0.0 { per_load.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum::<f64>() / sxx } else { 0.0 };
+    let nominal = per_load.iter().min_by(|a, b| a.0.abs().total_cmp(&b.0.abs())).copied()?;
+    let (_, _, k, c, x_m, load) = nominal;
+    let mu = my - slope * mx;
+    let d = (mu + slope * nominal.0) * load;
+    let b = k.abs() / (c * d);
+    let bx = b * x_m;
+    let e = if bx > (bx).atan() { (bx - (std::f64::consts::FRAC_PI_2 / c).tan()) / (bx - bx.atan()) } else { 0.0 };
+    Some(Curve { mu, mu_slope: slope, stiffness: k, load, c, e: e.clamp(-5.0, 0.9) })
 }
 
 /// A pure-slip curve's shape read off the data at its nominal load.

@@ -18,7 +18,7 @@ pub(super) fn sweeps_of(data: &TireTestData, loads: &[f64]) -> Vec<Sweep> {
     };
     let mut sweeps: Vec<Sweep> = Vec::new();
     for i in 0..data.fz.len() {
-        let (a, k) = (data.alpha[i], data.kappa[i]);
+        let a = data.alpha[i];
         let load = load_of(data.fz[i]);
         if let Some(last) = sweeps.last_mut()
             && load_of(last.fz) == load
@@ -27,16 +27,7 @@ pub(super) fn sweeps_of(data: &TireTestData, loads: &[f64]) -> Vec<Sweep> {
             last.rows.end = i + 1;
             continue;
         }
-        let kind = match (a.abs() <= PURE_ALPHA, k.abs() <= PURE_KAPPA) {
-            (false, true) => SweepKind::Lateral,
-            (true, false) => SweepKind::Longitudinal,
-            (false, false) => SweepKind::Combined,
-            // Neither slip: the kind of the next row with one.
-            (true, true) => match (i + 1 < data.fz.len()).then(|| data.alpha[i + 1].abs() <= PURE_ALPHA) {
-                Some(true) => SweepKind::Longitudinal,
-                _ => SweepKind::Lateral,
-            },
-        };
+        let kind = kind_at(data, i);
         let mut sweep = Sweep {
             kind,
             fz: loads[load],
@@ -60,21 +51,41 @@ pub(super) fn sweeps_of(data: &TireTestData, loads: &[f64]) -> Vec<Sweep> {
         sweeps.push(sweep);
     }
     for s in &mut sweeps {
-        let rows = s.rows.clone();
-        let n = rows.len() as f64;
-        s.fz = rows.clone().map(|i| data.fz[i]).sum::<f64>() / n;
-        if s.kind == SweepKind::Combined {
-            s.alpha = rows.clone().map(|i| data.alpha[i]).sum::<f64>() / n;
-        }
-        let peak =
-            |col: &Option<Vec<f64>>| col.as_ref().map_or(0.0, |c| rows.clone().fold(0.0f64, |m, i| m.max(c[i].abs())));
-        s.peak = match s.kind {
-            SweepKind::Lateral => peak(&data.fy),
-            SweepKind::Longitudinal => peak(&data.fx),
-            SweepKind::Combined => peak(&data.fx).max(peak(&data.fy)),
-        };
+        settle(s, data);
     }
     sweeps
+}
+
+/// The kind of sweep row `i` starts: by which slips it has; with neither,
+/// the kind of the next row.
+fn kind_at(data: &TireTestData, i: usize) -> SweepKind {
+    match (data.alpha[i].abs() <= PURE_ALPHA, data.kappa[i].abs() <= PURE_KAPPA) {
+        (false, true) => SweepKind::Lateral,
+        (true, false) => SweepKind::Longitudinal,
+        (false, false) => SweepKind::Combined,
+        (true, true) => match (i + 1 < data.fz.len()).then(|| data.alpha[i + 1].abs() <= PURE_ALPHA) {
+            Some(true) => SweepKind::Longitudinal,
+            _ => SweepKind::Lateral,
+        },
+    }
+}
+
+/// A sweep's load (and a combined one's slip angle) as its rows' mean, and
+/// the peak of the force it measures.
+fn settle(s: &mut Sweep, data: &TireTestData) {
+    let rows = s.rows.clone();
+    let n = rows.len() as f64;
+    s.fz = rows.clone().map(|i| data.fz[i]).sum::<f64>() / n;
+    if s.kind == SweepKind::Combined {
+        s.alpha = rows.clone().map(|i| data.alpha[i]).sum::<f64>() / n;
+    }
+    let peak =
+        |col: &Option<Vec<f64>>| col.as_ref().map_or(0.0, |c| rows.clone().fold(0.0f64, |m, i| m.max(c[i].abs())));
+    s.peak = match s.kind {
+        SweepKind::Lateral => peak(&data.fy),
+        SweepKind::Longitudinal => peak(&data.fx),
+        SweepKind::Combined => peak(&data.fx).max(peak(&data.fy)),
+    };
 }
 
 /// The index of the value of `values` nearest `x`.
