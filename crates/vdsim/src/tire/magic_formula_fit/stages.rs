@@ -9,6 +9,9 @@ use super::{
 };
 use crate::tire::pacejka::MagicFormula;
 
+/// Data rows, each with the stage that fits it.
+pub(super) type Entries = Vec<(usize, Stage)>;
+
 /// Each stage in turn from `mf` (the others' coefficients held), or why
 /// not: the formula after them, each stage's report, and the data rows each
 /// fitted stage used.
@@ -16,7 +19,7 @@ pub(super) fn fit_stages(
     data: &TireTestData,
     sweeps: &[Sweep],
     mut mf: MagicFormula,
-) -> Result<(MagicFormula, Vec<StageReport>, Vec<(usize, Stage)>), TireFitError> {
+) -> Result<(MagicFormula, Vec<StageReport>, Entries), TireFitError> {
     let mut stages: Vec<StageReport> = Vec::new();
     let mut fitted_entries: Vec<(usize, Stage)> = Vec::new();
     for stage in Stage::ALL {
