@@ -99,12 +99,33 @@ pub fn covariance(j: &DMatrix<f64>, r: &DVector<f64>, index: &[ResidualIndex]) -
     let (m, n) = j.shape();
     assert_eq!(index.len(), m, "one index per residual");
     let bread = (j.transpose() * j).try_inverse()?;
-    // 1. Prewhiten each (log, target) residual series by its AR(1), e_t =
-    //    rho e_{t-1} + u_t over consecutive samples. Then sum_t J_t e_t =
-    //    sum_s Jf_s u_s with the filtered Jacobian Jf_s = J_s + rho Jf_{s+1}
-    //    (to the series' end) and u_0 = e_0 at a series' first sample: the
-    //    scores of the nearly white innovations, each carrying the
-    //    Jacobian of every later sample its innovation moves.
+    let (scores, segment) = prewhitened_scores(j, r, index);
+    let t = scores.len();
+    if t <= n + 2 {
+        return None;
+    }
+    let bandwidth = andrews_bandwidth(&scores, &segment, n);
+    let omega = newey_west(&scores, &segment, bandwidth, n);
+    // 3. The sandwich.
+    let small_sample = t as f64 / (t - n) as f64;
+    let covariance = &bread * omega * &bread * small_sample;
+    let s2 = r.norm_squared() / (m - n).max(1) as f64;
+    let independent = &bread * s2;
+    let lag1_correlation = lag1(r, index);
+    let effective_samples = t as f64 * (1.0 - lag1_correlation.max(0.0)) / (1.0 + lag1_correlation.max(0.0));
+    Some(Uncertainty { covariance, independent, bandwidth, samples: t, lag1_correlation, effective_samples })
+}
+
+/// Step 1: each (log, target) residual series prewhitened by its AR(1), e_t =
+/// rho e_{t-1} + u_t over consecutive samples. Then sum_t J_t e_t = sum_s
+/// Jf_s u_s with the filtered Jacobian Jf_s = J_s + rho Jf_{s+1} (to the
+/// series' end) and u_0 = e_0 at a series' first sample: the scores of the
+/// nearly white innovations, each carrying the Jacobian of every later
+/// sample its innovation moves. Returned per instant (every target of one
+/// log's sample together), in time order within each log, with each
+/// score's log.
+fn prewhitened_scores(j: &DMatrix<f64>, r: &DVector<f64>, index: &[ResidualIndex]) -> (Vec<DVector<f64>>, Vec<usize>) {
+    let (m, n) = j.shape();
     let mut order: Vec<usize> = (0..m).collect();
     order.sort_by_key(|&i| (index[i].log, index[i].target, index[i].sample));
     let consecutive = |p: usize, q: usize| {
@@ -135,8 +156,6 @@ pub fn covariance(j: &DMatrix<f64>, r: &DVector<f64>, index: &[ResidualIndex]) -
         }
         start = end;
     }
-    // The scores per instant (every target of one log's sample together),
-    // in time order within each log.
     filtered_scores.sort_by_key(|s| (s.0, s.1));
     let mut scores: Vec<DVector<f64>> = Vec::new();
     let mut segment: Vec<usize> = Vec::new(); // the log of each score
@@ -150,13 +169,14 @@ pub fn covariance(j: &DMatrix<f64>, r: &DVector<f64>, index: &[ResidualIndex]) -
             last = Some((log, sample));
         }
     }
+    (scores, segment)
+}
+
+/// Step 2a: Andrews' bandwidth (samples) from an AR(1) per component of the `n`
+/// components of the scores (what the prewhitening left), within each log
+/// (`segment`): 1.1447 (alpha t)^(1/3), at most t - 1.
+fn andrews_bandwidth(scores: &[DVector<f64>], segment: &[usize], n: usize) -> f64 {
     let t = scores.len();
-    if t <= n + 2 {
-        return None;
-    }
-    // 2. Andrews' bandwidth from an AR(1) per component of the scores (what
-    //    the prewhitening left), and the Newey-West estimate of their
-    //    long-run covariance with the Bartlett kernel, within each log.
     let pairs = |s: usize| s >= 1 && segment[s] == segment[s - 1];
     let (mut num, mut den) = (0.0, 0.0);
     for c in 0..n {
@@ -180,10 +200,15 @@ pub fn covariance(j: &DMatrix<f64>, r: &DVector<f64>, index: &[ResidualIndex]) -
         den += sigma4 / (1.0 - rho).powi(4);
     }
     let alpha = if den > 0.0 { num / den } else { 0.0 };
-    let bandwidth = (1.1447 * (alpha * t as f64).cbrt()).min((t - 1) as f64);
+    (1.1447 * (alpha * t as f64).cbrt()).min((t - 1) as f64)
+}
+
+/// Step 2b: the Newey-West estimate of the scores' long-run covariance with the
+/// Bartlett kernel of `bandwidth`, within each log (`segment`).
+fn newey_west(scores: &[DVector<f64>], segment: &[usize], bandwidth: f64, n: usize) -> DMatrix<f64> {
+    let t = scores.len();
     let mut omega = DMatrix::zeros(n, n);
-    let lags = bandwidth.floor() as usize;
-    for lag in 0..=lags {
+    for lag in 0..=bandwidth.floor() as usize {
         let weight = 1.0 - lag as f64 / (bandwidth + 1.0);
         let mut gamma = DMatrix::<f64>::zeros(n, n);
         for s in (lag..t).filter(|&s| segment[s] == segment[s - lag]) {
@@ -195,14 +220,7 @@ pub fn covariance(j: &DMatrix<f64>, r: &DVector<f64>, index: &[ResidualIndex]) -
             omega += (&gamma + gamma.transpose()) * weight;
         }
     }
-    // 3. The sandwich.
-    let small_sample = t as f64 / (t - n) as f64;
-    let covariance = &bread * omega * &bread * small_sample;
-    let s2 = r.norm_squared() / (m - n).max(1) as f64;
-    let independent = &bread * s2;
-    let lag1_correlation = lag1(r, index);
-    let effective_samples = t as f64 * (1.0 - lag1_correlation.max(0.0)) / (1.0 + lag1_correlation.max(0.0));
-    Some(Uncertainty { covariance, independent, bandwidth, samples: t, lag1_correlation, effective_samples })
+    omega
 }
 
 /// The lag-1 autocorrelation of the residuals, pooled over every (log,

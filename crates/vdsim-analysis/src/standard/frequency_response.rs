@@ -249,6 +249,66 @@ pub fn transfer(history: &History, input: &str, frequencies: &[f64]) -> Option<V
     )
 }
 
+/// The warning that the record does not hold the whole response, where r
+/// is not at rest again at its end (`tail` s after the sweep).
+fn not_died_away(history: &History, points: &[FrequencyPoint], tail: f64) -> Option<String> {
+    let r = history.column("r").filter(|_| !points.is_empty())?;
+    let peak = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let end = r.last().copied().unwrap_or(0.0).abs();
+    (end > 1e-3 * peak).then(|| {
+        format!(
+            "the yaw rate has not died away {} s after the sweep ({:.2}% of its peak): the transfer function is \
+             less exact",
+            tail,
+            100.0 * end / peak
+        )
+    })
+}
+
+/// The steady gains of r and ay: the lowest frequency's, where the response
+/// there is in phase with the steer (within [`STEADY_PHASE`]); else none,
+/// with a warning.
+fn steady_gains(points: &[FrequencyPoint], warnings: &mut Vec<String>) -> (Option<f64>, Option<f64>) {
+    let first = points.first();
+    let (mut steady_gain_r, mut steady_gain_ay) = (first.map(|p| p.r_gain), first.map(|p| p.ay_gain));
+    // The lowest frequency stands for 0 Hz only where the response there is
+    // in phase with the steer.
+    if let Some(p) = first {
+        let lag = p.r_phase.abs().max(p.ay_phase.abs());
+        if lag > STEADY_PHASE {
+            warnings.push(format!(
+                "at {:.2} Hz the response still lags the steer by {lag:.1} deg (more than {STEADY_PHASE} deg): its \
+                 gain is not the steady-state gain, which is left out (the step-steer test measures it)",
+                p.f
+            ));
+            (steady_gain_r, steady_gain_ay) = (None, None);
+        }
+    }
+    (steady_gain_r, steady_gain_ay)
+}
+
+/// The yaw-rate resonance: the frequency of |r / delta|'s peak and its
+/// ratio to the low-frequency gain, where it peaks 1% above it inside the
+/// frequencies evaluated; else none, with a warning.
+fn resonance(points: &[FrequencyPoint], warnings: &mut Vec<String>) -> (Option<f64>, Option<f64>) {
+    let low_gain = points.first().map(|p| p.r_gain);
+    let peak = points.iter().max_by(|a, b| a.r_gain.total_cmp(&b.r_gain));
+    let (mut resonance_frequency, mut resonance_ratio) = (None, None);
+    match (peak, low_gain) {
+        (Some(p), Some(g0)) if p.r_gain > 1.01 * g0 && Some(p) != points.last() => {
+            resonance_frequency = Some(p.f);
+            resonance_ratio = Some(p.r_gain / g0);
+        }
+        (Some(_), Some(_)) => warnings.push(
+            "|r / delta| does not peak 1% above its low-frequency value: no yaw-rate resonance in the \
+             frequencies evaluated"
+                .into(),
+        ),
+        _ => {}
+    }
+    (resonance_frequency, resonance_ratio)
+}
+
 /// The whole test of `vehicle` with the models of `base`.
 pub fn frequency_response(
     vehicle: &Vehicle,
@@ -280,49 +340,9 @@ pub fn frequency_response(
     let input = if vehicle.steering_ratio.is_some() { "delta_sw" } else { "delta_lf" };
     let points = if error.is_none() { transfer(&history, input, &s.frequencies) } else { None };
     let points = points.unwrap_or_default();
-    // The record must hold the whole response: r at rest again at the end.
-    if let (Some(r), false) = (history.column("r"), points.is_empty()) {
-        let peak = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let end = r.last().copied().unwrap_or(0.0).abs();
-        if end > 1e-3 * peak {
-            warnings.push(format!(
-                "the yaw rate has not died away {} s after the sweep ({:.2}% of its peak): the transfer function is \
-                 less exact",
-                s.tail,
-                100.0 * end / peak
-            ));
-        }
-    }
-    let first = points.first();
-    let (mut steady_gain_r, mut steady_gain_ay) = (first.map(|p| p.r_gain), first.map(|p| p.ay_gain));
-    // The lowest frequency stands for 0 Hz only where the response there is
-    // in phase with the steer.
-    if let Some(p) = first {
-        let lag = p.r_phase.abs().max(p.ay_phase.abs());
-        if lag > STEADY_PHASE {
-            warnings.push(format!(
-                "at {:.2} Hz the response still lags the steer by {lag:.1} deg (more than {STEADY_PHASE} deg): its \
-                 gain is not the steady-state gain, which is left out (the step-steer test measures it)",
-                p.f
-            ));
-            (steady_gain_r, steady_gain_ay) = (None, None);
-        }
-    }
-    let low_gain = first.map(|p| p.r_gain);
-    let peak = points.iter().max_by(|a, b| a.r_gain.total_cmp(&b.r_gain));
-    let (mut resonance_frequency, mut resonance_ratio) = (None, None);
-    match (peak, low_gain) {
-        (Some(p), Some(g0)) if p.r_gain > 1.01 * g0 && Some(p) != points.last() => {
-            resonance_frequency = Some(p.f);
-            resonance_ratio = Some(p.r_gain / g0);
-        }
-        (Some(_), Some(_)) => warnings.push(
-            "|r / delta| does not peak 1% above its low-frequency value: no yaw-rate resonance in the \
-             frequencies evaluated"
-                .into(),
-        ),
-        _ => {}
-    }
+    warnings.extend(not_died_away(&history, &points, s.tail));
+    let (steady_gain_r, steady_gain_ay) = steady_gains(&points, &mut warnings);
+    let (resonance_frequency, resonance_ratio) = resonance(&points, &mut warnings);
     let at_1hz = points.iter().find(|p| (p.f - 1.0).abs() < 1e-9);
     if at_1hz.is_none() && !points.is_empty() {
         warnings.push("1 Hz is not among the frequencies evaluated: no phase lags at 1 Hz".into());

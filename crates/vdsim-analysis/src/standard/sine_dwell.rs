@@ -223,6 +223,33 @@ pub fn double_integral(t: &[f64], a: &[f64], t0: f64, t1: f64) -> Option<f64> {
     Some(y)
 }
 
+/// The lateral displacement from BOS to BOS + 1.07 s in the world frame,
+/// across the heading at BOS (S7.11.9's, from E, N, psi), m; None where the
+/// history lacks them or ends before.
+fn inertial_displacement(history: &History, bos: f64) -> Option<f64> {
+    let (n0, e0) = (value_at(history, "N", bos)?, value_at(history, "E", bos)?);
+    let psi0 = value_at(history, "psi", bos)?;
+    let (n, e) = (value_at(history, "N", bos + 1.07)?, value_at(history, "E", bos + 1.07)?);
+    Some((n - n0) * psi0.cos() - (e - e0) * psi0.sin())
+}
+
+/// S7.11.7's completion of steer: the handwheel `sw` (signed in the first
+/// steer's direction) back to zero after the second lobe, searched from the
+/// sample after the reversal `k_rev`. A steer that stops at zero meets it
+/// between two samples, the later one already held at 0: interpolated on
+/// the secant of the two samples before it, not on the held one (which
+/// would put COS up to a sample late).
+fn completion_of_steer(t: &[f64], sw: &[f64], k_rev: usize) -> Option<f64> {
+    crossing(t, sw, k_rev + 1, 0.0, true).map(|(x, k)| {
+        if sw[k] == 0.0 && k >= 2 && sw[k - 2] < sw[k - 1] && sw[k - 1] < 0.0 {
+            let slope = (sw[k - 1] - sw[k - 2]) / (t[k - 1] - t[k - 2]);
+            (t[k - 1] - sw[k - 1] / slope).min(t[k])
+        } else {
+            x
+        }
+    })
+}
+
 /// The regulation's events and metrics of one run's `history` (columns t,
 /// delta_sw, r, ay, and E, N, psi for the inertial displacement), for a
 /// first steer in `direction` (+1 counter-clockwise): S7.11.6 to S7.11.9.
@@ -241,12 +268,7 @@ pub fn run_metrics(history: &History, direction: f64) -> SineDwellMetrics {
     };
     m.bos = Some(bos);
     m.lateral_displacement = double_integral(t, ay, bos, bos + 1.07).map(|y| direction * y);
-    m.lateral_displacement_inertial = (|| {
-        let (n0, e0) = (value_at(history, "N", bos)?, value_at(history, "E", bos)?);
-        let psi0 = value_at(history, "psi", bos)?;
-        let (n, e) = (value_at(history, "N", bos + 1.07)?, value_at(history, "E", bos + 1.07)?);
-        Some(direction * ((n - n0) * psi0.cos() - (e - e0) * psi0.sin()))
-    })();
+    m.lateral_displacement_inertial = inertial_displacement(history, bos).map(|y| direction * y);
     if m.lateral_displacement.is_none() {
         m.warnings.push("the history ends before BOS + 1.07 s: no lateral displacement".into());
     }
@@ -256,18 +278,7 @@ pub fn run_metrics(history: &History, direction: f64) -> SineDwellMetrics {
         return m;
     };
     // S7.11.7: back to zero after the second lobe (and the dwell).
-    let cos = crossing(t, &sw, k_rev + 1, 0.0, true).map(|(x, k)| {
-        // A steer that stops at zero meets it between two samples, the later
-        // one already held at 0: interpolated on the secant of the two
-        // samples before it, not on the held one (which would put COS up to
-        // a sample late).
-        if sw[k] == 0.0 && k >= 2 && sw[k - 2] < sw[k - 1] && sw[k - 1] < 0.0 {
-            let slope = (sw[k - 1] - sw[k - 2]) / (t[k - 1] - t[k - 2]);
-            (t[k - 1] - sw[k - 1] / slope).min(t[k])
-        } else {
-            x
-        }
-    });
+    let cos = completion_of_steer(t, &sw, k_rev);
     m.cos = cos;
     if cos.is_none() {
         m.warnings.push("the handwheel never returns to zero: no completion of steer (S7.11.7)".into());

@@ -109,17 +109,25 @@ fn steady_ay(h: &History) -> Option<f64> {
 /// target is out of the vehicle's reach.
 pub const MAX_STEP: f64 = std::f64::consts::FRAC_PI_4;
 
-/// The whole test: the amplitude for `ay_target` by the linear bicycle's
-/// gain first, then by scaling on the runs' steady lateral acceleration
-/// (at most 8 runs, to 0.2% of the target, steps up to [`MAX_STEP`]); then
-/// the metrics of the last run. A target the vehicle cannot reach within
-/// 1% is [`TestError::Unreachable`].
-pub fn step_steer(vehicle: &Vehicle, base: &Simulation, s: &StepSteerSettings) -> Result<StepSteerResult, TestError> {
-    vdsim::params::positive("ay_target", s.ay_target, "finite and > 0 (m/s^2)")?;
+/// The step [`find_step`] settled on.
+struct FoundStep {
+    /// The road-wheel step, rad.
+    delta: f64,
+    /// Its run's history and error.
+    history: History,
+    error: Option<String>,
+    /// The most steady ay any run gave (m/s^2), and with which step (rad).
+    best: (f64, f64),
+}
+
+/// The step for the target: the linear bicycle's first, then scaled on the
+/// runs' steady lateral acceleration (at most 8 runs, to 0.2% of the
+/// target, steps up to [`MAX_STEP`]). The last step, its run's history and
+/// error, and the most steady ay any run gave with its step.
+fn find_step(vehicle: &Vehicle, base: &Simulation, s: &StepSteerSettings) -> Result<FoundStep, TestError> {
     let gain = LinearBicycle::of(vehicle, base)?.steady_gains(s.speed).lateral_acceleration;
     let mut delta = (s.ay_target / gain).min(MAX_STEP);
     let (mut history, mut error) = run(vehicle, base, s, delta)?;
-    // The most steady ay any run gave, and at which step.
     let mut best = (f64::NEG_INFINITY, delta);
     for _ in 0..8 {
         let Some(ay) = steady_ay(&history).filter(|a| *a > 0.0 && error.is_none()) else { break };
@@ -136,10 +144,47 @@ pub fn step_steer(vehicle: &Vehicle, base: &Simulation, s: &StepSteerSettings) -
         delta = next;
         (history, error) = run(vehicle, base, s, delta)?;
     }
-    let ay_steady = steady_ay(&history).unwrap_or(f64::NAN);
-    if ay_steady > best.0 && error.is_none() {
-        best = (ay_steady, delta);
+    Ok(FoundStep { delta, history, error, best })
+}
+
+/// The step metrics of column `name` (the `what` of the messages) from the
+/// steer's 50% point, where it has settled by the run's end (within 0.5% of
+/// its change over the last second); warnings where it has not, or has no
+/// peak response time.
+fn response_metrics(
+    history: &History,
+    (name, what): (&str, &str),
+    s: &StepSteerSettings,
+    warnings: &mut Vec<String>,
+) -> Option<StepMetrics> {
+    let t50 = s.steertime + s.ramp_time / 2.0;
+    let (t, y) = (history.column("t")?, history.column(name)?);
+    let m = step_metrics_from(t, y, s.steertime, t50)?;
+    if let Err(worst) = settled(t, y, m.steady_state - m.initial, 1.0, 5e-3) {
+        warnings.push(format!(
+            "the {what} has not settled {} s after the steer (it moves by {:.2}% of its change over the last \
+             second): no metrics",
+            s.hold,
+            100.0 * worst
+        ));
+        return None;
     }
+    if m.peak_response_time.is_none() {
+        warnings.push(format!("the {what} does not overshoot: it has no peak response time (ISO 7401, 3.4)"));
+    }
+    Some(m)
+}
+
+/// The whole test: the amplitude for `ay_target` by the linear bicycle's
+/// gain first, then by scaling on the runs' steady lateral acceleration
+/// (at most 8 runs, to 0.2% of the target, steps up to [`MAX_STEP`]); then
+/// the metrics of the last run. A target the vehicle cannot reach within
+/// 1% is [`TestError::Unreachable`].
+pub fn step_steer(vehicle: &Vehicle, base: &Simulation, s: &StepSteerSettings) -> Result<StepSteerResult, TestError> {
+    vdsim::params::positive("ay_target", s.ay_target, "finite and > 0 (m/s^2)")?;
+    let FoundStep { delta, history, error, best } = find_step(vehicle, base, s)?;
+    let ay_steady = steady_ay(&history).unwrap_or(f64::NAN);
+    let best = if ay_steady > best.0 && error.is_none() { (ay_steady, delta) } else { best };
     let reached = (ay_steady - s.ay_target).abs() <= 1e-2 * s.ay_target; // false for NaN
     if error.is_none() && !reached {
         return Err(TestError::Unreachable {
@@ -152,27 +197,12 @@ pub fn step_steer(vehicle: &Vehicle, base: &Simulation, s: &StepSteerSettings) -
             },
         });
     }
-    let t50 = s.steertime + s.ramp_time / 2.0;
     let mut warnings = Vec::new();
     let mut metrics = |name: &str, what: &str| {
         if error.is_some() {
             return None;
         }
-        let (t, y) = (history.column("t")?, history.column(name)?);
-        let m = step_metrics_from(t, y, s.steertime, t50)?;
-        if let Err(worst) = settled(t, y, m.steady_state - m.initial, 1.0, 5e-3) {
-            warnings.push(format!(
-                "the {what} has not settled {} s after the steer (it moves by {:.2}% of its change over the last \
-                 second): no metrics",
-                s.hold,
-                100.0 * worst
-            ));
-            return None;
-        }
-        if m.peak_response_time.is_none() {
-            warnings.push(format!("the {what} does not overshoot: it has no peak response time (ISO 7401, 3.4)"));
-        }
-        Some(m)
+        response_metrics(&history, (name, what), s, &mut warnings)
     };
     let (r, ay) = (metrics("r", "yaw rate"), metrics("ay", "lateral acceleration"));
     Ok(StepSteerResult {

@@ -2,9 +2,10 @@
 //! hold"): no file over 600 lines, no function over 60, no `unsafe` in the
 //! core, and no import circle between the top-level modules of a crate.
 //!
-//! What breaks a rule today is listed in [`KNOWN`]: the test fails on
+//! Nothing breaks a rule ([`KNOWN`] is empty since the parts redesign); the
+//! list stays for a breach one must carry for a while: the test fails on
 //! anything new and on a listed entry that no longer breaks it, so the list
-//! only shrinks, and is empty when the redesign is done.
+//! only shrinks.
 //!
 //! The scan reads rustfmt's layout (`cargo fmt --check` runs first in CI): a
 //! function ends at the first `}` at its own indentation.
@@ -18,13 +19,7 @@ const MAX_FILE_LINES: usize = 600;
 const MAX_FN_LINES: usize = 60;
 
 /// The breaches still to mend: `file:PATH`, `fn:PATH:NAME`, `cycle:CRATE:A,B,...`.
-const KNOWN: &[&str] = &[
-    "fn:crates/vdsim-sweep/src/uncertainty.rs:covariance",
-    "fn:crates/vdsim-analysis/src/equilibria/mod.rs:saddle_manifolds",
-    "fn:crates/vdsim-analysis/src/standard/frequency_response.rs:frequency_response",
-    "fn:crates/vdsim-analysis/src/standard/sine_dwell.rs:run_metrics",
-    "fn:crates/vdsim-analysis/src/standard/step_steer.rs:step_steer",
-];
+const KNOWN: &[&str] = &[];
 
 /// The workspace's crates (each `crates/NAME/src`).
 fn crates() -> Vec<PathBuf> {
