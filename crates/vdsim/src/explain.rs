@@ -66,7 +66,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 39] = [
+const STATIC: [(&str, TopicKind, &str); 40] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
@@ -79,6 +79,7 @@ const STATIC: [(&str, TopicKind, &str); 39] = [
     ("bike", TopicKind::VehicleModel, include_str!("help/bike.md")),
     ("fourwheel", TopicKind::VehicleModel, include_str!("help/fourwheel.md")),
     ("longitudinal", TopicKind::VehicleModel, include_str!("help/longitudinal.md")),
+    ("body", TopicKind::VehicleModel, include_str!("help/body.md")),
     ("linear", TopicKind::TireModel, include_str!("help/linear.md")),
     ("fiala", TopicKind::TireModel, include_str!("help/fiala.md")),
     ("fiala_coupled", TopicKind::TireModel, include_str!("help/fiala_coupled.md")),

@@ -152,13 +152,21 @@ pub struct ModelShape {
     pub relaxation: bool,
     /// The handwheel angle is recorded (`vehicle.steering_ratio`).
     pub steering_ratio: bool,
+    /// The sprung body rolls (`simulation.body = "roll_static"`).
+    pub roll: bool,
 }
 
 impl ModelShape {
     /// The shape with every part and option: its columns are every column
     /// the built-in model can record.
-    pub const EVERY: ModelShape =
-        ModelShape { longitudinal: true, transfers: true, path: true, relaxation: true, steering_ratio: true };
+    pub const EVERY: ModelShape = ModelShape {
+        longitudinal: true,
+        transfers: true,
+        path: true,
+        relaxation: true,
+        steering_ratio: true,
+        roll: true,
+    };
 
     /// The shape of a run of `vehicle` in `simulation`.
     pub fn of(simulation: &Simulation, vehicle: &Vehicle) -> Self {
@@ -168,6 +176,7 @@ impl ModelShape {
             path: simulation.path.is_some(),
             relaxation: simulation.relaxation,
             steering_ratio: vehicle.steering_ratio.is_some(),
+            roll: simulation.body != crate::params::BodyModel::Rigid,
         }
     }
 }
@@ -216,24 +225,45 @@ fn vehicle_columns(simulation: ModelShape) -> Vec<Column> {
         // The held speed's ax, which the load transfer uses.
         scalar(&mut cols, "ax", "m/s^2", "longitudinal acceleration at the held speed, -r Uy", slot!(ax));
     }
+    option_columns(simulation, &mut cols);
+    cols
+}
+
+/// The columns of the model's options where `shape` has them, after the
+/// body's: the path coordinates, the relaxation's slips, the body's roll and
+/// the handwheel angle.
+fn option_columns(simulation: ModelShape, cols: &mut Vec<Column>) {
+    let scalar = |cols: &mut Vec<Column>, name: &str, unit, what: &str, slot| {
+        cols.push(Column { quantity: Quantity::new(name, unit, what), slot });
+    };
+    let per_wheel = |cols: &mut Vec<Column>, base: &str, unit, what: &str, first: usize| {
+        for (q, w) in Quantity::per_wheel(base, unit, what).into_iter().zip(Wheel::ALL) {
+            cols.push(Column { quantity: q, slot: first + w.index() });
+        }
+    };
     if simulation.path {
-        scalar(&mut cols, "s", "m", "arc length of the CG's projection onto the path", slot!(path.s));
-        scalar(&mut cols, "e", "m", "lateral error from the path, positive left of it", slot!(path.e));
-        scalar(&mut cols, "dpsi", "rad", "heading error, psi - psi_path", slot!(path.dpsi));
-        scalar(&mut cols, "K", "1/m", "the path's curvature at s", slot!(path.kappa));
+        scalar(cols, "s", "m", "arc length of the CG's projection onto the path", slot!(path.s));
+        scalar(cols, "e", "m", "lateral error from the path, positive left of it", slot!(path.e));
+        scalar(cols, "dpsi", "rad", "heading error, psi - psi_path", slot!(path.dpsi));
+        scalar(cols, "K", "1/m", "the path's curvature at s", slot!(path.kappa));
     }
     if simulation.relaxation {
-        per_wheel(&mut cols, "alpha_kin", "rad", "kinematic slip angle (the slips block's)", slot!(alpha_kin));
-        per_wheel(&mut cols, "alpha_t", "rad", "lagged slip angle (state)", slot!(alpha_t));
+        per_wheel(cols, "alpha_kin", "rad", "kinematic slip angle (the slips block's)", slot!(alpha_kin));
+        per_wheel(cols, "alpha_t", "rad", "lagged slip angle (state)", slot!(alpha_t));
         if simulation.longitudinal {
-            per_wheel(&mut cols, "kappa_kin", "1", "kinematic slip ratio (the slips block's)", slot!(kappa_kin));
-            per_wheel(&mut cols, "kappa_t", "1", "lagged slip ratio (state)", slot!(kappa_t));
+            per_wheel(cols, "kappa_kin", "1", "kinematic slip ratio (the slips block's)", slot!(kappa_kin));
+            per_wheel(cols, "kappa_t", "1", "lagged slip ratio (state)", slot!(kappa_t));
         }
     }
-    if simulation.steering_ratio {
-        scalar(&mut cols, "delta_sw", "rad", "handwheel angle, delta_lf times the steering ratio", slot!(delta_sw));
+    if simulation.roll {
+        let slots = [slot!(body.phi), slot!(body.transfer), slot!(body.transfer) + 1];
+        cols.extend(
+            crate::body_roll::columns().into_iter().zip(slots).map(|(quantity, slot)| Column { quantity, slot }),
+        );
     }
-    cols
+    if simulation.steering_ratio {
+        scalar(cols, "delta_sw", "rad", "handwheel angle, delta_lf times the steering ratio", slot!(delta_sw));
+    }
 }
 
 /// The laws' own states and signals: their slots in [`Signals::own`] (each

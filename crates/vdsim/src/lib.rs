@@ -40,6 +40,7 @@
 
 #![warn(missing_docs)]
 
+pub mod body_roll;
 pub mod catalogue;
 mod complex;
 pub mod control;
@@ -87,10 +88,10 @@ pub use integrate::{
     RungeKuttaMethod, StepCounts, Tableau, Tolerances,
 };
 pub use layout::{Column, Layout, ModelShape, Placed, Span, StateEntry};
-pub use loads::{LoadModel, loads};
+pub use loads::{LoadModel, loads, loads_and_roll};
 pub use model::{Block, Fault, Frozen, Model};
 pub use params::TireModel;
-pub use params::{Initial, ParamError, Simulation, Speed, Vehicle};
+pub use params::{BodyModel, Initial, ParamError, RollParams, Simulation, Speed, Vehicle};
 pub use part::{Capability, Declaration, Need, Part};
 pub use path::{LaneEdge, Path, PathCoords, PathError, PathPoint};
 pub use quantity::Quantity;
@@ -100,7 +101,7 @@ pub use run::{OutputMode, RunStats, SimError, TimeGrid, output_columns, simulate
 pub use signals::{OWN_SLOTS, SLOTS, Signals, TraceShape};
 pub use simulator::{Envelope, Memory, Simulator, run_to_history};
 pub use slips::slips;
-pub use state::{Derivatives, Slip, State, TireForces};
+pub use state::{BodyRoll, Derivatives, Slip, State, TireForces};
 pub use steering::{
     DataSteer, Feedforward, Lanekeeping, RampSteer, SineDwell, SineSteer, StepSteer, front_wheels, steering,
 };

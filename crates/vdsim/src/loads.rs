@@ -1,7 +1,9 @@
 //! The `loads` block: normal load of each wheel.
 
+use crate::body_roll::body_roll;
 use crate::model::{Block, Fault};
-use crate::params::{Simulation, Vehicle};
+use crate::params::{BodyModel, Simulation, Vehicle};
+use crate::state::BodyRoll;
 use crate::wheel::{Axle, PerWheel, Wheel};
 
 pub use crate::params::LoadModel;
@@ -88,15 +90,23 @@ pub fn solve(
 #[doc = include_str!("help/loads.md")]
 #[inline]
 pub fn loads(simulation: &Simulation, vehicle: &Vehicle, accel: [f64; 2]) -> PerWheel<f64> {
+    loads_and_roll(simulation, vehicle, accel).0
+}
+
+/// [`loads`], and the sprung body's roll they came from
+/// ([`body_roll`]: zeros for a rigid body or static loads).
+#[inline]
+pub fn loads_and_roll(simulation: &Simulation, vehicle: &Vehicle, accel: [f64; 2]) -> (PerWheel<f64>, BodyRoll) {
     let weight = vehicle.m * simulation.g;
     match simulation.loads {
         LoadModel::Static => {
             let front = weight * vehicle.b / (2.0 * vehicle.l);
             let rear = weight * vehicle.a / (2.0 * vehicle.l);
-            PerWheel::from_fn(|w| match w.axle() {
+            let fz = PerWheel::from_fn(|w| match w.axle() {
                 Axle::Front => front,
                 Axle::Rear => rear,
-            })
+            });
+            (fz, BodyRoll::default())
         }
         LoadModel::Transfer | LoadModel::TransferLagged | LoadModel::TransferState => {
             let [ax, ay] = accel;
@@ -104,18 +114,29 @@ pub fn loads(simulation: &Simulation, vehicle: &Vehicle, accel: [f64; 2]) -> Per
             let [df, dr] = vehicle.d.unwrap_or([1.0, 1.0]);
             let front = between_zero_and(weight * vehicle.b / vehicle.l - vehicle.m * ax * h / vehicle.l, weight);
             let rear = weight - front;
-            let shift_f = vehicle.roll_share_front * vehicle.m * ay * h / df;
-            let shift_r = (1.0 - vehicle.roll_share_front) * vehicle.m * ay * h / dr;
+            // Each axle's transfer: the rigid car's moment m ay h split by
+            // roll_share_front, or the rolling body's (body_roll.rs).
+            let (roll, [shift_f, shift_r]) = match simulation.body {
+                BodyModel::Rigid => {
+                    let share = vehicle.roll_share_front;
+                    (BodyRoll::default(), [share * vehicle.m * ay * h / df, (1.0 - share) * vehicle.m * ay * h / dr])
+                }
+                BodyModel::RollStatic => {
+                    let roll = body_roll(simulation, vehicle, ay);
+                    (roll, roll.transfer)
+                }
+            };
             // A positive ay (turning left) loads the right wheels. A wheel that
             // would lift carries nothing; its axle's load goes to the other.
             let lf = between_zero_and(front / 2.0 - shift_f, front);
             let lr = between_zero_and(rear / 2.0 - shift_r, rear);
-            PerWheel::from_fn(|w| match w {
+            let fz = PerWheel::from_fn(|w| match w {
                 Wheel::Lf => lf,
                 Wheel::Rf => front - lf,
                 Wheel::Lr => lr,
                 Wheel::Rr => rear - lr,
-            })
+            });
+            (fz, roll)
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use crate::model::{Block, Fault};
 use crate::path::PathCoords;
-use crate::state::{Derivatives, State};
+use crate::state::{BodyRoll, Derivatives, State};
 use crate::wheel::{PerWheel, Wheel};
 use zerocopy::{FromBytes, Immutable, IntoBytes, KnownLayout};
 
@@ -49,6 +49,9 @@ pub struct Signals {
     pub delta_sw: f64,
     /// Path coordinates (runs with a path; 0 otherwise).
     pub path: PathCoords,
+    /// The sprung body's roll (`simulation.body = "roll_static"`; 0
+    /// otherwise), the `loads` block's.
+    pub body: BodyRoll,
     /// The controllers' own states and signals, in the units the
     /// [`Layout`](crate::Layout) lists for them (unused slots 0).
     pub own: [f64; OWN_SLOTS],
@@ -250,6 +253,9 @@ impl Signals {
         check_wheels(Block::Torques, "T", &self.torque)?;
         check_wheels(Block::Slips, "alpha_kin", &self.alpha_kin)?;
         check_wheels(Block::Slips, "kappa_kin", &self.kappa_kin)?;
+        check_scalar(Block::Loads, "phi", self.body.phi)?;
+        check_scalar(Block::Loads, "dFz_f", self.body.transfer[0])?;
+        check_scalar(Block::Loads, "dFz_r", self.body.transfer[1])?;
         check_wheels(Block::Loads, "Fz", &self.fz)?;
         check_wheels(Block::Relaxation, "alpha", &self.alpha)?;
         check_wheels(Block::Relaxation, "kappa", &self.kappa)?;

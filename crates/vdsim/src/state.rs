@@ -67,3 +67,16 @@ pub struct TireForces {
     /// Lateral force per wheel, N.
     pub fy: PerWheel<f64>,
 }
+
+/// The sprung body's quasi-static roll, the `loads` block's with
+/// `simulation.body = "roll_static"` (zeros otherwise).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, IntoBytes, FromBytes, Immutable, KnownLayout)]
+pub struct BodyRoll {
+    /// Roll angle of the sprung body, rad, positive right side down (a
+    /// rotation about the forward x axis, z up): outward in a left turn.
+    pub phi: f64,
+    /// Lateral load transfer of each axle `[front, rear]`, N: the right
+    /// wheel's load above half the axle's, the left wheel's below it.
+    pub transfer: [f64; 2],
+}

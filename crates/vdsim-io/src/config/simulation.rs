@@ -8,7 +8,8 @@ use crate::table_csv::read_columns;
 use std::path::Path;
 use toml::{Table, Value};
 use vdsim::{
-    Initial, IntegratorKind, LoadModel, OutputMode, Simulation, Speed, Table1D, TireModel, Tolerances, VehicleModel,
+    BodyModel, Initial, IntegratorKind, LoadModel, OutputMode, Simulation, Speed, Table1D, TireModel, Tolerances,
+    VehicleModel,
 };
 use vdsim_analysis::speed_profile::ProfileLimits;
 
@@ -80,6 +81,7 @@ pub(super) fn read_simulation(table: &Table, base_dir: &Path) -> Result<Simulati
     let tolerances = read_tolerances(&mut s, integrator)?;
     let longitudinal = s.bool_or("longitudinal", false)?;
     let loads = s.choice("loads", "load model", &LoadModel::CHOICES, Some("static"), LoadModel::name)?;
+    let body = s.choice("body", "body model", &BodyModel::CHOICES, Some("rigid"), BodyModel::name)?;
     let path_states = s.bool_or("path_states", false)?;
     let relaxation = s.bool_or("relaxation", false)?;
     let formats = crate::OutputFormat::CHOICES;
@@ -102,6 +104,7 @@ pub(super) fn read_simulation(table: &Table, base_dir: &Path) -> Result<Simulati
         output,
         longitudinal,
         loads,
+        body,
         path: None,
         path_states,
         relaxation,

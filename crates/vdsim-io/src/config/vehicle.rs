@@ -7,7 +7,7 @@ use std::path::Path;
 use std::sync::Arc;
 use toml::Table;
 use vdsim::tire::pacejka::MagicFormula;
-use vdsim::{PerWheel, Vehicle};
+use vdsim::{PerWheel, RollParams, Vehicle};
 
 /// Each wheel's Magic Formula.
 type WheelFormulas = PerWheel<Arc<MagicFormula>>;
@@ -69,6 +69,7 @@ pub(super) fn read_vehicle(table: &Table, base_dir: &Path) -> Result<(Vehicle, T
         magic_formula,
         sigma_alpha: s.opt_per_wheel("sigma_alpha")?,
         sigma_kappa: s.opt_per_wheel("sigma_kappa")?,
+        roll: RollParams { k_phi: s.opt_pair("K_phi")?, h_rc: s.opt_pair("h_rc")?, m_s: s.opt_f64("m_s")? },
     };
     Ok((vehicle, s.finish(&names(&keys::known("vehicle", &[])), &[], "")?, tire_files))
 }

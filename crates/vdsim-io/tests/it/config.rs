@@ -617,3 +617,30 @@ fn a_run_may_start_and_end_with_its_data() {
         &["`simulation.t_end` - `simulation.t_start`", "at least one step long"],
     );
 }
+
+#[test]
+fn a_rolling_body_is_read_with_its_keys_and_records_its_roll() {
+    let body = [
+        ("simulation.vmodel", Some("\"fourwheel\"")),
+        ("simulation.loads", Some("\"transfer_state\"")),
+        ("simulation.body", Some("\"roll_static\"")),
+        ("vehicle.h", Some("0.55")),
+        ("vehicle.d", Some("[1.5, 1.5]")),
+        ("vehicle.K_phi", Some("[90000, 50000]")),
+        ("vehicle.h_rc", Some("[0.05, 0.1]")),
+    ];
+    let config = with(&body).unwrap();
+    let v = config.simulator.vehicle();
+    assert_eq!((v.roll.k_phi, v.roll.h_rc, v.roll.m_s), (Some([90000.0, 50000.0]), Some([0.05, 0.1]), None));
+    assert_eq!(config.simulator.simulation().body, vdsim::BodyModel::RollStatic);
+    let names: Vec<&str> = config.simulator.layout().columns().iter().map(|c| c.quantity.name.as_str()).collect();
+    assert!(["phi", "dFz_f", "dFz_r"].iter().all(|n| names.contains(n)), "{names:?}");
+    assert_eq!(config.resolved["simulation"]["body"].as_str(), Some("roll_static"));
+    // A body model the reader does not know, and one without its stiffness.
+    let mut bad = body.to_vec();
+    bad[2] = ("simulation.body", Some("\"roll\""));
+    assert_contains(&err(&bad), &["simulation.body", "roll", "rigid", "roll_static"]);
+    let mut missing = body.to_vec();
+    missing[5] = ("vehicle.K_phi", None);
+    assert_contains(&err(&missing), &["vehicle.K_phi", "roll_static", "N m/rad"]);
+}

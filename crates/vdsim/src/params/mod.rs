@@ -8,11 +8,13 @@
 mod initial;
 pub mod keys;
 mod models;
+mod roll;
 mod simulation;
 mod vehicle;
 
 pub use initial::Initial;
-pub use models::{LoadModel, TireModel, VehicleModel};
+pub use models::{BodyModel, LoadModel, TireModel, VehicleModel};
+pub use roll::RollParams;
 pub use simulation::{Simulation, Speed};
 pub use vehicle::Vehicle;
 

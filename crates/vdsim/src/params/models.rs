@@ -69,6 +69,34 @@ impl LoadModel {
     }
 }
 
+/// `simulation.body`: the sprung body.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BodyModel {
+    /// `"rigid"`: no roll; a moving load's lateral transfer is split between
+    /// the axles by `vehicle.roll_share_front`. The default.
+    #[default]
+    Rigid,
+    /// `"roll_static"`: the quasi-static roll of the course's four-wheel
+    /// homework (ME227 Hw7, `normalLoad.m`): the roll angle from the lateral
+    /// acceleration, each axle's transfer from its roll stiffness and its
+    /// roll centre ([`crate::body_roll`]).
+    RollStatic,
+}
+
+impl BodyModel {
+    /// Accepted names for `simulation.body`.
+    pub const CHOICES: [(&'static str, BodyModel); 2] =
+        [("rigid", BodyModel::Rigid), ("roll_static", BodyModel::RollStatic)];
+
+    /// The canonical name.
+    pub fn name(self) -> &'static str {
+        match self {
+            BodyModel::Rigid => "rigid",
+            BodyModel::RollStatic => "roll_static",
+        }
+    }
+}
+
 /// `simulation.tmodel`: the tire model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TireModel {

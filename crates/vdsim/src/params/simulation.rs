@@ -113,6 +113,9 @@ pub struct Simulation {
     pub longitudinal: bool,
     /// `loads`: static normal loads (default) or load transfer.
     pub loads: super::LoadModel,
+    /// `body`: the sprung body, rigid (default) or rolling quasi-statically
+    /// (`"roll_static"`).
+    pub body: super::BodyModel,
     /// `[path]`: the path the run follows and records its coordinates
     /// along (s, e, dpsi, K). Default: none.
     pub path: Option<std::sync::Arc<crate::path::Path>>,
@@ -156,6 +159,7 @@ impl Default for Simulation {
             output: OutputMode::Grid,
             longitudinal: false,
             loads: super::LoadModel::Static,
+            body: super::BodyModel::Rigid,
             path: None,
             path_states: false,
             relaxation: false,

@@ -66,6 +66,9 @@ pub struct Vehicle {
     /// Default: the tire model's own (a `.tir` file's PTX1..PTX3), else
     /// needed by relaxation with longitudinal states.
     pub sigma_kappa: Option<PerWheel<f64>>,
+    /// The sprung body's roll parameters (`K_phi`, `h_rc`, `m_s`), needed by
+    /// `simulation.body = "roll_static"`.
+    pub roll: super::RollParams,
 }
 
 impl Vehicle {
@@ -114,7 +117,7 @@ impl Vehicle {
         if let Some(f) = self.front_overhang {
             finite("vehicle.front_overhang", f, "finite (m)")?;
         }
-        Ok(())
+        self.roll.validate(self.m)
     }
 
     /// The handout's summary parameter set (its Simulation #1 vehicle):
@@ -146,6 +149,7 @@ impl Vehicle {
             magic_formula: None,
             sigma_alpha: None,
             sigma_kappa: None,
+            roll: super::RollParams::default(),
         }
     }
 

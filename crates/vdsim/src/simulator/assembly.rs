@@ -35,6 +35,15 @@ pub(super) fn check_model_needs(vehicle: &Vehicle, simulation: &Simulation) -> R
         needs(vehicle.h.is_some(), "vehicle.h", by, "the CG height, m")?;
         needs(vehicle.d.is_some(), "vehicle.d", by, "track widths [front, rear], m")?;
     }
+    if simulation.body == crate::BodyModel::RollStatic {
+        if !simulation.loads.transfers() {
+            return Err(ParamError::Incompatible {
+                keys: ["simulation.body", "simulation.loads"],
+                why: "body = \"roll_static\" moves load between the wheels, which static loads do not: give loads = \"transfer\", \"transfer_state\" or \"transfer_lagged\"".into(),
+            });
+        }
+        crate::body_roll::RollGeometry::of(vehicle, simulation.g)?;
+    }
     Ok(())
 }
 

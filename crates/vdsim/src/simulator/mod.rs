@@ -4,6 +4,7 @@
 //! bottom like the handout's loop: steering, torques, slips, loads,
 //! tireforces, derivs. The integrator and the recorder are outside it.
 
+use crate::body_roll::body_roll;
 use crate::control::ControlInput;
 use crate::driver::Driver;
 use crate::error::Error;
@@ -363,9 +364,9 @@ impl Model for Simulator {
         let kinematic_accel = [-state.r * state.uy, state.r * state.ux]; // the first guess of ax, ay
         // The loop from the loads to the derivatives, written in place (the
         // outputs of the last pass are those the loads settled on).
-        let (mut fz, mut relaxed, mut forces, mut d) = Default::default();
+        let (mut fz, mut used, mut relaxed, mut forces, mut d) = Default::default();
         solve_loads(sim.loads, memory.accel, kinematic_accel, |accel| {
-            fz = loads(sim, veh, accel); // N per wheel
+            (fz, used) = (loads(sim, veh, accel), accel); // N per wheel, from ax, ay (m/s^2)
             relaxed = (self.relaxation.as_ref())
                 .map(|r| relaxation(&r.part, r.span.own(x, dxdt), &kinematic, &state, &fz, &*self.tire));
             let slip = relaxed.as_ref().map_or(&kinematic, |r| &r.seen); // what the tires see: lagged, or kinematic
@@ -391,6 +392,7 @@ impl Model for Simulator {
         out.alpha_t = lagged.alpha;
         out.kappa_t = lagged.kappa;
         out.fz = fz;
+        out.body = body_roll(sim, veh, used[1]); // the roll the loads came from (rad, N; none for a rigid body)
         out.fx = forces.fx;
         out.fy = forces.fy;
         out.derivs = d;

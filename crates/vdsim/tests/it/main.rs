@@ -7,6 +7,7 @@
 //! in the release profile took 125 s of CPU as 27 binaries and 33 s as three.
 
 mod adaptive_bounds;
+mod body_roll;
 mod dense_tables;
 mod fourwheel;
 mod integrators;

@@ -36,7 +36,7 @@ const PROFILE: &[(&str, &str)] = &[("speed", "profile")];
 
 /// `[simulation]`.
 #[rustfmt::skip]
-pub const SIMULATION: [Key; 27] = [
+pub const SIMULATION: [Key; 28] = [
     Key::new("simulation", "vmodel", Choice(&["bike", "fourwheel"]), "", Value("\"bike\""), "", "vehicle model"),
     Key::new("simulation", "tmodel", Choice(&["linear", "fiala", "fiala_coupled", "pacejka"]), "", Value("\"linear\""), "", "tire model"),
     Key::new("simulation", "speed", Other, "m/s", Value("20.0"), "finite and > 0", "forward speed Ux: a number, a table { t = [...], Ux = [...] } or { s = [...], Ux = [...] } (or from a file), or \"profile\" (the friction-limited speed along the path)"),
@@ -50,6 +50,7 @@ pub const SIMULATION: [Key; 27] = [
     Key::new("simulation", "output", Choice(&["grid", "steps"]), "", Value("\"grid\""), "", "what the adaptive method records: the dt grid, or every step"),
     Key::new("simulation", "longitudinal", Flag, "", Value("false"), "", "Ux and each wheel's spin as states (torques, slip ratios, Fx)"),
     Key::new("simulation", "loads", Choice(&["static", "transfer", "transfer_lagged", "transfer_state"]), "", Value("\"static\""), "", "normal loads: static, or with load transfer"),
+    Key::new("simulation", "body", Choice(&["rigid", "roll_static"]), "", Value("\"rigid\""), "", "the sprung body: rigid (transfer split by roll_share_front), or rolling quasi-statically on its roll stiffness and roll centres"),
     Key::new("simulation", "path_states", Flag, "", Value("false"), "", "the path coordinates s, e, dpsi as states instead of projections"),
     Key::new("simulation", "relaxation", Flag, "", Value("false"), "", "tire relaxation: the slips the tires see lag the kinematic ones"),
     Key::new("simulation", "output_format", Choice(&["csv", "parquet", "both"]), "", Value("\"csv\""), "", "the history's file format"),
