@@ -181,6 +181,18 @@ impl ModelShape {
     }
 }
 
+/// Appends the column `name` read from `slot`.
+fn scalar(cols: &mut Vec<Column>, name: &str, unit: &'static str, what: &str, slot: usize) {
+    cols.push(Column { quantity: Quantity::new(name, unit, what), slot });
+}
+
+/// Appends `base`'s column of each wheel, read from `first` on (lf, rf, lr, rr).
+fn per_wheel(cols: &mut Vec<Column>, base: &str, unit: &'static str, what: &str, first: usize) {
+    for (q, w) in Quantity::per_wheel(base, unit, what).into_iter().zip(Wheel::ALL) {
+        cols.push(Column { quantity: q, slot: first + w.index() });
+    }
+}
+
 /// The model's recorded columns: the bicycle issue's first (Uy, r, delta,
 /// alpha, Fz, Fy, dUy_dt, dr_dt, Ux, ay, beta), then E, N, psi, then for
 /// longitudinal runs omega, kappa, T, Fx per wheel, dUx_dt and ax; the path
@@ -188,14 +200,6 @@ impl ModelShape {
 /// run has them.
 fn vehicle_columns(simulation: ModelShape) -> Vec<Column> {
     let mut cols = Vec::new();
-    let scalar = |cols: &mut Vec<Column>, name: &str, unit, what: &str, slot| {
-        cols.push(Column { quantity: Quantity::new(name, unit, what), slot });
-    };
-    let per_wheel = |cols: &mut Vec<Column>, base: &str, unit, what: &str, first: usize| {
-        for (q, w) in Quantity::per_wheel(base, unit, what).into_iter().zip(Wheel::ALL) {
-            cols.push(Column { quantity: q, slot: first + w.index() });
-        }
-    };
     scalar(&mut cols, "Uy", "m/s", "lateral velocity in the body frame, positive left", slot!(state.uy));
     scalar(&mut cols, "r", "rad/s", "yaw rate, positive counter-clockwise from above", slot!(state.r));
     per_wheel(&mut cols, "delta", "rad", "road-wheel steer angle", slot!(delta));
@@ -233,14 +237,6 @@ fn vehicle_columns(simulation: ModelShape) -> Vec<Column> {
 /// body's: the path coordinates, the relaxation's slips, the body's roll and
 /// the handwheel angle.
 fn option_columns(simulation: ModelShape, cols: &mut Vec<Column>) {
-    let scalar = |cols: &mut Vec<Column>, name: &str, unit, what: &str, slot| {
-        cols.push(Column { quantity: Quantity::new(name, unit, what), slot });
-    };
-    let per_wheel = |cols: &mut Vec<Column>, base: &str, unit, what: &str, first: usize| {
-        for (q, w) in Quantity::per_wheel(base, unit, what).into_iter().zip(Wheel::ALL) {
-            cols.push(Column { quantity: q, slot: first + w.index() });
-        }
-    };
     if simulation.path {
         scalar(cols, "s", "m", "arc length of the CG's projection onto the path", slot!(path.s));
         scalar(cols, "e", "m", "lateral error from the path, positive left of it", slot!(path.e));

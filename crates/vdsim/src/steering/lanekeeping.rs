@@ -159,6 +159,9 @@ pub struct Lanekeeping {
     pub delta_rate_max: Option<f64>,
     /// The tire curves inverted, made at the first evaluation.
     inverse: OnceLock<[InverseCurve; 2]>,
+    /// Each axle's cornering stiffness at the static loads (N/rad), asked
+    /// of the tire at the first evaluation.
+    stiffness: OnceLock<[f64; 2]>,
 }
 
 /// Every column lanekeeping may record (with a rate limit, the servo's
@@ -178,7 +181,15 @@ impl Lanekeeping {
     /// The law with gain `k_lk` (rad/m), lookahead `x_la` (m) and
     /// `feedforward`, without limits.
     pub fn new(k_lk: f64, x_la: f64, feedforward: Feedforward) -> Self {
-        Lanekeeping { k_lk, x_la, feedforward, delta_max: None, delta_rate_max: None, inverse: OnceLock::new() }
+        Lanekeeping {
+            k_lk,
+            x_la,
+            feedforward,
+            delta_max: None,
+            delta_rate_max: None,
+            inverse: OnceLock::new(),
+            stiffness: OnceLock::new(),
+        }
     }
 
     /// The same law with the steer limits `delta_max` (rad) and
@@ -202,10 +213,12 @@ impl Lanekeeping {
             Feedforward::Linear => {
                 // Each axle's cornering stiffness, the tire's own at the
                 // static loads (a Magic Formula's Kya, not vehicle.Ca).
-                let g = input.simulation.g;
-                let (fzf, fzr) = (v.m * g * b / (2.0 * l), v.m * g * a / (2.0 * l));
-                let ca = |w: Wheel, fz: f64| input.tire.cornering_stiffness(w, fz);
-                let (caf, car) = (ca(Wheel::Lf, fzf) + ca(Wheel::Rf, fzf), ca(Wheel::Lr, fzr) + ca(Wheel::Rr, fzr));
+                let [caf, car] = *self.stiffness.get_or_init(|| {
+                    let g = input.simulation.g;
+                    let (fzf, fzr) = (v.m * g * b / (2.0 * l), v.m * g * a / (2.0 * l));
+                    let ca = |w: Wheel, fz: f64| input.tire.cornering_stiffness(w, fz);
+                    [ca(Wheel::Lf, fzf) + ca(Wheel::Rf, fzf), ca(Wheel::Lr, fzr) + ca(Wheel::Rr, fzr)]
+                });
                 (-fyf / caf, -fyr / car)
             }
             Feedforward::Fiala => {
