@@ -21,6 +21,7 @@ pub mod table_csv;
 mod table_error;
 pub mod table_mat;
 pub mod tir;
+pub mod track_csv;
 
 pub use atomic_file::{WriteError, write_atomic};
 pub use config::{Config, ConfigError, Override};

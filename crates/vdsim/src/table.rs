@@ -76,6 +76,13 @@ impl Table1D {
         Ok(Table1D { t, y })
     }
 
+    /// The constant `y`: a two-sample table over t in [0, 1] (the value
+    /// holds beyond it). `y` must be finite.
+    pub fn constant(y: f64) -> Self {
+        assert!(y.is_finite(), "a constant table's value must be finite");
+        Table1D { t: vec![0.0, 1.0], y: vec![y, y] }
+    }
+
     /// Sample times, s.
     pub fn times(&self) -> &[f64] {
         &self.t

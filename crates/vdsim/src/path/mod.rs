@@ -19,6 +19,7 @@ pub mod gate_line;
 pub mod lane_change;
 pub mod spline;
 pub mod states;
+pub mod track;
 
 use crate::display::short;
 use std::f64::consts::{PI, TAU};
@@ -112,6 +113,26 @@ pub enum PathError {
         psi_deg: f64,
         /// How the ends miss each other, in words.
         gap: String,
+    },
+    /// A track's width that is not above 0.
+    #[error("point {index} (0-based): {what} = {} m: a track's widths must be finite and > 0", short(*.value))]
+    Width {
+        /// 0-based index of the point.
+        index: usize,
+        /// Which width (`w_right`, `w_left`).
+        what: &'static str,
+        /// The value, m.
+        value: f64,
+    },
+    /// A track's column that is not as long as its x column.
+    #[error("{what} has {second} values where x has {first}: a track's columns must have one length")]
+    Lengths {
+        /// Which column.
+        what: &'static str,
+        /// Length of x.
+        first: usize,
+        /// Length of the other.
+        second: usize,
     },
     /// The columns have different lengths.
     #[error("the columns have different lengths: {first} and {second}")]
