@@ -14,7 +14,8 @@
 //! with e the combination exponent (`gg_exponent`: 1 a diamond, 2 an
 //! ellipse). The limits ax_max(v), ay_max(v) are a g-g-v table, or mu (g +
 //! D v^2 / m) for friction mu with downforce D v^2 (D = 0.5 rho ClA, kg/m).
-//! Drag F = c v^2 (c = 0.5 rho CdA, kg/m) slows the car; the drive is
+//! Drag F = c v^2 (c = 0.5 rho CdA, kg/m) and rolling resistance (a
+//! constant deceleration) slow the car; the drive is
 //! limited to a_drive(v) (a table, or a constant) and to P_max / (m v); the
 //! braking to b_max (m/s^2, positive).
 //!
@@ -71,6 +72,8 @@ pub struct LapCar {
     pub exponent: f64,
     /// Drag coefficient c, kg/m: F = c v^2.
     pub drag: f64,
+    /// Resistance besides drag (rolling), m/s^2 of deceleration.
+    pub resistance: f64,
     /// Largest drive acceleration a_drive(v) (m/s^2) without drag (the
     /// optimiser's `ax_max_machines.csv`); a one-row table for a constant.
     pub drive: Table1D,
@@ -109,9 +112,10 @@ impl LapCar {
         self.power.map_or(a, |p| a.min(p / (self.mass * v.max(1e-6))))
     }
 
-    /// The deceleration drag gives at speed `v` (m/s): c v^2 / m, m/s^2.
+    /// The deceleration drag and the other resistance give at speed `v`
+    /// (m/s): c v^2 / m + resistance, m/s^2.
     pub fn drag_ax(&self, v: f64) -> f64 {
-        self.drag * v * v / self.mass
+        self.drag * v * v / self.mass + self.resistance
     }
 
     /// The speed at the end of a segment `ds` m long driven at full drive
@@ -247,6 +251,7 @@ mod tests {
             grip: Grip::Friction { mu: 1.0, g: 9.81, downforce: 0.0 },
             exponent,
             drag: 0.0,
+            resistance: 0.0,
             drive: Table1D::constant(100.0),
             power: None,
             brake: 100.0,

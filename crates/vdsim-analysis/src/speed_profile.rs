@@ -1,26 +1,24 @@
-//! The friction-limited speed profile of a path (`speed = "profile"`).
+//! The friction-limited speed profile of a path (`speed = "profile"`): the
+//! lap simulation of [`crate::lap`] on the path's curvature, sampled every
+//! 0.5 m.
 //!
 //! With mu = mu_profile mu_peak (mu_profile default 0.9, the share of the peak
-//! friction the profile may use) and samples every 0.5 m along the path:
-//!
-//! 1. the steady-state speed the curvature allows, Ux_ss = sqrt(mu g / |K|),
-//!    capped at `v_max`;
-//! 2. a forward pass, Ux_i+1 = min(Ux_ss,i+1, sqrt(Ux_i^2 + 2 a ds)), with the
-//!    acceleration a = min(ax_max, sqrt((mu g)^2 - (Ux_i^2 K_i)^2)) left by the
-//!    friction circle;
-//! 3. a backward pass, Ux_i = min(Ux_i, sqrt(Ux_i+1^2 + 2 b ds)), the braking
-//!    b = min(-ax_min, sqrt((mu g)^2 - (Ux_i+1^2 K_i+1)^2)).
-//!
-//! So the combined acceleration sqrt(ax^2 + ay^2) never exceeds mu g, and the
-//! car brakes into corners while it turns in (trail braking). A closed path
-//! makes each pass twice around, so the profile joins up at the start; an
-//! open path starts at its steady-state speed at s = 0.
+//! friction the profile may use), the tires' limit is the friction ellipse
+//! of radius mu g (`gg_exponent` 2; 1 a diamond), or a g-g-v table (`ggv`);
+//! the drive is limited to `ax_max` (or a table against speed,
+//! `drive_limit`) and to `P_max` / (m v), the braking to -`ax_min`; the
+//! vehicle's drag and rolling resistance slow the car. Forward and backward
+//! passes then give the fastest profile inside those limits: the car brakes
+//! into corners while it turns in (trail braking). A closed path makes each
+//! pass twice around, so the profile joins up at the start; an open path
+//! starts at its steady-state speed at s = 0.
 
-use vdsim::Table1D;
+use crate::lap::{Grip, LapCar, lap_profile};
 use vdsim::path::Path;
+use vdsim::{Table1D, Vehicle};
 
 /// The limits of a speed profile.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ProfileLimits {
     /// `mu_profile`: share of mu_peak the profile uses, 0..1. Default 0.9.
     pub mu_profile: f64,
@@ -30,48 +28,75 @@ pub struct ProfileLimits {
     pub ax_max: f64,
     /// `ax_min`: largest braking, m/s^2 (negative). Default -8.
     pub ax_min: f64,
+    /// `gg_exponent`: the g-g limit's combination exponent, 1 (a diamond)
+    /// to 2 (an ellipse). Default 2.
+    pub gg_exponent: f64,
+    /// `ggv`: a g-g-v table (v in m/s; ax_max, ay_max in m/s^2) in place of
+    /// mu_profile mu_peak g. Default none.
+    pub ggv: Option<(Table1D, Table1D)>,
+    /// `drive_limit`: the drive's largest acceleration against speed (v in
+    /// m/s, m/s^2) in place of ax_max. Default none.
+    pub drive_limit: Option<Table1D>,
+    /// `P_max`: the drive's largest power, W. Default none.
+    pub power: Option<f64>,
 }
 
 impl Default for ProfileLimits {
     fn default() -> Self {
-        ProfileLimits { mu_profile: 0.9, v_max: 50.0, ax_max: 3.0, ax_min: -8.0 }
+        ProfileLimits {
+            mu_profile: 0.9,
+            v_max: 50.0,
+            ax_max: 3.0,
+            ax_min: -8.0,
+            gg_exponent: 2.0,
+            ggv: None,
+            drive_limit: None,
+            power: None,
+        }
+    }
+}
+
+impl ProfileLimits {
+    /// The lap simulation's car: `vehicle`'s mass, drag (kg/m) and rolling
+    /// resistance (rolling g, m/s^2), the tires' peak friction `mu_peak` on
+    /// gravity `g` (m/s^2), within these limits.
+    pub fn lap_car(&self, vehicle: &Vehicle, mu_peak: f64, g: f64) -> LapCar {
+        let grip = match &self.ggv {
+            Some((ax, ay)) => Grip::Table { ax: ax.clone(), ay: ay.clone() },
+            None => Grip::Friction { mu: self.mu_profile * mu_peak, g, downforce: 0.0 },
+        };
+        LapCar {
+            mass: vehicle.m,
+            grip,
+            exponent: self.gg_exponent,
+            drag: vehicle.drag,
+            resistance: vehicle.rolling * g,
+            drive: self.drive_limit.clone().unwrap_or_else(|| Table1D::constant(self.ax_max)),
+            power: self.power,
+            brake: -self.ax_min,
+            v_max: self.v_max,
+        }
     }
 }
 
 /// Sample spacing of the profile, m.
 pub const PROFILE_SPACING: f64 = 0.5;
 
-/// The profile Ux(s) (m/s against m) of `path` for friction `mu_peak` and
-/// gravity `g` (m/s^2) within `limits`.
-pub fn speed_profile(path: &Path, mu_peak: f64, g: f64, limits: &ProfileLimits) -> Table1D {
+/// The profile Ux(s) (m/s against m) `car` drives along `path`.
+pub fn speed_profile(path: &Path, car: &LapCar) -> Table1D {
     let n = ((path.length() / PROFILE_SPACING).ceil() as usize).max(2) + 1;
     let ds = path.length() / (n - 1) as f64;
     let s: Vec<f64> = (0..n).map(|i| i as f64 * ds).collect();
-    let kappa: Vec<f64> = s.iter().map(|&x| path.at(x).kappa.abs()).collect();
-    let mu_g = limits.mu_profile * mu_peak * g;
-    let v_ss: Vec<f64> =
-        kappa.iter().map(|&k| if k > 0.0 { (mu_g / k).sqrt().min(limits.v_max) } else { limits.v_max }).collect();
-    let left = |v: f64, k: f64| (mu_g * mu_g - (v * v * k).powi(2)).max(0.0).sqrt();
-    let mut v = v_ss.clone();
-    let laps = if path.is_closed() { 2 } else { 1 };
-    // Forward: accelerate as the friction circle and ax_max allow.
-    for step in 0..laps * (n - 1) {
-        let (i, j) = (step % (n - 1), step % (n - 1) + 1);
-        let a = limits.ax_max.min(left(v[i], kappa[i]));
-        v[j] = v[j].min((v[i] * v[i] + 2.0 * a * ds).sqrt());
-        if path.is_closed() && j == n - 1 {
-            v[0] = v[0].min(v[j]);
-        }
-    }
-    // Backward: brake early enough for what follows.
-    for step in 0..laps * (n - 1) {
-        let j = n - 1 - step % (n - 1);
-        let i = j - 1;
-        let b = (-limits.ax_min).min(left(v[j], kappa[j]));
-        v[i] = v[i].min((v[j] * v[j] + 2.0 * b * ds).sqrt());
-        if path.is_closed() && i == 0 {
-            v[n - 1] = v[n - 1].min(v[0]);
-        }
-    }
-    Table1D::new(s, v).expect("increasing s, finite speeds")
+    let kappa: Vec<f64> = s.iter().map(|&x| path.at(x).kappa).collect();
+    // A closed path's last sample is its first again: the lap runs over the
+    // n - 1 distinct samples and the last takes the first's speed.
+    let (v, samples) = if path.is_closed() {
+        let lap = lap_profile(car, &s[..n - 1], &kappa[..n - 1], path.length(), true, None);
+        let mut v = lap.v;
+        v.push(v[0]);
+        (v, s)
+    } else {
+        (lap_profile(car, &s, &kappa, path.length(), false, None).v, s)
+    };
+    Table1D::new(samples, v).expect("increasing s, finite speeds")
 }

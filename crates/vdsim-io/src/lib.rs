@@ -14,6 +14,7 @@ pub mod history_stream;
 pub mod input;
 pub mod live_history;
 pub mod matlab_params;
+pub mod raceline_files;
 pub mod report;
 pub mod standard_test;
 pub mod summary;

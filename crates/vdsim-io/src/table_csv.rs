@@ -90,10 +90,43 @@ pub fn read_header(path: &Path) -> Result<Vec<String>, CsvError> {
     Ok(headers.iter().map(str::to_string).collect())
 }
 
+/// `text` with its header taken out of a comment where the first line
+/// that is not one lacks `names` and the last `#` line before it has them
+/// all: the form of TUM's optimiser's tables (`# v_mps,ax_max_mps2`). Line
+/// numbers are kept.
+fn uncomment_header<'a>(text: &'a str, names: &[&str]) -> std::borrow::Cow<'a, str> {
+    let has_all = |line: &str| {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        names.iter().all(|n| cells.contains(n))
+    };
+    let mut header_comment = None;
+    for (i, line) in text.lines().enumerate() {
+        let trimmed = line.trim();
+        if let Some(comment) = trimmed.strip_prefix('#') {
+            header_comment = has_all(comment).then_some(i);
+        } else if !trimmed.is_empty() {
+            if has_all(trimmed) {
+                return text.into();
+            }
+            break;
+        }
+    }
+    let Some(at) = header_comment else { return text.into() };
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = String::with_capacity(text.len());
+    for (i, line) in lines.iter().enumerate() {
+        out.push_str(if i == at { line.trim().trim_start_matches('#') } else { line });
+        out.push('\n');
+    }
+    out.into()
+}
+
 /// The columns named `names` of the CSV `text` (see [`read_columns`]);
-/// `path` names it in messages.
+/// `path` names it in messages. A header on a `#` line is read where the
+/// first line is data (see [`uncomment_header`]).
 pub fn parse_columns(text: &str, path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvError> {
-    let mut reader = reader(text);
+    let text = uncomment_header(text, names);
+    let mut reader = reader(&text);
     let headers = reader.headers().map_err(|e| malformed(path, e))?.clone();
     let indices = names
         .iter()
@@ -139,6 +172,17 @@ mod tests {
         let f = file("# a comment\ntime, delta ,x\n0, 0.1, 9\n1, 0.2, 9\n");
         let cols = read_columns(f.path(), &["delta", "time"]).unwrap();
         assert_eq!(cols, vec![vec![0.1, 0.2], vec![0.0, 1.0]]);
+    }
+
+    #[test]
+    fn a_header_in_a_comment_is_read_where_the_first_line_is_data() {
+        let f = file("# made by hand\n# v_mps,ax_max_mps2\n0.0,5.3\n40,5.1\n");
+        assert_eq!(read_columns(f.path(), &["v_mps", "ax_max_mps2"]).unwrap(), vec![vec![0.0, 40.0], vec![5.3, 5.1]]);
+        let e = read_columns(f.path(), &["v_mps", "ax"]).unwrap_err().to_string();
+        assert!(e.contains("no column `v_mps`"), "{e}");
+        let f = file("# v_mps,ax_max_mps2\n0.0,5.3\n40,x\n");
+        let e = read_columns(f.path(), &["v_mps", "ax_max_mps2"]).unwrap_err().to_string();
+        assert!(e.contains("line 3"), "{e}");
     }
 
     #[test]

@@ -16,6 +16,7 @@ pub mod standard_figures;
 pub mod style;
 pub mod sweep_figures;
 pub mod tire_curves;
+pub mod track_figures;
 
 pub use columns::columns_figure;
 pub use figure::{Figure, Note, Panel, Series, Stroke};

@@ -30,7 +30,7 @@ fn none() -> Vec<Quantity> {
 /// columns (the body's, the path's, the relaxation's) are the vehicle
 /// model's, [`every_model_column`](crate::layout::every_model_column).
 #[rustfmt::skip]
-pub const PARTS: [Entry; 19] = [
+pub const PARTS: [Entry; 20] = [
     part(&crate::params::keys::VEHICLE, crate::layout::every_model_column),
     part(&crate::tire::KEYS, none),
     part(&crate::tire::fiala_load::KEYS, none),
@@ -49,6 +49,7 @@ pub const PARTS: [Entry; 19] = [
     part(&crate::torques::KEYS, none),
     part(&crate::torques::speed_control::KEYS, crate::torques::speed_control::columns),
     part(&crate::params::keys::PATH, none),
+    part(&crate::params::keys::TRACK, none),
     part(&crate::params::keys::LOG, none),
 ];
 

@@ -15,10 +15,13 @@
 //! minimise   sum_i  h |Q'_i| K_i^2                    (the integral of K^2 ds)
 //! subject to (h^2 / 6) (M_i-1 + 4 M_i + M_i+1) - D2(n alpha)_i = D2(R)_i   (x and y)
 //!            lo_i <= alpha_i <= hi_i
+//!            lo_i+1/2 <= n_i+1/2 . (Q_i+1/2 - R_i+1/2) <= hi_i+1/2
 //! ```
 //!
 //! with D2 the cyclic second difference and lo, hi the track's room at
-//! half `width_opt` from each edge. The paper re-centres its reference on
+//! half `width_opt` from each edge, at each station and halfway to the
+//! next, where the spline is at Q_i+1/2 = (Q_i + Q_i+1) / 2 - h^2 (M_i +
+//! M_i+1) / 16 (linear in the variables too). The paper re-centres its reference on
 //! each solution; here the offsets stay along the centre line's normals
 //! (the bounds stay exact) and only the linearisation moves. It is repeated
 //! until the curvature of the solution's spline is within the tolerance of
@@ -64,6 +67,24 @@ fn step(rf: &Reference, about: &[f64]) -> Result<(Vec<f64>, f64), RacelineError>
         }
         pb.le.push(&[(a(i), 1.0)], rf.hi[i]);
         pb.le.push(&[(a(i), -1.0)], -rf.lo[i]);
+        // Halfway to the next station the spline is at (Q_i + Q_i+1) / 2 -
+        // h^2 (M_i + M_i+1) / 16: its offset along the normal there, too,
+        // within the room.
+        let m = &rf.mid[i];
+        let along = |nx: f64, ny: f64| m.nx * nx + m.ny * ny;
+        let centre = along((rf.x[i] + rf.x[q]) / 2.0 - m.x, (rf.y[i] + rf.y[q]) / 2.0 - m.y);
+        let c = -h * h / 16.0;
+        let terms = [
+            (a(i), along(rf.nx[i], rf.ny[i]) / 2.0),
+            (a(q), along(rf.nx[q], rf.ny[q]) / 2.0),
+            (mx(i), c * m.nx),
+            (mx(q), c * m.nx),
+            (my(i), c * m.ny),
+            (my(q), c * m.ny),
+        ];
+        pb.le.push(&terms, m.hi - centre);
+        let negated: Vec<(usize, f64)> = terms.iter().map(|&(j, v)| (j, -v)).collect();
+        pb.le.push(&negated, centre - m.lo);
     }
     let x = pb.solve().map_err(|e| RacelineError::Solver { method: "min-curvature", status: e.0 })?;
     let alpha: Vec<f64> = (0..n).map(|i| x[a(i)].clamp(rf.lo[i], rf.hi[i])).collect();

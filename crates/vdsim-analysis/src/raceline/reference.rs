@@ -25,6 +25,26 @@ pub struct Reference {
     pub lo: Vec<f64>,
     /// Largest offset (to the left), m.
     pub hi: Vec<f64>,
+    /// Halfway between each station and the next: the centre point, the
+    /// left normal and the room (lo, hi), m.
+    pub mid: Vec<Mid>,
+}
+
+/// The centre line halfway between two stations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mid {
+    /// Centre point, m.
+    pub x: f64,
+    /// Centre point, m.
+    pub y: f64,
+    /// Left normal.
+    pub nx: f64,
+    /// Left normal.
+    pub ny: f64,
+    /// Least offset, m.
+    pub lo: f64,
+    /// Largest offset, m.
+    pub hi: f64,
 }
 
 impl Reference {
@@ -35,7 +55,17 @@ impl Reference {
         let count = ((track.length() / spacing).round() as usize).max(8);
         let stations = track.stations(count);
         let h = track.length() / count as f64;
-        let mut rf = Reference { h, s: vec![], x: vec![], y: vec![], nx: vec![], ny: vec![], lo: vec![], hi: vec![] };
+        let mut rf = Reference {
+            h,
+            s: vec![],
+            x: vec![],
+            y: vec![],
+            nx: vec![],
+            ny: vec![],
+            lo: vec![],
+            hi: vec![],
+            mid: vec![],
+        };
         for st in &stations {
             let (nx, ny) = st.normal();
             let (lo, hi) = (-(st.w_right - width_opt / 2.0), st.w_left - width_opt / 2.0);
@@ -49,6 +79,13 @@ impl Reference {
             rf.ny.push(ny);
             rf.lo.push(lo);
             rf.hi.push(hi);
+            let m = track.station(st.s + h / 2.0);
+            let (nx, ny) = m.normal();
+            let (lo, hi) = (-(m.w_right - width_opt / 2.0), m.w_left - width_opt / 2.0);
+            if lo > hi {
+                return Err(RacelineError::Narrow { s: m.s, width: m.w_left + m.w_right, width_opt });
+            }
+            rf.mid.push(Mid { x: m.east, y: m.north, nx, ny, lo, hi });
         }
         Ok(rf)
     }

@@ -220,11 +220,12 @@ fn the_speed_profile_stays_within_the_friction_circle() {
     )
     .unwrap();
     let s_curve = Path::from_curvature(400.0, |s| 0.03 * (s / 40.0).sin(), (0.0, 0.0, 0.0), false).unwrap();
-    let limits = ProfileLimits { mu_profile: 0.8, v_max: 45.0, ax_max: 4.0, ax_min: -9.0 };
+    let limits = ProfileLimits { mu_profile: 0.8, v_max: 45.0, ax_max: 4.0, ax_min: -9.0, ..Default::default() };
     let (mu_peak, g) = (1.2, 9.81);
     let mu_g = limits.mu_profile * mu_peak * g;
+    let car = limits.lap_car(&vdsim::Vehicle::handout(), mu_peak, g);
     for path in [&track, &s_curve] {
-        let profile = speed_profile(path, mu_peak, g, &limits);
+        let profile = speed_profile(path, &car);
         let (s, v) = (profile.times(), profile.values());
         let ay = |i: usize| v[i] * v[i] * path.at(s[i]).kappa.abs();
         let (mut braked, mut accelerated) = (false, false);

@@ -2,11 +2,13 @@
 
 mod analysis;
 mod fit;
+mod raceline;
 mod standard_test;
 mod tire;
 
 pub use analysis::*;
 pub use fit::*;
+pub use raceline::*;
 pub use standard_test::*;
 pub use tire::*;
 
@@ -239,6 +241,14 @@ pub enum Command {
         #[command(subcommand)]
         test: StandardTest,
     },
+    /// A race track (CSV x_m, y_m, w_tr_right_m, w_tr_left_m): its length,
+    /// widths and curvature range, and a figure of it.
+    Track(TrackArgs),
+    /// A racing line on a closed track (shortest or minimum curvature, by
+    /// quadratic programs) and the lap the config's car drives on it:
+    /// raceline.csv (s, x, y, psi, kappa, v, ax, ay, t), raceline.json and
+    /// figures.
+    Raceline(RacelineArgs),
     /// Analyses of a config's vehicle.
     Analyze {
         /// Which analysis.

@@ -9,12 +9,14 @@ mod explain;
 mod fishhook;
 mod fit;
 mod plot;
+mod raceline;
 mod run;
 mod stability;
 mod standard_test;
 mod sweep;
 mod tire;
 mod tire_fit;
+mod track;
 
 use crate::Failure;
 use crate::args::{Command, PlotFormat};
@@ -51,6 +53,8 @@ pub fn dispatch(command: Command) -> Result<(), Failure> {
                 allow_unstable: guard.allow_unstable,
             })
         }
+        Command::Track(args) => track::track(&args),
+        Command::Raceline(args) => raceline::raceline(&args),
         Command::Analyze { analysis } => analyze::analyze(analysis),
         Command::Test { test } => standard_test::test(test),
         Command::Check { config, set } => check::check(config.as_deref(), &set.set),

@@ -128,6 +128,15 @@ pub enum ConfigError {
         #[source]
         source: CsvError,
     },
+    /// A track file that cannot be used.
+    #[error("`{key}`: {source}")]
+    Track {
+        /// Dotted key that names the file.
+        key: String,
+        /// What is wrong with the file.
+        #[source]
+        source: crate::track_csv::TrackFileError,
+    },
     /// A `--set` or `--vary` that cannot be applied.
     #[error("cannot apply `{text}`: {why}")]
     Override {
@@ -176,6 +185,7 @@ impl ConfigError {
             | ConfigError::PerWheelLength { key, .. }
             | ConfigError::Table { key, .. }
             | ConfigError::Csv { key, .. }
+            | ConfigError::Track { key, .. }
             | ConfigError::Path { key, .. }
             | ConfigError::Invalid { key, .. } => vec![key.clone()],
             ConfigError::BothAngleUnits { key } => vec![key.clone(), format!("{key}_deg")],

@@ -19,6 +19,7 @@ mod overrides;
 mod path;
 mod reader;
 mod simulation;
+mod track;
 pub mod units;
 mod vehicle;
 
@@ -33,13 +34,14 @@ use vehicle::read_vehicle;
 use reader::unknown_hint;
 use std::path::{Path, PathBuf};
 use toml::{Table, Value};
+use vdsim::path::track::Track;
 use vdsim::{Simulation, Simulator, Speed, Vehicle};
 use vdsim_analysis::speed_profile::{ProfileLimits, speed_profile};
 
 /// The built-in configuration: the handout's Simulation #1.
 pub const BUILTIN_TOML: &str = include_str!("default.toml");
 
-const SECTIONS: [&str; 6] = ["vehicle", "simulation", "initial", "driver", "path", "log"];
+const SECTIONS: [&str; 7] = ["vehicle", "simulation", "initial", "driver", "path", "track", "log"];
 use vdsim::catalogue as keys;
 
 /// The keys of `section` known with `selections`, as the reader's lists take
@@ -72,6 +74,12 @@ pub struct Config {
     pub output_format: crate::OutputFormat,
     /// `[log]`: the measured drive the run replays and is compared with.
     pub log: Option<log::LogReplay>,
+    /// `[track]`: the race track, if any.
+    pub track: Option<Track>,
+    /// The speed profile's and the lap's limits (`simulation.mu_profile`,
+    /// `v_max`, `ax_max`, `ax_min`, `gg_exponent`, `ggv`, `drive_limit`,
+    /// `P_max`).
+    pub lap_limits: ProfileLimits,
 }
 
 /// A `.tir` property file a config read.
@@ -210,16 +218,11 @@ impl Config {
         let (vehicle, vehicle_res, tire_files) = read_vehicle(vehicle_table, base_dir)?;
         let (mut simulation, mut simulation_res, profile, output_format, from_data) =
             read_simulation(section("simulation").unwrap_or(&empty), base_dir)?;
-        let path_res = match section("path") {
-            Some(table) => {
-                let (path, resolved) = path::read_path(table, base_dir, &vehicle, &simulation)?;
-                simulation.path = Some(path);
-                Some(resolved)
-            }
-            None => None,
-        };
-        if let Some(limits) = profile {
-            simulation.speed = profile_speed(&simulation, &vehicle, &limits)?;
+        let (track, track_res, path_res) =
+            read_track_and_path(section("track"), section("path"), base_dir, &vehicle, &mut simulation)?;
+        let (along_path, lap_limits) = profile;
+        if along_path {
+            simulation.speed = profile_speed(&simulation, &vehicle, &lap_limits)?;
         }
         let (initial, initial_res) = read_initial(section("initial").unwrap_or(&empty), simulation.longitudinal)?;
         let (driver, driver_res) = match driver_table {
@@ -239,6 +242,7 @@ impl Config {
             ("initial", Some(initial_res)),
             ("driver", driver_table.map(|_| driver_res)),
             ("path", path_res),
+            ("track", track_res),
         ];
         let mut resolved: Table =
             sections.into_iter().filter_map(|(k, t)| Some((k.to_string(), Value::Table(t?)))).collect();
@@ -247,13 +251,64 @@ impl Config {
             replay
         });
         let name = name.to_string();
-        Ok(Config { simulator, resolved, name, source: None, overrides: Vec::new(), tire_files, log, output_format })
+        Ok(Config {
+            simulator,
+            resolved,
+            name,
+            source: None,
+            overrides: Vec::new(),
+            tire_files,
+            log,
+            output_format,
+            track,
+            lap_limits,
+        })
+    }
+
+    /// The car of the lap simulation: the vehicle's mass, drag and rolling
+    /// resistance, its tires' least peak friction (as `speed = "profile"`
+    /// uses), within [`Config::lap_limits`].
+    pub fn lap_car(&self) -> vdsim_analysis::lap::LapCar {
+        let sim = &self.simulator;
+        let mu = vdsim_analysis::grip::least_peak_friction(sim.vehicle(), sim.simulation(), sim.tire());
+        self.lap_limits.lap_car(sim.vehicle(), mu, sim.simulation().g)
     }
 
     /// The resolved configuration as TOML text.
     pub fn resolved_toml(&self) -> String {
         toml::to_string(&self.resolved).unwrap_or_default()
     }
+}
+
+/// The track, and the resolved `[track]` and `[path]` sections.
+type TrackAndPath = (Option<Track>, Option<Table>, Option<Table>);
+
+/// `[track]` and `[path]` (their tables, if given): the track, and the
+/// path into `simulation` (without a `[path]`, the track's centre line);
+/// the sections' resolved tables.
+fn read_track_and_path(
+    track: Option<&Table>,
+    path: Option<&Table>,
+    base_dir: &Path,
+    vehicle: &Vehicle,
+    simulation: &mut Simulation,
+) -> Result<TrackAndPath, ConfigError> {
+    let (track, track_res) = match track {
+        Some(table) => track::read_track(table, base_dir).map(|(t, r)| (Some(t), Some(r)))?,
+        None => (None, None),
+    };
+    let path_res = match path {
+        Some(table) => {
+            let (path, resolved) = path::read_path(table, base_dir, vehicle, simulation)?;
+            simulation.path = Some(path);
+            Some(resolved)
+        }
+        None => {
+            simulation.path = track.as_ref().map(|t| std::sync::Arc::new(t.centre().clone()));
+            None
+        }
+    };
+    Ok((track, track_res, path_res))
 }
 
 /// The `[vehicle]` section, and `[driver]` (required if `needs_driver`).
@@ -300,7 +355,7 @@ fn profile_speed(simulation: &Simulation, vehicle: &Vehicle, limits: &ProfileLim
     })?;
     let tire = simulation.tmodel.build(vehicle, simulation.g)?;
     let mu = vdsim_analysis::grip::least_peak_friction(vehicle, simulation, &*tire);
-    Ok(Speed::AlongPath(speed_profile(path, mu, simulation.g, limits)))
+    Ok(Speed::AlongPath(speed_profile(path, &limits.lap_car(vehicle, mu, simulation.g))))
 }
 
 /// Each channel the log compares is a column the run records.

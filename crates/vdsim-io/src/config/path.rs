@@ -31,14 +31,19 @@ fn path_error(key: String) -> impl FnOnce(PathError) -> ConfigError {
     move |source| ConfigError::Path { key, source }
 }
 
-/// A path from a CSV file: columns E and N (a spline through them), or
-/// else s and K (the pose integrated from the origin heading along E).
+/// A path from a CSV file: columns E and N (a spline through them), or x
+/// and y (a `vdsim raceline` line), or else s and K (the pose integrated from the origin heading along E).
 fn from_file(s: &mut Section, file: &str, base_dir: &FsPath) -> Result<Path, ConfigError> {
     let closed = s.bool_or("closed", false)?;
     let full = base_dir.join(file);
     let key = s.key("file");
     let located = format!("{key} ({})", full.display());
-    match read_columns(&full, &["E", "N"]) {
+    let points = match read_columns(&full, &["E", "N"]) {
+        // Not E, N: then x, y (a raceline.csv), or else the first complaint.
+        Err(first @ CsvError::MissingColumn { .. }) => read_columns(&full, &["x", "y"]).map_err(|_| first),
+        other => other,
+    };
+    match points {
         Ok(cols) => vdsim::path::spline::through_points(&cols[0], &cols[1], closed).map_err(path_error(located)),
         Err(first @ CsvError::MissingColumn { .. }) => {
             // Not E, N: then s and K, or else the first complaint (E, N are the usual form).

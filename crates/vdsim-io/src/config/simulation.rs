@@ -13,14 +13,44 @@ use vdsim::{
 };
 use vdsim_analysis::speed_profile::ProfileLimits;
 
-/// The limits of `speed = "profile"` (defaults of [`ProfileLimits`]).
-fn read_profile_limits(s: &mut Section) -> Result<ProfileLimits, ConfigError> {
+/// A table against speed from the CSV file `file` (relative to
+/// `base_dir`): the column `v_mps` and the columns `names`, for the key
+/// `key`; speeds increasing, values finite and > 0.
+fn speed_table(key: String, base_dir: &Path, file: &str, names: &[&str]) -> Result<Vec<Table1D>, ConfigError> {
+    let mut all = vec!["v_mps"];
+    all.extend_from_slice(names);
+    let cols =
+        read_columns(&base_dir.join(file), &all).map_err(|source| ConfigError::Csv { key: key.clone(), source })?;
+    for (name, col) in all.iter().zip(&cols).skip(1) {
+        if let Some(&v) = col.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+            return Err(ConfigError::Param(vdsim::ParamError::OutOfRange {
+                key: format!("{key} ({file}, column {name})"),
+                value: v,
+                requirement: "finite and > 0 (m/s^2)",
+            }));
+        }
+    }
+    cols[1..]
+        .iter()
+        .map(|c| {
+            Table1D::new(cols[0].clone(), c.clone()).map_err(|source| ConfigError::Table { key: key.clone(), source })
+        })
+        .collect()
+}
+
+/// The limits of the speed profile and the lap (defaults of
+/// [`ProfileLimits`]), read whatever the speed: `vdsim raceline` laps
+/// with them too.
+fn read_profile_limits(s: &mut Section, base_dir: &Path) -> Result<ProfileLimits, ConfigError> {
     let d = ProfileLimits::default();
-    let limits = ProfileLimits {
+    let mut limits = ProfileLimits {
         mu_profile: s.f64_or("mu_profile", d.mu_profile)?,
         v_max: s.f64_or("v_max", d.v_max)?,
         ax_max: s.f64_or("ax_max", d.ax_max)?,
         ax_min: s.f64_or("ax_min", d.ax_min)?,
+        gg_exponent: s.f64_or("gg_exponent", d.gg_exponent)?,
+        power: s.opt_f64("P_max")?,
+        ..d
     };
     let bad = |key: &str, value: f64, requirement: &'static str| {
         ConfigError::Param(vdsim::ParamError::OutOfRange { key: s.key(key), value, requirement })
@@ -28,13 +58,24 @@ fn read_profile_limits(s: &mut Section) -> Result<ProfileLimits, ConfigError> {
     if !(limits.mu_profile > 0.0 && limits.mu_profile <= 1.0) {
         return Err(bad("mu_profile", limits.mu_profile, "in (0, 1]"));
     }
-    for (key, v) in [("v_max", limits.v_max), ("ax_max", limits.ax_max)] {
+    if !(1.0..=2.0).contains(&limits.gg_exponent) {
+        return Err(bad("gg_exponent", limits.gg_exponent, "in [1, 2] (1 a diamond, 2 an ellipse)"));
+    }
+    for (key, v) in [("v_max", limits.v_max), ("ax_max", limits.ax_max), ("P_max", limits.power.unwrap_or(1.0))] {
         if !(v.is_finite() && v > 0.0) {
             return Err(bad(key, v, "finite and > 0"));
         }
     }
     if !(limits.ax_min.is_finite() && limits.ax_min < 0.0) {
         return Err(bad("ax_min", limits.ax_min, "finite and < 0 (m/s^2, braking)"));
+    }
+    if let Some(file) = s.opt_string("ggv")? {
+        let mut t = speed_table(s.key("ggv"), base_dir, &file, &["ax_max_mps2", "ay_max_mps2"])?.into_iter();
+        limits.ggv = t.next().zip(t.next());
+    }
+    if let Some(file) = s.opt_string("drive_limit")? {
+        let t = speed_table(s.key("drive_limit"), base_dir, &file, &["ax_max_machines_mps2"])?;
+        limits.drive_limit = t.into_iter().next();
     }
     Ok(limits)
 }
@@ -52,9 +93,10 @@ fn read_tolerances(s: &mut Section, integrator: IntegratorKind) -> Result<Tolera
     Ok(tolerances)
 }
 
-/// `[simulation]`: the structure, its resolved table, the speed profile's
-/// limits (`speed = "profile"`) and the history's format.
-pub(super) type SimulationRead = (Simulation, Table, Option<ProfileLimits>, crate::OutputFormat, FromData);
+/// `[simulation]`: the structure, its resolved table, whether the speed is
+/// the profile (`speed = "profile"`) and the profile's and the lap's
+/// limits, and the history's format.
+pub(super) type SimulationRead = (Simulation, Table, (bool, ProfileLimits), crate::OutputFormat, FromData);
 
 pub(super) fn read_simulation(table: &Table, base_dir: &Path) -> Result<SimulationRead, ConfigError> {
     let d = Simulation::default();
@@ -62,8 +104,7 @@ pub(super) fn read_simulation(table: &Table, base_dir: &Path) -> Result<Simulati
     let vmodel = s.choice("vmodel", "vehicle model", &VehicleModel::CHOICES, Some("bike"), VehicleModel::name)?;
     let tmodel = s.choice("tmodel", "tire model", &TireModel::CHOICES, Some("linear"), TireModel::name)?;
     let speed = read_speed(&mut s, base_dir)?;
-    let profile = if speed.is_none() { Some(read_profile_limits(&mut s)?) } else { None };
-    // The profile is built once the path is known.
+    let profile = (speed.is_none(), read_profile_limits(&mut s, base_dir)?); // built once the path is known
     let speed = speed.unwrap_or(Speed::Constant(1.0));
     let g = s.f64_or("g", d.g)?;
     let dt = s.f64_or("dt", d.dt)?;
@@ -112,7 +153,7 @@ pub(super) fn read_simulation(table: &Table, base_dir: &Path) -> Result<Simulati
         record,
     };
     let from_data = FromData { start: start_from_data, end: end_from_data };
-    let resolved = finish(s, integrator, profile.is_some())?;
+    let resolved = finish(s, integrator, profile.0)?;
     Ok((simulation, resolved, profile, output_format, from_data))
 }
 

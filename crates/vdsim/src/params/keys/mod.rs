@@ -5,4 +5,4 @@
 pub use crate::key::{Fallback, Key, Kind};
 
 mod tables;
-pub use tables::{DRIVER, INITIAL, LOG, PATH, SIMULATION, VEHICLE};
+pub use tables::{DRIVER, INITIAL, LOG, PATH, SIMULATION, TRACK, VEHICLE};

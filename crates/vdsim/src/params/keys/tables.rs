@@ -32,11 +32,10 @@ pub const VEHICLE: [Key; 16] = [
 
 const INTEGRATORS: &[&str] = &["euler", "heun", "rk4", "dopri5"];
 const DOPRI5: &[(&str, &str)] = &[("integrator", "dopri5")];
-const PROFILE: &[(&str, &str)] = &[("speed", "profile")];
 
 /// `[simulation]`.
 #[rustfmt::skip]
-pub const SIMULATION: [Key; 28] = [
+pub const SIMULATION: [Key; 32] = [
     Key::new("simulation", "vmodel", Choice(&["bike", "fourwheel"]), "", Value("\"bike\""), "", "vehicle model"),
     Key::new("simulation", "tmodel", Choice(&["linear", "fiala", "fiala_coupled", "pacejka"]), "", Value("\"linear\""), "", "tire model"),
     Key::new("simulation", "speed", Other, "m/s", Value("20.0"), "finite and > 0", "forward speed Ux: a number, a table { t = [...], Ux = [...] } or { s = [...], Ux = [...] } (or from a file), or \"profile\" (the friction-limited speed along the path)"),
@@ -61,10 +60,14 @@ pub const SIMULATION: [Key; 28] = [
     Key::new("simulation", "h_max", Number, "s", Absent, POSITIVE, "largest step of the adaptive method (absent: no bound)").with(DOPRI5),
     Key::new("simulation", "h_init", Number, "s", Absent, POSITIVE, "first step of the adaptive method (absent: chosen from the problem)").with(DOPRI5),
     Key::new("simulation", "stop_when_stiff", Flag, "", Value("true"), "", "stop a run the adaptive method finds stiff").with(DOPRI5),
-    Key::new("simulation", "mu_profile", Number, "1", Value("0.9"), "in (0, 1]", "share of the friction the speed profile uses").with(PROFILE),
-    Key::new("simulation", "v_max", Number, "m/s", Value("50.0"), POSITIVE, "the speed profile's top speed").with(PROFILE),
-    Key::new("simulation", "ax_max", Number, "m/s^2", Value("3.0"), POSITIVE, "the speed profile's largest acceleration").with(PROFILE),
-    Key::new("simulation", "ax_min", Number, "m/s^2", Value("-8.0"), "finite and < 0", "the speed profile's largest braking (negative)").with(PROFILE),
+    Key::new("simulation", "mu_profile", Number, "1", Value("0.9"), "in (0, 1]", "share of the tires' friction the speed profile and the lap use"),
+    Key::new("simulation", "v_max", Number, "m/s", Value("50.0"), POSITIVE, "the speed profile's and the lap's top speed"),
+    Key::new("simulation", "ax_max", Number, "m/s^2", Value("3.0"), POSITIVE, "the speed profile's and the lap's largest drive acceleration"),
+    Key::new("simulation", "ax_min", Number, "m/s^2", Value("-8.0"), "finite and < 0", "the speed profile's and the lap's largest braking (negative)"),
+    Key::new("simulation", "gg_exponent", Number, "1", Value("2.0"), "in [1, 2]", "the g-g limit's combination exponent: 1 a diamond, 2 an ellipse (profile and lap)"),
+    Key::new("simulation", "ggv", File, "", Absent, "CSV v_mps, ax_max_mps2, ay_max_mps2", "a g-g-v table in place of mu_profile times the tires' friction (profile and lap)"),
+    Key::new("simulation", "drive_limit", File, "", Absent, "CSV v_mps, ax_max_machines_mps2", "the drive's largest acceleration against speed, in place of ax_max (profile and lap)"),
+    Key::new("simulation", "P_max", Number, "W", Absent, POSITIVE, "the drive's largest power: a <= P_max / (m v) (profile and lap; absent: no limit)"),
 ];
 
 /// `[initial]`: the state at the start.
@@ -95,11 +98,18 @@ const SHAPE_CHOICES: &[&str] = &["straight", "circle", "iso3888-1", "iso3888-2"]
 #[rustfmt::skip]
 pub const PATH: [Key; 6] = [
     Key::new("path", "shape", Choice(SHAPE_CHOICES), "", Absent, "", "a built-in path (or give a file)"),
-    Key::new("path", "file", File, "", Absent, "", "a CSV path: columns E, N (m), or s (m) and K (1/m)"),
+    Key::new("path", "file", File, "", Absent, "", "a CSV path: columns E, N (m) (or x, y: a raceline.csv), or s (m) and K (1/m)"),
     Key::new("path", "length", Number, "m", Value("1000.0"), POSITIVE, "length of the straight").with(&[("shape", "straight")]),
     Key::new("path", "radius", Number, "m", Required, "finite, not 0", "radius of the circle; positive turns left").with(&[("shape", "circle")]),
     Key::new("path", "line", Choice(&["centre", "least_curvature"]), "", Value("\"centre\""), "", "the line through the lane change's lanes").with(&[("shape", "iso3888-1"), ("shape", "iso3888-2")]),
     Key::new("path", "closed", Flag, "", Value("false"), "", "a path file is a closed track (s wraps around)"),
+];
+
+/// `[track]`: a race track (centre line and widths).
+#[rustfmt::skip]
+pub const TRACK: [Key; 2] = [
+    Key::new("track", "file", File, "", Required, "", "the track, a CSV of x_m, y_m, w_tr_right_m, w_tr_left_m (the race-track database's format)"),
+    Key::new("track", "closed", Flag, "", Value("true"), "", "the track is a closed circuit"),
 ];
 
 /// `[log]`: a measured drive to replay and compare with.

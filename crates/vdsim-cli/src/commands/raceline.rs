@@ -1,0 +1,114 @@
+//! `vdsim raceline CFG --track FILE --method ...`: a racing line on a
+//! closed track and the lap the config's car drives on it.
+
+use super::{
+    figure_format, load_vehicle_config, make_output_folder, parse_overrides, print_written, replace_plots,
+    retire_earlier,
+};
+use crate::Failure;
+use crate::args::{LineMethod, RacelineArgs};
+use anyhow::anyhow;
+use serde_json::json;
+use std::path::PathBuf;
+use std::time::Instant;
+use vdsim::display::short;
+use vdsim::path::track::Track;
+use vdsim_analysis::raceline::{Method, RacelineError, RacelineSettings, optimise};
+use vdsim_io::raceline_files::{raceline_csv, raceline_json};
+use vdsim_io::{Config, write_atomic, write_json};
+
+/// The track: `--track`, else the config's `[track]`; and how to name it.
+fn the_track(args: &RacelineArgs, config: &Config) -> Result<(Track, String), Failure> {
+    match (&args.track, &config.track) {
+        (Some(file), _) => {
+            let track = vdsim_io::track_csv::read_track(file, true).map_err(Failure::input)?;
+            Ok((track, file.display().to_string()))
+        }
+        (None, Some(track)) => {
+            let file = config.resolved.get("track").and_then(|t| t.get("file")).and_then(|f| f.as_str());
+            Ok((track.clone(), file.unwrap_or("[track]").to_string()))
+        }
+        (None, None) => Err(Failure::input(anyhow!(
+            "no track: give --track FILE (a CSV of x_m, y_m, w_tr_right_m, w_tr_left_m) or a [track] in the config"
+        ))),
+    }
+}
+
+/// The settings from the arguments and the car's width.
+fn settings(args: &RacelineArgs, config: &Config) -> Result<RacelineSettings, Failure> {
+    let width_opt = match (args.width_opt, config.simulator.vehicle().width) {
+        (Some(w), _) if w.is_finite() && w > 0.0 => w,
+        (Some(w), _) => return Err(Failure::input(anyhow!("--width-opt {w}: must be finite and > 0 (m)"))),
+        (None, Some(width)) => width + 1.4,
+        (None, None) => {
+            return Err(Failure::input(anyhow!(
+                "the line keeps the car's width and a margin clear of the edges: give vehicle.width (m; \
+                 --width-opt is then vehicle.width + 1.4 m) or --width-opt"
+            )));
+        }
+    };
+    if !(args.spacing.is_finite() && args.spacing >= 0.5 && args.spacing <= 50.0) {
+        return Err(Failure::input(anyhow!("--spacing {}: must be between 0.5 and 50 (m)", args.spacing)));
+    }
+    Ok(RacelineSettings { width_opt, spacing: args.spacing, ..RacelineSettings::for_width(0.0) })
+}
+
+/// Finds the line, writes its files and figures, prints what it came to.
+pub fn raceline(args: &RacelineArgs) -> Result<(), Failure> {
+    let overrides = parse_overrides(&args.set.set)?;
+    let config = load_vehicle_config(args.config.as_deref(), &overrides)?;
+    let (track, track_name) = the_track(args, &config)?;
+    let settings = settings(args, &config)?;
+    let method = match args.method {
+        LineMethod::Shortest => Method::Shortest,
+        LineMethod::MinCurvature => Method::MinCurvature,
+    };
+    let car = config.lap_car();
+    let start = Instant::now();
+    let line = optimise(&track, &car, method, &settings).map_err(|e| match e {
+        RacelineError::Narrow { .. } | RacelineError::Open => Failure::input(e),
+        other => Failure::run(other),
+    })?;
+    let seconds = start.elapsed().as_secs_f64();
+    let out = args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-raceline", config.name)));
+    make_output_folder(&out)?;
+    retire_earlier(&out, &["raceline.csv", "raceline.json"], &[]).map_err(Failure::run)?;
+    let track_json = json!({
+        "file": track_name,
+        "length_m": track.length(),
+        "points": track.points().0.len(),
+    });
+    let report = raceline_json(&line, &car, &settings, &track_json, seconds);
+    let csv = raceline_csv(&line);
+    let mut files = vec![out.join("raceline.csv"), out.join("raceline.json")];
+    write_atomic(&files[0], |w| w.write_all(csv.as_bytes())).map_err(Failure::run)?;
+    write_json(&report, &files[1]).map_err(Failure::run)?;
+    let [s, east, north, _, kappa] = &line.samples;
+    let data = vdsim_plot::track_figures::LineData {
+        s,
+        east,
+        north,
+        kappa,
+        v: &line.lap.v,
+        ax: &line.lap.ax,
+        ay: &line.lap.ay,
+    };
+    let title = format!("{} line, {}", method.name(), config.name);
+    let figures = vdsim_plot::track_figures::raceline_figures(&track, &data, &car, &title);
+    let written = replace_plots(&out.join("plots"), &figures, figure_format(args.plot), args.figures.size)
+        .map_err(Failure::run)?;
+    files.extend(written.map(|(f, _)| f).unwrap_or_default());
+    println!(
+        "{} line on {track_name}: lap {} s over {} m (v {} to {} m/s); {} programs in {} s, the line at least {} m from the edges",
+        method.name(),
+        short((line.lap.lap_time * 1000.0).round() / 1000.0),
+        short((line.path.length() * 10.0).round() / 10.0),
+        short((report["v_min_mps"].as_f64().unwrap_or(0.0) * 10.0).round() / 10.0),
+        short((report["v_max_mps"].as_f64().unwrap_or(0.0) * 10.0).round() / 10.0),
+        line.iterations,
+        short((seconds * 1000.0).round() / 1000.0),
+        short((line.clearance * 100.0).round() / 100.0),
+    );
+    print_written(&out, &files);
+    Ok(())
+}
