@@ -1,18 +1,19 @@
-//! The minimum-curvature line (Heilmeier et al., "Minimum curvature
+//! The minimum-curvature line (after Heilmeier et al., "Minimum curvature
 //! trajectory planning and control for an autonomous race car", Vehicle
 //! System Dynamics 58(10), 2020, sec. 3): the closed line through the
 //! points Q_i = R_i + alpha_i n_i, offsets alpha_i along the centre line's
 //! normals at its stations, that minimises the integral of the squared
-//! curvature, by a sequence of quadratic programs.
+//! curvature, int K^2 ds, by a sequence of quadratic programs.
 //!
-//! Each program holds the line's first derivatives Q'_i at the last
-//! solution (the paper's linearisation), so that the curvature
-//! K_i = (x'_i y''_i - y'_i x''_i) / |Q'_i|^3 is linear in the second
-//! derivatives M_i, themselves tied to the offsets by the spline's equations
-//! (see [`super::ring`]). Variables alpha, M_x, M_y (3n); the program is
+//! The spline's second derivatives M_i are variables, tied to the offsets
+//! by its equations (see [`super::ring`]); its first derivatives
+//! Q'_i = (Q_i+1 - Q_i) / h - h (2 M_i + M_i+1) / 6 are linear in them too.
+//! Each program linearises the curvature K_i = (x'_i M_y,i - y'_i M_x,i) /
+//! |Q'_i|^3 about the last solution in all of them (Gauss-Newton). Variables
+//! alpha, M_x, M_y (3n); the program is
 //!
 //! ```text
-//! minimise   sum_i  h |Q'_i| K_i^2                    (the integral of K^2 ds)
+//! minimise   sum_i  h |Q'_i| (K_i,0 + g_i . (z - z_0))^2      (int K^2 ds)
 //! subject to (h^2 / 6) (M_i-1 + 4 M_i + M_i+1) - D2(n alpha)_i = D2(R)_i   (x and y)
 //!            lo_i <= alpha_i <= hi_i
 //!            lo_i+1/2 <= n_i+1/2 . (Q_i+1/2 - R_i+1/2) <= hi_i+1/2
@@ -21,16 +22,68 @@
 //! with D2 the cyclic second difference and lo, hi the track's room at
 //! half `width_opt` from each edge, at each station and halfway to the
 //! next, where the spline is at Q_i+1/2 = (Q_i + Q_i+1) / 2 - h^2 (M_i +
-//! M_i+1) / 16 (linear in the variables too). The paper re-centres its reference on
-//! each solution; here the offsets stay along the centre line's normals
-//! (the bounds stay exact) and only the linearisation moves. It is repeated
-//! until the curvature of the solution's spline is within the tolerance of
-//! the linearised curvature the program minimised.
+//! M_i+1) / 16 (linear in the variables too). A step that does not lower
+//! the integral is halved. The programs repeat until the curvature of the
+//! solution's spline is within the tolerance of its linearisation.
+//!
+//! The paper (and TUM's optimiser) holds Q' at the reference instead, so
+//! that K is linear in M alone. That linearisation grows the curvature of
+//! a line moved outwards (its M grows with the radius, its Q' is held) and
+//! so leans every corner's line inwards: on a ring 60 m in radius and 6 m
+//! wide each side TUM's optimiser (`mincurv` and `mincurv_iqp`) puts the
+//! line on the inner limit, 55.7 m, where the least curvature is the outer,
+//! 64.3 m. Its lines are shorter and, for lap time, often quicker; this one
+//! is the minimum of the integral its name says.
 
 use super::qp::Program;
 use super::reference::Reference;
 use super::ring::Ring;
 use super::{RacelineError, Solved};
+
+/// The curvature at knot i of the line with offsets z = (alpha, M_x,
+/// M_y) linearised about `at` (the line of the last solution):
+/// K ~ K0 + g . (z - z0), as (terms g, constant K0 - g . z0). K = (x' M_y -
+/// y' M_x) / |Q'|^3 with Q'_i = (Q_i+1 - Q_i) / h - h (2 M_i + M_i+1) / 6
+/// and Q = R + n alpha, all linear in z: dK/dx' = M_y / s^3 - 3 K x' / s^2,
+/// dK/dy' = -M_x / s^3 - 3 K y' / s^2, dK/dM_x = -y' / s^3, dK/dM_y = x' / s^3.
+fn curvature_terms(rf: &Reference, at: &Ring, about: &[f64], i: usize) -> ([(usize, f64); 6], f64) {
+    let n = rf.len();
+    let (h, q) = (rf.h, (i + 1) % n);
+    let (dx, dy) = at.tangent(i);
+    let s = dx.hypot(dy);
+    let k0 = at.curvature(i);
+    let (g_dx, g_dy) =
+        (at.my[i] / s.powi(3) - 3.0 * k0 * dx / (s * s), -at.mx[i] / s.powi(3) - 3.0 * k0 * dy / (s * s));
+    let (g_mx, g_my) = (-dy / s.powi(3), dx / s.powi(3));
+    let terms = [
+        (i, -(g_dx * rf.nx[i] + g_dy * rf.ny[i]) / h),
+        (q, (g_dx * rf.nx[q] + g_dy * rf.ny[q]) / h),
+        (n + i, g_mx - g_dx * h / 3.0),
+        (n + q, -g_dx * h / 6.0),
+        (2 * n + i, g_my - g_dy * h / 3.0),
+        (2 * n + q, -g_dy * h / 6.0),
+    ];
+    let z0 = |j: usize| match j / n {
+        0 => about[j],
+        1 => at.mx[j - n],
+        _ => at.my[j - 2 * n],
+    };
+    let constant = k0 - terms.iter().map(|&(j, g)| g * z0(j)).sum::<f64>();
+    (terms, constant)
+}
+
+/// The integral of K^2 ds over the line with offsets `alpha`: sum_i h |Q'_i| K_i^2.
+fn bending(rf: &Reference, alpha: &[f64]) -> f64 {
+    let line = Ring::new(rf.xs(alpha), rf.ys(alpha), rf.h);
+    (0..rf.len())
+        .map(|i| {
+            rf.h * {
+                let (dx, dy) = line.tangent(i);
+                dx.hypot(dy)
+            } * line.curvature(i).powi(2)
+        })
+        .sum()
+}
 
 /// One program about the line with offsets `about`; its offsets and the
 /// largest gap between its linearised and its true curvature, 1/m.
@@ -41,15 +94,17 @@ fn step(rf: &Reference, about: &[f64]) -> Result<(Vec<f64>, f64), RacelineError>
     // Variables: alpha_i at i, M_x,i at n + i, M_y,i at 2n + i.
     let (a, mx, my) = (|i: usize| i, |i: usize| n + i, |i: usize| 2 * n + i);
     let mut pb = Program::new(3 * n);
-    let (prev, next) = (|i: usize| (i + n - 1) % n, |i: usize| (i + 1) % n);
+    let prev = |i: usize| (i + n - 1) % n;
     let mut linear = Vec::with_capacity(n);
     for i in 0..n {
-        let (dx, dy) = at.tangent(i);
-        let speed = dx.hypot(dy);
-        let (c, d) = (dx / speed.powi(3), dy / speed.powi(3));
-        linear.push((c, d));
-        pb.add_square(&[(my(i), c), (mx(i), -d)], h * speed);
-        let (p, q) = (prev(i), next(i));
+        let (terms, constant) = curvature_terms(rf, &at, about, i);
+        let w = h * {
+            let (dx, dy) = at.tangent(i);
+            dx.hypot(dy)
+        };
+        pb.add_affine_square(&terms, constant, w);
+        linear.push((terms, constant));
+        let (p, q) = (prev(i), (i + 1) % n);
         let k = h * h / 6.0;
         for (first, normal, centre) in [(n, &rf.nx, &rf.x), (2 * n, &rf.ny, &rf.y)] {
             let rhs = centre[q] - 2.0 * centre[i] + centre[p];
@@ -87,12 +142,26 @@ fn step(rf: &Reference, about: &[f64]) -> Result<(Vec<f64>, f64), RacelineError>
         pb.le.push(&negated, centre - m.lo);
     }
     let x = pb.solve().map_err(|e| RacelineError::Solver { method: "min-curvature", status: e.0 })?;
-    let alpha: Vec<f64> = (0..n).map(|i| x[a(i)].clamp(rf.lo[i], rf.hi[i])).collect();
+    let mut alpha: Vec<f64> = (0..n).map(|i| x[a(i)].clamp(rf.lo[i], rf.hi[i])).collect();
+    // Gauss-Newton's step, halved while it does not lower the true
+    // integral (a convex mix of two feasible lines is feasible).
+    let before = bending(rf, about);
+    for _ in 0..8 {
+        if bending(rf, &alpha) <= before * (1.0 + 1e-12) {
+            break;
+        }
+        alpha = alpha.iter().zip(about).map(|(new, old)| 0.5 * (new + old)).collect();
+    }
     let line = Ring::new(rf.xs(&alpha), rf.ys(&alpha), h);
+    let z = |j: usize| match j / n {
+        0 => alpha[j],
+        1 => line.mx[j - n],
+        _ => line.my[j - 2 * n],
+    };
     let gap = (0..n)
         .map(|i| {
-            let (c, d) = linear[i];
-            (c * x[my(i)] - d * x[mx(i)] - line.curvature(i)).abs()
+            let (terms, constant) = &linear[i];
+            (constant + terms.iter().map(|&(j, g)| g * z(j)).sum::<f64>() - line.curvature(i)).abs()
         })
         .fold(0.0, f64::max);
     Ok((alpha, gap))

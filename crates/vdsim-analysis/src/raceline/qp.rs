@@ -78,6 +78,15 @@ impl Program {
         }
     }
 
+    /// Adds w (sum_k a_k x_k + c)^2 to the objective (constant aside: P
+    /// gains 2 w a a^T, q gains 2 w c a).
+    pub fn add_affine_square(&mut self, terms: &[(usize, f64)], c: f64, w: f64) {
+        self.add_square(terms, w);
+        for &(i, a) in terms {
+            self.q[i] += 2.0 * w * c * a;
+        }
+    }
+
     /// Solves; the solution x, or the solver's status.
     pub fn solve(&self) -> Result<Vec<f64>, Unsolved> {
         let mut upper = std::collections::BTreeMap::<(usize, usize), f64>::new();

@@ -5,6 +5,7 @@
 mod equilibria;
 mod linear_bicycle;
 mod path_following;
+mod raceline;
 mod rollover;
 mod stability_guard;
 mod standard;

@@ -183,7 +183,7 @@ pub fn curvature_range(track: &Track) -> (f64, f64) {
 pub fn describe(track: &Track) -> String {
     format!(
         "{} m centre line through {} points{}",
-        short(track.length()),
+        short((track.length() * 10.0).round() / 10.0),
         track.points.0.len(),
         if track.is_closed() { ", closed" } else { "" }
     )
