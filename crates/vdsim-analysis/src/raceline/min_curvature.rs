@@ -46,7 +46,7 @@ use super::{RacelineError, Solved};
 /// y' M_x) / |Q'|^3 with Q'_i = (Q_i+1 - Q_i) / h - h (2 M_i + M_i+1) / 6
 /// and Q = R + n alpha, all linear in z: dK/dx' = M_y / s^3 - 3 K x' / s^2,
 /// dK/dy' = -M_x / s^3 - 3 K y' / s^2, dK/dM_x = -y' / s^3, dK/dM_y = x' / s^3.
-fn curvature_terms(rf: &Reference, at: &Ring, about: &[f64], i: usize) -> ([(usize, f64); 6], f64) {
+pub(super) fn curvature_terms(rf: &Reference, at: &Ring, about: &[f64], i: usize) -> ([(usize, f64); 6], f64) {
     let n = rf.len();
     let (h, q) = (rf.h, (i + 1) % n);
     let (dx, dy) = at.tangent(i);
@@ -85,26 +85,15 @@ fn bending(rf: &Reference, alpha: &[f64]) -> f64 {
         .sum()
 }
 
-/// One program about the line with offsets `about`; its offsets and the
-/// largest gap between its linearised and its true curvature, 1/m.
-fn step(rf: &Reference, about: &[f64]) -> Result<(Vec<f64>, f64), RacelineError> {
+/// The line's constraints in the variables z = (alpha, M_x, M_y): the
+/// spline's equations, and the room at each station and halfway to the
+/// next.
+pub(super) fn constrain(rf: &Reference, pb: &mut Program) {
     let n = rf.len();
     let h = rf.h;
-    let at = Ring::new(rf.xs(about), rf.ys(about), h);
-    // Variables: alpha_i at i, M_x,i at n + i, M_y,i at 2n + i.
     let (a, mx, my) = (|i: usize| i, |i: usize| n + i, |i: usize| 2 * n + i);
-    let mut pb = Program::new(3 * n);
-    let prev = |i: usize| (i + n - 1) % n;
-    let mut linear = Vec::with_capacity(n);
     for i in 0..n {
-        let (terms, constant) = curvature_terms(rf, &at, about, i);
-        let w = h * {
-            let (dx, dy) = at.tangent(i);
-            dx.hypot(dy)
-        };
-        pb.add_affine_square(&terms, constant, w);
-        linear.push((terms, constant));
-        let (p, q) = (prev(i), (i + 1) % n);
+        let (p, q) = ((i + n - 1) % n, (i + 1) % n);
         let k = h * h / 6.0;
         for (first, normal, centre) in [(n, &rf.nx, &rf.x), (2 * n, &rf.ny, &rf.y)] {
             let rhs = centre[q] - 2.0 * centre[i] + centre[p];
@@ -141,8 +130,28 @@ fn step(rf: &Reference, about: &[f64]) -> Result<(Vec<f64>, f64), RacelineError>
         let negated: Vec<(usize, f64)> = terms.iter().map(|&(j, v)| (j, -v)).collect();
         pb.le.push(&negated, centre - m.lo);
     }
+}
+
+/// One program about the line with offsets `about`; its offsets and the
+/// largest gap between its linearised and its true curvature, 1/m.
+fn step(rf: &Reference, about: &[f64]) -> Result<(Vec<f64>, f64), RacelineError> {
+    let n = rf.len();
+    let h = rf.h;
+    let at = Ring::new(rf.xs(about), rf.ys(about), h);
+    let mut pb = Program::new(3 * n);
+    let mut linear = Vec::with_capacity(n);
+    for i in 0..n {
+        let (terms, constant) = curvature_terms(rf, &at, about, i);
+        let w = h * {
+            let (dx, dy) = at.tangent(i);
+            dx.hypot(dy)
+        };
+        pb.add_affine_square(&terms, constant, w);
+        linear.push((terms, constant));
+    }
+    constrain(rf, &mut pb);
     let x = pb.solve().map_err(|e| RacelineError::Solver { method: "min-curvature", status: e.0 })?;
-    let mut alpha: Vec<f64> = (0..n).map(|i| x[a(i)].clamp(rf.lo[i], rf.hi[i])).collect();
+    let mut alpha: Vec<f64> = (0..n).map(|i| x[i].clamp(rf.lo[i], rf.hi[i])).collect();
     // Gauss-Newton's step, halved while it does not lower the true
     // integral (a convex mix of two feasible lines is feasible).
     let before = bending(rf, about);

@@ -1,7 +1,7 @@
-//! Racing lines on a closed track: the shortest and the minimum-curvature
-//! line (quadratic programs on the offsets of the centre line's stations,
-//! [`shortest`], [`min_curvature`]), and the lap a car drives on each (the
-//! quasi-steady lap simulation of [`crate::lap`]).
+//! Racing lines on a closed track: the shortest, the minimum-curvature and
+//! the minimum-time line (programs on the offsets of the centre line's
+//! stations, [`shortest`], [`min_curvature`], [`min_time`]), and the lap a
+//! car drives on each (the quasi-steady lap simulation of [`crate::lap`]).
 //!
 //! The line keeps half of `width_opt` (m) from each edge: the car's width
 //! plus a margin (TUM's optimiser uses 3.4 m for its 2 m car). Its stations
@@ -11,6 +11,7 @@
 //! arc length for the lap.
 
 pub mod min_curvature;
+pub mod min_time;
 pub mod qp;
 pub mod reference;
 pub mod ring;
@@ -31,18 +32,22 @@ pub enum Method {
     Shortest,
     /// The line of least integrated squared curvature.
     MinCurvature,
+    /// The line of the quickest lap for the car (from the
+    /// minimum-curvature line).
+    MinTime,
 }
 
 impl Method {
     /// Names, as `--method` takes them.
-    pub const CHOICES: [(&'static str, Method); 2] =
-        [("shortest", Method::Shortest), ("min-curvature", Method::MinCurvature)];
+    pub const CHOICES: [(&'static str, Method); 3] =
+        [("shortest", Method::Shortest), ("min-curvature", Method::MinCurvature), ("min-time", Method::MinTime)];
 
     /// Its name.
     pub fn name(self) -> &'static str {
         match self {
             Method::Shortest => "shortest",
             Method::MinCurvature => "min-curvature",
+            Method::MinTime => "min-time",
         }
     }
 }
@@ -62,12 +67,15 @@ pub struct RacelineSettings {
     /// minimised (min-curvature, 1/m), or its length changes by less
     /// (shortest, m).
     pub tolerance: f64,
+    /// Stop the minimum-time steps when one gains less than this, s.
+    pub time_tolerance: f64,
 }
 
 impl RacelineSettings {
     /// The settings for a car `width` m wide: width_opt = width + 1.4 m
     /// (TUM's 3.4 m for its 2 m car), stations every 3 m, samples every
-    /// 1 m, at most 30 programs, tolerance 1e-4 (1/m or m).
+    /// 1 m, at most 30 programs, tolerance 1e-4 (1/m or m), the
+    /// minimum-time steps until one gains less than 1 ms.
     pub fn for_width(width: f64) -> RacelineSettings {
         RacelineSettings {
             width_opt: width + 1.4,
@@ -75,6 +83,7 @@ impl RacelineSettings {
             output_spacing: 1.0,
             max_iterations: 30,
             tolerance: 1e-4,
+            time_tolerance: 1e-3,
         }
     }
 }
@@ -162,8 +171,30 @@ pub fn optimise(
     let solved = match method {
         Method::Shortest => shortest::solve(&rf, settings.tolerance, settings.max_iterations)?,
         Method::MinCurvature => min_curvature::solve(&rf, settings.tolerance, settings.max_iterations)?,
+        Method::MinTime => {
+            let start = min_curvature::solve(&rf, settings.tolerance, settings.max_iterations)?;
+            min_time::solve(&rf, car, start, settings.time_tolerance, 10 * settings.max_iterations)?
+        }
     };
-    let ring = Ring::new(rf.xs(&solved.alpha), rf.ys(&solved.alpha), rf.h);
+    let mut line = evaluate(track, car, settings, &solved.alpha)?;
+    line.method = method;
+    line.iterations = solved.iterations;
+    line.gap = solved.gap;
+    Ok(line)
+}
+
+/// The line through the offsets `alpha` (m, positive left) at the
+/// stations of `track` (as [`optimise`] places them for `settings`) and the
+/// lap `car` drives on it: for perturbation tests and for lines made
+/// elsewhere. Its method reads `MinCurvature` and its iterations 0.
+pub fn evaluate(
+    track: &Track,
+    car: &LapCar,
+    settings: &RacelineSettings,
+    alpha: &[f64],
+) -> Result<Raceline, RacelineError> {
+    let rf = Reference::new(track, settings.spacing, settings.width_opt)?;
+    let ring = Ring::new(rf.xs(alpha), rf.ys(alpha), rf.h);
     let per_segment = ((rf.h / 0.25).ceil() as usize).max(1);
     let (dx, dy) = ring.dense(per_segment);
     let path = vdsim::path::spline::through_points(&dx, &dy, true)?;
@@ -183,13 +214,13 @@ pub fn optimise(
     }
     let lap = lap_profile(car, &samples[0], &samples[4], path.length(), true, None);
     Ok(Raceline {
-        method,
+        method: Method::MinCurvature,
         path,
-        stations: (rf.s.clone(), solved.alpha),
+        stations: (rf.s.clone(), alpha.to_vec()),
         samples,
         lap,
-        iterations: solved.iterations,
-        gap: solved.gap,
+        iterations: 0,
+        gap: 0.0,
         clearance,
     })
 }

@@ -168,3 +168,55 @@ fn a_track_narrower_than_the_car_is_refused_with_where() {
     let err = optimise(&ring(60.0, 2.0, 2.0), &point_mass(1.0), Method::MinCurvature, &settings(4.5)).unwrap_err();
     assert!(err.to_string().contains("4 m wide") && err.to_string().contains("width_opt = 4.5"), "{err}");
 }
+
+/// The largest lap-time gain (s) of smooth bumps (0.15 m high, about 20 m
+/// long, either way, at 24 places) on `line`'s offsets, inside the room.
+fn best_bump_gain(track: &Track, car: &LapCar, settings: &RacelineSettings, line: &Raceline) -> f64 {
+    let (s, alpha) = &line.stations;
+    let length = track.length();
+    let mut best = 0.0f64;
+    for k in 0..24 {
+        let centre = length * (k as f64 + 0.5) / 24.0;
+        for sign in [-1.0, 1.0] {
+            let bumped: Vec<f64> = s
+                .iter()
+                .zip(alpha)
+                .map(|(&si, &a)| {
+                    let d = (si - centre + length / 2.0).rem_euclid(length) - length / 2.0;
+                    let (wr, wl) = track.widths(si);
+                    let (lo, hi) = (-(wr - settings.width_opt / 2.0), wl - settings.width_opt / 2.0);
+                    (a + sign * 0.15 * (-(d / 10.0).powi(2)).exp()).clamp(lo, hi)
+                })
+                .collect();
+            let lap = vdsim_analysis::raceline::evaluate(track, car, settings, &bumped).unwrap().lap.lap_time;
+            best = best.max(line.lap.lap_time - lap);
+        }
+    }
+    best
+}
+
+#[test]
+fn the_minimum_time_line_is_quicker_and_no_bump_makes_it_quicker_still() {
+    // Drag and a power limit, a diamond: the optimiser's kind of car.
+    let car = LapCar {
+        drag: 0.5,
+        power: Some(120e3),
+        drive: Table1D::constant(6.0),
+        brake: 10.0,
+        exponent: 1.0,
+        v_max: 60.0,
+        ..point_mass(1.1)
+    };
+    let track = closed_circuit();
+    let s = settings(3.0);
+    let curvy = optimise(&track, &car, Method::MinCurvature, &s).unwrap();
+    let quick = optimise(&track, &car, Method::MinTime, &s).unwrap();
+    assert!(quick.lap.lap_time < curvy.lap.lap_time - 0.5, "{} against {}", quick.lap.lap_time, curvy.lap.lap_time);
+    assert!(least_room(&track, &quick) > 1.5 - 0.05);
+    // First-order optimality by perturbation: bumps that gain on the
+    // minimum-curvature line gain (next to) nothing on the minimum-time one.
+    let gain_curvy = best_bump_gain(&track, &car, &s, &curvy);
+    let gain_quick = best_bump_gain(&track, &car, &s, &quick);
+    assert!(gain_curvy > 0.02, "the test's bumps find {gain_curvy} s on the min-curvature line");
+    assert!(gain_quick < 0.1 * gain_curvy && gain_quick < 0.005, "a bump gains {gain_quick} s on the min-time line");
+}

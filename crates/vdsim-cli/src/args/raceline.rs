@@ -30,6 +30,9 @@ pub enum LineMethod {
     Shortest,
     /// The line of least integrated squared curvature (iterated QPs).
     MinCurvature,
+    /// The line of the quickest lap for the config's car (sequential
+    /// linear programs from the minimum-curvature line).
+    MinTime,
 }
 
 /// `vdsim raceline`.

@@ -62,6 +62,7 @@ pub fn raceline(args: &RacelineArgs) -> Result<(), Failure> {
     let method = match args.method {
         LineMethod::Shortest => Method::Shortest,
         LineMethod::MinCurvature => Method::MinCurvature,
+        LineMethod::MinTime => Method::MinTime,
     };
     let car = config.lap_car();
     let start = Instant::now();
