@@ -1,30 +1,35 @@
 //! The minimum-time line: the offsets that minimise the lap time of the
 //! quasi-steady lap simulation ([`crate::lap`]: the car's g-g-v limits,
-//! drag, drive and power) over the line, by sequential linear programming
+//! drag, drive and power) over the line, by sequential quadratic programs
 //! in a trust region, from the minimum-curvature line.
 //!
-//! The lap time T is a function of the line's curvature K_i and segment
-//! lengths l_i at its stations: the lap simulation on them. Each step takes
-//! its gradient (dT/dK_i, dT/dl_i) by one-sided differences of that
-//! simulation (each perturbed sample's steady speed recomputed, the passes
-//! rerun), chains it through the line's curvature linearised in all its
-//! variables (as the minimum-curvature program does) and the chords
-//! l_i = |Q_i+1 - Q_i| linearised, and solves
+//! Each program has the offsets, the spline's second derivatives and each
+//! station's speed squared b = v^2 as variables (4n) about the last line
+//! and the lap the simulation gives on it:
 //!
 //! ```text
-//! minimise   sum_i dT/dK_i K_i(z) + dT/dl_i l_i(z) + (rho / 2) |alpha - alpha_k|^2
+//! minimise   sum_i 2 l_i / (sqrt b_i + sqrt b_i+1)    (the lap time: convex in b, to
+//!                                                      second order; l_i(alpha) to first)
+//!            + SMOOTHING int K^2 ds                    (keeps the line unwavy where the lap
+//!                                                      does not care; 0.01 s m)
 //! subject to the spline's equations and the room (as the minimum-curvature program)
-//!            |alpha_i - alpha_k,i| <= Delta
+//!            the tire's share a_i + c v^2 / m + resistance and a_y = b K (linearised,
+//!                at both ends of each segment) inside the g-g limit |x|^e + |y|^e <= 1,
+//!                by 12 tangent planes (4 for a diamond)
+//!            the share <= a_drive(v), <= P_max / (m v) (linearised in b); >= -b_max
+//!            b <= v_max^2
+//!            the trust region: |alpha - alpha_k| <= Delta, b and K within 10% (at
+//!                Delta = 0.5 m) of what keeps the linearised b K near the grip
 //! ```
 //!
-//! A step that lowers T is taken and the trust region Delta doubled (up to
-//! 2 m); one that does not is refused and Delta quartered. It stops when
-//! Delta falls below 1 mm or a step gains less than `tolerance` s. The lap
-//! time only falls, so the line is at least as quick as the
-//! minimum-curvature line it starts from. The line's samples are those of
-//! its spline every `output_spacing` m; the times here are the stations',
-//! within a few parts in a thousand of the samples' lap (the optimality
-//! test perturbs the final line).
+//! with a_i = (b_i+1 - b_i) / 2 l_i. The new line is kept if its lap time
+//! plus the smoothing term (the lap simulated on its stations, with its own
+//! speeds) is lower; then Delta doubles (up to 2 m), else it is quartered.
+//! It stops when a step gains less than the tolerance (1 ms) or Delta is
+//! below 1 mm. The lap time only falls, so the line is at least as quick as
+//! the minimum-curvature line it starts from. A perturbation test (smooth
+//! bumps of the offsets that gain 0.04 s on the minimum-curvature line gain
+//! nothing on it) checks that it is a local minimum.
 
 use super::min_curvature::{constrain, curvature_terms};
 use super::qp::Program;
@@ -114,113 +119,134 @@ fn speeds(car: &LapCar, st: &Stations) -> Vec<f64> {
     lap_profile(car, &s, &st.kappa, at, true, None).v.iter().map(|v| v * v).collect()
 }
 
-/// One trust-region program about `about` (the line, its ring and
-/// stations, the lap's b there): the new offsets. Variables z = (alpha,
-/// M_x, M_y, b), 4n; the lap time T = sum 2 l_i / (sqrt b_i + sqrt b_i+1)
-/// linearised in l and b, the accelerations a_i = (b_i+1 - b_i) / 2 l_i and
-/// a_y,i = b_i K_i linearised, inside the g-g limit (tangent planes) at both
-/// ends of each segment, the drive and the braking limits, b <= v_max^2.
-fn step(
-    rf: &Reference,
-    car: &LapCar,
-    about: &[f64],
-    ring: &Ring,
-    st: &Stations,
-    b0: &[f64],
+/// What one trust-region program is built about: the line (offsets, ring,
+/// stations, its curvature linearised at each station), the lap's b = v^2
+/// there and the trust region's size.
+struct Model<'a> {
+    rf: &'a Reference,
+    car: &'a LapCar,
+    about: &'a [f64],
+    ring: &'a Ring,
+    st: &'a Stations,
+    b0: &'a [f64],
     delta: f64,
-) -> Result<Vec<f64>, RacelineError> {
-    let n = rf.len();
-    let bv = |i: usize| 3 * n + i;
-    let mut pb = Program::new(4 * n);
-    let planes = limit_planes(car.exponent, 12);
-    let kappa_terms: Vec<([(usize, f64); 6], f64)> = (0..n).map(|i| curvature_terms(rf, ring, about, i)).collect();
-    for i in 0..n {
-        let j = (i + 1) % n;
-        let (l, vi, vj) = (st.lengths[i], b0[i].sqrt(), b0[j].sqrt());
-        let sum = (vi + vj).max(1e-6);
-        // T's terms: 2 l / (vi + vj); d/dl = 2 / sum, d/db_i = -l / (sum^2 vi).
-        let (dx, dy) = (ring.x[j] - ring.x[i], ring.y[j] - ring.y[i]);
-        let (ux, uy) = (dx / l, dy / l);
-        let dt_dl = 2.0 / sum;
-        pb.q[j] += dt_dl * (ux * rf.nx[j] + uy * rf.ny[j]);
-        pb.q[i] -= dt_dl * (ux * rf.nx[i] + uy * rf.ny[i]);
-        let (ui, uj) = (vi.max(1e-3), vj.max(1e-3));
-        pb.q[bv(i)] -= l / (sum * sum * ui);
-        pb.q[bv(j)] -= l / (sum * sum * uj);
-        // Its Hessian in b (the term is convex in b, Lipp and Boyd 2014):
+    kappa: Vec<([(usize, f64); 6], f64)>,
+}
+
+impl Model<'_> {
+    /// The variable b_i.
+    fn b(&self, i: usize) -> usize {
+        3 * self.rf.len() + i
+    }
+
+    /// Segment i's time 2 l / (sqrt b_i + sqrt b_i+1) to second order in b
+    /// (convex in b, Lipp and Boyd 2014) and first order in l(alpha).
+    fn time_terms(&self, pb: &mut Program, i: usize) {
+        let (rf, b0) = (self.rf, self.b0);
+        let j = (i + 1) % rf.len();
+        let (l, ui, uj) = (self.st.lengths[i], b0[i].sqrt().max(1e-3), b0[j].sqrt().max(1e-3));
+        let sum = ui + uj;
+        // d/dl = 2 / sum along the chord's direction; d/db_i = -l / (sum^2 u_i).
+        let (ux, uy) = ((self.ring.x[j] - self.ring.x[i]) / l, (self.ring.y[j] - self.ring.y[i]) / l);
+        pb.q[j] += 2.0 / sum * (ux * rf.nx[j] + uy * rf.ny[j]);
+        pb.q[i] -= 2.0 / sum * (ux * rf.nx[i] + uy * rf.ny[i]);
+        let (bi, bj) = (self.b(i), self.b(j));
+        pb.q[bi] -= l / (sum * sum * ui);
+        pb.q[bj] -= l / (sum * sum * uj);
         // d2/db_i^2 = l (1 / (sum^3 u_i^2) + 1 / (2 sum^2 u_i^3)), d2/db_i db_j
-        // = l / (sum^3 u_i u_j). q is the gradient at b0, so q gains -H b0.
+        // = l / (sum^3 u_i u_j); q is the gradient at b0, so it gains -H b0.
         let hii = l * (1.0 / (sum.powi(3) * ui * ui) + 1.0 / (2.0 * sum * sum * ui.powi(3)));
         let hjj = l * (1.0 / (sum.powi(3) * uj * uj) + 1.0 / (2.0 * sum * sum * uj.powi(3)));
         let hij = l / (sum.powi(3) * ui * uj);
-        pb.p.extend([(bv(i), bv(i), hii), (bv(j), bv(j), hjj), (bv(i).min(bv(j)), bv(i).max(bv(j)), hij)]);
-        pb.q[bv(i)] -= hii * b0[i] + hij * b0[j];
-        pb.q[bv(j)] -= hjj * b0[j] + hij * b0[i];
-        // The segment's acceleration and the tire's longitudinal share
-        // a + c (b_i + b_j) / 2m + resistance, as terms in b.
-        let vm = 0.5 * (vi + vj);
+        pb.p.extend([(bi, bi, hii), (bj, bj, hjj), (bi.min(bj), bi.max(bj), hij)]);
+        pb.q[bi] -= hii * b0[i] + hij * b0[j];
+        pb.q[bj] -= hjj * b0[j] + hij * b0[i];
+    }
+
+    /// Segment i's limits: its acceleration a = (b_i+1 - b_i) / 2 l and the
+    /// tire's longitudinal share a + c (b_i + b_i+1) / 2m + resistance inside
+    /// the g-g limit's tangent `planes` with a_y = b K (linearised) at both
+    /// ends; the drive (its table, and P / (m v) linearised in b), the
+    /// braking, and b <= v_max^2.
+    fn limit_rows(&self, pb: &mut Program, i: usize, planes: &[(f64, f64, f64)]) {
+        let (car, b0) = (self.car, self.b0);
+        let j = (i + 1) % self.rf.len();
+        let (l, vm) = (self.st.lengths[i], 0.5 * (b0[i].sqrt() + b0[j].sqrt()));
         let (ax_max, ay_max) = car.limits(vm);
         let drag = car.drag / (2.0 * car.mass);
-        let share = [(bv(j), 1.0 / (2.0 * l) + drag), (bv(i), -1.0 / (2.0 * l) + drag)];
-        for (k, end) in [(i, 0), (j, 1)] {
-            let _ = end;
+        let share = [(self.b(j), 1.0 / (2.0 * l) + drag), (self.b(i), -1.0 / (2.0 * l) + drag)];
+        for k in [i, j] {
             // a_y at this end: b_k K_k ~ b0 K(z) + K0 (b_k - b0_k).
-            let (terms, constant) = &kappa_terms[k];
-            let k0 = st.kappa[k];
-            for &(nx, ny, off) in &planes {
+            let (terms, constant) = &self.kappa[k];
+            let k0 = self.st.kappa[k];
+            for &(nx, ny, off) in planes {
                 let mut row: Vec<(usize, f64)> = share.iter().map(|&(c, v)| (c, nx * v / ax_max)).collect();
-                row.push((bv(k), ny * k0 / ay_max));
+                row.push((self.b(k), ny * k0 / ay_max));
                 row.extend(terms.iter().map(|&(c, g)| (c, ny * b0[k] * g / ay_max)));
                 let rhs = off - nx * car.resistance / ax_max - ny * (b0[k] * constant - k0 * b0[k]) / ay_max;
                 pb.le.push(&row, rhs);
             }
         }
-        // Drive: the share <= a_drive(v) and <= P / (m v) ~ P / (m v0) - P (b - b0) / (2 m v0^3).
         let mut drive_row = share.to_vec();
-        let limit = car.drive.at(vm) - car.resistance;
-        pb.le.push(&drive_row, limit);
+        pb.le.push(&drive_row, car.drive.at(vm) - car.resistance);
         if let Some(p) = car.power {
+            // P / (m v) ~ P / (m v0) - P (b - b0) / (2 m v0^3), b the segment's mean.
             let v0 = vm.max(1.0);
             let slope = p / (2.0 * car.mass * v0.powi(3)) / 2.0;
-            drive_row.push((bv(i), slope));
-            drive_row.push((bv(j), slope));
+            drive_row.push((self.b(i), slope));
+            drive_row.push((self.b(j), slope));
             pb.le.push(&drive_row, p / (car.mass * v0) + slope * (b0[i] + b0[j]) - car.resistance);
         }
-        // Braking: -share <= b_max.
         let brake_row: Vec<(usize, f64)> = share.iter().map(|&(c, v)| (c, -v)).collect();
         pb.le.push(&brake_row, car.brake + car.resistance);
-        // Speed: b <= v_max^2, and the trust region in alpha and b.
-        pb.le.push(&[(bv(i), 1.0)], car.v_max * car.v_max);
-        // The trust region: the offsets within delta, and b and K within
-        // what keeps the linearised b K within a few percent of the grip
-        // (its error is the product of their changes).
+        pb.le.push(&[(self.b(i), 1.0)], car.v_max * car.v_max);
+    }
+
+    /// Station i's trust region: the offset within delta, and b and K
+    /// within what keeps the linearised b K within a few percent of the
+    /// grip (its error is the product of their changes).
+    fn trust_rows(&self, pb: &mut Program, i: usize) {
+        let (b0, delta) = (self.b0, self.delta);
         let frac = 0.1 * (delta / 0.5).min(1.0);
         let room_b = frac * b0[i] + 1.0;
-        pb.le.push(&[(bv(i), 1.0)], b0[i] + room_b);
-        pb.le.push(&[(bv(i), -1.0)], room_b - b0[i]);
-        let room_k = frac * car.limits(vi).1 / b0[i].max(1.0);
-        let (terms, constant) = &kappa_terms[i];
-        pb.le.push(terms, st.kappa[i] + room_k - constant);
+        pb.le.push(&[(self.b(i), 1.0)], b0[i] + room_b);
+        pb.le.push(&[(self.b(i), -1.0)], room_b - b0[i]);
+        let room_k = frac * self.car.limits(b0[i].sqrt()).1 / b0[i].max(1.0);
+        let (terms, constant) = &self.kappa[i];
+        pb.le.push(terms, self.st.kappa[i] + room_k - constant);
         let negated: Vec<(usize, f64)> = terms.iter().map(|&(c, g)| (c, -g)).collect();
-        pb.le.push(&negated, room_k - st.kappa[i] + constant);
-        pb.le.push(&[(i, 1.0)], about[i] + delta);
-        pb.le.push(&[(i, -1.0)], delta - about[i]);
+        pb.le.push(&negated, room_k - self.st.kappa[i] + constant);
+        pb.le.push(&[(i, 1.0)], self.about[i] + delta);
+        pb.le.push(&[(i, -1.0)], delta - self.about[i]);
     }
-    // The smoothing term SMOOTHING int K^2 ds (Gauss-Newton, as the
-    // minimum-curvature program), and a small proximal term: the minimiser
-    // is unique, the line not wavy where the lap does not care.
-    for (i, (terms, constant)) in kappa_terms.iter().enumerate() {
-        let (dx, dy) = ring.tangent(i);
-        pb.add_affine_square(terms, *constant, SMOOTHING * rf.h * dx.hypot(dy));
+
+    /// The program, solved: the new offsets. Variables z = (alpha, M_x,
+    /// M_y, b), 4n.
+    fn solve(&self) -> Result<Vec<f64>, RacelineError> {
+        let n = self.rf.len();
+        let mut pb = Program::new(4 * n);
+        let planes = limit_planes(self.car.exponent, 12);
+        for i in 0..n {
+            self.time_terms(&mut pb, i);
+            self.limit_rows(&mut pb, i, &planes);
+            self.trust_rows(&mut pb, i);
+        }
+        // The smoothing term SMOOTHING int K^2 ds (Gauss-Newton, as the
+        // minimum-curvature program), and a small proximal term: the
+        // minimiser is unique, the line not wavy where the lap does not care.
+        for (i, (terms, constant)) in self.kappa.iter().enumerate() {
+            let (dx, dy) = self.ring.tangent(i);
+            pb.add_affine_square(terms, *constant, SMOOTHING * self.rf.h * dx.hypot(dy));
+        }
+        let scale = pb.q[..n].iter().fold(0.0f64, |m, g| m.max(g.abs()));
+        for i in 0..n {
+            pb.add_affine_square(&[(i, 1.0)], -self.about[i], 1e-3 * scale / self.delta.max(1e-6));
+            pb.add_affine_square(&[(self.b(i), 1.0)], -self.b0[i], 1e-9);
+        }
+        constrain(self.rf, &mut pb);
+        let x = pb.solve().map_err(|e| RacelineError::Solver { method: "min-time", status: e.0 })?;
+        Ok((0..n).map(|i| x[i].clamp(self.rf.lo[i], self.rf.hi[i])).collect())
     }
-    let scale = pb.q[..n].iter().fold(0.0f64, |m, g| m.max(g.abs()));
-    for i in 0..n {
-        pb.add_affine_square(&[(i, 1.0)], -about[i], 1e-3 * scale / delta.max(1e-6));
-        pb.add_affine_square(&[(bv(i), 1.0)], -b0[i], 1e-9);
-    }
-    constrain(rf, &mut pb);
-    let x = pb.solve().map_err(|e| RacelineError::Solver { method: "min-time", status: e.0 })?;
-    Ok((0..n).map(|i| x[i].clamp(rf.lo[i], rf.hi[i])).collect())
 }
 
 /// The minimum-time offsets on `rf` for `car`, from `start`'s; stops when a
@@ -242,7 +268,9 @@ pub fn solve(
     let mut b0 = speeds(car, &stations);
     while iterations < max_iterations && delta > 1e-3 && gain > tolerance {
         iterations += 1;
-        let trial = step(rf, car, &alpha, &ring, &stations, &b0, delta)?;
+        let kappa = (0..rf.len()).map(|i| curvature_terms(rf, &ring, &alpha, i)).collect();
+        let model = Model { rf, car, about: &alpha, ring: &ring, st: &stations, b0: &b0, delta, kappa };
+        let trial = model.solve()?;
         let (trial_stations, trial_ring) = Stations::of(rf, &trial);
         let trial_time = merit(car, rf, &trial_stations, &trial_ring);
         if trial_time < time {
