@@ -55,6 +55,12 @@ pub struct RacelineArgs {
     /// Spacing of the optimisation's stations along the centre line, m.
     #[arg(long, value_name = "M", default_value_t = 3.0)]
     pub spacing: f64,
+    /// Then drive the line with the config's vehicle model and driver
+    /// (lanekeeping; speed control with longitudinal = true) at the lap's
+    /// speeds for one lap: <out>/drive/ holds the run, raceline.json its
+    /// lap time and path error beside the line's estimate.
+    #[arg(long)]
+    pub drive: bool,
     /// Output folder [default: vdsim-out/<config stem>-raceline].
     #[arg(long, short)]
     pub out: Option<PathBuf>,
@@ -65,4 +71,6 @@ pub struct RacelineArgs {
     pub figures: FigureArgs,
     #[command(flatten)]
     pub set: SetArgs,
+    #[command(flatten)]
+    pub guard: super::GuardArgs,
 }

@@ -53,6 +53,62 @@ fn settings(args: &RacelineArgs, config: &Config) -> Result<RacelineSettings, Fa
     Ok(RacelineSettings { width_opt, spacing: args.spacing, ..RacelineSettings::for_width(0.0) })
 }
 
+/// `config` driving `line` at its lap's speeds, for a lap and a bit.
+fn driving(config: &Config, line: &vdsim_analysis::raceline::Raceline) -> Result<Config, Failure> {
+    let steer = config.resolved.get("driver").and_then(|d| d.get("steer_mode")).and_then(|m| m.as_str());
+    if steer != Some("lanekeeping") {
+        return Err(Failure::input(anyhow!(
+            "--drive follows the line with the config's driver: give driver.steer_mode = \"lanekeeping\" \
+             (and, with simulation.longitudinal = true, torque_mode = \"speed_control\"); it is {}",
+            steer.map_or("absent".into(), |m| format!("\"{m}\""))
+        )));
+    }
+    let sim = &config.simulator;
+    let mut simulation = sim.simulation().clone();
+    simulation.path = Some(std::sync::Arc::new(line.path.clone()));
+    let speeds = vdsim::Table1D::new(line.samples[0].clone(), line.lap.v.clone()).map_err(Failure::run)?;
+    simulation.speed = vdsim::Speed::AlongPath(speeds);
+    simulation.t_end = simulation.t_start + 1.1 * line.lap.lap_time + 2.0;
+    let simulator =
+        vdsim::Simulator::new(sim.vehicle().clone(), simulation, sim.driver().clone(), sim.initial().clone())
+            .map_err(Failure::input)?;
+    Ok(Config { simulator, ..config.clone() })
+}
+
+/// Drives the line (see [`driving`]) into `dir`: the lap time and the path
+/// error, as JSON for raceline.json, and the files written.
+fn drive(
+    config: &Config,
+    line: &vdsim_analysis::raceline::Raceline,
+    dir: &std::path::Path,
+    allow_unstable: bool,
+) -> Result<(serde_json::Value, Vec<PathBuf>), Failure> {
+    let driven = driving(config, line)?;
+    let outcome = super::simulate(&driven, "", allow_unstable);
+    make_output_folder(dir)?;
+    super::write_run_files(dir, &driven, &outcome).map_err(Failure::run)?;
+    if let Some(error) = &outcome.error {
+        return Err(Failure::run(anyhow!(
+            "driving the line: {}",
+            super::failure_message(error, &outcome, dir, &driven)
+        )));
+    }
+    let path = driven.simulator.simulation().path.as_ref().expect("the line");
+    let tracking =
+        vdsim_analysis::path_tracking::PathTracking::of(&outcome.history, path, driven.simulator.vehicle(), true)
+            .ok_or_else(|| Failure::run(anyhow!("the drive recorded no path coordinates")))?;
+    let lap = tracking.lap_time;
+    let json = json!({
+        "lap_time_s": lap,
+        "lap_time_estimate_s": line.lap.lap_time,
+        "lap_time_ratio": lap.map(|t| t / line.lap.lap_time),
+        "max_abs_e_m": tracking.max_abs_e,
+        "rms_e_m": tracking.rms_e,
+        "warning": lap.is_none().then_some("the car did not complete the lap in 1.1 times the estimate plus 2 s"),
+    });
+    Ok((json, vec![dir.join(super::history_files(&driven)), dir.join("summary.json")]))
+}
+
 /// Finds the line, writes its files and figures, prints what it came to.
 pub fn raceline(args: &RacelineArgs) -> Result<(), Failure> {
     let overrides = parse_overrides(&args.set.set)?;
@@ -79,7 +135,15 @@ pub fn raceline(args: &RacelineArgs) -> Result<(), Failure> {
         "length_m": track.length(),
         "points": track.points().0.len(),
     });
-    let report = raceline_json(&line, &car, &settings, &track_json, seconds);
+    let mut report = raceline_json(&line, &car, &settings, &track_json, seconds);
+    let driven = if args.drive {
+        let (json, written) = drive(&config, &line, &out.join("drive"), args.guard.allow_unstable)?;
+        report["drive"] = json;
+        Some(written)
+    } else {
+        retire_earlier(&out, &[], &["drive"]).map_err(Failure::run)?;
+        None
+    };
     let csv = raceline_csv(&line);
     let mut files = vec![out.join("raceline.csv"), out.join("raceline.json")];
     write_atomic(&files[0], |w| w.write_all(csv.as_bytes())).map_err(Failure::run)?;
@@ -110,6 +174,18 @@ pub fn raceline(args: &RacelineArgs) -> Result<(), Failure> {
         short((seconds * 1000.0).round() / 1000.0),
         short((line.clearance * 100.0).round() / 100.0),
     );
+    if let Some(d) = &report.get("drive") {
+        let number = |k: &str, scale: f64| d[k].as_f64().map_or("null".into(), |v| short((v * scale).round() / scale));
+        println!(
+            "driven: lap {} s against the estimate's {} s (ratio {}), path error at most {} m (rms {} m)",
+            number("lap_time_s", 1000.0),
+            number("lap_time_estimate_s", 1000.0),
+            number("lap_time_ratio", 10000.0),
+            number("max_abs_e_m", 1000.0),
+            number("rms_e_m", 1000.0),
+        );
+    }
+    files.extend(driven.unwrap_or_default());
     print_written(&out, &files);
     Ok(())
 }
