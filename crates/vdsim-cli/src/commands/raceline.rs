@@ -69,9 +69,8 @@ fn driving(config: &Config, line: &vdsim_analysis::raceline::Raceline) -> Result
     let speeds = vdsim::Table1D::new(line.samples[0].clone(), line.lap.v.clone()).map_err(Failure::run)?;
     simulation.speed = vdsim::Speed::AlongPath(speeds);
     simulation.t_end = simulation.t_start + 1.1 * line.lap.lap_time + 2.0;
-    let simulator =
-        vdsim::Simulator::new(sim.vehicle().clone(), simulation, sim.driver().clone(), sim.initial().clone())
-            .map_err(Failure::input)?;
+    let simulator = vdsim::Simulator::new(sim.vehicle().clone(), simulation, sim.driver().clone(), *sim.initial())
+        .map_err(Failure::input)?;
     Ok(Config { simulator, ..config.clone() })
 }
 
@@ -130,11 +129,7 @@ pub fn raceline(args: &RacelineArgs) -> Result<(), Failure> {
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("vdsim-out").join(format!("{}-raceline", config.name)));
     make_output_folder(&out)?;
     retire_earlier(&out, &["raceline.csv", "raceline.json"], &[]).map_err(Failure::run)?;
-    let track_json = json!({
-        "file": track_name,
-        "length_m": track.length(),
-        "points": track.points().0.len(),
-    });
+    let track_json = json!({ "file": track_name, "length_m": track.length(), "points": track.points().0.len() });
     let mut report = raceline_json(&line, &car, &settings, &track_json, seconds);
     let driven = if args.drive {
         let (json, written) = drive(&config, &line, &out.join("drive"), args.guard.allow_unstable)?;
@@ -144,38 +139,55 @@ pub fn raceline(args: &RacelineArgs) -> Result<(), Failure> {
         retire_earlier(&out, &[], &["drive"]).map_err(Failure::run)?;
         None
     };
-    let csv = raceline_csv(&line);
+    let mut files = write_line(args, &out, &line, &report, &track, &car, &config.name)?;
+    print_summary(&line, &report, &track_name, seconds);
+    files.extend(driven.unwrap_or_default());
+    print_written(&out, &files);
+    Ok(())
+}
+
+/// Writes raceline.csv, raceline.json and the figures into `out`; the
+/// files written.
+fn write_line(
+    args: &RacelineArgs,
+    out: &std::path::Path,
+    line: &vdsim_analysis::raceline::Raceline,
+    report: &serde_json::Value,
+    track: &Track,
+    car: &vdsim_analysis::lap::LapCar,
+    name: &str,
+) -> Result<Vec<PathBuf>, Failure> {
+    let csv = raceline_csv(line);
     let mut files = vec![out.join("raceline.csv"), out.join("raceline.json")];
     write_atomic(&files[0], |w| w.write_all(csv.as_bytes())).map_err(Failure::run)?;
-    write_json(&report, &files[1]).map_err(Failure::run)?;
+    write_json(report, &files[1]).map_err(Failure::run)?;
     let [s, east, north, _, kappa] = &line.samples;
-    let data = vdsim_plot::track_figures::LineData {
-        s,
-        east,
-        north,
-        kappa,
-        v: &line.lap.v,
-        ax: &line.lap.ax,
-        ay: &line.lap.ay,
-    };
-    let title = format!("{} line, {}", method.name(), config.name);
-    let figures = vdsim_plot::track_figures::raceline_figures(&track, &data, &car, &title);
+    let (v, ax, ay) = (&line.lap.v, &line.lap.ax, &line.lap.ay);
+    let data = vdsim_plot::track_figures::LineData { s, east, north, kappa, v, ax, ay };
+    let title = format!("{} line, {name}", line.method.name());
+    let figures = vdsim_plot::track_figures::raceline_figures(track, &data, car, &title);
     let written = replace_plots(&out.join("plots"), &figures, figure_format(args.plot), args.figures.size)
         .map_err(Failure::run)?;
     files.extend(written.map(|(f, _)| f).unwrap_or_default());
+    Ok(files)
+}
+
+/// Prints the line's lap and solve, and the drive's if there was one.
+fn print_summary(line: &vdsim_analysis::raceline::Raceline, report: &serde_json::Value, track: &str, seconds: f64) {
+    let round = |v: f64, scale: f64| short((v * scale).round() / scale);
     println!(
-        "{} line on {track_name}: lap {} s over {} m (v {} to {} m/s); {} programs in {} s, the line at least {} m from the edges",
-        method.name(),
-        short((line.lap.lap_time * 1000.0).round() / 1000.0),
-        short((line.path.length() * 10.0).round() / 10.0),
-        short((report["v_min_mps"].as_f64().unwrap_or(0.0) * 10.0).round() / 10.0),
-        short((report["v_max_mps"].as_f64().unwrap_or(0.0) * 10.0).round() / 10.0),
+        "{} line on {track}: lap {} s over {} m (v {} to {} m/s); {} programs in {} s, the line at least {} m from the edges",
+        line.method.name(),
+        round(line.lap.lap_time, 1000.0),
+        round(line.path.length(), 10.0),
+        round(report["v_min_mps"].as_f64().unwrap_or(0.0), 10.0),
+        round(report["v_max_mps"].as_f64().unwrap_or(0.0), 10.0),
         line.iterations,
-        short((seconds * 1000.0).round() / 1000.0),
-        short((line.clearance * 100.0).round() / 100.0),
+        round(seconds, 1000.0),
+        round(line.clearance, 100.0),
     );
-    if let Some(d) = &report.get("drive") {
-        let number = |k: &str, scale: f64| d[k].as_f64().map_or("null".into(), |v| short((v * scale).round() / scale));
+    if let Some(d) = report.get("drive") {
+        let number = |k: &str, scale: f64| d[k].as_f64().map_or("null".into(), |v| round(v, scale));
         println!(
             "driven: lap {} s against the estimate's {} s (ratio {}), path error at most {} m (rms {} m)",
             number("lap_time_s", 1000.0),
@@ -185,7 +197,4 @@ pub fn raceline(args: &RacelineArgs) -> Result<(), Failure> {
             number("rms_e_m", 1000.0),
         );
     }
-    files.extend(driven.unwrap_or_default());
-    print_written(&out, &files);
-    Ok(())
 }

@@ -12,6 +12,7 @@ mod fit;
 mod formats;
 mod hostile;
 mod path;
+mod raceline;
 mod replay;
 mod report;
 mod signals;
