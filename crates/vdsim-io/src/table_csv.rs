@@ -123,7 +123,7 @@ fn uncomment_header<'a>(text: &'a str, names: &[&str]) -> std::borrow::Cow<'a, s
 
 /// The columns named `names` of the CSV `text` (see [`read_columns`]);
 /// `path` names it in messages. A header on a `#` line is read where the
-/// first line is data (see [`uncomment_header`]).
+/// first line is data (the form of TUM's optimiser's tables).
 pub fn parse_columns(text: &str, path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, CsvError> {
     let text = uncomment_header(text, names);
     let mut reader = reader(&text);

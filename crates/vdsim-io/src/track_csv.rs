@@ -151,6 +151,37 @@ mod tests {
         assert_eq!(parse_track(&square(""), Path::new("t.csv"), true).unwrap(), track);
     }
 
+    proptest::proptest! {
+        /// Any ring written in the format reads back as its points and
+        /// widths; any text gives a track or an error, never a panic.
+        #[test]
+        fn a_written_track_reads_back(
+            radius in 20.0f64..500.0,
+            count in 8usize..120,
+            widths in proptest::collection::vec((0.5f64..20.0, 0.5f64..20.0), 120),
+            header in 0usize..3,
+        ) {
+            let mut text = ["# x_m,y_m,w_tr_right_m,w_tr_left_m\n", "x_m,y_m,w_tr_right_m,w_tr_left_m\n", ""][header].to_string();
+            let (mut e, mut n) = (vec![], vec![]);
+            for (i, (wr, wl)) in widths.iter().take(count).enumerate() {
+                let a = std::f64::consts::TAU * i as f64 / count as f64;
+                e.push(radius * a.sin());
+                n.push(radius * (1.0 - a.cos()));
+                text.push_str(&format!("{:e},{:e},{wr:e},{wl:e}\n", e[i], n[i]));
+            }
+            let track = parse_track(&text, Path::new("p.csv"), true).unwrap();
+            let (x, y, wr, wl) = track.points();
+            proptest::prop_assert_eq!((x, y), (&e[..], &n[..]));
+            let given: (Vec<f64>, Vec<f64>) = widths.iter().take(count).copied().unzip();
+            proptest::prop_assert_eq!((wr, wl), (&given.0[..], &given.1[..]));
+        }
+
+        #[test]
+        fn any_text_reads_or_is_refused(text in "[-0-9.,e#xyw_mrightlf \n]{0,400}") {
+            let _ = parse_track(&text, Path::new("p.csv"), true);
+        }
+    }
+
     #[test]
     fn a_bad_row_is_named_by_its_line() {
         let text = square("# x_m,y_m,w_tr_right_m,w_tr_left_m").replacen(",5,4\n", ",five,4\n", 3);

@@ -66,7 +66,7 @@ impl Topic {
     }
 }
 
-const STATIC: [(&str, TopicKind, &str); 41] = [
+const STATIC: [(&str, TopicKind, &str); 43] = [
     ("path", TopicKind::Block, include_str!("help/path.md")),
     ("steering", TopicKind::Block, include_str!("help/steering.md")),
     ("torques", TopicKind::Block, include_str!("help/torques.md")),
@@ -96,6 +96,8 @@ const STATIC: [(&str, TopicKind, &str); 41] = [
     ("dopri5", TopicKind::Integrator, include_str!("help/dopri5.md")),
     ("linear_bicycle", TopicKind::Analysis, include_str!("help/linear_bicycle.md")),
     ("speed_profile", TopicKind::Analysis, include_str!("help/speed_profile.md")),
+    ("track", TopicKind::Analysis, include_str!("help/track.md")),
+    ("raceline", TopicKind::Analysis, include_str!("help/raceline.md")),
     ("handling", TopicKind::Analysis, include_str!("help/handling.md")),
     ("equilibria", TopicKind::Analysis, include_str!("help/equilibria.md")),
     ("log", TopicKind::Analysis, include_str!("help/log.md")),

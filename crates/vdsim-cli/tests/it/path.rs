@@ -133,7 +133,7 @@ fn bad_paths_are_refused_naming_the_key_or_file() {
     std::fs::write(d.join("two.csv"), "E,N\n0,0\n1,0\n").unwrap();
     std::fs::write(d.join("repeat.csv"), "E,N\n0,0\n1,0\n1,0\n2,0\n").unwrap();
     std::fs::write(d.join("nan.csv"), "E,N\n0,0\n1,0\nnan,0\n3,0\n").unwrap();
-    std::fs::write(d.join("cols.csv"), "x,y\n0,0\n1,0\n2,0\n").unwrap();
+    std::fs::write(d.join("cols.csv"), "east,north\n0,0\n1,0\n2,0\n").unwrap();
     let file = |name: &str| format!("[path]\nfile = \"{name}\"\n");
     refused(d, &file("two.csv"), "", "a path needs at least 3 points, has 2");
     refused(d, &file("repeat.csv"), "", "point 2 (0-based) repeats the point before it");

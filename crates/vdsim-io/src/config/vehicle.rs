@@ -43,6 +43,35 @@ fn read_tire_files(s: &mut Section, base_dir: &Path) -> Result<(Option<WheelForm
     }
 }
 
+/// `drag` (kg/m), or `CdA` (m^2) with `rho_air` (kg/m^3): drag = rho_air
+/// CdA / 2. Both is refused.
+fn read_drag(s: &mut Section) -> Result<f64, ConfigError> {
+    if s.has("drag") && s.has("CdA") {
+        return Err(ConfigError::Conflict {
+            first: s.key("drag"),
+            second: s.key("CdA"),
+            rule: "the drag is `drag` (kg/m) or `CdA` (m^2, with rho_air), not both".into(),
+        });
+    }
+    let rho = s.f64_or("rho_air", 1.225)?;
+    if !(rho.is_finite() && rho > 0.0) {
+        return Err(ConfigError::Param(vdsim::ParamError::OutOfRange {
+            key: s.key("rho_air"),
+            value: rho,
+            requirement: "finite and > 0 (kg/m^3)",
+        }));
+    }
+    match s.opt_f64("CdA")? {
+        Some(area) if area.is_finite() && area >= 0.0 => Ok(0.5 * rho * area),
+        Some(area) => Err(ConfigError::Param(vdsim::ParamError::OutOfRange {
+            key: s.key("CdA"),
+            value: area,
+            requirement: "finite and >= 0 (m^2)",
+        })),
+        None => s.f64_or("drag", 0.0),
+    }
+}
+
 pub(super) fn read_vehicle(table: &Table, base_dir: &Path) -> Result<(Vehicle, Table, Vec<TireFile>), ConfigError> {
     let mut s = Section::new("vehicle", table);
     let (magic_formula, tire_files) = read_tire_files(&mut s, base_dir)?;
@@ -59,7 +88,7 @@ pub(super) fn read_vehicle(table: &Table, base_dir: &Path) -> Result<(Vehicle, T
         d: s.opt_pair("d")?,
         re: s.opt_f64("Re")?,
         jw: s.opt_per_wheel("Jw")?,
-        drag: s.f64_or("drag", 0.0)?,
+        drag: read_drag(&mut s)?,
         rolling: s.f64_or("rolling", 0.0)?,
         h: s.opt_f64("h")?,
         roll_share_front: s.f64_or("roll_share_front", 0.5)?,

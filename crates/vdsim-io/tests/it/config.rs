@@ -665,3 +665,45 @@ fn a_rolling_body_is_read_with_its_keys_and_records_its_roll() {
     missing[5] = ("vehicle.K_phi", None);
     assert_contains(&err(&missing), &["vehicle.K_phi", "roll_static", "N m/rad"]);
 }
+
+#[test]
+fn the_drag_is_drag_or_cda_with_the_air_density_not_both() {
+    let c = with(&[("vehicle.CdA", Some("0.7")), ("vehicle.rho_air", Some("1.2"))]).unwrap();
+    assert!((c.simulator.vehicle().drag - 0.42).abs() < 1e-12);
+    let c = with(&[("vehicle.CdA", Some("0.7"))]).unwrap();
+    assert!((c.simulator.vehicle().drag - 0.5 * 1.225 * 0.7).abs() < 1e-12);
+    let err = with(&[("vehicle.CdA", Some("0.7")), ("vehicle.drag", Some("0.4"))]).unwrap_err().to_string();
+    assert!(err.contains("vehicle.drag") && err.contains("vehicle.CdA") && err.contains("not both"), "{err}");
+    let err = with(&[("vehicle.CdA", Some("-1.0"))]).unwrap_err().to_string();
+    assert!(err.contains("vehicle.CdA") && err.contains(">= 0"), "{err}");
+    let err = with(&[("vehicle.CdA", Some("0.7")), ("vehicle.rho_air", Some("0.0"))]).unwrap_err().to_string();
+    assert!(err.contains("vehicle.rho_air"), "{err}");
+}
+
+#[test]
+fn the_lap_limits_read_their_tables_and_refuse_bad_values() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("ggv.csv"), "# v_mps,ax_max_mps2,ay_max_mps2\n0,12,12\n72,12,11\n").unwrap();
+    std::fs::write(dir.path().join("drive.csv"), "# v_mps,ax_max_machines_mps2\n0,5.3\n72,1.5\n").unwrap();
+    let c = with_base(
+        &[
+            ("simulation.ggv", Some("\"ggv.csv\"")),
+            ("simulation.drive_limit", Some("\"drive.csv\"")),
+            ("simulation.gg_exponent", Some("1.0")),
+            ("simulation.P_max", Some("2.3e5")),
+        ],
+        dir.path(),
+    )
+    .unwrap();
+    let car = c.lap_car();
+    assert_eq!(car.limits(36.0), (12.0, 11.5));
+    assert!((car.drive.at(36.0) - 3.4).abs() < 1e-12 && car.power == Some(2.3e5) && car.exponent == 1.0);
+    let err = with(&[("simulation.gg_exponent", Some("3.0"))]).unwrap_err().to_string();
+    assert!(err.contains("simulation.gg_exponent") && err.contains("[1, 2]"), "{err}");
+    std::fs::write(dir.path().join("bad.csv"), "# v_mps,ax_max_machines_mps2\n0,5.3\n72,-1\n").unwrap();
+    let err = with_base(&[("simulation.drive_limit", Some("\"bad.csv\""))], dir.path()).unwrap_err().to_string();
+    assert!(
+        err.contains("simulation.drive_limit") && err.contains("ax_max_machines_mps2") && err.contains("-1"),
+        "{err}"
+    );
+}
