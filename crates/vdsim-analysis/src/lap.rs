@@ -271,6 +271,16 @@ mod tests {
         assert!((lap.lap_time - want).abs() < 1e-6 * want, "{} against {want}", lap.lap_time);
     }
 
+    #[test]
+    fn downforce_raises_the_cornering_speed_to_its_closed_form() {
+        // v^2 K = mu (g + D v^2 / m): v^2 = mu g / (K - mu D / m).
+        let (r, d) = (50.0, 3.0);
+        let c = LapCar { grip: Grip::Friction { mu: 1.0, g: 9.81, downforce: d }, ..car(2.0) };
+        let want = (9.81 / (1.0 / r - d / c.mass)).sqrt();
+        assert!((c.cornering_speed(1.0 / r) - want).abs() < 1e-6 * want, "{}", c.cornering_speed(1.0 / r));
+        assert!(want > 1.05 * (9.81 * r).sqrt());
+    }
+
     fn power_only(p: f64) -> LapCar {
         LapCar {
             drive: Table1D::constant(1e9),

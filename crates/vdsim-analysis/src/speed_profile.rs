@@ -4,7 +4,8 @@
 //!
 //! With mu = mu_profile mu_peak (mu_profile default 0.9, the share of the peak
 //! friction the profile may use), the tires' limit is the friction ellipse
-//! of radius mu g (`gg_exponent` 2; 1 a diamond), or a g-g-v table (`ggv`);
+//! of radius mu (g + D v^2 / m), D the vehicle's downforce (`gg_exponent`
+//! 2; 1 a diamond), or a g-g-v table (`ggv`);
 //! the drive is limited to `ax_max` (or a table against speed,
 //! `drive_limit`) and to `P_max` / (m v), the braking to -`ax_min`; the
 //! vehicle's drag and rolling resistance slow the car. Forward and backward
@@ -57,13 +58,14 @@ impl Default for ProfileLimits {
 }
 
 impl ProfileLimits {
-    /// The lap simulation's car: `vehicle`'s mass, drag (kg/m) and rolling
-    /// resistance (rolling g, m/s^2), the tires' peak friction `mu_peak` on
-    /// gravity `g` (m/s^2), within these limits.
+    /// The lap simulation's car: `vehicle`'s mass, drag (kg/m), downforce
+    /// (kg/m; with a g-g-v table, the table's own) and rolling resistance
+    /// (rolling g, m/s^2), the tires' peak friction `mu_peak` on gravity `g`
+    /// (m/s^2), within these limits.
     pub fn lap_car(&self, vehicle: &Vehicle, mu_peak: f64, g: f64) -> LapCar {
         let grip = match &self.ggv {
             Some((ax, ay)) => Grip::Table { ax: ax.clone(), ay: ay.clone() },
-            None => Grip::Friction { mu: self.mu_profile * mu_peak, g, downforce: 0.0 },
+            None => Grip::Friction { mu: self.mu_profile * mu_peak, g, downforce: vehicle.downforce },
         };
         LapCar {
             mass: vehicle.m,

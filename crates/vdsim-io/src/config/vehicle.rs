@@ -89,6 +89,8 @@ pub(super) fn read_vehicle(table: &Table, base_dir: &Path) -> Result<(Vehicle, T
         re: s.opt_f64("Re")?,
         jw: s.opt_per_wheel("Jw")?,
         drag: read_drag(&mut s)?,
+        downforce: 0.5 * s.f64_or("rho_air", 1.225)? * s.f64_or("ClA", 0.0)?,
+        aero_front: s.opt_f64("aero_front")?,
         rolling: s.f64_or("rolling", 0.0)?,
         h: s.opt_f64("h")?,
         roll_share_front: s.f64_or("roll_share_front", 0.5)?,

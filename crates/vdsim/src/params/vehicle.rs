@@ -1,5 +1,5 @@
 use super::{ParamError, finite, positive};
-use crate::wheel::{PerWheel, Wheel};
+use crate::wheel::{Axle, PerWheel, Wheel};
 
 /// The handout's `vehicle` structure: mass, inertia, geometry and tire
 /// parameters. Per-wheel values are `[lf, rf, lr, rr]`.
@@ -38,6 +38,12 @@ pub struct Vehicle {
     /// `rolling`: rolling-resistance coefficient, dimensionless: F = rolling m g.
     /// Default 0.
     pub rolling: f64,
+    /// Downforce coefficient Cl A rho / 2 (from `ClA` and `rho_air`), kg/m:
+    /// F_z,aero = downforce Ux^2 on the axles. Default 0.
+    pub downforce: f64,
+    /// `aero_front`: the front axle's share of the downforce, in [0, 1]
+    /// (None: b / L, the static weight's share, so the balance is kept).
+    pub aero_front: Option<f64>,
     /// `h`: CG height, m. Needed by load transfer.
     pub h: Option<f64>,
     /// `roll_share_front`: front share of the roll stiffness, 0..1. Default 0.5.
@@ -172,6 +178,19 @@ impl Vehicle {
         Self::one_of(self.roll.c_theta, "vehicle.C_theta", derived, "vehicle.C_s")
     }
 
+    /// The downforce on each wheel at forward speed `ux` (m/s), N: downforce
+    /// Ux^2, the front axle's share `aero_front` (or b / L) split over its
+    /// two wheels, the rest over the rear's.
+    #[inline]
+    pub fn downforce_at(&self, ux: f64) -> PerWheel<f64> {
+        let total = self.downforce * ux * ux;
+        let front = self.aero_front.unwrap_or(self.b / self.l);
+        PerWheel::from_fn(|w| match w.axle() {
+            Axle::Front => 0.5 * front * total,
+            Axle::Rear => 0.5 * (1.0 - front) * total,
+        })
+    }
+
     /// The handout's summary parameter set (its Simulation #1 vehicle):
     /// m = 1737 kg, Ca = [180000, 180000, 216000, 216000] N/rad,
     /// Cx = 40000 N per unit slip, Izz = 3600 kg m^2, L = 2.709 m, a = 1.168 m,
@@ -191,6 +210,8 @@ impl Vehicle {
             re: None,
             jw: None,
             drag: 0.0,
+            downforce: 0.0,
+            aero_front: None,
             rolling: 0.0,
             h: None,
             roll_share_front: 0.5,
@@ -253,7 +274,16 @@ impl Vehicle {
             }
         }
         self.validate_optional()?;
-        for (key, v) in [("vehicle.drag", self.drag), ("vehicle.rolling", self.rolling)] {
+        if let Some(share) = self.aero_front.filter(|s| !(0.0..=1.0).contains(s)) {
+            return Err(ParamError::OutOfRange {
+                key: "vehicle.aero_front".into(),
+                value: share,
+                requirement: "in [0, 1]",
+            });
+        }
+        for (key, v) in
+            [("vehicle.drag", self.drag), ("vehicle.rolling", self.rolling), ("vehicle.ClA", self.downforce)]
+        {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(ParamError::OutOfRange { key: key.into(), value: v, requirement: "finite and >= 0" });
             }

@@ -383,7 +383,7 @@ impl Model for Simulator {
         // outputs of the last pass are those the loads settled on).
         let (mut fz, mut rolled, mut relaxed, mut forces, mut d, mut dp) = Default::default();
         solve_loads(sim.loads, memory.accel, kinematic_accel, |accel| {
-            (fz, rolled) = self.loads(accel, roll); // N per wheel, from ax, ay (m/s^2), and the body's roll
+            (fz, rolled) = self.loads(accel, roll, state.ux); // N per wheel, from ax, ay (m/s^2), the body's roll, the downforce
             relaxed = (self.relaxation.as_ref())
                 .map(|r| relaxation(&r.part, r.span.own(x, dxdt), &kinematic, &state, &fz, &*self.tire));
             let slip = relaxed.as_ref().map_or(&kinematic, |r| &r.seen); // what the tires see: lagged, or kinematic

@@ -31,7 +31,18 @@ impl Simulator {
     /// The `loads` block at accelerations `accel` = [ax, ay] (m/s^2): each
     /// wheel's load, and the body's roll it came from.
     #[inline(always)]
-    pub(super) fn loads(&self, accel: [f64; 2], roll: Option<Roll>) -> (PerWheel<f64>, BodyRoll) {
+    pub(super) fn loads(&self, accel: [f64; 2], roll: Option<Roll>, ux: f64) -> (PerWheel<f64>, BodyRoll) {
+        let (mut fz, rolled) = self.body_loads(accel, roll);
+        if self.vehicle.downforce > 0.0 {
+            let aero = self.vehicle.downforce_at(ux);
+            fz = PerWheel::from_fn(|w| fz[w] + aero[w]);
+        }
+        (fz, rolled)
+    }
+
+    /// The loads of the body's model (rigid, quasi-static roll, rolling).
+    #[inline(always)]
+    fn body_loads(&self, accel: [f64; 2], roll: Option<Roll>) -> (PerWheel<f64>, BodyRoll) {
         let (sim, veh) = (&self.simulation, &self.vehicle);
         match (&self.sprung, roll, &self.static_roll) {
             (Some(b), Some(roll), _) => b.part.loads(sim, veh, accel, roll),

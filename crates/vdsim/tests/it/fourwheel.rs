@@ -480,3 +480,41 @@ fn transfer_state_is_refused_with_longitudinal_states_naming_both_keys() {
         "{err}"
     );
 }
+
+#[test]
+fn downforce_loads_the_axles_by_its_share_and_raises_the_grip_of_a_turn() {
+    // At a held 30 m/s the loads sum to m g + D Ux^2 (D = rho ClA / 2), the
+    // front axle carrying aero_front of the downforce; with Fiala tires
+    // sliding in a hard turn, the grip rises with the loads.
+    let (ux, downforce, share) = (30.0, 0.6, 0.4);
+    let vehicle = Vehicle { downforce, aero_front: Some(share), ..Vehicle::handout_full() };
+    let sim =
+        Simulation { vmodel: VehicleModel::FourWheel, speed: vdsim::Speed::Constant(ux), ..Simulation::default() };
+    let h = run(vehicle.clone(), sim.clone(), Driver::steering(straight()));
+    let last = |name: &str| *col(&h, name).last().unwrap();
+    let aero = downforce * ux * ux;
+    let weight = vehicle.m * sim.g;
+    let front = last("Fz_lf") + last("Fz_rf");
+    let rear = last("Fz_lr") + last("Fz_rr");
+    assert!((front + rear - weight - aero).abs() < 1e-9 * weight, "{front} + {rear}");
+    assert!((front - weight * vehicle.b / vehicle.l - share * aero).abs() < 1e-9 * weight, "{front}");
+    // Sliding (mu_slide = mu_peak: the saturated force is mu Fz) at 17 deg
+    // of steer, the downforce split as the weight (aero_front absent): the
+    // front axle's limit mu Fz_f L / (b m) = mu (g + D Ux^2 / m).
+    let slide = Vehicle { mu_slide: vehicle.mu_peak, aero_front: None, ..vehicle.clone() };
+    let sliding = |v: Vehicle| {
+        let turn = Simulation { tmodel: TireModel::Fiala, t_end: 2.0, ..sim.clone() };
+        let h = run(v, turn, Driver::steering(step(0.3)));
+        col(&h, "ay").last().unwrap().abs()
+    };
+    let (with, without) = (sliding(slide.clone()), sliding(Vehicle { downforce: 0.0, ..slide.clone() }));
+    // The saturated front axle sets the steady turn (m ay b / L = its force
+    // across the car), and its force is mu Fz_f: ay scales as the loads,
+    // by 1 + D Ux^2 / (m g).
+    let want = 1.0 + aero / weight;
+    assert!(
+        (with / without - want).abs() < 1e-3 * want,
+        "ay {with} against {without}: x{} for x{want}",
+        with / without
+    );
+}

@@ -11,7 +11,7 @@ const POSITIVE: &str = "finite and > 0";
 
 /// `[vehicle]`: the body's keys (the tires' are [`crate::tire::KEYS`]).
 #[rustfmt::skip]
-pub const VEHICLE: [Key; 18] = [
+pub const VEHICLE: [Key; 20] = [
     Key::new("vehicle", "m", Number, "kg", Required, POSITIVE, "vehicle mass"),
     Key::new("vehicle", "Izz", Number, "kg m^2", Required, POSITIVE, "yaw moment of inertia about the CG"),
     Key::new("vehicle", "L", Number, "m", Required, "finite, > 0, equal to a + b", "wheelbase"),
@@ -22,7 +22,9 @@ pub const VEHICLE: [Key; 18] = [
     Key::new("vehicle", "Jw", PerWheel, "kg m^2", Absent, POSITIVE, "spin inertia of each wheel; needed by longitudinal = true"),
     Key::new("vehicle", "drag", Number, "kg/m", Value("0.0"), ">= 0", "aerodynamic drag Cd A rho / 2: F = drag Ux^2, against the motion"),
     Key::new("vehicle", "CdA", Number, "m^2", Absent, ">= 0", "drag area Cd A, in place of drag: drag = rho_air CdA / 2"),
-    Key::new("vehicle", "rho_air", Number, "kg/m^3", Value("1.225"), POSITIVE, "air density, with CdA"),
+    Key::new("vehicle", "rho_air", Number, "kg/m^3", Value("1.225"), POSITIVE, "air density, with CdA and ClA"),
+    Key::new("vehicle", "ClA", Number, "m^2", Value("0.0"), ">= 0", "downforce area Cl A: F_z = rho_air ClA Ux^2 / 2 on the axles (the loads, the lap's grip)"),
+    Key::new("vehicle", "aero_front", Number, "1", Absent, "in [0, 1]", "the front axle's share of the downforce (absent: b / L, the static weight's)"),
     Key::new("vehicle", "rolling", Number, "1", Value("0.0"), ">= 0", "rolling-resistance coefficient: F = rolling m g"),
     Key::new("vehicle", "h", Number, "m", Absent, POSITIVE, "CG height; needed by load transfer"),
     Key::new("vehicle", "roll_share_front", Number, "1", Value("0.5"), "in [0, 1]", "front share of the roll stiffness (lateral load transfer)"),
