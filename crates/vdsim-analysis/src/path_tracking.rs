@@ -29,6 +29,21 @@ pub struct PathTracking {
     pub end_reached_at: Option<f64>,
 }
 
+/// The lap time the speed target `speed` gives a closed `path`, s: the
+/// integral of ds / Ux(s) once around (trapezoids on the path's samples),
+/// for a speed along the path (a line's own speeds, or `speed =
+/// "profile"`); None for an open path or another speed.
+pub fn target_lap_time(path: &Path, speed: &vdsim::Speed) -> Option<f64> {
+    let vdsim::Speed::AlongPath(table) = speed else { return None };
+    if !path.is_closed() {
+        return None;
+    }
+    let n = ((path.length() / 0.5).ceil() as usize).max(2);
+    let ds = path.length() / n as f64;
+    let slowness = |k: usize| 1.0 / table.at(k as f64 * ds).max(1e-6);
+    Some((0..n).map(|k| 0.5 * (slowness(k) + slowness(k + 1)) * ds).sum())
+}
+
 /// The cones of `path`'s lane edges: (E, N), m, every [`CONE_SPACING`] at most.
 pub fn cones(path: &Path) -> Vec<(f64, f64)> {
     let mut out = Vec::new();

@@ -150,6 +150,7 @@ fn path_tracking_json(sim: &Simulator, history: &History, completed: bool) -> Op
         "max_abs_dpsi": pt.max_abs_dpsi,
         "completed": pt.completed,
         "lap_time": pt.lap_time,
+        "lap_time_target": vdsim_analysis::path_tracking::target_lap_time(path, &sim.simulation().speed),
         "cones_hit": pt.cones_hit,
         "path_length": path.length(),
         "closed": path.is_closed(),

@@ -246,7 +246,25 @@ fn print_summary(config: &Config, outcome: &Outcome, out_dir: &Path) {
             s.t_peak()
         );
     }
+    print_lap(config, outcome);
     println!("wrote {}/{{{}, summary.json}}", out_dir.display(), super::history_files(config));
+}
+
+/// For a run that lapped a closed path: the lap time beside its speed
+/// target's (a line's own speeds, or the profile), and the path error.
+fn print_lap(config: &Config, outcome: &Outcome) {
+    let sim = &config.simulator;
+    let Some(path) = sim.simulation().path.as_ref() else { return };
+    let Some(pt) = vdsim_analysis::path_tracking::PathTracking::of(&outcome.history, path, sim.vehicle(), true) else {
+        return;
+    };
+    let Some(lap) = pt.lap_time else { return };
+    let short = |v: f64, scale: f64| vdsim::display::short((v * scale).round() / scale);
+    let target = vdsim_analysis::path_tracking::target_lap_time(path, &sim.simulation().speed)
+        .map_or(String::new(), |t| {
+            format!(" (the speed target's {} s, ratio {})", short(t, 1000.0), short(lap / t, 10000.0))
+        });
+    println!("  lap {} s{target}; path error at most {} m", short(lap, 1000.0), short(pt.max_abs_e, 1000.0));
 }
 
 /// For a run with a `[log]`: each compared channel's error against the log.

@@ -102,6 +102,9 @@ fn the_line_is_a_path_file_and_its_speeds_a_speed_table() {
     let pt = &json(&out.join("summary.json"))["path_tracking"];
     let lap = pt["lap_time"].as_f64().unwrap();
     assert!((lap / estimate - 1.0).abs() < 0.01, "{lap} against {estimate}");
+    // The run's own figure of the speed target's lap is the line's estimate.
+    let target = pt["lap_time_target"].as_f64().unwrap();
+    assert!((target / estimate - 1.0).abs() < 1e-3, "{target} against {estimate}");
     assert!(pt["max_abs_e"].as_f64().unwrap() < 0.2, "{pt}");
 }
 
