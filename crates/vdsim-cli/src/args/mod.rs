@@ -244,8 +244,9 @@ pub enum Command {
     /// A race track (CSV x_m, y_m, w_tr_right_m, w_tr_left_m): its length,
     /// widths and curvature range, and a figure of it.
     Track(TrackArgs),
-    /// A racing line on a closed track (shortest or minimum curvature, by
-    /// quadratic programs) and the lap the config's car drives on it:
+    /// A racing line on a closed track (shortest, minimum curvature or
+    /// minimum time, by quadratic programs) and the lap the config's car
+    /// drives on it:
     /// raceline.csv (s, x, y, psi, kappa, v, ax, ay, t), raceline.json and
     /// figures.
     Raceline(RacelineArgs),

@@ -31,7 +31,7 @@ pub enum LineMethod {
     /// The line of least integrated squared curvature (iterated QPs).
     MinCurvature,
     /// The line of the quickest lap for the config's car (sequential
-    /// linear programs from the minimum-curvature line).
+    /// quadratic programs from the minimum-curvature line).
     MinTime,
 }
 
