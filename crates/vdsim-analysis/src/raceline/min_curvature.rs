@@ -74,13 +74,15 @@ pub(super) fn curvature_terms(rf: &Reference, at: &Ring, about: &[f64], i: usize
 
 /// The integral of K^2 ds over the line with offsets `alpha`: sum_i h |Q'_i| K_i^2.
 fn bending(rf: &Reference, alpha: &[f64]) -> f64 {
-    let line = Ring::new(rf.xs(alpha), rf.ys(alpha), rf.h);
-    (0..rf.len())
+    ring_bending(&Ring::new(rf.xs(alpha), rf.ys(alpha), rf.h))
+}
+
+/// The integral of K^2 ds over the line `ring`: sum_i h |Q'_i| K_i^2.
+pub(super) fn ring_bending(ring: &Ring) -> f64 {
+    (0..ring.len())
         .map(|i| {
-            rf.h * {
-                let (dx, dy) = line.tangent(i);
-                dx.hypot(dy)
-            } * line.curvature(i).powi(2)
+            let (dx, dy) = ring.tangent(i);
+            ring.h * dx.hypot(dy) * ring.curvature(i).powi(2)
         })
         .sum()
 }

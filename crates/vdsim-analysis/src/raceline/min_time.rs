@@ -31,7 +31,7 @@
 //! bumps of the offsets that gain 0.04 s on the minimum-curvature line gain
 //! nothing on it) checks that it is a local minimum.
 
-use super::min_curvature::{constrain, curvature_terms};
+use super::min_curvature::{constrain, curvature_terms, ring_bending};
 use super::qp::Program;
 use super::reference::Reference;
 use super::ring::Ring;
@@ -43,14 +43,8 @@ pub const SMOOTHING: f64 = 0.01;
 
 /// What the steps minimise: the lap time on the stations plus the
 /// smoothing term, s.
-fn merit(car: &LapCar, rf: &Reference, st: &Stations, ring: &Ring) -> f64 {
-    let bending: f64 = (0..rf.len())
-        .map(|i| {
-            let (dx, dy) = ring.tangent(i);
-            rf.h * dx.hypot(dy) * st.kappa[i].powi(2)
-        })
-        .sum();
-    st.lap_time(car) + SMOOTHING * bending
+fn merit(car: &LapCar, st: &Stations, ring: &Ring) -> f64 {
+    st.lap(car).lap_time + SMOOTHING * ring_bending(ring)
 }
 
 /// The line's stations as the lap simulation sees them: arc lengths,
@@ -74,15 +68,15 @@ impl Stations {
         (Stations { kappa, lengths }, ring)
     }
 
-    /// The lap time on these stations, s.
-    fn lap_time(&self, car: &LapCar) -> f64 {
+    /// The lap on these stations.
+    fn lap(&self, car: &LapCar) -> crate::lap::LapProfile {
         let mut s = Vec::with_capacity(self.kappa.len());
         let mut at = 0.0;
         for l in &self.lengths {
             s.push(at);
             at += l;
         }
-        lap_profile(car, &s, &self.kappa, at, true, None).lap_time
+        lap_profile(car, &s, &self.kappa, at, true, None)
     }
 }
 
@@ -110,13 +104,7 @@ fn limit_planes(e: f64, count: usize) -> Vec<(f64, f64, f64)> {
 
 /// The lap on the stations: each one's speed squared b (m^2/s^2).
 fn speeds(car: &LapCar, st: &Stations) -> Vec<f64> {
-    let mut s = Vec::with_capacity(st.kappa.len());
-    let mut at = 0.0;
-    for l in &st.lengths {
-        s.push(at);
-        at += l;
-    }
-    lap_profile(car, &s, &st.kappa, at, true, None).v.iter().map(|v| v * v).collect()
+    st.lap(car).v.iter().map(|v| v * v).collect()
 }
 
 /// What one trust-region program is built about: the line (offsets, ring,
@@ -261,7 +249,7 @@ pub fn solve(
 ) -> Result<Solved, RacelineError> {
     let mut alpha = start.alpha;
     let (mut stations, mut ring) = Stations::of(rf, &alpha);
-    let mut time = merit(car, rf, &stations, &ring);
+    let mut time = merit(car, &stations, &ring);
     let mut delta = 0.5;
     let mut gain = f64::INFINITY;
     let mut iterations = 0;
@@ -272,7 +260,7 @@ pub fn solve(
         let model = Model { rf, car, about: &alpha, ring: &ring, st: &stations, b0: &b0, delta, kappa };
         let trial = model.solve()?;
         let (trial_stations, trial_ring) = Stations::of(rf, &trial);
-        let trial_time = merit(car, rf, &trial_stations, &trial_ring);
+        let trial_time = merit(car, &trial_stations, &trial_ring);
         if trial_time < time {
             gain = time - trial_time;
             (alpha, stations, ring, time) = (trial, trial_stations, trial_ring, trial_time);

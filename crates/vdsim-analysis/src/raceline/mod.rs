@@ -176,7 +176,7 @@ pub fn optimise(
             min_time::solve(&rf, car, start, settings.time_tolerance, 10 * settings.max_iterations)?
         }
     };
-    let mut line = evaluate(track, car, settings, &solved.alpha)?;
+    let mut line = line_on(track, car, settings, &rf, &solved.alpha)?;
     line.method = method;
     line.iterations = solved.iterations;
     line.gap = solved.gap;
@@ -193,7 +193,18 @@ pub fn evaluate(
     settings: &RacelineSettings,
     alpha: &[f64],
 ) -> Result<Raceline, RacelineError> {
-    let rf = Reference::new(track, settings.spacing, settings.width_opt)?;
+    line_on(track, car, settings, &Reference::new(track, settings.spacing, settings.width_opt)?, alpha)
+}
+
+/// The line through the offsets `alpha` at the stations `rf` of `track`,
+/// sampled every `settings.output_spacing` m, and its lap.
+fn line_on(
+    track: &Track,
+    car: &LapCar,
+    settings: &RacelineSettings,
+    rf: &Reference,
+    alpha: &[f64],
+) -> Result<Raceline, RacelineError> {
     let ring = Ring::new(rf.xs(alpha), rf.ys(alpha), rf.h);
     let per_segment = ((rf.h / 0.25).ceil() as usize).max(1);
     let (dx, dy) = ring.dense(per_segment);
